@@ -30,24 +30,24 @@ system-deps:
 
 demo: $(STAMP)
 	$(PY) -m derivations
-	$(PY) -m verify.reproduce
+	$(PY) -m verify.paper.reproduce
 	$(PY) tuning/optimize.py --quick
 	$(PY) tuning/identify.py --example
 	$(PY) -m codegen
-	$(PY) -m verify.sil
+	$(PY) -m verify.c.sil
 
 test: $(STAMP)
 	$(PY) -m pytest -q -m "not slow"
 
 verify: $(STAMP)
 	$(PY) -m pytest -q
-	$(PY) -m verify.pil
+	$(PY) -m verify.c.pil
 
 derive: $(STAMP)
 	$(PY) -m derivations
 
 reproduce: $(STAMP)
-	$(PY) -m verify.reproduce
+	$(PY) -m verify.paper.reproduce
 
 tune: $(STAMP)
 	$(PY) tuning/optimize.py
@@ -62,7 +62,7 @@ codegen: $(STAMP)
 	$(PY) -m codegen
 
 sil: $(STAMP)
-	$(PY) -m verify.sil
+	$(PY) -m verify.c.sil
 
 bench: $(STAMP)
 	$(PY) -m verify.bench

@@ -43,7 +43,7 @@ def _equation_entry(check):
 
 
 def _lyapunov_results():
-    from verify.lyapunov import prove_all  # the proofs live in verify/, the report collects them
+    from derivations.lyapunov import prove_all  # the proofs live in verify/, the report collects them
     return prove_all()
 
 
@@ -150,7 +150,7 @@ def render_markdown(checks, proofs, manifold, offsets, reaching, singular):
         add(f"- `{name}` ({text}): $R = {_tex(reaching_law(name, s_1, xi_1, k_1, alpha, beta))}$")
     add("")
     add("## Lyapunov derivative, $V_s = \\tfrac12 (s_1^2 + s_2^2)$\n")
-    add("Proof method (`verify/lyapunov.py`): substitute the law into the plant's error dynamics and check "
+    add("Proof method (`derivations/lyapunov.py`): substitute the law into the plant's error dynamics and check "
         "$\\dot s - (R_1, R_2) \\equiv 0$ symbolically; then show $s\\,R(s) < 0$ for $s \\ne 0$ by the "
         "cases $s = \\pm p$, $p > 0$. If the identity fails, a seeded search (default gains, "
         "$1 + cX_e \\ge 0.5$, $|\\theta_e| \\le \\pi$) looks for a state with $\\dot V_s > 0$.\n")

@@ -105,7 +105,8 @@ def test_cli_rejects_bad_arguments_with_one_line():
 
 
 def test_double_singular_threshold_is_the_simulations():
-    from verify import sil, simulate
+    from verify.c import sil
+    from verify.sim import simulate
 
     assert sil.SINGULAR_EPS["double"] == simulate.SINGULAR_TOL
 
@@ -129,9 +130,9 @@ def test_compiles_strictly_with_no_mutable_globals_and_pure_single_precision(tmp
 
 @pytest.mark.parametrize("precision", cbuild.PRECISIONS)
 def test_error_codes_in_c(tmp_path, precision):
-    """verify/sil_c/error_codes.c: every error path in C, plain build (sanitized one: test_sil)."""
+    """verify/c/sil_src/error_codes.c: every error path in C, plain build (sanitized one: test_sil)."""
     require_tool("gcc")
-    from verify.sil import HARNESS
+    from verify.c.sil import HARNESS
 
     exe = cbuild.compile_c([*cbuild.generated_sources(), HARNESS / "error_codes.c"], tmp_path / "codes", precision)
     proc = subprocess.run([str(exe)], capture_output=True, text=True)

@@ -6,9 +6,9 @@ gives the same numbers and codes as the CasADi-generated C, in double and float.
 import numpy as np
 import pytest
 
-from codegen import bench_c
+from verify.bench import c_speed as bench_c
 from tests.conftest import require_tool
-from verify.sil import edge_rows
+from verify.c.sil import edge_rows
 
 
 @pytest.mark.parametrize("precision, tol", [("double", 1e-12), ("single", 1e-4)])

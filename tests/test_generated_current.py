@@ -15,7 +15,7 @@ ROOT = Path(__file__).resolve().parents[1]
 GENERATED = {
     "derivations/generated": "derivations.report",
     "codegen/generated": "codegen.generate",
-    "verify/generated": "verify.reproduce",
+    "verify/paper/generated": "verify.paper.reproduce",
 }
 
 

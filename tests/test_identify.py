@@ -8,7 +8,7 @@ import pytest
 
 from tuning.identify import read_log, simulate_example_log
 from tuning.slip_identification import identify_slip
-from verify.scenarios import load_scenario
+from verify.sim.scenario import load_scenario
 
 ROOT = Path(__file__).resolve().parents[1]
 CONSTANT = {"sigma": {"kind": "constant", "value": 0.0875}, "i_L": {"kind": "constant", "value": 0.10},

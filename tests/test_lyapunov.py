@@ -6,7 +6,7 @@ from scipy.integrate import solve_ivp
 from derivations.cli import UserError
 from derivations.gains import DEFAULT_GAINS, Gains
 from derivations.numeric import control, control_function
-from verify.lyapunov import prove, reaching_term_negative
+from derivations.lyapunov import prove, reaching_term_negative
 
 
 @pytest.mark.parametrize("reaching", ["sgn", "tanh", "double_power"])

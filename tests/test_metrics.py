@@ -5,7 +5,7 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
-from verify import metrics
+from verify.sim import metrics
 
 
 def test_value_at_interpolates():

@@ -1,4 +1,4 @@
-"""Cortex-M4F build and processor-in-the-loop run of the generated C (verify/pil.py).
+"""Cortex-M4F build and processor-in-the-loop run of the generated C (verify/c/pil.py).
 
 The cycle and stack models are checked on hand-made programs (no tools needed); the
 cross-compile needs arm-none-eabi-gcc, the PIL run also qemu-system-arm (both skip locally
@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 from conftest import require_tool
 
-from verify import m4_cycles, m4_stack, pil
+from verify.c import m4_cycles, m4_stack, pil
 
 I = m4_cycles.Instruction
 

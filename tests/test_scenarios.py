@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from derivations.cli import UserError
-from verify.scenarios import dump_scenario, load_scenario, parse_scenario, shipped_scenarios
+from verify.sim.scenario import dump_scenario, load_scenario, parse_scenario, shipped_scenarios
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -101,7 +101,7 @@ def test_cli_errors_are_one_line_exit_2_nothing_written(name, text, field, tmp_p
     path = tmp_path / f"{name}.toml"
     path.write_text(text)
     out = tmp_path / "metrics.json"
-    proc = subprocess.run([sys.executable, "-m", "verify.simulate", str(path), "--json", str(out)],
+    proc = subprocess.run([sys.executable, "-m", "verify.sim.simulate", str(path), "--json", str(out)],
                           capture_output=True, text=True, cwd=ROOT)
     assert proc.returncode == 2
     lines = proc.stderr.strip().splitlines()
@@ -118,7 +118,7 @@ def test_missing_file_is_a_user_error(tmp_path):
 
 def test_every_shipped_scenario_runs_briefly():
     """Each shipped file simulates (3 s) without non-finite values or singular steps."""
-    from verify.simulate import simulate
+    from verify.sim.simulate import simulate
     scenarios = [load_scenario(p).with_(duration=3.0) for p in shipped_scenarios()]
     for s, (batch, j) in zip(scenarios, simulate(scenarios)):
         assert np.all(np.isfinite(batch.x[j])) and np.all(np.isfinite(batch.y[j])), s.name
@@ -129,8 +129,8 @@ def test_every_shipped_scenario_runs_briefly():
 def test_field_scenarios_track_within_field_accuracy():
     """Full runs: with an exact slip estimate the exact law keeps the steady error under 5 cm
     (the field requirement); a blind or badly estimated controller is allowed more."""
-    from verify.metrics import batch_metrics
-    from verify.simulate import simulate
+    from verify.sim.metrics import batch_metrics
+    from verify.sim.simulate import simulate
     scenarios = [load_scenario(p) for p in shipped_scenarios() if p.stem.startswith("field_")]
     for s, (batch, j) in zip(scenarios, simulate(scenarios)):
         m = batch_metrics(batch)

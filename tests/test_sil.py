@@ -1,4 +1,4 @@
-"""Software-in-the-loop: the compiled C against the Python reference (verify.sil)."""
+"""Software-in-the-loop: the compiled C against the Python reference (verify.c.sil)."""
 import math
 
 import numpy as np
@@ -8,7 +8,7 @@ import sympy as sp
 from derivations.control_law import control_law, in_pose_coordinates
 from derivations.numeric import LAW_ARGS
 from tests.conftest import require_tool
-from verify import sil
+from verify.c import sil
 
 
 def test_edge_rows_are_what_they_claim():
@@ -63,7 +63,7 @@ def test_sil_full(tmp_path):
 
 def _closed_loop(names, build_dir):
     require_tool("gcc")
-    from verify import sil_closed_loop as cl
+    from verify.c import closed_loop as cl
 
     scenarios = cl.default_scenarios(30.0, names)
     assert len(scenarios) == (len(names) if names else len(scenarios)) and scenarios
@@ -77,7 +77,7 @@ def _closed_loop(names, build_dir):
 
 def test_closed_loop_c_matches_python_simulation_over_30s(tmp_path):
     """Constant slip, pose noise, random-walk slip: C and Python agree to 1e-9 over 30 s."""
-    from verify.sil_closed_loop import QUICK
+    from verify.c.closed_loop import QUICK
 
     _closed_loop(QUICK, tmp_path)
 
@@ -89,17 +89,17 @@ def test_closed_loop_every_shipped_scenario(tmp_path):
 
 def test_closed_loop_rejects_other_laws():
     from derivations.cli import UserError
-    from verify.sil_closed_loop import default_scenarios, scenario_tables
+    from verify.c.closed_loop import default_scenarios, scenario_tables
 
     s = default_scenarios(1.0)[0]
     with pytest.raises(UserError, match="exact/tanh"):
         scenario_tables(s.with_(controller={"variant": "paper"}))
 
 
-@pytest.mark.parametrize("argv, message", [(["-m", "verify.sil", "--n", "0"], "--n"),
-                                           (["-m", "verify.sil_closed_loop", "--duration", "-1"], "--duration"),
-                                           (["-m", "verify.sil_closed_loop", "/nonexistent.toml"], "nonexistent"),
-                                           (["-m", "codegen.bench_c", "--reps", "0"], "--reps")])
+@pytest.mark.parametrize("argv, message", [(["-m", "verify.c.sil", "--n", "0"], "--n"),
+                                           (["-m", "verify.c.closed_loop", "--duration", "-1"], "--duration"),
+                                           (["-m", "verify.c.closed_loop", "/nonexistent.toml"], "nonexistent"),
+                                           (["-m", "verify.bench.c_speed", "--reps", "0"], "--reps")])
 def test_cli_bad_input_is_one_line(argv, message):
     import subprocess
     import sys

@@ -5,12 +5,12 @@ import numpy as np
 import pytest
 
 from derivations.gains import Gains
-from verify.metrics import batch_metrics, position_error
-from verify.plant import Vehicle
-from verify.scenarios import Controller, Estimate, Scenario, Simulation
-from verify.simulate import simulate, simulate_batch
-from verify.slip_profiles import Profile, ProfileBatch
-from verify.trajectories import Circle, FigureEight, Waypoints
+from verify.sim.metrics import batch_metrics, position_error
+from verify.sim.plant import Vehicle
+from verify.sim.scenario import Controller, Estimate, Scenario, Simulation
+from verify.sim.simulate import simulate, simulate_batch
+from verify.sim.slip_profiles import Profile, ProfileBatch
+from verify.sim.trajectories import Circle, FigureEight, Waypoints
 
 SIGMA = {"sigma": Profile("constant", {"value": 0.1})}
 
@@ -134,7 +134,7 @@ def test_profiles_batch():
 
 def test_position_error_decreases_on_the_field_path():
     """The exact law on the shipped random-walk field scenario keeps the error within 5 cm after 10 s."""
-    from verify.scenarios import SCENARIO_DIR, load_scenario
+    from verify.sim.scenario import SCENARIO_DIR, load_scenario
     s = load_scenario(SCENARIO_DIR / "field_waypoints_random_walk.toml").with_(duration=20.0)
     res = simulate_batch([s])
     e = position_error(res)[0]

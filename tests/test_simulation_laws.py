@@ -71,8 +71,8 @@ def test_lambdified_law_matches_hand_written(variant, reaching):
 
 def test_simulation_uses_the_lambdified_law():
     """One controller step of the simulator returns exactly what derivations.numeric gives."""
-    from verify.scenarios import Controller, Scenario
-    from verify.simulate import simulate_batch
+    from verify.sim.scenario import Controller, Scenario
+    from verify.sim.simulate import simulate_batch
 
     s = Scenario("step", 0.01, controller=Controller("exact", "sgn", 100.0))
     res = simulate_batch([s])

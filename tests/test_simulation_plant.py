@@ -1,10 +1,10 @@
-"""The plant (verify.plant) against analytic solutions: straight line, constant slip, arcs."""
+"""The plant (verify.sim.plant) against analytic solutions: straight line, constant slip, arcs."""
 import math
 
 import numpy as np
 import pytest
 
-from verify.plant import Vehicle, body_speed, integrate_period, saturate, wheel_commands
+from verify.sim.plant import Vehicle, body_speed, integrate_period, saturate, wheel_commands
 
 R, B = 0.3, 1.0
 

@@ -7,18 +7,18 @@ import numpy as np
 import pytest
 
 from derivations.gains import Gains
-from verify.metrics import batch_metrics
-from verify.reproduce import FIT_DURATION, PAPER_CLAIMS, base_scenarios
-from verify.simulate import simulate_batch
+from verify.sim.metrics import batch_metrics
+from verify.paper.reproduce import FIT_DURATION, PAPER_CLAIMS, base_scenarios
+from verify.sim.simulate import simulate_batch
 
-GEN = Path(__file__).resolve().parents[1] / "verify" / "generated"
+GEN = Path(__file__).resolve().parents[1] / "verify" / "paper" / "generated"
 REPORT = GEN / "reproduction.md"
 
 
 @pytest.fixture(scope="module")
 def report():
     if not REPORT.exists():
-        pytest.fail("verify/generated/reproduction.md missing: run `make reproduce`")
+        pytest.fail("verify/paper/generated/reproduction.md missing: run `make reproduce`")
     return REPORT.read_text()
 
 

@@ -44,10 +44,10 @@ def test_smoothed_law_is_the_symbolic_law_away_from_its_kinks():
 @pytest.mark.parametrize("path", [TUNE / "circle_longitudinal.toml", TUNE / "figure8_sigma_step.toml",
                                   ROOT / "tuning" / "scenarios" / "heldout" / "circle_large_noisy.toml"])
 def test_casadi_loop_matches_the_exact_simulation(path):
-    """The CasADi closed loop (same substeps, tiny smoothing) reproduces verify.simulate's run,
+    """The CasADi closed loop (same substeps, tiny smoothing) reproduces verify.sim.simulate's run,
     with longitudinal slip, a slip step with saturation, and pose noise: every objective term
     agrees to 1e-6 relative, so the tuner optimises the plant it reports on."""
-    from verify.simulate import simulate
+    from verify.sim.simulate import simulate
 
     s = optimize.load_set([path], horizon=5.0)[0]
     data = scenario_data(s, s.simulation.substeps)

@@ -3,14 +3,14 @@
 Everything numeric here comes from the SymPy expressions of `derivations` through
 `derivations.to_casadi.lambdify_casadi`: the control law (smoothed at its non-smooth points,
 see `tuning_law_expressions`), the wheel-speed inverse of Eq. 8 and the plant of Eq. 8 followed
-by Eq. 11. The timing follows the plant contract of `verify.plant`: per controller period T the
+by Eq. 11. The timing follows the plant contract of `verify.sim.plant`: per controller period T the
 law sees the sampled pose and the reference at t_k, its (v, omega) become wheel speeds through the
 *estimated* slip, both wheels are scaled by one factor if either exceeds the surface-speed
 limit, and the plant is integrated over T with zero-order-hold wheel speeds by classical RK4
 in ``substeps`` equal substeps with the *true* slip evaluated at each RK4 stage time.
 
 Only the tuning copy is smoothed; results are always re-evaluated on the exact law by
-`verify.simulate`.
+`verify.sim.simulate`.
 """
 from dataclasses import dataclass
 from functools import lru_cache

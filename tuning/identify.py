@@ -8,7 +8,7 @@ template's (default: the paper's circle) with the identified slip as its true sl
 controller.
 
 ``python tuning/identify.py --example`` simulates a noisy log with known slip
-(`verify.simulate`), writes it to build/identify_example/, identifies it and prints the truth
+(`verify.sim.simulate`), writes it to build/identify_example/, identifies it and prints the truth
 beside the estimate.
 """
 import argparse
@@ -88,8 +88,8 @@ def scenario_text(identification, template, name):
     One window gives constant profiles, two windows a step at the window boundary; more windows
     give the time-weighted mean (the windows are listed in the description).
     """
-    from verify.scenarios import dump_scenario, load_scenario
-    from verify.slip_profiles import Profile
+    from verify.sim.scenario import dump_scenario, load_scenario
+    from verify.sim.slip_profiles import Profile
 
     base = load_scenario(template)
     w = identification.windows
@@ -142,8 +142,8 @@ def simulate_example_log(path, slip=None, duration=30.0, noise=EXAMPLE_NOISE, se
     The run is a figure-eight (its changing curvature separates i_L from i_R) tracked by the
     exact law; the log holds the true pose plus Gaussian noise and the applied wheel speeds.
     """
-    from verify.scenarios import parse_scenario
-    from verify.simulate import simulate
+    from verify.sim.scenario import parse_scenario
+    from verify.sim.simulate import simulate
 
     slip = slip or EXAMPLE_SLIP
     trajectory = {"kind": "figure_eight", "size": 2.5, "omega": 0.4} if figure_eight else {"kind": "circle"}

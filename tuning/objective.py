@@ -8,9 +8,9 @@ J = mean over scenarios of (1 / duration) * [ w_position * int |p_d - p|^2 dt
 with u the applied wheel surface speeds R_c omega (after saturation) and peak_k the larger
 commanded surface speed before saturation. The integrals are rectangle sums over the controller
 samples (the pose the controller measures). The steady term uses the steady-state window of
-`verify.metrics` (t >= duration / 3): the integral alone is dominated by the initial transient
+`verify.sim.metrics` (t >= duration / 3): the integral alone is dominated by the initial transient
 and would not care about a centimetre of steady-state error. `exact_costs` evaluates the same terms on the
-unsmoothed law simulated by `verify.simulate`.
+unsmoothed law simulated by `verify.sim.simulate`.
 """
 import math
 import tomllib
@@ -20,8 +20,8 @@ from pathlib import Path
 import numpy as np
 
 from derivations.cli import UserError
-from verify.slip_profiles import ProfileBatch
-from verify.simulate import _estimate_coefficients  # the one definition of what the controller believes
+from verify.sim.slip_profiles import ProfileBatch
+from verify.sim.simulate import _estimate_coefficients  # the one definition of what the controller believes
 
 from .closed_loop import N_ESTIMATE, N_REFERENCE, data_rows
 
@@ -93,10 +93,10 @@ class ScenarioData:
 
 
 def scenario_data(scenario, substeps):
-    """Reference, slip estimate and true slip of a `verify.scenarios.Scenario`, per step.
+    """Reference, slip estimate and true slip of a `verify.sim.scenario.Scenario`, per step.
 
     The reference is sampled at the controller times t_k, the estimate is the one
-    `verify.simulate` gives the controller (a * true + b at t_k), and the true slip is sampled
+    `verify.sim.simulate` gives the controller (a * true + b at t_k), and the true slip is sampled
     at every RK4 stage time t_k + j h / 2 of ``substeps`` substeps.
     """
     if scenario.controller.variant == "kanayama":
@@ -119,7 +119,7 @@ def scenario_data(scenario, substeps):
         estimate[k] = (a_s * s + b_s, a_i * il + b_i, a_i * ir + b_i)
     mask = np.ones((steps, 2))
     mask[0, 0] = 0.0  # no "previous command" before the first step
-    mask[:, 1] = t >= steps * period / 3  # verify.metrics.steady_mask on the same samples
+    mask[:, 1] = t >= steps * period / 3  # verify.sim.metrics.steady_mask on the same samples
     data = np.hstack([reference, estimate, mask, measurement_noise(scenario, steps), nodes.reshape(steps, -1)]).T
     assert data.shape[0] == data_rows(substeps)
     v = scenario.vehicle
@@ -129,7 +129,7 @@ def scenario_data(scenario, substeps):
 
 
 def measurement_noise(scenario, steps):
-    """The pose noise verify.simulate adds to the first ``steps`` measurements, shape (steps, 3).
+    """The pose noise verify.sim.simulate adds to the first ``steps`` measurements, shape (steps, 3).
 
     Same draws (seeded per run, one standard normal (x, y, theta) triple per controller step in
     order), so the tuner sees the noise the exact re-evaluation sees; the loop-equality test in
@@ -142,15 +142,15 @@ def measurement_noise(scenario, steps):
 
 
 def exact_costs(batch, index, scenario):
-    """The objective's components on an exact run (row ``index`` of a `verify.simulate.BatchResult`).
+    """The objective's components on an exact run (row ``index`` of a `verify.sim.simulate.BatchResult`).
 
     Returns
     -------
     dict
         Component name -> value already divided by the duration, as in the tuner.
     """
-    from verify.metrics import heading_error, position_error, steady_mask
-    from verify.plant import wheel_commands
+    from verify.sim.metrics import heading_error, position_error, steady_mask
+    from verify.sim.plant import wheel_commands
 
     t = batch.t
     period = t[1] - t[0]
@@ -161,7 +161,7 @@ def exact_costs(batch, index, scenario):
     u = r * np.stack([batch.wl[index, :n], batch.wr[index, :n]])
     duration = n * period
     # Commanded (pre-saturation) wheel speeds, for the excess term: the law's (v, omega) through
-    # Eq. 8 solved with the controller's estimated i_L, i_R, as verify.simulate does.
+    # Eq. 8 solved with the controller's estimated i_L, i_R, as verify.sim.simulate does.
     _, _, a_i, b_i = _estimate_coefficients(scenario.estimate)
     i_est = [a_i * np.array([float(ProfileBatch([scenario.slip[c]], scenario.duration)(tk)[0]) for tk in t[:n]])
              + b_i for c in ("i_L", "i_R")]

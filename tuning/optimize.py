@@ -10,7 +10,7 @@ exact first and second derivatives. Decision variables: log xi1, log xi2, log k1
 saturation (smoothed) plus a smooth penalty on the commanded excess (weight ``excess``);
 the singular set 1 + c X_e = 0 is kept away by one smooth constraint per scenario,
 softmin_k (1 + c X_e) >= den_min. Multi-start from the default gains and seeded random points.
-Every result is re-evaluated on the exact, unsmoothed law by `verify.simulate`, on the tuning
+Every result is re-evaluated on the exact, unsmoothed law by `verify.sim.simulate`, on the tuning
 set, a held-out set and the issue's three target runs; ``gains.json`` is written atomically
 last, so a failed run leaves the previous file untouched. ``--quick`` writes
 build/gains_quick.json unless ``--out`` says otherwise.
@@ -130,7 +130,7 @@ def _load_start(path):
 
 def load_set(paths, horizon=None):
     """Load scenario files (all validated before anything runs); optionally truncate them."""
-    from verify.scenarios import load_scenario
+    from verify.sim.scenario import load_scenario
 
     scenarios = []
     for path in paths:
@@ -256,10 +256,10 @@ def solve(objective, starts, lower, upper, den_min, max_iter, tol, quiet, max_se
 
 
 def evaluate(scenarios, gains, weights):
-    """Exact (unsmoothed) re-evaluation: cost, components and `verify.metrics` per scenario."""
+    """Exact (unsmoothed) re-evaluation: cost, components and `verify.sim.metrics` per scenario."""
     from tuning.objective import exact_costs, total_cost
-    from verify.metrics import batch_metrics
-    from verify.simulate import simulate
+    from verify.sim.metrics import batch_metrics
+    from verify.sim.simulate import simulate
 
     if not scenarios:
         return {}, {}
@@ -385,7 +385,7 @@ def main(argv=None):
     model_cost_start = float(objective(starts[0])[0])
     comps_model = np.array(objective(best["z"])[2])
 
-    log("re-evaluating on the exact, unsmoothed law (verify.simulate)")
+    log("re-evaluating on the exact, unsmoothed law (verify.sim.simulate)")
     before, _ = evaluate(tune_full, first.as_tuple(), weights)
     after, _ = evaluate(tune_full, tuned.as_tuple(), weights)
     for j, s in enumerate(tune_full):

@@ -39,7 +39,7 @@ def plot_convergence(results, path):
 
 def plot_tracking(runs_before, runs_after, path):
     """Position error of each target run, untuned vs tuned, and the no-slip circle's path."""
-    from verify.metrics import position_error
+    from verify.sim.metrics import position_error
 
     fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(11, 4.3))
     colors = plt.rcParams["axes.prop_cycle"].by_key()["color"]

@@ -1,5 +1,5 @@
 """How close to the reference can the exact law get at 0.6 s on the paper's circle? A seeded random
-search over the gain box, simulated with the exact law (verify.simulate, all runs in one batch).
+search over the gain box, simulated with the exact law (verify.sim.simulate, all runs in one batch).
 
 ``python -m tuning.reachability [--samples 3000] [--no-limit]``: prints the best position errors at
 0.6 s and the gains that reach them; ``--no-limit`` removes the 2.5 m/s wheel limit. Evidence for
@@ -19,9 +19,9 @@ TARGET = Path(__file__).resolve().parent / "scenarios" / "targets" / "paper_circ
 
 
 def main(argv=None):
-    from verify.metrics import batch_metrics
-    from verify.scenarios import load_scenario
-    from verify.simulate import simulate_batch
+    from verify.sim.metrics import batch_metrics
+    from verify.sim.scenario import load_scenario
+    from verify.sim.simulate import simulate_batch
 
     p = argparse.ArgumentParser(prog="python -m tuning.reachability", description=__doc__.splitlines()[0])
     p.add_argument("--samples", type=int, default=3000)

@@ -1,7 +1,7 @@
 """Checks of every hop: Lyapunov proofs, closed-loop simulation, paper reproduction, C vs Python.
 
 The simulation (plant, trajectories, scenarios, metrics) is the numeric reference that tuning
-and the C checks are held against; `python -m verify.reproduce` writes generated/.
-`python -m verify.pil` runs the generated C on a Cortex-M4F under QEMU (harness in pil/,
+and the C checks are held against; `python -m verify.paper.reproduce` writes generated/.
+`python -m verify.c.pil` runs the generated C on a Cortex-M4F under QEMU (harness in pil/,
 stack and cycle models in m4_stack, m4_cycles; benchmark bench_m4).
 """

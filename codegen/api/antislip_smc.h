@@ -21,7 +21,7 @@ typedef double asmc_real;
 #endif
 
 /* Below this 1 + c*X_e the law is called singular: omega divides by it (Eq. 25 solved
- * exactly), and from 1 + c*X_e < 0 the loop would have to cross 1 + c*X_e = 0. Double: 1e-6, the threshold of the Python simulation (verify.simulate). Float:
+ * exactly), and from 1 + c*X_e < 0 the loop would have to cross 1 + c*X_e = 0. Double: 1e-6, the threshold of the Python simulation (verify.sim.simulate). Float:
  * 1 + c*X_e carries ~1e-7 absolute rounding, so below 1e-3 omega would have fewer than four
  * correct digits. The same threshold guards |1 - i| in asmc_wheel_speeds (Eq. 8 divides by
  * it). Override with -DASMC_SINGULAR_EPS=... */

@@ -5,7 +5,7 @@
  * error code, stop. The board layer (board_*) is the only part to replace with your HAL.
  *
  * Host build (Makefile target `host`): a toy board with perfect wheels and no slip, so the
- * loop runs on a PC and prints the tracking error; the verified closed loop is verify/sil.py.
+ * loop runs on a PC and prints the tracking error; the verified closed loop is verify/c/sil.py.
  * Cortex-M4F build (target `m4`): board stubs over memory you would map to your hardware. */
 #include <math.h>
 

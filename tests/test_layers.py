@@ -1,0 +1,112 @@
+"""Imports follow the flow of the toolkit: derivations -> verify.sim -> tuning -> codegen -> checks.
+
+Every import statement in the four packages (module top or inside a function) is read with `ast`
+and must point at the importer's own layer or one before it. The checks (SIL/PIL, the paper
+reproduction, benchmarks, physics, campaigns) may use each other; nothing earlier may use them.
+"""
+import ast
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+PACKAGES = ("derivations", "verify", "tuning", "codegen")
+
+# (prefix, rank): the longest matching prefix decides a module's layer.
+LAYERS = (
+    ("derivations", 0),
+    ("verify", 1),  # the package itself only documents its sub-packages
+    ("verify.sim", 1),
+    ("tuning", 2),
+    ("codegen", 3),
+    ("verify.c", 4),
+    ("verify.paper", 4),
+    ("verify.bench", 4),
+    ("verify.physics", 4),
+    ("verify.campaign", 4),
+)
+
+
+def layer_of(module):
+    """Rank of a project module, or None for a module outside the project (stdlib, numpy...)."""
+    best = None
+    for prefix, rank in LAYERS:
+        if module == prefix or module.startswith(prefix + "."):
+            if best is None or len(prefix) > len(best[0]):
+                best = (prefix, rank)
+    return None if best is None else best[1]
+
+
+def module_name(path):
+    parts = list(path.relative_to(ROOT).with_suffix("").parts)
+    if parts[-1] == "__init__":
+        parts = parts[:-1]
+    return ".".join(parts)
+
+
+def imported_modules(source, module, is_package=False):
+    """Absolute names of everything ``source`` (the text of ``module``) imports, with line numbers."""
+    package = module if is_package else module.rpartition(".")[0]
+    for node in ast.walk(ast.parse(source)):
+        if isinstance(node, ast.Import):
+            for alias in node.names:
+                yield node.lineno, alias.name
+        elif isinstance(node, ast.ImportFrom):
+            if node.level:
+                base = package.split(".")
+                base = base[: len(base) - (node.level - 1)]
+                target = ".".join(base + ([node.module] if node.module else []))
+            else:
+                target = node.module
+            # `from verify.c import sil` imports verify.c.sil: check the sub-module too.
+            yield node.lineno, target
+            for alias in node.names:
+                yield node.lineno, f"{target}.{alias.name}"
+
+
+def backward_imports(source, module, is_package=False):
+    """``(line, imported)`` pairs of ``module`` that point at a later layer."""
+    own = layer_of(module)
+    found = []
+    for line, target in imported_modules(source, module, is_package):
+        rank = layer_of(target)
+        if rank is not None and own is not None and rank > own:
+            found.append((line, target))
+    return found
+
+
+def project_files():
+    for pkg in PACKAGES:
+        yield from sorted((ROOT / pkg).rglob("*.py"))
+
+
+def test_every_import_follows_the_layer_order():
+    problems = []
+    for path in project_files():
+        module = module_name(path)
+        source = path.read_text(encoding="utf-8")
+        for line, target in backward_imports(source, module, path.name == "__init__.py"):
+            problems.append(f"{path.relative_to(ROOT)}:{line}: {module} (layer {layer_of(module)}) imports "
+                            f"{target} (layer {layer_of(target)})")
+    assert not problems, "imports against the flow derivations -> verify.sim -> tuning -> codegen -> checks:\n" + \
+        "\n".join(problems)
+
+
+@pytest.mark.parametrize("module, source, bad", [
+    ("derivations.report", "from verify.sim.simulate import simulate\n", True),
+    ("verify.sim.simulate", "def f():\n    from tuning import objective\n", True),
+    ("tuning.objective", "from codegen.generate import generate\n", True),
+    ("codegen.generate", "from verify.c import sil\n", True),
+    ("tuning.objective", "from verify import c\n", True),
+    ("verify.sim.plant", "from ..c import sil\n", True),
+    ("verify.c.sil", "from verify.sim.simulate import simulate\nimport codegen.cbuild\n", False),
+    ("tuning.optimize", "from .objective import build_objective\nimport numpy\n", False),
+    ("verify.bench.m4", "from verify.c import pil\n", False),
+])
+def test_the_checker_finds_a_backward_import(module, source, bad):
+    assert bool(backward_imports(source, module)) is bad
+
+
+def test_every_project_module_has_a_layer():
+    unlayered = [module_name(p) for p in project_files() if layer_of(module_name(p)) is None]
+    assert not unlayered

@@ -1,0 +1,206 @@
+"""Closed loop in C (``verify/c/sil_src/closed_loop.c``) against the Python simulation (`verify.sim.simulate`).
+
+The C program runs ``asmc_control`` and ``asmc_wheel_speeds`` (double build) at the scenario's
+rate and steps the plant exactly as `verify.sim.plant` does (ZOH wheel speeds, RK4 with
+``substeps`` substeps, rhs = Eq. 8 then Eq. 11). Its right-hand side is generated here by
+CasADi from `derivations.kinematics` into the build folder, so no model is retyped. Python
+hands the C program the scenario's time tables (reference at the ticks, the controller's slip
+estimate, pose noise, true slip at the RK4 stage times) -- what a robot would get from its
+planner and sensors -- and compares the trajectories: they must agree to 1e-9 over 30 s.
+
+``python -m verify.c.closed_loop [SCENARIO.toml ...] [--duration S]`` prints the deviations;
+without files it runs every shipped ``exact``/``tanh`` scenario of ``tuning/scenarios``.
+"""
+import argparse
+import subprocess
+import sys
+from pathlib import Path
+
+import casadi as ca
+import numpy as np
+
+from codegen.cbuild import compile_c, generated_sources
+from derivations.atomic_write import write_atomic
+from derivations.cli import UserError, run
+from derivations.kinematics import global_velocity_slip, wheel_to_body
+from derivations.symbols import R_c, b_w, i_L, i_R, omega_L, omega_R, sigma, theta_p
+from derivations.to_casadi import lambdify_casadi
+
+ROOT = Path(__file__).resolve().parents[2]
+SOURCE = Path(__file__).resolve().parent / "sil_src" / "closed_loop.c"
+DEFAULT_BUILD = ROOT / "build" / "sil"
+TOLERANCE = 1e-9
+"""Largest allowed |C - Python| of the pose (m, rad) over the whole run."""
+DURATION = 30.0
+PLANT_ARGS = (theta_p, omega_L, omega_R, sigma, i_L, i_R, R_c, b_w)
+
+
+def plant_casadi():
+    """``casadi.Function`` in[8] = (theta, w_L, w_R, sigma, i_L, i_R, R_c, b_w) -> rate[3]: Eq. 8 then Eq. 11."""
+    from derivations.symbols import omega_p, v_p  # noqa: PLC0415
+
+    v, w = wheel_to_body(omega_L, omega_R, i_L, i_R)
+    rates = [e.subs({v_p: v, omega_p: w}, simultaneous=True) for e in global_velocity_slip()]
+    x = ca.SX.sym("in", len(PLANT_ARGS))
+    f = lambdify_casadi(PLANT_ARGS, rates)
+    return ca.Function("asmc_plant_rhs", [x], [ca.vertcat(*f(*ca.vertsplit(x)))], ["in"], ["rate"])
+
+
+def build(build_dir=DEFAULT_BUILD):
+    """Generate the plant C, compile the closed-loop program (double, strict flags); its path."""
+    build_dir = Path(build_dir)
+    plant_dir = build_dir / "plant"
+    plant_dir.mkdir(parents=True, exist_ok=True)
+    cg = ca.CodeGenerator("asmc_plant.c", {"with_header": True, "casadi_real": "double", "casadi_int": "int",
+                                           "with_export": False, "static_aux": True, "prefix": "asmc_plant_cg_"})
+    cg.add(plant_casadi())
+    cg.generate(str(plant_dir) + "/")
+    from codegen.generate import mark_unused_parameters  # noqa: PLC0415
+
+    src = plant_dir / "asmc_plant.c"
+    write_atomic(src, mark_unused_parameters(src.read_text(encoding="utf-8")))
+    return compile_c([*generated_sources(), src, SOURCE], build_dir / "closed_loop", "double",
+                     include=[plant_dir])
+
+
+def scenario_tables(scenario):
+    """The byte stream closed_loop.c reads for ``scenario`` (same tables verify.sim.simulate builds)."""
+    from verify.sim.simulate import _estimate_coefficients  # noqa: PLC0415
+    from verify.sim.slip_profiles import ProfileBatch  # noqa: PLC0415
+
+    c = scenario.controller
+    if (c.variant, c.reaching) != ("exact", "tanh"):
+        raise UserError(f"{scenario.name}: controller: the C code implements exact/tanh, not {c.variant}/{c.reaching}")
+    period = 1.0 / c.rate_hz
+    n = int(np.floor(scenario.duration * c.rate_hz + 1e-9))
+    sub = scenario.simulation.substeps
+    t = np.arange(n + 1) * period
+    ref = scenario.trajectory.reference(t)
+    true = [ProfileBatch([scenario.slip[ch]], scenario.duration) for ch in ("sigma", "i_L", "i_R")]
+
+    def slip_at(tt):
+        return [float(b(tt)[0]) for b in true]
+
+    a_s, b_s, a_i, b_i = _estimate_coefficients(scenario.estimate)
+    est = np.array([[a_s * s + b_s, a_i * il + b_i, a_i * ir + b_i] for s, il, ir in (slip_at(tk) for tk in t)])
+    noise = np.zeros((n + 1, 3))
+    if scenario.simulation.noise_std > 0:  # the same seeded draw as verify.sim.simulate
+        rng = np.random.default_rng(scenario.simulation.seed)
+        noise = scenario.simulation.noise_std * rng.standard_normal((n + 1, 3))
+    h = period / sub
+    stages = np.empty((n, sub, 3, 3))
+    for k in range(n):
+        for j in range(sub):
+            tj = t[k] + j * h
+            stages[k, j] = [slip_at(tj), slip_at(tj + h / 2), slip_at(tj + h)]
+    v = scenario.vehicle
+    head = [n, sub, period, *c.gains.as_tuple(), v.wheel_radius, v.track_width, v.wheel_speed_limit,
+            *scenario.initial_pose]
+    parts = [np.array(head, dtype=float), ref.ravel(), est.ravel(), noise.ravel(), stages.ravel()]
+    return np.concatenate(parts).astype(np.float64).tobytes(), n
+
+
+def run_c(exe, scenario):
+    """(N+1, 8) array from the C program: x, y, theta, v, omega, w_left, w_right, code."""
+    data, n = scenario_tables(scenario)
+    proc = subprocess.run([str(exe)], input=data, capture_output=True)
+    if proc.returncode != 0:
+        raise RuntimeError(f"closed_loop failed: {proc.stderr.decode(errors='replace')}")
+    return np.frombuffer(proc.stdout, dtype=np.float64).reshape(n + 1, 8)
+
+
+def compare(exe, scenario):
+    """{pose, command, wheels: max |C - Python|, singular_c, singular_py} for one scenario."""
+    from verify.sim.simulate import simulate_batch  # noqa: PLC0415
+
+    c_out = run_c(exe, scenario)
+    py = simulate_batch([scenario])
+    pose = np.stack([py.x[0], py.y[0], py.theta[0]], axis=1)
+    cmd = np.stack([py.v[0], py.w[0]], axis=1)
+    wheels = np.stack([py.wl[0], py.wr[0]], axis=1)
+    return {"pose": float(np.max(np.abs(c_out[:, :3] - pose))),
+            "command": float(np.max(np.abs(c_out[:, 3:5] - cmd))),
+            "wheels": float(np.max(np.abs(c_out[:, 5:7] - wheels))),
+            "steps": len(c_out) - 1, "c_errors": int(np.sum(c_out[:, 7] != 0)),
+            "py_singular": int(np.sum(py.singular[0]))}
+
+
+QUICK = ("paper_circle_sigma5deg", "circle_large_noisy", "figure8_random_walk")
+"""The sample `make test` runs: constant slip; pose noise; random-walk sigma, i_L, i_R."""
+
+
+def default_scenarios(duration=DURATION, names=None):
+    """Shipped exact/tanh scenarios (tuning/scenarios; all, or those in ``names``), ``duration`` s each."""
+    from verify.sim.scenario import load_scenario  # noqa: PLC0415
+
+    out = []
+    for path in sorted((ROOT / "tuning" / "scenarios").rglob("*.toml")):
+        s = load_scenario(path)
+        if (s.controller.variant, s.controller.reaching) == ("exact", "tanh") and (names is None or s.name in names):
+            out.append(s.with_(duration=duration))
+    return out
+
+
+def plot_deviation(exe, scenario, path):
+    """|C - Python| of the pose along one run (log scale), beside the tolerance."""
+    import matplotlib  # noqa: PLC0415
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt  # noqa: PLC0415
+    from verify.sim.simulate import simulate_batch  # noqa: PLC0415
+
+    c_out = run_c(exe, scenario)
+    py = simulate_batch([scenario])
+    fig, ax = plt.subplots(figsize=(8, 4))
+    for i, (name, sig) in enumerate((("X", py.x), ("Y", py.y), ("theta", py.theta))):
+        ax.semilogy(py.t, np.maximum(np.abs(c_out[:, i] - sig[0]), 1e-18), label=name)
+    ax.axhline(TOLERANCE, color="k", ls="--", label=f"tolerance {TOLERANCE:g}")
+    ax.set(xlabel="t (s)", ylabel="|C - Python|", title=f"closed loop in C vs verify.sim.simulate: {scenario.name}")
+    ax.legend()
+    fig.tight_layout()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def report(build_dir=DEFAULT_BUILD, scenarios=None, log=print):
+    """Run and print the comparison; True if every scenario is within `TOLERANCE`, None if none ran."""
+    scenarios = default_scenarios() if scenarios is None else scenarios
+    if not scenarios:
+        log("closed loop: no exact/tanh scenarios found; skipped")
+        return None
+    log(f"closed loop in C vs verify.sim.simulate ({len(scenarios)} scenarios) ...")
+    exe = build(build_dir)
+    ok = True
+    log(f"| {'scenario':<34} | steps | max |dpose| | max |dcmd| | max |dwheel| | C errors | Py singular |")
+    log(f"|{'-' * 36}|-------|-------------|------------|--------------|----------|-------------|")
+    for s in scenarios:
+        r = compare(exe, s)
+        ok &= r["pose"] <= TOLERANCE and r["c_errors"] == r["py_singular"]
+        log(f"| {s.name[:34]:<34} | {r['steps']:>5} | {r['pose']:>11.2e} | {r['command']:>10.2e} | "
+            f"{r['wheels']:>12.2e} | {r['c_errors']:>8} | {r['py_singular']:>11} |")
+    png = plot_deviation(exe, scenarios[0], Path(build_dir) / "closed_loop_deviation.png")
+    log(f"closed loop: {'pass' if ok else 'FAIL'} (pose tolerance {TOLERANCE:g} over {scenarios[0].duration:g} s); "
+        f"program {exe}; plot {png}")
+    return ok
+
+
+def main(argv=None):
+    from verify.sim.scenario import load_scenario  # noqa: PLC0415
+
+    parser = argparse.ArgumentParser(prog="python -m verify.c.closed_loop", description=__doc__.splitlines()[0])
+    parser.add_argument("scenarios", nargs="*", help="scenario TOML files (default: shipped exact/tanh ones)")
+    parser.add_argument("--duration", type=float, default=DURATION, help="seconds to run each (default 30)")
+    parser.add_argument("--build-dir", type=Path, default=DEFAULT_BUILD)
+    args = parser.parse_args(argv)
+    if not args.duration > 0:
+        raise UserError("--duration must be > 0")
+    scenarios = [load_scenario(p).with_(duration=args.duration) for p in args.scenarios] or \
+        default_scenarios(args.duration)
+    ok = report(args.build_dir, scenarios)
+    return 0 if ok in (True, None) else 1
+
+
+if __name__ == "__main__":
+    sys.exit(run(main))

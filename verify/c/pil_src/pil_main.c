@@ -1,0 +1,196 @@
+/* Processor-in-the-loop program: asmc_control on every input of pil_inputs.h (written by
+   verify/c/pil.py at build time). Over semihosting it prints the singular threshold the build
+   uses, "EPS <bits>", then one result line per input
+       R <index> <code> <v as IEEE-754 bits> <omega as bits> <stack bytes used>
+   then the cost baselines (baseline.c) on the first inputs, for the cycle estimate. */
+#include <stdint.h>
+#include <string.h>
+
+#include "antislip_smc.h"
+#include "baseline.h"
+#include "pil_inputs.h"
+#include "semihost.h"
+
+#ifdef PIL_HANDWRITTEN
+/* codegen/reference/asmc_handwritten.c: the one hand-written copy, the cycle baseline */
+int asmc_handwritten(const asmc_gains *g, const asmc_pose *p, const asmc_reference *r,
+                     asmc_real sigma, asmc_command *cmd);
+#endif
+
+/* Stack painted below the caller's SP before each call; the lowest overwritten word
+   gives the stack the call really used (checks the static .su figure). */
+#ifndef PIL_PAINT_WORDS
+#define PIL_PAINT_WORDS 4096u /* 0 for the instruction-trace build: no painting to trace */
+#endif
+#define PAINT 0xA5C3E1F0u
+#define BASELINE_RUNS 8u
+
+static char *put_hex(char *out, uint32_t value, int digits)
+{
+    static const char hex[] = "0123456789abcdef";
+    int i;
+    for (i = digits - 1; i >= 0; --i) {
+        out[i] = hex[value & 0xFu];
+        value >>= 4;
+    }
+    return out + digits;
+}
+
+static char *put_int(char *out, int value)
+{
+    char digits[12];
+    int n = 0;
+    unsigned magnitude = value < 0 ? 0u - (unsigned)value : (unsigned)value;
+    if (value < 0) {
+        *out++ = '-';
+    }
+    do {
+        digits[n++] = (char)('0' + magnitude % 10u);
+        magnitude /= 10u;
+    } while (magnitude != 0u);
+    while (n > 0) {
+        *out++ = digits[--n];
+    }
+    return out;
+}
+
+static uint32_t bits(asmc_real x)
+{
+    uint32_t u;
+    memcpy(&u, &x, sizeof u);
+    return u;
+}
+
+static asmc_real real(uint32_t u)
+{
+    asmc_real x;
+    memcpy(&x, &u, sizeof x);
+    return x;
+}
+
+static uint32_t stack_pointer(void)
+{
+    uint32_t sp;
+    __asm__ volatile("mov %0, sp" : "=r"(sp));
+    return sp;
+}
+
+/* Not inlined, so the SP read here is the SP at the call: everything below it that the
+   call overwrote is its stack use (asmc_control plus its callees). */
+__attribute__((noinline)) static int measured_call(const asmc_gains *gains, const asmc_pose *pose,
+                                                   const asmc_reference *ref, asmc_real sigma,
+                                                   asmc_command *cmd, uint32_t *stack_used)
+{
+    volatile uint32_t *top = (volatile uint32_t *)(uintptr_t)(stack_pointer() & ~3u);
+    uint32_t i;
+    int code;
+    for (i = 1; i <= PIL_PAINT_WORDS; ++i) {
+        top[-(int32_t)i] = PAINT;
+    }
+    code = asmc_control(gains, pose, ref, sigma, cmd);
+    for (i = PIL_PAINT_WORDS; i > 0 && top[-(int32_t)i] == PAINT; --i) {
+    }
+    *stack_used = 4u * i;
+    return code;
+}
+
+static void load(const uint32_t *in, asmc_pose *pose, asmc_reference *ref, asmc_gains *gains)
+{
+    pose->x = real(in[0]);
+    pose->y = real(in[1]);
+    pose->theta = real(in[2]);
+    ref->x = real(in[3]);
+    ref->y = real(in[4]);
+    ref->theta = real(in[5]);
+    ref->v = real(in[6]);
+    ref->omega = real(in[7]);
+    gains->xi1 = real(in[9]);
+    gains->xi2 = real(in[10]);
+    gains->k1 = real(in[11]);
+    gains->k2 = real(in[12]);
+    gains->alpha = real(in[13]);
+    gains->beta = real(in[14]);
+    gains->c = real(in[15]);
+}
+
+/* "<tag> <index> <code> <v bits> <omega bits> <stack bytes>" */
+static void report(char tag, uint32_t n, int code, const asmc_command *cmd, uint32_t stack_used)
+{
+    char line[64];
+    char *p = line;
+    *p++ = tag;
+    *p++ = ' ';
+    p = put_hex(p, n, 4);
+    *p++ = ' ';
+    p = put_int(p, code);
+    *p++ = ' ';
+    p = put_hex(p, bits(cmd->v), 8);
+    *p++ = ' ';
+    p = put_hex(p, bits(cmd->omega), 8);
+    *p++ = ' ';
+    p = put_hex(p, stack_used, 4);
+    *p++ = '\n';
+    *p = '\0';
+    sh_write0(line);
+}
+
+int main(void)
+{
+    char line[64];
+    uint32_t n, stack_used;
+    float sink = 0.0f;
+
+    {
+        char *p = line;
+        p = put_hex(p, bits(ASMC_SINGULAR_EPS), 8);
+        *p++ = '\n';
+        *p = '\0';
+    }
+    sh_write0("PIL begin\nEPS ");
+    sh_write0(line);
+    for (n = 0; n < PIL_N; ++n) {
+        asmc_pose pose;
+        asmc_reference ref;
+        asmc_gains gains;
+        asmc_command cmd;
+        int code;
+
+        load(pil_inputs[n], &pose, &ref, &gains);
+        /* a sentinel, so an error path that forgets to zero the command shows */
+        cmd.v = (asmc_real)12345;
+        cmd.omega = (asmc_real)-12345;
+        code = measured_call(&gains, &pose, &ref, real(pil_inputs[n][8]), &cmd, &stack_used);
+        report('R', n, code, &cmd, stack_used);
+    }
+#ifdef PIL_HANDWRITTEN
+    for (n = 0; n < PIL_N; ++n) {
+        asmc_pose pose;
+        asmc_reference ref;
+        asmc_gains gains;
+        asmc_command cmd;
+        int code;
+
+        load(pil_inputs[n], &pose, &ref, &gains);
+        cmd.v = (asmc_real)12345;
+        cmd.omega = (asmc_real)-12345;
+        code = asmc_handwritten(&gains, &pose, &ref, real(pil_inputs[n][8]), &cmd);
+        report('H', n, code, &cmd, 0u);
+    }
+#endif
+    for (n = 0; n < BASELINE_RUNS && n < PIL_N; ++n) {
+        sink += pil_baseline_sincos(real(pil_inputs[n][2]));
+        sink += pil_baseline_transcendentals(real(pil_inputs[n][2]), real(pil_inputs[n][5]),
+                                             real(pil_inputs[n][8]), real(pil_inputs[n][0]),
+                                             real(pil_inputs[n][13]));
+    }
+    {
+        char *p = line;
+        p = put_hex(p, bits(sink), 8);
+        *p++ = '\n';
+        *p = '\0';
+    }
+    sh_write0("B ");
+    sh_write0(line);
+    sh_write0("PIL end\n");
+    return 0;
+}

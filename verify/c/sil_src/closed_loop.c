@@ -1,0 +1,106 @@
+/* Closed-loop example in C (test code): asmc_control + asmc_wheel_speeds at the controller
+ * rate, the plant stepped exactly as verify/sim/plant.py does it -- zero-order-hold wheel speeds,
+ * classical RK4 with `substeps` equal substeps, rhs = Eq. 8 (true i_L, i_R) then Eq. 11
+ * (true sigma) from asmc_plant_rhs, which CasADi generates from derivations.kinematics.
+ *
+ * The scenario's time tables come on stdin (what a robot would get from its sensors and
+ * planner): all doubles,
+ *   n_steps, substeps, period, gains[7], vehicle[3] (R_c, b_w, limit), pose0[3],
+ *   reference[(n_steps+1)*5], estimate[(n_steps+1)*3] (sigma, i_L, i_R),
+ *   noise[(n_steps+1)*3], true_slip[n_steps*substeps*3*3] (stage t, t+h/2, t+h; sigma, i_L, i_R).
+ * Output on stdout, per controller tick k = 0..n_steps, 8 doubles:
+ *   x, y, theta (true pose at t_k), v, omega (command), w_left, w_right (applied), code. */
+#include <stdio.h>
+#include <stdlib.h>
+
+#include "antislip_smc.h"
+#include "asmc_plant.h"
+
+static void rate(double theta, double wl, double wr, const double *slip, const double *veh, double *out)
+{
+    double in[8];
+    const double *arg[asmc_plant_rhs_SZ_ARG];
+    double *res[asmc_plant_rhs_SZ_RES];
+    in[0] = theta; in[1] = wl; in[2] = wr; in[3] = slip[0]; in[4] = slip[1]; in[5] = slip[2];
+    in[6] = veh[0]; in[7] = veh[1];
+    arg[0] = in;
+    res[0] = out;
+    (void)asmc_plant_rhs(arg, res, NULL, NULL, 0);
+}
+
+static int read_all(double *dst, size_t n)
+{
+    return fread(dst, sizeof(double), n, stdin) == n;
+}
+
+int main(void)
+{
+    double head[3], gains[7], veh[3], pose[3];
+    double *ref, *est, *noise, *slip, *out;
+    long n, sub, k, j;
+    double period, h;
+    int ok;
+    asmc_gains g;
+    asmc_vehicle vehicle;
+
+    if (!read_all(head, 3) || !read_all(gains, 7) || !read_all(veh, 3) || !read_all(pose, 3)) {
+        fprintf(stderr, "closed_loop: short header\n");
+        return 1;
+    }
+    n = (long)head[0];
+    sub = (long)head[1];
+    period = head[2];
+    h = period / (double)sub;
+    ref = malloc(sizeof(double) * (size_t)((n + 1) * 5));
+    est = malloc(sizeof(double) * (size_t)((n + 1) * 3));
+    noise = malloc(sizeof(double) * (size_t)((n + 1) * 3));
+    slip = malloc(sizeof(double) * (size_t)(n * sub * 9 + 1));
+    out = malloc(sizeof(double) * (size_t)((n + 1) * 8));
+    ok = ref && est && noise && slip && out && read_all(ref, (size_t)((n + 1) * 5))
+         && read_all(est, (size_t)((n + 1) * 3)) && read_all(noise, (size_t)((n + 1) * 3))
+         && read_all(slip, (size_t)(n * sub * 9));
+    if (!ok) {
+        fprintf(stderr, "closed_loop: short input\n");
+        return 1;
+    }
+    g.xi1 = gains[0]; g.xi2 = gains[1]; g.k1 = gains[2]; g.k2 = gains[3];
+    g.alpha = gains[4]; g.beta = gains[5]; g.c = gains[6];
+    vehicle.wheel_radius = veh[0]; vehicle.track_width = veh[1]; vehicle.wheel_speed_limit = veh[2];
+
+    for (k = 0; k <= n; ++k) {
+        asmc_pose meas;
+        asmc_reference r;
+        asmc_command cmd;
+        asmc_wheel_command w;
+        const double *rk = ref + 5 * k, *ek = est + 3 * k, *nk = noise + 3 * k;
+        int code;
+        meas.x = pose[0] + nk[0]; meas.y = pose[1] + nk[1]; meas.theta = pose[2] + nk[2];
+        r.x = rk[0]; r.y = rk[1]; r.theta = rk[2]; r.v = rk[3]; r.omega = rk[4];
+        code = asmc_control(&g, &meas, &r, ek[0], &cmd);        /* error: cmd = {0, 0} */
+        if (asmc_wheel_speeds(&vehicle, &cmd, ek[1], ek[2], &w) != ASMC_OK) {
+            w.left = 0.0;                                          /* hold a zero command */
+            w.right = 0.0;
+        }
+        out[8 * k + 0] = pose[0]; out[8 * k + 1] = pose[1]; out[8 * k + 2] = pose[2];
+        out[8 * k + 3] = cmd.v; out[8 * k + 4] = cmd.omega;
+        out[8 * k + 5] = w.left; out[8 * k + 6] = w.right; out[8 * k + 7] = (double)code;
+        if (k == n) {
+            break;
+        }
+        for (j = 0; j < sub; ++j) {
+            const double *s = slip + 9 * (k * sub + j);  /* slip at t, t + h/2, t + h */
+            double k1[3], k2[3], k3[3], k4[3];
+            int i;
+            rate(pose[2], w.left, w.right, s, veh, k1);
+            rate(pose[2] + h / 2 * k1[2], w.left, w.right, s + 3, veh, k2);
+            rate(pose[2] + h / 2 * k2[2], w.left, w.right, s + 3, veh, k3);
+            rate(pose[2] + h * k3[2], w.left, w.right, s + 6, veh, k4);
+            for (i = 0; i < 3; ++i) {
+                pose[i] = pose[i] + h / 6 * (k1[i] + 2 * k2[i] + 2 * k3[i] + k4[i]);
+            }
+        }
+    }
+    ok = fwrite(out, sizeof(double), (size_t)((n + 1) * 8), stdout) == (size_t)((n + 1) * 8);
+    free(ref); free(est); free(noise); free(slip); free(out);
+    return ok ? 0 : 1;
+}

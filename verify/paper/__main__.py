@@ -1,0 +1,8 @@
+"""``python -m verify.paper``: the paper reproduction (same as ``python -m verify.paper.reproduce``)."""
+import sys
+
+from derivations.cli import run
+from verify.paper.reproduce import main
+
+if __name__ == "__main__":
+    sys.exit(run(main))

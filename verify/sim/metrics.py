@@ -1,0 +1,124 @@
+"""Tracking metrics of the issue, on sampled signals (time on the last axis, any batch shape).
+
+* position error |p_d - p| and heading error |wrap(theta_d - theta)| at 0.6 s and 1 s
+  (linear interpolation between samples);
+* time to reach and stay within 2 mm: the last down-crossing of the tolerance (linearly
+  interpolated), 0 if the error never exceeds it, inf if it ends outside;
+* steady-state peak and RMS position error over the last two thirds of the run
+  (t >= t_0 + (t_end - t_0) / 3), and the peak of each axis error (|X_d - X|, |Y_d - Y|: the
+  "periodic amplitude" of the paper's Figs. 12, 15);
+* peak wheel surface speed R_c max(|omega_L|, |omega_R|);
+* control total variation sum |u_{k+1} - u_k| of v and of omega (chattering);
+* number of singular and of saturated controller steps.
+"""
+import numpy as np
+
+TOLERANCE = 0.002
+"""Position tolerance of the settling time (m): the paper's 0.002 m."""
+
+METRICS = {
+    "pos_err_0.6": ("m", "position error at 0.6 s"),
+    "pos_err_1.0": ("m", "position error at 1 s"),
+    "head_err_0.6": ("deg", "heading error at 0.6 s"),
+    "head_err_1.0": ("deg", "heading error at 1 s"),
+    "settle_2mm": ("s", "time to reach and stay within 2 mm"),
+    "ss_peak": ("m", "steady-state peak position error (last 2/3)"),
+    "ss_rms": ("m", "steady-state RMS position error (last 2/3)"),
+    "ss_peak_x": ("m", "steady-state peak |X_d - X| (last 2/3)"),
+    "ss_peak_y": ("m", "steady-state peak |Y_d - Y| (last 2/3)"),
+    "ss_head_peak": ("deg", "steady-state peak heading error (last 2/3)"),
+    "peak_wheel_speed": ("m/s", "peak wheel surface speed"),
+    "tv_v": ("m/s", "total variation of v (chattering)"),
+    "tv_w": ("rad/s", "total variation of omega (chattering)"),
+    "singular_steps": ("", "singular (zeroed) controller steps"),
+    "saturated_steps": ("", "saturated controller steps"),
+}
+
+
+def wrap(angle):
+    """Angle wrapped to (-pi, pi]."""
+    return np.arctan2(np.sin(angle), np.cos(angle))
+
+
+def value_at(t, signal, at):
+    """Signal at time ``at`` by linear interpolation along the last axis (nan outside t)."""
+    t = np.asarray(t, dtype=float)
+    signal = np.asarray(signal, dtype=float)
+    if not t[0] <= at <= t[-1]:
+        return np.full(signal.shape[:-1], np.nan)
+    i = int(np.clip(np.searchsorted(t, at, side="right") - 1, 0, len(t) - 2))
+    f = (at - t[i]) / (t[i + 1] - t[i])
+    return (1 - f) * signal[..., i] + f * signal[..., i + 1]
+
+
+def settling_time(t, error, tol=TOLERANCE):
+    """First time after which ``error`` stays <= ``tol``, crossing interpolated linearly."""
+    t = np.asarray(t, dtype=float)
+    e = np.asarray(error, dtype=float)
+    outside = ~(e <= tol)  # nan counts as outside
+    any_out = outside.any(axis=-1)
+    last = e.shape[-1] - 1 - np.argmax(outside[..., ::-1], axis=-1)  # index of last outside sample
+    ends_outside = outside[..., -1]
+    nxt = np.minimum(last + 1, e.shape[-1] - 1)
+    e0 = np.take_along_axis(e, last[..., None], -1)[..., 0]
+    e1 = np.take_along_axis(e, nxt[..., None], -1)[..., 0]
+    with np.errstate(invalid="ignore", divide="ignore"):
+        frac = np.where(np.isfinite(e0) & (e0 > e1), (e0 - tol) / (e0 - e1), 1.0)
+    crossing = t[last] + frac * (t[nxt] - t[last])
+    return np.where(~any_out, t[0], np.where(ends_outside, np.inf, crossing))
+
+
+def steady_mask(t):
+    """Samples in the last two thirds of the run."""
+    t = np.asarray(t, dtype=float)
+    return t >= t[0] + (t[-1] - t[0]) / 3
+
+
+def steady_peak(t, error):
+    return np.max(np.abs(np.asarray(error)[..., steady_mask(t)]), axis=-1)
+
+
+def steady_rms(t, error):
+    e = np.asarray(error)[..., steady_mask(t)]
+    with np.errstate(over="ignore"):  # a diverged run's RMS is inf, not a warning
+        return np.sqrt(np.mean(e * e, axis=-1))
+
+
+def total_variation(u):
+    """sum_k |u_{k+1} - u_k| along the last axis."""
+    return np.sum(np.abs(np.diff(np.asarray(u, dtype=float), axis=-1)), axis=-1)
+
+
+def position_error(result):
+    """|p_d - p| of a `verify.sim.simulate.BatchResult`, shape (N, n_t)."""
+    return np.hypot(result.xd - result.x, result.yd - result.y)
+
+
+def heading_error(result):
+    """wrap(theta_d - theta) in radians, shape (N, n_t)."""
+    return wrap(result.thetad - result.theta)
+
+
+def batch_metrics(result):
+    """Every metric of `METRICS` for each run of a `BatchResult`: dict name -> (N,) array."""
+    t = result.t
+    e = position_error(result)
+    h = np.degrees(np.abs(heading_error(result)))
+    wheel = result.wheel_radius[:, None] * np.maximum(np.abs(result.wl), np.abs(result.wr))
+    return {
+        "pos_err_0.6": value_at(t, e, 0.6),
+        "pos_err_1.0": value_at(t, e, 1.0),
+        "head_err_0.6": value_at(t, h, 0.6),
+        "head_err_1.0": value_at(t, h, 1.0),
+        "settle_2mm": settling_time(t, e),
+        "ss_peak": steady_peak(t, e),
+        "ss_rms": steady_rms(t, e),
+        "ss_peak_x": steady_peak(t, result.xd - result.x),
+        "ss_peak_y": steady_peak(t, result.yd - result.y),
+        "ss_head_peak": steady_peak(t, h),
+        "peak_wheel_speed": np.max(wheel, axis=-1),
+        "tv_v": total_variation(result.v),
+        "tv_w": total_variation(result.w),
+        "singular_steps": np.sum(result.singular, axis=-1).astype(float),
+        "saturated_steps": np.sum(result.saturated, axis=-1).astype(float),
+    }

@@ -1,0 +1,276 @@
+"""Scenario files (TOML): trajectory, start pose, controller, true slip, the controller's
+estimate of it, vehicle and integration settings. See ``verify/sim/scenarios/*.toml``.
+
+`load_scenario(path)` reads and validates one file; every problem is a `UserError`
+``<file>: <field>: <what>``. `dump_scenario` writes a scenario back (round trip).
+"""
+import json
+import math
+import tomllib
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+
+from derivations.cli import UserError
+from derivations.control_law import VARIANTS
+from derivations.gains import DEFAULT_GAINS, Gains
+from derivations.reaching_law import REACHING_LAWS
+
+from .kanayama import DEFAULT_KANAYAMA, KanayamaGains
+from .plant import DEFAULT_VEHICLE, Vehicle
+from .slip_profiles import ZERO, Profile, parse_profile
+from .trajectories import Circle, Trajectory, make_trajectory
+
+SCENARIO_DIR = Path(__file__).resolve().parent / "scenarios"
+CONTROLLERS = tuple(VARIANTS) + ("kanayama",)
+ESTIMATE_MODES = {
+    "exact": "the controller knows sigma, i_L, i_R",
+    "scaled": "it believes scale x the true values",
+    "biased": "it believes sigma + bias and i + i_bias",
+    "none": "it believes there is no slip",
+}
+SLIP_CHANNELS = ("sigma", "i_L", "i_R")
+
+
+@dataclass(frozen=True)
+class Controller:
+    variant: str = "exact"
+    reaching: str = "tanh"
+    rate_hz: float = 100.0
+    gains: Gains = DEFAULT_GAINS
+    kanayama: KanayamaGains = DEFAULT_KANAYAMA
+
+
+@dataclass(frozen=True)
+class Estimate:
+    mode: str = "exact"
+    scale: float = 1.0
+    bias: float = 0.0
+    i_bias: float = 0.0
+
+
+@dataclass(frozen=True)
+class Simulation:
+    substeps: int = 10
+    noise_std: float = 0.0
+    seed: int = 0
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """One closed-loop run. ``initial_pose`` is (x, y, theta) in m, m, rad."""
+
+    name: str
+    duration: float
+    trajectory: Trajectory = field(default_factory=Circle)
+    initial_pose: tuple = (0.5, 0.5, math.radians(45.0))
+    controller: Controller = Controller()
+    slip: dict = field(default_factory=lambda: {k: ZERO for k in SLIP_CHANNELS})
+    estimate: Estimate = Estimate()
+    vehicle: Vehicle = DEFAULT_VEHICLE
+    simulation: Simulation = Simulation()
+    description: str = ""
+
+    def __post_init__(self):
+        # A partial slip table means the other channels do not slip.
+        object.__setattr__(self, "slip", {k: self.slip.get(k, ZERO) for k in SLIP_CHANNELS})
+
+    def with_(self, **changes):
+        """Copy with top-level fields, or ``controller``/``vehicle``/... sub-fields as dicts."""
+        for part in ("controller", "estimate", "vehicle", "simulation"):
+            if isinstance(changes.get(part), dict):
+                changes[part] = replace(getattr(self, part), **changes[part])
+        if isinstance(changes.get("slip"), dict):
+            changes["slip"] = {**self.slip, **changes["slip"]}
+        return replace(self, **changes)
+
+    def table(self):
+        """The scenario as the nested dict a TOML file holds."""
+        x, y, th = self.initial_pose
+        c, e, v, s = self.controller, self.estimate, self.vehicle, self.simulation
+        out = {"name": self.name, "description": self.description, "duration": self.duration,
+               "trajectory": self.trajectory.params(),
+               "initial_pose": {"x": x, "y": y, "theta_deg": math.degrees(th)},
+               "controller": {"variant": c.variant, "reaching": c.reaching, "rate_hz": c.rate_hz,
+                              "gains": c.gains.as_dict(), "kanayama": c.kanayama.as_dict()},
+               "slip": {k: self.slip[k].table() for k in SLIP_CHANNELS},
+               "estimate": {"mode": e.mode, "scale": e.scale, "bias": e.bias, "i_bias": e.i_bias},
+               "vehicle": {"wheel_radius": v.wheel_radius, "track_width": v.track_width,
+                           "wheel_speed_limit": v.wheel_speed_limit},
+               "simulation": {"substeps": s.substeps, "noise_std": s.noise_std, "seed": s.seed}}
+        return out
+
+
+def _keys(table, allowed, where):
+    if not isinstance(table, dict):
+        raise UserError(f"{where}: expected a table")
+    extra = sorted(set(table) - set(allowed))
+    if extra:
+        name = f"{where}.{extra[0]}" if where else extra[0]
+        raise UserError(f"{name}: unknown key (allowed: {', '.join(sorted(allowed))})")
+
+
+def _num(table, key, where, default=None, *, positive=False, nonneg=False, allow_inf=False):
+    name = f"{where}.{key}" if where else key
+    if key not in table:
+        if default is None:
+            raise UserError(f"{name}: missing")
+        return float(default)
+    value = table[key]
+    if allow_inf and value == "inf":
+        return math.inf
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or math.isnan(value):
+        raise UserError(f"{name}: expected a number, got {value!r}")
+    if math.isinf(value) and not allow_inf:
+        raise UserError(f"{name}: must be finite, got {value!r}")
+    if positive and not value > 0:
+        raise UserError(f"{name}: must be > 0, got {value!r}")
+    if nonneg and value < 0:
+        raise UserError(f"{name}: must be >= 0, got {value!r}")
+    return float(value)
+
+
+def _choice(table, key, choices, where, default=None):
+    name = f"{where}.{key}"
+    value = table.get(key, default)
+    if value is None:
+        raise UserError(f"{name}: missing (one of {', '.join(choices)})")
+    if value not in choices:
+        raise UserError(f"{name}: unknown {key} {value!r}; choose one of {', '.join(choices)}")
+    return value
+
+
+def parse_scenario(data):
+    """Validate the dict of a scenario file and build a `Scenario` (errors name the field)."""
+    _keys(data, {"name", "description", "duration", "trajectory", "initial_pose", "controller", "slip",
+                 "estimate", "vehicle", "simulation"}, "")
+    name = data.get("name")
+    if not isinstance(name, str) or not name:
+        raise UserError("name: missing or not a non-empty string")
+    description = data.get("description", "")
+    if not isinstance(description, str):
+        raise UserError("description: expected a string")
+    duration = _num(data, "duration", "", positive=True)
+    if "trajectory" not in data:
+        raise UserError("trajectory: missing table (kind = circle | figure_eight | waypoints)")
+    trajectory = make_trajectory(data["trajectory"], "trajectory")
+    if getattr(trajectory, "closed", True) is False and duration > trajectory.period:
+        raise UserError(f"duration: {duration:g} s runs past the end of the open waypoint path "
+                        f"({trajectory.period:.6g} s); close it or shorten the run")
+    if "initial_pose" not in data:
+        raise UserError("initial_pose: missing table (x, y, theta_deg)")
+    pose = data["initial_pose"]
+    _keys(pose, {"x", "y", "theta_deg"}, "initial_pose")
+    initial = (_num(pose, "x", "initial_pose"), _num(pose, "y", "initial_pose"),
+               math.radians(_num(pose, "theta_deg", "initial_pose")))
+    if "controller" not in data:
+        raise UserError("controller: missing table (variant, reaching, rate_hz)")
+    ctl = data["controller"]
+    _keys(ctl, {"variant", "reaching", "rate_hz", "gains", "kanayama"}, "controller")
+    variant = _choice(ctl, "variant", CONTROLLERS, "controller")
+    reaching = _choice(ctl, "reaching", tuple(REACHING_LAWS), "controller", "tanh")
+    rate = _num(ctl, "rate_hz", "controller", 100.0, positive=True)
+    gains = DEFAULT_GAINS
+    if "gains" in ctl:
+        gains = Gains.from_mapping(ctl["gains"], where="controller.gains").check("controller.gains")
+    kanayama = KanayamaGains.from_mapping(ctl.get("kanayama", {}))
+    controller = Controller(variant, reaching, rate, gains, kanayama)
+    slip_table = data.get("slip", {})
+    _keys(slip_table, set(SLIP_CHANNELS), "slip")
+    slip = {k: parse_profile(slip_table[k], f"slip.{k}", allow_deg=(k == "sigma")) if k in slip_table else ZERO
+            for k in SLIP_CHANNELS}
+    est = data.get("estimate", {})
+    _keys(est, {"mode", "scale", "bias", "i_bias"}, "estimate")
+    estimate = Estimate(_choice(est, "mode", tuple(ESTIMATE_MODES), "estimate", "exact"),
+                        _num(est, "scale", "estimate", 1.0), _num(est, "bias", "estimate", 0.0),
+                        _num(est, "i_bias", "estimate", 0.0))
+    veh = data.get("vehicle", {})
+    _keys(veh, {"wheel_radius", "track_width", "wheel_speed_limit"}, "vehicle")
+    vehicle = Vehicle(_num(veh, "wheel_radius", "vehicle", DEFAULT_VEHICLE.wheel_radius, positive=True),
+                      _num(veh, "track_width", "vehicle", DEFAULT_VEHICLE.track_width, positive=True),
+                      _num(veh, "wheel_speed_limit", "vehicle", DEFAULT_VEHICLE.wheel_speed_limit,
+                           positive=True, allow_inf=True))
+    sim = data.get("simulation", {})
+    _keys(sim, {"substeps", "noise_std", "seed"}, "simulation")
+    substeps = sim.get("substeps", 10)
+    if isinstance(substeps, bool) or not isinstance(substeps, int) or substeps < 1:
+        raise UserError(f"simulation.substeps: expected an integer >= 1, got {substeps!r}")
+    seed = sim.get("seed", 0)
+    if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
+        raise UserError(f"simulation.seed: expected a non-negative integer, got {seed!r}")
+    simulation = Simulation(substeps, _num(sim, "noise_std", "simulation", 0.0, nonneg=True), seed)
+    return Scenario(name, duration, trajectory, initial, controller, slip, estimate, vehicle, simulation,
+                    description)
+
+
+def load_scenario(path):
+    """Read and validate a scenario file.
+
+    Raises
+    ------
+    UserError
+        ``<file>: <field>: <what>`` for unreadable, malformed or invalid files.
+    """
+    path = Path(path)
+    try:
+        text = path.read_bytes().decode("utf-8")
+    except OSError as err:
+        raise UserError(f"{path}: cannot read: {err.strerror or err}") from None
+    except UnicodeDecodeError:
+        raise UserError(f"{path}: encoding: not UTF-8 text") from None
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as err:
+        raise UserError(f"{path}: syntax: malformed TOML: {err}") from None
+    try:
+        return parse_scenario(data)
+    except UserError as err:
+        raise UserError(f"{path}: {err}") from None
+
+
+def shipped_scenarios():
+    """Paths of the scenarios shipped in ``verify/sim/scenarios``, sorted by name."""
+    return sorted(SCENARIO_DIR.glob("*.toml"))
+
+
+def _toml_value(value):
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, int):
+        return str(value)
+    if isinstance(value, float):
+        if math.isinf(value):
+            return "inf" if value > 0 else "-inf"
+        return repr(value)
+    if isinstance(value, str):
+        return json.dumps(value)
+    if isinstance(value, (list, tuple)):
+        return "[" + ", ".join(_toml_value(v) for v in value) + "]"
+    if isinstance(value, dict):
+        return "{ " + ", ".join(f"{k} = {_toml_value(v)}" for k, v in value.items()) + " }"
+    raise TypeError(f"cannot write {type(value).__name__} to TOML")
+
+
+def dump_scenario(scenario):
+    """TOML text that `load_scenario` reads back into an equal scenario."""
+    table = scenario.table()
+    lines = []
+    for key in ("name", "description", "duration"):
+        lines.append(f"{key} = {_toml_value(table[key])}")
+
+    def section(name, body, inline=()):
+        lines.append("")
+        lines.append(f"[{name}]")
+        for k, v in body.items():
+            if isinstance(v, dict) and k not in inline:
+                continue
+            lines.append(f"{k} = {_toml_value(v)}")
+        for k, v in body.items():
+            if isinstance(v, dict) and k not in inline:
+                section(f"{name}.{k}", v)
+
+    for name in ("trajectory", "initial_pose", "controller"):
+        section(name, table[name])
+    section("slip", table["slip"], inline=SLIP_CHANNELS)
+    for name in ("estimate", "vehicle", "simulation"):
+        section(name, table[name])
+    return "\n".join(lines) + "\n"

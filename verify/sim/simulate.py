@@ -1,0 +1,244 @@
+"""Vectorised closed-loop simulation: N runs advance together, one Python loop over time steps.
+
+Each controller period T = 1 / rate (see `verify.sim.plant` for the contract):
+
+1. measure the pose (plus optional Gaussian noise, seeded per run);
+2. evaluate the reference at t_k; the controller's slip estimate from the true slip at t_k;
+3. (v, omega) from the law: `derivations.numeric` (lambdified from SymPy) for the paper's
+   variants, `verify.sim.kanayama` for the baseline; runs are grouped by law, one call per group;
+4. wheel speeds by Eq. 8 solved with the *estimated* i_L, i_R, non-finite -> zero (counted),
+   saturation (counted);
+5. RK4 over the period with the true slip.
+
+``python -m verify.sim.simulate FILE.toml ...`` prints the metrics of each scenario
+(``--json OUT`` also writes them).
+"""
+import argparse
+import json
+import math
+import sys
+from dataclasses import dataclass
+
+import numpy as np
+
+from derivations import numeric
+from derivations.atomic_write import write_atomic
+from derivations.cli import UserError, run
+from derivations.numeric import SINGULAR_EPS, outside_domain
+
+from . import kanayama
+from .plant import integrate_period, saturate, wheel_commands
+from .slip_profiles import ProfileBatch
+
+SINGULAR_TOL = SINGULAR_EPS
+"""omega's denominator below this (signed) counts as a singular command (held at zero)."""
+
+SIGNALS = ("x", "y", "theta", "xd", "yd", "thetad", "vd", "wd", "v", "w", "wl", "wr", "sigma", "sigma_est")
+
+
+@dataclass
+class BatchResult:
+    """Signals of N runs sampled at the controller times ``t`` (shape (n_t,)).
+
+    Every signal in `SIGNALS` is an attribute of shape (N, n_t): true pose (x, y, theta),
+    reference (xd, yd, thetad, vd, wd), the law's command (v, w; zero where singular), the
+    applied wheel angular speeds (wl, wr, after saturation) and the true and estimated sigma.
+    ``singular`` and ``saturated`` are boolean (N, n_t); ``wheel_radius`` is (N,).
+    """
+
+    scenarios: list
+    t: np.ndarray
+    signals: dict
+    singular: np.ndarray
+    saturated: np.ndarray
+    wheel_radius: np.ndarray
+
+    def __getattr__(self, name):
+        signals = self.__dict__.get("signals", {})
+        if name in signals:
+            return signals[name]
+        raise AttributeError(name)
+
+    def __len__(self):
+        return len(self.scenarios)
+
+
+def _estimate_coefficients(estimate):
+    """(a_sigma, b_sigma, a_i, b_i): the estimate is a * true + b."""
+    if estimate.mode == "exact":
+        return 1.0, 0.0, 1.0, 0.0
+    if estimate.mode == "scaled":
+        return estimate.scale, 0.0, estimate.scale, 0.0
+    if estimate.mode == "biased":
+        return 1.0, estimate.bias, 1.0, estimate.i_bias
+    return 0.0, 0.0, 0.0, 0.0
+
+
+def _law_groups(scenarios):
+    groups = {}
+    for j, s in enumerate(scenarios):
+        key = (s.controller.variant, s.controller.reaching if s.controller.variant != "kanayama" else "")
+        groups.setdefault(key, []).append(j)
+    n = len(scenarios)
+    return [(key, slice(None) if len(ix) == n else np.array(ix)) for key, ix in groups.items()]
+
+
+def simulate_batch(scenarios, gains=None, progress=None):
+    """Simulate scenarios that share rate, duration and substeps, all in one vectorised loop.
+
+    Parameters
+    ----------
+    scenarios : sequence of Scenario
+    gains : array_like, shape (N, 7), optional
+        Per-run gains (GAIN_NAMES order) replacing the scenarios' (for tuning sweeps).
+    progress : callable, optional
+        ``progress(fraction)`` called about every 10 % of the run.
+
+    Returns
+    -------
+    BatchResult
+    """
+    scenarios = list(scenarios)
+    if not scenarios:
+        raise UserError("simulate: no scenarios given")
+    timing = {(s.controller.rate_hz, s.duration, s.simulation.substeps) for s in scenarios}
+    if len(timing) != 1:
+        raise UserError("simulate_batch: scenarios differ in rate, duration or substeps; use simulate()")
+    rate, duration, substeps = timing.pop()
+    n = len(scenarios)
+    period = 1.0 / rate
+    n_steps = int(math.floor(duration * rate + 1e-9))
+    t = np.arange(n_steps + 1) * period
+
+    # Reference: one table per distinct trajectory, gathered per step.
+    keys, tables, ref_index = {}, [], np.empty(n, dtype=int)
+    for j, s in enumerate(scenarios):
+        key = json.dumps(s.trajectory.params(), sort_keys=True)
+        if key not in keys:
+            keys[key] = len(tables)
+            tables.append(s.trajectory.reference(t))
+        ref_index[j] = keys[key]
+    tables = np.stack(tables)  # (U, n_t, 5)
+    single_ref = len(tables) == 1
+
+    g = np.array([s.controller.gains.as_tuple() for s in scenarios]) if gains is None else \
+        np.broadcast_to(np.asarray(gains, dtype=float), (n, 7))
+    kan = np.array([[s.controller.kanayama.kx, s.controller.kanayama.ky, s.controller.kanayama.ktheta]
+                    for s in scenarios])
+    groups = _law_groups(scenarios)
+    laws = {key: numeric.control_function(*key) for key, _ in groups if key[0] != "kanayama"}
+
+    radius = np.array([s.vehicle.wheel_radius for s in scenarios])
+    track = np.array([s.vehicle.track_width for s in scenarios])
+    limit = np.array([s.vehicle.wheel_speed_limit for s in scenarios])
+    true = [ProfileBatch([s.slip[c] for s in scenarios], duration) for c in ("sigma", "i_L", "i_R")]
+    coef = np.array([_estimate_coefficients(s.estimate) for s in scenarios]).T
+    all_constant = all(b.constant for b in true)
+    const_slip = tuple(b(0.0) for b in true)
+
+    def true_slip(tt):
+        return const_slip if all_constant else (true[0](tt), true[1](tt), true[2](tt))
+
+    true_slip.constant = all_constant
+
+    noise = None
+    if any(s.simulation.noise_std > 0 for s in scenarios):
+        noise = np.zeros((n_steps + 1, 3, n))
+        for j, s in enumerate(scenarios):
+            if s.simulation.noise_std > 0:
+                rng = np.random.default_rng(s.simulation.seed)
+                noise[:, :, j] = s.simulation.noise_std * rng.standard_normal((n_steps + 1, 3))
+
+    rec = {name: np.empty((n_steps + 1, n)) for name in SIGNALS}
+    singular = np.zeros((n_steps + 1, n), dtype=bool)
+    saturated = np.zeros((n_steps + 1, n), dtype=bool)
+    pose = tuple(np.array([s.initial_pose[i] for s in scenarios], dtype=float) for i in range(3))
+    v = np.empty(n)
+    w = np.empty(n)
+    den = np.empty(n)
+    next_report = 0.1
+    for k in range(n_steps + 1):
+        tk = t[k]
+        meas = pose if noise is None else tuple(pose[i] + noise[k, i] for i in range(3))
+        ref = np.broadcast_to(tables[0, k][:, None], (5, n)) if single_ref else tables[ref_index, k].T
+        s_true, il_true, ir_true = true_slip(tk)
+        s_est = coef[0] * s_true + coef[1]
+        il_est = coef[2] * il_true + coef[3]
+        ir_est = coef[2] * ir_true + coef[3]
+        s_est = np.broadcast_to(s_est, (n,))
+        with np.errstate(all="ignore"):
+            for key, ix in groups:
+                args = (*(m[ix] for m in meas), *(r[ix] for r in ref))
+                if key[0] == "kanayama":
+                    out = kanayama.control(*args, *kan[ix].T)
+                else:
+                    out = laws[key](*args, s_est[ix], *g[ix].T)
+                v[ix], w[ix], den[ix] = out
+            wl, wr = wheel_commands(v, w, il_est, ir_est, radius, track)
+            bad = ~(np.isfinite(v) & np.isfinite(w) & np.isfinite(wl) & np.isfinite(wr)) | \
+                outside_domain(den, SINGULAR_TOL)
+        if bad.any():
+            v, w, wl, wr = (np.where(bad, 0.0, a) for a in (v, w, wl, wr))
+        wl, wr, sat = saturate(wl, wr, radius, limit)
+        for name, value in (("x", pose[0]), ("y", pose[1]), ("theta", pose[2]), ("xd", ref[0]), ("yd", ref[1]),
+                            ("thetad", ref[2]), ("vd", ref[3]), ("wd", ref[4]), ("v", v), ("w", w),
+                            ("wl", wl), ("wr", wr), ("sigma", s_true), ("sigma_est", s_est)):
+            rec[name][k] = value
+        singular[k], saturated[k] = bad, sat
+        if k < n_steps:
+            pose = integrate_period(pose, wl, wr, tk, period, substeps, true_slip, radius, track)
+        if progress is not None and k >= next_report * n_steps:
+            progress(k / max(n_steps, 1))
+            next_report += 0.1
+    return BatchResult(scenarios, t, {name: a.T for name, a in rec.items()}, singular.T, saturated.T, radius)
+
+
+def simulate(scenarios, gains=None, progress=None):
+    """Simulate any scenarios: grouped by (rate, duration, substeps), one batch per group.
+
+    Returns
+    -------
+    list of (BatchResult, int)
+        For each scenario, its batch and its index in that batch (input order).
+    """
+    scenarios = list(scenarios)
+    groups = {}
+    for j, s in enumerate(scenarios):
+        groups.setdefault((s.controller.rate_hz, s.duration, s.simulation.substeps), []).append(j)
+    out = [None] * len(scenarios)
+    for ix in groups.values():
+        batch = simulate_batch([scenarios[j] for j in ix], None if gains is None else np.asarray(gains)[ix],
+                               progress)
+        for pos, j in enumerate(ix):
+            out[j] = (batch, pos)
+    return out
+
+
+def main(argv=None):
+    """CLI: simulate scenario files and print their metrics."""
+    from .metrics import METRICS, batch_metrics
+    from .scenario import load_scenario
+
+    parser = argparse.ArgumentParser(prog="python -m verify.sim.simulate", description=__doc__.splitlines()[0])
+    parser.add_argument("scenarios", nargs="+", help="scenario TOML files")
+    parser.add_argument("--json", dest="json_out", help="also write the metrics to this JSON file")
+    args = parser.parse_args(argv)
+    scenarios = [load_scenario(p) for p in args.scenarios]  # all validated before anything runs
+    results = simulate(scenarios, progress=lambda f: print(f"[simulate] {100 * f:3.0f} %", file=sys.stderr))
+    table = {}
+    for s, (batch, j) in zip(scenarios, results):
+        m = batch_metrics(batch)
+        table[s.name] = {name: float(m[name][j]) for name in METRICS}
+    width = max(len(s.name) for s in scenarios)
+    for name, values in table.items():
+        print(f"{name:<{width}}  " + "  ".join(f"{k}={v:.4g}" for k, v in values.items()))
+    if args.json_out:
+        try:
+            write_atomic(args.json_out, json.dumps(table, indent=2, sort_keys=True) + "\n")
+        except OSError as err:
+            raise UserError(f"{args.json_out}: cannot write: {err.strerror or err}") from None
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(run(main))
