@@ -13,13 +13,19 @@
     inverse of Eq. 8 (``derivations.kinematics.body_to_wheel``), post-processed so a float
     build is single precision throughout.
 ``antislip_smc_gains.h``
-    ``ASMC_TUNED_GAINS`` from ``tuning/gains.json`` (or the defaults, and it says so).
+    ``ASMC_TUNED_GAINS`` from ``tuning/gains.json`` (or the defaults, and it says so), or from
+    any gains file given with ``--gains``, with the rate, vehicle and scenarios it was tuned
+    for (``ASMC_TUNED_RATE_HZ``, ``ASMC_TUNED_VEHICLE``, ``ASMC_TUNED_SCENARIOS``).
+``CMakeLists.txt``
+    a static library target ``antislip_smc`` for ``add_subdirectory`` (from ``codegen/api/``).
 
 Output is deterministic: CasADi's version banner is replaced by ours, which carries SHA-256
 hashes of the law expressions and of the gains.
 """
+import argparse
 import hashlib
 import json
+import math
 import re
 import sys
 import tempfile
@@ -29,7 +35,7 @@ from pathlib import Path
 import casadi as ca
 import sympy as sp
 
-from derivations.atomic_write import write_atomic
+from derivations.atomic_write import check_writable, write_atomic
 from derivations.cli import UserError, run
 from derivations.control_law import VARIANTS, control_law
 from derivations.gains import DEFAULT_GAINS, Gains
@@ -80,34 +86,38 @@ def gains_hash(gains):
 
 
 def _validate_gains_file(path):
-    """Gains from a gains file: the tuning helper's validator when present, else minimal checks."""
-    try:
-        data = json.loads(Path(path).read_text(encoding="utf-8"))
-    except OSError as err:
-        raise UserError(f"{path}: cannot read: {err.strerror or err}") from None
-    except (UnicodeDecodeError, json.JSONDecodeError) as err:
-        raise UserError(f"{path}: not valid JSON: {err}") from None
-    try:
-        from tuning.gains_file import validate_gains  # noqa: PLC0415 (the tuner's schema)
-    except ImportError:
-        validate_gains = None
-    if validate_gains is not None:
-        return validate_gains(data, where=str(path))
-    table = data.get("gains") if isinstance(data, dict) else None
-    return Gains.from_mapping(table, where=f"{path}: gains").check(where=f"{path}: gains")
+    """(Gains, parsed file) of a gains file, checked by the tuner's validator (`tuning.gains_file`)."""
+    from tuning.gains_file import load_gains  # noqa: PLC0415 (the tuner's schema; codegen sits below it)
+
+    data, gains = load_gains(path)
+    return gains, data
 
 
 def load_tuned_gains(path=GAINS_JSON):
     """(Gains, provenance text) from ``tuning/gains.json``; the defaults if the file is absent."""
+    gains, source, _ = load_gains_record(path)
+    return gains, source
+
+
+def load_gains_record(path=GAINS_JSON):
+    """(Gains, provenance text, tuned-for record or None) of a gains file.
+
+    An absent file gives the defaults, and the text says so (a fresh checkout before any
+    tuning); ``python -m codegen --gains FILE`` refuses a missing FILE instead.
+    """
     path = Path(path)
     if not path.exists():
         return DEFAULT_GAINS, ("derivations.gains.DEFAULT_GAINS: tuning/gains.json does not exist yet "
-                               "(run `make tune`, then `make codegen`)")
-    return _validate_gains_file(path), ("tuning/gains.json" if path == GAINS_JSON else str(path))
+                               "(run `make tune`, then `make codegen`)"), None
+    gains, data = _validate_gains_file(path)
+    source = "tuning/gains.json" if path.resolve() == GAINS_JSON.resolve() else path.name
+    from tuning.gains_file import check_tuned_for  # noqa: PLC0415
+
+    return gains, source, (check_tuned_for(data["tuned_for"], str(path)) if "tuned_for" in data else None)
 
 
-def banner(what, gains, source):
-    """The comment every generated file starts with."""
+def banner(what, gains, source, comment="c"):
+    """The comment every generated file starts with (``comment="#"``: shell/CMake style)."""
     law = control_law(VARIANT, REACHING)
     lines = [
         f"{what}",
@@ -120,6 +130,8 @@ def banner(what, gains, source):
         f"Gains sha256: {gains_hash(gains)} from {source}",
     ]
     wrapped = [w for ln in lines for w in (textwrap.wrap(ln, 92, subsequent_indent="    ") or [""])]
+    if comment == "#":
+        return "".join(f"# {ln}".rstrip() + "\n" for ln in wrapped)
     return "/*\n" + "".join(f" * {ln}".rstrip() + "\n" for ln in wrapped) + " */\n"
 
 
@@ -197,19 +209,55 @@ def casadi_sources(gains, source):
     return out
 
 
-def gains_header(gains, source):
-    """antislip_smc_gains.h: the ASMC_TUNED_GAINS initializer."""
-    values = ", ".join(f"ASMC_LITERAL({getattr(gains, n)!r})" for n in GAIN_NAMES)
+def _c_number(value):
+    """A C initialiser for a float from a gains file (``INFINITY`` for an unlimited wheel speed)."""
+    return "INFINITY" if value == math.inf else f"ASMC_LITERAL({float(value)!r})"
+
+
+def tuned_for_lines(tuned_for, source):
+    """(comment lines, macro lines) of antislip_smc_gains.h describing what the gains were tuned for."""
+    if not tuned_for:
+        return ([f"Tuned for: not recorded in {source} (a gains file from before tuned_for was written);",
+                 "re-run tuning/optimize.py to record the rate, vehicle and scenarios."], [])
+    rates = tuned_for["rates_hz"]
+    vehicles = tuned_for["vehicles"]
+    names = [s["name"] for s in tuned_for["scenarios"]]
+    comment = [f"Tuned for {', '.join(f'{r:g}' for r in rates)} Hz; vehicle"
+               + ("s " if len(vehicles) > 1 else " ")
+               + "; ".join(f"wheel radius {v['wheel_radius']:g} m, track width {v['track_width']:g} m, "
+                           f"wheel surface-speed limit {v['wheel_speed_limit']:g} m/s" for v in vehicles) + ";",
+               f"{len(names)} scenario(s): {', '.join(names)}.",
+               "Gains tuned for one rate and vehicle are not valid for another: re-tune when either changes."]
+    macros = []
+    if len(rates) == 1:
+        macros.append(f"#define ASMC_TUNED_RATE_HZ {_c_number(rates[0])}  /* call asmc_control at this rate */")
+    if len(vehicles) == 1:
+        v = vehicles[0]
+        macros.append("#define ASMC_TUNED_VEHICLE {" + ", ".join(
+            f".{k} = {_c_number(v[k])}" for k in ("wheel_radius", "track_width", "wheel_speed_limit")) + "}")
+    macros.append(f"#define ASMC_TUNED_SCENARIOS {json.dumps(', '.join(names))}")
+    return comment, macros
+
+
+def gains_header(gains, source, tuned_for=None):
+    """antislip_smc_gains.h: the ASMC_TUNED_GAINS initializer and what the gains were tuned for."""
+    values = ", \\\n    ".join(f".{n} = ASMC_LITERAL({getattr(gains, n)!r})" for n in GAIN_NAMES)
+    comment, macros = tuned_for_lines(tuned_for, source)
+    text = textwrap.fill(" ".join(comment), 88)
+    math_h = "#include <math.h>\n" if any("INFINITY" in m for m in macros) else ""
     return (banner("antislip_smc_gains.h: the tuned gains as an asmc_gains initializer.", gains, source)
-            + "#ifndef ANTISLIP_SMC_GAINS_H\n#define ANTISLIP_SMC_GAINS_H\n#include \"antislip_smc.h\"\n\n"
+            + "#ifndef ANTISLIP_SMC_GAINS_H\n#define ANTISLIP_SMC_GAINS_H\n" + math_h
+            + "#include \"antislip_smc.h\"\n\n"
+            + "/* " + text.replace("\n", "\n * ") + " */\n"
+            + "".join(m + "\n" for m in macros)
             + f"#define ASMC_TUNED_GAINS_SHA256 \"{gains_hash(gains)}\"\n"
-            + "/* Order: xi1, xi2, k1, k2, alpha, beta, c.  static const asmc_gains g = ASMC_TUNED_GAINS; */\n"
-            + f"#define ASMC_TUNED_GAINS {{{values}}}\n\n#endif /* ANTISLIP_SMC_GAINS_H */\n")
+            + "/* static const asmc_gains g = ASMC_TUNED_GAINS; */\n"
+            + f"#define ASMC_TUNED_GAINS {{ \\\n    {values}}}\n\n#endif /* ANTISLIP_SMC_GAINS_H */\n")
 
 
 def sources(gains_path=GAINS_JSON):
     """{file name: text} of every file in codegen/generated/."""
-    gains, source = load_tuned_gains(gains_path)
+    gains, source, tuned_for = load_gains_record(gains_path)
     files = casadi_sources(gains, source)
     for name in ("antislip_smc.h", "antislip_smc.c", "asmc_internal.h"):
         what = {"antislip_smc.h": "public API (hand-written template codegen/api/antislip_smc.h)",
@@ -219,33 +267,78 @@ def sources(gains_path=GAINS_JSON):
     files["antislip_smc.h"] = files["antislip_smc.h"].replace(
         "#ifdef __cplusplus\nextern \"C\" {",
         f"#define ASMC_LAW_SHA256 \"{law_hash()}\"\n\n#ifdef __cplusplus\nextern \"C\" {{", 1)
-    files["antislip_smc_gains.h"] = gains_header(gains, source)
+    files["antislip_smc_gains.h"] = gains_header(gains, source, tuned_for)
+    files["CMakeLists.txt"] = (banner("CMakeLists.txt: the generated tracker as a static library (hand-written "
+                                      "template codegen/api/CMakeLists.txt).", gains, source, comment="#")
+                               + (API / "CMakeLists.txt").read_text(encoding="utf-8"))
     return dict(sorted(files.items()))
 
 
-def generate(outdir=DEFAULT_OUT):
-    """Write every file of codegen/generated/ into ``outdir``; returns the paths written."""
+def generate(outdir=DEFAULT_OUT, gains_path=GAINS_JSON):
+    """Write every file of codegen/generated/ into ``outdir``; returns the paths written.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> sorted(p.name for p in generate(tempfile.mkdtemp()))  # doctest: +SKIP
+    ['CMakeLists.txt', 'antislip_smc.c', 'antislip_smc.h', 'antislip_smc_gains.h', 'asmc_casadi.c', ...]
+    """
     outdir = Path(outdir)
-    files = sources()
+    files = sources(gains_path)
     for name, text in files.items():
         write_atomic(outdir / name, text)
     return [outdir / name for name in files]
 
 
+def parse_args(argv):
+    p = argparse.ArgumentParser(
+        prog="python -m codegen",
+        description="Generate the drop-in C code of the shipped law (exact/tanh) with the gains of a gains file.",
+        epilog="Without options: tuning/gains.json -> codegen/generated/ (the committed copy). With --gains FILE "
+               "and no --out, the C goes to FILE's folder, into <stem>_c/ (my_gains.json -> my_gains_c/).")
+    p.add_argument("outdir_positional", nargs="?", metavar="OUTDIR", help=argparse.SUPPRESS)
+    p.add_argument("--gains", metavar="JSON", type=Path,
+                   help="gains file written by tuning/optimize.py (default tuning/gains.json)")
+    p.add_argument("--out", metavar="DIR", type=Path, help="folder to write the C files into")
+    def fail(message):
+        raise UserError(f"{message} (see {p.prog} --help)")
+
+    p.error = fail
+    args = p.parse_args(argv)
+    if args.outdir_positional is not None:
+        if args.out is not None:
+            raise UserError("give the output folder once: --out DIR")
+        args.out = Path(args.outdir_positional)
+    return args
+
+
 def main(argv=None):
-    """``python -m codegen [OUTDIR]``: regenerate the C code (default codegen/generated/)."""
-    argv = sys.argv[1:] if argv is None else argv
-    if len(argv) > 1 or any(a.startswith("-") for a in argv):
-        raise UserError("usage: python -m codegen [OUTDIR]")
-    outdir = Path(argv[0]) if argv else DEFAULT_OUT
-    print(f"generating C from derivations ({VARIANT} law, {REACHING} reaching) ...", flush=True)
-    paths = generate(outdir)
-    gains, source = load_tuned_gains()
-    print(f"gains: {source}")
-    for p in paths:
-        print(f"  wrote {p.relative_to(ROOT) if p.is_relative_to(ROOT) else p}")
-    print(f"C files are in {outdir}: copy antislip_smc.h, antislip_smc_gains.h, asmc_internal.h, "
-          f"asmc_casadi.h and the .c files into your firmware (codegen/README.md).")
+    """``python -m codegen [--gains FILE.json] [--out DIR]``: generate the C code."""
+    args = parse_args(sys.argv[1:] if argv is None else argv)
+    gains_path = args.gains if args.gains is not None else GAINS_JSON
+    custom = args.gains is not None and gains_path.resolve() != GAINS_JSON.resolve()
+    if args.gains is not None and not gains_path.is_file():
+        raise UserError(f"{gains_path}: no such gains file")
+    if args.out is not None:
+        outdir = args.out
+    elif custom:
+        outdir = gains_path.parent / f"{gains_path.stem}_c"
+    else:
+        outdir = DEFAULT_OUT
+    if outdir.exists() and not outdir.is_dir():
+        raise UserError(f"{outdir}: exists and is not a folder")
+    check_writable(outdir / "antislip_smc.h")
+    gains, source, tuned_for = load_gains_record(gains_path)  # a bad file fails before the generation
+    print(f"generating C from derivations ({VARIANT} law, {REACHING} reaching), gains from {gains_path} ...",
+          file=sys.stderr, flush=True)
+    try:
+        paths = generate(outdir, gains_path)
+    except OSError as err:
+        raise UserError(f"{outdir}: cannot write: {err.strerror or err}") from None
+    comment, _ = tuned_for_lines(tuned_for, source)
+    print(" ".join(comment))
+    print(f"wrote {len(paths)} files to {outdir}: antislip_smc.h, antislip_smc_gains.h, asmc_internal.h, "
+          "asmc_casadi.h, the two .c files and CMakeLists.txt (add_subdirectory); README: 'Use in your firmware'.")
 
 
 if __name__ == "__main__":

@@ -1,16 +1,58 @@
-"""Write a file atomically: readers see the old content or the new, never half of either."""
+"""Write a file atomically: readers see the old content or the new, never half of either.
+
+The file gets the mode a plain ``open(path, "w")`` would give it: ``0o666`` less the process
+umask (0644 with the usual umask 022). `tempfile.mkstemp` alone would leave every written file
+0600, and that mode travels with a ``cp`` into a firmware tree.
+"""
 import os
 import tempfile
+import threading
 from pathlib import Path
+
+_UMASK_LOCK = threading.Lock()
+
+
+def current_umask():
+    """The process umask, read without changing it where the OS allows.
+
+    Examples
+    --------
+    >>> 0 <= current_umask() <= 0o777
+    True
+    """
+    try:  # Linux: no window in which another thread sees a different umask
+        with open("/proc/self/status", encoding="ascii") as f:
+            for line in f:
+                if line.startswith("Umask:"):
+                    return int(line.split()[1], 8)
+    except (OSError, ValueError):
+        pass
+    with _UMASK_LOCK:
+        mask = os.umask(0o022)
+        os.umask(mask)
+    return mask
 
 
 def write_atomic(path, data):
-    """Write ``data`` (str or bytes) to ``path`` through a temporary file and ``os.replace``."""
+    """Write ``data`` (str or bytes) to ``path`` through a temporary file and ``os.replace``.
+
+    The new file's mode is ``0o666 & ~umask`` (see `current_umask`), as for any other file the
+    user creates.
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> p = pathlib.Path(tempfile.mkdtemp()) / "out.txt"
+    >>> write_atomic(p, "hello\\n")
+    >>> p.read_text()
+    'hello\\n'
+    """
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     mode = "wb" if isinstance(data, bytes) else "w"
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
     try:
+        os.fchmod(fd, 0o666 & ~current_umask())
         with os.fdopen(fd, mode, **({} if mode == "wb" else {"encoding": "utf-8", "newline": "\n"})) as f:
             f.write(data)
         os.replace(tmp, path)
@@ -18,3 +60,28 @@ def write_atomic(path, data):
         if os.path.exists(tmp):
             os.unlink(tmp)
         raise
+
+
+def check_writable(path):
+    """`derivations.cli.UserError` now, before minutes of work, if ``path`` could not be written later.
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> a_file = pathlib.Path(tempfile.mkdtemp()) / "gains.json"
+    >>> _ = a_file.write_text("{}")
+    >>> check_writable(a_file / "figures" / "plot.png")  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    derivations.cli.UserError: .../gains.json/figures/plot.png: cannot write there (.../gains.json is not a writable folder)
+    """
+    from derivations.cli import UserError  # noqa: PLC0415 (cli imports nothing from here)
+
+    path = Path(path)
+    if path.is_dir():
+        raise UserError(f"{path}: is a directory, expected a file to write")
+    parent = path.parent
+    while not parent.exists() and parent != parent.parent:
+        parent = parent.parent
+    if not parent.is_dir() or not os.access(parent, os.W_OK | os.X_OK):
+        raise UserError(f"{path}: cannot write there ({parent} is not a writable folder)")

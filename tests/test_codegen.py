@@ -150,8 +150,8 @@ def test_valid_gains_file_becomes_asmc_tuned_gains(tmp_path):
     path = tmp_path / "gains.json"
     path.write_text(gains_file.dumps(data))
     header = generate.sources(gains_path=path)["antislip_smc_gains.h"]
-    expected = ", ".join(f"ASMC_LITERAL({gains[n]!r})" for n in ("xi1", "xi2", "k1", "k2", "alpha", "beta", "c"))
-    assert f"#define ASMC_TUNED_GAINS {{{expected}}}" in header and str(path) in header
+    values = re.findall(r"\.(\w+) = ASMC_LITERAL\(([^)]+)\)", header.split("#define ASMC_TUNED_GAINS {")[1])
+    assert {n: float(v) for n, v in values} == gains and path.name in header
     data["gains"]["alpha"] = 0.5  # violates the paper's alpha > 1: the tuner's validator refuses it
     path.write_text(gains_file.dumps(data))
     with pytest.raises(UserError, match="alpha"):

@@ -6,7 +6,13 @@ Schema (the ``gains`` object is what `codegen` turns into ASMC_TUNED_GAINS)::
      "gains": {"xi1": .., "xi2": .., "k1": .., "k2": .., "alpha": .., "beta": .., "c": ..},
      "wheel_speed_limit_handling": "...", "singular_set_handling": "...",
      "solver": {...}, "scenario_set": [...], "heldout_set": [...], "weights": {...},
-     "settings": {...}, "scenarios": {...}, "heldout": {...}, "targets": {...}}
+     "settings": {...}, "scenarios": {...}, "heldout": {...}, "targets": {...},
+     "tuned_for": {"rates_hz": [..], "vehicles": [{"track_width": .., "wheel_radius": ..,
+                   "wheel_speed_limit": ..}], "scenarios": [{"name": .., "file": .., "rate_hz": ..,
+                   "vehicle": {..}}]}}
+
+``tuned_for`` (what codegen writes into the gains header: rate, vehicle, scenarios) is
+optional, so gains files from before it existed still validate.
 """
 import json
 import math
@@ -76,7 +82,83 @@ def validate_gains(data, where="gains.json"):
         entry = data["scenarios"].get(name) if isinstance(data["scenarios"], dict) else None
         if not isinstance(entry, dict) or "before" not in entry or "after" not in entry:
             raise UserError(f"{where}: scenarios.{name}: expected before and after metrics")
+    if "tuned_for" in data:
+        check_tuned_for(data["tuned_for"], where)
     return gains
+
+
+def tuned_for_record(scenarios, paths):
+    """The ``tuned_for`` entry: rate and vehicle of every tuning scenario, and their distinct values.
+
+    Parameters
+    ----------
+    scenarios : list of verify.sim.scenario.Scenario
+        The tuning set, in the order of ``paths``.
+    paths : list of str
+        Their files, as they should be recorded.
+
+    Examples
+    --------
+    >>> from verify.sim.scenario import parse_scenario
+    >>> s = parse_scenario({"name": "mine", "duration": 5.0, "trajectory": {"kind": "circle"},
+    ...                     "initial_pose": {"x": 0.0, "y": 1.0, "theta_deg": 0.0},
+    ...                     "controller": {"variant": "exact", "rate_hz": 50.0},
+    ...                     "vehicle": {"wheel_radius": 0.1, "track_width": 0.4, "wheel_speed_limit": 1.0}})
+    >>> r = tuned_for_record([s], ["mine.toml"])
+    >>> r["rates_hz"], r["vehicles"]
+    ([50.0], [{'track_width': 0.4, 'wheel_radius': 0.1, 'wheel_speed_limit': 1.0}])
+    """
+    entries, vehicles = [], []
+    for s, path in zip(scenarios, paths):
+        v = s.vehicle
+        vehicle = {"track_width": v.track_width, "wheel_radius": v.wheel_radius,
+                   "wheel_speed_limit": v.wheel_speed_limit}
+        entries.append({"name": s.name, "file": str(path), "rate_hz": s.controller.rate_hz, "vehicle": vehicle})
+        if vehicle not in vehicles:
+            vehicles.append(vehicle)
+    return {"rates_hz": sorted({e["rate_hz"] for e in entries}), "vehicles": vehicles, "scenarios": entries}
+
+
+def _positive(value):
+    if value == "inf":  # how `dumps` writes an unlimited wheel speed
+        return True
+    return isinstance(value, (int, float)) and not isinstance(value, bool) and value > 0
+
+
+def check_tuned_for(record, where="gains.json"):
+    """``record`` with ``"inf"`` read back as ``math.inf``, or `UserError` when it is malformed.
+
+    Examples
+    --------
+    >>> check_tuned_for({"rates_hz": [50.0], "vehicles": [], "scenarios": []})
+    Traceback (most recent call last):
+    ...
+    derivations.cli.UserError: gains.json: tuned_for: vehicles: expected a non-empty list of {track_width, wheel_radius, wheel_speed_limit} with values > 0
+    """
+    def bad(what):
+        return UserError(f"{where}: tuned_for: {what}")
+
+    if not isinstance(record, dict):
+        raise bad("expected an object")
+    rates, vehicles, entries = record.get("rates_hz"), record.get("vehicles"), record.get("scenarios")
+    if not isinstance(rates, list) or not rates or not all(_positive(r) for r in rates):
+        raise bad("rates_hz: expected a non-empty list of rates > 0")
+    keys = ("track_width", "wheel_radius", "wheel_speed_limit")
+    if not isinstance(vehicles, list) or not vehicles or not all(
+            isinstance(v, dict) and sorted(v) == sorted(keys) and all(_positive(v[k]) for k in keys) for v in vehicles):
+        raise bad(f"vehicles: expected a non-empty list of {{{', '.join(keys)}}} with values > 0")
+    if not isinstance(entries, list) or not entries or not all(
+            isinstance(e, dict) and isinstance(e.get("name"), str) for e in entries):
+        raise bad("scenarios: expected a non-empty list of {name, file, rate_hz, vehicle}")
+
+    def decode(value):
+        if isinstance(value, dict):
+            return {k: decode(v) for k, v in value.items()}
+        if isinstance(value, list):
+            return [decode(v) for v in value]
+        return math.inf if value == "inf" else value
+
+    return decode(record)
 
 
 def read_json(path):

@@ -432,8 +432,9 @@ def main(argv=None):
         "scenarios": {n: {"before": before[n], "after": after[n]} for n in before},
         "heldout": {n: {"before": h_before[n], "after": h_after[n]} for n in h_before},
         "targets": _targets(t_before, t_after),
+        "tuned_for": tuned_for_record(tune_full, [_rel(p) for p in tune_paths]),
     }
-    from tuning.gains_file import dumps, validate_gains
+    from tuning.gains_file import dumps, tuned_for_record, validate_gains
 
     validate_gains(result, where=str(out))
     text = dumps(result)

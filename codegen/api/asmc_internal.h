@@ -6,7 +6,13 @@
 #include <math.h>
 #include "antislip_smc.h"
 
-#define ASMC_R(x) ASMC_LITERAL(x)
+/* Literals of CasADi's code: always floating (they have a '.' or an exponent), so the f
+ * suffix rounds them once, straight from decimal to float. */
+#ifdef ASMC_SINGLE
+#define ASMC_R(x) x##f
+#else
+#define ASMC_R(x) x
+#endif
 #ifdef ASMC_SINGLE
 #define ASMC_SIN(x) sinf(x)
 #define ASMC_COS(x) cosf(x)

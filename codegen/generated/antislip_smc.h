@@ -27,13 +27,15 @@
 extern "C" {
 #endif
 
+/* ASMC_LITERAL(x): the number x as an asmc_real constant, for integer and floating literals
+ * alike (ASMC_LITERAL(1), ASMC_LITERAL(0.3)) and in static initialisers. The cast is folded
+ * at compile time: under -DASMC_SINGLE no double arithmetic is left in the object code. */
 #ifdef ASMC_SINGLE
 typedef float asmc_real;
-#define ASMC_LITERAL(x) x##f
 #else
 typedef double asmc_real;
-#define ASMC_LITERAL(x) x
 #endif
+#define ASMC_LITERAL(x) ((asmc_real)(x))
 
 /* Below this 1 + c*X_e the law is called singular: omega divides by it (Eq. 25 solved
  * exactly), and from 1 + c*X_e < 0 the loop would have to cross 1 + c*X_e = 0. Double: 1e-6, the threshold of the Python simulation (verify.sim.simulate). Float:

@@ -15,8 +15,23 @@
 #define ANTISLIP_SMC_GAINS_H
 #include "antislip_smc.h"
 
+/* Tuned for 100 Hz; vehicle wheel radius 0.3 m, track width 1 m, wheel surface-speed limit
+ * 2.5 m/s; 7 scenario(s): circle_longitudinal, circle_noslip, circle_sigma5deg,
+ * circle_sigma5deg_est70, circle_sigma5deg_noisy, circle_sigma_sine, figure8_sigma_step.
+ * Gains tuned for one rate and vehicle are not valid for another: re-tune when either
+ * changes. */
+#define ASMC_TUNED_RATE_HZ ASMC_LITERAL(100.0)  /* call asmc_control at this rate */
+#define ASMC_TUNED_VEHICLE {.wheel_radius = ASMC_LITERAL(0.3), .track_width = ASMC_LITERAL(1.0), .wheel_speed_limit = ASMC_LITERAL(2.5)}
+#define ASMC_TUNED_SCENARIOS "circle_longitudinal, circle_noslip, circle_sigma5deg, circle_sigma5deg_est70, circle_sigma5deg_noisy, circle_sigma_sine, figure8_sigma_step"
 #define ASMC_TUNED_GAINS_SHA256 "699d2915145397992cdc2873558dc8d6698e120946d99afc3c0ada5077f69dff"
-/* Order: xi1, xi2, k1, k2, alpha, beta, c.  static const asmc_gains g = ASMC_TUNED_GAINS; */
-#define ASMC_TUNED_GAINS {ASMC_LITERAL(99.996865), ASMC_LITERAL(0.010085432), ASMC_LITERAL(19.222261), ASMC_LITERAL(11.574023), ASMC_LITERAL(1.0010248), ASMC_LITERAL(0.0010014822), ASMC_LITERAL(2.9361891)}
+/* static const asmc_gains g = ASMC_TUNED_GAINS; */
+#define ASMC_TUNED_GAINS { \
+    .xi1 = ASMC_LITERAL(99.996865), \
+    .xi2 = ASMC_LITERAL(0.010085432), \
+    .k1 = ASMC_LITERAL(19.222261), \
+    .k2 = ASMC_LITERAL(11.574023), \
+    .alpha = ASMC_LITERAL(1.0010248), \
+    .beta = ASMC_LITERAL(0.0010014822), \
+    .c = ASMC_LITERAL(2.9361891)}
 
 #endif /* ANTISLIP_SMC_GAINS_H */
