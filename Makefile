@@ -6,9 +6,15 @@ PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed-stamp
 
 .PHONY: all demo test verify derive reproduce tune tune-quick identify codegen sil bench \
-        test-update system-deps clean help
+        test-update system-deps clean help setup
+
+# `make` alone: create .venv (pinned packages, first time only) and say how to enter it.
+setup: $(STAMP)
+	@echo "environment ready: in each new shell, run  source .venv/bin/activate  before the python commands"
+	@$(MAKE) --no-print-directory help
 
 help:
+	@echo "make           - create .venv (the pinned Python packages); then: source .venv/bin/activate"
 	@echo "make demo      - the main job end to end (derive, reproduce, tune --quick, identify, codegen, SIL)"
 	@echo "make test      - the test suite (fast sample of the long checks)"
 	@echo "make verify    - the full verification (all long checks, sanitizers, QEMU)"

@@ -12,7 +12,6 @@ controller.
 beside the estimate.
 """
 import argparse
-import csv
 import math
 import sys
 from pathlib import Path
@@ -21,51 +20,11 @@ import numpy as np
 
 from derivations.atomic_write import write_atomic
 from derivations.cli import UserError, run
+from verify.sim.run_log import read_log, write_log
 
 ROOT = Path(__file__).resolve().parent.parent
 DEFAULT_TEMPLATE = ROOT / "tuning" / "scenarios" / "targets" / "paper_circle_noslip.toml"
 EXAMPLE_DIR = ROOT / "build" / "identify_example"
-COLUMNS = {"t": ("t", "time"), "x": ("x",), "y": ("y",), "theta": ("theta", "θ", "th"),
-           "omega_L": ("omega_L", "ω_L", "w_L", "wl"), "omega_R": ("omega_R", "ω_R", "w_R", "wr")}
-
-
-def read_log(path):
-    """Columns of a log CSV as float arrays; `UserError` naming the file, row or column."""
-    path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8-sig")
-    except OSError as err:
-        raise UserError(f"{path}: cannot read: {err.strerror or err}") from None
-    except UnicodeDecodeError:
-        raise UserError(f"{path}: not UTF-8 text") from None
-    rows = list(csv.reader(line for line in text.splitlines() if line.strip() and not line.startswith("#")))
-    if not rows:
-        raise UserError(f"{path}: empty log")
-    header = [h.strip() for h in rows[0]]
-    index = {}
-    for name, aliases in COLUMNS.items():
-        found = [i for i, h in enumerate(header) if h in aliases]
-        if not found:
-            raise UserError(f"{path}: column {name!r} missing (header: {', '.join(header)})")
-        index[name] = found[0]
-    data = {name: np.empty(len(rows) - 1) for name in COLUMNS}
-    for r, row in enumerate(rows[1:], start=2):
-        if len(row) != len(header):
-            raise UserError(f"{path}: line {r}: {len(row)} fields, header has {len(header)}")
-        for name, i in index.items():
-            try:
-                value = float(row[i])
-            except ValueError:
-                raise UserError(f"{path}: line {r}, column {name}: not a number: {row[i]!r}") from None
-            if not math.isfinite(value):
-                raise UserError(f"{path}: line {r}, column {name}: {row[i].strip()} is not a finite number")
-            data[name][r - 2] = value
-    if len(rows) - 1 < 20:
-        raise UserError(f"{path}: only {len(rows) - 1} samples; need at least 20")
-    bad = np.flatnonzero(np.diff(data["t"]) <= 0)
-    if bad.size:
-        raise UserError(f"{path}: line {bad[0] + 3}, column t: time not strictly increasing")
-    return data
 
 
 def _write(path, text):
@@ -73,13 +32,6 @@ def _write(path, text):
         write_atomic(path, text)
     except OSError as err:
         raise UserError(f"{path}: cannot write: {err.strerror or err}") from None
-
-
-def write_log(path, t, x, y, theta, w_left, w_right):
-    """A log CSV in the format `read_log` reads (repr floats: lossless)."""
-    lines = ["t,x,y,theta,omega_L,omega_R"]
-    lines += [",".join(repr(float(v)) for v in row) for row in zip(t, x, y, theta, w_left, w_right)]
-    _write(path, "\n".join(lines) + "\n")
 
 
 def scenario_text(identification, template, name):
