@@ -18,6 +18,7 @@
 Output is deterministic: CasADi's version banner is replaced by ours, which carries SHA-256
 hashes of the law expressions and of the gains.
 """
+import argparse
 import hashlib
 import json
 import re
@@ -30,7 +31,7 @@ import casadi as ca
 import sympy as sp
 
 from derivations.atomic_write import write_atomic
-from derivations.cli import UserError, run
+from derivations.cli import UserError, parse_args, run
 from derivations.control_law import VARIANTS, control_law
 from derivations.gains import DEFAULT_GAINS, Gains
 from derivations.kinematics import body_to_wheel
@@ -38,6 +39,7 @@ from derivations.numeric import pose_law_expressions
 from derivations.reaching_law import REACHING_LAWS
 from derivations.symbols import GAIN_NAMES, R_c, b_w, i_L, i_R, omega_p, v_p
 from derivations.to_casadi import control_casadi, lambdify_casadi
+from tuning.gains_file import load_gains, require_law
 
 ROOT = Path(__file__).resolve().parents[1]
 API = Path(__file__).resolve().parent / "api"
@@ -80,21 +82,10 @@ def gains_hash(gains):
 
 
 def _validate_gains_file(path):
-    """Gains from a gains file: the tuning helper's validator when present, else minimal checks."""
-    try:
-        data = json.loads(Path(path).read_text(encoding="utf-8"))
-    except OSError as err:
-        raise UserError(f"{path}: cannot read: {err.strerror or err}") from None
-    except (UnicodeDecodeError, json.JSONDecodeError) as err:
-        raise UserError(f"{path}: not valid JSON: {err}") from None
-    try:
-        from tuning.gains_file import validate_gains  # noqa: PLC0415 (the tuner's schema)
-    except ImportError:
-        validate_gains = None
-    if validate_gains is not None:
-        return validate_gains(data, where=str(path))
-    table = data.get("gains") if isinstance(data, dict) else None
-    return Gains.from_mapping(table, where=f"{path}: gains").check(where=f"{path}: gains")
+    """Gains from a gains file, refused unless tuned for the law this C code implements (and its hash)."""
+    data, gains = load_gains(path)
+    require_law(data, VARIANT, REACHING, where=str(path))
+    return gains
 
 
 def load_tuned_gains(path=GAINS_JSON):
@@ -223,10 +214,13 @@ def sources(gains_path=GAINS_JSON):
     return dict(sorted(files.items()))
 
 
-def generate(outdir=DEFAULT_OUT):
-    """Write every file of codegen/generated/ into ``outdir``; returns the paths written."""
+def generate(outdir=DEFAULT_OUT, gains_path=GAINS_JSON):
+    """Write every file of codegen/generated/ into ``outdir``; returns the paths written.
+
+    Every file is computed (and the gains validated) before the first one is written.
+    """
     outdir = Path(outdir)
-    files = sources()
+    files = sources(gains_path)
     for name, text in files.items():
         write_atomic(outdir / name, text)
     return [outdir / name for name in files]
@@ -234,10 +228,10 @@ def generate(outdir=DEFAULT_OUT):
 
 def main(argv=None):
     """``python -m codegen [OUTDIR]``: regenerate the C code (default codegen/generated/)."""
-    argv = sys.argv[1:] if argv is None else argv
-    if len(argv) > 1 or any(a.startswith("-") for a in argv):
-        raise UserError("usage: python -m codegen [OUTDIR]")
-    outdir = Path(argv[0]) if argv else DEFAULT_OUT
+    parser = argparse.ArgumentParser(prog="python -m codegen", description=__doc__.splitlines()[0])
+    parser.add_argument("outdir", nargs="?", type=Path, default=DEFAULT_OUT,
+                        help="where to write the C files (default codegen/generated/)")
+    outdir = parse_args(parser, argv).outdir
     print(f"generating C from derivations ({VARIANT} law, {REACHING} reaching) ...", flush=True)
     paths = generate(outdir)
     gains, source = load_tuned_gains()

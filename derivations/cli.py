@@ -17,3 +17,25 @@ def run(main, argv=None):
         print("error: interrupted", file=sys.stderr)
         return 130
     return 0 if code is None else code
+
+
+def parse_args(parser, argv=None):
+    """``parser.parse_args(argv)`` with argparse's usage errors turned into one `UserError` line.
+
+    ``--help`` still prints the help and exits 0.
+
+    Examples
+    --------
+    >>> import argparse
+    >>> p = argparse.ArgumentParser(prog="demo")
+    >>> _ = p.add_argument("--n", type=int)
+    >>> parse_args(p, ["--n", "x"])
+    Traceback (most recent call last):
+    ...
+    derivations.cli.UserError: argument --n: invalid int value: 'x' (see demo --help)
+    """
+    def fail(message):
+        raise UserError(f"{message} (see {parser.prog} --help)")
+
+    parser.error = fail
+    return parser.parse_args(argv)

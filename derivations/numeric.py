@@ -2,6 +2,7 @@
 
 All functions broadcast over arrays, so a batch of states is one call.
 """
+import hashlib
 from functools import lru_cache
 
 import numpy as np
@@ -31,6 +32,22 @@ def pose_law_expressions(variant, reaching):
     """(v, omega, omega_denominator) of a law in pose coordinates, theta_e wrapped."""
     law = control_law(variant, reaching)
     return tuple(in_pose_coordinates(e, law.frame_slip) for e in (law.v, law.omega, law.omega_denominator))
+
+
+@lru_cache(maxsize=None)
+def law_sha256(variant, reaching):
+    """SHA-256 (hex) of a law's expressions in pose coordinates: what a set of gains was tuned for.
+
+    A gains file records it; code generation refuses gains whose law no longer has this hash
+    (the derivation changed since tuning), so firmware never ships gains tuned for another law.
+
+    Examples
+    --------
+    >>> law_sha256("exact", "tanh") == law_sha256("exact", "tanh") != law_sha256("exact", "sgn")
+    True
+    """
+    text = "\n".join(sp.srepr(e) for e in pose_law_expressions(variant, reaching))
+    return hashlib.sha256(text.encode()).hexdigest()
 
 
 @lru_cache(maxsize=None)

@@ -10,9 +10,11 @@ import pytest
 from codegen import cbuild, generate
 from derivations.cli import UserError
 from derivations.gains import DEFAULT_GAINS
+from derivations.numeric import law_sha256
 from tests.conftest import require_tool
 
 GEN = cbuild.GENERATED
+GAINS_JSON = generate.GAINS_JSON
 
 
 def _generated_text():
@@ -143,7 +145,8 @@ def test_error_codes_in_c(tmp_path, precision):
 def test_valid_gains_file_becomes_asmc_tuned_gains(tmp_path):
     gains_file = pytest.importorskip("tuning.gains_file")
     gains = {"xi1": 1.25, "xi2": 2.5, "k1": 0.75, "k2": 4.0, "alpha": 1.2, "beta": 0.3, "c": 1.5}
-    data = {"law": "exact", "reaching": "tanh", "gains": gains, "solver": {"status": "Solve_Succeeded"},
+    data = {"law": "exact", "reaching": "tanh", "law_sha256": law_sha256("exact", "tanh"), "gains": gains,
+            "solver": {"status": "Solve_Succeeded"},
             "scenario_set": ["a"], "heldout_set": [], "weights": {}, "settings": {},
             "scenarios": {"a": {"before": {}, "after": {}}}, "heldout": {},
             "wheel_speed_limit_handling": "scaled", "singular_set_handling": "stop"}
@@ -169,3 +172,34 @@ def test_readme_firmware_example_compiles(tmp_path, precision):
     src = tmp_path / "example.c"
     src.write_text(stubs + code)
     cbuild.compile_c([src], tmp_path / "example.o", precision, extra=["-c"])
+
+
+def _committed_gains_relabelled(tmp_path, **changes):
+    data = json.loads((GAINS_JSON).read_text(encoding="utf-8"))
+    data.update(changes)
+    path = tmp_path / "gains.json"
+    path.write_text(json.dumps(data))
+    return path
+
+
+@pytest.mark.parametrize("changes, message", [
+    ({"law": "paper_fixed", "reaching": "sgn", "law_sha256": law_sha256("paper_fixed", "sgn")},
+     "tuned for the paper_fixed/sgn law, but this code implements exact/tanh"),
+    ({"reaching": "sgn", "law_sha256": law_sha256("exact", "sgn")}, "tuned for the exact/sgn law"),
+    ({"law_sha256": "0" * 64}, "law_sha256: the gains were tuned for other expressions"),
+    ({"law": "paper_fixed", "reaching": "sgn"}, "law_sha256"),  # relabelled without re-tuning
+])
+def test_codegen_refuses_gains_tuned_for_another_law_and_writes_nothing(tmp_path, changes, message):
+    path = _committed_gains_relabelled(tmp_path, **changes)
+    with pytest.raises(UserError, match=message):
+        generate.load_tuned_gains(path)
+    out = tmp_path / "out"
+    with pytest.raises(UserError, match=message):
+        generate.generate(out, gains_path=path)
+    assert not out.exists()
+
+
+def test_committed_gains_carry_the_hash_of_the_law_they_were_tuned_for():
+    data = json.loads(GAINS_JSON.read_text(encoding="utf-8"))
+    assert (data["law"], data["reaching"]) == (generate.VARIANT, generate.REACHING)
+    assert data["law_sha256"] == law_sha256(data["law"], data["reaching"])

@@ -12,6 +12,7 @@ import pytest
 from derivations import numeric
 from derivations.cli import UserError
 from derivations.gains import Gains
+from derivations.numeric import law_sha256
 from tuning import optimize
 from tuning.closed_loop import Smoothing, law_function
 from tuning.gains_file import dumps, load_gains, validate_gains
@@ -98,7 +99,8 @@ def test_optimiser_improves_a_poor_start_and_respects_the_constraints(tmp_path):
 
 
 def test_gains_validator_rejects_what_codegen_could_not_use():
-    good = {"law": "exact", "reaching": "tanh", "gains": dict(POOR), "solver": {"status": "Solve_Succeeded"},
+    good = {"law": "exact", "reaching": "tanh", "law_sha256": law_sha256("exact", "tanh"), "gains": dict(POOR),
+            "solver": {"status": "Solve_Succeeded"},
             "scenario_set": ["a"], "heldout_set": [], "weights": {}, "settings": {},
             "scenarios": {"a": {"before": {}, "after": {}}}, "heldout": {},
             "wheel_speed_limit_handling": "x", "singular_set_handling": "y"}
@@ -109,6 +111,7 @@ def test_gains_validator_rejects_what_codegen_could_not_use():
         ({"gains": {**POOR, "k3": 1.0}}, "gains"),
         ({"law": "nonsense"}, "law"),
         ({"solver": {}}, "solver"),
+        ({"law_sha256": law_sha256("exact", "sgn")}, "law_sha256"),
     ]
     for change, word in bad_cases:
         with pytest.raises(UserError, match=word):

@@ -2,7 +2,7 @@
 
 Schema (the ``gains`` object is what `codegen` turns into ASMC_TUNED_GAINS)::
 
-    {"law": "<variant>", "reaching": "<reaching law>",
+    {"law": "<variant>", "reaching": "<reaching law>", "law_sha256": "<derivations.numeric.law_sha256>",
      "gains": {"xi1": .., "xi2": .., "k1": .., "k2": .., "alpha": .., "beta": .., "c": ..},
      "wheel_speed_limit_handling": "...", "singular_set_handling": "...",
      "solver": {...}, "scenario_set": [...], "heldout_set": [...], "weights": {...},
@@ -10,15 +10,16 @@ Schema (the ``gains`` object is what `codegen` turns into ASMC_TUNED_GAINS)::
 """
 import json
 import math
-from pathlib import Path
 
 from derivations.cli import UserError
+from derivations.files import read_json
 from derivations.control_law import VARIANTS
 from derivations.gains import Gains
+from derivations.numeric import law_sha256
 from derivations.reaching_law import REACHING_LAWS
 from derivations.symbols import GAIN_NAMES
 
-REQUIRED = ("law", "reaching", "gains", "solver", "scenario_set", "heldout_set", "weights", "settings",
+REQUIRED = ("law", "reaching", "law_sha256", "gains", "solver", "scenario_set", "heldout_set", "weights", "settings",
             "scenarios", "heldout", "wheel_speed_limit_handling", "singular_set_handling")
 SIGNIFICANT = 8
 """Significant digits written for every float (enough to reproduce the runs, stable across runs)."""
@@ -61,6 +62,11 @@ def validate_gains(data, where="gains.json"):
         raise UserError(f"{where}: law: unknown variant {data['law']!r}")
     if data["reaching"] not in REACHING_LAWS:
         raise UserError(f"{where}: reaching: unknown reaching law {data['reaching']!r}")
+    expected = law_sha256(data["law"], data["reaching"])
+    if data["law_sha256"] != expected:
+        raise UserError(f"{where}: law_sha256: the gains were tuned for other expressions of {data['law']}/"
+                        f"{data['reaching']} than derivations/ now gives ({str(data['law_sha256'])[:12]}... "
+                        f"against {expected[:12]}...): re-tune")
     if not isinstance(data["gains"], dict) or sorted(data["gains"]) != sorted(GAIN_NAMES):
         raise UserError(f"{where}: gains: expected exactly the keys {list(GAIN_NAMES)}")
     gains = Gains.from_mapping(data["gains"], where=f"{where}: gains").check(f"{where}: gains")
@@ -79,15 +85,20 @@ def validate_gains(data, where="gains.json"):
     return gains
 
 
-def read_json(path):
-    """Parse a JSON file; `UserError` naming the file when it cannot be read or parsed."""
-    path = Path(path)
-    try:
-        return json.loads(path.read_text(encoding="utf-8"))
-    except OSError as err:
-        raise UserError(f"{path}: cannot read: {err.strerror or err}") from None
-    except (UnicodeDecodeError, json.JSONDecodeError) as err:
-        raise UserError(f"{path}: not valid JSON: {err}") from None
+def require_law(data, variant, reaching, where="gains.json"):
+    """`UserError` unless a validated gains file was tuned for ``variant``/``reaching``.
+
+    Examples
+    --------
+    >>> require_law({"law": "paper_fixed", "reaching": "sgn"}, "exact", "tanh")
+    Traceback (most recent call last):
+    ...
+    derivations.cli.UserError: gains.json: tuned for the paper_fixed/sgn law, but this code implements exact/tanh: re-tune with `python tuning/optimize.py --variant exact --reaching tanh`
+    """
+    if (data["law"], data["reaching"]) != (variant, reaching):
+        raise UserError(f"{where}: tuned for the {data['law']}/{data['reaching']} law, but this code implements "
+                        f"{variant}/{reaching}: re-tune with `python tuning/optimize.py --variant {variant} "
+                        f"--reaching {reaching}`")
 
 
 def load_gains(path):

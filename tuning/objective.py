@@ -13,13 +13,13 @@ and would not care about a centimetre of steady-state error. `exact_costs` evalu
 unsmoothed law simulated by `verify.sim.simulate`.
 """
 import math
-import tomllib
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
 import numpy as np
 
 from derivations.cli import UserError
+from derivations.files import read_toml
 from verify.sim.slip_profiles import ProfileBatch
 from verify.sim.simulate import _estimate_coefficients  # the one definition of what the controller believes
 
@@ -67,12 +67,7 @@ class Weights:
 def load_weights(path):
     """Weights from a TOML file with a ``[weights]`` table (or top-level keys)."""
     path = Path(path)
-    try:
-        data = tomllib.loads(path.read_text(encoding="utf-8"))
-    except OSError as err:
-        raise UserError(f"{path}: cannot read: {err.strerror or err}") from None
-    except (UnicodeDecodeError, tomllib.TOMLDecodeError) as err:
-        raise UserError(f"{path}: malformed TOML: {err}") from None
+    data = read_toml(path)
     try:
         return Weights.from_mapping(data.get("weights", data))
     except UserError as err:

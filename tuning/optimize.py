@@ -29,6 +29,7 @@ from derivations.atomic_write import write_atomic
 from derivations.cli import UserError, run
 from derivations.control_law import VARIANTS, check_variant
 from derivations.gains import DEFAULT_GAINS, Gains
+from derivations.numeric import law_sha256
 from derivations.reaching_law import REACHING_LAWS, check_reaching
 from derivations.symbols import GAIN_NAMES
 
@@ -120,7 +121,8 @@ def start_points(first, count, seed, lower, upper):
 
 def _load_start(path):
     """Starting gains: a full gains.json, or a bare table of the seven gains."""
-    from tuning.gains_file import read_json, validate_gains
+    from derivations.files import read_json
+    from tuning.gains_file import validate_gains
 
     data = read_json(path)
     if isinstance(data, dict) and "law" in data:
@@ -402,6 +404,7 @@ def main(argv=None):
     result = {
         "law": args.variant,
         "reaching": args.reaching,
+        "law_sha256": law_sha256(args.variant, args.reaching),
         "gains": tuned.as_dict(),
         "start_gains": first.as_dict(),
         "wheel_speed_limit_handling": WHEEL_LIMIT_HANDLING,

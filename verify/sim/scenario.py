@@ -6,11 +6,11 @@ estimate of it, vehicle and integration settings. See ``verify/sim/scenarios/*.t
 """
 import json
 import math
-import tomllib
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 from derivations.cli import UserError
+from derivations.files import read_toml
 from derivations.control_law import VARIANTS
 from derivations.gains import DEFAULT_GAINS, Gains
 from derivations.reaching_law import REACHING_LAWS
@@ -211,16 +211,7 @@ def load_scenario(path):
         ``<file>: <field>: <what>`` for unreadable, malformed or invalid files.
     """
     path = Path(path)
-    try:
-        text = path.read_bytes().decode("utf-8")
-    except OSError as err:
-        raise UserError(f"{path}: cannot read: {err.strerror or err}") from None
-    except UnicodeDecodeError:
-        raise UserError(f"{path}: encoding: not UTF-8 text") from None
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as err:
-        raise UserError(f"{path}: syntax: malformed TOML: {err}") from None
+    data = read_toml(path)
     try:
         return parse_scenario(data)
     except UserError as err:
