@@ -3,6 +3,7 @@ import math
 from dataclasses import asdict, dataclass, fields
 
 from .cli import UserError
+from .validate import table_number
 from .symbols import GAIN_NAMES
 
 
@@ -27,13 +28,8 @@ class Gains:
         extra = sorted(set(values) - set(GAIN_NAMES))
         if missing or extra:
             raise UserError(f"{where}: missing gains {missing}" if missing else f"{where}: unknown gains {extra}")
-        out = {}
-        for name in GAIN_NAMES:
-            value = values[name]
-            if isinstance(value, bool) or not isinstance(value, (int, float)):
-                raise UserError(f"{where}.{name}: expected a number, got {value!r}")
-            out[name] = float(value)
-        return cls(**out)
+        # Finiteness and the paper's constraints are `check`'s job: here only "is it a number".
+        return cls(**{name: table_number(values, name, where, finite=False) for name in GAIN_NAMES})
 
     def as_dict(self):
         return asdict(self)

@@ -29,7 +29,8 @@ def _bound_text(low, high, low_open, high_open):
     return " and ".join(parts)
 
 
-def problem(value, *, low=None, high=None, low_open=False, high_open=False, finite=True, integer=False):
+def problem(value, *, low=None, high=None, low_open=False, high_open=False, finite=True, integer=False,
+            nonzero=False):
     """What is wrong with ``value`` as a number under these rules (a phrase), or None."""
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         return f"expected {'an integer' if integer else 'a number'}, got {value!r}"
@@ -41,6 +42,8 @@ def problem(value, *, low=None, high=None, low_open=False, high_open=False, fini
     too_high = high is not None and (value >= high if high_open else value > high)
     if too_low or too_high:
         return f"must be {_bound_text(low, high, low_open, high_open)}, got {value!r}"
+    if nonzero and value == 0:
+        return "must not be 0"
     return None
 
 
@@ -55,7 +58,7 @@ def number(value, where, **rules):
         The field's name as the user knows it (``file: table.key`` or ``--option``).
     **rules
         ``low``, ``high`` (bounds), ``low_open``, ``high_open`` (strict bounds), ``finite``
-        (default True: refuse +-inf), ``integer``.
+        (default True: refuse +-inf), ``integer``, ``nonzero``.
     """
     what = problem(value, **rules)
     if what is not None:
@@ -63,7 +66,7 @@ def number(value, where, **rules):
     return int(value) if rules.get("integer") else float(value)
 
 
-def field(table, key, where, default=None, **rules):
+def table_number(table, key, where, default=None, **rules):
     """``table[key]`` checked by `number`; ``default`` when absent (`UserError` if no default)."""
     name = f"{where}.{key}" if where else key
     if key not in table:

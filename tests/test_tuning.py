@@ -136,7 +136,7 @@ def _cli(*args):
     (["--gain-min", "5", "--gain-max", "1"], "infeasible bounds --gain-min"),
     (["--variant", "nonsense"], "unknown law variant"),
     (["--weights", "no/such/weights.toml"], "cannot read"),
-    (["--w-effort", "-1"], "--w-*.effort: expected a finite number >= 0"),
+    (["--w-effort", "-1"], "--w-*.effort: must be >= 0"),
     (["--figures", "{tmp}/gains.json/figures"], "cannot write there"),  # parent is a file
 ])
 def test_bad_input_is_one_line_and_leaves_gains_untouched(tmp_path, args, message):

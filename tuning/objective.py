@@ -20,6 +20,7 @@ import numpy as np
 
 from derivations.cli import UserError
 from derivations.files import read_toml
+from derivations.validate import table_number
 from verify.sim.slip_profiles import ProfileBatch
 from verify.sim.simulate import _estimate_coefficients  # the one definition of what the controller believes
 
@@ -55,12 +56,7 @@ class Weights:
         extra = sorted(set(values) - set(COMPONENTS))
         if extra:
             raise UserError(f"{where}.{extra[0]}: unknown weight (allowed: {', '.join(COMPONENTS)})")
-        out = {}
-        for name, value in values.items():
-            if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) \
-                    or value < 0:
-                raise UserError(f"{where}.{name}: expected a finite number >= 0, got {value!r}")
-            out[name] = float(value)
+        out = {name: table_number(values, name, where, low=0.0) for name in values}
         return cls(**{**asdict(cls()), **out})
 
 

@@ -5,12 +5,12 @@
 with (x_e, y_e, theta_e) the reference pose in the robot frame (the paper's Eq. 12). It is
 not one of the paper's laws, so it is written here once, by hand, and knows nothing of slip.
 """
-import math
 from dataclasses import asdict, dataclass
 
 import numpy as np
 
 from derivations.cli import UserError
+from derivations.validate import table_number
 
 
 @dataclass(frozen=True)
@@ -31,11 +31,7 @@ class KanayamaGains:
             raise UserError(f"{where}.{extra[0]}: unknown Kanayama gain (kx, ky, ktheta)")
         out = {}
         for name, default in asdict(cls()).items():
-            value = values.get(name, default)
-            if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) \
-                    or value <= 0:
-                raise UserError(f"{where}.{name}: expected a number > 0, got {value!r}")
-            out[name] = float(value)
+            out[name] = table_number(values, name, where, default, low=0.0, low_open=True)
         return cls(**out)
 
     def as_dict(self):

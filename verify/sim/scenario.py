@@ -11,6 +11,7 @@ from pathlib import Path
 
 from derivations.cli import UserError
 from derivations.files import read_toml
+from derivations.validate import table_number
 from derivations.control_law import VARIANTS
 from derivations.gains import DEFAULT_GAINS, Gains
 from derivations.reaching_law import REACHING_LAWS
@@ -110,22 +111,12 @@ def _keys(table, allowed, where):
 
 
 def _num(table, key, where, default=None, *, positive=False, nonneg=False, allow_inf=False):
-    name = f"{where}.{key}" if where else key
-    if key not in table:
-        if default is None:
-            raise UserError(f"{name}: missing")
-        return float(default)
-    value = table[key]
-    if allow_inf and value == "inf":
+    """A number field of the scenario (`derivations.validate.field`); TOML has no inf, so "inf" stands for it."""
+    if allow_inf and table.get(key) == "inf":
         return math.inf
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or math.isnan(value):
-        raise UserError(f"{name}: expected a number, got {value!r}")
-    if math.isinf(value) and not allow_inf:
-        raise UserError(f"{name}: must be finite, got {value!r}")
-    if positive and not value > 0:
-        raise UserError(f"{name}: must be > 0, got {value!r}")
-    if nonneg and value < 0:
-        raise UserError(f"{name}: must be >= 0, got {value!r}")
+    low = 0.0 if positive or nonneg else None
+    value = table_number(table, key, where, None if default is None else float(default), low=low, low_open=positive,
+                  finite=not allow_inf)
     return float(value)
 
 

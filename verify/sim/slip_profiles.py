@@ -16,6 +16,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from derivations.cli import UserError
+from derivations.validate import table_number
 
 PROFILE_KINDS = {
     "constant": "value",
@@ -88,17 +89,10 @@ def parse_profile(table, where, allow_deg=False):
             if key in _OPTIONAL:
                 continue
             raise UserError(f"{where}.{key}: missing for a {kind} profile ({PROFILE_KINDS[kind]})")
-        value = table[key]
         if key == "seed":
-            if isinstance(value, bool) or not isinstance(value, int) or value < 0:
-                raise UserError(f"{where}.seed: expected a non-negative integer, got {value!r}")
-            params[key] = value
+            params[key] = table_number(table, key, where, integer=True, low=0)
             continue
-        if isinstance(value, bool) or not isinstance(value, (int, float)) or math.isnan(value):
-            raise UserError(f"{where}.{key}: expected a number, got {value!r}")
-        if key not in ("min", "max") and not math.isfinite(value):
-            raise UserError(f"{where}.{key}: must be finite, got {value!r}")
-        params[key] = float(value)
+        params[key] = table_number(table, key, where, finite=key not in ("min", "max"))
     if kind == "sinusoid" and params["period"] <= 0:
         raise UserError(f"{where}.period: must be > 0, got {params['period']!r}")
     if kind == "step" and params["time"] < 0:

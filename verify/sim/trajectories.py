@@ -10,6 +10,7 @@ import numpy as np
 from scipy.interpolate import CubicSpline
 
 from derivations.cli import UserError
+from derivations.validate import table_number
 
 TRAJECTORY_KINDS = {
     "circle": "X_d = R sin(w t), Y_d = R cos(w t): the paper's circle at R = w = 1 (clockwise)",
@@ -114,14 +115,7 @@ class Waypoints(Trajectory):
 
 
 def _number(table, key, default, where, positive=False, nonzero=False):
-    value = table.get(key, default)
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-        raise UserError(f"{where}.{key}: expected a finite number, got {value!r}")
-    if positive and value <= 0:
-        raise UserError(f"{where}.{key}: must be > 0, got {value!r}")
-    if nonzero and value == 0:
-        raise UserError(f"{where}.{key}: must not be 0")
-    return float(value)
+    return table_number(table, key, where, float(default), low=0.0 if positive else None, low_open=positive, nonzero=nonzero)
 
 
 def _check_keys(table, allowed, where):
