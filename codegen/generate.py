@@ -36,14 +36,15 @@ import casadi as ca
 import sympy as sp
 
 from derivations.atomic_write import check_writable, write_atomic
-from derivations.cli import UserError, run
+from derivations.cli import UserError, parse_args, run
 from derivations.control_law import VARIANTS, control_law
-from derivations.gains import DEFAULT_GAINS, Gains
+from derivations.gains import DEFAULT_GAINS
 from derivations.kinematics import body_to_wheel
 from derivations.numeric import pose_law_expressions
 from derivations.reaching_law import REACHING_LAWS
 from derivations.symbols import GAIN_NAMES, R_c, b_w, i_L, i_R, omega_p, v_p
 from derivations.to_casadi import control_casadi, lambdify_casadi
+from tuning.gains_file import check_tuned_for, load_gains, require_law
 
 ROOT = Path(__file__).resolve().parents[1]
 API = Path(__file__).resolve().parent / "api"
@@ -86,10 +87,9 @@ def gains_hash(gains):
 
 
 def _validate_gains_file(path):
-    """(Gains, parsed file) of a gains file, checked by the tuner's validator (`tuning.gains_file`)."""
-    from tuning.gains_file import load_gains  # noqa: PLC0415 (the tuner's schema; codegen sits below it)
-
+    """(Gains, parsed file) of a gains file, refused unless tuned for the law this C code implements (and its hash)."""
     data, gains = load_gains(path)
+    require_law(data, VARIANT, REACHING, where=str(path))
     return gains, data
 
 
@@ -111,8 +111,6 @@ def load_gains_record(path=GAINS_JSON):
                                "(run `make tune`, then `make codegen`)"), None
     gains, data = _validate_gains_file(path)
     source = "tuning/gains.json" if path.resolve() == GAINS_JSON.resolve() else path.name
-    from tuning.gains_file import check_tuned_for  # noqa: PLC0415
-
     return gains, source, (check_tuned_for(data["tuned_for"], str(path)) if "tuned_for" in data else None)
 
 
@@ -277,11 +275,7 @@ def sources(gains_path=GAINS_JSON):
 def generate(outdir=DEFAULT_OUT, gains_path=GAINS_JSON):
     """Write every file of codegen/generated/ into ``outdir``; returns the paths written.
 
-    Examples
-    --------
-    >>> import tempfile
-    >>> sorted(p.name for p in generate(tempfile.mkdtemp()))  # doctest: +SKIP
-    ['CMakeLists.txt', 'antislip_smc.c', 'antislip_smc.h', 'antislip_smc_gains.h', 'asmc_casadi.c', ...]
+    Every file is computed (and the gains validated) before the first one is written.
     """
     outdir = Path(outdir)
     files = sources(gains_path)
@@ -290,7 +284,7 @@ def generate(outdir=DEFAULT_OUT, gains_path=GAINS_JSON):
     return [outdir / name for name in files]
 
 
-def parse_args(argv):
+def _arguments(argv):
     p = argparse.ArgumentParser(
         prog="python -m codegen",
         description="Generate the drop-in C code of the shipped law (exact/tanh) with the gains of a gains file.",
@@ -300,11 +294,7 @@ def parse_args(argv):
     p.add_argument("--gains", metavar="JSON", type=Path,
                    help="gains file written by tuning/optimize.py (default tuning/gains.json)")
     p.add_argument("--out", metavar="DIR", type=Path, help="folder to write the C files into")
-    def fail(message):
-        raise UserError(f"{message} (see {p.prog} --help)")
-
-    p.error = fail
-    args = p.parse_args(argv)
+    args = parse_args(p, argv)
     if args.outdir_positional is not None:
         if args.out is not None:
             raise UserError("give the output folder once: --out DIR")
@@ -314,7 +304,7 @@ def parse_args(argv):
 
 def main(argv=None):
     """``python -m codegen [--gains FILE.json] [--out DIR]``: generate the C code."""
-    args = parse_args(sys.argv[1:] if argv is None else argv)
+    args = _arguments(argv)
     gains_path = args.gains if args.gains is not None else GAINS_JSON
     custom = args.gains is not None and gains_path.resolve() != GAINS_JSON.resolve()
     if args.gains is not None and not gains_path.is_file():
