@@ -18,8 +18,10 @@ from pathlib import Path
 
 import numpy as np
 
-from derivations.atomic_write import write_atomic
+from derivations.atomic_write import check_writable, write_atomic
+from derivations import cli
 from derivations.cli import UserError, run
+from derivations.validate import option
 from verify.sim.run_log import read_log, write_log
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -34,8 +36,11 @@ def _write(path, text):
         raise UserError(f"{path}: cannot write: {err.strerror or err}") from None
 
 
-def scenario_text(identification, template, name):
+def scenario_text(identification, template, name, vehicle=None):
     """The template scenario with the identified slip as its (known) true slip, as TOML text.
+
+    ``vehicle`` (``wheel_radius``, ``track_width``) replaces the template's, so the scenario
+    describes the robot the log came from; the template's wheel-speed limit and rate stay.
 
     One window gives constant profiles, two windows a step at the window boundary; more windows
     give the time-weighted mean (the windows are listed in the description).
@@ -57,6 +62,8 @@ def scenario_text(identification, template, name):
             slip[key] = Profile("constant", {"value": float(np.dot(values, span) / span.sum())})
     windows = "; ".join(f"[{win.t_start:.3g}, {win.t_end:.3g}] s: sigma {win.sigma:.4g} +- {win.sigma_se:.2g}, "
                         f"i_L {win.i_L:.4g} +- {win.i_L_se:.2g}, i_R {win.i_R:.4g} +- {win.i_R_se:.2g}" for win in w)
+    if vehicle:
+        base = base.with_(vehicle=dict(vehicle))
     scenario = base.with_(name=name, slip=slip, estimate={"mode": "exact", "scale": 1.0, "bias": 0.0, "i_bias": 0.0},
                           description=f"slip identified from a log ({windows}); trajectory from {Path(template).name}")
     return dump_scenario(scenario)
@@ -128,31 +135,36 @@ def parse_args(argv):
     p.add_argument("--out", help="scenario TOML to write (default: beside the log, <log>_slip.toml)")
     p.add_argument("--template", default=str(DEFAULT_TEMPLATE), help="scenario whose trajectory etc. are kept")
     p.add_argument("--name", help="scenario name (default: from the log file name)")
-    p.add_argument("--windows", type=int, help="piecewise-constant windows (default 1; example 2)")
-    p.add_argument("--stride", type=int, help="samples per difference equation (default ~0.1 s)")
-    p.add_argument("--wheel-radius", type=float, default=0.3, help="R_c (m)")
-    p.add_argument("--track-width", type=float, default=1.0, help="b_w (m)")
-    p.add_argument("--bootstrap", type=int, default=100, help="bootstrap resamples for the standard errors")
-    p.add_argument("--seed", type=int, default=0, help="bootstrap seed")
-    return p.parse_args(argv)
+    p.add_argument("--windows", type=option(integer=True, low=1), help="piecewise-constant windows (default 1; example 2)")
+    p.add_argument("--stride", type=option(integer=True, low=1), help="samples per difference equation (default ~0.1 s)")
+    p.add_argument("--wheel-radius", type=option(low=0, low_open=True),
+                   help="R_c (m; default: the template's vehicle.wheel_radius)")
+    p.add_argument("--track-width", type=option(low=0, low_open=True),
+                   help="b_w (m; default: the template's vehicle.track_width)")
+    p.add_argument("--bootstrap", type=option(integer=True, low=0), default=100,
+                   help="bootstrap resamples for the standard errors")
+    p.add_argument("--seed", type=option(integer=True, low=0), default=0, help="bootstrap seed")
+    return cli.parse_args(p, argv)
 
 
 def main(argv=None):
     from tuning.slip_identification import identify_slip
 
     args = parse_args(argv)
-    if args.example == (args.log is not None):
-        raise UserError("give a LOG.csv or --example (not both)")
-    for name in ("wheel_radius", "track_width"):
-        value = getattr(args, name)
-        if not (math.isfinite(value) and value > 0):
-            raise UserError(f"--{name.replace('_', '-')} {value:g}: must be > 0")
-    if args.stride is not None and args.stride < 1:
-        raise UserError(f"--stride {args.stride}: must be >= 1")
-    if args.bootstrap < 0:
-        raise UserError(f"--bootstrap {args.bootstrap}: must be >= 0")
+    if args.example and args.log is not None:
+        raise UserError("give a LOG.csv or --example, not both")
+    if not args.example and args.log is None:
+        raise UserError("no log given: python tuning/identify.py LOG.csv (columns t, x, y, theta, omega_L, "
+                        "omega_R), or --example for a simulated one (see --help)")
     if not Path(args.template).is_file():
         raise UserError(f"{args.template}: no such template scenario")
+    from verify.sim.scenario import load_scenario
+
+    template = load_scenario(args.template)  # a bad template fails before the fit
+    vehicle = {"wheel_radius": args.wheel_radius if args.wheel_radius is not None else template.vehicle.wheel_radius,
+               "track_width": args.track_width if args.track_width is not None else template.vehicle.track_width}
+    if args.out is not None:
+        check_writable(args.out)
     scenario = None
     if args.example:
         log_path = EXAMPLE_DIR / "log.csv"
@@ -164,11 +176,11 @@ def main(argv=None):
         windows = args.windows if args.windows is not None else 1
     data = read_log(log_path)
     ident = identify_slip(data["t"], data["x"], data["y"], data["theta"], data["omega_L"], data["omega_R"],
-                          args.wheel_radius, args.track_width, args.stride, windows, bootstrap=args.bootstrap,
+                          vehicle["wheel_radius"], vehicle["track_width"], args.stride, windows, bootstrap=args.bootstrap,
                           seed=args.seed)
     name = args.name or f"{log_path.stem}_identified"
     out = Path(args.out) if args.out else log_path.with_name(f"{log_path.stem}_slip.toml")
-    text = scenario_text(ident, args.template, name)
+    text = scenario_text(ident, args.template, name, vehicle)
     _write(out, text)
     print(_report(ident, _truth(scenario, ident) if scenario is not None else None))
     print(f"wrote {out}")

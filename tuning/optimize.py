@@ -26,12 +26,14 @@ from pathlib import Path
 import numpy as np
 
 from derivations.atomic_write import write_atomic
+from derivations import cli
 from derivations.cli import UserError, run
 from derivations.control_law import VARIANTS, check_variant
 from derivations.gains import DEFAULT_GAINS, Gains
 from derivations.numeric import law_sha256
 from derivations.reaching_law import REACHING_LAWS, check_reaching
 from derivations.symbols import GAIN_NAMES
+from derivations.validate import option
 
 ROOT = Path(__file__).resolve().parent.parent
 SCENARIO_DIR = ROOT / "tuning" / "scenarios"
@@ -58,33 +60,38 @@ def parse_args(argv):
     p.add_argument("--reaching", default="tanh", help=f"reaching law ({', '.join(REACHING_LAWS)})")
     p.add_argument("--scenarios", nargs="+", metavar="PATH", help="tuning scenarios (default tuning/scenarios/tune)")
     p.add_argument("--heldout", nargs="*", metavar="PATH",
-                   help="held-out scenarios (default tuning/scenarios/heldout; none if given empty)")
+                   help="held-out scenarios (default: tuning/scenarios/heldout without --scenarios, none with it)")
     p.add_argument("--targets", nargs="*", metavar="PATH",
-                   help="target runs (default tuning/scenarios/targets; none if given empty)")
+                   help="target runs scored against the paper's goals (default: tuning/scenarios/targets "
+                        "without --scenarios, none with it)")
     p.add_argument("--out", help="gains file (default tuning/gains.json; build/gains_quick.json with --quick)")
     p.add_argument("--figures", help="figure folder (default: figures/ beside --out; with --quick build/figures_quick)")
     p.add_argument("--no-figures", action="store_true", help="do not plot")
     p.add_argument("--weights", metavar="TOML", help="objective weights from a TOML file ([weights] table)")
     for name in ("position", "heading", "effort", "chattering", "excess", "steady"):
-        p.add_argument(f"--w-{name}", type=float, metavar="W", help=f"weight of the {name} term")
-    p.add_argument("--starts", type=int, help="multi-start count (default 3; quick 2)")
-    p.add_argument("--seed", type=int, default=0, help="seed of the random starting points")
+        p.add_argument(f"--w-{name}", type=option(low=0), metavar="W", help=f"weight of the {name} term (>= 0)")
+    p.add_argument("--starts", type=option(integer=True, low=1), help="multi-start count (default 3; quick 2)")
+    p.add_argument("--seed", type=option(integer=True, low=0), default=0, help="seed of the random starting points")
     p.add_argument("--start-gains", metavar="JSON", help="first starting point: a gains.json or {xi1: ..} JSON file")
-    p.add_argument("--max-iter", type=int, help="IPOPT iterations per start (default 100; quick 60)")
-    p.add_argument("--tol", type=float, default=1e-6, help="IPOPT tolerance")
-    p.add_argument("--substeps", type=int, default=1,
+    p.add_argument("--max-iter", type=option(integer=True, low=1),
+                   help="IPOPT iterations per start (default 100; quick 60)")
+    p.add_argument("--tol", type=option(low=0, low_open=True), default=1e-6, help="IPOPT tolerance (> 0)")
+    p.add_argument("--substeps", type=option(integer=True, low=1), default=1,
                    help="RK4 substeps in the tuning model (default 1; the exact re-evaluation uses the scenario's)")
-    p.add_argument("--horizon", type=float, help="truncate tuning runs to this many seconds (quick: 4)")
-    p.add_argument("--gain-min", type=float, default=0.01, help="lower bound of xi1, xi2, k1, k2")
-    p.add_argument("--gain-max", type=float, default=100.0, help="upper bound of xi1, xi2, k1, k2")
-    p.add_argument("--c-min", type=float, default=0.01, help="lower bound of c")
-    p.add_argument("--c-max", type=float, default=20.0, help="upper bound of c")
-    p.add_argument("--alpha-max", type=float, default=3.0, help="upper bound of alpha (> 1)")
-    p.add_argument("--den-min", type=float, default=0.1, help="keep 1 + c X_e above this")
-    p.add_argument("--threads", type=int, default=2, help="threads for the scenario map (1: serial)")
+    positive = option(low=0, low_open=True)
+    p.add_argument("--horizon", type=positive, help="truncate tuning runs to this many seconds (quick: 4)")
+    p.add_argument("--gain-min", type=positive, default=0.01, help="lower bound of xi1, xi2, k1, k2")
+    p.add_argument("--gain-max", type=positive, default=100.0, help="upper bound of xi1, xi2, k1, k2")
+    p.add_argument("--c-min", type=positive, default=0.01, help="lower bound of c")
+    p.add_argument("--c-max", type=positive, default=20.0, help="upper bound of c")
+    p.add_argument("--alpha-max", type=option(low=1, low_open=True), default=3.0, help="upper bound of alpha (> 1)")
+    p.add_argument("--den-min", type=option(low=0, high=1, low_open=True, high_open=True), default=0.1,
+                   help="keep 1 + c X_e above this (in (0, 1))")
+    p.add_argument("--threads", type=option(integer=True, low=1), default=2,
+                   help="threads for the scenario map (1: serial)")
     p.add_argument("--no-jit", action="store_true", help="do not compile the loop to C (slower, no compiler needed)")
-    p.add_argument("--max-seconds", type=float, help="IPOPT wall-time limit per start (s)")
-    return p.parse_args(argv)
+    p.add_argument("--max-seconds", type=positive, help="IPOPT wall-time limit per start (s, > 0)")
+    return cli.parse_args(p, argv)
 
 
 def bounds(args):
@@ -341,8 +348,11 @@ def main(argv=None):
 
     sets = _sets()
     tune_paths = args.scenarios if args.scenarios else sets["tune"]
-    heldout_paths = sets["heldout"] if args.heldout is None else args.heldout
-    target_paths = sets["targets"] if args.targets is None else args.targets
+    # Your own scenarios: held-out runs and targets are the ones you name, never the project's
+    # (tuned for its 2.5 m/s, 100 Hz vehicle), unless you name those too.
+    own = bool(args.scenarios)
+    heldout_paths = ([] if own else sets["heldout"]) if args.heldout is None else args.heldout
+    target_paths = ([] if own else sets["targets"]) if args.targets is None else args.targets
     tune_full = load_set(tune_paths)
     heldout = load_set(heldout_paths)
     targets = load_set(target_paths)

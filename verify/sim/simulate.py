@@ -10,8 +10,9 @@ Each controller period T = 1 / rate (see `verify.sim.plant` for the contract):
    saturation (counted);
 5. RK4 over the period with the true slip.
 
-``python -m verify.sim.simulate FILE.toml ...`` prints the metrics of each scenario
-(``--json OUT`` also writes them).
+``python -m verify.sim.simulate FILE.toml ...`` prints a table of each scenario's metrics with
+units; ``--json OUT`` writes every metric, ``--plot OUT.png`` draws the runs, ``--log OUT.csv``
+writes the log a robot would record (input for ``tuning/identify.py``).
 """
 import argparse
 import json
@@ -61,6 +62,24 @@ class BatchResult:
 
     def __len__(self):
         return len(self.scenarios)
+
+
+def measurement_noise(scenario, n_samples):
+    """The pose noise the controller sees at its ``n_samples`` ticks: (n_samples, 3) for x, y, theta.
+
+    Gaussian with the scenario's ``simulation.noise_std`` (m on x and y, rad on theta), seeded
+    with ``simulation.seed``; zeros without noise.
+
+    Examples
+    --------
+    >>> from verify.sim.scenario import Scenario, Simulation
+    >>> measurement_noise(Scenario("quiet", 1.0), 3).shape
+    (3, 3)
+    """
+    std = scenario.simulation.noise_std
+    if std <= 0:
+        return np.zeros((n_samples, 3))
+    return std * np.random.default_rng(scenario.simulation.seed).standard_normal((n_samples, 3))
 
 
 def _estimate_coefficients(estimate):
@@ -146,8 +165,7 @@ def simulate_batch(scenarios, gains=None, progress=None):
         noise = np.zeros((n_steps + 1, 3, n))
         for j, s in enumerate(scenarios):
             if s.simulation.noise_std > 0:
-                rng = np.random.default_rng(s.simulation.seed)
-                noise[:, :, j] = s.simulation.noise_std * rng.standard_normal((n_steps + 1, 3))
+                noise[:, :, j] = measurement_noise(s, n_steps + 1)
 
     rec = {name: np.empty((n_steps + 1, n)) for name in SIGNALS}
     singular = np.zeros((n_steps + 1, n), dtype=bool)
@@ -214,29 +232,95 @@ def simulate(scenarios, gains=None, progress=None):
     return out
 
 
+SUMMARY = (  # (metric, column label, unit, scale from the metric's unit)
+    ("pos_err_0.6", "err@0.6s", "mm", 1000.0), ("pos_err_1.0", "err@1s", "mm", 1000.0),
+    ("settle_2mm", "settle 2mm", "s", 1.0), ("ss_peak", "ss peak", "mm", 1000.0),
+    ("ss_rms", "ss rms", "mm", 1000.0), ("ss_head_peak", "ss heading", "deg", 1.0),
+    ("peak_wheel_speed", "peak wheel", "m/s", 1.0), ("tv_v", "TV v", "m/s", 1.0),
+    ("tv_w", "TV omega", "rad/s", 1.0), ("saturated_steps", "saturated", "steps", 1.0),
+    ("singular_steps", "singular", "steps", 1.0),
+)
+"""Columns of the printed table: errors in mm, chattering as total variation of the command."""
+
+
+def summary_table(table):
+    """The printed table: one row per scenario, labels over units (see `SUMMARY`).
+
+    Examples
+    --------
+    >>> row = {k: 0.0 for k, *_ in SUMMARY}
+    >>> print(summary_table({"run": {**row, "ss_peak": 0.0123}}).splitlines()[2].split()[4])
+    12.3
+    """
+    def fmt(value):
+        if value == math.inf:
+            return "never"
+        return f"{value:.3g}" if value == value else "nan"
+
+    header = ["scenario"] + [label for _, label, _, _ in SUMMARY]
+    units = [""] + [unit for _, _, unit, _ in SUMMARY]
+    rows = [[name] + [fmt(m[key] * scale) for key, _, _, scale in SUMMARY] for name, m in table.items()]
+    widths = [max(len(r[i]) for r in [header, units] + rows) for i in range(len(header))]
+    line = lambda r: "  ".join(c.ljust(w) if i == 0 else c.rjust(w) for i, (c, w) in enumerate(zip(r, widths)))
+    return "\n".join([line(header), line(units)] + [line(r) for r in rows])
+
+
 def main(argv=None):
-    """CLI: simulate scenario files and print their metrics."""
+    """CLI: simulate scenario files, print a table of their metrics; optionally JSON, PNG, CSV log."""
+    from derivations import cli
+    from derivations.atomic_write import check_writable
+
     from .metrics import METRICS, batch_metrics
     from .scenario import load_scenario
 
-    parser = argparse.ArgumentParser(prog="python -m verify.sim.simulate", description=__doc__.splitlines()[0])
-    parser.add_argument("scenarios", nargs="+", help="scenario TOML files")
-    parser.add_argument("--json", dest="json_out", help="also write the metrics to this JSON file")
-    args = parser.parse_args(argv)
+    parser = argparse.ArgumentParser(
+        prog="python -m verify.sim.simulate", description=__doc__.splitlines()[0],
+        epilog="Columns: position error at 0.6 s and 1 s; time to reach and stay within 2 mm; steady-state "
+               "(last 2/3 of the run) peak and RMS position error and peak heading error; peak wheel surface "
+               "speed; chattering as the total variation sum |u[k+1] - u[k]| of v and omega; saturated and "
+               "singular (zeroed) controller steps.")
+    parser.add_argument("scenarios", nargs="+", metavar="FILE.toml", help="scenario TOML files")
+    parser.add_argument("--json", dest="json_out", metavar="OUT.json", help="also write every metric to this JSON file")
+    parser.add_argument("--plot", metavar="OUT.png", help="draw the runs: path, position and heading error, "
+                                                          "wheel speeds")
+    parser.add_argument("--log", metavar="OUT.csv", help="write the run's log as a robot would record it (t, "
+                                                         "measured x, y, theta, applied omega_L, omega_R): input "
+                                                         "for tuning/identify.py; one scenario only")
+    args = cli.parse_args(parser, argv)
+    if args.log and len(args.scenarios) != 1:
+        raise UserError(f"--log writes one run; got {len(args.scenarios)} scenario files")
+    for out in (args.json_out, args.plot, args.log):
+        if out:
+            check_writable(out)  # before the run, not after it
     scenarios = [load_scenario(p) for p in args.scenarios]  # all validated before anything runs
     results = simulate(scenarios, progress=lambda f: print(f"[simulate] {100 * f:3.0f} %", file=sys.stderr))
     table = {}
     for s, (batch, j) in zip(scenarios, results):
         m = batch_metrics(batch)
         table[s.name] = {name: float(m[name][j]) for name in METRICS}
-    width = max(len(s.name) for s in scenarios)
-    for name, values in table.items():
-        print(f"{name:<{width}}  " + "  ".join(f"{k}={v:.4g}" for k, v in values.items()))
+    print(summary_table(table))
+    written = []
     if args.json_out:
         try:
             write_atomic(args.json_out, json.dumps(table, indent=2, sort_keys=True) + "\n")
         except OSError as err:
             raise UserError(f"{args.json_out}: cannot write: {err.strerror or err}") from None
+        written.append(args.json_out)
+    if args.plot:
+        from .plots import plot_runs
+
+        plot_runs(results, args.plot)
+        written.append(args.plot)
+    if args.log:
+        from .run_log import write_log
+
+        (batch, j), s = results[0], scenarios[0]
+        noise = measurement_noise(s, len(batch.t))
+        write_log(args.log, batch.t, batch.x[j] + noise[:, 0], batch.y[j] + noise[:, 1], batch.theta[j] + noise[:, 2],
+                  batch.wl[j], batch.wr[j])
+        written.append(args.log)
+    if written:
+        print("wrote " + ", ".join(written))
     return 0
 
 

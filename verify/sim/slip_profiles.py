@@ -64,8 +64,64 @@ class Profile:
 ZERO = Profile()
 
 
+MAX_SLIP_ANGLE_DEG = 45.0
+"""Largest lateral slip angle |alpha| a sigma profile may reach (open bound): beyond it the robot
+moves more sideways than forward, and the kinematic slip model (Eq. 7, sigma = tan alpha) is no
+description of a vehicle that still tracks a path."""
+
+
+def profile_range(profile):
+    """(lowest, highest) value a profile can take, in its own unit (ratio or deg).
+
+    Examples
+    --------
+    >>> profile_range(Profile("sinusoid", {"mean": 4.0, "amplitude": -3.0, "period": 10.0}, "deg"))
+    (1.0, 7.0)
+    """
+    q = profile.params
+    if profile.kind == "constant":
+        return q["value"], q["value"]
+    if profile.kind == "step":
+        return min(q["before"], q["after"]), max(q["before"], q["after"])
+    if profile.kind == "sinusoid":
+        return q["mean"] - abs(q["amplitude"]), q["mean"] + abs(q["amplitude"])
+    return q.get("min", -math.inf), q.get("max", math.inf)
+
+
+def check_slip_angle(profile, where, limit_deg=MAX_SLIP_ANGLE_DEG):
+    """`UserError` unless a sigma profile stays within |alpha| < ``limit_deg`` (sigma = tan alpha).
+
+    Examples
+    --------
+    >>> check_slip_angle(Profile("constant", {"value": 95.0}, "deg"), "slip.sigma")
+    Traceback (most recent call last):
+    ...
+    derivations.cli.UserError: slip.sigma: a slip angle of 95 deg is outside (-45, 45) deg (sigma = tan(alpha) must lie in (-1, 1)): beyond 45 deg the robot moves more sideways than forward
+    """
+    lo, hi = profile_range(profile)
+    if profile.unit == "deg":
+        worst = max(abs(lo), abs(hi))
+        shown = f"{worst:g} deg"
+    else:
+        worst = math.degrees(math.atan(max(abs(lo), abs(hi))))
+        shown = f"sigma = {max(abs(lo), abs(hi)):g} (a slip angle of {worst:.4g} deg)"
+    if not worst < limit_deg:
+        if math.isinf(max(abs(lo), abs(hi))):
+            raise UserError(f"{where}: a random walk of sigma needs min and max within (-{limit_deg:g}, "
+                            f"{limit_deg:g}) deg (sigma in (-{math.tan(math.radians(limit_deg)):g}, "
+                            f"{math.tan(math.radians(limit_deg)):g}))")
+        raise UserError(f"{where}: {'a slip angle of ' if profile.unit == 'deg' else ''}{shown} is outside "
+                        f"(-{limit_deg:g}, {limit_deg:g}) deg (sigma = tan(alpha) must lie in "
+                        f"(-{math.tan(math.radians(limit_deg)):g}, {math.tan(math.radians(limit_deg)):g})): "
+                        f"beyond {limit_deg:g} deg the robot moves more sideways than forward")
+
+
 def parse_profile(table, where, allow_deg=False):
-    """Build a `Profile` from an inline table; `UserError` names the bad field."""
+    """Build a `Profile` from an inline table; `UserError` names the bad field.
+
+    A sigma profile (``allow_deg=True``) is also refused when it can reach a slip angle of
+    `MAX_SLIP_ANGLE_DEG` or more (`check_slip_angle`).
+    """
     if isinstance(table, (int, float)) and not isinstance(table, bool):
         table = {"kind": "constant", "value": table}
     if not isinstance(table, dict):
@@ -103,7 +159,10 @@ def parse_profile(table, where, allow_deg=False):
         lo, hi = params.get("min", -math.inf), params.get("max", math.inf)
         if not lo <= params["start"] <= hi:
             raise UserError(f"{where}.start: must lie in [min, max] = [{lo}, {hi}]")
-    return Profile(kind, params, unit)
+    profile = Profile(kind, params, unit)
+    if allow_deg:
+        check_slip_angle(profile, where)
+    return profile
 
 
 class ProfileBatch:
