@@ -15,9 +15,9 @@ SANITIZE = ("-fsanitize=address,undefined", "-fno-sanitize-recover=all", "-fno-o
 PRECISIONS = ("double", "single")
 
 
-def generated_sources():
-    """Every .c file of codegen/generated/ (they compile together)."""
-    return sorted(GENERATED.glob("*.c"))
+def generated_sources(folder=GENERATED):
+    """Every .c file of codegen/generated/, or of another folder `python -m codegen --out` wrote."""
+    return sorted(Path(folder).glob("*.c"))
 
 
 def compiler(name="gcc"):
@@ -35,8 +35,11 @@ def flags(precision="double", sanitize=False):
     return list(STRICT) + (list(SINGLE) if precision == "single" else []) + (list(SANITIZE) if sanitize else [])
 
 
-def compile_c(sources, output, precision="double", sanitize=False, shared=False, include=(), extra=()):
+def compile_c(sources, output, precision="double", sanitize=False, shared=False, include=(), extra=(),
+              generated=GENERATED):
     """Compile and link ``sources`` (plus nothing else) into ``output``; returns its path.
+
+    ``generated`` is the folder of the generated headers (default the committed copy).
 
     Raises
     ------
@@ -46,7 +49,7 @@ def compile_c(sources, output, precision="double", sanitize=False, shared=False,
     output = Path(output)
     output.parent.mkdir(parents=True, exist_ok=True)
     cmd = [compiler(), *flags(precision, sanitize), *(["-fPIC", "-shared"] if shared else []),
-           "-I", str(GENERATED), *[f"-I{p}" for p in include], *extra,
+           "-I", str(generated), *[f"-I{p}" for p in include], *extra,
            *[str(s) for s in sources], "-o", str(output), "-lm"]
     proc = subprocess.run(cmd, capture_output=True, text=True)
     if proc.returncode != 0:

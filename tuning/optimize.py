@@ -171,7 +171,8 @@ class _Progress:
         elapsed = time.perf_counter() - self.t0
         self.history.append((it, f, viol, elapsed))
         if not self.quiet:
-            print(f"  {self.label} iter {it:3d}  cost {f:.6e}  viol {viol:.1e}  elapsed {elapsed:6.1f} s",
+            print(f"  {self.label} iter {it:3d}  cost {f:.6e}  singular-set constraint violation {viol:.1e}  "
+                  f"elapsed {elapsed:6.1f} s",
                   file=sys.stderr, flush=True)
 
 
@@ -398,8 +399,8 @@ def main(argv=None):
     comps_model = np.array(objective(best["z"])[2])
 
     log("re-evaluating on the exact, unsmoothed law (verify.sim.simulate)")
-    before, _ = evaluate(tune_full, first.as_tuple(), weights)
-    after, _ = evaluate(tune_full, tuned.as_tuple(), weights)
+    before, runs_before = evaluate(tune_full, first.as_tuple(), weights)
+    after, runs_after = evaluate(tune_full, tuned.as_tuple(), weights)
     for j, s in enumerate(tune_full):
         if horizon is None:
             after[s.name]["model_cost"] = float(weights.vector() @ comps_model[:, j])
@@ -410,6 +411,8 @@ def main(argv=None):
     if not all(math.isfinite(m["cost"]) for m in after.values()):
         raise UserError(f"the tuned gains give a non-finite exact cost; {out} left unchanged")
     t_total = time.perf_counter() - t_start
+
+    from tuning.gains_file import tuned_for_record
 
     result = {
         "law": args.variant,
@@ -447,7 +450,7 @@ def main(argv=None):
         "targets": _targets(t_before, t_after),
         "tuned_for": tuned_for_record(tune_full, [_rel(p) for p in tune_paths]),
     }
-    from tuning.gains_file import dumps, tuned_for_record, validate_gains
+    from tuning.gains_file import dumps, validate_gains
 
     validate_gains(result, where=str(out))
     text = dumps(result)
@@ -455,7 +458,8 @@ def main(argv=None):
         from tuning.plots import plot_convergence, plot_tracking
 
         plot_convergence(results, figures / "cost_convergence.png")
-        plot_tracking(tr_before, tr_after, figures / "tracking.png")
+        # The target runs when there are any, else your own tuning scenarios.
+        plot_tracking(*((tr_before, tr_after) if tr_after else (runs_before, runs_after)), figures / "tracking.png")
     write_or_fail(out, text)  # last: nothing before this touched the previous file
 
     print(_summary(result, results, t_build, t_solve, t_total, out))
@@ -503,20 +507,24 @@ def _summary(result, results, t_build, t_solve, t_total, out):
     for part in ("scenarios", "heldout"):
         for name, e in result[part].items():
             b, a = e["before"], e["after"]
-            rows.append([name + (" (held out)" if part == "heldout" else ""), f"{b['cost']:.4g}", f"{a['cost']:.4g}",
-                         f"{b['ss_peak'] * 1000:.3g}", f"{a['ss_peak'] * 1000:.3g}", f"{a['pos_err_0.6'] * 1000:.3g}",
-                         f"{a['peak_wheel_speed']:.3g}", int(a["saturated_steps"])])
-    lines += ["", "exact (unsmoothed) re-evaluation, untuned -> tuned:",
-              _table(rows, ["scenario", "cost before", "cost after", "ss mm before", "ss mm after",
-                            "err@0.6s mm", "peak wheel m/s", "sat steps"])]
+            pair = lambda key, scale=1.0, fmt=".3g": f"{b[key] * scale:{fmt}} -> {a[key] * scale:{fmt}}"
+            rows.append([name + (" (held out)" if part == "heldout" else ""), pair("cost", fmt=".4g"),
+                         pair("ss_peak", 1000), pair("pos_err_0.6", 1000), pair("peak_wheel_speed"),
+                         pair("tv_w"), pair("saturated_steps", fmt=".0f")])
+    lines += ["", "exact (unsmoothed) re-evaluation, each cell untuned -> tuned:",
+              _table(rows, ["scenario", "cost", "ss peak (mm)", "err@0.6s (mm)", "peak wheel (m/s)",
+                            "chattering TV omega (rad/s)", "saturated steps"])]
+    if not result["heldout"]:
+        lines.append("held-out runs: none named (add --heldout FILE ... to check the gains on runs they were not "
+                     "tuned on)")
     rows = [[n, t["what"], f"{t['goal'] * 1000:g} mm", f"{t['before'] * 1000:.4g} mm", f"{t['after'] * 1000:.4g} mm",
              "yes" if t["met"] else "NO"] for n, t in result["targets"].items()]
     if rows:
-        lines += ["", "targets (30 s paper circle, 2.5 m/s wheel limit, 100 Hz):",
+        lines += ["", "targets (the paper's goals on the named target runs):",
                   _table(rows, ["run", "what", "goal", "untuned", "tuned", "met"])]
     c = result["cost_exact"]
-    lines += ["", f"mean exact cost: tuning set {c['before']:.5g} -> {c['after']:.5g}; "
-              f"held out {c['heldout_before']:.5g} -> {c['heldout_after']:.5g}",
+    held = (f"; held out {c['heldout_before']:.5g} -> {c['heldout_after']:.5g}" if result["heldout"] else "")
+    lines += ["", f"mean exact cost: tuning set {c['before']:.5g} -> {c['after']:.5g}{held}",
               f"time: build {t_build:.1f} s, IPOPT {t_solve:.1f} s, total {t_total:.1f} s; wrote {out}"]
     return "\n".join(lines)
 

@@ -38,7 +38,7 @@ def plot_convergence(results, path):
 
 
 def plot_tracking(runs_before, runs_after, path):
-    """Position error of each target run, untuned vs tuned, and the no-slip circle's path."""
+    """Position error of each run (the target runs, or the tuning set), untuned vs tuned, and the first one's path."""
     from verify.sim.metrics import position_error
 
     fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(11, 4.3))

@@ -19,7 +19,7 @@ from pathlib import Path
 import casadi as ca
 import numpy as np
 
-from codegen.cbuild import compile_c, generated_sources
+from codegen.cbuild import GENERATED, compile_c, generated_sources
 from derivations.atomic_write import write_atomic
 from derivations.cli import UserError, run
 from derivations.kinematics import global_velocity_slip, wheel_to_body
@@ -46,8 +46,11 @@ def plant_casadi():
     return ca.Function("asmc_plant_rhs", [x], [ca.vertcat(*f(*ca.vertsplit(x)))], ["in"], ["rate"])
 
 
-def build(build_dir=DEFAULT_BUILD):
-    """Generate the plant C, compile the closed-loop program (double, strict flags); its path."""
+def build(build_dir=DEFAULT_BUILD, c_dir=None):
+    """Generate the plant C, compile the closed-loop program (double, strict flags); its path.
+
+    ``c_dir``: a folder written by ``python -m codegen --out`` (default the committed copy).
+    """
     build_dir = Path(build_dir)
     plant_dir = build_dir / "plant"
     plant_dir.mkdir(parents=True, exist_ok=True)
@@ -59,8 +62,9 @@ def build(build_dir=DEFAULT_BUILD):
 
     src = plant_dir / "asmc_plant.c"
     write_atomic(src, mark_unused_parameters(src.read_text(encoding="utf-8")))
-    return compile_c([*generated_sources(), src, SOURCE], build_dir / "closed_loop", "double",
-                     include=[plant_dir])
+    generated = GENERATED if c_dir is None else Path(c_dir)
+    return compile_c([*generated_sources(generated), src, SOURCE], build_dir / "closed_loop", "double",
+                     include=[plant_dir], generated=generated)
 
 
 def scenario_tables(scenario):
@@ -111,6 +115,7 @@ def run_c(exe, scenario):
 
 def compare(exe, scenario):
     """{pose, command, wheels: max |C - Python|, singular_c, singular_py} for one scenario."""
+    from verify.sim.metrics import steady_peak  # noqa: PLC0415
     from verify.sim.simulate import simulate_batch  # noqa: PLC0415
 
     c_out = run_c(exe, scenario)
@@ -122,6 +127,7 @@ def compare(exe, scenario):
             "command": float(np.max(np.abs(c_out[:, 3:5] - cmd))),
             "wheels": float(np.max(np.abs(c_out[:, 5:7] - wheels))),
             "steps": len(c_out) - 1, "c_errors": int(np.sum(c_out[:, 7] != 0)),
+            "c_ss_peak": float(steady_peak(py.t, np.hypot(py.xd[0] - c_out[:, 0], py.yd[0] - c_out[:, 1]))),
             "py_singular": int(np.sum(py.singular[0]))}
 
 
@@ -164,22 +170,23 @@ def plot_deviation(exe, scenario, path):
     return path
 
 
-def report(build_dir=DEFAULT_BUILD, scenarios=None, log=print):
+def report(build_dir=DEFAULT_BUILD, scenarios=None, log=print, c_dir=None):
     """Run and print the comparison; True if every scenario is within `TOLERANCE`, None if none ran."""
     scenarios = default_scenarios() if scenarios is None else scenarios
     if not scenarios:
         log("closed loop: no exact/tanh scenarios found; skipped")
         return None
     log(f"closed loop in C vs verify.sim.simulate ({len(scenarios)} scenarios) ...")
-    exe = build(build_dir)
+    exe = build(build_dir, c_dir)
     ok = True
-    log(f"| {'scenario':<34} | steps | max |dpose| | max |dcmd| | max |dwheel| | C errors | Py singular |")
-    log(f"|{'-' * 36}|-------|-------------|------------|--------------|----------|-------------|")
+    log(f"| {'scenario':<34} | steps | max |dpose| | max |dcmd| | max |dwheel| | C errors | Py singular | "
+        f"C ss peak mm |")
+    log(f"|{'-' * 36}|-------|-------------|------------|--------------|----------|-------------|--------------|")
     for s in scenarios:
         r = compare(exe, s)
         ok &= r["pose"] <= TOLERANCE and r["c_errors"] == r["py_singular"]
         log(f"| {s.name[:34]:<34} | {r['steps']:>5} | {r['pose']:>11.2e} | {r['command']:>10.2e} | "
-            f"{r['wheels']:>12.2e} | {r['c_errors']:>8} | {r['py_singular']:>11} |")
+            f"{r['wheels']:>12.2e} | {r['c_errors']:>8} | {r['py_singular']:>11} | {r['c_ss_peak'] * 1000:>12.3g} |")
     png = plot_deviation(exe, scenarios[0], Path(build_dir) / "closed_loop_deviation.png")
     log(f"closed loop: {'pass' if ok else 'FAIL'} (pose tolerance {TOLERANCE:g} over {scenarios[0].duration:g} s); "
         f"program {exe}; plot {png}")
@@ -187,18 +194,33 @@ def report(build_dir=DEFAULT_BUILD, scenarios=None, log=print):
 
 
 def main(argv=None):
+    from derivations import cli  # noqa: PLC0415
+    from derivations.validate import option  # noqa: PLC0415
     from verify.sim.scenario import load_scenario  # noqa: PLC0415
 
     parser = argparse.ArgumentParser(prog="python -m verify.c.closed_loop", description=__doc__.splitlines()[0])
-    parser.add_argument("scenarios", nargs="*", help="scenario TOML files (default: shipped exact/tanh ones)")
-    parser.add_argument("--duration", type=float, default=DURATION, help="seconds to run each (default 30)")
-    parser.add_argument("--build-dir", type=Path, default=DEFAULT_BUILD)
-    args = parser.parse_args(argv)
-    if not args.duration > 0:
-        raise UserError("--duration must be > 0")
+    parser.add_argument("scenarios", nargs="*", metavar="FILE.toml",
+                        help="scenario TOML files (default: shipped exact/tanh ones)")
+    parser.add_argument("--duration", type=option(low=0, low_open=True), default=DURATION,
+                        help="seconds to run each (default 30)")
+    parser.add_argument("--c-dir", type=Path, metavar="DIR",
+                        help="C folder written by `python -m codegen --out DIR` (default codegen/generated)")
+    parser.add_argument("--gains", type=Path, metavar="JSON",
+                        help="run the scenarios with the gains of this gains file (default: each file's own)")
+    parser.add_argument("--build-dir", type=Path, default=None,
+                        help="where to compile (default build/sil, or DIR/build with --c-dir)")
+    args = cli.parse_args(parser, argv)
+    if args.c_dir is not None and not (args.c_dir / "antislip_smc.h").is_file():
+        raise UserError(f"{args.c_dir}: no antislip_smc.h there; write it with `python -m codegen --out {args.c_dir}`")
+    build_dir = args.build_dir or (DEFAULT_BUILD if args.c_dir is None else args.c_dir / "build")
     scenarios = [load_scenario(p).with_(duration=args.duration) for p in args.scenarios] or \
         default_scenarios(args.duration)
-    ok = report(args.build_dir, scenarios)
+    if args.gains is not None:
+        from tuning.gains_file import load_gains  # noqa: PLC0415
+
+        _, gains = load_gains(args.gains)
+        scenarios = [s.with_(controller={"gains": gains}) for s in scenarios]
+    ok = report(build_dir, scenarios, c_dir=args.c_dir)
     return 0 if ok in (True, None) else 1
 
 
