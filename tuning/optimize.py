@@ -23,6 +23,10 @@ import time
 from dataclasses import replace
 from pathlib import Path
 
+if __package__ in (None, ""):  # run as `python tuning/<this>.py`: this checkout's packages, not an installed copy
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+import derivations  # noqa: E402,F401 (first: a Python without the project's packages stops with one line)
+
 import numpy as np
 
 from derivations.atomic_write import write_atomic
