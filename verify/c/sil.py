@@ -35,6 +35,7 @@ from pathlib import Path
 import numpy as np
 
 from codegen.cbuild import GENERATED, compile_c, generated_sources
+from derivations.atomic_write import write_atomic
 from derivations.cli import UserError, run
 from derivations.gains import DEFAULT_GAINS
 from derivations.numeric import control_function, outside_domain
@@ -512,8 +513,11 @@ def main(argv=None):
     if n < 1 or args.sanitize_n < 0:
         raise UserError("--n must be >= 1 and --sanitize-n >= 0")
     results, extra = check(n, args.seed, args.sanitize_n, args.build_dir)
+    table = summary_table(results)
+    table_path = Path(args.build_dir) / "sil_table.md"
+    write_atomic(table_path, table + "\n")  # the full table (one row per input set) goes to a file
     print()
-    print(summary_table(results))
+    print(f"{len(table.splitlines()) - 2} input sets compared: full table in {table_path}")
     failed = [r for r in results if not r.ok]
     for r in failed:
         for f in r.failures:
