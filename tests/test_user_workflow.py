@@ -336,3 +336,11 @@ def test_readme_walkthrough_on_another_robot_from_a_scratch_folder(tmp_path):
     after = gains["scenarios"][gains["scenario_set"][0]]["after"]
     assert after["peak_wheel_speed"] <= 1.0 + 1e-9  # the robot's limit, not the project's 2.5 m/s
     assert _git_status() == before
+
+
+def test_no_project_internal_wording_in_code_or_docs():
+    """Texts a user reads say what is meant, not which tracker entry asked for it."""
+    pattern = r"\b[Tt]he issue\b|\b[Ii]ssue [0-9]+|\bissue's\b"
+    proc = subprocess.run(["git", "grep", "-n", "-E", pattern, "--", ".", ":!tests/test_user_workflow.py"],
+                          cwd=ROOT, capture_output=True, text=True)
+    assert proc.returncode == 1 and not proc.stdout, proc.stdout  # git grep: 1 = nothing found

@@ -13,7 +13,7 @@ error the documented code and a {0, 0} command. It then reports
 * the worst-case stack of ``asmc_control`` (`verify.c.m4_stack`: ``.su`` frames summed along
   the deepest call chain), beside the stack the calls really used on the target (painted);
 * a cycle estimate per call (`verify.c.m4_cycles`: QEMU instruction trace x Cortex-M4 TRM
-  cycle table), against the 2 us @ 168 MHz (336 cycles) budget of issue 5.
+  cycle table), against the 2 us @ 168 MHz (336 cycles) budget the project aims at.
 
 The hand-written copy of the law (codegen/reference/asmc_handwritten.c), when present, runs on
 the target too: checked against the same reference, and traced as the cycle baseline.
@@ -53,7 +53,7 @@ CPU_FLAGS = ["-mcpu=cortex-m4", "-mthumb", "-mfloat-abi=hard", "-mfpu=fpv4-sp-d1
 TARGET_FLAGS = CPU_FLAGS + ["-DASMC_SINGLE", "-std=c99", "-Wall", "-Wextra", "-Wpedantic", "-Werror",
                             "-Wdouble-promotion", "-O2", "-fstack-usage", "-ffunction-sections",
                             "-fdata-sections"]
-"""The firmware build of issue 5 (section flags only let the linker drop unused functions)."""
+"""The firmware build (section flags only let the linker drop unused functions)."""
 LINK_FLAGS = CPU_FLAGS + ["-nostartfiles", "--specs=nano.specs", "--specs=nosys.specs",
                           "-T", str(HARNESS / "mps2_an386.ld"), "-Wl,--gc-sections"]
 HARNESS_SOURCES = ("startup.c", "semihost.c", "baseline.c")
@@ -61,7 +61,7 @@ QEMU_ARGS = ["-M", "mps2-an386", "-nographic", "-monitor", "none",
         "-semihosting-config", "enable=on,target=native"]
 
 TOLERANCE = 1e-4
-"""Float build vs the double reference: |a - b| <= TOLERANCE * max(1, |b|) (issue 5)."""
+"""Float build vs the double reference: |a - b| <= TOLERANCE * max(1, |b|)."""
 CLOCK_HZ = 168e6
 BUDGET_S = 2e-6
 FLT_MAX = float(np.finfo(np.float32).max)
