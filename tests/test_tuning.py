@@ -119,10 +119,16 @@ def test_gains_validator_rejects_what_codegen_could_not_use():
 
 
 def test_committed_gains_file_validates():
+    """By what the committed gains must satisfy (a full run of the shipped law that improved
+    every scenario it was tuned on), not by which scenario names it was tuned on: a re-tune on
+    other scenarios keeps this green when it is a real improvement."""
     data, gains = load_gains(ROOT / "tuning" / "gains.json")
-    assert data["law"] == "exact" and data["settings"]["quick"] is False
-    assert set(data["scenario_set"]) == {load.stem for load in TUNE.glob("*.toml")}
+    assert data["law"] == "exact" and data["reaching"] == "tanh" and data["settings"]["quick"] is False
     assert math.isfinite(gains.k1)
+    for name in data["scenario_set"]:
+        entry = data["scenarios"][name]
+        assert entry["after"]["cost"] <= entry["before"]["cost"], name
+        assert entry["after"]["singular_steps"] == 0, name
 
 
 def _cli(*args):
