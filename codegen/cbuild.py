@@ -3,7 +3,9 @@ import shutil
 import subprocess
 from pathlib import Path
 
+from derivations.atomic_write import write_atomic
 from derivations.cli import UserError
+from derivations.numeric import LAW_ARGS
 
 GENERATED = Path(__file__).resolve().parent / "generated"
 """The committed drop-in C code."""
@@ -52,3 +54,35 @@ def compile_c(sources, output, precision="double", sanitize=False, shared=False,
     if proc.returncode != 0:
         raise RuntimeError(f"compilation failed: {' '.join(cmd)}\n{proc.stderr}")
     return output
+
+
+LAW_ROW_FIELDS = {"X_p": "(pose).x", "Y_p": "(pose).y", "theta_p": "(pose).theta",
+                  "X_d": "(ref).x", "Y_d": "(ref).y", "theta_d": "(ref).theta", "v_d": "(ref).v", "omega_d": "(ref).omega",
+                  "sigma": "(sigma)", "xi_1": "(gains).xi1", "xi_2": "(gains).xi2", "k_1": "(gains).k1",
+                  "k_2": "(gains).k2", "alpha": "(gains).alpha", "beta": "(gains).beta", "c": "(gains).c"}
+"""Where each argument of `derivations.numeric.LAW_ARGS` goes in the C API's structs."""
+LAW_ROW_HEADER = "asmc_law_row.h"
+
+
+def law_row_header():
+    """C header for the test harnesses: one input row of the law in `LAW_ARGS` order.
+
+    The SIL, PIL and benchmark harnesses exchange rows of ``ASMC_LAW_ROW_LEN`` numbers with
+    Python; ``ASMC_LAW_ROW_LOAD(row, CONVERT, pose, ref, sigma, gains)`` fills the API's
+    structs from one row, so the layout is written once (here, from the derivation's order).
+    """
+    fields = [LAW_ROW_FIELDS[str(a)] for a in LAW_ARGS]
+    body = " \\\n".join(f"        {f} = CONVERT((row)[{i}]);" for i, f in enumerate(fields))
+    return ("/* Written by codegen/cbuild.py from derivations.numeric.LAW_ARGS at build time: test code, "
+            "do not edit or commit. */\n"
+            "#ifndef ASMC_LAW_ROW_H\n#define ASMC_LAW_ROW_H\n"
+            f"#define ASMC_LAW_ROW_LEN {len(fields)}\n"
+            "#define ASMC_LAW_ROW_LOAD(row, CONVERT, pose, ref, sigma, gains) \\\n    do { \\\n"
+            f"{body} \\\n    }} while (0)\n#endif\n")
+
+
+def write_law_row_header(folder):
+    """Write `law_row_header` into ``folder`` (an include directory of a harness build); returns the folder."""
+    folder = Path(folder)
+    write_atomic(folder / LAW_ROW_HEADER, law_row_header())
+    return folder

@@ -1,9 +1,18 @@
-"""CasADi functions built from the SymPy expressions (for tuning and for C code generation)."""
+"""CasADi functions built from the SymPy expressions (for tuning and for C code generation).
+
+The one place where the law, the plant (Eq. 8 then Eq. 11) and the wheel-speed inverse
+(Eq. 8 solved) become CasADi functions: the tuner's loop, the generated firmware C and the
+C closed-loop check all call these builders.
+"""
+from functools import lru_cache
+
 import casadi as ca
 import sympy as sp
 from sympy.printing.lambdarepr import LambdaPrinter
 
+from .kinematics import body_to_wheel, global_velocity_slip, wheel_to_body
 from .numeric import LAW_ARGS, pose_law_expressions
+from .symbols import R_c, b_w, i_L, i_R, omega_L, omega_R, omega_p, sigma, theta_p, v_p
 
 CASADI_NAMESPACE = {
     "sin": ca.sin, "cos": ca.cos, "tan": ca.tan, "atan": ca.atan, "atan2": ca.atan2,
@@ -36,3 +45,34 @@ def control_casadi(variant="exact", reaching="tanh", name="asmc_law"):
     v, omega, den = f(*ca.vertsplit(pose), *ca.vertsplit(reference), slip, *ca.vertsplit(gains))
     return ca.Function(name, [pose, reference, slip, gains], [v, omega, den],
                        ["pose", "reference", "sigma", "gains"], ["v", "omega", "omega_denominator"])
+
+
+@lru_cache(maxsize=None)
+def plant_casadi(name="plant"):
+    """``casadi.Function`` (state[3], wheels[2], slip[3], vehicle[2]) -> rate[3]: Eq. 8, then Eq. 11.
+
+    state = (X, Y, theta), wheels = (omega_L, omega_R) in rad/s, slip = (sigma, i_L, i_R) true
+    values, vehicle = (R_c, b_w) in m. The rate depends on theta only.
+    """
+    v, w = wheel_to_body(omega_L, omega_R, i_L, i_R)
+    rate = tuple(global_velocity_slip(theta_p, v, w, sigma))
+    f = lambdify_casadi((theta_p, omega_L, omega_R, sigma, i_L, i_R, R_c, b_w), rate)
+    state, wheels = ca.SX.sym("state", 3), ca.SX.sym("wheels", 2)
+    slip, vehicle = ca.SX.sym("slip", 3), ca.SX.sym("vehicle", 2)
+    out = f(state[2], wheels[0], wheels[1], slip[0], slip[1], slip[2], vehicle[0], vehicle[1])
+    return ca.Function(name, [state, wheels, slip, vehicle], [ca.vertcat(*out)],
+                       ["state", "wheels", "slip", "vehicle"], ["rate"])
+
+
+@lru_cache(maxsize=None)
+def wheel_inverse_casadi(name="wheel_command"):
+    """``casadi.Function`` (command[2], slip[2], vehicle[2]) -> wheels[2]: Eq. 8 solved for the wheels.
+
+    command = (v, omega) in m/s, rad/s; slip = (i_L, i_R) as the controller estimates them;
+    vehicle = (R_c, b_w) in m; wheels = (omega_L, omega_R) in rad/s.
+    """
+    f = lambdify_casadi((v_p, omega_p, i_L, i_R, R_c, b_w), body_to_wheel(v_p, omega_p, i_L, i_R))
+    command, slip, vehicle = ca.SX.sym("command", 2), ca.SX.sym("slip", 2), ca.SX.sym("vehicle", 2)
+    out = f(command[0], command[1], slip[0], slip[1], vehicle[0], vehicle[1])
+    return ca.Function(name, [command, slip, vehicle], [ca.vertcat(*out)],
+                       ["command", "slip", "vehicle"], ["wheels"])

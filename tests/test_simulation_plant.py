@@ -10,9 +10,8 @@ R, B = 0.3, 1.0
 
 
 def _const(sigma, il, ir):
-    def slip(t):
-        return sigma, il, ir
-    return slip
+    value = (sigma, il, ir)
+    return lambda j: value  # the same slip at every RK4 node
 
 
 @pytest.mark.parametrize("sigma", [0.0, 0.05, -0.1, 0.2])
@@ -20,7 +19,7 @@ def test_straight_line_under_lateral_slip(sigma):
     """Eq. 11 with omega = 0: a straight line at theta - atan(sigma), speed v sqrt(1 + sigma^2)."""
     theta0, v, T = 0.7, 1.3, 2.0
     w = np.array([v / R])
-    x, y, th = integrate_period((np.zeros(1), np.zeros(1), np.full(1, theta0)), w, w, 0.0, T, 10,
+    x, y, th = integrate_period((np.zeros(1), np.zeros(1), np.full(1, theta0)), w, w, T, 10,
                                 _const(sigma, 0.0, 0.0), R, B)
     direction = theta0 - math.atan(sigma)
     dist = v * math.sqrt(1 + sigma ** 2) * T
@@ -33,7 +32,7 @@ def test_straight_line_under_lateral_slip(sigma):
 def test_longitudinal_slip_scales_speed(i):
     v, T = 1.0, 3.0
     w = np.array([v / R])
-    x, y, _ = integrate_period((np.zeros(1), np.zeros(1), np.zeros(1)), w, w, 0.0, T, 10, _const(0.0, i, i), R, B)
+    x, y, _ = integrate_period((np.zeros(1), np.zeros(1), np.zeros(1)), w, w, T, 10, _const(0.0, i, i), R, B)
     assert x[0] == pytest.approx((1 - i) * v * T, rel=1e-12)
     assert y[0] == pytest.approx(0.0, abs=1e-12)
 
@@ -49,7 +48,7 @@ def test_arc_matches_exact_solution_and_rk4_order():
     y_exact = v / omega * ((1 - math.cos(th_T)) - sigma * math.sin(th_T))
     errs = []
     for n in (4, 8, 16):
-        x, y, th = integrate_period((np.zeros(1), np.zeros(1), np.zeros(1)), wl, wr, 0.0, T, n,
+        x, y, th = integrate_period((np.zeros(1), np.zeros(1), np.zeros(1)), wl, wr, T, n,
                                     _const(sigma, 0.0, 0.0), R, B)
         assert th[0] == pytest.approx(th_T, abs=1e-12)
         errs.append(math.hypot(x[0] - x_exact, y[0] - y_exact))
@@ -82,10 +81,28 @@ def test_time_varying_slip_is_sampled_at_stage_times():
     v, T = 1.0, 1.0
     w = np.array([v / R])
 
-    def slip(t):
-        return np.array([t]), 0.0, 0.0
-    _, y, _ = integrate_period((np.zeros(1), np.zeros(1), np.zeros(1)), w, w, 0.0, T, 3, slip, R, B)
+    substeps = 3
+
+    def slip(j):  # node j of the period lies at t = j h / 2
+        return np.array([j * T / substeps / 2]), 0.0, 0.0
+    _, y, _ = integrate_period((np.zeros(1), np.zeros(1), np.zeros(1)), w, w, T, substeps, slip, R, B)
     assert y[0] == pytest.approx(-v * T ** 2 / 2, abs=1e-12)
+
+
+def test_rk4_is_the_same_integrator_on_numpy_and_casadi():
+    """The simulator and the tuner/C loop share `rk4`: one step on symbols equals one on numbers."""
+    import casadi as ca
+
+    from verify.sim.plant import rk4
+
+    def rate(x, u):
+        return -u * x * x
+
+    nodes = [1.0, 1.5, 2.0, 2.5, 3.0]
+    num = rk4(rate, np.array([0.7]), lambda j: nodes[j], 0.05, 2)
+    x = ca.SX.sym("x")
+    sym = ca.Function("f", [x], [rk4(rate, x, lambda j: nodes[j], 0.05, 2)])
+    assert float(sym(0.7)) == pytest.approx(float(num[0]), abs=1e-15)
 
 
 def test_vehicle_defaults():

@@ -19,10 +19,9 @@ import casadi as ca
 import sympy as sp
 
 from derivations.control_law import control_law, in_pose_coordinates
-from derivations.kinematics import body_to_wheel, global_velocity_slip, wheel_to_body
 from derivations.numeric import LAW_ARGS
-from derivations.symbols import R_c, b_w, i_L, i_R, omega_L, omega_R, omega_p, sigma, theta_p, v_p
-from derivations.to_casadi import lambdify_casadi
+from derivations.to_casadi import lambdify_casadi, plant_casadi, wheel_inverse_casadi
+from verify.sim.plant import rk4
 
 # Per-step data column: reference (5), estimated sigma, i_L, i_R (3), chattering mask and
 # steady-state mask (2), measurement noise added to the pose the law sees (3), then the true (sigma, i_L, i_R) at the 2*substeps + 1 RK4 stage times t_k + j h / 2.
@@ -93,34 +92,6 @@ def law_function(variant="exact", reaching="tanh", smoothing=Smoothing()):
                        ["pose", "reference", "sigma", "gains"], ["v", "omega", "omega_denominator"])
 
 
-@lru_cache(maxsize=None)
-def plant_function():
-    """``casadi.Function`` (state[3], wheels[2], slip[3], vehicle[2]) -> state' (Eq. 8, then Eq. 11).
-
-    slip is (sigma, i_L, i_R) and vehicle (R_c, b_w).
-    """
-    v, w = wheel_to_body(omega_L, omega_R, i_L, i_R)
-    rate = global_velocity_slip(theta_p, v, w, sigma)
-    args = (theta_p, omega_L, omega_R, sigma, i_L, i_R, R_c, b_w)
-    f = lambdify_casadi(args, tuple(rate))
-    state, wheels = ca.SX.sym("state", 3), ca.SX.sym("wheels", 2)
-    slip, vehicle = ca.SX.sym("slip", 3), ca.SX.sym("vehicle", 2)
-    out = f(state[2], wheels[0], wheels[1], slip[0], slip[1], slip[2], vehicle[0], vehicle[1])
-    return ca.Function("plant", [state, wheels, slip, vehicle], [ca.vertcat(*out)],
-                       ["state", "wheels", "slip", "vehicle"], ["rate"])
-
-
-@lru_cache(maxsize=None)
-def wheel_command_function():
-    """``casadi.Function`` (v, omega, i_L, i_R, vehicle[2]) -> wheel angular speeds (Eq. 8 solved)."""
-    f = lambdify_casadi((v_p, omega_p, i_L, i_R, R_c, b_w), body_to_wheel(v_p, omega_p, i_L, i_R))
-    v, w, il, ir = (ca.SX.sym(n) for n in ("v", "omega", "i_L", "i_R"))
-    vehicle = ca.SX.sym("vehicle", 2)
-    out = f(v, w, il, ir, vehicle[0], vehicle[1])
-    return ca.Function("wheel_command", [v, w, il, ir, vehicle], [ca.vertcat(*out)],
-                       ["v", "omega", "i_L", "i_R", "vehicle"], ["wheels"])
-
-
 def _smooth_abs(x, eps):
     return ca.sqrt(x ** 2 + eps ** 2)
 
@@ -137,7 +108,7 @@ def step_function(variant="exact", reaching="tanh", substeps=10, smoothing=Smoot
     speeds; data[`data_rows`]; gains[7]; vehicle[3] = (R_c, b_w, wheel surface-speed limit);
     T (the period). Outputs: the next carry and stage[6] (see `STAGE_NAMES`).
     """
-    law, plant, inverse = law_function(variant, reaching, smoothing), plant_function(), wheel_command_function()
+    law, plant, inverse = law_function(variant, reaching, smoothing), plant_casadi(), wheel_inverse_casadi()
     carry = ca.SX.sym("carry", 5)
     data = ca.SX.sym("data", data_rows(substeps))
     gains, vehicle, T = ca.SX.sym("gains", 7), ca.SX.sym("vehicle", 3), ca.SX.sym("T")
@@ -152,22 +123,15 @@ def step_function(variant="exact", reaching="tanh", substeps=10, smoothing=Smoot
     geometry, limit = vehicle[:2], vehicle[2]
 
     v, omega, den = law(pose + noise, reference, est[0], gains)  # the law sees the measured pose
-    wheels = inverse(v, omega, est[1], est[2], geometry)
+    wheels = inverse(ca.vertcat(v, omega), est[1:3], geometry)
     u = vehicle[0] * wheels  # commanded surface speeds
     eps = smoothing.sat_eps
     peak = _smooth_max(_smooth_abs(u[0], eps), _smooth_abs(u[1], eps), eps)
     scale = limit / _smooth_max(limit, peak, eps)  # min(1, limit / peak): one factor keeps curvature
     applied = scale * wheels
 
-    h = T / substeps
-    x = pose
-    for j in range(substeps):
-        s0, sm, s1 = nodes[:, 2 * j], nodes[:, 2 * j + 1], nodes[:, 2 * j + 2]
-        k1 = plant(x, applied, s0, geometry)
-        k2 = plant(x + h / 2 * k1, applied, sm, geometry)
-        k3 = plant(x + h / 2 * k2, applied, sm, geometry)
-        k4 = plant(x + h * k3, applied, s1, geometry)
-        x = x + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+    x = rk4(lambda state, slip: plant(state, applied, slip, geometry), pose, lambda j: nodes[:, j], T / substeps,
+            substeps)
 
     dtheta = reference[2] - pose[2]
     heading = ca.atan2(ca.sin(dtheta), ca.cos(dtheta))

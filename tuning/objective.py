@@ -21,8 +21,9 @@ import numpy as np
 from derivations.cli import UserError
 from derivations.files import read_toml
 from derivations.validate import table_number
-from verify.sim.slip_profiles import ProfileBatch
-from verify.sim.simulate import _estimate_coefficients  # the one definition of what the controller believes
+from verify.sim.metrics import heading_error, position_error, steady_mask
+from verify.sim.plant import wheel_commands
+from verify.sim.sampler import StepSampler
 
 from .closed_loop import N_ESTIMATE, N_REFERENCE, data_rows
 
@@ -92,44 +93,18 @@ def scenario_data(scenario, substeps):
     """
     if scenario.controller.variant == "kanayama":
         raise UserError(f"scenario {scenario.name}: controller.variant = kanayama has no gains to tune")
-    rate = scenario.controller.rate_hz
-    period = 1.0 / rate
-    steps = int(math.floor(scenario.duration * rate + 1e-9))
-    t = np.arange(steps) * period
-    reference = scenario.trajectory.reference(t)  # (steps, 5)
-    true = [ProfileBatch([scenario.slip[c]], scenario.duration) for c in ("sigma", "i_L", "i_R")]
-    a_s, b_s, a_i, b_i = _estimate_coefficients(scenario.estimate)
-    h = period / substeps
-    offsets = np.arange(2 * substeps + 1) * (h / 2)
-    nodes = np.empty((steps, 2 * substeps + 1, 3))
-    estimate = np.empty((steps, 3))
-    for k, tk in enumerate(t):
-        for j, dt in enumerate(offsets):
-            nodes[k, j] = [float(b(tk + dt)[0]) for b in true]
-        s, il, ir = nodes[k, 0]
-        estimate[k] = (a_s * s + b_s, a_i * il + b_i, a_i * ir + b_i)
+    sampler = StepSampler([scenario], substeps)
+    steps, period = sampler.n_steps, sampler.period
     mask = np.ones((steps, 2))
     mask[0, 0] = 0.0  # no "previous command" before the first step
-    mask[:, 1] = t >= steps * period / 3  # verify.sim.metrics.steady_mask on the same samples
-    data = np.hstack([reference, estimate, mask, measurement_noise(scenario, steps), nodes.reshape(steps, -1)]).T
+    mask[:, 1] = steady_mask(sampler.t)[:steps]  # the metrics' window, on the same samples
+    data = np.hstack([sampler.reference_table(0)[:steps], sampler.estimate_table(0)[:steps], mask,
+                      sampler.noise_table(0)[:steps], sampler.slip_nodes(0).reshape(steps, -1)]).T
     assert data.shape[0] == data_rows(substeps)
     v = scenario.vehicle
     limit = v.wheel_speed_limit if math.isfinite(v.wheel_speed_limit) else LARGE_LIMIT
     return ScenarioData(scenario.name, steps, period, np.array(scenario.initial_pose, dtype=float), data,
                         np.array([v.wheel_radius, v.track_width, limit]), steps * period)
-
-
-def measurement_noise(scenario, steps):
-    """The pose noise verify.sim.simulate adds to the first ``steps`` measurements, shape (steps, 3).
-
-    Same draws (seeded per run, one standard normal (x, y, theta) triple per controller step in
-    order), so the tuner sees the noise the exact re-evaluation sees; the loop-equality test in
-    tests/test_tuning.py fails if the two drift apart.
-    """
-    sim = scenario.simulation
-    if sim.noise_std <= 0:
-        return np.zeros((steps, 3))
-    return sim.noise_std * np.random.default_rng(sim.seed).standard_normal((steps, 3))
 
 
 def exact_costs(batch, index, scenario):
@@ -140,9 +115,6 @@ def exact_costs(batch, index, scenario):
     dict
         Component name -> value already divided by the duration, as in the tuner.
     """
-    from verify.sim.metrics import heading_error, position_error, steady_mask
-    from verify.sim.plant import wheel_commands
-
     t = batch.t
     period = t[1] - t[0]
     n = len(t) - 1  # the tuner sums the n controller samples before the final pose
@@ -153,10 +125,8 @@ def exact_costs(batch, index, scenario):
     duration = n * period
     # Commanded (pre-saturation) wheel speeds, for the excess term: the law's (v, omega) through
     # Eq. 8 solved with the controller's estimated i_L, i_R, as verify.sim.simulate does.
-    _, _, a_i, b_i = _estimate_coefficients(scenario.estimate)
-    i_est = [a_i * np.array([float(ProfileBatch([scenario.slip[c]], scenario.duration)(tk)[0]) for tk in t[:n]])
-             + b_i for c in ("i_L", "i_R")]
-    wl, wr = wheel_commands(batch.v[index, :n], batch.w[index, :n], i_est[0], i_est[1], r,
+    estimate = StepSampler([scenario]).estimate_table(0)[:n]
+    wl, wr = wheel_commands(batch.v[index, :n], batch.w[index, :n], estimate[:, 1], estimate[:, 2], r,
                             scenario.vehicle.track_width)
     peak = r * np.maximum(np.abs(wl), np.abs(wr))
     excess = np.maximum(peak - scenario.vehicle.wheel_speed_limit, 0.0)

@@ -9,6 +9,7 @@
 #include <time.h>
 
 #include "antislip_smc.h"
+#include "asmc_law_row.h"
 
 int asmc_handwritten(const asmc_gains *g, const asmc_pose *p, const asmc_reference *r,
                      asmc_real sigma, asmc_command *cmd);
@@ -53,12 +54,12 @@ static double rel(double a, double b)
 
 int main(int argc, char **argv)
 {
-    double x[16], best_gen = 1e300, best_hand = 1e300, dv = 0, dw = 0;
+    double x[ASMC_LAW_ROW_LEN], best_gen = 1e300, best_hand = 1e300, dv = 0, dw = 0;
     volatile double sink;
     row *rows = NULL;
     int n = 0, cap = 0, reps, i, trial, mismatches = 0;
     reps = argc > 1 ? atoi(argv[1]) : 100;
-    while (fread(x, sizeof(double), 16, stdin) == 16) {
+    while (fread(x, sizeof(double), ASMC_LAW_ROW_LEN, stdin) == ASMC_LAW_ROW_LEN) {
         if (n == cap) {
             row *grown;
             cap = cap ? 2 * cap : 256;
@@ -69,12 +70,7 @@ int main(int argc, char **argv)
             }
             rows = grown;
         }
-        rows[n].p.x = (asmc_real)x[0]; rows[n].p.y = (asmc_real)x[1]; rows[n].p.theta = (asmc_real)x[2];
-        rows[n].r.x = (asmc_real)x[3]; rows[n].r.y = (asmc_real)x[4]; rows[n].r.theta = (asmc_real)x[5];
-        rows[n].r.v = (asmc_real)x[6]; rows[n].r.omega = (asmc_real)x[7]; rows[n].sigma = (asmc_real)x[8];
-        rows[n].g.xi1 = (asmc_real)x[9]; rows[n].g.xi2 = (asmc_real)x[10]; rows[n].g.k1 = (asmc_real)x[11];
-        rows[n].g.k2 = (asmc_real)x[12]; rows[n].g.alpha = (asmc_real)x[13]; rows[n].g.beta = (asmc_real)x[14];
-        rows[n].g.c = (asmc_real)x[15];
+        ASMC_LAW_ROW_LOAD(x, (asmc_real), rows[n].p, rows[n].r, rows[n].sigma, rows[n].g);
         ++n;
     }
     if (n == 0) {

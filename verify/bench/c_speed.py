@@ -13,7 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
-from codegen.cbuild import compile_c, generated_sources
+from codegen.cbuild import compile_c, generated_sources, write_law_row_header
 from codegen.generate import load_tuned_gains
 from derivations.cli import UserError, run
 
@@ -37,7 +37,7 @@ def bench_inputs(n=1024, seed=0):
 def build(build_dir, precision):
     """The benchmark program for one precision."""
     return compile_c([*generated_sources(), HANDWRITTEN, HARNESS],
-                     Path(build_dir) / f"bench_{precision}", precision)
+                     Path(build_dir) / f"bench_{precision}", precision, include=[write_law_row_header(build_dir)])
 
 
 def measure(exe, rows, reps):

@@ -2,11 +2,13 @@
 
 The C program runs ``asmc_control`` and ``asmc_wheel_speeds`` (double build) at the scenario's
 rate and steps the plant exactly as `verify.sim.plant` does (ZOH wheel speeds, RK4 with
-``substeps`` substeps, rhs = Eq. 8 then Eq. 11). Its right-hand side is generated here by
-CasADi from `derivations.kinematics` into the build folder, so no model is retyped. Python
-hands the C program the scenario's time tables (reference at the ticks, the controller's slip
-estimate, pose noise, true slip at the RK4 stage times) -- what a robot would get from its
-planner and sensors -- and compares the trajectories: they must agree to 1e-9 over 30 s.
+``substeps`` substeps, rhs = Eq. 8 then Eq. 11). One RK4 substep is generated here by CasADi
+from the same builders and integrator the simulator and the tuner use
+(`derivations.to_casadi.plant_casadi`, `verify.sim.plant.rk4`), so neither model nor integrator
+is retyped in C. Python hands the C program the scenario's time tables from
+`verify.sim.sampler.StepSampler` (reference at the ticks, the controller's slip estimate, pose
+noise, true slip at the RK4 nodes) -- what a robot would get from its planner and sensors --
+and compares the trajectories: they must agree to 1e-9 over 30 s.
 
 ``python -m verify.c.closed_loop [SCENARIO.toml ...] [--duration S]`` prints the deviations;
 without files it runs every shipped ``exact``/``tanh`` scenario of ``tuning/scenarios``.
@@ -20,11 +22,14 @@ import casadi as ca
 import numpy as np
 
 from codegen.cbuild import compile_c, generated_sources
+from codegen.generate import mark_unused_parameters
 from derivations.atomic_write import write_atomic
 from derivations.cli import UserError, run
-from derivations.kinematics import global_velocity_slip, wheel_to_body
-from derivations.symbols import R_c, b_w, i_L, i_R, omega_L, omega_R, sigma, theta_p
-from derivations.to_casadi import lambdify_casadi
+from derivations.to_casadi import plant_casadi
+from verify.sim.plant import rk4
+from verify.sim.sampler import StepSampler
+from verify.sim.scenario import load_scenario
+from verify.sim.simulate import simulate_batch
 
 ROOT = Path(__file__).resolve().parents[2]
 SOURCE = Path(__file__).resolve().parent / "sil_src" / "closed_loop.c"
@@ -32,18 +37,20 @@ DEFAULT_BUILD = ROOT / "build" / "sil"
 TOLERANCE = 1e-9
 """Largest allowed |C - Python| of the pose (m, rad) over the whole run."""
 DURATION = 30.0
-PLANT_ARGS = (theta_p, omega_L, omega_R, sigma, i_L, i_R, R_c, b_w)
 
 
-def plant_casadi():
-    """``casadi.Function`` in[8] = (theta, w_L, w_R, sigma, i_L, i_R, R_c, b_w) -> rate[3]: Eq. 8 then Eq. 11."""
-    from derivations.symbols import omega_p, v_p  # noqa: PLC0415
+def substep_casadi():
+    """``casadi.Function`` (state[3], wheels[2], nodes[9], vehicle[2], h) -> state after one RK4 substep.
 
-    v, w = wheel_to_body(omega_L, omega_R, i_L, i_R)
-    rates = [e.subs({v_p: v, omega_p: w}, simultaneous=True) for e in global_velocity_slip()]
-    x = ca.SX.sym("in", len(PLANT_ARGS))
-    f = lambdify_casadi(PLANT_ARGS, rates)
-    return ca.Function("asmc_plant_rhs", [x], [ca.vertcat(*f(*ca.vertsplit(x)))], ["in"], ["rate"])
+    nodes = the true (sigma, i_L, i_R) at the substep's start, middle and end; the C program
+    calls it ``substeps`` times per period with consecutive node triples.
+    """
+    plant = plant_casadi()
+    state, wheels, nodes = ca.SX.sym("state", 3), ca.SX.sym("wheels", 2), ca.SX.sym("nodes", 9)
+    vehicle, h = ca.SX.sym("vehicle", 2), ca.SX.sym("h")
+    nxt = rk4(lambda x, slip: plant(x, wheels, slip, vehicle), state, lambda j: nodes[3 * j:3 * j + 3], h, 1)
+    return ca.Function("asmc_plant_substep", [state, wheels, nodes, vehicle, h], [nxt],
+                       ["state", "wheels", "nodes", "vehicle", "h"], ["next"])
 
 
 def build(build_dir=DEFAULT_BUILD):
@@ -53,10 +60,8 @@ def build(build_dir=DEFAULT_BUILD):
     plant_dir.mkdir(parents=True, exist_ok=True)
     cg = ca.CodeGenerator("asmc_plant.c", {"with_header": True, "casadi_real": "double", "casadi_int": "int",
                                            "with_export": False, "static_aux": True, "prefix": "asmc_plant_cg_"})
-    cg.add(plant_casadi())
+    cg.add(substep_casadi())
     cg.generate(str(plant_dir) + "/")
-    from codegen.generate import mark_unused_parameters  # noqa: PLC0415
-
     src = plant_dir / "asmc_plant.c"
     write_atomic(src, mark_unused_parameters(src.read_text(encoding="utf-8")))
     return compile_c([*generated_sources(), src, SOURCE], build_dir / "closed_loop", "double",
@@ -64,39 +69,17 @@ def build(build_dir=DEFAULT_BUILD):
 
 
 def scenario_tables(scenario):
-    """The byte stream closed_loop.c reads for ``scenario`` (same tables verify.sim.simulate builds)."""
-    from verify.sim.simulate import _estimate_coefficients  # noqa: PLC0415
-    from verify.sim.slip_profiles import ProfileBatch  # noqa: PLC0415
-
+    """The byte stream closed_loop.c reads for ``scenario``: the simulator's own per-step tables."""
     c = scenario.controller
     if (c.variant, c.reaching) != ("exact", "tanh"):
         raise UserError(f"{scenario.name}: controller: the C code implements exact/tanh, not {c.variant}/{c.reaching}")
-    period = 1.0 / c.rate_hz
-    n = int(np.floor(scenario.duration * c.rate_hz + 1e-9))
-    sub = scenario.simulation.substeps
-    t = np.arange(n + 1) * period
-    ref = scenario.trajectory.reference(t)
-    true = [ProfileBatch([scenario.slip[ch]], scenario.duration) for ch in ("sigma", "i_L", "i_R")]
-
-    def slip_at(tt):
-        return [float(b(tt)[0]) for b in true]
-
-    a_s, b_s, a_i, b_i = _estimate_coefficients(scenario.estimate)
-    est = np.array([[a_s * s + b_s, a_i * il + b_i, a_i * ir + b_i] for s, il, ir in (slip_at(tk) for tk in t)])
-    noise = np.zeros((n + 1, 3))
-    if scenario.simulation.noise_std > 0:  # the same seeded draw as verify.sim.simulate
-        rng = np.random.default_rng(scenario.simulation.seed)
-        noise = scenario.simulation.noise_std * rng.standard_normal((n + 1, 3))
-    h = period / sub
-    stages = np.empty((n, sub, 3, 3))
-    for k in range(n):
-        for j in range(sub):
-            tj = t[k] + j * h
-            stages[k, j] = [slip_at(tj), slip_at(tj + h / 2), slip_at(tj + h)]
+    sampler = StepSampler([scenario])
+    n = sampler.n_steps
     v = scenario.vehicle
-    head = [n, sub, period, *c.gains.as_tuple(), v.wheel_radius, v.track_width, v.wheel_speed_limit,
-            *scenario.initial_pose]
-    parts = [np.array(head, dtype=float), ref.ravel(), est.ravel(), noise.ravel(), stages.ravel()]
+    head = [n, sampler.substeps, sampler.period, *c.gains.as_tuple(), v.wheel_radius, v.track_width,
+            v.wheel_speed_limit, *scenario.initial_pose]
+    parts = [np.array(head, dtype=float), sampler.reference_table(0).ravel(), sampler.estimate_table(0).ravel(),
+             sampler.noise_table(0).ravel(), sampler.slip_nodes(0).ravel()]
     return np.concatenate(parts).astype(np.float64).tobytes(), n
 
 
@@ -111,8 +94,6 @@ def run_c(exe, scenario):
 
 def compare(exe, scenario):
     """{pose, command, wheels: max |C - Python|, singular_c, singular_py} for one scenario."""
-    from verify.sim.simulate import simulate_batch  # noqa: PLC0415
-
     c_out = run_c(exe, scenario)
     py = simulate_batch([scenario])
     pose = np.stack([py.x[0], py.y[0], py.theta[0]], axis=1)
@@ -131,8 +112,6 @@ QUICK = ("paper_circle_sigma5deg", "circle_large_noisy", "figure8_random_walk")
 
 def default_scenarios(duration=DURATION, names=None):
     """Shipped exact/tanh scenarios (tuning/scenarios; all, or those in ``names``), ``duration`` s each."""
-    from verify.sim.scenario import load_scenario  # noqa: PLC0415
-
     out = []
     for path in sorted((ROOT / "tuning" / "scenarios").rglob("*.toml")):
         s = load_scenario(path)
@@ -147,7 +126,6 @@ def plot_deviation(exe, scenario, path):
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt  # noqa: PLC0415
-    from verify.sim.simulate import simulate_batch  # noqa: PLC0415
 
     c_out = run_c(exe, scenario)
     py = simulate_batch([scenario])
@@ -187,8 +165,6 @@ def report(build_dir=DEFAULT_BUILD, scenarios=None, log=print):
 
 
 def main(argv=None):
-    from verify.sim.scenario import load_scenario  # noqa: PLC0415
-
     parser = argparse.ArgumentParser(prog="python -m verify.c.closed_loop", description=__doc__.splitlines()[0])
     parser.add_argument("scenarios", nargs="*", help="scenario TOML files (default: shipped exact/tanh ones)")
     parser.add_argument("--duration", type=float, default=DURATION, help="seconds to run each (default 30)")

@@ -34,11 +34,12 @@ from pathlib import Path
 
 import numpy as np
 
+from codegen.cbuild import write_law_row_header
 from codegen.generate import REACHING, VARIANT, load_tuned_gains
 from derivations.atomic_write import write_atomic
 from derivations.cli import UserError, run
 from derivations.gains import DEFAULT_GAINS
-from derivations.numeric import control_function, outside_domain
+from derivations.numeric import LAW_ARGS, control_function, outside_domain
 
 from . import m4_cycles, m4_stack
 
@@ -190,7 +191,7 @@ def inputs_header(cases):
     lines = ["/* Written by verify/c/pil.py at build time: PIL inputs as float32 bit patterns. Do not commit. */",
              "#ifndef PIL_INPUTS_H", "#define PIL_INPUTS_H", "#include <stdint.h>",
              f"#define PIL_N {len(cases)}u", "/* order: " + ", ".join(FIELDS) + " */",
-             f"static const uint32_t pil_inputs[{len(cases)}][16] = {{"]
+             f"static const uint32_t pil_inputs[{len(cases)}][{len(LAW_ARGS)}] = {{"]
     for i, case in enumerate(cases):
         words = ", ".join(f"0x{_bits(v):08x}u" for v in case.values)
         lines.append(f"    {{{words}}}, /* {i}: {case.label} */")
@@ -235,6 +236,7 @@ def build(cases, folder=BUILD):
     except OSError as err:
         raise UserError(f"build folder {folder}: cannot create it ({err.strerror})") from None
     write_atomic(folder / "pil_inputs.h", inputs_header(cases))
+    write_law_row_header(folder)
     sources = sorted(GENERATED.glob("*.c"))
     if not sources:
         raise UserError(f"{GENERATED}: no generated C files; run `make codegen`")

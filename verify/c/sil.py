@@ -34,18 +34,19 @@ from pathlib import Path
 
 import numpy as np
 
-from codegen.cbuild import GENERATED, compile_c, generated_sources
+from codegen.cbuild import GENERATED, compile_c, generated_sources, write_law_row_header
 from derivations.cli import UserError, run
 from derivations.gains import DEFAULT_GAINS
-from derivations.numeric import control_function, outside_domain
+from derivations.numeric import LAW_ARGS, control_function, outside_domain
+from derivations.symbols import GAINS
 
 ROOT = Path(__file__).resolve().parents[2]
 HARNESS = Path(__file__).resolve().parent / "sil_src"
 DEFAULT_BUILD = ROOT / "build" / "sil"
 TOLERANCE = {"double": 1e-12, "single": 1e-4}
 DTYPE = {"double": np.float64, "single": np.float32}
-LAW_WIDTH, WHEEL_WIDTH = 16, 7
-GAIN_SLICE = slice(9, 16)
+LAW_WIDTH, WHEEL_WIDTH = len(LAW_ARGS), 7
+GAIN_SLICE = slice(LAW_ARGS.index(GAINS[0]), LAW_ARGS.index(GAINS[-1]) + 1)
 
 
 def _header_constants():
@@ -64,14 +65,15 @@ CODE_NAMES = {v: k for k, v in CODES.items()}
 def build_library(build_dir=DEFAULT_BUILD, precision="double"):
     """The generated C plus the harness as a shared library (strict flags)."""
     out = Path(build_dir) / f"libasmc_sil_{precision}.so"
-    return compile_c([*generated_sources(), HARNESS / "harness.c"], out, precision, shared=True)
+    include = write_law_row_header(build_dir)
+    return compile_c([*generated_sources(), HARNESS / "harness.c"], out, precision, shared=True, include=[include])
 
 
 def build_sanitized(build_dir=DEFAULT_BUILD, precision="double"):
     """(harness program, error-code program), both under -fsanitize=address,undefined."""
     build_dir = Path(build_dir)
     harness = compile_c([*generated_sources(), HARNESS / "harness.c"], build_dir / f"harness_asan_{precision}",
-                        precision, sanitize=True, extra=["-DASMC_SIL_MAIN"])
+                        precision, sanitize=True, include=[write_law_row_header(build_dir)], extra=["-DASMC_SIL_MAIN"])
     codes = compile_c([*generated_sources(), HARNESS / "error_codes.c"], build_dir / f"error_codes_asan_{precision}",
                       precision, sanitize=True)
     return harness, codes

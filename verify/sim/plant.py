@@ -81,7 +81,42 @@ def pose_rate(theta, w_left, w_right, slip, wheel_radius, track_width):
     return _global_velocity(theta, v, w, s)
 
 
-def integrate_period(pose, w_left, w_right, t0, period, substeps, true_slip, wheel_radius, track_width):
+def rk4(rate, state, node, h, substeps):
+    """Classical RK4 over ``substeps`` substeps of width ``h``: the one integrator of the toolkit.
+
+    The simulator calls it on NumPy arrays, the tuner and the C closed-loop check on CasADi
+    symbols (`tuning.closed_loop`, `verify.c.closed_loop`), so all three step the plant alike.
+
+    Parameters
+    ----------
+    rate : callable
+        ``rate(state, node_value) -> state'`` (same type and shape as ``state``).
+    state : array-like
+        NumPy array or CasADi expression supporting ``+`` and scalar ``*``.
+    node : callable
+        ``node(j)``: the time-varying input (true slip) at ``t0 + j h / 2``, j = 0 .. 2 substeps;
+        substep i uses nodes 2i (start), 2i + 1 (middle) and 2i + 2 (end).
+    h : float
+        Substep width (s).
+    substeps : int
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> float(rk4(lambda x, u: -x, np.array(1.0), lambda j: None, 0.1, 10))  # exp(-1)
+    0.36787...
+    """
+    for i in range(substeps):
+        start, middle, end = node(2 * i), node(2 * i + 1), node(2 * i + 2)
+        k1 = rate(state, start)
+        k2 = rate(state + h / 2 * k1, middle)
+        k3 = rate(state + h / 2 * k2, middle)
+        k4 = rate(state + h * k3, end)
+        state = state + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+    return state
+
+
+def integrate_period(pose, w_left, w_right, period, substeps, node_slip, wheel_radius, track_width):
     """Advance ``pose`` = (X, Y, theta) arrays over one controller period with ZOH wheel speeds.
 
     Parameters
@@ -90,44 +125,33 @@ def integrate_period(pose, w_left, w_right, t0, period, substeps, true_slip, whe
         (X, Y, theta), each of shape (N,).
     w_left, w_right : ndarray
         Held wheel angular speeds (rad/s).
-    t0, period : float
-        Period start and length (s).
+    period : float
+        Period length (s).
     substeps : int
         Equal RK4 substeps per period.
-    true_slip : callable
-        ``true_slip(t) -> (sigma, i_L, i_R)`` arrays (or scalars) at time t; if it has a true
-        attribute ``constant``, it is evaluated once per period.
+    node_slip : callable
+        ``node_slip(j) -> (sigma, i_L, i_R)`` true slip at node j of the period
+        (`verify.sim.sampler.StepSampler.node_slip`).
     wheel_radius, track_width : float or ndarray
 
     Returns
     -------
     tuple of ndarray
-        The pose at t0 + period.
+        The pose at the end of the period.
     """
-    x, y, th = pose
-    h = period / substeps
-    constant = getattr(true_slip, "constant", False)
-    if constant:  # Eq. 8 does not depend on the pose: one evaluation serves every stage
-        s = true_slip(t0)
-        body = (s[0], *body_speed(w_left, w_right, s[1], s[2], wheel_radius, track_width))
-    for j in range(substeps):
-        t = t0 + j * h
-        if constant:
-            b0 = b_half = b1 = body
-        else:
-            b0, b_half, b1 = (_stage_speed(true_slip(tt), w_left, w_right, wheel_radius, track_width)
-                              for tt in (t, t + h / 2, t + h))
-        k1 = _global_velocity(th, b0[1], b0[2], b0[0])
-        k2 = _global_velocity(th + h / 2 * k1[2], b_half[1], b_half[2], b_half[0])
-        k3 = _global_velocity(th + h / 2 * k2[2], b_half[1], b_half[2], b_half[0])
-        k4 = _global_velocity(th + h * k3[2], b1[1], b1[2], b1[0])
-        # The rates depend on theta only, so X and Y never enter the stages.
-        x = x + h / 6 * (k1[0] + 2 * k2[0] + 2 * k3[0] + k4[0])
-        y = y + h / 6 * (k1[1] + 2 * k2[1] + 2 * k3[1] + k4[1])
-        th = th + h / 6 * (k1[2] + 2 * k2[2] + 2 * k3[2] + k4[2])
-    return x, y, th
+    n = np.broadcast(*pose).shape
+    speeds = {}
 
+    def body(j):
+        # Eq. 8 does not depend on the pose: one evaluation per distinct node value.
+        slip = node_slip(j)
+        key = id(slip)  # the cached entry keeps ``slip`` alive, so its id cannot be reused meanwhile
+        if key not in speeds:
+            speeds[key] = (slip, (slip[0], *body_speed(w_left, w_right, slip[1], slip[2], wheel_radius, track_width)))
+        return speeds[key][1]
 
-def _stage_speed(slip, w_left, w_right, wheel_radius, track_width):
-    """(sigma, v_p, omega_p) at one RK4 stage time."""
-    return (slip[0], *body_speed(w_left, w_right, slip[1], slip[2], wheel_radius, track_width))
+    def rate(state, b):
+        return np.stack(np.broadcast_arrays(*_global_velocity(state[2], b[1], b[2], b[0]), np.empty(n))[:3])
+
+    state = rk4(rate, np.stack(np.broadcast_arrays(*pose)).astype(float), body, period / substeps, substeps)
+    return state[0], state[1], state[2]

@@ -18,7 +18,7 @@ from derivations.reaching_law import REACHING_LAWS
 
 from .kanayama import DEFAULT_KANAYAMA, KanayamaGains
 from .plant import DEFAULT_VEHICLE, Vehicle
-from .slip_profiles import ZERO, Profile, parse_profile
+from .slip_profiles import SLIP_CHANNELS, ZERO, Profile, parse_profile
 from .trajectories import Circle, Trajectory, make_trajectory
 
 SCENARIO_DIR = Path(__file__).resolve().parent / "scenarios"
@@ -29,7 +29,6 @@ ESTIMATE_MODES = {
     "biased": "it believes sigma + bias and i + i_bias",
     "none": "it believes there is no slip",
 }
-SLIP_CHANNELS = ("sigma", "i_L", "i_R")
 
 
 @dataclass(frozen=True)

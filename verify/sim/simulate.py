@@ -15,7 +15,6 @@ Each controller period T = 1 / rate (see `verify.sim.plant` for the contract):
 """
 import argparse
 import json
-import math
 import sys
 from dataclasses import dataclass
 
@@ -28,7 +27,7 @@ from derivations.numeric import SINGULAR_EPS, outside_domain
 
 from . import kanayama
 from .plant import integrate_period, saturate, wheel_commands
-from .slip_profiles import ProfileBatch
+from .sampler import StepSampler
 
 SINGULAR_TOL = SINGULAR_EPS
 """omega's denominator below this (signed) counts as a singular command (held at zero)."""
@@ -63,17 +62,6 @@ class BatchResult:
         return len(self.scenarios)
 
 
-def _estimate_coefficients(estimate):
-    """(a_sigma, b_sigma, a_i, b_i): the estimate is a * true + b."""
-    if estimate.mode == "exact":
-        return 1.0, 0.0, 1.0, 0.0
-    if estimate.mode == "scaled":
-        return estimate.scale, 0.0, estimate.scale, 0.0
-    if estimate.mode == "biased":
-        return 1.0, estimate.bias, 1.0, estimate.i_bias
-    return 0.0, 0.0, 0.0, 0.0
-
-
 def _law_groups(scenarios):
     groups = {}
     for j, s in enumerate(scenarios):
@@ -101,25 +89,10 @@ def simulate_batch(scenarios, gains=None, progress=None):
     scenarios = list(scenarios)
     if not scenarios:
         raise UserError("simulate: no scenarios given")
-    timing = {(s.controller.rate_hz, s.duration, s.simulation.substeps) for s in scenarios}
-    if len(timing) != 1:
+    if len({(s.controller.rate_hz, s.duration, s.simulation.substeps) for s in scenarios}) != 1:
         raise UserError("simulate_batch: scenarios differ in rate, duration or substeps; use simulate()")
-    rate, duration, substeps = timing.pop()
-    n = len(scenarios)
-    period = 1.0 / rate
-    n_steps = int(math.floor(duration * rate + 1e-9))
-    t = np.arange(n_steps + 1) * period
-
-    # Reference: one table per distinct trajectory, gathered per step.
-    keys, tables, ref_index = {}, [], np.empty(n, dtype=int)
-    for j, s in enumerate(scenarios):
-        key = json.dumps(s.trajectory.params(), sort_keys=True)
-        if key not in keys:
-            keys[key] = len(tables)
-            tables.append(s.trajectory.reference(t))
-        ref_index[j] = keys[key]
-    tables = np.stack(tables)  # (U, n_t, 5)
-    single_ref = len(tables) == 1
+    sampler = StepSampler(scenarios)
+    n, t, n_steps, period, substeps = sampler.n, sampler.t, sampler.n_steps, sampler.period, sampler.substeps
 
     g = np.array([s.controller.gains.as_tuple() for s in scenarios]) if gains is None else \
         np.broadcast_to(np.asarray(gains, dtype=float), (n, 7))
@@ -131,23 +104,7 @@ def simulate_batch(scenarios, gains=None, progress=None):
     radius = np.array([s.vehicle.wheel_radius for s in scenarios])
     track = np.array([s.vehicle.track_width for s in scenarios])
     limit = np.array([s.vehicle.wheel_speed_limit for s in scenarios])
-    true = [ProfileBatch([s.slip[c] for s in scenarios], duration) for c in ("sigma", "i_L", "i_R")]
-    coef = np.array([_estimate_coefficients(s.estimate) for s in scenarios]).T
-    all_constant = all(b.constant for b in true)
-    const_slip = tuple(b(0.0) for b in true)
-
-    def true_slip(tt):
-        return const_slip if all_constant else (true[0](tt), true[1](tt), true[2](tt))
-
-    true_slip.constant = all_constant
-
-    noise = None
-    if any(s.simulation.noise_std > 0 for s in scenarios):
-        noise = np.zeros((n_steps + 1, 3, n))
-        for j, s in enumerate(scenarios):
-            if s.simulation.noise_std > 0:
-                rng = np.random.default_rng(s.simulation.seed)
-                noise[:, :, j] = s.simulation.noise_std * rng.standard_normal((n_steps + 1, 3))
+    noise = sampler.noise
 
     rec = {name: np.empty((n_steps + 1, n)) for name in SIGNALS}
     singular = np.zeros((n_steps + 1, n), dtype=bool)
@@ -160,12 +117,9 @@ def simulate_batch(scenarios, gains=None, progress=None):
     for k in range(n_steps + 1):
         tk = t[k]
         meas = pose if noise is None else tuple(pose[i] + noise[k, i] for i in range(3))
-        ref = np.broadcast_to(tables[0, k][:, None], (5, n)) if single_ref else tables[ref_index, k].T
-        s_true, il_true, ir_true = true_slip(tk)
-        s_est = coef[0] * s_true + coef[1]
-        il_est = coef[2] * il_true + coef[3]
-        ir_est = coef[2] * ir_true + coef[3]
-        s_est = np.broadcast_to(s_est, (n,))
+        ref = sampler.reference(k)
+        s_true = sampler.true_slip(tk)[0]
+        s_est, il_est, ir_est = sampler.estimate(k)
         with np.errstate(all="ignore"):
             for key, ix in groups:
                 args = (*(m[ix] for m in meas), *(r[ix] for r in ref))
@@ -186,7 +140,7 @@ def simulate_batch(scenarios, gains=None, progress=None):
             rec[name][k] = value
         singular[k], saturated[k] = bad, sat
         if k < n_steps:
-            pose = integrate_period(pose, wl, wr, tk, period, substeps, true_slip, radius, track)
+            pose = integrate_period(pose, wl, wr, period, substeps, sampler.node_slip(tk), radius, track)
         if progress is not None and k >= next_report * n_steps:
             progress(k / max(n_steps, 1))
             next_report += 0.1

@@ -18,6 +18,8 @@ import numpy as np
 from derivations.cli import UserError
 from derivations.validate import table_number
 
+SLIP_CHANNELS = ("sigma", "i_L", "i_R")
+"""The three slip signals of the paper's model: lateral ratio sigma (Eq. 7), longitudinal i_L, i_R (Eq. 6)."""
 PROFILE_KINDS = {
     "constant": "value",
     "step": "before, after, time (s)",

@@ -9,6 +9,7 @@
 #include "antislip_smc.h"
 #include "baseline.h"
 #include "pil_inputs.h"
+#include "asmc_law_row.h"  /* ASMC_LAW_ROW_LOAD: written from derivations.numeric.LAW_ARGS */
 #include "semihost.h"
 
 #ifdef PIL_HANDWRITTEN
@@ -94,23 +95,12 @@ __attribute__((noinline)) static int measured_call(const asmc_gains *gains, cons
     return code;
 }
 
-static void load(const uint32_t *in, asmc_pose *pose, asmc_reference *ref, asmc_gains *gains)
+/* One input row (derivations.numeric.LAW_ARGS order, asmc_law_row.h) into the API's structs; returns sigma. */
+static asmc_real load(const uint32_t *in, asmc_pose *pose, asmc_reference *ref, asmc_gains *gains)
 {
-    pose->x = real(in[0]);
-    pose->y = real(in[1]);
-    pose->theta = real(in[2]);
-    ref->x = real(in[3]);
-    ref->y = real(in[4]);
-    ref->theta = real(in[5]);
-    ref->v = real(in[6]);
-    ref->omega = real(in[7]);
-    gains->xi1 = real(in[9]);
-    gains->xi2 = real(in[10]);
-    gains->k1 = real(in[11]);
-    gains->k2 = real(in[12]);
-    gains->alpha = real(in[13]);
-    gains->beta = real(in[14]);
-    gains->c = real(in[15]);
+    asmc_real sigma;
+    ASMC_LAW_ROW_LOAD(in, real, *pose, *ref, sigma, *gains);
+    return sigma;
 }
 
 /* "<tag> <index> <code> <v bits> <omega bits> <stack bytes>" */
@@ -155,11 +145,11 @@ int main(void)
         asmc_command cmd;
         int code;
 
-        load(pil_inputs[n], &pose, &ref, &gains);
+        asmc_real sigma = load(pil_inputs[n], &pose, &ref, &gains);
         /* a sentinel, so an error path that forgets to zero the command shows */
         cmd.v = (asmc_real)12345;
         cmd.omega = (asmc_real)-12345;
-        code = measured_call(&gains, &pose, &ref, real(pil_inputs[n][8]), &cmd, &stack_used);
+        code = measured_call(&gains, &pose, &ref, sigma, &cmd, &stack_used);
         report('R', n, code, &cmd, stack_used);
     }
 #ifdef PIL_HANDWRITTEN
@@ -170,10 +160,10 @@ int main(void)
         asmc_command cmd;
         int code;
 
-        load(pil_inputs[n], &pose, &ref, &gains);
+        asmc_real sigma = load(pil_inputs[n], &pose, &ref, &gains);
         cmd.v = (asmc_real)12345;
         cmd.omega = (asmc_real)-12345;
-        code = asmc_handwritten(&gains, &pose, &ref, real(pil_inputs[n][8]), &cmd);
+        code = asmc_handwritten(&gains, &pose, &ref, sigma, &cmd);
         report('H', n, code, &cmd, 0u);
     }
 #endif

@@ -1,13 +1,15 @@
 /* Closed-loop example in C (test code): asmc_control + asmc_wheel_speeds at the controller
  * rate, the plant stepped exactly as verify/sim/plant.py does it -- zero-order-hold wheel speeds,
- * classical RK4 with `substeps` equal substeps, rhs = Eq. 8 (true i_L, i_R) then Eq. 11
- * (true sigma) from asmc_plant_rhs, which CasADi generates from derivations.kinematics.
+ * classical RK4 with `substeps` equal substeps of Eq. 8 (true i_L, i_R) then Eq. 11 (true sigma).
+ * Each substep is asmc_plant_substep, which CasADi generates from the simulator's own builder
+ * and integrator (verify/c/closed_loop.py), so no model or integrator is typed here.
  *
  * The scenario's time tables come on stdin (what a robot would get from its sensors and
  * planner): all doubles,
  *   n_steps, substeps, period, gains[7], vehicle[3] (R_c, b_w, limit), pose0[3],
  *   reference[(n_steps+1)*5], estimate[(n_steps+1)*3] (sigma, i_L, i_R),
- *   noise[(n_steps+1)*3], true_slip[n_steps*substeps*3*3] (stage t, t+h/2, t+h; sigma, i_L, i_R).
+ *   noise[(n_steps+1)*3], true_slip[n_steps*(2*substeps+1)*3] (sigma, i_L, i_R at the RK4 nodes
+ *   t_k + j h/2, j = 0..2*substeps; substep j uses nodes 2j, 2j+1, 2j+2).
  * Output on stdout, per controller tick k = 0..n_steps, 8 doubles:
  *   x, y, theta (true pose at t_k), v, omega (command), w_left, w_right (applied), code. */
 #include <stdio.h>
@@ -16,16 +18,17 @@
 #include "antislip_smc.h"
 #include "asmc_plant.h"
 
-static void rate(double theta, double wl, double wr, const double *slip, const double *veh, double *out)
+/* One RK4 substep of width h from the node triple (start, middle, end) of true slip. */
+static void substep(double *pose, double wl, double wr, const double *nodes, const double *veh, double h)
 {
-    double in[8];
-    const double *arg[asmc_plant_rhs_SZ_ARG];
-    double *res[asmc_plant_rhs_SZ_RES];
-    in[0] = theta; in[1] = wl; in[2] = wr; in[3] = slip[0]; in[4] = slip[1]; in[5] = slip[2];
-    in[6] = veh[0]; in[7] = veh[1];
-    arg[0] = in;
-    res[0] = out;
-    (void)asmc_plant_rhs(arg, res, NULL, NULL, 0);
+    double wheels[2], next[3];
+    const double *arg[asmc_plant_substep_SZ_ARG];
+    double *res[asmc_plant_substep_SZ_RES];
+    wheels[0] = wl; wheels[1] = wr;
+    arg[0] = pose; arg[1] = wheels; arg[2] = nodes; arg[3] = veh; arg[4] = &h;
+    res[0] = next;
+    (void)asmc_plant_substep(arg, res, NULL, NULL, 0);
+    pose[0] = next[0]; pose[1] = next[1]; pose[2] = next[2];
 }
 
 static int read_all(double *dst, size_t n)
@@ -54,11 +57,11 @@ int main(void)
     ref = malloc(sizeof(double) * (size_t)((n + 1) * 5));
     est = malloc(sizeof(double) * (size_t)((n + 1) * 3));
     noise = malloc(sizeof(double) * (size_t)((n + 1) * 3));
-    slip = malloc(sizeof(double) * (size_t)(n * sub * 9 + 1));
+    slip = malloc(sizeof(double) * (size_t)(n * (2 * sub + 1) * 3 + 1));
     out = malloc(sizeof(double) * (size_t)((n + 1) * 8));
     ok = ref && est && noise && slip && out && read_all(ref, (size_t)((n + 1) * 5))
          && read_all(est, (size_t)((n + 1) * 3)) && read_all(noise, (size_t)((n + 1) * 3))
-         && read_all(slip, (size_t)(n * sub * 9));
+         && read_all(slip, (size_t)(n * (2 * sub + 1) * 3));
     if (!ok) {
         fprintf(stderr, "closed_loop: short input\n");
         return 1;
@@ -88,16 +91,7 @@ int main(void)
             break;
         }
         for (j = 0; j < sub; ++j) {
-            const double *s = slip + 9 * (k * sub + j);  /* slip at t, t + h/2, t + h */
-            double k1[3], k2[3], k3[3], k4[3];
-            int i;
-            rate(pose[2], w.left, w.right, s, veh, k1);
-            rate(pose[2] + h / 2 * k1[2], w.left, w.right, s + 3, veh, k2);
-            rate(pose[2] + h / 2 * k2[2], w.left, w.right, s + 3, veh, k3);
-            rate(pose[2] + h * k3[2], w.left, w.right, s + 6, veh, k4);
-            for (i = 0; i < 3; ++i) {
-                pose[i] = pose[i] + h / 6 * (k1[i] + 2 * k2[i] + 2 * k3[i] + k4[i]);
-            }
+            substep(pose, w.left, w.right, slip + 3 * ((2 * sub + 1) * k + 2 * j), veh, h);
         }
     }
     ok = fwrite(out, sizeof(double), (size_t)((n + 1) * 8), stdout) == (size_t)((n + 1) * 8);

@@ -4,8 +4,9 @@
 #include <stddef.h>
 
 #include "antislip_smc.h"
+#include "asmc_law_row.h"  /* ASMC_LAW_ROW_LEN, ASMC_LAW_ROW_LOAD: written from derivations.numeric.LAW_ARGS */
 
-#define ASMC_SIL_LAW_IN 16   /* pose 3, reference 5, sigma, gains 7 (derivations.numeric.LAW_ARGS) */
+#define ASMC_SIL_LAW_IN ASMC_LAW_ROW_LEN
 #define ASMC_SIL_WHEEL_IN 7  /* v, omega, i_L, i_R, wheel_radius, track_width, wheel_speed_limit */
 
 void asmc_sil_control_batch(int n, const double *in, double *out, int *codes)
@@ -17,14 +18,10 @@ void asmc_sil_control_batch(int n, const double *in, double *out, int *codes)
         asmc_reference ref;
         asmc_gains g;
         asmc_command cmd;
-        pose.x = (asmc_real)x[0]; pose.y = (asmc_real)x[1]; pose.theta = (asmc_real)x[2];
-        ref.x = (asmc_real)x[3]; ref.y = (asmc_real)x[4]; ref.theta = (asmc_real)x[5];
-        ref.v = (asmc_real)x[6]; ref.omega = (asmc_real)x[7];
-        g.xi1 = (asmc_real)x[9]; g.xi2 = (asmc_real)x[10]; g.k1 = (asmc_real)x[11];
-        g.k2 = (asmc_real)x[12]; g.alpha = (asmc_real)x[13]; g.beta = (asmc_real)x[14];
-        g.c = (asmc_real)x[15];
+        asmc_real sigma;
+        ASMC_LAW_ROW_LOAD(x, (asmc_real), pose, ref, sigma, g);
         cmd.v = (asmc_real)42; cmd.omega = (asmc_real)42;  /* must be overwritten, also on error */
-        codes[i] = asmc_control(&g, &pose, &ref, (asmc_real)x[8], &cmd);
+        codes[i] = asmc_control(&g, &pose, &ref, sigma, &cmd);
         out[2 * (size_t)i] = (double)cmd.v;
         out[2 * (size_t)i + 1] = (double)cmd.omega;
     }

@@ -1,0 +1,162 @@
+"""What the controller and the plant are given at each step of a run: the one per-step sampler.
+
+The simulator (`verify.sim.simulate`), the tuner's CasADi loop (`tuning.objective`) and the
+C closed-loop check (`verify.c.closed_loop`) all take their time tables from here, so they
+sample the same reference, estimate, noise and true slip at the same instants:
+
+* controller ticks ``t_k = k T`` (T = 1 / rate), k = 0 .. n_steps;
+* the reference ``(x_d, y_d, theta_d, v_d, omega_d)`` at ``t_k``;
+* the controller's slip estimate at ``t_k``: ``a * true + b`` per the scenario's estimate mode
+  (`estimate_coefficients`);
+* the pose noise added to the measurement at ``t_k`` (seeded per run, one standard-normal
+  (x, y, theta) triple per tick, in order);
+* the true slip at the RK4 *nodes* of the period starting at ``t_k``: ``t_k + j h / 2``,
+  j = 0 .. 2 substeps, h = T / substeps (substep i uses nodes 2i, 2i + 1, 2i + 2; see
+  `verify.sim.plant.rk4`).
+
+Examples
+--------
+>>> from verify.sim.scenario import load_scenario, shipped_scenarios
+>>> s = load_scenario(shipped_scenarios()[0]).with_(duration=0.05)
+>>> sampler = StepSampler([s])
+>>> sampler.t.shape, sampler.reference(0).shape, sampler.slip_nodes(0).shape
+((6,), (5, 1), (5, 21, 3))
+"""
+import json
+import math
+
+import numpy as np
+
+from derivations.cli import UserError
+
+from .slip_profiles import SLIP_CHANNELS, ProfileBatch
+
+
+def estimate_coefficients(estimate):
+    """(a_sigma, b_sigma, a_i, b_i): what the controller believes is ``a * true + b``.
+
+    Examples
+    --------
+    >>> from verify.sim.scenario import Estimate
+    >>> estimate_coefficients(Estimate(mode="scaled", scale=0.7))
+    (0.7, 0.0, 0.7, 0.0)
+    """
+    if estimate.mode == "exact":
+        return 1.0, 0.0, 1.0, 0.0
+    if estimate.mode == "scaled":
+        return estimate.scale, 0.0, estimate.scale, 0.0
+    if estimate.mode == "biased":
+        return 1.0, estimate.bias, 1.0, estimate.i_bias
+    return 0.0, 0.0, 0.0, 0.0
+
+
+def step_count(duration, rate):
+    """Number of controller periods in ``duration`` s at ``rate`` Hz (the last tick at n T <= duration)."""
+    return int(math.floor(duration * rate + 1e-9))
+
+
+def node_offsets(period, substeps):
+    """Offsets ``j h / 2`` (j = 0 .. 2 substeps) of the RK4 nodes from the period start."""
+    return np.arange(2 * substeps + 1) * (period / substeps / 2)
+
+
+class StepSampler:
+    """Per-step inputs of a batch of scenarios that share rate, duration and substeps.
+
+    Attributes
+    ----------
+    t : ndarray, shape (n_steps + 1,)
+        Controller ticks (s).
+    period : float
+    substeps : int
+    n_steps : int
+    noise : ndarray, shape (n_steps + 1, 3, N), or None
+        Pose noise (m, m, rad) added to the measurement at each tick; None without noise.
+    """
+
+    def __init__(self, scenarios, substeps=None):
+        self.scenarios = list(scenarios)
+        if not self.scenarios:
+            raise UserError("simulate: no scenarios given")
+        timing = {(s.controller.rate_hz, s.duration) for s in self.scenarios}
+        if len(timing) != 1:
+            raise UserError("scenarios differ in rate or duration; sample them one group at a time")
+        rate, self.duration = timing.pop()
+        self.substeps = substeps if substeps is not None else self.scenarios[0].simulation.substeps
+        self.n = len(self.scenarios)
+        self.period = 1.0 / rate
+        self.n_steps = step_count(self.duration, rate)
+        self.t = np.arange(self.n_steps + 1) * self.period
+        self._reference_tables()
+        self._true = [ProfileBatch([s.slip[c] for s in self.scenarios], self.duration) for c in SLIP_CHANNELS]
+        self.constant_slip = all(b.constant for b in self._true)
+        self._coef = np.array([estimate_coefficients(s.estimate) for s in self.scenarios]).T
+        self.noise = self._noise()
+
+    def _reference_tables(self):
+        # One table per distinct trajectory, gathered per step.
+        keys, tables = {}, []
+        self._ref_index = np.empty(self.n, dtype=int)
+        for j, s in enumerate(self.scenarios):
+            key = json.dumps(s.trajectory.params(), sort_keys=True)
+            if key not in keys:
+                keys[key] = len(tables)
+                tables.append(s.trajectory.reference(self.t))
+            self._ref_index[j] = keys[key]
+        self._tables = np.stack(tables)  # (U, n_t, 5)
+
+    def _noise(self):
+        if not any(s.simulation.noise_std > 0 for s in self.scenarios):
+            return None
+        noise = np.zeros((self.n_steps + 1, 3, self.n))
+        for j, s in enumerate(self.scenarios):
+            if s.simulation.noise_std > 0:
+                rng = np.random.default_rng(s.simulation.seed)
+                noise[:, :, j] = s.simulation.noise_std * rng.standard_normal((self.n_steps + 1, 3))
+        return noise
+
+    def reference(self, k):
+        """Reference at tick k, shape (5, N)."""
+        if len(self._tables) == 1:
+            return np.broadcast_to(self._tables[0, k][:, None], (5, self.n))
+        return self._tables[self._ref_index, k].T
+
+    def reference_table(self, run):
+        """Reference of one run at every tick, shape (n_steps + 1, 5)."""
+        return self._tables[self._ref_index[run]]
+
+    def true_slip(self, t):
+        """True (sigma, i_L, i_R) at time t, each of shape (N,)."""
+        return tuple(b(t) for b in self._true)
+
+    def estimate(self, k):
+        """The controller's (sigma, i_L, i_R) at tick k, each of shape (N,)."""
+        s, il, ir = self.true_slip(self.t[k])
+        a_s, b_s, a_i, b_i = self._coef
+        return (np.broadcast_to(a_s * s + b_s, (self.n,)), np.broadcast_to(a_i * il + b_i, (self.n,)),
+                np.broadcast_to(a_i * ir + b_i, (self.n,)))
+
+    def estimate_table(self, run):
+        """The controller's (sigma, i_L, i_R) of one run at every tick, shape (n_steps + 1, 3)."""
+        return np.array([[c[run] for c in self.estimate(k)] for k in range(self.n_steps + 1)])
+
+    def noise_table(self, run):
+        """Pose noise of one run at every tick, shape (n_steps + 1, 3)."""
+        return np.zeros((self.n_steps + 1, 3)) if self.noise is None else self.noise[:, :, run]
+
+    def node_slip(self, t0):
+        """True slip at the RK4 nodes of the period starting at ``t0``: a function j -> (sigma, i_L, i_R)."""
+        if self.constant_slip:
+            value = self.true_slip(0.0)
+            return lambda j: value
+        offsets = node_offsets(self.period, self.substeps)
+        return lambda j: self.true_slip(t0 + offsets[j])
+
+    def slip_nodes(self, run):
+        """True slip of one run at every RK4 node of every period, shape (n_steps, 2 substeps + 1, 3)."""
+        offsets = node_offsets(self.period, self.substeps)
+        out = np.empty((self.n_steps, len(offsets), 3))
+        for k in range(self.n_steps):
+            for j, dt in enumerate(offsets):
+                out[k, j] = [c[run] for c in self.true_slip(self.t[k] + dt)]
+        return out
