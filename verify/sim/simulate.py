@@ -16,6 +16,7 @@ writes the log a robot would record (input for ``tuning/identify.py``).
 """
 import argparse
 import json
+import math
 import sys
 from dataclasses import dataclass
 
