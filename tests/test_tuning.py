@@ -138,11 +138,11 @@ def _cli(*args):
 
 @pytest.mark.parametrize("args, message", [
     (["--scenarios", "no/such/file.toml"], "no such scenario file"),
-    (["--alpha-max", "0.9"], "infeasible bounds --alpha-max"),
+    (["--alpha-max", "0.9"], "argument --alpha-max: must be > 1"),
     (["--gain-min", "5", "--gain-max", "1"], "infeasible bounds --gain-min"),
     (["--variant", "nonsense"], "unknown law variant"),
     (["--weights", "no/such/weights.toml"], "cannot read"),
-    (["--w-effort", "-1"], "--w-*.effort: must be >= 0"),
+    (["--w-effort", "-1"], "argument --w-effort: must be >= 0"),
     (["--figures", "{tmp}/gains.json/figures"], "cannot write there"),  # parent is a file
 ])
 def test_bad_input_is_one_line_and_leaves_gains_untouched(tmp_path, args, message):
