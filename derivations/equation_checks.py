@@ -12,6 +12,7 @@ from .control_law import sliding_surface, solve_opaque, surface_rate
 from .error_dynamics import error_dynamics, error_transform
 from .kinematics import (body_to_global_printed, global_velocity_noslip, global_velocity_slip,
                          nonholonomic_constraint, wheel_to_body)
+from .reaching_law import reaching_vector
 from .symbols import R_1, alpha_slip, s_1, s_2, sigma, theta_p, v_p
 
 
@@ -146,7 +147,6 @@ def check_control_laws():
 
 def check_lyapunov_claim():
     """The printed V_s' (after Eqs. 18 and 25) against s_1 R_1 + s_2 R_2 for the sgn law."""
-    from .reaching_law import reaching_vector
     R = reaching_vector("sgn", s_1, s_2)
     derived = s_1 * R[0] + s_2 * R[1]
     claim = printed.lyapunov_derivative()

@@ -13,6 +13,7 @@ from .atomic_write import write_atomic
 from .control_law import VARIANTS, control_law, opaque_law
 from .equation_checks import check_all
 from .error_dynamics import tracking_error
+from .lyapunov import prove_all
 from .manifold import manifold_cases, reaching_time, singular_set, slip_offset
 from .reaching_law import REACHING_LAWS, reaching_law
 from .symbols import X_d, X_p, Y_d, Y_p, alpha, beta, c, k_1, s_1, sigma, theta_d, theta_p, xi_1
@@ -43,7 +44,6 @@ def _equation_entry(check):
 
 
 def _lyapunov_results():
-    from derivations.lyapunov import prove_all  # the proofs live in verify/, the report collects them
     return prove_all()
 
 

@@ -17,10 +17,19 @@ import math
 import sys
 from pathlib import Path
 
+if __name__ == "__main__" and not __package__:
+    # Run as `python tuning/<script>.py`: import the checkout this file sits in (not the tuning/
+    # folder itself, nor another tree an editable install may point at).
+    sys.path[0] = str(Path(__file__).resolve().parents[1])
+
 import numpy as np
 
 from derivations.atomic_write import write_atomic
 from derivations.cli import UserError, run
+from tuning.slip_identification import identify_slip
+from verify.sim.scenario import dump_scenario, load_scenario, parse_scenario
+from verify.sim.simulate import simulate
+from verify.sim.slip_profiles import Profile
 
 ROOT = Path(__file__).resolve().parent.parent
 DEFAULT_TEMPLATE = ROOT / "tuning" / "scenarios" / "targets" / "paper_circle_noslip.toml"
@@ -88,8 +97,6 @@ def scenario_text(identification, template, name):
     One window gives constant profiles, two windows a step at the window boundary; more windows
     give the time-weighted mean (the windows are listed in the description).
     """
-    from verify.sim.scenario import dump_scenario, load_scenario
-    from verify.sim.slip_profiles import Profile
 
     base = load_scenario(template)
     w = identification.windows
@@ -142,8 +149,6 @@ def simulate_example_log(path, slip=None, duration=30.0, noise=EXAMPLE_NOISE, se
     The run is a figure-eight (its changing curvature separates i_L from i_R) tracked by the
     exact law; the log holds the true pose plus Gaussian noise and the applied wheel speeds.
     """
-    from verify.sim.scenario import parse_scenario
-    from verify.sim.simulate import simulate
 
     slip = slip or EXAMPLE_SLIP
     trajectory = {"kind": "figure_eight", "size": 2.5, "omega": 0.4} if figure_eight else {"kind": "circle"}
@@ -186,7 +191,6 @@ def parse_args(argv):
 
 
 def main(argv=None):
-    from tuning.slip_identification import identify_slip
 
     args = parse_args(argv)
     if args.example == (args.log is not None):

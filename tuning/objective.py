@@ -16,11 +16,13 @@ import math
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
+import casadi as ca
 import numpy as np
 
 from derivations.cli import UserError
 from derivations.files import read_toml
 from derivations.validate import table_number
+from tuning.closed_loop import Smoothing, group_function
 from verify.sim.metrics import heading_error, position_error, steady_mask
 from verify.sim.plant import wheel_commands
 from verify.sim.sampler import StepSampler
@@ -148,7 +150,6 @@ def total_cost(components, weights):
 def gains_from_z(z):
     """Gains (GAIN_NAMES order) from the decision vector: logs of the positive gains, and
     alpha, beta as they are (their bounds carry the paper's alpha > 1, 0 < beta < 1)."""
-    import casadi as ca
 
     symbolic = isinstance(z, (ca.SX, ca.MX))
     e = ca.exp if symbolic else np.exp
@@ -169,9 +170,7 @@ def build_objective(datas, weights, variant="exact", reaching="tanh", substeps=1
     g_s is the smooth lower bound of min_k (1 + c X_e) on scenario s (the singular-set
     constraint g_s >= den_min). Scenarios of equal length are mapped in one call.
     """
-    import casadi as ca
 
-    from .closed_loop import Smoothing, group_function
 
     smoothing = smoothing or Smoothing()
     z = ca.MX.sym("z", 7)

@@ -23,15 +23,38 @@ import time
 from dataclasses import replace
 from pathlib import Path
 
+if __name__ == "__main__" and not __package__:
+    # Run as `python tuning/<script>.py`: import the checkout this file sits in (not the tuning/
+    # folder itself, nor another tree an editable install may point at).
+    sys.path[0] = str(Path(__file__).resolve().parents[1])
+
+import casadi as ca
 import numpy as np
 
 from derivations.atomic_write import write_atomic
 from derivations.cli import UserError, run
 from derivations.control_law import VARIANTS, check_variant
+from derivations.files import read_json
 from derivations.gains import DEFAULT_GAINS, Gains
 from derivations.numeric import law_sha256
 from derivations.reaching_law import REACHING_LAWS, check_reaching
 from derivations.symbols import GAIN_NAMES
+from tuning.closed_loop import Smoothing
+from tuning.gains_file import dumps, validate_gains
+from tuning.objective import (
+    Weights,
+    build_objective,
+    exact_costs,
+    gains_from_z,
+    load_weights,
+    scenario_data,
+    total_cost,
+    z_from_gains,
+)
+from tuning.plots import plot_convergence, plot_tracking
+from verify.sim.metrics import batch_metrics
+from verify.sim.scenario import load_scenario
+from verify.sim.simulate import simulate
 
 ROOT = Path(__file__).resolve().parent.parent
 SCENARIO_DIR = ROOT / "tuning" / "scenarios"
@@ -106,7 +129,6 @@ def bounds(args):
 
 def start_points(first, count, seed, lower, upper):
     """``first`` (clipped into the box) and ``count - 1`` seeded random points in a moderate box."""
-    from tuning.objective import z_from_gains
 
     rng = np.random.default_rng(seed)
     z0 = np.clip(z_from_gains(first), lower, upper)
@@ -121,8 +143,6 @@ def start_points(first, count, seed, lower, upper):
 
 def _load_start(path):
     """Starting gains: a full gains.json, or a bare table of the seven gains."""
-    from derivations.files import read_json
-    from tuning.gains_file import validate_gains
 
     data = read_json(path)
     if isinstance(data, dict) and "law" in data:
@@ -132,7 +152,6 @@ def _load_start(path):
 
 def load_set(paths, horizon=None):
     """Load scenario files (all validated before anything runs); optionally truncate them."""
-    from verify.sim.scenario import load_scenario
 
     scenarios = []
     for path in paths:
@@ -169,7 +188,6 @@ class _Progress:
 
 
 def _callback(nx, ng, report):
-    import casadi as ca
 
     class IterationCallback(ca.Callback):
         """IPOPT's per-iteration hook (CasADi ``iteration_callback``)."""
@@ -218,7 +236,6 @@ def solve(objective, starts, lower, upper, den_min, max_iter, tol, quiet, max_se
 
     The objective is scaled by 1 / J(first start), so IPOPT's tolerance is relative.
     """
-    import casadi as ca
 
     j0 = float(objective(starts[0])[0])
     if not math.isfinite(j0) or j0 <= 0:
@@ -259,9 +276,6 @@ def solve(objective, starts, lower, upper, den_min, max_iter, tol, quiet, max_se
 
 def evaluate(scenarios, gains, weights):
     """Exact (unsmoothed) re-evaluation: cost, components and `verify.sim.metrics` per scenario."""
-    from tuning.objective import exact_costs, total_cost
-    from verify.sim.metrics import batch_metrics
-    from verify.sim.simulate import simulate
 
     if not scenarios:
         return {}, {}
@@ -300,7 +314,6 @@ def _targets(before, after):
 
 
 def _weights(args):
-    from tuning.objective import Weights, load_weights
 
     w = load_weights(args.weights) if args.weights else Weights()
     over = {k: getattr(args, f"w_{k}") for k in w.as_dict() if getattr(args, f"w_{k}") is not None}
@@ -356,8 +369,6 @@ def main(argv=None):
     targets = [s.with_(controller=law) for s in targets]
     tune = [replace(s, duration=min(s.duration, horizon)) for s in tune_full] if horizon else tune_full
 
-    from tuning.closed_loop import Smoothing
-    from tuning.objective import build_objective, gains_from_z, scenario_data
 
     log = (lambda *a: None) if args.quiet else (lambda *a: print(*a, file=sys.stderr, flush=True))
     log(f"building the CasADi closed loop: {len(tune)} scenarios, law {args.variant}/{args.reaching}, "
@@ -436,13 +447,10 @@ def main(argv=None):
         "heldout": {n: {"before": h_before[n], "after": h_after[n]} for n in h_before},
         "targets": _targets(t_before, t_after),
     }
-    from tuning.gains_file import dumps, validate_gains
 
     validate_gains(result, where=str(out))
     text = dumps(result)
     if not args.no_figures:
-        from tuning.plots import plot_convergence, plot_tracking
-
         plot_convergence(results, figures / "cost_convergence.png")
         plot_tracking(tr_before, tr_after, figures / "tracking.png")
     write_or_fail(out, text)  # last: nothing before this touched the previous file

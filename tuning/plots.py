@@ -9,6 +9,7 @@ import numpy as np  # noqa: E402
 
 from derivations.atomic_write import write_atomic  # noqa: E402
 from derivations.cli import UserError  # noqa: E402
+from verify.sim.metrics import position_error
 
 
 def _save(fig, path):
@@ -39,7 +40,6 @@ def plot_convergence(results, path):
 
 def plot_tracking(runs_before, runs_after, path):
     """Position error of each target run, untuned vs tuned, and the no-slip circle's path."""
-    from verify.sim.metrics import position_error
 
     fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(11, 4.3))
     colors = plt.rcParams["axes.prop_cycle"].by_key()["color"]

@@ -14,14 +14,14 @@ import numpy as np
 
 from derivations.cli import run
 from derivations.symbols import GAIN_NAMES
+from verify.sim.metrics import batch_metrics
+from verify.sim.scenario import load_scenario
+from verify.sim.simulate import simulate_batch
 
 TARGET = Path(__file__).resolve().parent / "scenarios" / "targets" / "paper_circle_noslip.toml"
 
 
 def main(argv=None):
-    from verify.sim.metrics import batch_metrics
-    from verify.sim.scenario import load_scenario
-    from verify.sim.simulate import simulate_batch
 
     p = argparse.ArgumentParser(prog="python -m tuning.reachability", description=__doc__.splitlines()[0])
     p.add_argument("--samples", type=int, default=3000)

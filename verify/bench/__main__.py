@@ -1,19 +1,29 @@
 """`make bench`: run every benchmark module in turn; each prints its figures beside a baseline."""
+import argparse
 import importlib
 import sys
 
-from derivations.cli import run
+from derivations.cli import UserError, parse_args, run
 
 # Each module has main(argv) and prints its own table; order: cheapest first.
-BENCHMARKS = ["verify.bench.c_speed", "verify.bench.m4", "verify.bench.simulation", "verify.bench.tuning"]
+BENCHMARKS = {"c_speed": "verify.bench.c_speed", "m4": "verify.bench.m4",
+              "simulation": "verify.bench.simulation", "tuning": "verify.bench.tuning"}
 
 
 def main(argv=None):
-    for name in BENCHMARKS:
-        print(f"\n=== {name} ===", flush=True)
-        importlib.import_module(name).main([])
-    if not BENCHMARKS:
-        print("no benchmarks registered")
+    parser = argparse.ArgumentParser(prog="python -m verify.bench", description=__doc__.splitlines()[0])
+    parser.add_argument("names", nargs="*", metavar="NAME",
+                        help=f"benchmarks to run (default all: {', '.join(BENCHMARKS)})")
+    names = parse_args(parser, argv).names or list(BENCHMARKS)
+    unknown = [n for n in names if n not in BENCHMARKS]
+    if unknown:
+        raise UserError(f"unknown benchmark {unknown[0]!r} (choose from {', '.join(BENCHMARKS)})")
+    for name in names:
+        print(f"\n=== {BENCHMARKS[name]} ===", flush=True)
+        code = importlib.import_module(BENCHMARKS[name]).main([])
+        if code:
+            return code
+    return 0
 
 
 if __name__ == "__main__":

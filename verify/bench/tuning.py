@@ -14,17 +14,17 @@ import sys
 import time
 
 import numpy as np
+from scipy.optimize import differential_evolution
 
 from derivations.cli import run
 from derivations.gains import DEFAULT_GAINS
+from tuning import optimize
+from tuning.closed_loop import Smoothing
+from tuning.objective import Weights, build_objective, scenario_data
 
 
 def main(argv=None):
-    from scipy.optimize import differential_evolution
 
-    from tuning import optimize
-    from tuning.closed_loop import Smoothing
-    from tuning.objective import Weights, build_objective, scenario_data
 
     p = argparse.ArgumentParser(prog="python -m verify.bench.tuning", description=__doc__.splitlines()[0])
     p.add_argument("--horizon", type=float, default=4.0, help="seconds of each tuning scenario")

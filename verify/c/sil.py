@@ -39,6 +39,8 @@ from derivations.cli import UserError, run
 from derivations.gains import DEFAULT_GAINS
 from derivations.numeric import LAW_ARGS, control_function, outside_domain
 from derivations.symbols import GAINS
+from verify.c import closed_loop as sil_closed_loop
+from verify.sim.plant import saturate, wheel_commands
 
 ROOT = Path(__file__).resolve().parents[2]
 HARNESS = Path(__file__).resolve().parent / "sil_src"
@@ -333,7 +335,6 @@ def at_wrap_cut(rows, precision):
 
 def wheel_reference(rows, precision="double"):
     """(left, right, scale, expected codes) from `verify.sim.plant` (lambdified Eq. 8 and saturation)."""
-    from verify.sim.plant import saturate, wheel_commands  # noqa: PLC0415 (simulation helper's module)
 
     rows = _rounded(rows, precision)
     v, w, il, ir, r, b, lim = rows.T
@@ -525,7 +526,6 @@ def main(argv=None):
         if not ok:
             failed.append(name)
     if not args.no_closed_loop:
-        from verify.c import closed_loop as sil_closed_loop  # noqa: PLC0415
 
         names = None if args.full else sil_closed_loop.QUICK
         dev = sil_closed_loop.report(args.build_dir, sil_closed_loop.default_scenarios(names=names))

@@ -7,6 +7,7 @@ here (`fit_gains`, `fit_kanayama`, `fit_slip`), on documented grids with a state
 Progress goes to stderr.
 """
 import argparse
+import io
 import itertools
 import math
 import sys
@@ -14,11 +15,14 @@ import time
 from pathlib import Path
 
 import numpy as np
+import sympy as sp
 
 from derivations.atomic_write import write_atomic
 from derivations.cli import UserError, run
+from derivations.error_dynamics import tracking_error
 from derivations.gains import Gains
-
+from derivations.symbols import X_d, X_p, Y_d, Y_p, theta_d, theta_p
+from derivations.symbols import sigma as s_sym
 from verify.sim.kanayama import KanayamaGains
 from verify.sim.metrics import METRICS, batch_metrics, heading_error, position_error
 from verify.sim.scenario import SCENARIO_DIR, load_scenario
@@ -165,11 +169,7 @@ def bases_start():
 
 def start_error(start, sigma):
     """X_e at t = 0 in the slip frame of Eq. 20 (from derivations.error_dynamics, not retyped)."""
-    import sympy as sp
 
-    from derivations.error_dynamics import tracking_error
-    from derivations.symbols import X_d, X_p, Y_d, Y_p, theta_d, theta_p
-    from derivations.symbols import sigma as s_sym
     f = sp.lambdify((X_p, Y_p, theta_p, X_d, Y_d, theta_d, s_sym), tracking_error(s_sym)[0], "math")
     (x, y, th), ref = start
     return float(f(x, y, th, ref[0], ref[1], ref[2], sigma))
@@ -245,7 +245,6 @@ def _figures(outdir, batch, names, veh_batch, veh_names):
     written = []
 
     def save(fig, name):
-        import io
         buf = io.BytesIO()
         fig.savefig(buf, format="png", dpi=80, metadata={"Software": None})
         plt.close(fig)

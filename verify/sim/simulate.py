@@ -24,6 +24,8 @@ from derivations import numeric
 from derivations.atomic_write import write_atomic
 from derivations.cli import UserError, run
 from derivations.numeric import SINGULAR_EPS, outside_domain
+from verify.sim.metrics import METRICS, batch_metrics
+from verify.sim.scenario import load_scenario
 
 from . import kanayama
 from .plant import integrate_period, saturate, wheel_commands
@@ -170,8 +172,6 @@ def simulate(scenarios, gains=None, progress=None):
 
 def main(argv=None):
     """CLI: simulate scenario files and print their metrics."""
-    from .metrics import METRICS, batch_metrics
-    from .scenario import load_scenario
 
     parser = argparse.ArgumentParser(prog="python -m verify.sim.simulate", description=__doc__.splitlines()[0])
     parser.add_argument("scenarios", nargs="+", help="scenario TOML files")

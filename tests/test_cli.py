@@ -1,0 +1,38 @@
+"""Every command-line entry point answers --help, and the tuning scripts run their own checkout."""
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+
+CLIS = [
+    ["-m", "derivations"], ["-m", "codegen"], ["-m", "verify.sim.simulate"], ["-m", "verify.paper"],
+    ["-m", "verify.c.sil"], ["-m", "verify.c.pil"], ["-m", "verify.c.closed_loop"], ["-m", "verify.bench"],
+    ["-m", "verify.bench.c_speed"], ["-m", "verify.bench.m4"], ["-m", "verify.bench.simulation"],
+    ["-m", "verify.bench.tuning"], ["tuning/optimize.py"], ["tuning/identify.py"], ["-m", "tuning.optimize"],
+    ["-m", "tuning.identify"], ["-m", "tuning.reachability"],
+]
+
+
+@pytest.mark.parametrize("cli", CLIS, ids=" ".join)
+def test_help_works_everywhere(cli):
+    proc = subprocess.run([sys.executable, *cli, "--help"], capture_output=True, text=True, cwd=ROOT, timeout=120)
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stdout.startswith("usage: ") and not proc.stderr
+
+
+@pytest.mark.parametrize("script", ["tuning/optimize.py", "tuning/identify.py"])
+def test_scripts_import_the_checkout_they_sit_in(tmp_path, script):
+    """A second tree sharing this environment runs its own code, not the editable install's."""
+    for pkg in ("derivations", "verify", "tuning", "codegen"):
+        shutil.copytree(ROOT / pkg, tmp_path / pkg, ignore=shutil.ignore_patterns("generated", "figures", "*.pyc"))
+    marker = "imported from the copied tree"
+    with open(tmp_path / "derivations" / "cli.py", "a", encoding="utf-8") as f:
+        f.write(f"\nsys.stderr.write({marker!r} + '\\n')\n")
+    proc = subprocess.run([sys.executable, str(tmp_path / script), "--help"], capture_output=True, text=True,
+                          cwd=tmp_path.parent, timeout=120)
+    assert proc.returncode == 0, proc.stderr
+    assert marker in proc.stderr
