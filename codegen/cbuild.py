@@ -73,10 +73,12 @@ def law_row_header():
     """
     fields = [LAW_ROW_FIELDS[str(a)] for a in LAW_ARGS]
     body = " \\\n".join(f"        {f} = CONVERT((row)[{i}]);" for i, f in enumerate(fields))
+    index = "".join(f"#define ASMC_ROW_{f.replace('(', '').replace(')', '').replace('.', '_').upper()} {i}\n"
+                    for i, f in enumerate(fields))
     return ("/* Written by codegen/cbuild.py from derivations.numeric.LAW_ARGS at build time: test code, "
             "do not edit or commit. */\n"
             "#ifndef ASMC_LAW_ROW_H\n#define ASMC_LAW_ROW_H\n"
-            f"#define ASMC_LAW_ROW_LEN {len(fields)}\n"
+            f"#define ASMC_LAW_ROW_LEN {len(fields)}\n{index}"
             "#define ASMC_LAW_ROW_LOAD(row, CONVERT, pose, ref, sigma, gains) \\\n    do { \\\n"
             f"{body} \\\n    }} while (0)\n#endif\n")
 

@@ -222,7 +222,7 @@ def render_markdown(checks, proofs, manifold, offsets, reaching, singular):
         "Along the exact closed loop $\\dot s_1 = R_1(s_1)$ with $s_1 R_1 < 0$, so $|X_e|$ never grows: from "
         f"${_tex(singular['domain'])}$ the loop stays there ($1 + cX_e(t) \\ge \\min(1, 1 + cX_e(0)) > 0$). "
         "This is a continuous-time statement; a sampled controller can overshoot, which is why the C code "
-        "checks $|1 + cX_e|$ and returns `ASMC_ERR_SINGULAR`. The printed Eq. 25 divides by $1 + \\sigma^2$ "
+        "checks $1 + cX_e < \\epsilon$ (signed: see below) and returns `ASMC_ERR_SINGULAR`. The printed Eq. 25 divides by $1 + \\sigma^2$ "
         "instead and is never singular, because it is not the solution of Eq. 23.\n")
     xe0 = float(tracking_error(sigma)[0].subs(PAPER_START).subs(sigma, sp.Rational(1, 5)))
     add("**Starting beyond the singular set.** If $X_e(0) < -1/c$, $|X_e|$ still shrinks, so $X_e$ must cross "

@@ -136,7 +136,8 @@ def test_error_codes_in_c(tmp_path, precision):
     require_tool("gcc")
     from verify.c.sil import HARNESS
 
-    exe = cbuild.compile_c([*cbuild.generated_sources(), HARNESS / "error_codes.c"], tmp_path / "codes", precision)
+    exe = cbuild.compile_c([*cbuild.generated_sources(), HARNESS / "error_codes.c"], tmp_path / "codes", precision,
+                           include=[cbuild.write_law_row_header(tmp_path)])
     proc = subprocess.run([str(exe)], capture_output=True, text=True)
     assert proc.returncode == 0, proc.stdout
     assert proc.stdout.strip().endswith("0 failures")

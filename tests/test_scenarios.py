@@ -138,3 +138,21 @@ def test_field_scenarios_track_within_field_accuracy():
         if s.controller.variant == "exact" and s.estimate.mode == "exact":
             assert m["ss_peak"][j] < 0.05, (s.name, m["ss_peak"][j])
         assert m["peak_wheel_speed"][j] <= s.vehicle.wheel_speed_limit + 1e-9
+
+
+def test_schema_document_names_every_field_a_scenario_file_can_hold():
+    """verify/sim/scenarios/README.md lists every key that `Scenario.table()` writes (and so reads)."""
+    readme = (ROOT / "verify" / "sim" / "scenarios" / "README.md").read_text(encoding="utf-8")
+    keys = set()
+
+    def walk(table):
+        for key, value in table.items():
+            keys.add(key)
+            if isinstance(value, dict):
+                walk(value)
+
+    for path in shipped_scenarios():
+        walk(load_scenario(path).table())
+    forms = ("`{}", "{}`", " {},", "[{}]", ".{}]")
+    missing = sorted(k for k in keys if not any(f.format(k) in readme for f in forms))
+    assert not missing, f"fields missing from the scenario schema: {missing}"

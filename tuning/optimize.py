@@ -11,7 +11,7 @@ saturation (smoothed) plus a smooth penalty on the commanded excess (weight ``ex
 the singular set 1 + c X_e = 0 is kept away by one smooth constraint per scenario,
 softmin_k (1 + c X_e) >= den_min. Multi-start from the default gains and seeded random points.
 Every result is re-evaluated on the exact, unsmoothed law by `verify.sim.simulate`, on the tuning
-set, a held-out set and the issue's three target runs; ``gains.json`` is written atomically
+set, a held-out set and three target runs (tuning/scenarios/targets/); ``gains.json`` is written atomically
 last, so a failed run leaves the previous file untouched. ``--quick`` writes
 build/gains_quick.json unless ``--out`` says otherwise.
 """

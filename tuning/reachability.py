@@ -3,7 +3,7 @@ search over the gain box, simulated with the exact law (verify.sim.simulate, all
 
 ``python -m tuning.reachability [--samples 3000] [--no-limit]``: prints the best position errors at
 0.6 s and the gains that reach them; ``--no-limit`` removes the 2.5 m/s wheel limit. Evidence for
-the 0.002 m target of issue 4 (the paper's Fig. 7), which the objective cannot reach within the limit.
+the paper's 0.002 m at 0.6 s (Fig. 7), which the objective cannot reach within the limit.
 """
 import argparse
 import math

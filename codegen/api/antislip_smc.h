@@ -33,10 +33,14 @@ typedef double asmc_real;
 #endif
 #endif
 
+/* Gains of Eqs. 15-19. Surfaces s_1 = X_e [m], s_2 = theta_e + c*Y_e [rad], so c is in 1/m.
+ * Reaching law s' = -xi*|s|^alpha*tanh(s) - k*s*|s|^beta per surface: alpha, beta are
+ * dimensionless exponents, xi1, k1 act on s_1 and xi2, k2 on s_2 (1/s when alpha = 1, beta = 0). */
 typedef struct { asmc_real xi1, xi2, k1, k2, alpha, beta, c; } asmc_gains;
-typedef struct { asmc_real x, y, theta; } asmc_pose;                 /* global frame */
-typedef struct { asmc_real x, y, theta, v, omega; } asmc_reference;  /* pose + feed-forward */
-typedef struct { asmc_real v, omega; } asmc_command;                 /* m/s, rad/s */
+typedef struct { asmc_real x, y, theta; } asmc_pose;                 /* global frame: m, m, rad */
+/* Reference pose (m, m, rad) and its feed-forward speeds v [m/s], omega [rad/s]. */
+typedef struct { asmc_real x, y, theta, v, omega; } asmc_reference;
+typedef struct { asmc_real v, omega; } asmc_command;                 /* body speeds: m/s, rad/s */
 
 /* Vehicle for asmc_wheel_speeds: wheel radius R_c [m], track width b_w [m], and the
  * wheel surface-speed limit R_c*|omega_wheel| [m/s] (INFINITY for none). */

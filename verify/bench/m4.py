@@ -6,10 +6,10 @@ count (`verify.c.m4_cycles`: profiles low / nominal / high, zero-wait memory). T
 (verify/c/pil_src/baseline.c) are measured the same way in the same run:
 
 * ``asmc_handwritten``: the hand-written straight-line copy of the law (codegen/reference/), the
-  issue's baseline, built with the same flags;
+  baseline, built with the same flags;
 * ``pil_baseline_sincos``: one ``sinf`` + ``cosf``, the least any heading law needs;
 * ``pil_baseline_transcendentals``: the library calls the exact tanh law makes and nothing
-  else (2 sinf, 2 cosf, atan2f, atanf, 2 tanhf, 4 powf): the issue's lower bound.
+  else (2 sinf, 2 cosf, atan2f, atanf, 2 tanhf, 4 powf): a lower bound for any implementation of the law.
 
 Prints the table, the ratio to the lower bound, where the law's cycles go (newlib's libm by
 function), the verdict against 2 us @ 168 MHz, and plots the per-call distribution.

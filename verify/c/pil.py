@@ -13,7 +13,7 @@ error the documented code and a {0, 0} command. It then reports
 * the worst-case stack of ``asmc_control`` (`verify.c.m4_stack`: ``.su`` frames summed along
   the deepest call chain), beside the stack the calls really used on the target (painted);
 * a cycle estimate per call (`verify.c.m4_cycles`: QEMU instruction trace x Cortex-M4 TRM
-  cycle table), against the 2 us @ 168 MHz (336 cycles) budget of issue 5.
+  cycle table), against a 2 us @ 168 MHz (336 cycles) budget per call.
 
 The hand-written copy of the law (codegen/reference/asmc_handwritten.c), when present, runs on
 the target too: checked against the same reference, and traced as the cycle baseline.
@@ -54,7 +54,7 @@ CPU_FLAGS = ["-mcpu=cortex-m4", "-mthumb", "-mfloat-abi=hard", "-mfpu=fpv4-sp-d1
 TARGET_FLAGS = CPU_FLAGS + ["-DASMC_SINGLE", "-std=c99", "-Wall", "-Wextra", "-Wpedantic", "-Werror",
                             "-Wdouble-promotion", "-O2", "-fstack-usage", "-ffunction-sections",
                             "-fdata-sections"]
-"""The firmware build of issue 5 (section flags only let the linker drop unused functions)."""
+"""The firmware build (section flags only let the linker drop unused functions)."""
 LINK_FLAGS = CPU_FLAGS + ["-nostartfiles", "--specs=nano.specs", "--specs=nosys.specs",
                           "-T", str(HARNESS / "mps2_an386.ld"), "-Wl,--gc-sections"]
 HARNESS_SOURCES = ("startup.c", "semihost.c", "baseline.c")
@@ -62,7 +62,7 @@ QEMU_ARGS = ["-M", "mps2-an386", "-nographic", "-monitor", "none",
         "-semihosting-config", "enable=on,target=native"]
 
 TOLERANCE = 1e-4
-"""Float build vs the double reference: |a - b| <= TOLERANCE * max(1, |b|) (issue 5)."""
+"""Float build vs the double reference: |a - b| <= TOLERANCE * max(1, |b|)."""
 CLOCK_HZ = 168e6
 BUDGET_S = 2e-6
 FLT_MAX = float(np.finfo(np.float32).max)
@@ -152,7 +152,7 @@ def reference(cases, eps):
     """Expected (code, v, omega) of each case from derivations.numeric, on the float32 inputs.
 
     The code follows the documented order: non-finite input, invalid gains, then the
-    result (non-finite denominator, |1 + c X_e| < eps, non-finite or float-overflowing v, omega).
+    result (non-finite denominator, 1 + c X_e < eps, non-finite or float-overflowing v, omega).
     """
     f = control_function(VARIANT, REACHING)
     out = []
@@ -489,7 +489,7 @@ def main(argv=None):
     if hand is not None:
         print(f"  the hand-written copy (codegen/reference/) on the target: max relative error {hand_worst:.2e}, "
               f"{len(hand_problems)} mismatches")
-    print(f"  singular threshold on target: |1 + c X_e| < {eps:g}")
+    print(f"  singular threshold on target: 1 + c X_e < {eps:g}")
     for p in problems[:20]:
         print(f"  MISMATCH {p}")
 

@@ -77,7 +77,7 @@ def build_sanitized(build_dir=DEFAULT_BUILD, precision="double"):
     harness = compile_c([*generated_sources(), HARNESS / "harness.c"], build_dir / f"harness_asan_{precision}",
                         precision, sanitize=True, include=[write_law_row_header(build_dir)], extra=["-DASMC_SIL_MAIN"])
     codes = compile_c([*generated_sources(), HARNESS / "error_codes.c"], build_dir / f"error_codes_asan_{precision}",
-                      precision, sanitize=True)
+                      precision, sanitize=True, include=[write_law_row_header(build_dir)])
     return harness, codes
 
 

@@ -1,4 +1,4 @@
-"""Tracking metrics of the issue, on sampled signals (time on the last axis, any batch shape).
+"""Tracking metrics, on sampled signals (time on the last axis, any batch shape).
 
 * position error |p_d - p| and heading error |wrap(theta_d - theta)| at 0.6 s and 1 s
   (linear interpolation between samples);

@@ -1,5 +1,6 @@
 """Scenario files (TOML): trajectory, start pose, controller, true slip, the controller's
-estimate of it, vehicle and integration settings. See ``verify/sim/scenarios/*.toml``.
+estimate of it, vehicle and integration settings. Every field with its unit and default:
+``verify/sim/scenarios/README.md``; examples: ``verify/sim/scenarios/*.toml``.
 
 `load_scenario(path)` reads and validates one file; every problem is a `UserError`
 ``<file>: <field>: <what>``. `dump_scenario` writes a scenario back (round trip).

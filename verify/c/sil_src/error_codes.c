@@ -7,6 +7,7 @@
 
 #include "antislip_smc.h"
 #include "antislip_smc_gains.h"
+#include "asmc_law_row.h"  /* the row layout, written from derivations.numeric.LAW_ARGS */
 
 static int failures = 0;
 
@@ -18,18 +19,18 @@ static void expect(int ok, const char *what, int index)
     }
 }
 
+#define AS_IS(v) (v)
+
 static int call(const asmc_real *x, asmc_command *cmd)
 {
     asmc_pose pose;
     asmc_reference ref;
     asmc_gains g;
-    pose.x = x[0]; pose.y = x[1]; pose.theta = x[2];
-    ref.x = x[3]; ref.y = x[4]; ref.theta = x[5]; ref.v = x[6]; ref.omega = x[7];
-    g.xi1 = x[9]; g.xi2 = x[10]; g.k1 = x[11]; g.k2 = x[12];
-    g.alpha = x[13]; g.beta = x[14]; g.c = x[15];
+    asmc_real sigma;
+    ASMC_LAW_ROW_LOAD(x, AS_IS, pose, ref, sigma, g);
     cmd->v = (asmc_real)42;
     cmd->omega = (asmc_real)42;
-    return asmc_control(&g, &pose, &ref, x[8], cmd);
+    return asmc_control(&g, &pose, &ref, sigma, cmd);
 }
 
 static int stopped(const asmc_command *cmd)
@@ -40,12 +41,9 @@ static int stopped(const asmc_command *cmd)
 int main(void)
 {
     static const asmc_gains tuned = ASMC_TUNED_GAINS;
-    const asmc_real base[16] = {
-        (asmc_real)0.5, (asmc_real)0.5, (asmc_real)0.785, (asmc_real)0.0, (asmc_real)1.0,
-        (asmc_real)0.0, (asmc_real)1.0, (asmc_real)-1.0, (asmc_real)0.05,
-        tuned.xi1, tuned.xi2, tuned.k1, tuned.k2, tuned.alpha, tuned.beta, tuned.c};
+    asmc_real base[ASMC_LAW_ROW_LEN];
     const asmc_real bad[3] = {(asmc_real)NAN, (asmc_real)INFINITY, -(asmc_real)INFINITY};
-    asmc_real x[16];
+    asmc_real x[ASMC_LAW_ROW_LEN];
     asmc_command cmd;
     asmc_vehicle veh;
     asmc_wheel_command w;
@@ -53,14 +51,23 @@ int main(void)
     asmc_reference ref;
     int i, j, code;
 
-    for (i = 0; i < 16; ++i) x[i] = base[i];
+    base[ASMC_ROW_POSE_X] = (asmc_real)0.5; base[ASMC_ROW_POSE_Y] = (asmc_real)0.5;
+    base[ASMC_ROW_POSE_THETA] = (asmc_real)0.785; base[ASMC_ROW_REF_X] = (asmc_real)0.0;
+    base[ASMC_ROW_REF_Y] = (asmc_real)1.0; base[ASMC_ROW_REF_THETA] = (asmc_real)0.0;
+    base[ASMC_ROW_REF_V] = (asmc_real)1.0; base[ASMC_ROW_REF_OMEGA] = (asmc_real)-1.0;
+    base[ASMC_ROW_SIGMA] = (asmc_real)0.05;
+    base[ASMC_ROW_GAINS_XI1] = tuned.xi1; base[ASMC_ROW_GAINS_XI2] = tuned.xi2;
+    base[ASMC_ROW_GAINS_K1] = tuned.k1; base[ASMC_ROW_GAINS_K2] = tuned.k2;
+    base[ASMC_ROW_GAINS_ALPHA] = tuned.alpha; base[ASMC_ROW_GAINS_BETA] = tuned.beta;
+    base[ASMC_ROW_GAINS_C] = tuned.c;
+    for (i = 0; i < ASMC_LAW_ROW_LEN; ++i) x[i] = base[i];
     code = call(x, &cmd);
     expect(code == ASMC_OK && isfinite(cmd.v) && isfinite(cmd.omega) && !stopped(&cmd), "nominal call is OK", 0);
 
-    for (i = 0; i < 16; ++i) {
+    for (i = 0; i < ASMC_LAW_ROW_LEN; ++i) {
         for (j = 0; j < 3; ++j) {
             int k;
-            for (k = 0; k < 16; ++k) x[k] = base[k];
+            for (k = 0; k < ASMC_LAW_ROW_LEN; ++k) x[k] = base[k];
             x[i] = bad[j];
             code = call(x, &cmd);
             expect(code == ASMC_ERR_NONFINITE && stopped(&cmd), "non-finite input field -> NONFINITE, stop", 3 * i + j);
@@ -69,43 +76,48 @@ int main(void)
 
     {
         /* gain index, invalid value */
-        const int idx[] = {9, 10, 11, 12, 13, 13, 14, 15, 15};
+        const int idx[] = {ASMC_ROW_GAINS_XI1, ASMC_ROW_GAINS_XI2, ASMC_ROW_GAINS_K1, ASMC_ROW_GAINS_K2,
+                           ASMC_ROW_GAINS_ALPHA, ASMC_ROW_GAINS_ALPHA, ASMC_ROW_GAINS_BETA, ASMC_ROW_GAINS_C,
+                           ASMC_ROW_GAINS_C};
         const asmc_real val[] = {(asmc_real)-1e-9, (asmc_real)-1, (asmc_real)-1e-9, (asmc_real)-2,
                                  (asmc_real)0, (asmc_real)-1, (asmc_real)-1e-9, (asmc_real)0, (asmc_real)-1};
         for (i = 0; i < (int)(sizeof idx / sizeof idx[0]); ++i) {
-            for (j = 0; j < 16; ++j) x[j] = base[j];
+            for (j = 0; j < ASMC_LAW_ROW_LEN; ++j) x[j] = base[j];
             x[idx[i]] = val[i];
             code = call(x, &cmd);
             expect(code == ASMC_ERR_GAINS && stopped(&cmd), "invalid gain -> GAINS, stop", i);
         }
         /* the C API is looser than the paper: xi = k = beta = 0 and alpha < 1 are accepted */
-        for (j = 0; j < 16; ++j) x[j] = base[j];
-        x[9] = x[10] = x[11] = x[12] = x[14] = (asmc_real)0;
-        x[13] = (asmc_real)0.5;
+        for (j = 0; j < ASMC_LAW_ROW_LEN; ++j) x[j] = base[j];
+        x[ASMC_ROW_GAINS_XI1] = x[ASMC_ROW_GAINS_XI2] = (asmc_real)0;
+        x[ASMC_ROW_GAINS_K1] = x[ASMC_ROW_GAINS_K2] = x[ASMC_ROW_GAINS_BETA] = (asmc_real)0;
+        x[ASMC_ROW_GAINS_ALPHA] = (asmc_real)0.5;
         expect(call(x, &cmd) == ASMC_OK, "zero xi, k, beta and alpha = 0.5 accepted", 0);
     }
 
     /* singular set: theta_p = 0, sigma = 0 gives X_e = X_d - X_p, so X_e = -1/c is singular */
-    for (j = 0; j < 16; ++j) x[j] = base[j];
-    x[2] = 0; x[8] = 0; x[0] = 0; x[3] = -(asmc_real)1 / x[15];
+    for (j = 0; j < ASMC_LAW_ROW_LEN; ++j) x[j] = base[j];
+    x[ASMC_ROW_POSE_THETA] = 0; x[ASMC_ROW_SIGMA] = 0; x[ASMC_ROW_POSE_X] = 0;
+    x[ASMC_ROW_REF_X] = -(asmc_real)1 / x[ASMC_ROW_GAINS_C];
     code = call(x, &cmd);
     expect(code == ASMC_ERR_SINGULAR && stopped(&cmd), "X_e = -1/c -> SINGULAR, stop", 0);
-    x[3] = -((asmc_real)1 - ASMC_SINGULAR_EPS / 2) / x[15];
+    x[ASMC_ROW_REF_X] = -((asmc_real)1 - ASMC_SINGULAR_EPS / 2) / x[ASMC_ROW_GAINS_C];
     code = call(x, &cmd);
-    expect(code == ASMC_ERR_SINGULAR && stopped(&cmd), "|1 + c X_e| = eps/2 -> SINGULAR", 1);
-    x[3] = -((asmc_real)1 - 4 * ASMC_SINGULAR_EPS) / x[15];
-    expect(call(x, &cmd) == ASMC_OK, "|1 + c X_e| = 4 eps is OK", 2);
-    x[3] = -(asmc_real)2 / x[15];
+    expect(code == ASMC_ERR_SINGULAR && stopped(&cmd), "1 + c X_e = eps/2 -> SINGULAR", 1);
+    x[ASMC_ROW_REF_X] = -((asmc_real)1 - 4 * ASMC_SINGULAR_EPS) / x[ASMC_ROW_GAINS_C];
+    expect(call(x, &cmd) == ASMC_OK, "1 + c X_e = 4 eps is OK", 2);
+    x[ASMC_ROW_REF_X] = -(asmc_real)2 / x[ASMC_ROW_GAINS_C];
     code = call(x, &cmd);
     expect(code == ASMC_ERR_SINGULAR && stopped(&cmd), "1 + c X_e = -1 (beyond the set) -> SINGULAR", 3);
 
     /* overflow of the result: huge gain and error */
-    for (j = 0; j < 16; ++j) x[j] = base[j];
-    x[2] = 0; x[8] = 0; x[3] = (asmc_real)1e3; x[13] = (asmc_real)3;
+    for (j = 0; j < ASMC_LAW_ROW_LEN; ++j) x[j] = base[j];
+    x[ASMC_ROW_POSE_THETA] = 0; x[ASMC_ROW_SIGMA] = 0; x[ASMC_ROW_REF_X] = (asmc_real)1e3;
+    x[ASMC_ROW_GAINS_ALPHA] = (asmc_real)3;
 #ifdef ASMC_SINGLE
-    x[9] = FLT_MAX;
+    x[ASMC_ROW_GAINS_XI1] = FLT_MAX;
 #else
-    x[9] = DBL_MAX;
+    x[ASMC_ROW_GAINS_XI1] = DBL_MAX;
 #endif
     code = call(x, &cmd);
     expect(code == ASMC_ERR_NONFINITE && stopped(&cmd), "overflowing result -> NONFINITE, stop", 0);
