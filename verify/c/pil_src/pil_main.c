@@ -104,6 +104,36 @@ static asmc_real load(const uint32_t *in, asmc_pose *pose, asmc_reference *ref, 
 }
 
 /* "<tag> <index> <code> <v bits> <omega bits> <stack bytes>" */
+static void report(char tag, uint32_t n, int code, const asmc_command *cmd, uint32_t stack_used);
+
+/* Every input row through the generated law ('R', stack measured by painting) or the
+   hand-written copy ('H', stack not measured). */
+static void run_rows(char tag, int handwritten)
+{
+    uint32_t n, stack_used = 0u;
+    for (n = 0; n < PIL_N; ++n) {
+        asmc_pose pose;
+        asmc_reference ref;
+        asmc_gains gains;
+        asmc_command cmd;
+        int code;
+        asmc_real sigma = load(pil_inputs[n], &pose, &ref, &gains);
+        /* a sentinel, so an error path that forgets to zero the command shows */
+        cmd.v = (asmc_real)12345;
+        cmd.omega = (asmc_real)-12345;
+#ifdef PIL_HANDWRITTEN
+        if (handwritten) {
+            code = asmc_handwritten(&gains, &pose, &ref, sigma, &cmd);
+        } else
+#endif
+        {
+            (void)handwritten;
+            code = measured_call(&gains, &pose, &ref, sigma, &cmd, &stack_used);
+        }
+        report(tag, n, code, &cmd, stack_used);
+    }
+}
+
 static void report(char tag, uint32_t n, int code, const asmc_command *cmd, uint32_t stack_used)
 {
     char line[64];
@@ -127,7 +157,7 @@ static void report(char tag, uint32_t n, int code, const asmc_command *cmd, uint
 int main(void)
 {
     char line[64];
-    uint32_t n, stack_used;
+    uint32_t n;
     float sink = 0.0f;
 
     {
@@ -138,34 +168,9 @@ int main(void)
     }
     sh_write0("PIL begin\nEPS ");
     sh_write0(line);
-    for (n = 0; n < PIL_N; ++n) {
-        asmc_pose pose;
-        asmc_reference ref;
-        asmc_gains gains;
-        asmc_command cmd;
-        int code;
-
-        asmc_real sigma = load(pil_inputs[n], &pose, &ref, &gains);
-        /* a sentinel, so an error path that forgets to zero the command shows */
-        cmd.v = (asmc_real)12345;
-        cmd.omega = (asmc_real)-12345;
-        code = measured_call(&gains, &pose, &ref, sigma, &cmd, &stack_used);
-        report('R', n, code, &cmd, stack_used);
-    }
+    run_rows('R', 0);
 #ifdef PIL_HANDWRITTEN
-    for (n = 0; n < PIL_N; ++n) {
-        asmc_pose pose;
-        asmc_reference ref;
-        asmc_gains gains;
-        asmc_command cmd;
-        int code;
-
-        asmc_real sigma = load(pil_inputs[n], &pose, &ref, &gains);
-        cmd.v = (asmc_real)12345;
-        cmd.omega = (asmc_real)-12345;
-        code = asmc_handwritten(&gains, &pose, &ref, sigma, &cmd);
-        report('H', n, code, &cmd, 0u);
-    }
+    run_rows('H', 1);
 #endif
     for (n = 0; n < BASELINE_RUNS && n < PIL_N; ++n) {
         sink += pil_baseline_sincos(real(pil_inputs[n][2]));
