@@ -16,8 +16,10 @@ import math
 import sys
 from pathlib import Path
 
-if __package__ in (None, ""):  # run as `python tuning/<this>.py`: this checkout's packages, not an installed copy
-    sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+if __name__ == "__main__" and not __package__:
+    # Run as `python tuning/<script>.py`: import the checkout this file sits in (not the tuning/
+    # folder itself, nor another tree an editable install may point at).
+    sys.path[0] = str(Path(__file__).resolve().parents[1])
 import derivations  # noqa: E402,F401 (first: a Python without the project's packages stops with one line)
 
 import numpy as np
@@ -26,7 +28,11 @@ from derivations.atomic_write import check_writable, write_atomic
 from derivations import cli
 from derivations.cli import UserError, run
 from derivations.validate import option
+from tuning.slip_identification import identify_slip
+from verify.sim.scenario import dump_scenario, load_scenario, parse_scenario
+from verify.sim.simulate import simulate
 from verify.sim.run_log import read_log, write_log
+from verify.sim.slip_profiles import Profile
 
 ROOT = Path(__file__).resolve().parent.parent
 DEFAULT_TEMPLATE = ROOT / "tuning" / "scenarios" / "targets" / "paper_circle_noslip.toml"
@@ -49,8 +55,6 @@ def scenario_text(identification, template, name, vehicle=None):
     One window gives constant profiles, two windows a step at the window boundary; more windows
     give the time-weighted mean (the windows are listed in the description).
     """
-    from verify.sim.scenario import dump_scenario, load_scenario
-    from verify.sim.slip_profiles import Profile
 
     base = load_scenario(template)
     w = identification.windows
@@ -105,8 +109,6 @@ def simulate_example_log(path, slip=None, duration=30.0, noise=EXAMPLE_NOISE, se
     The run is a figure-eight (its changing curvature separates i_L from i_R) tracked by the
     exact law; the log holds the true pose plus Gaussian noise and the applied wheel speeds.
     """
-    from verify.sim.scenario import parse_scenario
-    from verify.sim.simulate import simulate
 
     slip = slip or EXAMPLE_SLIP
     trajectory = {"kind": "figure_eight", "size": 2.5, "omega": 0.4} if figure_eight else {"kind": "circle"}
@@ -152,8 +154,6 @@ def parse_args(argv):
 
 
 def main(argv=None):
-    from tuning.slip_identification import identify_slip
-
     args = parse_args(argv)
     if args.example and args.log is not None:
         raise UserError("give a LOG.csv or --example, not both")
@@ -162,8 +162,6 @@ def main(argv=None):
                         "omega_R), or --example for a simulated one (see --help)")
     if not Path(args.template).is_file():
         raise UserError(f"{args.template}: no such template scenario")
-    from verify.sim.scenario import load_scenario
-
     template = load_scenario(args.template)  # a bad template fails before the fit
     vehicle = {"wheel_radius": args.wheel_radius if args.wheel_radius is not None else template.vehicle.wheel_radius,
                "track_width": args.track_width if args.track_width is not None else template.vehicle.track_width}

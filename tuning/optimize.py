@@ -23,21 +23,41 @@ import time
 from dataclasses import replace
 from pathlib import Path
 
-if __package__ in (None, ""):  # run as `python tuning/<this>.py`: this checkout's packages, not an installed copy
-    sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-import derivations  # noqa: E402,F401 (first: a Python without the project's packages stops with one line)
+if __name__ == "__main__" and not __package__:
+    # Run as `python tuning/<script>.py`: import the checkout this file sits in (not the tuning/
+    # folder itself, nor another tree an editable install may point at).
+    sys.path[0] = str(Path(__file__).resolve().parents[1])
 
+import derivations  # noqa: E402,F401 (first: a Python without the project's packages stops with one line)
+import casadi as ca
 import numpy as np
 
 from derivations.atomic_write import write_atomic
 from derivations import cli
 from derivations.cli import UserError, run
 from derivations.control_law import VARIANTS, check_variant
+from derivations.files import read_json
 from derivations.gains import DEFAULT_GAINS, Gains
 from derivations.numeric import law_sha256
 from derivations.reaching_law import REACHING_LAWS, check_reaching
 from derivations.symbols import GAIN_NAMES
 from derivations.validate import option
+from tuning.closed_loop import Smoothing
+from tuning.gains_file import dumps, tuned_for_record, validate_gains
+from tuning.objective import (
+    Weights,
+    build_objective,
+    exact_costs,
+    gains_from_z,
+    load_weights,
+    scenario_data,
+    total_cost,
+    z_from_gains,
+)
+from tuning.plots import plot_convergence, plot_tracking
+from verify.sim.metrics import batch_metrics
+from verify.sim.scenario import load_scenario
+from verify.sim.simulate import simulate
 
 ROOT = Path(__file__).resolve().parent.parent
 SCENARIO_DIR = ROOT / "tuning" / "scenarios"
@@ -117,7 +137,6 @@ def bounds(args):
 
 def start_points(first, count, seed, lower, upper):
     """``first`` (clipped into the box) and ``count - 1`` seeded random points in a moderate box."""
-    from tuning.objective import z_from_gains
 
     rng = np.random.default_rng(seed)
     z0 = np.clip(z_from_gains(first), lower, upper)
@@ -132,8 +151,6 @@ def start_points(first, count, seed, lower, upper):
 
 def _load_start(path):
     """Starting gains: a full gains.json, or a bare table of the seven gains."""
-    from derivations.files import read_json
-    from tuning.gains_file import validate_gains
 
     data = read_json(path)
     if isinstance(data, dict) and "law" in data:
@@ -143,7 +160,6 @@ def _load_start(path):
 
 def load_set(paths, horizon=None):
     """Load scenario files (all validated before anything runs); optionally truncate them."""
-    from verify.sim.scenario import load_scenario
 
     scenarios = []
     for path in paths:
@@ -181,7 +197,6 @@ class _Progress:
 
 
 def _callback(nx, ng, report):
-    import casadi as ca
 
     class IterationCallback(ca.Callback):
         """IPOPT's per-iteration hook (CasADi ``iteration_callback``)."""
@@ -230,7 +245,6 @@ def solve(objective, starts, lower, upper, den_min, max_iter, tol, quiet, max_se
 
     The objective is scaled by 1 / J(first start), so IPOPT's tolerance is relative.
     """
-    import casadi as ca
 
     j0 = float(objective(starts[0])[0])
     if not math.isfinite(j0) or j0 <= 0:
@@ -271,9 +285,6 @@ def solve(objective, starts, lower, upper, den_min, max_iter, tol, quiet, max_se
 
 def evaluate(scenarios, gains, weights):
     """Exact (unsmoothed) re-evaluation: cost, components and `verify.sim.metrics` per scenario."""
-    from tuning.objective import exact_costs, total_cost
-    from verify.sim.metrics import batch_metrics
-    from verify.sim.simulate import simulate
 
     if not scenarios:
         return {}, {}
@@ -312,7 +323,6 @@ def _targets(before, after):
 
 
 def _weights(args):
-    from tuning.objective import Weights, load_weights
 
     w = load_weights(args.weights) if args.weights else Weights()
     over = {k: getattr(args, f"w_{k}") for k in w.as_dict() if getattr(args, f"w_{k}") is not None}
@@ -371,8 +381,6 @@ def main(argv=None):
     targets = [s.with_(controller=law) for s in targets]
     tune = [replace(s, duration=min(s.duration, horizon)) for s in tune_full] if horizon else tune_full
 
-    from tuning.closed_loop import Smoothing
-    from tuning.objective import build_objective, gains_from_z, scenario_data
 
     log = (lambda *a: None) if args.quiet else (lambda *a: print(*a, file=sys.stderr, flush=True))
     log(f"building the CasADi closed loop: {len(tune)} scenarios, law {args.variant}/{args.reaching}, "
@@ -416,8 +424,6 @@ def main(argv=None):
         raise UserError(f"the tuned gains give a non-finite exact cost; {out} left unchanged")
     t_total = time.perf_counter() - t_start
 
-    from tuning.gains_file import tuned_for_record
-
     result = {
         "law": args.variant,
         "reaching": args.reaching,
@@ -454,13 +460,10 @@ def main(argv=None):
         "targets": _targets(t_before, t_after),
         "tuned_for": tuned_for_record(tune_full, [_rel(p) for p in tune_paths]),
     }
-    from tuning.gains_file import dumps, validate_gains
 
     validate_gains(result, where=str(out))
     text = dumps(result)
     if not args.no_figures:
-        from tuning.plots import plot_convergence, plot_tracking
-
         plot_convergence(results, figures / "cost_convergence.png")
         # The target runs when there are any, else your own tuning scenarios.
         plot_tracking(*((tr_before, tr_after) if tr_after else (runs_before, runs_after)), figures / "tracking.png")

@@ -13,7 +13,7 @@ error the documented code and a {0, 0} command. It then reports
 * the worst-case stack of ``asmc_control`` (`verify.c.m4_stack`: ``.su`` frames summed along
   the deepest call chain), beside the stack the calls really used on the target (painted);
 * a cycle estimate per call (`verify.c.m4_cycles`: QEMU instruction trace x Cortex-M4 TRM
-  cycle table), against the 2 us @ 168 MHz (336 cycles) budget the project aims at.
+  cycle table), against a 2 us @ 168 MHz (336 cycles) budget per call.
 
 The hand-written copy of the law (codegen/reference/asmc_handwritten.c), when present, runs on
 the target too: checked against the same reference, and traced as the cycle baseline.
@@ -152,7 +152,7 @@ def reference(cases, eps):
     """Expected (code, v, omega) of each case from derivations.numeric, on the float32 inputs.
 
     The code follows the documented order: non-finite input, invalid gains, then the
-    result (non-finite denominator, |1 + c X_e| < eps, non-finite or float-overflowing v, omega).
+    result (non-finite denominator, 1 + c X_e < eps, non-finite or float-overflowing v, omega).
     """
     f = control_function(VARIANT, REACHING)
     out = []
@@ -489,7 +489,7 @@ def main(argv=None):
     if hand is not None:
         print(f"  the hand-written copy (codegen/reference/) on the target: max relative error {hand_worst:.2e}, "
               f"{len(hand_problems)} mismatches")
-    print(f"  singular threshold on target: |1 + c X_e| < {eps:g}")
+    print(f"  singular threshold on target: 1 + c X_e < {eps:g}")
     for p in problems[:20]:
         print(f"  MISMATCH {p}")
 

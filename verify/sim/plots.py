@@ -1,8 +1,10 @@
 """Figures of simulated runs: what `python -m verify.sim.simulate FILE --plot OUT.png` draws."""
+import io
 from pathlib import Path
 
 import numpy as np
 
+from derivations.atomic_write import write_atomic
 from derivations.cli import UserError
 
 from .metrics import heading_error, position_error
@@ -31,9 +33,6 @@ def plot_runs(results, path):
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt  # noqa: PLC0415
-
-    from derivations.atomic_write import write_atomic  # noqa: PLC0415
-    import io  # noqa: PLC0415
 
     fig, ax = plt.subplots(2, 2, figsize=(11, 8))
     (a_path, a_err), (a_head, a_wheel) = ax

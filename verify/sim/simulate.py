@@ -22,13 +22,17 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from derivations import numeric
-from derivations.atomic_write import write_atomic
+from derivations import cli, numeric
+from derivations.atomic_write import check_writable, write_atomic
 from derivations.cli import UserError, run
 from derivations.numeric import SINGULAR_EPS, outside_domain
+from verify.sim.metrics import METRICS, batch_metrics
+from verify.sim.scenario import load_scenario
 
 from . import kanayama
 from .plant import integrate_period, saturate, wheel_commands
+from .plots import plot_runs
+from .run_log import write_log
 from .sampler import StepSampler
 
 SINGULAR_TOL = SINGULAR_EPS
@@ -205,12 +209,6 @@ def summary_table(table):
 
 def main(argv=None):
     """CLI: simulate scenario files, print a table of their metrics; optionally JSON, PNG, CSV log."""
-    from derivations import cli
-    from derivations.atomic_write import check_writable
-
-    from .metrics import METRICS, batch_metrics
-    from .scenario import load_scenario
-
     parser = argparse.ArgumentParser(
         prog="python -m verify.sim.simulate", description=__doc__.splitlines()[0],
         epilog="Columns: position error at 0.6 s and 1 s; time to reach and stay within 2 mm; steady-state "
@@ -245,15 +243,9 @@ def main(argv=None):
             raise UserError(f"{args.json_out}: cannot write: {err.strerror or err}") from None
         written.append(args.json_out)
     if args.plot:
-        from .plots import plot_runs
-
         plot_runs(results, args.plot)
         written.append(args.plot)
     if args.log:
-        from .run_log import write_log
-
-        from .sampler import StepSampler
-
         (batch, j), s = results[0], scenarios[0]
         noise = StepSampler([s]).noise_table(0)  # the same seeded draw the controller saw
         write_log(args.log, batch.t, batch.x[j] + noise[:, 0], batch.y[j] + noise[:, 1], batch.theta[j] + noise[:, 2],
