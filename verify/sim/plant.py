@@ -32,11 +32,28 @@ class Vehicle:
         b_w in m (1.0).
     wheel_speed_limit : float
         Largest wheel surface speed R_c |omega_wheel| in m/s, per side (2.5; ``inf``: none).
+    mass : float
+        Total mass in kg (300); used by the physics plant only.
+    com_height : float
+        Height of the centre of mass above the ground in m (0.72); physics plant only.
+    wheelbase : float
+        Distance between the front and rear axles in m (1.0); physics plant only (for a
+        differential robot: from the drive axle back to the caster).
+    drive : str
+        ``"skid_steer"`` (four driven wheels, the paper's robot) or ``"differential"`` (two
+        driven wheels and a caster); physics plant only.
     """
 
     wheel_radius: float = 0.3
     track_width: float = 1.0
     wheel_speed_limit: float = 2.5
+    mass: float = 300.0
+    com_height: float = 0.72
+    wheelbase: float = 1.0
+    drive: str = "skid_steer"
+
+
+DRIVES = ("skid_steer", "differential")
 
 
 DEFAULT_VEHICLE = Vehicle()

@@ -17,7 +17,7 @@ from derivations.gains import DEFAULT_GAINS, Gains
 from derivations.reaching_law import REACHING_LAWS
 
 from .kanayama import DEFAULT_KANAYAMA, KanayamaGains
-from .plant import DEFAULT_VEHICLE, Vehicle
+from .plant import DEFAULT_VEHICLE, DRIVES, Vehicle
 from .slip_profiles import ZERO, Profile, parse_profile
 from .trajectories import Circle, Trajectory, make_trajectory
 
@@ -28,6 +28,12 @@ ESTIMATE_MODES = {
     "scaled": "it believes scale x the true values",
     "biased": "it believes sigma + bias and i + i_bias",
     "none": "it believes there is no slip",
+    "oracle": "physics plant: the sigma measured on the plant over the last period, i as exact (kinematic: as exact)",
+}
+PLANTS = {
+    "kinematic": "the paper's slip model (Eqs. 8, 11) with the [slip] profiles as the true slip",
+    "physics": "the MuJoCo plant of verify.physics (python -m verify.physics run); [ground] and [physics] set "
+               "it up, [slip] is only what the estimate is built from",
 }
 SLIP_CHANNELS = ("sigma", "i_L", "i_R")
 
@@ -57,6 +63,31 @@ class Simulation:
 
 
 @dataclass(frozen=True)
+class Ground:
+    """The ground of the physics plant: a plane tilted by ``slope_deg``, falling towards the
+    global direction ``downhill_deg`` (degrees from +X; -90: towards -Y), Coulomb friction."""
+
+    slope_deg: float = 0.0
+    downhill_deg: float = -90.0
+    friction: float = 0.8
+
+
+@dataclass(frozen=True)
+class PhysicsSettings:
+    """Physics-plant settings (``verify/physics/README.md`` says what each assumes).
+
+    ``timestep`` is MuJoCo's step (s); ``tyre_compliance`` the time constant (s) of the
+    friction constraint's softness, which sets how fast the tyres creep under a side load;
+    ``rolling_start``: the robot starts moving with the reference's speed and turn rate at
+    t = 0 (as the kinematic plant, which has no inertia, does), otherwise at rest.
+    """
+
+    timestep: float = 0.001
+    tyre_compliance: float = 0.2
+    rolling_start: bool = True
+
+
+@dataclass(frozen=True)
 class Scenario:
     """One closed-loop run. ``initial_pose`` is (x, y, theta) in m, m, rad."""
 
@@ -70,6 +101,9 @@ class Scenario:
     vehicle: Vehicle = DEFAULT_VEHICLE
     simulation: Simulation = Simulation()
     description: str = ""
+    plant: str = "kinematic"
+    ground: Ground = Ground()
+    physics: PhysicsSettings = PhysicsSettings()
 
     def __post_init__(self):
         # A partial slip table means the other channels do not slip.
@@ -77,7 +111,7 @@ class Scenario:
 
     def with_(self, **changes):
         """Copy with top-level fields, or ``controller``/``vehicle``/... sub-fields as dicts."""
-        for part in ("controller", "estimate", "vehicle", "simulation"):
+        for part in ("controller", "estimate", "vehicle", "simulation", "ground", "physics"):
             if isinstance(changes.get(part), dict):
                 changes[part] = replace(getattr(self, part), **changes[part])
         if isinstance(changes.get("slip"), dict):
@@ -88,7 +122,9 @@ class Scenario:
         """The scenario as the nested dict a TOML file holds."""
         x, y, th = self.initial_pose
         c, e, v, s = self.controller, self.estimate, self.vehicle, self.simulation
+        g, p = self.ground, self.physics
         out = {"name": self.name, "description": self.description, "duration": self.duration,
+               "plant": self.plant,
                "trajectory": self.trajectory.params(),
                "initial_pose": {"x": x, "y": y, "theta_deg": math.degrees(th)},
                "controller": {"variant": c.variant, "reaching": c.reaching, "rate_hz": c.rate_hz,
@@ -96,8 +132,12 @@ class Scenario:
                "slip": {k: self.slip[k].table() for k in SLIP_CHANNELS},
                "estimate": {"mode": e.mode, "scale": e.scale, "bias": e.bias, "i_bias": e.i_bias},
                "vehicle": {"wheel_radius": v.wheel_radius, "track_width": v.track_width,
-                           "wheel_speed_limit": v.wheel_speed_limit},
-               "simulation": {"substeps": s.substeps, "noise_std": s.noise_std, "seed": s.seed}}
+                           "wheel_speed_limit": v.wheel_speed_limit, "mass": v.mass, "com_height": v.com_height,
+                           "wheelbase": v.wheelbase, "drive": v.drive},
+               "simulation": {"substeps": s.substeps, "noise_std": s.noise_std, "seed": s.seed},
+               "ground": {"slope_deg": g.slope_deg, "downhill_deg": g.downhill_deg, "friction": g.friction},
+               "physics": {"timestep": p.timestep, "tyre_compliance": p.tyre_compliance,
+                           "rolling_start": p.rolling_start}}
         return out
 
 
@@ -133,7 +173,7 @@ def _choice(table, key, choices, where, default=None):
 def parse_scenario(data):
     """Validate the dict of a scenario file and build a `Scenario` (errors name the field)."""
     _keys(data, {"name", "description", "duration", "trajectory", "initial_pose", "controller", "slip",
-                 "estimate", "vehicle", "simulation"}, "")
+                 "estimate", "vehicle", "simulation", "plant", "ground", "physics"}, "")
     name = data.get("name")
     if not isinstance(name, str) or not name:
         raise UserError("name: missing or not a non-empty string")
@@ -175,11 +215,35 @@ def parse_scenario(data):
                         _num(est, "scale", "estimate", 1.0), _num(est, "bias", "estimate", 0.0),
                         _num(est, "i_bias", "estimate", 0.0))
     veh = data.get("vehicle", {})
-    _keys(veh, {"wheel_radius", "track_width", "wheel_speed_limit"}, "vehicle")
-    vehicle = Vehicle(_num(veh, "wheel_radius", "vehicle", DEFAULT_VEHICLE.wheel_radius, positive=True),
-                      _num(veh, "track_width", "vehicle", DEFAULT_VEHICLE.track_width, positive=True),
-                      _num(veh, "wheel_speed_limit", "vehicle", DEFAULT_VEHICLE.wheel_speed_limit,
-                           positive=True, allow_inf=True))
+    _keys(veh, {"wheel_radius", "track_width", "wheel_speed_limit", "mass", "com_height", "wheelbase", "drive"},
+          "vehicle")
+    d = DEFAULT_VEHICLE
+    vehicle = Vehicle(_num(veh, "wheel_radius", "vehicle", d.wheel_radius, positive=True),
+                      _num(veh, "track_width", "vehicle", d.track_width, positive=True),
+                      _num(veh, "wheel_speed_limit", "vehicle", d.wheel_speed_limit, positive=True, allow_inf=True),
+                      _num(veh, "mass", "vehicle", d.mass, positive=True),
+                      _num(veh, "com_height", "vehicle", d.com_height, positive=True),
+                      _num(veh, "wheelbase", "vehicle", d.wheelbase, positive=True),
+                      _choice(veh, "drive", DRIVES, "vehicle", d.drive))
+    plant = data.get("plant", "kinematic")
+    if plant not in PLANTS:
+        raise UserError(f"plant: unknown plant {plant!r}; choose one of {', '.join(PLANTS)}")
+    gr = data.get("ground", {})
+    _keys(gr, {"slope_deg", "downhill_deg", "friction"}, "ground")
+    slope = float(table_number(gr, "slope_deg", "ground", Ground.slope_deg, low=-60.0, high=60.0))
+    ground = Ground(slope, _num(gr, "downhill_deg", "ground", Ground.downhill_deg),
+                    _num(gr, "friction", "ground", Ground.friction, positive=True))
+    ph = data.get("physics", {})
+    _keys(ph, {"timestep", "tyre_compliance", "rolling_start"}, "physics")
+    rolling = ph.get("rolling_start", PhysicsSettings.rolling_start)
+    if not isinstance(rolling, bool):
+        raise UserError(f"physics.rolling_start: expected true or false, got {rolling!r}")
+    physics = PhysicsSettings(_num(ph, "timestep", "physics", PhysicsSettings.timestep, positive=True),
+                              _num(ph, "tyre_compliance", "physics", PhysicsSettings.tyre_compliance, positive=True),
+                              rolling)
+    if plant == "physics" and physics.timestep * 2 > 1.0 / rate:
+        raise UserError(f"physics.timestep: {physics.timestep:g} s leaves fewer than 2 steps per controller "
+                        f"period ({1.0 / rate:g} s)")
     sim = data.get("simulation", {})
     _keys(sim, {"substeps", "noise_std", "seed"}, "simulation")
     substeps = sim.get("substeps", 10)
@@ -190,7 +254,7 @@ def parse_scenario(data):
         raise UserError(f"simulation.seed: expected a non-negative integer, got {seed!r}")
     simulation = Simulation(substeps, _num(sim, "noise_std", "simulation", 0.0, nonneg=True), seed)
     return Scenario(name, duration, trajectory, initial, controller, slip, estimate, vehicle, simulation,
-                    description)
+                    description, plant, ground, physics)
 
 
 def load_scenario(path):
@@ -236,7 +300,7 @@ def dump_scenario(scenario):
     """TOML text that `load_scenario` reads back into an equal scenario."""
     table = scenario.table()
     lines = []
-    for key in ("name", "description", "duration"):
+    for key in ("name", "description", "duration", "plant"):
         lines.append(f"{key} = {_toml_value(table[key])}")
 
     def section(name, body, inline=()):
@@ -253,6 +317,6 @@ def dump_scenario(scenario):
     for name in ("trajectory", "initial_pose", "controller"):
         section(name, table[name])
     section("slip", table["slip"], inline=SLIP_CHANNELS)
-    for name in ("estimate", "vehicle", "simulation"):
+    for name in ("estimate", "vehicle", "simulation", "ground", "physics"):
         section(name, table[name])
     return "\n".join(lines) + "\n"

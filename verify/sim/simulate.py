@@ -65,7 +65,7 @@ class BatchResult:
 
 def _estimate_coefficients(estimate):
     """(a_sigma, b_sigma, a_i, b_i): the estimate is a * true + b."""
-    if estimate.mode == "exact":
+    if estimate.mode in ("exact", "oracle"):  # the kinematic plant's truth is known
         return 1.0, 0.0, 1.0, 0.0
     if estimate.mode == "scaled":
         return estimate.scale, 0.0, estimate.scale, 0.0
@@ -105,6 +105,10 @@ def simulate_batch(scenarios, gains=None, progress=None):
     if len(timing) != 1:
         raise UserError("simulate_batch: scenarios differ in rate, duration or substeps; use simulate()")
     rate, duration, substeps = timing.pop()
+    physics = [s.name for s in scenarios if s.plant != "kinematic"]
+    if physics:
+        raise UserError(f"{physics[0]}: plant = \"physics\": the kinematic simulator cannot run it; "
+                        "use python -m verify.physics run FILE.toml (or verify.physics.run)")
     n = len(scenarios)
     period = 1.0 / rate
     n_steps = int(math.floor(duration * rate + 1e-9))

@@ -1,0 +1,201 @@
+"""The generated C controller closing the loop around the MuJoCo plant.
+
+`run(scenario)` runs one scenario with ``plant = "physics"`` (any plant field is accepted:
+the physics is what runs) and returns a `verify.sim.simulate.BatchResult` with the same
+signals as the kinematic simulator, so `verify.sim.metrics` applies unchanged. Each
+controller period T = 1 / rate:
+
+1. the pose (chassis origin, heading unwrapped) is measured at the period start, plus the
+   scenario's Gaussian noise (the same seeded draw as `verify.sim.simulate`);
+2. the reference at t_k from the scenario's trajectory; the controller's slip estimate (below);
+3. ``asmc_control`` and ``asmc_wheel_speeds`` of the **generated C** (double build, loaded
+   through `verify.c.sil`'s ctypes harness), with the scenario's gains and vehicle; an error
+   code gives a zero command (counted as singular), ``scale < 1`` counts as saturated;
+4. the wheel speeds are held (ZOH) for the period while MuJoCo steps at its own timestep.
+
+The robot starts at the scenario's pose, at rest or (``physics.rolling_start``, the default)
+moving at the reference's initial speed and turn rate.
+
+The C code implements the ``exact`` law with the ``tanh`` reaching law; other controllers are
+refused. The slip estimate: ``estimate.mode`` none / exact / scaled / biased builds it from the
+scenario's [slip] profiles (e.g. a constant identified by ``tuning/identify.py``), exactly as
+the kinematic simulator builds it from the true slip. ``oracle`` gives the sigma measured on
+the plant over the previous period (see `measured_slip`), low-pass filtered over `ORACLE_TAU`,
+and i_L, i_R from the profiles as before: on a skid-steer robot the longitudinal slip is not a
+property of the ground but of the wheel commands (soft tyres absorb any speed mismatch), so a
+measured i fed back is neutrally stable -- on the 10 deg circle it drifted to i_L = +0.44,
+i_R = -0.49 and the robot left the path. The recorded ``sigma`` is the measured one, whatever
+the controller was told.
+"""
+import math
+from pathlib import Path
+
+import numpy as np
+
+from derivations.cli import UserError
+from verify.sim.simulate import BatchResult, SIGNALS, _estimate_coefficients
+from verify.sim.slip_profiles import ProfileBatch
+
+from .model import Robot
+
+ROOT = Path(__file__).resolve().parents[2]
+DEFAULT_BUILD = ROOT / "build" / "physics"
+ORACLE_TAU = 2.0
+"""Time constant (s) of the low-pass filter on the measured slip the ``oracle`` estimate hands over."""
+MIN_SPEED = 0.05
+"""Below this speed (m/s, of the body or a wheel's surface) a slip ratio is not measured (held)."""
+SLIP_CLIP = 0.5
+"""Measured slip ratios are clipped to +-this before they reach the controller."""
+
+_LIBRARIES = {}
+
+
+def controller_library(build_dir=None):
+    """The generated C (double) with the SIL batch harness, compiled once per process."""
+    from verify.c.sil import Library, build_library  # noqa: PLC0415 (compiles on first use)
+
+    key = str(build_dir or DEFAULT_BUILD)
+    if key not in _LIBRARIES:
+        _LIBRARIES[key] = Library(build_library(key, "double"))
+    return _LIBRARIES[key]
+
+
+def measured_slip(start, end, period, w_left, w_right, wheel_radius, track_width):
+    """(sigma, i_L, i_R) the paper's model (Eqs. 8, 11) would need to reproduce one period.
+
+    From the pose change over the period (the body-frame displacement at the mid heading) and
+    the wheel speeds held over it: sigma = -lateral / forward displacement (positive drifts right),
+    and per side 1 - i = (v -+ omega b/2) / (R omega_wheel), the longitudinal slip that also
+    absorbs a turning resistance (an effective track width above b shows as i_L < 0 < i_R in a
+    left turn). None where a speed is below `MIN_SPEED`.
+    """
+    dx, dy, dth = end[0] - start[0], end[1] - start[1], end[2] - start[2]
+    mid = start[2] + dth / 2
+    fwd = (math.cos(mid) * dx + math.sin(mid) * dy) / period
+    lat = (-math.sin(mid) * dx + math.cos(mid) * dy) / period
+    w = dth / period
+    sigma = -lat / fwd if abs(fwd) > MIN_SPEED else None
+    out = [sigma]
+    for wheel, sign in ((w_left, -1.0), (w_right, 1.0)):
+        surface = wheel_radius * wheel
+        out.append(1.0 - (fwd + sign * w * track_width / 2) / surface if abs(surface) > MIN_SPEED else None)
+    return tuple(out)
+
+
+def _check(scenario):
+    c = scenario.controller
+    if (c.variant, c.reaching) != ("exact", "tanh"):
+        raise UserError(f"{scenario.name}: controller: the generated C implements exact/tanh, "
+                        f"not {c.variant}/{c.reaching}")
+    if scenario.physics.timestep * 2 > 1.0 / c.rate_hz:
+        raise UserError(f"{scenario.name}: physics.timestep: {scenario.physics.timestep:g} s leaves fewer than "
+                        f"2 steps per controller period")
+
+
+def run(scenario, progress=None, build_dir=None, log=None):
+    """Run one scenario on the MuJoCo plant with the generated C controller.
+
+    Parameters
+    ----------
+    scenario : verify.sim.scenario.Scenario
+    progress : callable, optional
+        ``progress(fraction)`` about every 10 % of the run.
+    build_dir : path, optional
+        Where the controller library is compiled (default ``build/physics``).
+    log : dict, optional
+        If given, filled with per-period arrays ``wheel_actual`` (N, 2: turning speeds, rad/s),
+        ``body`` (N, 3: forward, left m/s and yaw rate rad/s at the period start) and
+        ``codes`` (the C return codes), ``i_est`` (N, 2: the i_L, i_R handed to the controller)
+        and ``i_measured`` (N, 2: measured over the previous period).
+
+    Returns
+    -------
+    verify.sim.simulate.BatchResult
+        One run (signals of shape (1, n_t)).
+
+    Examples
+    --------
+    >>> from verify.sim.scenario import load_scenario
+    >>> s = load_scenario("verify/physics/scenarios/contour_10deg_uncompensated.toml").with_(duration=1.0)
+    >>> result = run(s)
+    >>> result.x.shape
+    (1, 101)
+    """
+    _check(scenario)
+    lib = controller_library(build_dir)
+    rate, veh = scenario.controller.rate_hz, scenario.vehicle
+    period = 1.0 / rate
+    n_steps = int(math.floor(scenario.duration * rate + 1e-9))
+    t = np.arange(n_steps + 1) * period
+    ref = scenario.trajectory.reference(t)
+    belief = [ProfileBatch([scenario.slip[ch]], scenario.duration) for ch in ("sigma", "i_L", "i_R")]
+    a_s, b_s, a_i, b_i = _estimate_coefficients(scenario.estimate)
+    oracle = scenario.estimate.mode == "oracle"
+    noise = np.zeros((n_steps + 1, 3))
+    if scenario.simulation.noise_std > 0:  # the same seeded draw as verify.sim.simulate
+        noise = scenario.simulation.noise_std * np.random.default_rng(scenario.simulation.seed).standard_normal(
+            (n_steps + 1, 3))
+    robot = Robot(veh, scenario.ground, scenario.physics)
+    if scenario.physics.rolling_start:
+        robot.reset(scenario.initial_pose, float(ref[0, 3]), float(ref[0, 4]))
+    else:
+        robot.reset(scenario.initial_pose)
+    gains = scenario.controller.gains.as_tuple()
+    rec = {name: np.zeros(n_steps + 1) for name in SIGNALS}
+    singular = np.zeros(n_steps + 1, dtype=bool)
+    saturated = np.zeros(n_steps + 1, dtype=bool)
+    extra = {"wheel_actual": np.zeros((n_steps + 1, 2)), "body": np.zeros((n_steps + 1, 3)),
+             "codes": np.zeros(n_steps + 1, dtype=int), "i_est": np.zeros((n_steps + 1, 2)),
+             "i_measured": np.zeros((n_steps + 1, 2))}
+    measured = [0.0, 0.0, 0.0]  # last measured (sigma, i_L, i_R)
+    filtered = [0.0, 0.0, 0.0]  # only filtered[0] (sigma) reaches the controller
+    alpha = 1.0 - math.exp(-period / ORACLE_TAU)
+    pose = robot.pose()
+    wl = wr = 0.0
+    next_report = 0.1
+    for k in range(n_steps + 1):
+        meas = tuple(pose[i] + noise[k, i] for i in range(3))
+        s_est = filtered[0] if oracle else a_s * float(belief[0](t[k])[0]) + b_s
+        il_est = a_i * float(belief[1](t[k])[0]) + b_i
+        ir_est = a_i * float(belief[2](t[k])[0]) + b_i
+        row = np.array([[*meas, *ref[k], s_est, *gains]])
+        cmd, codes = lib.control(row)
+        (v, w), code_law = cmd[0], int(codes[0])
+        wheels, codes = lib.wheels(np.array([[v, w, il_est, ir_est, veh.wheel_radius, veh.track_width,
+                                              veh.wheel_speed_limit]]))
+        code = code_law or int(codes[0])
+        if code != 0:
+            v = w = wl = wr = 0.0
+            singular[k] = True
+        else:
+            wl, wr, scale = wheels[0]
+            saturated[k] = scale < 1.0
+        body = robot.velocity()
+        for name, value in (("x", pose[0]), ("y", pose[1]), ("theta", pose[2]), ("xd", ref[k, 0]),
+                            ("yd", ref[k, 1]), ("thetad", ref[k, 2]), ("vd", ref[k, 3]), ("wd", ref[k, 4]),
+                            ("v", v), ("w", w), ("wl", wl), ("wr", wr), ("sigma", measured[0]),
+                            ("sigma_est", s_est)):
+            rec[name][k] = value
+        extra["wheel_actual"][k] = robot.wheel_speeds()
+        extra["body"][k] = (body.forward, body.left, body.yaw_rate)
+        extra["codes"][k] = code
+        extra["i_est"][k] = il_est, ir_est
+        extra["i_measured"][k] = measured[1:]
+        if k == n_steps:
+            break
+        robot.command(wl, wr)
+        robot.advance(period)
+        new = robot.pose()
+        m = measured_slip(pose, new, period, wl, wr, veh.wheel_radius, veh.track_width)
+        for i, value in enumerate(m):
+            if value is not None:
+                measured[i] = float(np.clip(value, -SLIP_CLIP, SLIP_CLIP))
+                filtered[i] += alpha * (measured[i] - filtered[i])
+        pose = new
+        if progress is not None and k >= next_report * n_steps:
+            progress(k / max(n_steps, 1))
+            next_report += 0.1
+    if log is not None:
+        log.update(extra)
+    return BatchResult([scenario], t, {name: a[None, :] for name, a in rec.items()}, singular[None, :],
+                       saturated[None, :], np.array([veh.wheel_radius]))

@@ -1,0 +1,261 @@
+"""MJCF model of a wheeled field robot on a tilted plane, and a thin wrapper around MuJoCo.
+
+`mjcf(vehicle, ground, physics)` writes the model as MJCF text from the scenario's tables:
+
+* **Chassis**: a free body whose mass and height put the whole robot's centre of mass at
+  ``vehicle.com_height`` (wheels and hubs included), with the box inertia of a
+  1.2 wheelbase x 0.8 track x 0.4 m body. The pose the controller sees is the chassis origin,
+  mid-way between the wheel centres at hub height (the paper's reference point).
+* **Sprung hubs**: each wheel hangs on a vertical slide joint with a spring (2.5 Hz with the
+  static corner load, damping ratio 0.5) preloaded so the robot starts at rest; a rigid
+  four-point chassis would rock on two diagonal wheels and its wheel loads would jump.
+* **Wheels**: spheres of ``wheel_radius`` (one contact point each, on the hinge's plane), on
+  hinges with ``ARMATURE`` kg m^2 of reflected drive inertia, driven by stiff velocity servos
+  (``SERVO_GAIN`` N m s/rad, torque limited to ``MOTOR_TORQUE`` N m: without a limit a speed
+  step spins the wheels up in a millisecond and the robot slews round). ``drive = "skid_steer"``: four driven wheels at
+  (+-wheelbase/2, +-track/2). ``"differential"``: two driven wheels on the axle through the
+  origin and a frictionless caster ``wheelbase`` behind it (the body's mass a quarter of the
+  way towards it).
+* **Ground**: the plane z = 0 with gravity rotated by ``slope_deg`` towards ``downhill_deg``
+  (the model's frame stays the slope's, so X, Y, theta are measured in the slope plane).
+  Elliptic friction cones, coefficient ``ground.friction`` in both tangent directions.
+* **Tyre compliance (an assumption)**: MuJoCo's contacts are soft; under a steady side force a
+  tyre creeps sideways at a speed roughly proportional to that force, ``physics.tyre_compliance``
+  (the friction constraint's time constant, ``solreffriction``) scaling it. 0.2 s gives a
+  lateral creep of about 0.029 m/s for the default robot across a 10 deg slope: the slip ratio
+  sigma falls with speed (0.058 / 0.029 / 0.019 at 0.5 / 1 / 1.5 m/s). A real tyre's cornering
+  stiffness would rather give a slip *angle* proportional to the side force (sigma independent
+  of speed); neither is measured on this robot.
+"""
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+GRAVITY = 9.81
+WHEEL_MASS = 10.0
+"""kg per wheel (tyre and rim)."""
+HUB_MASS = 2.0
+"""kg per hub (the sprung-to-unsprung link)."""
+CASTER_MASS = 5.0
+CASTER_RADIUS = 0.1
+ARMATURE = 0.5
+"""Reflected inertia of each wheel's drive (motor and gearbox), kg m^2."""
+SERVO_GAIN = 20000.0
+"""Velocity-servo gain, N m per rad/s of wheel-speed error (a stiff speed loop: 1 % error in a turn)."""
+MOTOR_TORQUE = 300.0
+"""Torque limit of each wheel's drive, N m (4 x 150 N m / 0.3 m: 6.7 m/s^2 for 300 kg on four wheels)."""
+SUSPENSION_HZ = 2.5
+SUSPENSION_DAMPING = 0.5
+SUSPENSION_TRAVEL = 0.15
+"""m either way from the static position."""
+
+SKID_STEER_WHEELS = ("fl", "fr", "rl", "rr")
+DIFFERENTIAL_WHEELS = ("l", "r")
+
+
+def _f(x):
+    """A float written to the MJCF with every digit (the text is deterministic)."""
+    return repr(float(x))
+
+
+def gravity_vector(ground):
+    """Gravity (m/s^2) in the slope's frame: tilted by slope_deg towards downhill_deg."""
+    a, az = math.radians(ground.slope_deg), math.radians(ground.downhill_deg)
+    return (GRAVITY * math.sin(a) * math.cos(az), GRAVITY * math.sin(a) * math.sin(az), -GRAVITY * math.cos(a))
+
+
+def wheel_layout(vehicle):
+    """[(name, x, y, side)] of the driven wheels in the chassis frame (x forward, y left)."""
+    b, L = vehicle.track_width, vehicle.wheelbase
+    if vehicle.drive == "skid_steer":
+        return [("fl", L / 2, b / 2, "left"), ("fr", L / 2, -b / 2, "right"),
+                ("rl", -L / 2, b / 2, "left"), ("rr", -L / 2, -b / 2, "right")]
+    return [("l", 0.0, b / 2, "left"), ("r", 0.0, -b / 2, "right")]
+
+
+def mjcf(vehicle, ground, physics):
+    """MJCF text of the robot on its ground (see the module docstring for every part).
+
+    Parameters
+    ----------
+    vehicle : verify.sim.plant.Vehicle
+    ground : verify.sim.scenario.Ground
+    physics : verify.sim.scenario.PhysicsSettings
+
+    Returns
+    -------
+    str
+
+    Examples
+    --------
+    >>> from verify.sim.plant import DEFAULT_VEHICLE
+    >>> from verify.sim.scenario import Ground, PhysicsSettings
+    >>> "<freejoint" in mjcf(DEFAULT_VEHICLE, Ground(), PhysicsSettings())
+    True
+    """
+    R = vehicle.wheel_radius
+    wheels = wheel_layout(vehicle)
+    differential = vehicle.drive != "skid_steer"
+    unsprung = len(wheels) * (WHEEL_MASS + HUB_MASS) + (CASTER_MASS if differential else 0.0)
+    body_mass = vehicle.mass - unsprung
+    if body_mass <= 0.1 * vehicle.mass:
+        raise ValueError(f"vehicle.mass {vehicle.mass:g} kg is too light for {unsprung:g} kg of wheels and hubs")
+    # The whole robot's CoM at com_height: wheels and hubs at R, the caster lower.
+    z_body = (vehicle.mass * vehicle.com_height - len(wheels) * (WHEEL_MASS + HUB_MASS) * R
+              - (CASTER_MASS * CASTER_RADIUS if differential else 0.0)) / body_mass - R
+    x_body = -0.25 * vehicle.wheelbase if differential else 0.0
+    corners = len(wheels) + (1 if differential else 0)
+    m_corner = body_mass / corners
+    k = m_corner * (2 * math.pi * SUSPENSION_HZ) ** 2
+    c = 2 * SUSPENSION_DAMPING * math.sqrt(k * m_corner)
+    preload = -m_corner * GRAVITY / k  # spring length at rest so the start pose is static
+    Lb, Wb, Hb = 1.2 * vehicle.wheelbase, 0.8 * vehicle.track_width, 0.4
+    inertia = (body_mass * (Wb ** 2 + Hb ** 2) / 12, body_mass * (Lb ** 2 + Hb ** 2) / 12,
+               body_mass * (Lb ** 2 + Wb ** 2) / 12)
+    g = gravity_vector(ground)
+    mu = _f(ground.friction)
+    iw = (WHEEL_MASS * R * R / 4, WHEEL_MASS * R * R / 2, WHEEL_MASS * R * R / 4)
+    susp = (f'type="slide" axis="0 0 1" stiffness="{_f(k)}" damping="{_f(c)}" springref="{_f(preload)}" '
+            f'limited="true" range="{_f(-SUSPENSION_TRAVEL)} {_f(SUSPENSION_TRAVEL)}"')
+    out = ['<mujoco model="field_robot">',
+           f'  <option timestep="{_f(physics.timestep)}" gravity="{" ".join(_f(v) for v in g)}" '
+           'integrator="implicitfast" cone="elliptic"/>',
+           '  <worldbody>',
+           f'    <geom name="ground" type="plane" size="0 0 1" friction="{mu} 0.005 0.0001" condim="3"/>',
+           f'    <body name="chassis" pos="0 0 {_f(R)}">',
+           '      <freejoint name="root"/>',
+           f'      <inertial pos="{_f(x_body)} 0 {_f(z_body)}" mass="{_f(body_mass)}" '
+           f'diaginertia="{" ".join(_f(v) for v in inertia)}"/>',
+           f'      <geom type="box" size="{_f(Lb / 2)} {_f(Wb / 2)} {_f(Hb / 2)}" pos="{_f(x_body)} 0 {_f(z_body)}" '
+           'contype="0" conaffinity="0" mass="0"/>']
+    for name, x, y, _side in wheels:
+        out += [f'      <body name="hub_{name}" pos="{_f(x)} {_f(y)} 0">',
+                f'        <joint name="susp_{name}" {susp}/>',
+                f'        <inertial pos="0 0 0" mass="{_f(HUB_MASS)}" diaginertia="0.01 0.01 0.01"/>',
+                f'        <body name="wheel_{name}">',
+                f'          <joint name="spin_{name}" type="hinge" axis="0 1 0" armature="{_f(ARMATURE)}"/>',
+                f'          <inertial pos="0 0 0" mass="{_f(WHEEL_MASS)}" diaginertia="{" ".join(_f(v) for v in iw)}"/>',
+                f'          <geom name="tyre_{name}" type="sphere" size="{_f(R)}" contype="0" conaffinity="0" mass="0"/>',
+                '        </body>',
+                '      </body>']
+    if differential:
+        out += [f'      <body name="caster" pos="{_f(-vehicle.wheelbase)} 0 {_f(CASTER_RADIUS - R)}">',
+                f'        <joint name="susp_caster" {susp}/>',
+                f'        <inertial pos="0 0 0" mass="{_f(CASTER_MASS)}" diaginertia="0.01 0.01 0.01"/>',
+                f'        <geom name="caster" type="sphere" size="{_f(CASTER_RADIUS)}" contype="0" conaffinity="0" mass="0"/>',
+                '      </body>']
+    out += ['    </body>', '  </worldbody>', '  <contact>']
+    for name, *_ in wheels:  # explicit pairs: the tyre's friction softness apart from the normal contact
+        out.append(f'    <pair geom1="tyre_{name}" geom2="ground" condim="3" friction="{mu} {mu} 0.005 0.0001 0.0001" '
+                   f'solreffriction="{_f(physics.tyre_compliance)} 1"/>')
+    if differential:
+        out.append('    <pair geom1="caster" geom2="ground" condim="1"/>')
+    out += ['  </contact>', '  <actuator>']
+    for name, *_ in wheels:
+        out.append(f'    <velocity name="drive_{name}" joint="spin_{name}" kv="{_f(SERVO_GAIN)}" '
+                   f'forcelimited="true" forcerange="{_f(-MOTOR_TORQUE)} {_f(MOTOR_TORQUE)}"/>')
+    out += ['  </actuator>', '</mujoco>', '']
+    return "\n".join(out)
+
+
+def require_mujoco():
+    """The ``mujoco`` module, or a `UserError` saying how to install it."""
+    try:
+        import mujoco  # noqa: PLC0415 (optional dependency)
+    except ImportError:
+        from derivations.cli import UserError  # noqa: PLC0415
+
+        raise UserError("the physics plant needs mujoco: pip install -e '.[physics]'") from None
+    return mujoco
+
+
+@dataclass
+class BodyVelocity:
+    """Chassis velocity in its heading frame: forward and leftward speed (m/s), yaw rate (rad/s)."""
+
+    forward: float
+    left: float
+    yaw_rate: float
+
+
+class Robot:
+    """The compiled model and its state; commands are wheel angular speeds per side (rad/s).
+
+    Examples
+    --------
+    >>> from verify.sim.plant import DEFAULT_VEHICLE
+    >>> from verify.sim.scenario import Ground, PhysicsSettings
+    >>> robot = Robot(DEFAULT_VEHICLE, Ground(), PhysicsSettings())
+    >>> robot.reset((0.0, 0.0, 0.0))
+    >>> robot.command(1.0, 1.0); robot.advance(0.5)
+    >>> 0.1 < robot.pose()[0] < 0.2
+    True
+    """
+
+    def __init__(self, vehicle, ground, physics):
+        self.mujoco = require_mujoco()
+        self.vehicle = vehicle
+        self.xml = mjcf(vehicle, ground, physics)
+        self.model = self.mujoco.MjModel.from_xml_string(self.xml)
+        self.data = self.mujoco.MjData(self.model)
+        layout = wheel_layout(vehicle)
+        self.left = np.array([side == "left" for *_, side in layout])
+        self.spin_dof = np.array([self.model.jnt_dofadr[self.model.joint(f"spin_{n}").id] for n, *_ in layout])
+        self._yaw = 0.0
+
+    @property
+    def timestep(self):
+        return float(self.model.opt.timestep)
+
+    @property
+    def time(self):
+        return float(self.data.time)
+
+    def reset(self, pose, speed=0.0, yaw_rate=0.0):
+        """Place the robot at ``pose`` = (X, Y, theta) on its sprung equilibrium, at rest or
+        moving forward at ``speed`` (m/s) while turning at ``yaw_rate`` (rad/s), the wheels
+        rolling with the geometric track width (Eq. 8 without slip)."""
+        x, y, th = pose
+        self.mujoco.mj_resetData(self.model, self.data)
+        self.data.qpos[0:2] = x, y
+        self.data.qpos[3:7] = math.cos(th / 2), 0.0, 0.0, math.sin(th / 2)
+        self.data.qvel[0:2] = speed * math.cos(th), speed * math.sin(th)
+        self.data.qvel[5] = yaw_rate  # the free joint's angular velocity is in the body frame (z up)
+        R, b = self.vehicle.wheel_radius, self.vehicle.track_width
+        wl, wr = (speed - yaw_rate * b / 2) / R, (speed + yaw_rate * b / 2) / R
+        self.data.qvel[self.spin_dof] = np.where(self.left, wl, wr)
+        self._yaw = float(th)
+        self.command(wl, wr)
+        self.mujoco.mj_forward(self.model, self.data)
+
+    def command(self, w_left, w_right):
+        """Hold wheel angular speeds (rad/s) on the left and right side."""
+        self.data.ctrl[:] = np.where(self.left, w_left, w_right)
+
+    def advance(self, seconds):
+        """Step the physics for ``seconds`` (a whole number of timesteps)."""
+        n = int(round(seconds / self.timestep))
+        if n > 0:
+            self.mujoco.mj_step(self.model, self.data, nstep=n)
+
+    def pose(self):
+        """(X, Y, theta) of the chassis origin; theta unwrapped continuously across calls."""
+        qw, qx, qy, qz = self.data.qpos[3:7]
+        yaw = math.atan2(2 * (qw * qz + qx * qy), 1 - 2 * (qy * qy + qz * qz))
+        self._yaw += math.remainder(yaw - self._yaw, 2 * math.pi)
+        return float(self.data.qpos[0]), float(self.data.qpos[1]), self._yaw
+
+    def velocity(self):
+        """`BodyVelocity` of the chassis origin."""
+        th = self.pose()[2]
+        vx, vy = self.data.qvel[0], self.data.qvel[1]
+        rot = self.data.xmat[self.model.body("chassis").id].reshape(3, 3)
+        wz = float((rot @ self.data.qvel[3:6])[2])
+        c, s = math.cos(th), math.sin(th)
+        return BodyVelocity(float(c * vx + s * vy), float(-s * vx + c * vy), wz)
+
+    def wheel_speeds(self):
+        """Mean (left, right) wheel angular speed actually turning (rad/s)."""
+        w = self.data.qvel[self.spin_dof]
+        return float(np.mean(w[self.left])), float(np.mean(w[~self.left]))
