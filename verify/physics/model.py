@@ -44,7 +44,9 @@ ARMATURE = 0.5
 SERVO_GAIN = 20000.0
 """Velocity-servo gain, N m per rad/s of wheel-speed error (a stiff speed loop: 1 % error in a turn)."""
 MOTOR_TORQUE = 300.0
-"""Torque limit of each wheel's drive, N m (4 x 150 N m / 0.3 m: 6.7 m/s^2 for 300 kg on four wheels)."""
+"""Torque limit of each wheel's drive, N m: above the traction of a loaded wheel at friction 0.8
+(0.8 x 735 N x 0.3 m = 176 N m), so the ground, not the motor, limits; 150 N m stalled the
+skid-steer turns on the 10 deg circle (turning resistance needs about 176 N m per wheel)."""
 SUSPENSION_HZ = 2.5
 SUSPENSION_DAMPING = 0.5
 SUSPENSION_TRAVEL = 0.15

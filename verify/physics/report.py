@@ -182,11 +182,11 @@ def _figures(outdir, results, creep):
     fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 3.6))
     for label, style in (("uncompensated", "C0-"), ("identified", "C1--"), ("known", "C2-")):
         r = runs[label][0]
-        a1.plot(r.t, 1e3 * off_path(r), style, lw=1, label=label)
+        a1.plot(r.t, off_path(r), style, lw=1, label=label)
         surface = r.wheel_radius[0] * np.abs(logs[label]["wheel_actual"]).max(axis=1)
         a2.plot(r.t, surface, style, lw=1, label=f"{label}: fastest wheel")
     a2.plot(r.t, np.abs(logs["uncompensated"]["body"][:, 0]), "k:", lw=1, label="uncompensated: body speed")
-    a1.set(xlabel="t (s)", ylabel="off-path (mm)", title="standing start, 15 deg, friction 0.4", xlim=(0, 10))
+    a1.set(xlabel="t (s)", ylabel="off-path (m)", title="standing start, 15 deg, friction 0.4", xlim=(0, 10))
     a2.set(xlabel="t (s)", ylabel="speed (m/s)", title="wheel surface speed vs body speed", xlim=(0, 10))
     a1.legend(fontsize=7)
     a2.legend(fontsize=7)
@@ -225,13 +225,15 @@ def _closed_loop_table(results):
 def _start_table(results):
     runs, _, _ = results["standing_start_15deg_mu04"]
     lines = ["| estimate | max off-path (m) | steady peak off-path (mm) | peak law command v (m/s) | "
-             "peak wheel slip | peak sideways slide (m/s) | peak heading error (deg) | saturated steps |",
-             "|---|---|---|---|---|---|---|---|"]
+             "peak wheel slip | peak sideways slide (m/s) | peak heading error (deg) | saturated steps | "
+             "zero-command (error-code) steps |",
+             "|---|---|---|---|---|---|---|---|---|"]
     for k in ESTIMATES:
         s = runs[k][1]
+        k = "known sigma" if k == "known" else k
         lines.append(f"| {k} | {s['max_offpath']:.3f} | {_mm(s['ss_offpath_peak'])} | {s['max_cmd_v']:.2f} | "
                      f"{100 * s['max_wheel_slip']:.0f} % | {s['max_slide_speed']:.3f} | {s['max_yaw_dev_deg']:.1f} | "
-                     f"{s['saturated_steps']} |")
+                     f"{s['saturated_steps']} | {s['singular_steps']} |")
     return "\n".join(lines)
 
 
@@ -265,14 +267,50 @@ def generate(outdir=GENERATED):
         fine[case] = summary(r)
         _log(f"[physics] {case} at 0.5 ms done")
     figures = _figures(outdir, results, creep)
-    md = _markdown(rows, results, fine, gains, figures)
+    md = _markdown(rows, results, fine, gains, figures, creep)
     write_atomic(outdir / "physics.md", md)
     _log(f"[physics] wrote {outdir / 'physics.md'} and {len(figures)} figures in "
          f"{time.perf_counter() - t_start:.0f} s")
     return results
 
 
-def _markdown(rows, results, fine, gains, figures):
+def _departures(rows, results, creep):
+    """Computed sentences: where the kinematic model and the physics part."""
+    track = {name: values for name, _, values in rows}
+    b_eff = track["turn 1 m/s, 0.2 rad/s, skid_steer: effective track (m), actual wheel speeds"][checks.TIMESTEPS[0]]
+    speeds = checks.CREEP_SPEEDS
+    line = results["contour_10deg"][0]
+    flat = results["circle5m_flat"]
+    slope = results["circle5m_slope10deg"]
+    eight = results["figure_eight_slope10deg"][0]
+    start = results["standing_start_15deg_mu04"][0]["uncompensated"][1]
+
+    def pk(runs, k):
+        return _mm(runs[k][1]["ss_offpath_peak"])
+
+    return f"""- **Contour line: the model holds.** Given the sigma identified from the physics log, the kinematic
+  simulator predicts the uncompensated offset as {pk(line, 'kinematic prediction')} mm (physics
+  {pk(line, 'uncompensated')} mm), and the compensation with that constant sigma leaves {pk(line, 'identified')} mm.
+- **sigma is not a ground constant.** The creep is a sideways *speed* set by the side load:
+  sigma = {creep[0]:.4f} / {creep[1]:.4f} / {creep[2]:.4f} at {speeds[0]:g} / {speeds[1]:g} / {speeds[2]:g} m/s
+  on {checks.CREEP_SLOPE:g} deg, and on a circle it changes sign with the heading relative to the slope.
+- **Effective track width.** The skid-steer robot turns as if its track were {b_eff} m (geometric 1 m):
+  the law needs about twice the wheel-speed difference it computes with b = 1 m, which the paper's
+  model can only express as longitudinal slip of opposite sign on the two sides (negative on the inner
+  side); the identification bounds 0 <= i < 1 cannot fit that (i = {flat[1]['i_L']:.3f} / {flat[1]['i_R']:.3f} on
+  the flat circle).
+- **Turning paths.** On the flat 5 m circle the physics gives {pk(flat[0], 'uncompensated')} mm where the model
+  predicts {pk(flat[0], 'kinematic prediction')} mm; on the 10 deg circle {pk(slope[0], 'uncompensated')} mm vs
+  {pk(slope[0], 'kinematic prediction')} mm; the figure-eight {pk(eight, 'uncompensated')} mm vs
+  {pk(eight, 'kinematic prediction')} mm. The identified constant gives {pk(flat[0], 'identified')},
+  {pk(slope[0], 'identified')} and {pk(eight, 'identified')} mm.
+- **Traction.** The tuning plant has no traction limit. From standing on 15 deg with friction 0.4 the law
+  commands up to {start['max_cmd_v']:.1f} m/s, the wheels slip up to {100 * start['max_wheel_slip']:.0f} %,
+  the robot slides sideways at up to {start['max_slide_speed']:.2f} m/s, turns {start['max_yaw_dev_deg']:.0f} deg
+  off the path heading and strays {start['max_offpath']:.2f} m before it settles."""
+
+
+def _markdown(rows, results, fine, gains, figures, creep):
     import mujoco  # noqa: PLC0415
 
     g = ", ".join(f"{k} = {v:.4g}" for k, v in gains.as_dict().items())
@@ -307,6 +345,10 @@ column.
 {_closed_loop_table(results)}
 
 ![off-path error](offpath.png)
+
+### Where the paper's model departs from the physics
+
+{_departures(rows, results, creep)}
 
 ### Standing start on 15 deg, friction 0.4
 

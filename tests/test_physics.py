@@ -1,0 +1,169 @@
+"""The MuJoCo plant: the model behaves (flat straight run, slope creep, effective track), the
+generated C closes the loop on it, scenario fields and CLI errors, and the committed report."""
+import math
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from derivations.cli import UserError
+from verify.sim.scenario import dump_scenario, load_scenario, parse_scenario
+
+mujoco = pytest.importorskip("mujoco", reason="mujoco is not installed: pip install -e '.[physics]' (make does)")
+
+from verify.physics import checks  # noqa: E402 (after the skip)
+from verify.physics.closed_loop import run  # noqa: E402
+from verify.physics.model import mjcf  # noqa: E402
+from verify.physics.report import GENERATED, SCENARIOS, base_scenario, off_path  # noqa: E402
+
+ROOT = Path(__file__).resolve().parents[1]
+CREEP_STATED = {0.5: 0.057, 1.0: 0.028, 1.5: 0.019}
+"""sigma on the contour line of a 10 deg slope, as stated in verify/physics/checks.py and the README."""
+
+
+def test_flat_straight_run_does_not_slip():
+    i, sigma = checks.straight(1.0, 0.0, 0.001)
+    assert abs(i) < 0.005  # nothing resists rolling: the servo's tracking error only
+    assert abs(sigma) < 1e-6
+
+
+@pytest.mark.parametrize("speed", sorted(CREEP_STATED))
+def test_slope_creep_matches_the_stated_sigma(speed):
+    i, sigma = checks.straight(speed, checks.CREEP_SLOPE, 0.001)
+    assert sigma == pytest.approx(CREEP_STATED[speed], rel=0.08)
+    assert abs(i) < 0.005
+
+
+def test_creep_is_a_speed_and_independent_of_the_timestep():
+    sig = {dt: checks.straight(1.0, checks.CREEP_SLOPE, dt)[1] for dt in checks.TIMESTEPS}
+    assert sig[checks.TIMESTEPS[0]] == pytest.approx(sig[checks.TIMESTEPS[1]], rel=0.01)
+    slow = checks.straight(0.5, checks.CREEP_SLOPE, 0.001)[1]
+    assert 0.5 * slow == pytest.approx(1.0 * sig[checks.TIMESTEPS[0]], rel=0.05)  # sigma v constant
+
+
+def test_skid_steer_turns_with_twice_the_track():
+    from dataclasses import replace
+
+    from verify.sim.plant import DEFAULT_VEHICLE
+
+    skid, _ = checks.effective_track(0.001)
+    diff, _ = checks.effective_track(0.001, replace(DEFAULT_VEHICLE, drive="differential"))
+    assert skid == pytest.approx(2.0, rel=0.05)  # b (1 + L^2 / b^2) for L = b = 1 m
+    assert diff == pytest.approx(1.0, rel=0.05)
+
+
+def test_mjcf_is_deterministic_and_follows_the_vehicle():
+    from verify.sim.plant import DEFAULT_VEHICLE
+    from verify.sim.scenario import Ground, PhysicsSettings
+
+    a = mjcf(DEFAULT_VEHICLE, Ground(10.0), PhysicsSettings())
+    assert a == mjcf(DEFAULT_VEHICLE, Ground(10.0), PhysicsSettings())
+    model = mujoco.MjModel.from_xml_string(a)
+    assert sum(model.body_mass) == pytest.approx(DEFAULT_VEHICLE.mass)
+    assert np.linalg.norm(model.opt.gravity) == pytest.approx(9.81)
+    assert math.degrees(math.acos(-model.opt.gravity[2] / 9.81)) == pytest.approx(10.0)
+    data = mujoco.MjData(model)
+    mujoco.mj_forward(model, data)
+    com = data.subtree_com[model.body("chassis").id]
+    assert com[2] == pytest.approx(DEFAULT_VEHICLE.com_height, abs=1e-9)
+
+
+def test_short_closed_loop_with_the_generated_c():
+    """6 s on the 10 deg contour line: the C law runs, and knowing sigma removes most of the offset."""
+    base = base_scenario("contour_10deg").with_(duration=6.0)
+    plain = run(base)
+    assert plain.x.shape == (1, 601) and not plain.singular.any()
+    sigma = float(np.mean(plain.sigma[0, 300:]))  # measured on the plant
+    assert 0.02 < sigma < 0.04
+    from verify.sim.slip_profiles import Profile
+
+    known = run(base.with_(slip={"sigma": Profile("constant", {"value": sigma})}, estimate={"mode": "exact"}))
+    e_plain, e_known = abs(off_path(plain)[-1]), abs(off_path(known)[-1])
+    assert e_plain > 0.005
+    assert e_known < e_plain / 3
+    assert np.all(known.sigma_est[0] == sigma)
+
+
+def test_shipped_physics_scenarios_load_and_round_trip(tmp_path):
+    paths = sorted(SCENARIOS.glob("*.toml"))
+    assert len(paths) == 6
+    for p in paths:
+        s = load_scenario(p)
+        assert s.plant == "physics" and s.name == p.stem
+        out = tmp_path / p.name
+        out.write_text(dump_scenario(s))
+        assert load_scenario(out) == s or dump_scenario(load_scenario(out)) == dump_scenario(s)
+
+
+BASE = {"name": "t", "duration": 1.0, "plant": "physics",
+        "trajectory": {"kind": "circle"}, "initial_pose": {"x": 0.0, "y": 1.0, "theta_deg": 0.0},
+        "controller": {"variant": "exact"}}
+
+
+@pytest.mark.parametrize("change, message", [
+    ({"plant": "rigid"}, "plant: unknown plant 'rigid'"),
+    ({"ground": {"slope_deg": 80.0}}, "ground.slope_deg: must be"),
+    ({"ground": {"friction": 0.0}}, "ground.friction: must be > 0"),
+    ({"ground": {"tilt": 1.0}}, "ground.tilt: unknown key"),
+    ({"physics": {"timestep": 0.006}}, "physics.timestep: 0.006 s leaves fewer than 2 steps"),
+    ({"physics": {"rolling_start": 1}}, "physics.rolling_start: expected true or false"),
+    ({"vehicle": {"drive": "tracks"}}, "vehicle.drive: unknown drive 'tracks'"),
+    ({"vehicle": {"mass": -1.0}}, "vehicle.mass: must be > 0"),
+])
+def test_bad_physics_fields_are_one_line_errors(change, message):
+    with pytest.raises(UserError, match=re.escape(message)):
+        parse_scenario({**BASE, **change})
+
+
+def test_cli_errors_are_one_line(tmp_path, capsys):
+    from derivations.cli import run as run_cli
+    from verify.physics.__main__ import main
+
+    bad = tmp_path / "bad.toml"
+    bad.write_text('name = "b"\nduration = 1.0\nplant = "rigid"\n')
+    for argv in (["run", str(tmp_path / "missing.toml")], ["run", str(bad)],
+                 ["run", str(bad), "--json", str(bad / "x.json")]):
+        assert run_cli(main, argv) == 2
+        err = capsys.readouterr().err
+        assert err.count("\n") == 1 and err.startswith("error: "), err
+    # The kinematic simulator's own CLI refuses a physics scenario in one line (a real process).
+    proc = subprocess.run([sys.executable, "-m", "verify.sim.simulate", str(SCENARIOS / "contour_10deg_uncompensated.toml")],
+                          capture_output=True, text=True, cwd=ROOT)
+    assert proc.returncode == 2
+    assert proc.stderr.count("\n") == 1 and "python -m verify.physics run" in proc.stderr, proc.stderr
+
+
+def test_committed_report_has_its_tables_and_figures():
+    md = (GENERATED / "physics.md").read_text(encoding="utf-8")
+    for heading in ("## Model checks", "## Closed loop, 40 s runs", "### Standing start", "### Timestep",
+                    "### Where the paper's model departs"):
+        assert heading in md
+    figures = re.findall(r"!\[[^\]]*\]\(([^)]+)\)", md)
+    assert len(figures) == 3
+    for name in figures:
+        assert (GENERATED / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert sorted(p.name for p in GENERATED.iterdir()) == sorted(["physics.md", *figures])
+    from verify.physics.report import CASES
+
+    for case in CASES[:-1]:  # the last, the standing start, has its own section
+        assert f"| {case} |" in md
+
+
+@pytest.mark.slow
+def test_committed_report_is_current(tmp_path, update):
+    """Regenerates the whole report (about 2 min): byte-identical to the committed one."""
+    import shutil
+
+    from verify.physics.report import generate
+
+    generate(tmp_path)
+    if update:
+        shutil.rmtree(GENERATED, ignore_errors=True)
+        shutil.copytree(tmp_path, GENERATED)
+        return
+    for p in sorted(tmp_path.iterdir()):
+        assert p.read_bytes() == (GENERATED / p.name).read_bytes(), \
+            f"verify/physics/generated/{p.name} is stale: run pytest --update -m slow tests/test_physics.py"
