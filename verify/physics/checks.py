@@ -12,7 +12,9 @@ depends on the step size shows.
   speeds. Expected: about b (1 + L^2/b^2) = 2 m for the square skid-steer robot (with an
   isotropic friction force along each contact's slip, zero net moment needs the contact slip
   to point at the turn centre; Mandow et al., IROS 2007 measure this ICR expansion), b for the
-  differential robot;
+  differential robot (measured 0.975 b: its centre of mass sits behind the axle, so the side
+  force at the axle makes a yaw moment the tyres balance with a small fore-aft creep of
+  opposite sign on the two sides);
 * **creep**: straight along the contour line of a 10 deg slope at 0.5, 1 and 1.5 m/s;
   sigma = -v_left / v_forward (expected: a creep speed set by the side load, so sigma falls
   as 1/v: about 0.057 / 0.029 / 0.019 with the default tyre compliance).
@@ -100,12 +102,13 @@ def model_checks(progress=None):
     rows.append(("straight, flat, 1 m/s: longitudinal slip i", "about 0",
                  {dt: f"{v[0]:.4f}" for dt, v in flat.items()}))
     rows.append(("straight, flat, 1 m/s: sigma", "0", {dt: f"{v[1]:.1e}" for dt, v in flat.items()}))
-    for drive, expect in (("skid_steer", "about 2 (b (1 + L^2/b^2))"), ("differential", "1 (b)")):
+    for drive, expect in (("skid_steer", "about 2 (b (1 + L^2/b^2))"),
+                          ("differential", "about 1 (b; a little less: see the docstring)")):
         veh = replace(DEFAULT_VEHICLE, drive=drive)
         tr = each(lambda dt, veh=veh: effective_track(dt, veh))
         rows.append((f"turn 1 m/s, 0.2 rad/s, {drive}: effective track (m), actual wheel speeds", expect,
                      {dt: f"{v[0]:.3f}" for dt, v in tr.items()}))
-        rows.append((f"turn, {drive}: effective track (m), commanded wheel speeds", "slightly above",
+        rows.append((f"turn, {drive}: effective track (m), commanded wheel speeds", "about the same (servo error)",
                      {dt: f"{v[1]:.3f}" for dt, v in tr.items()}))
     expected = {0.5: "about 0.057", 1.0: "about 0.028", 1.5: "about 0.019"}
     for v in CREEP_SPEEDS:
