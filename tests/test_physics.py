@@ -87,6 +87,17 @@ def test_short_closed_loop_with_the_generated_c():
     assert np.all(known.sigma_est[0] == sigma)
 
 
+def test_campaign_metrics_are_the_simulators_metrics():
+    from verify.physics import campaign_metrics
+    from verify.sim.metrics import METRICS
+
+    s = base_scenario("circle5m_flat").with_(duration=1.0)
+    [row] = campaign_metrics([s])
+    assert set(METRICS) <= set(row) and {"final_err", "max_off_path"} <= set(row)
+    assert all(isinstance(v, float) for v in row.values())
+    assert 0 <= row["final_err"] <= row["max_off_path"] < 0.05
+
+
 def test_shipped_physics_scenarios_load_and_round_trip(tmp_path):
     paths = sorted(SCENARIOS.glob("*.toml"))
     assert len(paths) == 6

@@ -11,3 +11,28 @@ def run(scenario, progress=None, build_dir=None, log=None):
     from .closed_loop import run as _run  # noqa: PLC0415 (mujoco is optional: import on use)
 
     return _run(scenario, progress=progress, build_dir=build_dir, log=log)
+
+
+def campaign_metrics(scenarios, build_dir=None):
+    """Metrics of each scenario run on the physics plant, for campaigns (plain floats).
+
+    Every key of `verify.sim.metrics.METRICS`, plus ``final_err`` and ``max_off_path`` (the
+    position error at the end and its peak over the run, m).
+
+    Examples
+    --------
+    >>> from verify.sim.scenario import load_scenario
+    >>> s = load_scenario("verify/physics/scenarios/contour_10deg_uncompensated.toml").with_(duration=1.0)
+    >>> sorted(campaign_metrics([s])[0])[:2]
+    ['final_err', 'head_err_0.6']
+    """
+    from verify.sim.metrics import batch_metrics, position_error  # noqa: PLC0415
+
+    out = []
+    for s in scenarios:
+        batch = run(s, build_dir=build_dir)
+        row = {k: float(v[0]) for k, v in batch_metrics(batch).items()}
+        e = position_error(batch)[0]
+        row.update(final_err=float(e[-1]), max_off_path=float(e.max()))
+        out.append(row)
+    return out
