@@ -16,8 +16,9 @@ controller period T = 1 / rate:
 The robot starts at the scenario's pose, at rest or (``physics.rolling_start``, the default)
 moving at the reference's initial speed and turn rate.
 
-The C code implements the ``exact`` law with the ``tanh`` reaching law; other controllers are
-refused. The slip estimate: ``estimate.mode`` none / exact / scaled / biased builds it from the
+The C code implements the ``exact`` law with the ``tanh`` reaching law; ``variant = "kanayama"``
+runs the baseline of `verify.sim.kanayama` (Python: it is not firmware) through the same C wheel
+helper, so a miss can be told apart from the law; other controllers are refused. The slip estimate: ``estimate.mode`` none / exact / scaled / biased builds it from the
 scenario's [slip] profiles (e.g. a constant identified by ``tuning/identify.py``), exactly as
 the kinematic simulator builds it from the true slip. ``oracle`` gives the sigma measured on
 the plant over the previous period (see `measured_slip`), low-pass filtered over `ORACLE_TAU`,
@@ -33,6 +34,7 @@ from pathlib import Path
 import numpy as np
 
 from derivations.cli import UserError
+from verify.sim.kanayama import control as kanayama_control
 from verify.sim.simulate import BatchResult, SIGNALS, _estimate_coefficients
 from verify.sim.slip_profiles import ProfileBatch
 
@@ -84,9 +86,9 @@ def measured_slip(start, end, period, w_left, w_right, wheel_radius, track_width
 
 def _check(scenario):
     c = scenario.controller
-    if (c.variant, c.reaching) != ("exact", "tanh"):
+    if c.variant != "kanayama" and (c.variant, c.reaching) != ("exact", "tanh"):
         raise UserError(f"{scenario.name}: controller: the generated C implements exact/tanh, "
-                        f"not {c.variant}/{c.reaching}")
+                        f"not {c.variant}/{c.reaching} (or use the kanayama baseline)")
     if scenario.physics.timestep * 2 > 1.0 / c.rate_hz:
         raise UserError(f"{scenario.name}: physics.timestep: {scenario.physics.timestep:g} s leaves fewer than "
                         f"2 steps per controller period")
@@ -106,7 +108,8 @@ def run(scenario, progress=None, build_dir=None, log=None):
         If given, filled with per-period arrays ``wheel_actual`` (N, 2: turning speeds, rad/s),
         ``body`` (N, 3: forward, left m/s and yaw rate rad/s at the period start) and
         ``codes`` (the C return codes), ``i_est`` (N, 2: the i_L, i_R handed to the controller)
-        and ``i_measured`` (N, 2: measured over the previous period).
+        ``i_measured`` (N, 2: measured over the previous period) and ``friction_usage`` (N: the
+        largest tangential-to-limit force ratio of a tyre contact, `Robot.friction_usage`).
 
     Returns
     -------
@@ -141,12 +144,14 @@ def run(scenario, progress=None, build_dir=None, log=None):
     else:
         robot.reset(scenario.initial_pose)
     gains = scenario.controller.gains.as_tuple()
+    k = scenario.controller.kanayama
+    kanayama = (k.kx, k.ky, k.ktheta) if scenario.controller.variant == "kanayama" else None
     rec = {name: np.zeros(n_steps + 1) for name in SIGNALS}
     singular = np.zeros(n_steps + 1, dtype=bool)
     saturated = np.zeros(n_steps + 1, dtype=bool)
     extra = {"wheel_actual": np.zeros((n_steps + 1, 2)), "body": np.zeros((n_steps + 1, 3)),
              "codes": np.zeros(n_steps + 1, dtype=int), "i_est": np.zeros((n_steps + 1, 2)),
-             "i_measured": np.zeros((n_steps + 1, 2))}
+             "i_measured": np.zeros((n_steps + 1, 2)), "friction_usage": np.zeros(n_steps + 1)}
     measured = [0.0, 0.0, 0.0]  # last measured (sigma, i_L, i_R)
     filtered = [0.0, 0.0, 0.0]  # only filtered[0] (sigma) reaches the controller
     alpha = 1.0 - math.exp(-period / ORACLE_TAU)
@@ -158,9 +163,12 @@ def run(scenario, progress=None, build_dir=None, log=None):
         s_est = filtered[0] if oracle else a_s * float(belief[0](t[k])[0]) + b_s
         il_est = a_i * float(belief[1](t[k])[0]) + b_i
         ir_est = a_i * float(belief[2](t[k])[0]) + b_i
-        row = np.array([[*meas, *ref[k], s_est, *gains]])
-        cmd, codes = lib.control(row)
-        (v, w), code_law = cmd[0], int(codes[0])
+        if kanayama is not None:
+            v, w, _ = (float(a) for a in kanayama_control(*meas, *ref[k], *kanayama))
+            code_law = 0 if math.isfinite(v) and math.isfinite(w) else -1
+        else:
+            cmd, codes = lib.control(np.array([[*meas, *ref[k], s_est, *gains]]))
+            (v, w), code_law = cmd[0], int(codes[0])
         wheels, codes = lib.wheels(np.array([[v, w, il_est, ir_est, veh.wheel_radius, veh.track_width,
                                               veh.wheel_speed_limit]]))
         code = code_law or int(codes[0])
@@ -181,6 +189,7 @@ def run(scenario, progress=None, build_dir=None, log=None):
         extra["codes"][k] = code
         extra["i_est"][k] = il_est, ir_est
         extra["i_measured"][k] = measured[1:]
+        extra["friction_usage"][k] = robot.friction_usage()
         if k == n_steps:
             break
         robot.command(wl, wr)

@@ -257,6 +257,17 @@ class Robot:
         c, s = math.cos(th), math.sin(th)
         return BodyVelocity(float(c * vx + s * vy), float(-s * vx + c * vy), wz)
 
+    def friction_usage(self):
+        """Largest |tangential| / (friction x normal) force over the tyre contacts (1: sliding)."""
+        f6 = np.zeros(6)
+        worst = 0.0
+        for i in range(self.data.ncon):
+            contact = self.data.contact[i]
+            self.mujoco.mj_contactForce(self.model, self.data, i, f6)
+            if f6[0] > 1e-9 and contact.dim >= 3:
+                worst = max(worst, math.hypot(f6[1], f6[2]) / (contact.friction[0] * f6[0]))
+        return worst
+
     def wheel_speeds(self):
         """Mean (left, right) wheel angular speed actually turning (rad/s)."""
         w = self.data.qvel[self.spin_dof]

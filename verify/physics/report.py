@@ -12,9 +12,11 @@ gains ``ASMC_TUNED_GAINS`` from ``tuning/gains.json``) runs three ways on the ph
   period (low-pass filtered), as if a perfect estimator existed (i_L = i_R = 0: a measured
   longitudinal slip fed back drifts, see `verify.physics.closed_loop`);
 
-and once on the paper's kinematic plant (`verify.sim.simulate`) with the identified constant
+once on the paper's kinematic plant (`verify.sim.simulate`) with the identified constant
 slip as its true slip and no compensation: what the project's own model predicts for the
-uncompensated run. Steady state: the last third of each 40 s run. The off-path error is the
+uncompensated run; and once on the physics plant with the naive baseline, Kanayama's tracker
+(`verify.sim.kanayama`, default gains, no slip model): a miss both share is the plant's, not
+the sliding-mode law's. Steady state: the last third of each 40 s run. The off-path error is the
 robot's offset normal to the reference heading, e = -(X - X_d) sin theta_d + (Y - Y_d) cos theta_d.
 
 ``python -m verify.physics report [--out DIR]`` regenerates it (about 2 min on 2 cores).
@@ -44,6 +46,8 @@ CASES = ("contour_10deg", "contour_15deg", "circle5m_slope10deg", "circle5m_flat
 TIMESTEP_CHECK = ("contour_10deg", "circle5m_slope10deg")
 """Cases also run uncompensated at a 0.5 ms MuJoCo step."""
 ESTIMATES = ("uncompensated", "identified", "known")
+SLIDING = 0.95
+"""A tyre whose tangential force is at least this fraction of its friction limit counts as sliding."""
 
 
 def _log(msg):
@@ -91,6 +95,7 @@ def summary(result, log=None):
             slip = np.where(surface > 0.1, (surface - fwd[:, None]) / surface, 0.0)
         out["max_wheel_slip"] = float(np.max(slip))
         out["max_slide_speed"] = float(np.max(np.abs(log["body"][:, 1])))
+        out["sliding_fraction"] = float(np.mean(log["friction_usage"] >= SLIDING))
     return out
 
 
@@ -136,7 +141,17 @@ def run_case(case, gains=None, progress=None):
     kin = base.with_(plant="kinematic", slip=_constant(slip), estimate={"mode": "none"})
     [(batch, j)] = simulate([kin])
     runs["kinematic prediction"] = (batch, summary(batch))
+    log = {}
+    r = run(base.with_(controller={"variant": "kanayama"}), log=log)
+    runs["kanayama"] = (r, summary(r, log))
+    logs["kanayama"] = log
+    if progress:
+        progress(f"{case}/kanayama baseline")
     return runs, slip, logs
+
+
+def _pct(x):
+    return f"{100 * x:.0f} %"
 
 
 def _mm(x):
@@ -209,14 +224,14 @@ def _figures(outdir, results, creep):
 
 def _closed_loop_table(results):
     lines = ["| case | uncompensated | identified | known sigma (oracle) | kinematic model, uncompensated, identified slip "
-             "| identified sigma, i_L, i_R |",
-             "|---|---|---|---|---|---|"]
+             "| Kanayama baseline | identified sigma, i_L, i_R |",
+             "|---|---|---|---|---|---|---|"]
     for case in CASES:
         if case == "standing_start_15deg_mu04":
             continue
         runs, slip, _ = results[case]
         cells = [f"{_mm(runs[k][1]['ss_offpath_peak'])} ({_mm(runs[k][1]['ss_pos_rms'])})"
-                 for k in (*ESTIMATES, "kinematic prediction")]
+                 for k in (*ESTIMATES, "kinematic prediction", "kanayama")]
         lines.append(f"| {case} | " + " | ".join(cells) +
                      f" | {slip['sigma']:.4f}, {slip['i_L']:.4f}, {slip['i_R']:.4f} |")
     return "\n".join(lines)
@@ -303,7 +318,13 @@ def _departures(rows, results, creep):
   predicts {pk(flat[0], 'kinematic prediction')} mm; on the 10 deg circle {pk(slope[0], 'uncompensated')} mm vs
   {pk(slope[0], 'kinematic prediction')} mm; the figure-eight {pk(eight, 'uncompensated')} mm vs
   {pk(eight, 'kinematic prediction')} mm. The identified constant gives {pk(flat[0], 'identified')},
-  {pk(slope[0], 'identified')} and {pk(eight, 'identified')} mm.
+  {pk(slope[0], 'identified')} and {pk(eight, 'identified')} mm; Kanayama's tracker, which knows nothing of
+  slip, {pk(flat[0], 'kanayama')}, {pk(slope[0], 'kanayama')} and {pk(eight, 'kanayama')} mm (peak heading error
+  {slope[0]['kanayama'][1]['max_yaw_dev_deg']:.0f} deg on the sloped circle): on the slopes the turning paths
+  are hard for both laws. On every circle a tyre is at its friction limit (>= {SLIDING:g} of it) in
+  {_pct(flat[0]['uncompensated'][1]['sliding_fraction'])} (flat) and {_pct(slope[0]['uncompensated'][1]['sliding_fraction'])} (10 deg) of the periods (contour line:
+  {_pct(line['uncompensated'][1]['sliding_fraction'])}): a skid-steer robot turns by sliding its tyres sideways, so in a turn the
+  response to a command is set by Coulomb friction, which the kinematic model has no term for.
 - **Traction.** The tuning plant has no traction limit. From standing on 15 deg with friction 0.4 the law
   commands up to {start['max_cmd_v']:.1f} m/s, the wheels slip up to {100 * start['max_wheel_slip']:.0f} %,
   the robot slides sideways at up to {start['max_slide_speed']:.2f} m/s, turns {start['max_yaw_dev_deg']:.0f} deg
@@ -340,7 +361,8 @@ the same window, mm, which includes any lag along the path). *identified*: const
 keep 0 <= i < 1, so a negative inner-wheel slip cannot be fitted); *known sigma*: the sigma measured on the
 plant each period, handed to the controller (i = 0); *kinematic model*: the project's simulator with the
 identified slip as its truth and no compensation, i.e. what the paper's model predicts for the first
-column.
+column; *Kanayama baseline*: Kanayama et al. (1990) with its default gains on the physics plant, no
+slip model.
 
 {_closed_loop_table(results)}
 
