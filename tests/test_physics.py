@@ -100,7 +100,7 @@ def test_campaign_metrics_are_the_simulators_metrics():
 
 def test_shipped_physics_scenarios_load_and_round_trip(tmp_path):
     paths = sorted(SCENARIOS.glob("*.toml"))
-    assert len(paths) == 6
+    assert len(paths) == 7
     for p in paths:
         s = load_scenario(p)
         assert s.plant == "physics" and s.name == p.stem

@@ -41,8 +41,8 @@ SCENARIOS = HERE / "scenarios"
 GENERATED = HERE / "generated"
 IDENTIFY_FROM = 5.0
 """s: the start transient is left out of the identification log."""
-CASES = ("contour_10deg", "contour_15deg", "circle5m_slope10deg", "circle5m_flat", "figure_eight_slope10deg",
-         "standing_start_15deg_mu04")
+CASES = ("contour_10deg", "contour_15deg", "circle5m_slope10deg", "circle5m_flat", "circle5m_flat_differential",
+         "figure_eight_slope10deg", "standing_start_15deg_mu04")
 TIMESTEP_CHECK = ("contour_10deg", "circle5m_slope10deg")
 """Cases also run uncompensated at a 0.5 ms MuJoCo step."""
 ESTIMATES = ("uncompensated", "identified", "known")
@@ -296,6 +296,9 @@ def _departures(rows, results, creep):
     speeds = checks.CREEP_SPEEDS
     line = results["contour_10deg"][0]
     flat = results["circle5m_flat"]
+    diff = results["circle5m_flat_differential"]
+    diff_track = track["turn 1 m/s, 0.2 rad/s, differential: effective track (m), actual wheel speeds"][
+        checks.TIMESTEPS[0]]
     slope = results["circle5m_slope10deg"]
     eight = results["figure_eight_slope10deg"][0]
     start = results["standing_start_15deg_mu04"][0]["uncompensated"][1]
@@ -324,7 +327,10 @@ def _departures(rows, results, creep):
   are hard for both laws. On every circle a tyre is at its friction limit (>= {SLIDING:g} of it) in
   {_pct(flat[0]['uncompensated'][1]['sliding_fraction'])} (flat) and {_pct(slope[0]['uncompensated'][1]['sliding_fraction'])} (10 deg) of the periods (contour line:
   {_pct(line['uncompensated'][1]['sliding_fraction'])}): a skid-steer robot turns by sliding its tyres sideways, so in a turn the
-  response to a command is set by Coulomb friction, which the kinematic model has no term for.
+  response to a command is set by Coulomb friction, which the kinematic model has no term for. The
+  two-wheel differential robot (effective track {diff_track} m) on the same flat circle: RMS
+  {_mm(diff[0]['uncompensated'][1]['ss_pos_rms'])} mm where the model predicts {_mm(diff[0]['kinematic prediction'][1]['ss_pos_rms'])} mm, but an irregular wander on top (peak
+  {pk(diff[0], 'uncompensated')} mm; its cause, caster or body dynamics, is not analysed here).
 - **Traction.** The tuning plant has no traction limit. From standing on 15 deg with friction 0.4 the law
   commands up to {start['max_cmd_v']:.1f} m/s, the wheels slip up to {100 * start['max_wheel_slip']:.0f} %,
   the robot slides sideways at up to {start['max_slide_speed']:.2f} m/s, turns {start['max_yaw_dev_deg']:.0f} deg
