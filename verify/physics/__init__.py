@@ -3,14 +3,14 @@ the paper's kinematic slip model. `run(scenario)` closes the loop (`verify.physi
 `verify.physics.model` builds the robot; ``python -m verify.physics`` runs the model checks,
 scenario files and the report (``verify/physics/generated/physics.md``). Needs the optional
 extra ``[physics]`` (mujoco).
+
+Importing the package does not import mujoco: `verify.physics.model.Robot` does, on use.
 """
+from verify.sim.metrics import batch_metrics, position_error
 
+from .closed_loop import run
 
-def run(scenario, progress=None, build_dir=None, log=None):
-    """Run one scenario on the physics plant; see `verify.physics.closed_loop.run`."""
-    from .closed_loop import run as _run  # noqa: PLC0415 (mujoco is optional: import on use)
-
-    return _run(scenario, progress=progress, build_dir=build_dir, log=log)
+__all__ = ["run", "campaign_metrics"]
 
 
 def campaign_metrics(scenarios, build_dir=None):
@@ -26,8 +26,6 @@ def campaign_metrics(scenarios, build_dir=None):
     >>> sorted(campaign_metrics([s])[0])[:2]
     ['final_err', 'head_err_0.6']
     """
-    from verify.sim.metrics import batch_metrics, position_error  # noqa: PLC0415
-
     out = []
     for s in scenarios:
         batch = run(s, build_dir=build_dir)

@@ -13,7 +13,15 @@ import sys
 from pathlib import Path
 
 from derivations.atomic_write import write_atomic
-from derivations.cli import UserError, run
+from derivations.cli import UserError, parse_args, run
+from verify.sim.metrics import METRICS, batch_metrics
+from verify.sim.scenario import load_scenario
+from verify.sim.simulate import simulate
+
+from . import run as run_physics
+from .checks import checks_table, model_checks
+from .model import require_mujoco
+from .report import GENERATED, generate
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -32,12 +40,6 @@ def _progress(tag):
 
 def run_files(paths, json_out=None):
     """Simulate scenario files on their own plants; {name: {metric: value}} (also printed)."""
-    from verify.sim.metrics import METRICS, batch_metrics  # noqa: PLC0415
-    from verify.sim.scenario import load_scenario  # noqa: PLC0415
-    from verify.sim.simulate import simulate  # noqa: PLC0415
-
-    from . import run as run_physics  # noqa: PLC0415
-
     scenarios = [load_scenario(p) for p in paths]  # all validated before anything runs
     if json_out:
         Path(json_out).parent.mkdir(parents=True, exist_ok=True)
@@ -61,7 +63,8 @@ def run_files(paths, json_out=None):
 
 
 def main(argv=None):
-    parser = argparse.ArgumentParser(prog="python -m verify.physics", description=__doc__.splitlines()[0])
+    parser = argparse.ArgumentParser(prog="python -m verify.physics",
+                                     description="Model checks, scenario runs on either plant, the physics report.")
     sub = parser.add_subparsers(dest="command", required=True)
     p = sub.add_parser("checks", help="model checks: straight slip, effective track, slope creep")
     p.add_argument("--out", type=Path, default=ROOT / "build" / "physics" / "checks.md")
@@ -70,13 +73,9 @@ def main(argv=None):
     p.add_argument("--json", dest="json_out", help="also write the metrics to this JSON file")
     p = sub.add_parser("report", help="regenerate verify/physics/generated/")
     p.add_argument("--out", type=Path, default=None, help="folder (default verify/physics/generated)")
-    args = parser.parse_args(argv)
-    from .model import require_mujoco  # noqa: PLC0415
-
+    args = parse_args(parser, argv)
     require_mujoco()
     if args.command == "checks":
-        from .checks import checks_table, model_checks  # noqa: PLC0415
-
         try:
             args.out.parent.mkdir(parents=True, exist_ok=True)
         except OSError as err:
@@ -88,8 +87,6 @@ def main(argv=None):
     elif args.command == "run":
         run_files(args.scenarios, args.json_out)
     else:
-        from .report import GENERATED, generate  # noqa: PLC0415
-
         out = args.out or GENERATED
         try:
             out.mkdir(parents=True, exist_ok=True)

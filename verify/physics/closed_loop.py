@@ -6,7 +6,8 @@ signals as the kinematic simulator, so `verify.sim.metrics` applies unchanged. E
 controller period T = 1 / rate:
 
 1. the pose (chassis origin, heading unwrapped) is measured at the period start, plus the
-   scenario's Gaussian noise (the same seeded draw as `verify.sim.simulate`);
+   scenario's Gaussian noise; ticks, reference, noise and the believed slip come from the
+   simulator's per-step sampler (`verify.sim.sampler.StepSampler`);
 2. the reference at t_k from the scenario's trajectory; the controller's slip estimate (below);
 3. ``asmc_control`` and ``asmc_wheel_speeds`` of the **generated C** (double build, loaded
    through `verify.c.sil`'s ctypes harness), with the scenario's gains and vehicle; an error
@@ -34,9 +35,10 @@ from pathlib import Path
 import numpy as np
 
 from derivations.cli import UserError
+from verify.c.sil import Library, build_library
 from verify.sim.kanayama import control as kanayama_control
-from verify.sim.simulate import BatchResult, SIGNALS, _estimate_coefficients
-from verify.sim.slip_profiles import ProfileBatch
+from verify.sim.sampler import StepSampler
+from verify.sim.simulate import BatchResult, SIGNALS
 
 from .model import Robot
 
@@ -54,8 +56,6 @@ _LIBRARIES = {}
 
 def controller_library(build_dir=None):
     """The generated C (double) with the SIL batch harness, compiled once per process."""
-    from verify.c.sil import Library, build_library  # noqa: PLC0415 (compiles on first use)
-
     key = str(build_dir or DEFAULT_BUILD)
     if key not in _LIBRARIES:
         _LIBRARIES[key] = Library(build_library(key, "double"))
@@ -128,16 +128,13 @@ def run(scenario, progress=None, build_dir=None, log=None):
     lib = controller_library(build_dir)
     rate, veh = scenario.controller.rate_hz, scenario.vehicle
     period = 1.0 / rate
-    n_steps = int(math.floor(scenario.duration * rate + 1e-9))
-    t = np.arange(n_steps + 1) * period
-    ref = scenario.trajectory.reference(t)
-    belief = [ProfileBatch([scenario.slip[ch]], scenario.duration) for ch in ("sigma", "i_L", "i_R")]
-    a_s, b_s, a_i, b_i = _estimate_coefficients(scenario.estimate)
+    # Ticks, reference, estimate (from the [slip] profiles) and noise: the one per-step sampler.
+    sampler = StepSampler([scenario])
+    n_steps, t = sampler.n_steps, sampler.t
+    ref = sampler.reference_table(0)
+    believed = sampler.estimate_table(0)
     oracle = scenario.estimate.mode == "oracle"
-    noise = np.zeros((n_steps + 1, 3))
-    if scenario.simulation.noise_std > 0:  # the same seeded draw as verify.sim.simulate
-        noise = scenario.simulation.noise_std * np.random.default_rng(scenario.simulation.seed).standard_normal(
-            (n_steps + 1, 3))
+    noise = sampler.noise_table(0)
     robot = Robot(veh, scenario.ground, scenario.physics)
     if scenario.physics.rolling_start:
         robot.reset(scenario.initial_pose, float(ref[0, 3]), float(ref[0, 4]))
@@ -160,9 +157,9 @@ def run(scenario, progress=None, build_dir=None, log=None):
     next_report = 0.1
     for k in range(n_steps + 1):
         meas = tuple(pose[i] + noise[k, i] for i in range(3))
-        s_est = filtered[0] if oracle else a_s * float(belief[0](t[k])[0]) + b_s
-        il_est = a_i * float(belief[1](t[k])[0]) + b_i
-        ir_est = a_i * float(belief[2](t[k])[0]) + b_i
+        s_est, il_est, ir_est = (float(x) for x in believed[k])
+        if oracle:
+            s_est = filtered[0]
         if kanayama is not None:
             v, w, _ = (float(a) for a in kanayama_control(*meas, *ref[k], *kanayama))
             code_law = 0 if math.isfinite(v) and math.isfinite(w) else -1

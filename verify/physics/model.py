@@ -32,6 +32,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from derivations.cli import UserError
+
 GRAVITY = 9.81
 WHEEL_MASS = 10.0
 """kg per wheel (tyre and rim)."""
@@ -166,8 +168,6 @@ def require_mujoco():
     try:
         import mujoco  # noqa: PLC0415 (optional dependency)
     except ImportError:
-        from derivations.cli import UserError  # noqa: PLC0415
-
         raise UserError("the physics plant needs mujoco: pip install -e '.[physics]'") from None
     return mujoco
 

@@ -29,8 +29,11 @@ from pathlib import Path
 
 import numpy as np
 
+from codegen.generate import load_tuned_gains
 from derivations.atomic_write import write_atomic
+from tuning.slip_identification import identify_slip
 from verify.sim.scenario import load_scenario
+from verify.sim.simulate import simulate
 from verify.sim.slip_profiles import Profile
 
 from . import checks
@@ -56,8 +59,6 @@ def _log(msg):
 
 def shipped_gains():
     """The gains the committed C was generated with (`codegen.generate.load_tuned_gains`)."""
-    from codegen.generate import load_tuned_gains  # noqa: PLC0415
-
     return load_tuned_gains()[0]
 
 
@@ -101,8 +102,6 @@ def summary(result, log=None):
 
 def identify(result, scenario):
     """Constant (sigma, i_L, i_R) from the run's log after `IDENTIFY_FROM` s (`tuning.slip_identification`)."""
-    from tuning.slip_identification import identify_slip  # noqa: PLC0415
-
     m = result.t >= IDENTIFY_FROM
     v = scenario.vehicle
     ident = identify_slip(result.t[m], result.x[0, m], result.y[0, m], result.theta[0, m], result.wl[0, m],
@@ -136,8 +135,6 @@ def run_case(case, gains=None, progress=None):
             progress(f"{case}/{label}: {time.perf_counter() - t0:.1f} s")
         if label == "uncompensated":
             slip = identify(r, s)
-    from verify.sim.simulate import simulate  # noqa: PLC0415
-
     kin = base.with_(plant="kinematic", slip=_constant(slip), estimate={"mode": "none"})
     [(batch, j)] = simulate([kin])
     runs["kinematic prediction"] = (batch, summary(batch))

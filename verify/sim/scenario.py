@@ -1,5 +1,6 @@
 """Scenario files (TOML): trajectory, start pose, controller, true slip, the controller's
-estimate of it, vehicle and integration settings. See ``verify/sim/scenarios/*.toml``.
+estimate of it, vehicle and integration settings. Every field with its unit and default:
+``verify/sim/scenarios/README.md``; examples: ``verify/sim/scenarios/*.toml``.
 
 `load_scenario(path)` reads and validates one file; every problem is a `UserError`
 ``<file>: <field>: <what>``. `dump_scenario` writes a scenario back (round trip).
@@ -18,7 +19,7 @@ from derivations.reaching_law import REACHING_LAWS
 
 from .kanayama import DEFAULT_KANAYAMA, KanayamaGains
 from .plant import DEFAULT_VEHICLE, DRIVES, Vehicle
-from .slip_profiles import ZERO, Profile, parse_profile
+from .slip_profiles import SLIP_CHANNELS, ZERO, Profile, parse_profile
 from .trajectories import Circle, Trajectory, make_trajectory
 
 SCENARIO_DIR = Path(__file__).resolve().parent / "scenarios"
@@ -35,7 +36,6 @@ PLANTS = {
     "physics": "the MuJoCo plant of verify.physics (python -m verify.physics run); [ground] and [physics] set "
                "it up, [slip] is only what the estimate is built from",
 }
-SLIP_CHANNELS = ("sigma", "i_L", "i_R")
 
 
 @dataclass(frozen=True)
