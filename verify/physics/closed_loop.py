@@ -35,7 +35,7 @@ from pathlib import Path
 import numpy as np
 
 from derivations.cli import UserError
-from verify.c.sil import Library, build_library
+from verify.c.sil import LAW_WIDTH, Library, build_library
 from verify.sim.kanayama import control as kanayama_control
 from verify.sim.sampler import StepSampler
 from verify.sim.simulate import BatchResult, SIGNALS
@@ -141,6 +141,7 @@ def run(scenario, progress=None, build_dir=None, log=None):
     else:
         robot.reset(scenario.initial_pose)
     gains = scenario.controller.gains.as_tuple()
+    assert 3 + 5 + 1 + len(gains) == LAW_WIDTH  # pose, reference, sigma, gains: the harness row
     k = scenario.controller.kanayama
     kanayama = (k.kx, k.ky, k.ktheta) if scenario.controller.variant == "kanayama" else None
     rec = {name: np.zeros(n_steps + 1) for name in SIGNALS}
@@ -164,7 +165,8 @@ def run(scenario, progress=None, build_dir=None, log=None):
             v, w, _ = (float(a) for a in kanayama_control(*meas, *ref[k], *kanayama))
             code_law = 0 if math.isfinite(v) and math.isfinite(w) else -1
         else:
-            cmd, codes = lib.control(np.array([[*meas, *ref[k], s_est, *gains]]))
+            row = np.array([[*meas, *ref[k], s_est, *gains]])  # derivations.numeric.LAW_ARGS order
+            cmd, codes = lib.control(row)
             (v, w), code_law = cmd[0], int(codes[0])
         wheels, codes = lib.wheels(np.array([[v, w, il_est, ir_est, veh.wheel_radius, veh.track_width,
                                               veh.wheel_speed_limit]]))
