@@ -37,7 +37,7 @@ from verify.sim.simulate import simulate
 from verify.sim.slip_profiles import Profile
 
 from . import checks
-from .closed_loop import run
+from .closed_loop import SLIP_CLIP, run
 
 HERE = Path(__file__).resolve().parent
 SCENARIOS = HERE / "scenarios"
@@ -324,7 +324,11 @@ def _departures(rows, results, creep):
   are hard for both laws. On every circle a tyre is at its friction limit (>= {SLIDING:g} of it) in
   {_pct(flat[0]['uncompensated'][1]['sliding_fraction'])} (flat) and {_pct(slope[0]['uncompensated'][1]['sliding_fraction'])} (10 deg) of the periods (contour line:
   {_pct(line['uncompensated'][1]['sliding_fraction'])}): a skid-steer robot turns by sliding its tyres sideways, so in a turn the
-  response to a command is set by Coulomb friction, which the kinematic model has no term for. The
+  response to a command is set by Coulomb friction, which the kinematic model has no term for.
+  Handing the controller the sigma measured each period (*known sigma*) helps on the flat circle
+  ({pk(flat[0], 'known')} mm) but not on the slopes ({pk(slope[0], 'known')} mm circle, {pk(eight, 'known')} mm figure-eight):
+  on the sloped circle the measured sigma reaches {np.max(np.abs(slope[0]['known'][0].sigma[0])):.2f} (clip {SLIP_CLIP:g}) during the yaw bursts the
+  law itself commands, against {np.max(np.abs(slope[0]['uncompensated'][0].sigma[0])):.2f} in the uncompensated run. The
   two-wheel differential robot (effective track {diff_track} m) on the same flat circle: RMS
   {_mm(diff[0]['uncompensated'][1]['ss_pos_rms'])} mm where the model predicts {_mm(diff[0]['kinematic prediction'][1]['ss_pos_rms'])} mm, but an irregular wander on top (peak
   {pk(diff[0], 'uncompensated')} mm; its cause, caster or body dynamics, is not analysed here).
