@@ -71,28 +71,34 @@ def test_mjcf_is_deterministic_and_follows_the_vehicle():
     assert com[2] == pytest.approx(DEFAULT_VEHICLE.com_height, abs=1e-9)
 
 
-def test_short_closed_loop_with_the_generated_c():
+@pytest.fixture(scope="module")
+def build_dir(tmp_path_factory):
+    return tmp_path_factory.mktemp("physics_build")
+
+
+def test_short_closed_loop_with_the_generated_c(build_dir):
     """6 s on the 10 deg contour line: the C law runs, and knowing sigma removes most of the offset."""
     base = base_scenario("contour_10deg").with_(duration=6.0)
-    plain = run(base)
+    plain = run(base, build_dir=build_dir)
     assert plain.x.shape == (1, 601) and not plain.singular.any()
     sigma = float(np.mean(plain.sigma[0, 300:]))  # measured on the plant
     assert 0.02 < sigma < 0.04
     from verify.sim.slip_profiles import Profile
 
-    known = run(base.with_(slip={"sigma": Profile("constant", {"value": sigma})}, estimate={"mode": "exact"}))
+    known = run(base.with_(slip={"sigma": Profile("constant", {"value": sigma})}, estimate={"mode": "exact"}),
+                build_dir=build_dir)
     e_plain, e_known = abs(off_path(plain)[-1]), abs(off_path(known)[-1])
     assert e_plain > 0.005
     assert e_known < e_plain / 3
     assert np.all(known.sigma_est[0] == sigma)
 
 
-def test_campaign_metrics_are_the_simulators_metrics():
+def test_campaign_metrics_are_the_simulators_metrics(build_dir):
     from verify.physics import campaign_metrics
     from verify.sim.metrics import METRICS
 
     s = base_scenario("circle5m_flat").with_(duration=1.0)
-    [row] = campaign_metrics([s])
+    [row] = campaign_metrics([s], build_dir=build_dir)
     assert set(METRICS) <= set(row) and {"final_err", "max_off_path"} <= set(row)
     assert all(isinstance(v, float) for v in row.values())
     assert 0 <= row["final_err"] <= row["max_off_path"] < 0.05

@@ -30,6 +30,8 @@ i_R = -0.49 and the robot left the path. The recorded ``sigma`` is the measured 
 the controller was told.
 """
 import math
+import os
+import tempfile
 from pathlib import Path
 
 import numpy as np
@@ -55,10 +57,21 @@ _LIBRARIES = {}
 
 
 def controller_library(build_dir=None):
-    """The generated C (double) with the SIL batch harness, compiled once per process."""
-    key = str(build_dir or DEFAULT_BUILD)
+    """The generated C (double) with the SIL batch harness, compiled once per process.
+
+    Compiled in a private temporary folder and moved into ``build_dir`` in one rename, so
+    processes building at the same time (campaign workers, tests) never load a half-written
+    library.
+    """
+    build_dir = Path(build_dir or DEFAULT_BUILD)
+    key = str(build_dir)
     if key not in _LIBRARIES:
-        _LIBRARIES[key] = Library(build_library(key, "double"))
+        build_dir.mkdir(parents=True, exist_ok=True)
+        with tempfile.TemporaryDirectory(dir=build_dir) as tmp:
+            built = build_library(tmp, "double")
+            final = build_dir / built.name
+            os.replace(built, final)
+        _LIBRARIES[key] = Library(final)
     return _LIBRARIES[key]
 
 
