@@ -97,6 +97,10 @@ def simulate_batch(scenarios, gains=None, progress=None):
         raise UserError("simulate: no scenarios given")
     if len({(s.controller.rate_hz, s.duration, s.simulation.substeps) for s in scenarios}) != 1:
         raise UserError("simulate_batch: scenarios differ in rate, duration or substeps; use simulate()")
+    physics = [s.name for s in scenarios if s.plant != "kinematic"]
+    if physics:
+        raise UserError(f"{physics[0]}: plant = \"physics\": the kinematic simulator cannot run it; "
+                        "use python -m verify.physics run FILE.toml (or verify.physics.run)")
     sampler = StepSampler(scenarios)
     n, t, n_steps, period, substeps = sampler.n, sampler.t, sampler.n_steps, sampler.period, sampler.substeps
 
