@@ -122,3 +122,29 @@ def batch_metrics(result):
         "singular_steps": np.sum(result.singular, axis=-1).astype(float),
         "saturated_steps": np.sum(result.saturated, axis=-1).astype(float),
     }
+
+
+def wheel_chattering(t, u_left, u_right):
+    """Wheel surface-speed total variation per second over the last two thirds of the run.
+
+    sum_k (|u_L,k+1 - u_L,k| + |u_R,k+1 - u_R,k|) over consecutive samples inside `steady_mask`,
+    divided by the window's length (m/s per s). ``u_*`` are applied surface speeds R_c omega.
+
+    Examples
+    --------
+    >>> t = np.arange(4.0)
+    >>> float(wheel_chattering(t, np.array([0., 0., 1., 0.]), np.zeros(4)))
+    1.0
+    """
+    t = np.asarray(t, dtype=float)
+    window = steady_mask(t)
+    pair = window[1:] & window[:-1]
+    tv = np.abs(np.diff(u_left, axis=-1)) + np.abs(np.diff(u_right, axis=-1))
+    span = t[window][-1] - t[window][0]
+    return np.sum(tv[..., pair], axis=-1) / span
+
+
+def saturated_time(t, saturated):
+    """Time (s) the wheel commands spent saturated: saturated samples times the period."""
+    t = np.asarray(t, dtype=float)
+    return np.sum(np.asarray(saturated, dtype=float), axis=-1) * (t[1] - t[0])

@@ -1,0 +1,253 @@
+"""Tuning requirements: what the tuned law must (hard) or should (soft) achieve, read from TOML.
+
+A requirements file is a list of ``[[requirement]]`` tables::
+
+    [[requirement]]
+    metric = "settle_time"     # one of METRICS
+    scenario = "circle_noslip" # a scenario name; omitted: every tuning scenario (worst case)
+    bound = 1.0                # upper bound, in the metric's unit; every metric is "lower is better"
+    kind = "soft"              # "hard" (a constraint) or "soft" (minimised); default soft
+    band = 0.002               # settle_time only: the position band (m), default 0.002
+    at = 1.0                   # error_at only: the time (s)
+    name = "..."               # optional label
+
+Each requirement becomes a normalised value ``value / bound`` (met when <= 1), as MATLAB's
+systune does: the tuner minimises the largest normalised soft value subject to every hard one
+below 1. Values are always computed on the exact, unsmoothed law (`verify.sim.simulate`, with the
+metric functions of `verify.sim.metrics`); the tuner's smooth stand-ins live in
+`tuning.surrogates`.
+"""
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from derivations.cli import UserError
+
+DEFAULT_FILE = Path(__file__).resolve().parent / "requirements" / "default.toml"
+METRICS = {
+    "settle_time": ("s", "time to reach and stay within the band (position error)"),
+    "error_at": ("m", "position error at time 'at'"),
+    "steady_peak": ("m", "peak position error over the last two thirds"),
+    "steady_rms": ("m", "RMS position error over the last two thirds"),
+    "chattering": ("m/s per s", "wheel surface-speed total variation per second, last two thirds"),
+    "peak_wheel_speed": ("m/s", "peak wheel surface speed"),
+    "time_saturated": ("s", "time with the wheel commands saturated"),
+}
+KINDS = ("hard", "soft")
+_KEYS = {"metric", "scenario", "bound", "kind", "band", "at", "name"}
+DEFAULT_BAND = 0.002
+
+
+@dataclass(frozen=True)
+class Requirement:
+    """One requirement (see the module docstring); ``scenario`` None means every tuning scenario."""
+
+    metric: str
+    bound: float
+    kind: str = "soft"
+    scenario: str = None
+    band: float = DEFAULT_BAND
+    at: float = None
+    name: str = ""
+
+    @property
+    def label(self):
+        """A short readable name, e.g. ``settle_time(2 mm) circle_noslip``."""
+        if self.name:
+            return self.name
+        detail = ""
+        if self.metric == "settle_time":
+            detail = f"({self.band * 1000:g} mm)"
+        elif self.metric == "error_at":
+            detail = f"({self.at:g} s)"
+        return f"{self.metric}{detail} {self.scenario or 'all'}"
+
+    @property
+    def unit(self):
+        return METRICS[self.metric][0]
+
+
+def _number(table, key, where, *, positive=True):
+    value = table[key]
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+        raise UserError(f"{where}.{key}: expected a finite number, got {value!r}")
+    if value < 0:
+        raise UserError(f"{where}.{key}: must not be negative, got {value!r}")
+    if positive and value == 0:
+        raise UserError(f"{where}.{key}: must be > 0 (a requirement is normalised by it)")
+    return float(value)
+
+
+def parse_requirements(data, where="requirements"):
+    """Requirements from a parsed TOML document; `UserError` names the first bad field.
+
+    Examples
+    --------
+    >>> parse_requirements({"requirement": [{"metric": "steady_peak", "bound": 0.001}]})[0].label
+    'steady_peak all'
+    """
+    if not isinstance(data, dict):
+        raise UserError(f"{where}: expected a table")
+    extra = sorted(set(data) - {"requirement"})
+    if extra:
+        raise UserError(f"{where}.{extra[0]}: unknown key (expected [[requirement]] tables)")
+    items = data.get("requirement")
+    if not isinstance(items, list) or not items:
+        raise UserError(f"{where}: no [[requirement]] tables")
+    out = []
+    for n, table in enumerate(items):
+        w = f"{where}.requirement[{n}]"
+        if not isinstance(table, dict):
+            raise UserError(f"{w}: expected a table")
+        bad = sorted(set(table) - _KEYS)
+        if bad:
+            raise UserError(f"{w}.{bad[0]}: unknown key (allowed: {', '.join(sorted(_KEYS))})")
+        metric = table.get("metric")
+        if metric is None:
+            raise UserError(f"{w}.metric: missing (one of {', '.join(METRICS)})")
+        if metric not in METRICS:
+            raise UserError(f"{w}.metric: unknown metric {metric!r} (one of {', '.join(METRICS)})")
+        if "bound" not in table:
+            raise UserError(f"{w}.bound: missing")
+        bound = _number(table, "bound", w)
+        kind = table.get("kind", "soft")
+        if kind not in KINDS:
+            raise UserError(f"{w}.kind: {kind!r}; expected 'hard' or 'soft'")
+        scenario = table.get("scenario")
+        if scenario is not None and (not isinstance(scenario, str) or not scenario):
+            raise UserError(f"{w}.scenario: expected a scenario name")
+        band = _number(table, "band", w) if "band" in table else DEFAULT_BAND
+        if "band" in table and metric != "settle_time":
+            raise UserError(f"{w}.band: only settle_time takes a band")
+        at = None
+        if metric == "error_at":
+            if "at" not in table:
+                raise UserError(f"{w}.at: missing (error_at needs the time in s)")
+            at = _number(table, "at", w)
+        elif "at" in table:
+            raise UserError(f"{w}.at: only error_at takes a time")
+        name = table.get("name", "")
+        if not isinstance(name, str):
+            raise UserError(f"{w}.name: expected a string")
+        out.append(Requirement(metric, bound, kind, scenario, band, at, name))
+    labels = [r.label for r in out]
+    dup = sorted({x for x in labels if labels.count(x) > 1})
+    if dup:
+        raise UserError(f"{where}: requirement {dup[0]!r} given twice")
+    return out
+
+
+def load_requirements(path=DEFAULT_FILE):
+    """`parse_requirements` of a TOML file; every error is one line naming the file."""
+    from derivations.files import read_toml
+
+    data = read_toml(path)
+    return parse_requirements(data, where=str(path))
+
+
+def check_scenarios(requirements, names, where="requirements"):
+    """`UserError` if a requirement names a scenario that is not among ``names``."""
+    for r in requirements:
+        if r.scenario is not None and r.scenario not in names:
+            raise UserError(f"{where}: requirement {r.label!r} names scenario {r.scenario!r}, which is not in "
+                            f"the tuning set ({', '.join(names)})")
+
+
+def metric_value(requirement, batch, index=slice(None)):
+    """The exact value of ``requirement``'s metric on runs ``index`` of a `verify.sim.simulate.BatchResult`.
+
+    Examples
+    --------
+    >>> from verify.sim.scenario import load_scenario
+    >>> from verify.sim.simulate import simulate_batch
+    >>> s = load_scenario("tuning/scenarios/tune/circle_noslip.toml").with_(duration=2.0)
+    >>> b = simulate_batch([s])
+    >>> float(metric_value(Requirement("peak_wheel_speed", 2.5), b)[0]) <= 2.5
+    True
+    """
+    from verify.sim import metrics as m
+
+    t = batch.t
+    r = batch.wheel_radius[index][:, None]
+    if requirement.metric in ("peak_wheel_speed", "chattering"):
+        ul, ur = r * batch.wl[index], r * batch.wr[index]
+        if requirement.metric == "chattering":
+            return m.wheel_chattering(t, ul, ur)
+        return np.max(np.maximum(np.abs(ul), np.abs(ur)), axis=-1)
+    if requirement.metric == "time_saturated":
+        return m.saturated_time(t, batch.saturated[index])
+    e = np.hypot(batch.xd[index] - batch.x[index], batch.yd[index] - batch.y[index])
+    if requirement.metric == "settle_time":
+        return m.settling_time(t, e, requirement.band)
+    if requirement.metric == "error_at":
+        return m.value_at(t, e, requirement.at)
+    if requirement.metric == "steady_peak":
+        return m.steady_peak(t, e)
+    return m.steady_rms(t, e)
+
+
+def evaluate(requirements, scenarios, gains, progress=None):
+    """Exact requirement values for each gain set.
+
+    Parameters
+    ----------
+    requirements : list of Requirement
+    scenarios : list of Scenario
+        The tuning set (each requirement's scenario is looked up by name; a global requirement
+        takes the worst value over all of them).
+    gains : array_like, shape (N, 7) or (7,)
+
+    Returns
+    -------
+    ndarray, shape (N, len(requirements))
+        Raw values (units of `METRICS`); nan and diverged runs count as inf.
+    """
+    from verify.sim.simulate import simulate
+
+    g = np.atleast_2d(np.asarray(gains, dtype=float))
+    n, s_count = len(g), len(scenarios)
+    runs = [sc for sc in scenarios for _ in range(n)]
+    with np.errstate(all="ignore"):
+        results = simulate(runs, gains=np.tile(g, (s_count, 1)), progress=progress)
+    # Group the batch rows of each scenario: scenario j's n gain sets are consecutive in `runs`.
+    rows = {}
+    for j, sc in enumerate(scenarios):
+        batch, first = results[j * n]
+        rows[sc.name] = (batch, np.arange(first, first + n))
+    out = np.empty((n, len(requirements)))
+    with np.errstate(all="ignore"):
+        for i, req in enumerate(requirements):
+            names = [req.scenario] if req.scenario is not None else list(rows)
+            vals = np.stack([metric_value(req, rows[name][0], rows[name][1]) for name in names])
+            out[:, i] = np.max(np.where(np.isfinite(vals), vals, np.inf), axis=0)
+    return out
+
+
+def normalised(requirements, values):
+    """values / bound, shape as ``values``."""
+    return np.asarray(values, dtype=float) / np.array([r.bound for r in requirements])
+
+
+def score(requirements, values):
+    """The systune-like score of each row: max normalised soft value if every hard one is met
+    (<= 1), else 1e3 times (1 + the largest hard value); lower is better, inf when not finite."""
+    return score_normalised(requirements, normalised(requirements, values))
+
+
+def score_normalised(requirements, v):
+    """`score` of already normalised values (value / bound)."""
+    v = np.atleast_2d(v)
+    hard = np.array([r.kind == "hard" for r in requirements])
+    soft_max = np.max(v[:, ~hard], axis=1) if (~hard).any() else np.zeros(len(v))
+    hard_max = np.max(v[:, hard], axis=1) if hard.any() else np.zeros(len(v))
+    s = np.where(hard_max <= 1.0, soft_max, 1e3 * (1.0 + hard_max))
+    return np.where(np.isfinite(s), s, np.inf)
+
+
+def dominated_by(values, candidates):
+    """Rows of ``candidates`` that are no worse than ``values`` on every requirement and better on one."""
+    c = np.atleast_2d(candidates)
+    v = np.asarray(values, dtype=float)
+    return np.all(c <= v, axis=1) & np.any(c < v, axis=1)
