@@ -27,11 +27,14 @@ from derivations.to_casadi import lambdify_casadi
 # Per-step data column: reference (5), estimated sigma, i_L, i_R (3), chattering mask and
 # steady-state mask (2), measurement noise added to the pose the law sees (3), then the true (sigma, i_L, i_R) at the 2*substeps + 1 RK4 stage times t_k + j h / 2.
 N_REFERENCE, N_ESTIMATE, N_MASK, N_NOISE = 5, 3, 2, 3
-STAGE_NAMES = ("position", "heading", "effort", "chattering", "excess", "steady", "denominator")
+STAGE_NAMES = ("position", "heading", "effort", "chattering", "excess", "steady", "denominator",
+               "u_left", "u_right", "peak")
 """Per-step outputs of the loop: squared position error * T, squared heading error * T,
 squared applied wheel surface speeds * T, squared command increments, squared commanded excess
-over the wheel limit * T, squared position error * T inside the steady-state window, and the
-law's denominator 1 + c X_e (for the singular-set constraint)."""
+over the wheel limit * T, squared position error * T inside the steady-state window, the
+law's denominator 1 + c X_e (for the singular-set constraint), the applied wheel surface speeds
+and the larger commanded (pre-saturation) surface speed (for the requirement surrogates of
+`tuning.surrogates`)."""
 
 
 def data_rows(substeps):
@@ -135,7 +138,7 @@ def step_function(variant="exact", reaching="tanh", substeps=10, smoothing=Smoot
 
     Inputs: carry[5] = (X, Y, theta, u_L, u_R) with u the previous commanded wheel surface
     speeds; data[`data_rows`]; gains[7]; vehicle[3] = (R_c, b_w, wheel surface-speed limit);
-    T (the period). Outputs: the next carry and stage[6] (see `STAGE_NAMES`).
+    T (the period). Outputs: the next carry and stage[10] (see `STAGE_NAMES`).
     """
     law, plant, inverse = law_function(variant, reaching, smoothing), plant_function(), wheel_command_function()
     carry = ca.SX.sym("carry", 5)
@@ -182,6 +185,8 @@ def step_function(variant="exact", reaching="tanh", substeps=10, smoothing=Smoot
         excess ** 2 * T,
         steady * e2 * T,
         den,
+        u_applied,
+        peak,
     )
     return ca.Function("step", [carry, data, gains, vehicle, T], [ca.vertcat(x, u_applied), stage],
                        ["carry", "data", "gains", "vehicle", "T"], ["carry_next", "stage"])
@@ -240,3 +245,20 @@ def group_function(steps, count, variant="exact", reaching="tanh", substeps=10, 
     """
     f = scenario_function(steps, variant, reaching, substeps, smoothing, jit=jit)
     return f.map(count, "thread", 2) if parallel else f.map(count)
+
+
+@lru_cache(maxsize=None)
+def signals_function(steps, variant="exact", reaching="tanh", substeps=1, smoothing=Smoothing(), jit=False):
+    """One scenario's per-step stage outputs (`STAGE_NAMES` x ``steps``), unrolled with ``mapaccum``.
+
+    Inputs as `scenario_function`; output ``stage`` (10 x steps).
+    """
+    step = (jit and compiled_step(variant, reaching, substeps, smoothing)) or \
+        step_function(variant, reaching, substeps, smoothing)
+    loop = step.mapaccum("loop", steps, ["carry"], ["carry_next"])
+    gains, x0 = ca.MX.sym("gains", 7), ca.MX.sym("x0", 3)
+    data = ca.MX.sym("data", data_rows(substeps), steps)
+    vehicle, T = ca.MX.sym("vehicle", 3), ca.MX.sym("T")
+    res = loop(carry=ca.vertcat(x0, 0, 0), data=data, gains=gains, vehicle=vehicle, T=T)
+    return ca.Function("signals", [gains, x0, data, vehicle, T], [res["stage"]],
+                       ["gains", "x0", "data", "vehicle", "T"], ["stage"])

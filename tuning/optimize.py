@@ -75,11 +75,21 @@ def parse_args(argv):
     p.add_argument("--substeps", type=int, default=1,
                    help="RK4 substeps in the tuning model (default 1; the exact re-evaluation uses the scenario's)")
     p.add_argument("--horizon", type=float, help="truncate tuning runs to this many seconds (quick: 4)")
-    p.add_argument("--gain-min", type=float, default=0.01, help="lower bound of xi1, xi2, k1, k2")
-    p.add_argument("--gain-max", type=float, default=100.0, help="upper bound of xi1, xi2, k1, k2")
-    p.add_argument("--c-min", type=float, default=0.01, help="lower bound of c")
-    p.add_argument("--c-max", type=float, default=20.0, help="upper bound of c")
-    p.add_argument("--alpha-max", type=float, default=3.0, help="upper bound of alpha (> 1)")
+    p.add_argument("--gain-min", type=float, default=1e-3, help="lower bound of xi1, xi2, k1, k2")
+    p.add_argument("--gain-max", type=float, default=1e3, help="upper bound of xi1, xi2, k1, k2")
+    p.add_argument("--c-min", type=float, default=1e-3, help="lower bound of c")
+    p.add_argument("--c-max", type=float, default=50.0, help="upper bound of c")
+    p.add_argument("--alpha-max", type=float, default=4.0, help="upper bound of alpha (> 1)")
+    p.add_argument("--objective", choices=("requirements", "weights"), default="requirements",
+                   help="requirements: population + IPOPT minimax on --requirements (default); "
+                        "weights: IPOPT on the weighted sum (--weights, --w-*)")
+    p.add_argument("--requirements", metavar="TOML", help="requirements file (default tuning/requirements/default.toml)")
+    p.add_argument("--population", type=int, help="Latin-hypercube population size (default 2048; quick 256)")
+    p.add_argument("--polish", type=int, help="IPOPT polishes of the best population points (default 2; quick 1)")
+    p.add_argument("--audit", type=int, help="random gain sets of the dominance audit (default 2000; quick 200; 0: none)")
+    p.add_argument("--table", help="full requirement table (default requirements_table.md beside --out)")
+    p.add_argument("--no-physical-limit", action="store_true",
+                   help="skip the minimum-time intercept that settle times are compared with")
     p.add_argument("--den-min", type=float, default=0.1, help="keep 1 + c X_e above this")
     p.add_argument("--threads", type=int, default=2, help="threads for the scenario map (1: serial)")
     p.add_argument("--no-jit", action="store_true", help="do not compile the loop to C (slower, no compiler needed)")
@@ -325,7 +335,7 @@ def main(argv=None):
     starts_n = args.starts if args.starts is not None else (2 if quick else 3)
     max_iter = args.max_iter if args.max_iter is not None else (60 if quick else 100)
     substeps = args.substeps
-    horizon = args.horizon if args.horizon is not None else (4.0 if quick else None)
+    horizon = args.horizon if args.horizon is not None else (4.0 if quick and args.objective == "weights" else None)
     if starts_n < 1 or max_iter < 1 or substeps < 1 or args.threads < 1:
         raise UserError("--starts, --max-iter, --substeps and --threads must be >= 1")
     if horizon is not None and not horizon > 0:
@@ -334,6 +344,8 @@ def main(argv=None):
     figures = Path(args.figures) if args.figures else (
         ROOT / "build" / "figures_quick" if quick and not args.out else out.parent / "figures")
     check_writable(out)
+    if args.objective == "requirements":
+        check_writable(_table_path(args, out))
     if not args.no_figures:
         check_writable(figures / "cost_convergence.png")
     weights = _weights(args)
@@ -369,16 +381,22 @@ def main(argv=None):
     starts = start_points(first.as_tuple(), starts_n, args.seed, lower, upper)
     t_build = time.perf_counter() - t_start
     log(f"  built in {t_build:.1f} s; IPOPT (exact Hessian) from {len(starts)} starts")
-    results = solve(objective, starts, lower, upper, args.den_min, max_iter, args.tol, args.quiet, args.max_seconds)
+    if args.objective == "requirements":
+        found = _requirement_search(args, tune, lower, upper, first, substeps, max_iter, log)
+        results = found["results"]
+    else:
+        found = None
+        results = solve(objective, starts, lower, upper, args.den_min, max_iter, args.tol, args.quiet,
+                        args.max_seconds)
     t_solve = time.perf_counter() - t_start - t_build
-    good = [r for r in results if r["status"] in SUCCESS and math.isfinite(r["cost"])]
+    good = results if found else [r for r in results if r["status"] in SUCCESS and math.isfinite(r["cost"])]
     if not good:
         good = [r for r in results if r["status"] in USABLE and math.isfinite(r["cost"])
                 and r.get("g_min", math.inf) >= args.den_min - 1e-6 and r["cost"] < float(objective(r["start"])[0])]
     if not good:
         statuses = ", ".join(sorted({r["status"] for r in results}))
         raise UserError(f"IPOPT failed from every start ({statuses}); {out} left unchanged")
-    best = min(good, key=lambda r: r["cost"])
+    best = found["best"] if found else min(good, key=lambda r: r["cost"])
     tuned = Gains(*[float(v) for v in gains_from_z(best["z"])])
     try:
         tuned.check("tuned gains")
@@ -436,6 +454,12 @@ def main(argv=None):
         "heldout": {n: {"before": h_before[n], "after": h_after[n]} for n in h_before},
         "targets": _targets(t_before, t_after),
     }
+    table_text = None
+    if found:
+        result.update(found["record"])
+        result["solver"]["name"] = "latin hypercube + ipopt (minimax of normalised requirements)"
+        result["solver"]["hessian"] = "limited-memory"
+        table_text = _requirement_markdown(result)
     from tuning.gains_file import dumps, validate_gains
 
     validate_gains(result, where=str(out))
@@ -445,9 +469,13 @@ def main(argv=None):
 
         plot_convergence(results, figures / "cost_convergence.png")
         plot_tracking(tr_before, tr_after, figures / "tracking.png")
+    if table_text is not None:
+        write_or_fail(_table_path(args, out), table_text)
     write_or_fail(out, text)  # last: nothing before this touched the previous file
 
     print(_summary(result, results, t_build, t_solve, t_total, out))
+    if table_text is not None:
+        print(_requirement_summary(result, _table_path(args, out)))
     return 0
 
 
@@ -508,6 +536,111 @@ def _summary(result, results, t_build, t_solve, t_total, out):
               f"held out {c['heldout_before']:.5g} -> {c['heldout_after']:.5g}",
               f"time: build {t_build:.1f} s, IPOPT {t_solve:.1f} s, total {t_total:.1f} s; wrote {out}"]
     return "\n".join(lines)
+
+
+def _table_path(args, out):
+    return Path(args.table) if args.table else out.parent / "requirements_table.md"
+
+
+def _requirement_search(args, tune, lower, upper, first, substeps, max_iter, log):
+    """The requirement-based search of `tuning.search` and what gains.json records of it."""
+    from tuning import requirements as R
+    from tuning import search
+    from tuning.objective import z_from_gains
+
+    reqs = R.load_requirements(args.requirements) if args.requirements else R.load_requirements()
+    R.check_scenarios(reqs, [s.name for s in tune], where=str(args.requirements or R.DEFAULT_FILE))
+    quick = args.quick
+    pop = args.population if args.population is not None else (256 if quick else 2048)
+    pol = args.polish if args.polish is not None else (1 if quick else 2)
+    aud = args.audit if args.audit is not None else (200 if quick else 2000)
+    if pop < 1 or pol < 0 or aud < 0:
+        raise UserError("--population must be >= 1, --polish and --audit >= 0")
+    log(f"requirements search: {len(reqs)} requirements, Latin hypercube of {pop}, {pol} IPOPT polishes, "
+        f"audit of {aud}")
+    r = search.tune(tune, reqs, lower, upper, z_from_gains(first.as_tuple()), args.variant, args.reaching,
+                    substeps, args.den_min, pop, pol, max_iter=max_iter, audit_samples=aud, seed=args.seed,
+                    threads=args.threads, jit=not args.no_jit, max_seconds=args.max_seconds, log=log)
+    score = float(R.score(reqs, r["values_after"])[0])
+    results = [{"status": p["status"], "z": p["z"], "cost": math.nan, "iterations": p["iterations"], "history": [],
+                "start": p["start"], "seconds": p["seconds"]} for p in r["polish"]]
+    best = {"status": f"chosen: {r['origin']}", "z": r["z"], "cost": score, "iterations":
+            sum(p["iterations"] for p in r["polish"]), "start": z_from_gains(first.as_tuple())}
+    record = {
+        "requirements_file": _rel(args.requirements or R.DEFAULT_FILE),
+        "requirements": search.requirement_table(reqs, r["values_before"], r["values_after"]),
+        "requirement_score": {"before": float(R.score(reqs, r["values_before"])[0]), "after": score},
+        "audit": r.get("audit", {"samples": 0}),
+        "bound_flags": r["bound_flags"],
+        "search": {"population": r["population"], "candidates": r["candidates"], "seconds": r["seconds"]},
+    }
+    if not args.no_physical_limit:
+        record["physical_limit"] = _physical_limits(reqs, tune, r["values_after"], log)
+    return {"results": results, "best": best, "record": record}
+
+
+def _physical_limits(reqs, tune, values, log):
+    """Minimum-time intercept (pose and position) of each settle-time requirement's scenario."""
+    from tuning.physical_limit import scenario_minimum_time
+
+    by_name = {s.name: s for s in tune}
+    out = {}
+    for r, v in zip(reqs, values):
+        if r.metric != "settle_time" or r.scenario is None or r.scenario in out:
+            continue
+        s = by_name[r.scenario]
+        try:
+            pose = scenario_minimum_time(s, "pose", with_slip=True).time
+            position = scenario_minimum_time(s, "position", with_slip=True).time
+        except UserError as err:
+            log(f"  physical limit of {s.name}: {err}")
+            continue
+        out[r.scenario] = {"min_time_pose": pose, "min_time_position": position, "settle_time": float(v),
+                           "band": r.band, "settle_over_min_time_pose": float(v) / pose}
+        log(f"  physical limit of {s.name}: {pose:.3f} s to the pose, {position:.3f} s to the position")
+    return out
+
+
+def _requirement_rows(result):
+    rows = []
+    for q in result["requirements"]:
+        rows.append([q["requirement"], q["kind"], q["unit"], f"{q['bound']:.4g}", f"{q['before']:.4g}",
+                     f"{q['after']:.4g}", f"{q['margin_percent']:+.1f} %", "pass" if q["met"] else "FAIL"])
+    return rows
+
+
+REQ_HEADER = ["requirement", "kind", "unit", "bound", "before (start gains)", "after (tuned)", "margin", "result"]
+
+
+def _requirement_summary(result, table_path):
+    lines = ["", "requirements on the exact, unsmoothed law (margin = (bound - after) / bound):",
+             _table(_requirement_rows(result), REQ_HEADER)]
+    a = result["audit"]
+    if a.get("samples"):
+        lines.append(f"dominance audit: {a['samples']} random gain sets; "
+                     + (f"{a['dominating']} beat the tuned gains on every requirement" if a["dominated"]
+                        else "none beats the tuned gains on every requirement")
+                     + (" (the best such sample was adopted)" if a.get("adopted_dominating_sample") else ""))
+    flags = result["bound_flags"]
+    lines.append("gains within 1 % of a bound: " + (", ".join(f"{f['gain']}={f['value']:.4g} ({f['side']} bound "
+                                                             f"{f['bound']:.4g})" for f in flags) or "none"))
+    for name, p in result.get("physical_limit", {}).items():
+        lines.append(f"physical limit ({name}): minimum time {p['min_time_pose']:.3f} s to the pose, "
+                     f"{p['min_time_position']:.3f} s to the position; tuned settle {p['settle_time']:.3f} s = "
+                     f"{p['settle_over_min_time_pose']:.2f}x the pose limit")
+    lines.append(f"full table: {table_path}")
+    return "\n".join(lines)
+
+
+def _requirement_markdown(result):
+    """The full requirement table as Markdown (written beside the gains file)."""
+    g = result["gains"]
+    lines = [f"# Requirements: {result['law']}/{result['reaching']}", "",
+             "Values on the exact, unsmoothed law (verify.sim.simulate); margin = (bound - after) / bound.", "",
+             "tuned gains: " + ", ".join(f"{k} = {g[k]:.6g}" for k in GAIN_NAMES), "",
+             "| " + " | ".join(REQ_HEADER) + " |", "|" + "---|" * len(REQ_HEADER)]
+    lines += ["| " + " | ".join(r) + " |" for r in _requirement_rows(result)]
+    return "\n".join(lines) + "\n" + _requirement_summary(result, "this file").split("\n", 3)[-1] + "\n"
 
 
 if __name__ == "__main__":

@@ -1,0 +1,270 @@
+"""Global-then-local gain search on requirements, and the honesty checks of its result.
+
+1. Population: a seeded Latin hypercube over the whole bounded decision space (`latin_hypercube`;
+   half of it over a central sub-box),
+   every point's smooth requirement goals (`tuning.surrogates`) evaluated by the compiled CasADi
+   function mapped over the batch (``Function.map``, threads).
+2. Polish: IPOPT from the best few points on the systune-like problem
+   minimise t + 1e-3 mean(soft) s.t. soft_i(z) <= t, hard_j(z) <= 1, softmin(1 + c X_e) >= den_min.
+3. Choice: the polished points and the best population points are re-evaluated on the exact,
+   unsmoothed law (`tuning.requirements.evaluate`); the best exact score wins.
+4. Checks: `bound_flags` (a gain within 1 % of a bound) and `audit` (N random gain sets run on
+   the same scenarios with the exact law: does any beat the result on every requirement?).
+"""
+import math
+import sys
+import time
+
+import numpy as np
+
+from derivations.symbols import GAIN_NAMES
+
+from . import requirements as R
+from .objective import gains_from_z
+
+HESSIAN = "limited-memory"
+LOG_GAINS = (0, 1, 2, 3, 6)
+"""Decision-vector entries that are logs of gains (xi1, xi2, k1, k2, c); alpha, beta are plain."""
+
+
+def latin_hypercube(n, lower, upper, rng):
+    """``n`` points of a Latin hypercube in the box [lower, upper] (one point per stratum per axis).
+
+    Examples
+    --------
+    >>> p = latin_hypercube(4, np.zeros(2), np.ones(2), np.random.default_rng(0))
+    >>> sorted((p[:, 0] * 4).astype(int).tolist())
+    [0, 1, 2, 3]
+    """
+    d = len(lower)
+    u = (np.stack([rng.permutation(n) for _ in range(d)], axis=1) + rng.random((n, d))) / n
+    return lower + u * (upper - lower)
+
+
+def population(goals_fn, owner, requirements, points, threads=2, den_min=0.1, log=None, batch=256):
+    """Surrogate score of every point (rows of ``points`` in z space), in mapped batches.
+
+    Returns (scores (N,), normalised per-requirement values (N, R)); a point that breaks the
+    singular-set margin or is not finite scores inf.
+    """
+    n = len(points)
+    scores, values = np.empty(n), np.empty((n, len(requirements)))
+    size = min(batch, n)
+    mapped = goals_fn.map(size, "thread", threads) if threads > 1 else goals_fn.map(size)
+    t0 = time.perf_counter()
+    for start in range(0, n, size):
+        chunk = points[start:start + size]
+        pad = size - len(chunk)
+        zs = np.vstack([chunk, np.repeat(chunk[-1:], pad, axis=0)]) if pad else chunk
+        g, dm = mapped(zs.T)
+        g = np.array(g, dtype=float).T[:len(chunk)]
+        dm = np.array(dm, dtype=float).T[:len(chunk)]
+        v = per_req = _per_requirement(g, owner, len(requirements))
+        s = R.score_normalised(requirements, v)
+        s = np.where(np.all(dm >= den_min, axis=1) & np.all(np.isfinite(per_req), axis=1), s, np.inf)
+        scores[start:start + len(chunk)] = s
+        values[start:start + len(chunk)] = v
+        if log:
+            log(f"  population {start + len(chunk)}/{n}: best surrogate score {np.min(scores[:start + len(chunk)]):.4g}"
+                f"  elapsed {time.perf_counter() - t0:5.1f} s")
+    return scores, values
+
+
+def _per_requirement(g, owner, count):
+    from .surrogates import per_requirement
+
+    return per_requirement(g, owner, count)
+
+
+def polish(goals_fn, owner, requirements, starts, lower, upper, den_min=0.1, max_iter=60, tol=1e-6,
+           max_seconds=None, log=None, hard_limit=1.0):
+    """IPOPT on the minimax problem (module docstring) from each start; list of dicts.
+
+    ``hard_limit``: upper bound of the normalised hard goals (1, or a little less for a margin)."""
+    import casadi as ca
+
+    hard = np.array([requirements[i].kind == "hard" for i in owner])
+    z, t = ca.MX.sym("z", 7), ca.MX.sym("t")
+    goals, dens = goals_fn(z)
+    soft_g = goals[np.flatnonzero(~hard).tolist()] if (~hard).any() else ca.MX.zeros(0)
+    hard_g = goals[np.flatnonzero(hard).tolist()] if hard.any() else ca.MX.zeros(0)
+    n_soft = soft_g.shape[0]
+    f = t + (1e-3 * ca.sum1(soft_g) / n_soft if n_soft else 0)
+    g = ca.vertcat(soft_g - t, hard_g, dens)
+    lbg = np.concatenate([np.full(n_soft, -np.inf), np.full(hard_g.shape[0], -np.inf), np.full(dens.shape[0], den_min)])
+    ubg = np.concatenate([np.zeros(n_soft), np.full(hard_g.shape[0], hard_limit), np.full(dens.shape[0], np.inf)])
+    opts = {"ipopt.hessian_approximation": HESSIAN, "ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes", "ipopt.max_iter": max_iter,
+            "ipopt.tol": tol, "error_on_fail": False}
+    if max_seconds:
+        opts["ipopt.max_wall_time"] = float(max_seconds)
+    solver = ca.nlpsol("minimax", "ipopt", {"x": ca.vertcat(z, t), "f": f, "g": g}, opts)
+    out = []
+    for n, z0 in enumerate(starts):
+        g0 = np.array(goals_fn(z0)[0], dtype=float).ravel()
+        t0 = float(np.max(g0[~hard])) if n_soft else 0.0
+        tic = time.perf_counter()
+        try:
+            sol = solver(x0=np.append(z0, t0), lbx=np.append(lower, -np.inf), ubx=np.append(upper, np.inf),
+                         lbg=lbg, ubg=ubg)
+            status = solver.stats()["return_status"]
+            zs = np.array(sol["x"], dtype=float).ravel()[:7]
+            iters = int(solver.stats()["iter_count"])
+        except RuntimeError as err:
+            status, zs, iters = f"error: {str(err).splitlines()[0]}", np.asarray(z0), 0
+        out.append({"start": np.asarray(z0), "z": zs, "status": status, "iterations": iters,
+                    "seconds": time.perf_counter() - tic})
+        if log:
+            log(f"  IPOPT polish {n + 1}/{len(starts)}: {status}, {iters} iterations, "
+                f"{time.perf_counter() - tic:.1f} s")
+    return out
+
+
+def bound_flags(z, lower, upper, rel=0.01):
+    """Gains at or within ``rel`` of a bound: list of {gain, value, bound, side}.
+
+    For the log-scaled gains (xi1, xi2, k1, k2, c) "within 1 %" is relative to the bound's value;
+    for alpha and beta it is 1 % of their range.
+
+    Examples
+    --------
+    >>> lo, hi = np.log([1e-2] * 7), np.log([1e2] * 7)
+    >>> lo[4], hi[4], lo[5], hi[5] = 1.001, 3.0, 0.001, 0.999
+    >>> z = np.array([np.log(99.5), 0, 0, 0, 2.0, 0.5, 0])
+    >>> [f["gain"] for f in bound_flags(z, lo, hi)]
+    ['xi1']
+    """
+    flags = []
+    g, glo, ghi = gains_from_z(z), gains_from_z(lower), gains_from_z(upper)
+    for i, name in enumerate(GAIN_NAMES):
+        if i in LOG_GAINS:
+            near_lo, near_hi = g[i] <= glo[i] * (1 + rel), g[i] >= ghi[i] * (1 - rel)
+        else:
+            width = ghi[i] - glo[i]
+            near_lo, near_hi = g[i] <= glo[i] + rel * width, g[i] >= ghi[i] - rel * width
+        if near_lo or near_hi:
+            flags.append({"gain": name, "value": float(g[i]), "bound": float(glo[i] if near_lo else ghi[i]),
+                          "side": "lower" if near_lo else "upper"})
+    return flags
+
+
+def random_gains(n, lower, upper, rng):
+    """``n`` gain sets uniform in the decision box (log-uniform for the log-scaled gains), (n, 7)."""
+    z = lower + rng.random((n, 7)) * (upper - lower)
+    return np.array([gains_from_z(row) for row in z])
+
+
+def audit(requirements, scenarios, tuned_values, lower, upper, n=2000, seed=1, chunk=250, log=None):
+    """Dominance audit: ``n`` random gain sets on the same scenarios with the exact law.
+
+    Returns a dict: samples, seed, dominating (count of sets no worse on every requirement and
+    better on one), best_dominating (its gains and values, if any), best_random_score and its gains.
+    """
+    rng = np.random.default_rng(seed)
+    gains = random_gains(n, lower, upper, rng)
+    values = np.empty((n, len(requirements)))
+    t0 = time.perf_counter()
+    for start in range(0, n, chunk):
+        values[start:start + chunk] = R.evaluate(requirements, scenarios, gains[start:start + chunk])
+        if log:
+            log(f"  audit {min(start + chunk, n)}/{n} random gain sets (exact law), "
+                f"{time.perf_counter() - t0:5.1f} s")
+    dom = R.dominated_by(tuned_values, values)
+    scores = R.score(requirements, values)
+    best = int(np.argmin(scores))
+    out = {"samples": n, "seed": seed, "dominating": int(np.sum(dom)), "dominated": bool(dom.any()),
+           "best_random_score": float(scores[best]),
+           "best_random_gains": dict(zip(GAIN_NAMES, map(float, gains[best])))}
+    if dom.any():
+        j = int(np.flatnonzero(dom)[np.argmin(scores[dom])])
+        out["best_dominating"] = {"gains": dict(zip(GAIN_NAMES, map(float, gains[j]))),
+                                  "values": [float(v) for v in values[j]]}
+    return out, gains, values
+
+
+def stderr_log(quiet):
+    return (lambda *a: None) if quiet else (lambda *a: print(*a, file=sys.stderr, flush=True))
+
+
+def requirement_table(requirements, before, after):
+    """Rows (label, kind, unit, bound, before, after, margin %, pass) for the summary; margin is
+    (bound - after) / bound in %, positive when met."""
+    rows = []
+    for r, b, a in zip(requirements, before, after):
+        margin = (r.bound - a) / r.bound * 100 if math.isfinite(a) else -math.inf
+        rows.append({"requirement": r.label, "metric": r.metric, "scenario": r.scenario or "all", "kind": r.kind,
+                     "unit": r.unit, "bound": r.bound, "before": float(b), "after": float(a),
+                     "margin_percent": float(margin), "met": bool(a <= r.bound)})
+    return rows
+
+
+def tune(scenarios, requirements, lower, upper, start_z, variant="exact", reaching="tanh", substeps=1,
+         den_min=0.1, population_size=2048, polish_count=2, keep=8, max_iter=80, audit_samples=2000, seed=0,
+         threads=2, jit=True, hard_margin=0.97, max_seconds=None, log=None):
+    """The whole search of the module docstring on ``scenarios`` (the tuning set, full length).
+
+    Returns a dict: z (best decision vector), gains, values_before / values_after (exact
+    requirement values of the start and of the result), candidates (each re-evaluated
+    candidate: origin, gains, exact score), polish (IPOPT runs), audit, bound_flags, seconds.
+
+    ``hard_margin``: the surrogate hard goals are bounded by this (< 1) in the polish, since the
+    smoothed single-substep model differs slightly from the exact law.
+    """
+    from .objective import scenario_data
+    from .surrogates import build_goals
+
+    log = log or (lambda *a: None)
+    t0 = time.perf_counter()
+    rng = np.random.default_rng(seed)
+    datas = [scenario_data(s, substeps) for s in scenarios]
+    goals_fn, owner = build_goals(datas, requirements, variant, reaching, substeps, jit=jit)
+    t_build = time.perf_counter() - t0
+    log(f"  built the requirement surrogates ({len(owner)} goals on {len(datas)} scenarios) in {t_build:.1f} s")
+    # Half the population over the whole box, half over a central box (gains 0.05..50, c 0.1..20,
+    # alpha 1.001..3, beta 0.001..0.999, clipped to the bounds), where the useful sets are denser.
+    c_lo = np.clip(np.array([math.log(0.05)] * 4 + [1.001, 0.001, math.log(0.1)]), lower, upper)
+    c_hi = np.clip(np.array([math.log(50.0)] * 4 + [3.0, 0.999, math.log(20.0)]), lower, upper)
+    wide = population_size - population_size // 2
+    points = np.vstack([np.clip(start_z, lower, upper), latin_hypercube(wide, lower, upper, rng),
+                        latin_hypercube(population_size // 2, np.minimum(c_lo, c_hi), np.maximum(c_lo, c_hi), rng)])
+    scores, _ = population(goals_fn, owner, requirements, points, threads, den_min, log)
+    order = np.argsort(scores, kind="stable")
+    t_pop = time.perf_counter() - t0 - t_build
+    runs = polish(goals_fn, owner, requirements, points[order[:polish_count]], lower, upper, den_min, max_iter,
+                  max_seconds=max_seconds, log=log, hard_limit=hard_margin) if polish_count else []
+    t_polish = time.perf_counter() - t0 - t_build - t_pop
+    cands = [("start", points[0])] + [(f"polish {n + 1}", r["z"]) for n, r in enumerate(runs)] + \
+        [(f"population #{n + 1}", points[i]) for n, i in enumerate(order[:keep])]
+    gains = np.array([gains_from_z(z) for _, z in cands])
+    log(f"  re-evaluating {len(cands)} candidates on the exact law")
+    values = R.evaluate(requirements, scenarios, gains)
+    exact = R.score(requirements, values)
+    best = int(np.argmin(exact))
+    result = {"z": np.asarray(cands[best][1]), "gains": gains[best], "origin": cands[best][0],
+              "values_before": values[0], "values_after": values[best],
+              "candidates": [{"origin": o, "gains": dict(zip(GAIN_NAMES, map(float, g))), "exact_score": float(s)}
+                             for (o, _), g, s in zip(cands, gains, exact)],
+              "polish": runs, "population": {"size": int(population_size), "seed": int(seed),
+                                             "best_surrogate_score": float(scores[order[0]])}}
+    t_eval = time.perf_counter() - t0 - t_build - t_pop - t_polish
+    if audit_samples:
+        aud, a_gains, a_values = audit(requirements, scenarios, values[best], lower, upper, audit_samples,
+                                       seed + 1, log=log)
+        if aud["dominated"]:  # adopt the audit's best dominating set: it is better on every requirement
+            j = int(np.flatnonzero(R.dominated_by(values[best], a_values))[
+                np.argmin(R.score(requirements, a_values[R.dominated_by(values[best], a_values)]))])
+            result.update(z=np.array(_z_from_gains(a_gains[j])), gains=a_gains[j], origin="audit sample",
+                          values_after=a_values[j])
+            still = R.dominated_by(a_values[j], a_values)
+            aud.update(adopted_dominating_sample=True, dominating_after_adoption=int(np.sum(still)),
+                       dominated=bool(still.any()))
+        result["audit"] = aud
+    result["bound_flags"] = bound_flags(result["z"], lower, upper)
+    result["seconds"] = {"build": t_build, "population": t_pop, "polish": t_polish, "exact_choice": t_eval,
+                         "audit": time.perf_counter() - t0 - t_build - t_pop - t_polish - t_eval}
+    return result
+
+
+def _z_from_gains(g):
+    from .objective import z_from_gains
+
+    return z_from_gains(g)

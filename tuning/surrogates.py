@@ -1,0 +1,114 @@
+"""Smooth CasADi stand-ins of the requirement metrics, on the tuning copy of the closed loop.
+
+For each requirement and scenario, a smooth function of the gains that follows the exact metric
+of `tuning.requirements` (which is what every report uses):
+
+* settle_time(band): time spent outside the band, sum_k T sigmoid((e_k - band) / w), w = band / 5
+  (equal to the settling time when the error leaves the band once; never larger);
+* error_at(at): the error interpolated at ``at``;
+* steady_peak: the power mean (mean e^p)^(1/p), p = 20, over the last two thirds (<= the peak);
+* steady_rms: sqrt(mean e^2) over the last two thirds;
+* chattering: sum of sqrt(du^2 + eps^2) of both applied wheel surface speeds over the last two
+  thirds, per second (eps = 1e-4 m/s);
+* peak_wheel_speed: a log-sum-exp soft maximum of the applied |u| (width 1 % of the bound);
+* time_saturated: sum_k T sigmoid((peak_k - limit) / w) of the commanded peak, w = 1 % of the limit.
+
+Every value is divided by the requirement's bound (met when <= 1).
+"""
+import math
+
+import numpy as np
+
+from derivations.cli import UserError
+
+from .closed_loop import N_ESTIMATE, N_REFERENCE
+
+POWER = 20
+CHATTER_EPS = 1e-4
+
+
+def _sigmoid(x):
+    import casadi as ca
+
+    return 0.5 * (1 + ca.tanh(x / 2))
+
+
+def goal_expression(req, stage, d):
+    """Normalised surrogate of requirement ``req`` on one scenario (``stage``: 10 x steps MX)."""
+    import casadi as ca
+
+    T, n = d.period, d.steps
+    e = ca.sqrt(stage[0, :] / T + 1e-14)
+    steady = d.data[N_REFERENCE + N_ESTIMATE + 1] > 0.5
+    idx = np.flatnonzero(steady)
+    b = req.bound
+    if req.metric == "settle_time":
+        w = req.band / 5
+        return ca.sum2(T * _sigmoid((e - req.band) / w)) / b
+    if req.metric == "error_at":
+        k = int(math.floor(req.at / T + 1e-9))
+        if k + 1 >= n:
+            raise UserError(f"requirement {req.label!r}: at = {req.at:g} s is past the end of {d.name}")
+        f = req.at / T - k
+        return ((1 - f) * e[k] + f * e[k + 1]) / b
+    if req.metric == "steady_peak":
+        x = e[idx] / b
+        return (ca.sum2(x ** POWER) / len(idx)) ** (1.0 / POWER)
+    if req.metric == "steady_rms":
+        return ca.sqrt(ca.sum2((e[idx] / b) ** 2) / len(idx))
+    u = stage[7:9, :]
+    if req.metric == "chattering":
+        du = u[:, idx[1:]] - u[:, idx[:-1]]
+        span = (idx[-1] - idx[0]) * T
+        return ca.sum2(ca.sum1(ca.sqrt(du ** 2 + CHATTER_EPS ** 2))) / span / b
+    if req.metric == "peak_wheel_speed":
+        tau = 0.01 * b
+        return tau * ca.logsumexp(ca.vec(ca.fabs(u)) / tau) / b
+    limit = d.vehicle[2]
+    return ca.sum2(T * _sigmoid((stage[9, :] - limit) / (0.01 * limit))) / b
+
+
+def build_goals(datas, requirements, variant="exact", reaching="tanh", substeps=1, smoothing=None, jit=True,
+                softmin_width=0.02):
+    """``casadi.Function`` z[7] -> (goals[G], den_min[S]) and the requirement index of each goal.
+
+    A requirement with a scenario gives one goal; one without gives a goal per scenario (the
+    tuner bounds their maximum). den_min is the soft minimum of 1 + c X_e per scenario.
+
+    Examples
+    --------
+    >>> # see tests/test_requirements.py for a run
+    """
+    import casadi as ca
+
+    from .closed_loop import Smoothing, signals_function
+    from .objective import gains_from_z
+
+    smoothing = smoothing or Smoothing()
+    z = ca.MX.sym("z", 7)
+    gains = gains_from_z(z)
+    stages = {}
+    dens = []
+    for d in datas:
+        f = signals_function(d.steps, variant, reaching, substeps, smoothing, jit)
+        stage = f(gains, d.x0, d.data, d.vehicle, d.period)
+        stages[d.name] = (stage, d)
+        dens.append(-softmin_width * ca.logsumexp(-stage[6, :].T / softmin_width))
+    goals, owner = [], []
+    for i, req in enumerate(requirements):
+        names = [req.scenario] if req.scenario is not None else list(stages)
+        for name in names:
+            stage, d = stages[name]
+            goals.append(goal_expression(req, stage, d))
+            owner.append(i)
+    fn = ca.Function("goals", [z], [ca.vertcat(*goals), ca.vertcat(*dens)], ["z"], ["goals", "den_min"])
+    return fn, np.array(owner)
+
+
+def per_requirement(goal_values, owner, count):
+    """Largest goal value of each requirement: (N, G) -> (N, count)."""
+    g = np.atleast_2d(goal_values)
+    out = np.full((g.shape[0], count), -np.inf)
+    for j, i in enumerate(owner):
+        out[:, i] = np.maximum(out[:, i], g[:, j])
+    return out
