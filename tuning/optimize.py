@@ -389,7 +389,7 @@ def main(argv=None):
         results = solve(objective, starts, lower, upper, args.den_min, max_iter, args.tol, args.quiet,
                         args.max_seconds)
     t_solve = time.perf_counter() - t_start - t_build
-    good = results if found else [r for r in results if r["status"] in SUCCESS and math.isfinite(r["cost"])]
+    good = [found["best"]] if found else [r for r in results if r["status"] in SUCCESS and math.isfinite(r["cost"])]
     if not good:
         good = [r for r in results if r["status"] in USABLE and math.isfinite(r["cost"])
                 and r.get("g_min", math.inf) >= args.den_min - 1e-6 and r["cost"] < float(objective(r["start"])[0])]

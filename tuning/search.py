@@ -223,8 +223,8 @@ def tune(scenarios, requirements, lower, upper, start_z, variant="exact", reachi
     # alpha 1.001..3, beta 0.001..0.999, clipped to the bounds), where the useful sets are denser.
     c_lo = np.clip(np.array([math.log(0.05)] * 4 + [1.001, 0.001, math.log(0.1)]), lower, upper)
     c_hi = np.clip(np.array([math.log(50.0)] * 4 + [3.0, 0.999, math.log(20.0)]), lower, upper)
-    wide = population_size - population_size // 2
-    points = np.vstack([np.clip(start_z, lower, upper), latin_hypercube(wide, lower, upper, rng),
+    wide = population_size - 1 - population_size // 2  # the start is the first member
+    points = np.vstack([np.clip(start_z, lower, upper), latin_hypercube(max(wide, 0), lower, upper, rng),
                         latin_hypercube(population_size // 2, np.minimum(c_lo, c_hi), np.maximum(c_lo, c_hi), rng)])
     scores, _ = population(goals_fn, owner, requirements, points, threads, den_min, log)
     order = np.argsort(scores, kind="stable")
