@@ -53,7 +53,7 @@ def test_chattering_is_total_variation_per_second_of_the_last_two_thirds():
         if w[k] and w[k + 1]:
             expect += abs(ul[k + 1] - ul[k]) + abs(ur[k + 1] - ur[k])
     assert metrics.wheel_chattering(t, ul, ur) == pytest.approx(expect / 2.0)
-    assert metrics.saturated_time(t, t > 2.45) == pytest.approx(0.6)
+    assert metrics.flagged_time(t, t > 2.45) == pytest.approx(0.6)
 
 
 def test_score_is_minimax_of_soft_goals_when_hard_goals_hold():

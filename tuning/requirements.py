@@ -34,6 +34,7 @@ METRICS = {
     "chattering": ("m/s per s", "wheel surface-speed total variation per second, last two thirds"),
     "peak_wheel_speed": ("m/s", "peak wheel surface speed"),
     "time_saturated": ("s", "time with the wheel commands saturated"),
+    "singular_time": ("s", "time with the law's command zeroed at the singular set 1 + c X_e <= eps"),
 }
 KINDS = ("hard", "soft")
 _KEYS = {"metric", "scenario", "bound", "kind", "band", "at", "name"}
@@ -177,7 +178,9 @@ def metric_value(requirement, batch, index=slice(None)):
             return m.wheel_chattering(t, ul, ur)
         return np.max(np.maximum(np.abs(ul), np.abs(ur)), axis=-1)
     if requirement.metric == "time_saturated":
-        return m.saturated_time(t, batch.saturated[index])
+        return m.flagged_time(t, batch.saturated[index])
+    if requirement.metric == "singular_time":
+        return m.flagged_time(t, batch.singular[index])
     e = np.hypot(batch.xd[index] - batch.x[index], batch.yd[index] - batch.y[index])
     if requirement.metric == "settle_time":
         return m.settling_time(t, e, requirement.band)

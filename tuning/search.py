@@ -44,8 +44,9 @@ def latin_hypercube(n, lower, upper, rng):
 def population(goals_fn, owner, requirements, points, threads=2, den_min=0.1, log=None, batch=256):
     """Surrogate score of every point (rows of ``points`` in z space), in mapped batches.
 
-    Returns (scores (N,), normalised per-requirement values (N, R)); a point that breaks the
-    singular-set margin or is not finite scores inf.
+    Returns (scores (N,), normalised per-requirement values (N, R)); a point whose goals are not
+    finite scores inf. (The singular set is a requirement here, ``singular_time``; IPOPT's
+    polish also keeps softmin(1 + c X_e) >= den_min.)
     """
     n = len(points)
     scores, values = np.empty(n), np.empty((n, len(requirements)))
@@ -61,7 +62,7 @@ def population(goals_fn, owner, requirements, points, threads=2, den_min=0.1, lo
         dm = np.array(dm, dtype=float).T[:len(chunk)]
         v = per_req = _per_requirement(g, owner, len(requirements))
         s = R.score_normalised(requirements, v)
-        s = np.where(np.all(dm >= den_min, axis=1) & np.all(np.isfinite(per_req), axis=1), s, np.inf)
+        s = np.where(np.all(np.isfinite(per_req), axis=1), s, np.inf)
         scores[start:start + len(chunk)] = s
         values[start:start + len(chunk)] = v
         if log:
@@ -153,7 +154,7 @@ def random_gains(n, lower, upper, rng):
     return np.array([gains_from_z(row) for row in z])
 
 
-def audit(requirements, scenarios, tuned_values, lower, upper, n=2000, seed=1, chunk=250, log=None):
+def audit(requirements, scenarios, tuned_values, lower, upper, n=2000, seed=1, chunk=500, log=None):
     """Dominance audit: ``n`` random gain sets on the same scenarios with the exact law.
 
     Returns a dict: samples, seed, dominating (count of sets no worse on every requirement and

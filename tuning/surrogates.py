@@ -11,7 +11,9 @@ of `tuning.requirements` (which is what every report uses):
 * chattering: sum of sqrt(du^2 + eps^2) of both applied wheel surface speeds over the last two
   thirds, per second (eps = 1e-4 m/s);
 * peak_wheel_speed: a log-sum-exp soft maximum of the applied |u| (width 1 % of the bound);
-* time_saturated: sum_k T sigmoid((peak_k - limit) / w) of the commanded peak, w = 1 % of the limit.
+* time_saturated: sum_k T sigmoid((peak_k - limit) / w) of the commanded peak, w = 1 % of the limit;
+* singular_time: sum_k T sigmoid((eps - D_k) / 0.01) of the law's denominator D = 1 + c X_e
+  (eps: `derivations.numeric.SINGULAR_EPS`, below which the exact loop zeroes the command).
 
 Every value is divided by the requirement's bound (met when <= 1).
 """
@@ -64,6 +66,10 @@ def goal_expression(req, stage, d):
     if req.metric == "peak_wheel_speed":
         tau = 0.01 * b
         return tau * ca.logsumexp(ca.vec(ca.fabs(u)) / tau) / b
+    if req.metric == "singular_time":
+        from derivations.numeric import SINGULAR_EPS
+
+        return ca.sum2(T * _sigmoid((SINGULAR_EPS - stage[6, :]) / 0.01)) / b
     limit = d.vehicle[2]
     return ca.sum2(T * _sigmoid((stage[9, :] - limit) / (0.01 * limit))) / b
 

@@ -144,7 +144,13 @@ def wheel_chattering(t, u_left, u_right):
     return np.sum(tv[..., pair], axis=-1) / span
 
 
-def saturated_time(t, saturated):
-    """Time (s) the wheel commands spent saturated: saturated samples times the period."""
+def flagged_time(t, flags):
+    """Time (s) spent with a per-sample flag set (saturated, singular): flagged samples times the period.
+
+    Examples
+    --------
+    >>> float(flagged_time(np.arange(5) * 0.01, np.array([0, 1, 1, 0, 0], dtype=bool)))
+    0.02
+    """
     t = np.asarray(t, dtype=float)
-    return np.sum(np.asarray(saturated, dtype=float), axis=-1) * (t[1] - t[0])
+    return np.sum(np.asarray(flags, dtype=float), axis=-1) * (t[1] - t[0])
