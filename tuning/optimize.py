@@ -88,6 +88,8 @@ def parse_args(argv):
     p.add_argument("--polish", type=int, help="IPOPT polishes of the best population points (default 2; quick 1)")
     p.add_argument("--audit", type=int, help="random gain sets of the dominance audit (default 2000; quick 200; 0: none)")
     p.add_argument("--table", help="full requirement table (default requirements_table.md beside --out)")
+    p.add_argument("--pick", type=int, metavar="K",
+                   help="write row K of the Pareto front (settle time / chattering / wrong-estimate error) as the gains")
     p.add_argument("--no-physical-limit", action="store_true",
                    help="skip the minimum-time intercept that settle times are compared with")
     p.add_argument("--den-min", type=float, default=0.1, help="keep 1 + c X_e above this")
@@ -329,7 +331,11 @@ def main(argv=None):
     args = parse_args(argv)
     t_start = time.perf_counter()
     check_variant(args.variant)
-    check_reaching(args.reaching)
+    if args.reaching == "all":
+        if args.objective != "requirements":
+            raise UserError("--reaching all compares the reaching laws on requirements; drop --objective weights")
+    else:
+        check_reaching(args.reaching)
     lower, upper = bounds(args)
     quick = args.quick
     starts_n = args.starts if args.starts is not None else (2 if quick else 3)
@@ -361,6 +367,12 @@ def main(argv=None):
     for s in tune_full:
         if s.controller.variant == "kanayama":
             raise UserError(f"{s.name}: controller.variant = kanayama has no gains to tune")
+    log = (lambda *a: None) if args.quiet else (lambda *a: print(*a, file=sys.stderr, flush=True))
+    comparison = None
+    if args.reaching == "all":
+        comparison = _compare_reaching(args, tune_full, horizon, first, substeps, max_iter, log)
+        args.reaching = min(comparison, key=lambda k: comparison[k]["score"])
+        log(f"reaching-law comparison: {args.reaching} scores best; tuning it in full")
     # The tuned law replaces each file's controller; everything else (rate, slip, limits) stays.
     law = {"variant": args.variant, "reaching": args.reaching}
     tune_full = [s.with_(controller=law) for s in tune_full]
@@ -371,7 +383,6 @@ def main(argv=None):
     from tuning.closed_loop import Smoothing
     from tuning.objective import build_objective, gains_from_z, scenario_data
 
-    log = (lambda *a: None) if args.quiet else (lambda *a: print(*a, file=sys.stderr, flush=True))
     log(f"building the CasADi closed loop: {len(tune)} scenarios, law {args.variant}/{args.reaching}, "
         f"{substeps} RK4 substeps")
     smoothing = Smoothing()
@@ -382,7 +393,10 @@ def main(argv=None):
     t_build = time.perf_counter() - t_start
     log(f"  built in {t_build:.1f} s; IPOPT (exact Hessian) from {len(starts)} starts")
     if args.objective == "requirements":
-        found = _requirement_search(args, tune, lower, upper, first, substeps, max_iter, log)
+        found = _requirement_search(args, tune, lower, upper, first, substeps, max_iter, log,
+                                    None if args.no_figures else figures / "pareto.png")
+        if comparison:
+            found["record"]["reaching_comparison"] = comparison
         results = found["results"]
     else:
         found = None
@@ -542,7 +556,41 @@ def _table_path(args, out):
     return Path(args.table) if args.table else out.parent / "requirements_table.md"
 
 
-def _requirement_search(args, tune, lower, upper, first, substeps, max_iter, log):
+def _compare_reaching(args, tune_full, horizon, first, substeps, max_iter, log):
+    """Tune every reaching law (no audit) and print their requirement values side by side."""
+    from derivations.reaching_law import REACHING_LAWS
+    from tuning import requirements as R
+    from tuning import search
+    from tuning.objective import z_from_gains
+
+    reqs = R.load_requirements(args.requirements) if args.requirements else R.load_requirements()
+    lower, upper = bounds(args)
+    out, cols = {}, []
+    for fam in REACHING_LAWS:
+        law = {"variant": args.variant, "reaching": fam}
+        tune = [s.with_(controller=law) for s in tune_full]
+        if horizon:
+            tune = [replace(s, duration=min(s.duration, horizon)) for s in tune]
+        R.check_scenarios(reqs, [s.name for s in tune], where=str(args.requirements or R.DEFAULT_FILE))
+        log(f"reaching law {fam}:")
+        pop = args.population if args.population is not None else (256 if args.quick else 2048)
+        pol = args.polish if args.polish is not None else (1 if args.quick else 2)
+        r = search.tune(tune, reqs, lower, upper, z_from_gains(first.as_tuple()),
+                        args.variant, fam, substeps, args.den_min, pop, pol, max_iter=max_iter, audit_samples=0,
+                        seed=args.seed, threads=args.threads, jit=not args.no_jit, log=log)
+        out[fam] = {"score": float(R.score(reqs, r["values_after"])[0]),
+                    "gains": dict(zip(GAIN_NAMES, map(float, r["gains"]))),
+                    "values": {q.label: float(v) for q, v in zip(reqs, r["values_after"])}}
+        cols.append(fam)
+    rows = [[q.label, q.kind, f"{q.bound:.4g}"] + [f"{out[f]['values'][q.label]:.4g}" for f in cols] for q in reqs]
+    rows.append(["score (max normalised soft; > 1e3: a hard one missed)", "", ""] +
+                [f"{out[f]['score']:.4g}" for f in cols])
+    print("\nreaching laws compared (exact law, same requirements, scenarios and search):")
+    print(_table(rows, ["requirement", "kind", "bound"] + cols))
+    return out
+
+
+def _requirement_search(args, tune, lower, upper, first, substeps, max_iter, log, pareto_png=None):
     """The requirement-based search of `tuning.search` and what gains.json records of it."""
     from tuning import requirements as R
     from tuning import search
@@ -561,6 +609,24 @@ def _requirement_search(args, tune, lower, upper, first, substeps, max_iter, log
     r = search.tune(tune, reqs, lower, upper, z_from_gains(first.as_tuple()), args.variant, args.reaching,
                     substeps, args.den_min, pop, pol, max_iter=max_iter, audit_samples=aud, seed=args.seed,
                     threads=args.threads, jit=not args.no_jit, max_seconds=args.max_seconds, log=log)
+    front = _pareto(reqs, tune, r)
+    if args.pick is not None:
+        if front is None or not 0 <= args.pick < len(front["rows"]):
+            size = 0 if front is None else len(front["rows"])
+            raise UserError(f"--pick {args.pick}: the Pareto front has {size} rows (0..{size - 1})")
+        row = front["rows"][args.pick]
+        r.update(gains=np.array(row["gains_vector"]), z=z_from_gains(row["gains_vector"]),
+                 values_after=np.array(row["values"]), origin=f"Pareto front row {args.pick}")
+        r["bound_flags"] = search.bound_flags(r["z"], lower, upper)
+    if front is not None:
+        front["picked"] = args.pick
+        if pareto_png is not None:
+            from tuning.plots import plot_pareto
+
+            plot_pareto(np.array([[q[a] for a in ("transient", "chattering", "robustness")] for q in front["rows"]]),
+                        front["labels"], args.pick, pareto_png)
+        for q in front["rows"]:
+            q.pop("gains_vector")
     score = float(R.score(reqs, r["values_after"])[0])
     results = [{"status": p["status"], "z": p["z"], "cost": math.nan, "iterations": p["iterations"], "history": [],
                 "start": p["start"], "seconds": p["seconds"]} for p in r["polish"]]
@@ -573,10 +639,33 @@ def _requirement_search(args, tune, lower, upper, first, substeps, max_iter, log
         "audit": r.get("audit", {"samples": 0}),
         "bound_flags": r["bound_flags"],
         "search": {"population": r["population"], "candidates": r["candidates"], "seconds": r["seconds"]},
+        "pareto": front,
     }
     if not args.no_physical_limit:
         record["physical_limit"] = _physical_limits(reqs, tune, r["values_after"], log)
     return {"results": results, "best": best, "record": record}
+
+
+def _pareto(reqs, tune, r):
+    """Pareto front over (first settle-time, first chattering, first wrong-estimate steady-peak
+    requirement) of every exactly evaluated gain set; None if the file lacks one of the three."""
+    from tuning import search
+
+    by_name = {s.name: s for s in tune}
+    settle = next((i for i, q in enumerate(reqs) if q.metric == "settle_time"), None)
+    chatter = next((i for i, q in enumerate(reqs) if q.metric == "chattering"), None)
+    robust = next((i for i, q in enumerate(reqs) if q.metric == "steady_peak" and q.scenario in by_name
+                   and by_name[q.scenario].estimate.mode != "exact"), None)
+    if None in (settle, chatter, robust):
+        return None
+    gains, values = r["pool"]
+    axes = [settle, chatter, robust]
+    idx = search.pareto_front(reqs, values, axes)
+    rows = [{"transient": float(values[j, settle]), "chattering": float(values[j, chatter]),
+             "robustness": float(values[j, robust]), "gains": dict(zip(GAIN_NAMES, map(float, gains[j]))),
+             "gains_vector": [float(x) for x in gains[j]], "values": [float(x) for x in values[j]]} for j in idx]
+    labels = [f"{reqs[settle].label} [s]", f"{reqs[chatter].label} [m/s per s]", reqs[robust].label]
+    return {"labels": labels, "rows": rows, "pool_size": int(len(values))}
 
 
 def _physical_limits(reqs, tune, values, log):
@@ -628,6 +717,13 @@ def _requirement_summary(result, table_path):
         lines.append(f"physical limit ({name}): minimum time {p['min_time_pose']:.3f} s to the pose, "
                      f"{p['min_time_position']:.3f} s to the position; tuned settle {p['settle_time']:.3f} s = "
                      f"{p['settle_over_min_time_pose']:.2f}x the pose limit")
+    front = result.get("pareto")
+    if front:
+        lines += ["", f"Pareto front ({len(front['rows'])} of {front['pool_size']} exactly evaluated sets; "
+                  "--pick K writes row K):",
+                  _table([[str(n), f"{q['transient']:.3f}", f"{q['chattering']:.3g}", f"{q['robustness'] * 1000:.3g}"]
+                          for n, q in enumerate(front["rows"])],
+                         ["row", front["labels"][0], front["labels"][1], front["labels"][2] + " [mm]"])]
     lines.append(f"full table: {table_path}")
     return "\n".join(lines)
 

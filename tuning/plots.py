@@ -70,3 +70,23 @@ def plot_tracking(runs_before, runs_after, path):
     ax2.legend(fontsize=8)
     fig.tight_layout()
     _save(fig, path)
+
+
+def plot_pareto(values, labels, chosen, path):
+    """Pareto front of three requirement values (columns of ``values``): settle time against
+    chattering, coloured by the slip-estimate robustness metric; ``chosen`` row circled."""
+    fig, ax = plt.subplots(figsize=(6.6, 4.6))
+    sc = ax.scatter(values[:, 0], values[:, 1], c=values[:, 2] * 1000, cmap="viridis", s=28)
+    if chosen is not None:
+        ax.scatter(values[chosen, 0], values[chosen, 1], s=140, facecolors="none", edgecolors="red",
+                   label="written gains")
+        ax.legend(fontsize=8)
+    for n, (x, y) in enumerate(values[:, :2]):
+        ax.annotate(str(n), (x, y), fontsize=7, xytext=(3, 3), textcoords="offset points")
+    ax.set_xlabel(labels[0])
+    ax.set_ylabel(labels[1])
+    fig.colorbar(sc, ax=ax, label=labels[2] + " [mm]")
+    ax.set_title("Pareto front of the exactly evaluated gain sets (hard requirements met)")
+    ax.grid(True, alpha=0.3)
+    fig.tight_layout()
+    _save(fig, path)

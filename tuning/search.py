@@ -259,6 +259,9 @@ def tune(scenarios, requirements, lower, upper, start_z, variant="exact", reachi
             aud.update(adopted_dominating_sample=True, dominating_after_adoption=int(np.sum(still)),
                        dominated=bool(still.any()))
         result["audit"] = aud
+        result["pool"] = (np.vstack([gains, a_gains]), np.vstack([values, a_values]))
+    else:
+        result["pool"] = (gains, values)
     result["bound_flags"] = bound_flags(result["z"], lower, upper)
     result["seconds"] = {"build": t_build, "population": t_pop, "polish": t_polish, "exact_choice": t_eval,
                          "audit": time.perf_counter() - t0 - t_build - t_pop - t_polish - t_eval}
@@ -269,3 +272,28 @@ def _z_from_gains(g):
     from .objective import z_from_gains
 
     return z_from_gains(g)
+
+
+def pareto_front(requirements, values, axes):
+    """Indices of the rows of ``values`` that meet every hard requirement and are not dominated
+    on the columns ``axes`` (all minimised), sorted by the first axis.
+
+    Examples
+    --------
+    >>> reqs = [R.Requirement("settle_time", 1.0), R.Requirement("chattering", 10.0)]
+    >>> pareto_front(reqs, np.array([[1.0, 5.0], [2.0, 1.0], [2.0, 6.0]]), [0, 1]).tolist()
+    [0, 1]
+    """
+    v = np.asarray(values, dtype=float)
+    hard = [i for i, r in enumerate(requirements) if r.kind == "hard"]
+    ok = np.all(np.isfinite(v[:, axes]), axis=1)
+    if hard:
+        ok &= np.all(v[:, hard] <= np.array([requirements[i].bound for i in hard]), axis=1)
+    idx = np.flatnonzero(ok)
+    pts = v[idx][:, axes]
+    keep = [j for j in range(len(idx)) if not R.dominated_by(pts[j], np.delete(pts, j, axis=0)).any()]
+    front = idx[keep]
+    # one row per distinct point (duplicates, e.g. the adopted audit sample, appear once)
+    _, first = np.unique(np.round(v[front][:, axes], 12), axis=0, return_index=True)
+    front = front[np.sort(first)]
+    return front[np.argsort(v[front, axes[0]], kind="stable")]

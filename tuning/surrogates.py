@@ -6,7 +6,8 @@ of `tuning.requirements` (which is what every report uses):
 * settle_time(band): time spent outside the band, sum_k T sigmoid((e_k - band) / w), w = band / 5
   (equal to the settling time when the error leaves the band once; never larger);
 * error_at(at): the error interpolated at ``at``;
-* steady_peak: the power mean (mean e^p)^(1/p), p = 20, over the last two thirds (<= the peak);
+* steady_peak: a log-sum-exp soft maximum of e / bound over the last two thirds, width 0.01
+  (never below the peak, at most 0.01 log N above it: conservative for a hard bound);
 * steady_rms: sqrt(mean e^2) over the last two thirds;
 * chattering: sum of sqrt(du^2 + eps^2) of both applied wheel surface speeds over the last two
   thirds, per second (eps = 1e-4 m/s);
@@ -25,7 +26,7 @@ from derivations.cli import UserError
 
 from .closed_loop import N_ESTIMATE, N_REFERENCE
 
-POWER = 20
+SOFTMAX_WIDTH = 0.01
 CHATTER_EPS = 1e-4
 
 
@@ -54,8 +55,7 @@ def goal_expression(req, stage, d):
         f = req.at / T - k
         return ((1 - f) * e[k] + f * e[k + 1]) / b
     if req.metric == "steady_peak":
-        x = e[idx] / b
-        return (ca.sum2(x ** POWER) / len(idx)) ** (1.0 / POWER)
+        return SOFTMAX_WIDTH * ca.logsumexp(e[idx].T / b / SOFTMAX_WIDTH)
     if req.metric == "steady_rms":
         return ca.sqrt(ca.sum2((e[idx] / b) ** 2) / len(idx))
     u = stage[7:9, :]
@@ -64,8 +64,7 @@ def goal_expression(req, stage, d):
         span = (idx[-1] - idx[0]) * T
         return ca.sum2(ca.sum1(ca.sqrt(du ** 2 + CHATTER_EPS ** 2))) / span / b
     if req.metric == "peak_wheel_speed":
-        tau = 0.01 * b
-        return tau * ca.logsumexp(ca.vec(ca.fabs(u)) / tau) / b
+        return SOFTMAX_WIDTH * ca.logsumexp(ca.vec(ca.fabs(u)) / b / SOFTMAX_WIDTH)
     if req.metric == "singular_time":
         from derivations.numeric import SINGULAR_EPS
 
