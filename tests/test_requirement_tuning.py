@@ -76,3 +76,11 @@ def test_a_tight_bound_is_flagged(tmp_path):
     flagged = {f["gain"] for f in data["bound_flags"]}
     assert {"xi1", "xi2", "k1", "k2"} <= flagged
     assert search.bound_flags(z_from_gains([2, 2, 2, 2, 2.0, 0.5, 2]), *optimize.bounds(optimize.parse_args([]))) == []
+
+
+def test_pick_outside_the_pareto_front_is_a_one_line_error(tmp_path):
+    from derivations.cli import UserError
+
+    with pytest.raises(UserError, match=r"--pick 5: the Pareto front has 0 rows"):
+        _run(tmp_path, "--polish", "0", "--population", "8", "--pick", "5")
+    assert not (tmp_path / "gains.json").exists()

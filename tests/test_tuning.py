@@ -67,7 +67,7 @@ def _run_small(tmp_path, *extra):
     out = tmp_path / "gains.json"
     argv = ["--quiet", "--scenarios", str(TUNE / "circle_sigma5deg_est70.toml"), str(TUNE / "circle_noslip.toml"),
             "--heldout", "--targets", "--horizon", "2.5", "--starts", "1", "--max-iter", "25", "--no-figures",
-            "--out", str(out), *extra]
+            "--objective", "weights", "--out", str(out), *extra]
     assert optimize.main(argv) == 0
     return json.loads(out.read_text()), out
 
@@ -153,7 +153,8 @@ def test_solver_failure_leaves_gains_untouched(tmp_path):
     out = tmp_path / "gains.json"
     out.write_bytes(b'{"previous": "run"}\n')
     proc = _cli("--scenarios", str(TUNE / "circle_noslip.toml"), "--heldout", "--targets", "--horizon", "1",
-                "--starts", "2", "--max-seconds", "1e-6", "--no-figures", "--no-jit", "--out", str(out))
+                "--starts", "2", "--max-seconds", "1e-6", "--no-figures", "--no-jit", "--objective", "weights",
+                "--out", str(out))
     assert proc.returncode == 2, proc.stderr
     assert proc.stderr.startswith("error: IPOPT failed from every start") and proc.stderr.count("\n") == 1
     assert out.read_bytes() == b'{"previous": "run"}\n'

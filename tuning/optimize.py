@@ -391,7 +391,8 @@ def main(argv=None):
                                 not args.no_jit)
     starts = start_points(first.as_tuple(), starts_n, args.seed, lower, upper)
     t_build = time.perf_counter() - t_start
-    log(f"  built in {t_build:.1f} s; IPOPT (exact Hessian) from {len(starts)} starts")
+    log(f"  built in {t_build:.1f} s" + ("" if args.objective == "requirements" else
+                                          f"; IPOPT (exact Hessian) from {len(starts)} starts"))
     if args.objective == "requirements":
         found = _requirement_search(args, tune, lower, upper, first, substeps, max_iter, log,
                                     None if args.no_figures else figures / "pareto.png")
