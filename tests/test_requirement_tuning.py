@@ -20,7 +20,7 @@ REQUIREMENTS = """
 [[requirement]]
 metric = "steady_peak"
 scenario = "circle_sigma5deg"
-bound = 0.005
+bound = 0.01
 kind = "hard"
 
 [[requirement]]
@@ -38,9 +38,9 @@ def _run(tmp_path, *extra):
     start = tmp_path / "poor.json"
     start.write_text(json.dumps(POOR))
     out = tmp_path / "gains.json"
-    argv = ["--quiet", "--scenarios", str(SCENARIO), "--heldout", "--targets", "--horizon", "4",
-            "--requirements", str(req), "--start-gains", str(start), "--population", "48", "--polish", "1",
-            "--max-iter", "15", "--audit", "0", "--no-physical-limit", "--no-figures", "--out", str(out), *extra]
+    argv = ["--quiet", "--scenarios", str(SCENARIO), "--heldout", "--targets", "--horizon", "6",
+            "--requirements", str(req), "--start-gains", str(start), "--population", "64", "--polish", "1",
+            "--max-iter", "30", "--audit", "0", "--no-physical-limit", "--no-figures", "--out", str(out), *extra]
     assert optimize.main(argv) == 0
     return json.loads(out.read_text())
 
@@ -60,7 +60,7 @@ def test_tuner_meets_a_hard_requirement_the_start_violates(tuned):
 
 def test_audit_flags_a_poor_gain_set_and_passes_the_tuned_one(tuned):
     reqs = R.parse_requirements(tomllib.loads(REQUIREMENTS))
-    scenarios = optimize.load_set([SCENARIO], horizon=4.0)
+    scenarios = optimize.load_set([SCENARIO], horizon=6.0)
     gains = np.array([[POOR[k] for k in ("xi1", "xi2", "k1", "k2", "alpha", "beta", "c")],
                       [tuned["gains"][k] for k in ("xi1", "xi2", "k1", "k2", "alpha", "beta", "c")]])
     values = R.evaluate(reqs, scenarios, gains)

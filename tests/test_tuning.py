@@ -92,9 +92,10 @@ def test_optimiser_improves_a_poor_start_and_respects_the_constraints(tmp_path):
     gains.check()
     assert 1 + optimize.EXPONENT_EPS - 1e-12 <= gains.alpha <= 2.6 + 1e-9
     assert optimize.EXPONENT_EPS - 1e-12 <= gains.beta <= 1 - optimize.EXPONENT_EPS + 1e-12
-    assert 0.01 - 1e-9 <= gains.c <= 8 + 1e-9
+    box = optimize.parse_args([])  # the default bounds, except those the run set
+    assert box.c_min * (1 - 1e-9) <= gains.c <= 8 + 1e-9
     for name in ("xi1", "xi2", "k1", "k2"):
-        assert 0.01 - 1e-9 <= getattr(gains, name) <= 100 + 1e-9
+        assert box.gain_min * (1 - 1e-9) <= getattr(gains, name) <= box.gain_max * (1 + 1e-9)
     assert dumps(data) == out.read_text()  # the file is in its canonical, deterministic form
 
 
