@@ -51,9 +51,9 @@ def test_circle_intercept_respects_the_reachable_set_bound_and_replays():
         assert np.max(np.abs(r.wheels)) <= 2.5 + 1e-6
         x = tuple(np.array([v]) for v in start)
         dt = r.t[1] - r.t[0]
-        for k, (ul, ur) in enumerate(r.wheels):
-            x = integrate_period(x, np.array([ul / 0.3]), np.array([ur / 0.3]), r.t[k], dt, 4,
-                                 lambda t: (0.0, 0.0, 0.0), 0.3, 1.0)
+        no_slip = (0.0, 0.0, 0.0)
+        for ul, ur in r.wheels:
+            x = integrate_period(x, np.array([ul / 0.3]), np.array([ur / 0.3]), dt, 4, lambda j: no_slip, 0.3, 1.0)
         end = ref.reference(np.array([0.0, r.time]))[-1]
         assert math.hypot(x[0][0] - end[0], x[1][0] - end[1]) < 1e-6
         if r.mode == "pose":

@@ -4,7 +4,7 @@ A minimum-time optimal control problem (CasADi ``Opti`` + IPOPT, direct multiple
 final time T): from the scenario's start pose, with wheel surface speeds R_c |omega| bounded by
 the vehicle's limit, reach the reference *where the reference is at time T*, either the exact
 pose (X_d, Y_d, theta_d modulo 2 pi) or the position only. The plant is the derivation's
-kinematics (Eq. 8, then Eq. 11) through `tuning.closed_loop.plant_function`, optionally with a
+kinematics (Eq. 8, then Eq. 11) through `derivations.to_casadi.plant_casadi`, optionally with a
 constant slip (sigma, i_L, i_R). No control law enters: every law's settling time is bounded
 below by this time, so a settle time divided by it says how far the law structure is from
 what the vehicle can do.
@@ -107,7 +107,8 @@ def minimum_time(start, trajectory, wheel_radius, track_width, wheel_speed_limit
     """
     import casadi as ca
 
-    from tuning.closed_loop import plant_function
+    from derivations.to_casadi import plant_casadi
+    from verify.sim.plant import rk4
 
     if mode not in MODES:
         raise UserError(f"mode {mode!r}: choose one of {', '.join(MODES)}")
@@ -115,7 +116,7 @@ def minimum_time(start, trajectory, wheel_radius, track_width, wheel_speed_limit
         raise UserError(f"wheel_speed_limit {wheel_speed_limit!r}: the minimum time needs a finite limit > 0")
     if intervals < 2 or substeps < 1:
         raise UserError("intervals must be >= 2 and substeps >= 1")
-    plant = plant_function()
+    plant = plant_casadi()
     refs, _ = _reference_interpolant(trajectory, horizon)
     geometry = ca.DM([wheel_radius, track_width])
     slip_dm = ca.DM(list(slip))
@@ -130,14 +131,8 @@ def minimum_time(start, trajectory, wheel_radius, track_width, wheel_speed_limit
         h = T / intervals / substeps
         opti.subject_to(X[:, 0] == x0)
         for k in range(intervals):
-            x = X[:, k]
             w = U[:, k] / wheel_radius
-            for _ in range(substeps):
-                k1 = plant(x, w, slip_dm, geometry)
-                k2 = plant(x + h / 2 * k1, w, slip_dm, geometry)
-                k3 = plant(x + h / 2 * k2, w, slip_dm, geometry)
-                k4 = plant(x + h * k3, w, slip_dm, geometry)
-                x = x + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+            x = rk4(lambda state, slip, w=w: plant(state, w, slip, geometry), X[:, k], lambda j: slip_dm, h, substeps)
             opti.subject_to(X[:, k + 1] == x)
         opti.subject_to(opti.bounded(-wheel_speed_limit, ca.vec(U), wheel_speed_limit))
         opti.subject_to(opti.bounded(1e-3, T, horizon))

@@ -3,7 +3,7 @@ search over the gain box, simulated with the exact law (verify.sim.simulate, all
 
 ``python -m tuning.reachability [--samples 3000] [--no-limit]``: prints the best position errors at
 0.6 s and the gains that reach them; ``--no-limit`` removes the 2.5 m/s wheel limit. Evidence for
-the 0.002 m target of issue 4 (the paper's Fig. 7), which the objective cannot reach within the limit.
+the paper's 0.002 m at 0.6 s (Fig. 7), which the objective cannot reach within the limit.
 """
 import argparse
 import math
@@ -14,14 +14,14 @@ import numpy as np
 
 from derivations.cli import run
 from derivations.symbols import GAIN_NAMES
+from verify.sim.metrics import batch_metrics
+from verify.sim.scenario import load_scenario
+from verify.sim.simulate import simulate_batch
 
 TARGET = Path(__file__).resolve().parent / "scenarios" / "targets" / "paper_circle_noslip.toml"
 
 
 def main(argv=None):
-    from verify.sim.metrics import batch_metrics
-    from verify.sim.scenario import load_scenario
-    from verify.sim.simulate import simulate_batch
 
     p = argparse.ArgumentParser(prog="python -m tuning.reachability", description=__doc__.splitlines()[0])
     p.add_argument("--samples", type=int, default=3000)
