@@ -629,11 +629,13 @@ def _requirement_search(args, tune, lower, upper, first, substeps, max_iter, log
         r["bound_flags"] = search.bound_flags(r["z"], lower, upper)
     if front is not None:
         front["picked"] = args.pick
+        written = [n for n, q in enumerate(front["rows"]) if np.allclose(q["gains_vector"], r["gains"], rtol=1e-12)]
+        front["written_row"] = written[0] if written else None
         if pareto_png is not None:
             from tuning.plots import plot_pareto
 
             plot_pareto(np.array([[q[a] for a in ("transient", "chattering", "robustness")] for q in front["rows"]]),
-                        front["labels"], args.pick, pareto_png)
+                        front["labels"], front["written_row"], pareto_png)
         for q in front["rows"]:
             q.pop("gains_vector")
     score = float(R.score(reqs, r["values_after"])[0])
@@ -728,8 +730,10 @@ def _requirement_summary(result, table_path):
                      f"{p['settle_over_min_time_pose']:.2f}x the pose limit")
     front = result.get("pareto")
     if front:
+        mark = front.get("written_row")
         lines += ["", f"Pareto front ({len(front['rows'])} of {front['pool_size']} exactly evaluated sets; "
-                  "--pick K writes row K):",
+                  "--pick K writes row K" + (f"; row {mark} is the written gains" if mark is not None else
+                                             "; the written gains are not on it") + "):",
                   _table([[str(n), f"{q['transient']:.3f}", f"{q['chattering']:.3g}", f"{q['robustness'] * 1000:.3g}"]
                           for n, q in enumerate(front["rows"])],
                          ["row", front["labels"][0], front["labels"][1], front["labels"][2] + " [mm]"])]
