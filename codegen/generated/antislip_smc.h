@@ -8,7 +8,7 @@
  *     |s|^beta.
  * Surfaces: s1 = X_e, s2 = Y_e*c + theta_e + atan(sigma); omega divides by X_e*c + 1.
  * Law expressions sha256: 66aaeb482319bf28a33b6a989d2199e8336df3a615d56b95dbfb4976297a9a38
- * Gains sha256: e2ec7311230475b696727b30d5b393697df727ef529af38d062df4dd9a7cb6a9 from
+ * Gains sha256: f9832c496bb88c401f59fc260adfda7fe4cea2c13d281ea8035c654ea9d59393 from
  *     tuning/gains.json
  */
 #ifndef ANTISLIP_SMC_H
