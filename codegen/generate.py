@@ -229,7 +229,8 @@ def tuned_for_lines(tuned_for, source):
                            f"wheel surface-speed limit {v['wheel_speed_limit']:g} m/s" for v in vehicles) + ";",
                f"{len(names)} scenario(s): {', '.join(names)}.",
                "Gains tuned for one rate and vehicle are not valid for another: re-tune when either changes."]
-    macros = []
+    macros = ["#define ASMC_TUNED_RATES_HZ {" + ", ".join(_c_number(r) for r in rates)
+              + "}  /* every controller rate of the tuning set */"]
     if len(rates) == 1:
         macros.append(f"#define ASMC_TUNED_RATE_HZ {_c_number(rates[0])}  /* call asmc_control at this rate */")
     if len(vehicles) == 1:

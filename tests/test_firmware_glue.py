@@ -24,6 +24,7 @@ int main(void)
 {
     static const asmc_gains gains = ASMC_TUNED_GAINS;
     static const asmc_vehicle vehicle = ASMC_TUNED_VEHICLE;
+    static const asmc_real rates[] = ASMC_TUNED_RATES_HZ;  /* every rate the gains were tuned at */
     static const asmc_vehicle mine = {.wheel_radius = ASMC_LITERAL(0.3), .track_width = ASMC_LITERAL(1),
                                       .wheel_speed_limit = ASMC_LITERAL(2.5)};
     const asmc_pose pose = {.x = ASMC_LITERAL(-0.2), .y = ASMC_LITERAL(0.8), .theta = ASMC_LITERAL(0)};
@@ -34,11 +35,12 @@ int main(void)
     int code = asmc_control(&gains, &pose, &ref, ASMC_LITERAL(0), &cmd);
     if (code == ASMC_OK)
         code = asmc_wheel_speeds(&vehicle, &cmd, ASMC_LITERAL(0), ASMC_LITERAL(0), &wheels);
-    if (mine.track_width != vehicle.track_width || ASMC_LITERAL(3) / ASMC_LITERAL(2) != ASMC_LITERAL(1.5))
+    if (mine.track_width != vehicle.track_width || ASMC_LITERAL(3) / ASMC_LITERAL(2) != ASMC_LITERAL(1.5)
+        || !(rates[0] > 0))
         return 3;
 #ifndef NO_STDIO
     printf("%d %d %.17g %.17g %.17g\n", code, (int)sizeof(asmc_real), (double)cmd.v, (double)cmd.omega,
-           (double)ASMC_TUNED_RATE_HZ);
+           (double)rates[0]);
 #endif
     return code == ASMC_OK ? 0 : 1;
 }

@@ -67,7 +67,7 @@ def _run_small(tmp_path, *extra):
     out = tmp_path / "gains.json"
     argv = ["--quiet", "--scenarios", str(TUNE / "circle_sigma5deg_est70.toml"), str(TUNE / "circle_noslip.toml"),
             "--heldout", "--targets", "--horizon", "2.5", "--starts", "1", "--max-iter", "25", "--no-figures",
-            "--out", str(out), *extra]
+            "--objective", "weights", "--out", str(out), *extra]
     assert optimize.main(argv) == 0
     return json.loads(out.read_text()), out
 
@@ -92,9 +92,10 @@ def test_optimiser_improves_a_poor_start_and_respects_the_constraints(tmp_path):
     gains.check()
     assert 1 + optimize.EXPONENT_EPS - 1e-12 <= gains.alpha <= 2.6 + 1e-9
     assert optimize.EXPONENT_EPS - 1e-12 <= gains.beta <= 1 - optimize.EXPONENT_EPS + 1e-12
-    assert 0.01 - 1e-9 <= gains.c <= 8 + 1e-9
+    box = optimize.parse_args([])  # the default bounds, except those the run set
+    assert box.c_min * (1 - 1e-9) <= gains.c <= 8 + 1e-9
     for name in ("xi1", "xi2", "k1", "k2"):
-        assert 0.01 - 1e-9 <= getattr(gains, name) <= 100 + 1e-9
+        assert box.gain_min * (1 - 1e-9) <= getattr(gains, name) <= box.gain_max * (1 + 1e-9)
     assert dumps(data) == out.read_text()  # the file is in its canonical, deterministic form
 
 
@@ -119,16 +120,23 @@ def test_gains_validator_rejects_what_codegen_could_not_use():
 
 
 def test_committed_gains_file_validates():
-    """By what the committed gains must satisfy (a full run of the shipped law that improved
-    every scenario it was tuned on), not by which scenario names it was tuned on: a re-tune on
-    other scenarios keeps this green when it is a real improvement."""
+    """By what the committed gains must satisfy, not by which scenario names they were tuned on:
+    a full run of the shipped law with no singular step in any tuning scenario; tuned on
+    requirements, every hard requirement met on the exact law and no random gain set of the
+    audit better on every requirement; tuned on weights, every scenario's cost improved."""
     data, gains = load_gains(ROOT / "tuning" / "gains.json")
     assert data["law"] == "exact" and data["reaching"] == "tanh" and data["settings"]["quick"] is False
     assert math.isfinite(gains.k1)
     for name in data["scenario_set"]:
-        entry = data["scenarios"][name]
-        assert entry["after"]["cost"] <= entry["before"]["cost"], name
-        assert entry["after"]["singular_steps"] == 0, name
+        assert data["scenarios"][name]["after"]["singular_steps"] == 0, name
+    if "requirements" in data:
+        hard = [r for r in data["requirements"] if r["kind"] == "hard"]
+        assert hard and all(r["met"] for r in hard), [r["requirement"] for r in hard if not r["met"]]
+        assert data["audit"]["dominated"] is False
+    else:
+        for name in data["scenario_set"]:
+            entry = data["scenarios"][name]
+            assert entry["after"]["cost"] <= entry["before"]["cost"], name
 
 
 def _cli(*args):
@@ -159,7 +167,8 @@ def test_solver_failure_leaves_gains_untouched(tmp_path):
     out = tmp_path / "gains.json"
     out.write_bytes(b'{"previous": "run"}\n')
     proc = _cli("--scenarios", str(TUNE / "circle_noslip.toml"), "--heldout", "--targets", "--horizon", "1",
-                "--starts", "2", "--max-seconds", "1e-6", "--no-figures", "--no-jit", "--out", str(out))
+                "--starts", "2", "--max-seconds", "1e-6", "--no-figures", "--no-jit", "--objective", "weights",
+                "--out", str(out))
     assert proc.returncode == 2, proc.stderr
     assert proc.stderr.startswith("error: IPOPT failed from every start") and proc.stderr.count("\n") == 1
     assert out.read_bytes() == b'{"previous": "run"}\n'

@@ -8,30 +8,30 @@
  *     |s|^beta.
  * Surfaces: s1 = X_e, s2 = Y_e*c + theta_e + atan(sigma); omega divides by X_e*c + 1.
  * Law expressions sha256: 66aaeb482319bf28a33b6a989d2199e8336df3a615d56b95dbfb4976297a9a38
- * Gains sha256: 699d2915145397992cdc2873558dc8d6698e120946d99afc3c0ada5077f69dff from
+ * Gains sha256: f9832c496bb88c401f59fc260adfda7fe4cea2c13d281ea8035c654ea9d59393 from
  *     tuning/gains.json
  */
 #ifndef ANTISLIP_SMC_GAINS_H
 #define ANTISLIP_SMC_GAINS_H
 #include "antislip_smc.h"
 
-/* Tuned for 100 Hz; vehicle wheel radius 0.3 m, track width 1 m, wheel surface-speed limit
- * 2.5 m/s; 7 scenario(s): circle_longitudinal, circle_noslip, circle_sigma5deg,
- * circle_sigma5deg_est70, circle_sigma5deg_noisy, circle_sigma_sine, figure8_sigma_step.
- * Gains tuned for one rate and vehicle are not valid for another: re-tune when either
- * changes. */
-#define ASMC_TUNED_RATE_HZ ASMC_LITERAL(100.0)  /* call asmc_control at this rate */
+/* Tuned for 50, 100 Hz; vehicle wheel radius 0.3 m, track width 1 m, wheel surface-speed
+ * limit 2.5 m/s; 9 scenario(s): circle_longitudinal, circle_noslip, circle_sigma5deg,
+ * circle_sigma5deg_est70, circle_sigma5deg_noisy, circle_sigma_sine,
+ * figure8_50hz_sigma8deg_est80, figure8_sigma_sine, figure8_sigma_step. Gains tuned for
+ * one rate and vehicle are not valid for another: re-tune when either changes. */
+#define ASMC_TUNED_RATES_HZ {ASMC_LITERAL(50.0), ASMC_LITERAL(100.0)}  /* every controller rate of the tuning set */
 #define ASMC_TUNED_VEHICLE {.wheel_radius = ASMC_LITERAL(0.3), .track_width = ASMC_LITERAL(1.0), .wheel_speed_limit = ASMC_LITERAL(2.5)}
-#define ASMC_TUNED_SCENARIOS "circle_longitudinal, circle_noslip, circle_sigma5deg, circle_sigma5deg_est70, circle_sigma5deg_noisy, circle_sigma_sine, figure8_sigma_step"
-#define ASMC_TUNED_GAINS_SHA256 "699d2915145397992cdc2873558dc8d6698e120946d99afc3c0ada5077f69dff"
+#define ASMC_TUNED_SCENARIOS "circle_longitudinal, circle_noslip, circle_sigma5deg, circle_sigma5deg_est70, circle_sigma5deg_noisy, circle_sigma_sine, figure8_50hz_sigma8deg_est80, figure8_sigma_sine, figure8_sigma_step"
+#define ASMC_TUNED_GAINS_SHA256 "f9832c496bb88c401f59fc260adfda7fe4cea2c13d281ea8035c654ea9d59393"
 /* static const asmc_gains g = ASMC_TUNED_GAINS; */
 #define ASMC_TUNED_GAINS { \
-    .xi1 = ASMC_LITERAL(99.996865), \
-    .xi2 = ASMC_LITERAL(0.010085432), \
-    .k1 = ASMC_LITERAL(19.222261), \
-    .k2 = ASMC_LITERAL(11.574023), \
-    .alpha = ASMC_LITERAL(1.0010248), \
-    .beta = ASMC_LITERAL(0.0010014822), \
-    .c = ASMC_LITERAL(2.9361891)}
+    .xi1 = ASMC_LITERAL(999.99901), \
+    .xi2 = ASMC_LITERAL(502.43784), \
+    .k1 = ASMC_LITERAL(31.661556), \
+    .k2 = ASMC_LITERAL(12.230335), \
+    .alpha = ASMC_LITERAL(3.998913), \
+    .beta = ASMC_LITERAL(0.11645039), \
+    .c = ASMC_LITERAL(5.0489781)}
 
 #endif /* ANTISLIP_SMC_GAINS_H */
