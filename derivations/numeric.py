@@ -9,10 +9,16 @@ import sympy as sp
 
 from .control_law import control_law, in_pose_coordinates
 from .gains import Gains
+from .kanayama import KANAYAMA_GAINS
+from .recovery import RECOVERY_PARAMS, kanayama_pose_law, recovery_law
 from .symbols import GAINS, POSE, REFERENCE, sigma
 
 LAW_ARGS = POSE + REFERENCE + (sigma,) + GAINS
 """Argument order of every lambdified law: pose (3), reference (5), sigma, gains (7)."""
+RECOVERY_ARGS = LAW_ARGS + RECOVERY_PARAMS
+"""Argument order of the recovery law: `LAW_ARGS`, then `derivations.recovery.RECOVERY_PARAMS`."""
+KANAYAMA_ARGS = POSE + REFERENCE + KANAYAMA_GAINS
+"""Argument order of Kanayama's law: pose (3), reference (5), K_x, K_y, K_theta."""
 
 SINGULAR_EPS = 1e-6
 """Double-precision threshold on omega's denominator 1 + c X_e (the C code's ASMC_SINGULAR_EPS)."""
@@ -73,3 +79,27 @@ def control(pose, reference, slip, gains, variant="exact", reaching="tanh", chec
                 *gains.as_tuple())
     shape = np.broadcast_shapes(pose.shape[:-1], reference.shape[:-1], np.shape(slip))
     return tuple(np.broadcast_to(np.asarray(o, dtype=float), shape) for o in out)
+
+
+@lru_cache(maxsize=None)
+def recovery_function(variant="exact", reaching="tanh"):
+    """Vectorised f(*RECOVERY_ARGS) -> (v, omega, omega_denominator, blend weight lambda).
+
+    The law of `derivations.recovery`: the sliding-mode law near the reference, Kanayama's
+    near or beyond the singular set and far away, blended between; finite for every finite input.
+
+    Examples
+    --------
+    >>> f = recovery_function("exact", "tanh")
+    >>> bands = (0.2, 0.5, 0.25, 0.5, 1.0, 1.5)
+    >>> v, w, d, lam = f(0, 0, 0, -1, 0, 0, 1, 0, 0, 1.5, 1.5, 3, 3, 1.5, 0.5, 2, 10, 64, 16, *bands)
+    >>> float(d), float(lam), float(v)   # reference 1 m behind: Kanayama alone, v = 1 + 10 * (-1)
+    (-1.0, 0.0, -9.0)
+    """
+    return sp.lambdify(RECOVERY_ARGS, recovery_law(variant, reaching), modules="numpy", cse=True)
+
+
+@lru_cache(maxsize=None)
+def kanayama_function():
+    """Vectorised f(*KANAYAMA_ARGS) -> (v, omega) of Kanayama's law (`derivations.kanayama`)."""
+    return sp.lambdify(KANAYAMA_ARGS, kanayama_pose_law(), modules="numpy", cse=True)

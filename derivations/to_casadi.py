@@ -3,21 +3,33 @@ import casadi as ca
 import sympy as sp
 from sympy.printing.lambdarepr import LambdaPrinter
 
-from .numeric import LAW_ARGS, pose_law_expressions
+from .numeric import LAW_ARGS, RECOVERY_ARGS, pose_law_expressions
 
 CASADI_NAMESPACE = {
     "sin": ca.sin, "cos": ca.cos, "tan": ca.tan, "atan": ca.atan, "atan2": ca.atan2,
     "tanh": ca.tanh, "exp": ca.exp, "log": ca.log, "sqrt": ca.sqrt, "abs": ca.fabs,
-    "Abs": ca.fabs, "sign": ca.sign, "pi": ca.pi,
+    "Abs": ca.fabs, "sign": ca.sign, "pi": ca.pi, "fmin": ca.fmin, "fmax": ca.fmax,
 }
 
 
 class _CasadiPrinter(LambdaPrinter):
-    """Prints sign(x) as a call: the default printer emits a Python branch on x == 0,
-    which has no truth value for a symbolic CasADi argument."""
+    """Prints sign(x), Min and Max as calls: the default printer emits a Python branch on
+    x == 0 (or the builtins min/max), which have no truth value for a symbolic CasADi argument."""
 
     def _print_sign(self, expr):
         return f"sign({self._print(expr.args[0])})"
+
+    def _fold(self, name, args):
+        out = self._print(args[0])
+        for a in args[1:]:
+            out = f"{name}({out}, {self._print(a)})"
+        return out
+
+    def _print_Min(self, expr):  # the builtin min() would ask an SX for its truth value
+        return self._fold("fmin", expr.args)
+
+    def _print_Max(self, expr):
+        return self._fold("fmax", expr.args)
 
 
 def lambdify_casadi(args, exprs):
@@ -36,3 +48,23 @@ def control_casadi(variant="exact", reaching="tanh", name="asmc_law"):
     v, omega, den = f(*ca.vertsplit(pose), *ca.vertsplit(reference), slip, *ca.vertsplit(gains))
     return ca.Function(name, [pose, reference, slip, gains], [v, omega, den],
                        ["pose", "reference", "sigma", "gains"], ["v", "omega", "omega_denominator"])
+
+
+def recovery_casadi(variant="exact", reaching="tanh", name="asmc_recover"):
+    """``casadi.Function`` (pose[3], reference[5], sigma, gains[7], recovery[9]) -> (v, omega, D, lambda).
+
+    The blended law of `derivations.recovery.recovery_law`; ``recovery`` is
+    `derivations.recovery.RECOVERY_PARAMS` (K_x, K_y, K_theta, then the three bands).
+    """
+    from .recovery import recovery_law  # noqa: PLC0415
+
+    pose = ca.SX.sym("pose", 3)
+    reference = ca.SX.sym("reference", 5)
+    slip = ca.SX.sym("sigma")
+    gains = ca.SX.sym("gains", 7)
+    params = ca.SX.sym("recovery", 9)
+    f = lambdify_casadi(RECOVERY_ARGS, recovery_law(variant, reaching))
+    v, omega, den, lam = f(*ca.vertsplit(pose), *ca.vertsplit(reference), slip, *ca.vertsplit(gains),
+                           *ca.vertsplit(params))
+    return ca.Function(name, [pose, reference, slip, gains, params], [v, omega, den, lam],
+                       ["pose", "reference", "sigma", "gains", "recovery"], ["v", "omega", "omega_denominator", "blend"])

@@ -2,8 +2,10 @@
 
     v = v_r cos(theta_e) + K_x x_e,    omega = omega_r + v_r (K_y y_e + K_theta sin(theta_e))
 
-with (x_e, y_e, theta_e) the reference pose in the robot frame (the paper's Eq. 12). It is
-not one of the paper's laws, so it is written here once, by hand, and knows nothing of slip.
+with (x_e, y_e, theta_e) the reference pose in the robot frame (the paper's Eq. 12). The law is
+derived once in `derivations.kanayama` (lambdified by `derivations.numeric.kanayama_function`,
+the same expressions the generated C recovery uses); this module holds its gains and knows
+nothing of slip.
 """
 import math
 from dataclasses import asdict, dataclass
@@ -11,6 +13,7 @@ from dataclasses import asdict, dataclass
 import numpy as np
 
 from derivations.cli import UserError
+from derivations.numeric import kanayama_function
 
 
 @dataclass(frozen=True)
@@ -47,11 +50,6 @@ DEFAULT_KANAYAMA = KanayamaGains()
 
 def control(x, y, theta, xd, yd, thetad, vd, wd, kx, ky, ktheta):
     """(v, omega, denominator=1) of Kanayama's law for arrays of poses and references."""
-    dx, dy = xd - x, yd - y
-    c, s = np.cos(theta), np.sin(theta)
-    xe = c * dx + s * dy
-    ye = -s * dx + c * dy
-    dth = thetad - theta
-    v = vd * np.cos(dth) + kx * xe
-    omega = wd + vd * (ky * ye + ktheta * np.sin(dth))
-    return v, omega, np.ones_like(v)
+    v, omega = kanayama_function()(x, y, theta, xd, yd, thetad, vd, wd, kx, ky, ktheta)
+    v = np.asarray(v, dtype=float)
+    return v, np.asarray(omega, dtype=float), np.ones_like(v)

@@ -32,11 +32,17 @@ class Vehicle:
         b_w in m (1.0).
     wheel_speed_limit : float
         Largest wheel surface speed R_c |omega_wheel| in m/s, per side (2.5; ``inf``: none).
+    traction_accel : float
+        Largest rate of change of each side's ground speed in m/s^2 (``inf``: none, the paper's
+        kinematic model). With a finite value the ground under each side follows the wheels'
+        surface speed R_c omega (1 - i) only this fast; the difference is wheelspin
+        (`traction_step`). `traction_accel_limit` gives it from friction and side slope.
     """
 
     wheel_radius: float = 0.3
     track_width: float = 1.0
     wheel_speed_limit: float = 2.5
+    traction_accel: float = float("inf")
 
 
 DEFAULT_VEHICLE = Vehicle()
@@ -67,6 +73,72 @@ def saturate(w_left, w_right, wheel_radius, limit):
     with np.errstate(divide="ignore", invalid="ignore"):
         factor = np.where(saturated, limit / peak, 1.0)
     return w_left * factor, w_right * factor, saturated
+
+
+GRAVITY = 9.81
+"""m/s^2."""
+
+
+def traction_accel_limit(friction, slope_deg):
+    """Longitudinal acceleration the ground can transmit on a side slope (m/s^2).
+
+    Coulomb friction circle: the contact force is at most mu m g cos(phi); holding the robot
+    against the cross-slope gravity component m g sin(phi) uses part of it, leaving
+    g sqrt(mu^2 cos^2 phi - sin^2 phi) for acceleration along the heading (0 where the robot
+    slides off the slope: mu < tan phi). An assumption of this model: the wheels share the
+    load equally and the heading runs along the contour line.
+
+    Examples
+    --------
+    >>> round(float(traction_accel_limit(0.4, 15.0)), 3)
+    2.809
+    """
+    phi = np.radians(slope_deg)
+    left = (friction * np.cos(phi)) ** 2 - np.sin(phi) ** 2
+    return GRAVITY * np.sqrt(np.maximum(left, 0.0))
+
+
+def traction_step(ground, target, accel, dt):
+    """Ground speed after ``dt`` when it follows ``target`` at most ``accel`` fast (rate limit).
+
+    Parameters
+    ----------
+    ground, target : ndarray
+        Ground speed under a side and the wheel surface speed R_c omega (1 - i), m/s.
+    accel : ndarray
+        `Vehicle.traction_accel` (inf: the ground follows at once).
+    dt : float or ndarray
+        Time since ``ground`` was taken (s).
+
+    Examples
+    --------
+    >>> float(traction_step(np.array(0.0), np.array(2.0), np.array(1.0), 0.5))
+    0.5
+    """
+    with np.errstate(invalid="ignore"):
+        step = np.where(np.isfinite(accel), accel * dt, np.inf)
+    return ground + np.clip(target - ground, -step, step)
+
+
+def ramp(w_left, w_right, prev_left, prev_right, wheel_radius, accel, period):
+    """Limit the change of the wheel commands to ``accel`` (m/s^2 of surface speed) per period.
+
+    Both sides' changes are scaled by one factor (the direction of the change is kept), the
+    controller-side counterpart of `traction_step`: with ``accel`` at or below the traction
+    limit a standing start does not spin the wheels. ``inf`` leaves the commands unchanged.
+
+    Returns
+    -------
+    w_left, w_right : ndarray
+    limited : ndarray of bool
+        Where the ramp was active.
+    """
+    change = wheel_radius * np.maximum(np.abs(w_left - prev_left), np.abs(w_right - prev_right))
+    allowed = accel * period
+    limited = change > allowed
+    with np.errstate(divide="ignore", invalid="ignore"):
+        factor = np.where(limited, allowed / change, 1.0)
+    return prev_left + factor * (w_left - prev_left), prev_right + factor * (w_right - prev_right), limited
 
 
 def body_speed(w_left, w_right, slip_left, slip_right, wheel_radius, track_width):

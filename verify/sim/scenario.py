@@ -14,6 +14,7 @@ from derivations.cli import UserError
 from derivations.control_law import VARIANTS
 from derivations.gains import DEFAULT_GAINS, Gains
 from derivations.reaching_law import REACHING_LAWS
+from derivations.recovery import BAND_NAMES, DEFAULT_BANDS
 
 from .kanayama import DEFAULT_KANAYAMA, KanayamaGains
 from .plant import DEFAULT_VEHICLE, Vehicle
@@ -31,13 +32,48 @@ ESTIMATE_MODES = {
 SLIP_CHANNELS = ("sigma", "i_L", "i_R")
 
 
+RECOVERY_MODES = {
+    "stop": "outside the domain (1 + c X_e < eps) the command is zero: the law as derived, a hard stop",
+    "blend": "blend to Kanayama's tracker (controller.kanayama gains) as 1 + c X_e falls from band_high "
+             "to band_low (derivations.recovery)",
+}
+
+
+@dataclass(frozen=True)
+class Recovery:
+    """What the sliding-mode controller does near and outside its domain (`RECOVERY_MODES`).
+
+    Used by ``blend`` only (`derivations.recovery`): the sliding-mode law alone where
+    1 + c X_e >= ``band_high``, the position error <= ``radius_low`` (m) and |theta_e| <=
+    ``heading_low_deg``; Kanayama's alone where 1 + c X_e <= ``band_low``, or the error >=
+    ``radius_high``, or |theta_e| >= ``heading_high_deg``; a C^1 blend between.
+    """
+
+    mode: str = "stop"
+    band_low: float = DEFAULT_BANDS["band_low"]
+    band_high: float = DEFAULT_BANDS["band_high"]
+    radius_low: float = DEFAULT_BANDS["radius_low"]
+    radius_high: float = DEFAULT_BANDS["radius_high"]
+    heading_low_deg: float = DEFAULT_BANDS["heading_low_deg"]
+    heading_high_deg: float = DEFAULT_BANDS["heading_high_deg"]
+
+    def params(self):
+        """The band parameters in `derivations.recovery.BAND_PARAMS` order (headings in rad)."""
+        return (self.band_low, self.band_high, self.radius_low, self.radius_high,
+                math.radians(self.heading_low_deg), math.radians(self.heading_high_deg))
+
+
 @dataclass(frozen=True)
 class Controller:
+    """Law, rate, gains, recovery and the wheel-command ramp ``accel_limit`` (m/s^2, inf: none)."""
+
     variant: str = "exact"
     reaching: str = "tanh"
     rate_hz: float = 100.0
     gains: Gains = DEFAULT_GAINS
     kanayama: KanayamaGains = DEFAULT_KANAYAMA
+    recovery: Recovery = Recovery()
+    accel_limit: float = math.inf
 
 
 @dataclass(frozen=True)
@@ -78,7 +114,10 @@ class Scenario:
         """Copy with top-level fields, or ``controller``/``vehicle``/... sub-fields as dicts."""
         for part in ("controller", "estimate", "vehicle", "simulation"):
             if isinstance(changes.get(part), dict):
-                changes[part] = replace(getattr(self, part), **changes[part])
+                sub = dict(changes[part])
+                if part == "controller" and isinstance(sub.get("recovery"), dict):
+                    sub["recovery"] = replace(self.controller.recovery, **sub["recovery"])
+                changes[part] = replace(getattr(self, part), **sub)
         if isinstance(changes.get("slip"), dict):
             changes["slip"] = {**self.slip, **changes["slip"]}
         return replace(self, **changes)
@@ -91,11 +130,14 @@ class Scenario:
                "trajectory": self.trajectory.params(),
                "initial_pose": {"x": x, "y": y, "theta_deg": math.degrees(th)},
                "controller": {"variant": c.variant, "reaching": c.reaching, "rate_hz": c.rate_hz,
-                              "gains": c.gains.as_dict(), "kanayama": c.kanayama.as_dict()},
+                              "accel_limit": c.accel_limit,
+                              "gains": c.gains.as_dict(), "kanayama": c.kanayama.as_dict(),
+                              "recovery": {"mode": c.recovery.mode,
+                                           **{k: getattr(c.recovery, k) for k in BAND_NAMES}}},
                "slip": {k: self.slip[k].table() for k in SLIP_CHANNELS},
                "estimate": {"mode": e.mode, "scale": e.scale, "bias": e.bias, "i_bias": e.i_bias},
                "vehicle": {"wheel_radius": v.wheel_radius, "track_width": v.track_width,
-                           "wheel_speed_limit": v.wheel_speed_limit},
+                           "wheel_speed_limit": v.wheel_speed_limit, "traction_accel": v.traction_accel},
                "simulation": {"substeps": s.substeps, "noise_std": s.noise_std, "seed": s.seed}}
         return out
 
@@ -165,7 +207,7 @@ def parse_scenario(data):
     if "controller" not in data:
         raise UserError("controller: missing table (variant, reaching, rate_hz)")
     ctl = data["controller"]
-    _keys(ctl, {"variant", "reaching", "rate_hz", "gains", "kanayama"}, "controller")
+    _keys(ctl, {"variant", "reaching", "rate_hz", "gains", "kanayama", "recovery", "accel_limit"}, "controller")
     variant = _choice(ctl, "variant", CONTROLLERS, "controller")
     reaching = _choice(ctl, "reaching", tuple(REACHING_LAWS), "controller", "tanh")
     rate = _num(ctl, "rate_hz", "controller", 100.0, positive=True)
@@ -173,7 +215,18 @@ def parse_scenario(data):
     if "gains" in ctl:
         gains = Gains.from_mapping(ctl["gains"], where="controller.gains").check("controller.gains")
     kanayama = KanayamaGains.from_mapping(ctl.get("kanayama", {}))
-    controller = Controller(variant, reaching, rate, gains, kanayama)
+    rec = ctl.get("recovery", {})
+    _keys(rec, {"mode", *BAND_NAMES}, "controller.recovery")
+    recovery = Recovery(_choice(rec, "mode", tuple(RECOVERY_MODES), "controller.recovery", "stop"),
+                        **{k: _num(rec, k, "controller.recovery", DEFAULT_BANDS[k], positive=True) for k in BAND_NAMES})
+    for low, high in zip(BAND_NAMES[::2], BAND_NAMES[1::2]):
+        if not getattr(recovery, low) < getattr(recovery, high):
+            raise UserError(f"controller.recovery: {low} ({getattr(recovery, low):g}) must be below {high} "
+                            f"({getattr(recovery, high):g})")
+    if not recovery.heading_high_deg <= 180:
+        raise UserError(f"controller.recovery.heading_high_deg: must be <= 180, got {recovery.heading_high_deg:g}")
+    accel_limit = _num(ctl, "accel_limit", "controller", math.inf, positive=True, allow_inf=True)
+    controller = Controller(variant, reaching, rate, gains, kanayama, recovery, accel_limit)
     slip_table = data.get("slip", {})
     _keys(slip_table, set(SLIP_CHANNELS), "slip")
     slip = {k: parse_profile(slip_table[k], f"slip.{k}", allow_deg=(k == "sigma")) if k in slip_table else ZERO
@@ -184,10 +237,12 @@ def parse_scenario(data):
                         _num(est, "scale", "estimate", 1.0), _num(est, "bias", "estimate", 0.0),
                         _num(est, "i_bias", "estimate", 0.0))
     veh = data.get("vehicle", {})
-    _keys(veh, {"wheel_radius", "track_width", "wheel_speed_limit"}, "vehicle")
+    _keys(veh, {"wheel_radius", "track_width", "wheel_speed_limit", "traction_accel"}, "vehicle")
     vehicle = Vehicle(_num(veh, "wheel_radius", "vehicle", DEFAULT_VEHICLE.wheel_radius, positive=True),
                       _num(veh, "track_width", "vehicle", DEFAULT_VEHICLE.track_width, positive=True),
                       _num(veh, "wheel_speed_limit", "vehicle", DEFAULT_VEHICLE.wheel_speed_limit,
+                           positive=True, allow_inf=True),
+                      _num(veh, "traction_accel", "vehicle", DEFAULT_VEHICLE.traction_accel,
                            positive=True, allow_inf=True))
     sim = data.get("simulation", {})
     _keys(sim, {"substeps", "noise_std", "seed"}, "simulation")

@@ -6,9 +6,15 @@ Each controller period T = 1 / rate (see `verify.sim.plant` for the contract):
 2. evaluate the reference at t_k; the controller's slip estimate from the true slip at t_k;
 3. (v, omega) from the law: `derivations.numeric` (lambdified from SymPy) for the paper's
    variants, `verify.sim.kanayama` for the baseline; runs are grouped by law, one call per group;
-4. wheel speeds by Eq. 8 solved with the *estimated* i_L, i_R, non-finite -> zero (counted),
-   saturation (counted);
-5. RK4 over the period with the true slip.
+   with ``controller.recovery.mode = "blend"`` the law of `derivations.recovery` instead
+   (sliding mode inside its domain, Kanayama's law outside, blended in a band of 1 + c X_e;
+   steps with blend weight < 1 are counted as recovering);
+4. wheel speeds by Eq. 8 solved with the *estimated* i_L, i_R, non-finite or outside the
+   domain (hard stop) -> zero (counted as singular), saturation (counted), then the
+   optional ramp ``controller.accel_limit`` on the change of the wheel commands (counted);
+5. RK4 over the period with the true slip; with a finite ``vehicle.traction_accel`` the
+   ground under each side follows the wheel surface speed only that fast (`plant.traction_step`),
+   the difference is wheelspin (signal ``spin``: 1 - ground speed / wheel surface speed).
 
 ``python -m verify.sim.simulate FILE.toml ...`` prints the metrics of each scenario
 (``--json OUT`` also writes them).
@@ -27,13 +33,16 @@ from derivations.cli import UserError, run
 from derivations.numeric import SINGULAR_EPS, outside_domain
 
 from . import kanayama
-from .plant import integrate_period, saturate, wheel_commands
+from .plant import integrate_period, ramp, saturate, traction_step, wheel_commands
 from .slip_profiles import ProfileBatch
 
 SINGULAR_TOL = SINGULAR_EPS
 """omega's denominator below this (signed) counts as a singular command (held at zero)."""
 
-SIGNALS = ("x", "y", "theta", "xd", "yd", "thetad", "vd", "wd", "v", "w", "wl", "wr", "sigma", "sigma_est")
+SIGNALS = ("x", "y", "theta", "xd", "yd", "thetad", "vd", "wd", "v", "w", "wl", "wr", "sigma", "sigma_est",
+           "blend", "spin")
+SPIN_MIN_SPEED = 0.05
+"""Wheel surface speeds (m/s) below which the spin ratio is not computed (reported as 0)."""
 
 
 @dataclass
@@ -42,8 +51,11 @@ class BatchResult:
 
     Every signal in `SIGNALS` is an attribute of shape (N, n_t): true pose (x, y, theta),
     reference (xd, yd, thetad, vd, wd), the law's command (v, w; zero where singular), the
-    applied wheel angular speeds (wl, wr, after saturation) and the true and estimated sigma.
-    ``singular`` and ``saturated`` are boolean (N, n_t); ``wheel_radius`` is (N,).
+    applied wheel angular speeds (wl, wr, after saturation and ramp), the true and estimated
+    sigma, the recovery blend weight (1: the sliding-mode law alone) and the wheelspin ratio
+    over the period that starts at the sample (largest of both sides; 0 without a traction
+    limit). ``singular``, ``saturated``, ``recovering`` and ``ramped`` are boolean (N, n_t);
+    ``wheel_radius`` is (N,).
     """
 
     scenarios: list
@@ -52,6 +64,8 @@ class BatchResult:
     singular: np.ndarray
     saturated: np.ndarray
     wheel_radius: np.ndarray
+    recovering: np.ndarray = None
+    ramped: np.ndarray = None
 
     def __getattr__(self, name):
         signals = self.__dict__.get("signals", {})
@@ -77,7 +91,9 @@ def _estimate_coefficients(estimate):
 def _law_groups(scenarios):
     groups = {}
     for j, s in enumerate(scenarios):
-        key = (s.controller.variant, s.controller.reaching if s.controller.variant != "kanayama" else "")
+        kan = s.controller.variant == "kanayama"
+        key = (s.controller.variant, "" if kan else s.controller.reaching,
+               "" if kan else s.controller.recovery.mode)
         groups.setdefault(key, []).append(j)
     n = len(scenarios)
     return [(key, slice(None) if len(ix) == n else np.array(ix)) for key, ix in groups.items()]
@@ -126,7 +142,17 @@ def simulate_batch(scenarios, gains=None, progress=None):
     kan = np.array([[s.controller.kanayama.kx, s.controller.kanayama.ky, s.controller.kanayama.ktheta]
                     for s in scenarios])
     groups = _law_groups(scenarios)
-    laws = {key: numeric.control_function(*key) for key, _ in groups if key[0] != "kanayama"}
+    laws = {key: (numeric.recovery_function if key[2] == "blend" else numeric.control_function)(*key[:2])
+            for key, _ in groups if key[0] != "kanayama"}
+    recovery = np.array([[*kan[j], *s.controller.recovery.params()] for j, s in enumerate(scenarios)])
+    hard_stop = np.array([s.controller.recovery.mode == "stop" and s.controller.variant != "kanayama"
+                          for s in scenarios])
+    accel = np.array([s.controller.accel_limit for s in scenarios])
+    any_ramp = bool(np.isfinite(accel).any())
+    traction = np.array([s.vehicle.traction_accel for s in scenarios])
+    any_traction = bool(np.isfinite(traction).any())
+    ground = np.zeros((2, n))  # ground speed under each side: the robot starts at rest
+    prev_wl, prev_wr = np.zeros(n), np.zeros(n)
 
     radius = np.array([s.vehicle.wheel_radius for s in scenarios])
     track = np.array([s.vehicle.track_width for s in scenarios])
@@ -152,6 +178,9 @@ def simulate_batch(scenarios, gains=None, progress=None):
     rec = {name: np.empty((n_steps + 1, n)) for name in SIGNALS}
     singular = np.zeros((n_steps + 1, n), dtype=bool)
     saturated = np.zeros((n_steps + 1, n), dtype=bool)
+    recovering = np.zeros((n_steps + 1, n), dtype=bool)
+    ramped = np.zeros((n_steps + 1, n), dtype=bool)
+    lam = np.ones(n)
     pose = tuple(np.array([s.initial_pose[i] for s in scenarios], dtype=float) for i in range(3))
     v = np.empty(n)
     w = np.empty(n)
@@ -171,26 +200,90 @@ def simulate_batch(scenarios, gains=None, progress=None):
                 args = (*(m[ix] for m in meas), *(r[ix] for r in ref))
                 if key[0] == "kanayama":
                     out = kanayama.control(*args, *kan[ix].T)
+                elif key[2] == "blend":
+                    out = laws[key](*args, s_est[ix], *g[ix].T, *recovery[ix].T)
+                    lam[ix] = out[3]
+                    out = out[:3]
                 else:
                     out = laws[key](*args, s_est[ix], *g[ix].T)
                 v[ix], w[ix], den[ix] = out
             wl, wr = wheel_commands(v, w, il_est, ir_est, radius, track)
             bad = ~(np.isfinite(v) & np.isfinite(w) & np.isfinite(wl) & np.isfinite(wr)) | \
-                outside_domain(den, SINGULAR_TOL)
+                (outside_domain(den, SINGULAR_TOL) & hard_stop)
         if bad.any():
             v, w, wl, wr = (np.where(bad, 0.0, a) for a in (v, w, wl, wr))
         wl, wr, sat = saturate(wl, wr, radius, limit)
+        if any_ramp:
+            wl, wr, ramped[k] = ramp(wl, wr, prev_wl, prev_wr, radius, accel, period)
+            prev_wl, prev_wr = wl, wr
+        spin = np.zeros(n)
+        slip_now = true_slip
+        if any_traction:
+            slip_now, spin, ground_next = _traction_period(ground, wl, wr, tk, period, true_slip, radius, traction)
         for name, value in (("x", pose[0]), ("y", pose[1]), ("theta", pose[2]), ("xd", ref[0]), ("yd", ref[1]),
                             ("thetad", ref[2]), ("vd", ref[3]), ("wd", ref[4]), ("v", v), ("w", w),
-                            ("wl", wl), ("wr", wr), ("sigma", s_true), ("sigma_est", s_est)):
+                            ("wl", wl), ("wr", wr), ("sigma", s_true), ("sigma_est", s_est),
+                            ("blend", np.where(bad, np.nan, lam)), ("spin", spin)):
             rec[name][k] = value
-        singular[k], saturated[k] = bad, sat
+        singular[k], saturated[k], recovering[k] = bad, sat, lam < 1
         if k < n_steps:
-            pose = integrate_period(pose, wl, wr, tk, period, substeps, true_slip, radius, track)
+            pose = integrate_period(pose, wl, wr, tk, period, substeps, slip_now, radius, track)
+            if any_traction:
+                ground = ground_next
         if progress is not None and k >= next_report * n_steps:
             progress(k / max(n_steps, 1))
             next_report += 0.1
-    return BatchResult(scenarios, t, {name: a.T for name, a in rec.items()}, singular.T, saturated.T, radius)
+    return BatchResult(scenarios, t, {name: a.T for name, a in rec.items()}, singular.T, saturated.T, radius,
+                       recovering.T, ramped.T)
+
+
+def _traction_period(ground, wl, wr, t0, period, true_slip, radius, traction):
+    """Slip over one period under the traction limit, as an effective longitudinal slip.
+
+    The ground speed under each side moves toward the wheel surface speed R omega (1 - i)
+    at most ``traction`` m/s^2 (`plant.traction_step`); the plant of Eq. 8 then sees
+    i_eff = 1 - ground / (R omega) at every RK4 stage time, so the integrator is unchanged.
+
+    Returns
+    -------
+    slip : callable
+        ``slip(t) -> (sigma, i_L_eff, i_R_eff)`` for `integrate_period`.
+    spin : ndarray
+        Largest wheelspin ratio 1 - ground / (R omega (1 - i)) of both sides over the period.
+    ground : ndarray, shape (2, N)
+        Ground speeds at the end of the period.
+    """
+    surface = (radius * wl, radius * wr)
+
+    def ground_at(tt):
+        s = true_slip(tt)
+        out = []
+        for side in (0, 1):
+            target = surface[side] * (1 - np.asarray(s[1 + side], dtype=float))
+            out.append(traction_step(ground[side], target, traction, tt - t0))
+        return s, out
+
+    def slip(tt):
+        s, g = ground_at(tt)
+        eff = []
+        for side in (0, 1):
+            with np.errstate(divide="ignore", invalid="ignore"):
+                i_eff = 1 - g[side] / surface[side]
+            eff.append(np.where(np.abs(surface[side]) > 0, i_eff, s[1 + side]))
+        return s[0], eff[0], eff[1]
+
+    s_end, g_end = ground_at(t0 + period)
+    spin = np.zeros_like(np.asarray(wl, dtype=float))
+    for side in (0, 1):
+        target = surface[side] * (1 - np.asarray(s_end[1 + side], dtype=float))
+        with np.errstate(divide="ignore", invalid="ignore"):
+            ratio = np.where(np.abs(target) > SPIN_MIN_SPEED, 1 - g_end[side] / target, 0.0)
+        # the worst moment of a rate-limited approach is the period's start
+        g0 = ground[side]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            ratio0 = np.where(np.abs(target) > SPIN_MIN_SPEED, 1 - g0 / target, 0.0)
+        spin = np.maximum(spin, np.maximum(np.abs(ratio), np.abs(ratio0)))
+    return slip, spin, np.stack(g_end)
 
 
 def simulate(scenarios, gains=None, progress=None):
