@@ -9,9 +9,10 @@
 ``asmc_internal.h``
     precision macros (double, or float with ``-DASMC_SINGLE``).
 ``asmc_casadi.c``, ``asmc_casadi.h``
-    CasADi's C for the law (``derivations.to_casadi.control_casadi("exact", "tanh")``) and the
-    inverse of Eq. 8 (``derivations.kinematics.body_to_wheel``), post-processed so a float
-    build is single precision throughout.
+    CasADi's C for the law (``derivations.to_casadi.control_casadi("exact", "tanh")``), the
+    inverse of Eq. 8 (``derivations.kinematics.body_to_wheel``) and the recovery blend
+    (``derivations.to_casadi.recovery_casadi``), post-processed so a float build is single
+    precision throughout.
 ``antislip_smc_gains.h``
     ``ASMC_TUNED_GAINS`` from ``tuning/gains.json`` (or the defaults, and it says so).
 
@@ -21,6 +22,7 @@ hashes of the law expressions and of the gains.
 import argparse
 import hashlib
 import json
+import math
 import re
 import sys
 import tempfile
@@ -37,9 +39,11 @@ from derivations.gains import DEFAULT_GAINS, Gains
 from derivations.kinematics import body_to_wheel
 from derivations.numeric import pose_law_expressions
 from derivations.reaching_law import REACHING_LAWS
+from derivations.recovery import DEFAULT_BANDS, recovery_law
 from derivations.symbols import GAIN_NAMES, R_c, b_w, i_L, i_R, omega_p, v_p
-from derivations.to_casadi import control_casadi, lambdify_casadi
+from derivations.to_casadi import control_casadi, lambdify_casadi, recovery_casadi
 from tuning.gains_file import load_gains, require_law
+from verify.sim.kanayama import DEFAULT_KANAYAMA
 
 ROOT = Path(__file__).resolve().parents[1]
 API = Path(__file__).resolve().parent / "api"
@@ -54,7 +58,7 @@ WHEEL_ARGS = (v_p, omega_p, i_L, i_R, R_c, b_w)
 
 # libm functions CasADi may call -> our precision macros (asmc_internal.h defines each).
 MATH_MACROS = {name: f"ASMC_{name.upper()}" for name in
-               ("sin", "cos", "tan", "atan", "atan2", "tanh", "pow", "exp", "log", "sqrt", "fabs")}
+               ("sin", "cos", "tan", "atan", "atan2", "tanh", "pow", "exp", "log", "sqrt", "fabs", "fmin", "fmax")}
 _ANY_LIBM = re.compile(r"\b(?:a?sinh?|a?cosh?|a?tanh?|atan2|pow|exp|log|log10|sqrt|fabs|floor|ceil|"
                        r"fmin|fmax|fmod|erf|hypot|cbrt|expm1|log1p)\s*\(")
 _FLOAT_LITERAL = re.compile(r"(?<![\w.])(\d+\.\d*(?:[eE][+-]?\d+)?|\d+[eE][+-]?\d+)(?![\w.])")
@@ -74,6 +78,20 @@ def law_hash():
     text = "\n".join(sp.srepr(e) for e in pose_law_expressions(VARIANT, REACHING))
     text += "\n" + "\n".join(sp.srepr(e) for e in body_to_wheel())
     return hashlib.sha256(text.encode()).hexdigest()
+
+
+def recovery_hash():
+    """SHA-256 of the recovery law's expressions (`derivations.recovery.recovery_law`, shipped law)."""
+    text = "\n".join(sp.srepr(e) for e in recovery_law(VARIANT, REACHING))
+    return hashlib.sha256(text.encode()).hexdigest()
+
+
+def recovery_defaults():
+    """ASMC_DEFAULT_RECOVERY's values in asmc_recovery order (blend; headings in rad)."""
+    bands = DEFAULT_BANDS
+    return ("ASMC_RECOVERY_BLEND", DEFAULT_KANAYAMA.kx, DEFAULT_KANAYAMA.ky, DEFAULT_KANAYAMA.ktheta,
+            bands["band_low"], bands["band_high"], bands["radius_low"], bands["radius_high"],
+            math.radians(bands["heading_low_deg"]), math.radians(bands["heading_high_deg"]))
 
 
 def gains_hash(gains):
@@ -108,6 +126,7 @@ def banner(what, gains, source):
         f"Reaching law: {REACHING} -- {REACHING_LAWS[REACHING]}.",
         f"Surfaces: s1 = {law.surface[0]}, s2 = {law.surface[1]}; omega divides by {law.omega_denominator}.",
         f"Law expressions sha256: {law_hash()}",
+        f"Recovery expressions sha256: {recovery_hash()}",
         f"Gains sha256: {gains_hash(gains)} from {source}",
     ]
     wrapped = [w for ln in lines for w in (textwrap.wrap(ln, 92, subsequent_indent="    ") or [""])]
@@ -168,6 +187,7 @@ def casadi_sources(gains, source):
         cg = ca.CodeGenerator("asmc_casadi.c", options)
         cg.add(control_casadi(VARIANT, REACHING, name="asmc_law"))
         cg.add(wheel_casadi("asmc_wheels"))
+        cg.add(recovery_casadi(VARIANT, REACHING, name="asmc_recover"))
         cg.generate(tmp + "/")
         raw = {name: (Path(tmp) / name).read_text(encoding="utf-8") for name in ("asmc_casadi.c", "asmc_casadi.h")}
     out = {}
@@ -191,11 +211,17 @@ def casadi_sources(gains, source):
 def gains_header(gains, source):
     """antislip_smc_gains.h: the ASMC_TUNED_GAINS initializer."""
     values = ", ".join(f"ASMC_LITERAL({getattr(gains, n)!r})" for n in GAIN_NAMES)
+    mode, *numbers = recovery_defaults()
+    rec = ", ".join([mode] + [f"ASMC_LITERAL({float(x)!r})" for x in numbers])
     return (banner("antislip_smc_gains.h: the tuned gains as an asmc_gains initializer.", gains, source)
             + "#ifndef ANTISLIP_SMC_GAINS_H\n#define ANTISLIP_SMC_GAINS_H\n#include \"antislip_smc.h\"\n\n"
             + f"#define ASMC_TUNED_GAINS_SHA256 \"{gains_hash(gains)}\"\n"
             + "/* Order: xi1, xi2, k1, k2, alpha, beta, c.  static const asmc_gains g = ASMC_TUNED_GAINS; */\n"
-            + f"#define ASMC_TUNED_GAINS {{{values}}}\n\n#endif /* ANTISLIP_SMC_GAINS_H */\n")
+            + f"#define ASMC_TUNED_GAINS {{{values}}}\n\n"
+            + "/* Recovery defaults (derivations.recovery.DEFAULT_BANDS, verify.sim.kanayama.DEFAULT_KANAYAMA):\n"
+            + " * mode, kx, ky, ktheta, band_low, band_high, radius_low, radius_high, heading_low, heading_high.\n"
+            + " * static const asmc_recovery r = ASMC_DEFAULT_RECOVERY; */\n"
+            + f"#define ASMC_DEFAULT_RECOVERY {{{rec}}}\n\n#endif /* ANTISLIP_SMC_GAINS_H */\n")
 
 
 def sources(gains_path=GAINS_JSON):

@@ -39,10 +39,12 @@ RECOVERY_PARAMS = KANAYAMA_GAINS + BAND_PARAMS
 """Recovery parameters in argument order: K_x, K_y, K_theta, D_low, D_high, E_low, E_high,
 H_low, H_high (the C struct ``asmc_recovery`` has the same order)."""
 BAND_NAMES = ("band_low", "band_high", "radius_low", "radius_high", "heading_low_deg", "heading_high_deg")
-DEFAULT_BANDS = {"band_low": 0.2, "band_high": 0.5, "radius_low": 0.25, "radius_high": 0.5,
+DEFAULT_BANDS = {"band_low": 0.1, "band_high": 0.9, "radius_low": 0.25, "radius_high": 0.5,
                  "heading_low_deg": 60.0, "heading_high_deg": 90.0}
-"""Defaults: the sliding-mode law alone where 1 + c X_e >= 0.5, within 0.25 m and 60 deg of the
-reference; Kanayama's alone below 1 + c X_e = 0.2, beyond 0.5 m or 90 deg. Headings in degrees
+"""Defaults: the sliding-mode law alone where 1 + c X_e >= 0.9, within 0.25 m and 60 deg of the
+reference; Kanayama's alone below 1 + c X_e = 0.1, beyond 0.5 m or 90 deg. The D band is wide
+because a saturated robot crosses it at full wheel speed in a few steps (see the recovery_grid
+campaign in verify/campaign/README.md for the measured command changes). Headings in degrees
 in files, radians in `RECOVERY_PARAMS`."""
 
 

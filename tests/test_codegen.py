@@ -70,7 +70,8 @@ def test_generated_casadi_code_has_no_bare_libm_call_or_double_literal():
 def test_tuned_gains_header_matches_the_gains_source():
     gains, source = generate.load_tuned_gains()
     text = _generated_text()["antislip_smc_gains.h"]
-    values = [float(v) for v in re.findall(r"ASMC_LITERAL\(([^)]+)\)", text.split("#define ASMC_TUNED_GAINS {")[1])]
+    initializer = text.split("#define ASMC_TUNED_GAINS {")[1].split("}")[0]
+    values = [float(v) for v in re.findall(r"ASMC_LITERAL\(([^)]+)\)", initializer)]
     assert values == list(gains.as_tuple())
     if not generate.GAINS_JSON.exists():
         assert gains == DEFAULT_GAINS and "does not exist" in source and "does not exist" in text

@@ -74,6 +74,61 @@ int asmc_control(const asmc_gains *gains, const asmc_pose *pose,
     return ASMC_OK;
 }
 
+static int recovery_valid(const asmc_recovery *q)
+{
+    return q->kx > 0 && q->ky > 0 && q->ktheta > 0 && q->band_low > 0 && q->band_low < q->band_high
+        && q->radius_low > 0 && q->radius_low < q->radius_high && q->heading_low > 0
+        && q->heading_low < q->heading_high;
+}
+
+int asmc_control_recover(const asmc_gains *gains, const asmc_recovery *recovery, const asmc_pose *pose,
+                         const asmc_reference *ref, asmc_real sigma, asmc_command *cmd)
+{
+    asmc_real p[3], r[5], s[1], g[7], q[9], v[1], omega[1], den[1], blend[1];
+    const asmc_real *arg[ASMC_ATLEAST1(asmc_recover_SZ_ARG)];
+    asmc_real *res[ASMC_ATLEAST1(asmc_recover_SZ_RES)];
+    int iw[ASMC_ATLEAST1(asmc_recover_SZ_IW)];
+    asmc_real w[ASMC_ATLEAST1(asmc_recover_SZ_W)];
+
+    if (cmd == NULL) {
+        return ASMC_ERR_ARGUMENT;
+    }
+    if (recovery == NULL) {
+        return fail(cmd, ASMC_ERR_ARGUMENT);
+    }
+    if (recovery->mode == ASMC_RECOVERY_STOP) {
+        return asmc_control(gains, pose, ref, sigma, cmd);
+    }
+    if (recovery->mode != ASMC_RECOVERY_BLEND || gains == NULL || pose == NULL || ref == NULL) {
+        return fail(cmd, ASMC_ERR_ARGUMENT);
+    }
+    /* Argument order of derivations.to_casadi.recovery_casadi. */
+    p[0] = pose->x; p[1] = pose->y; p[2] = pose->theta;
+    r[0] = ref->x; r[1] = ref->y; r[2] = ref->theta; r[3] = ref->v; r[4] = ref->omega;
+    s[0] = sigma;
+    g[0] = gains->xi1; g[1] = gains->xi2; g[2] = gains->k1; g[3] = gains->k2;
+    g[4] = gains->alpha; g[5] = gains->beta; g[6] = gains->c;
+    q[0] = recovery->kx; q[1] = recovery->ky; q[2] = recovery->ktheta;
+    q[3] = recovery->band_low; q[4] = recovery->band_high; q[5] = recovery->radius_low;
+    q[6] = recovery->radius_high; q[7] = recovery->heading_low; q[8] = recovery->heading_high;
+    if (!all_finite(p, 3) || !all_finite(r, 5) || !all_finite(s, 1) || !all_finite(g, 7) || !all_finite(q, 9)) {
+        return fail(cmd, ASMC_ERR_NONFINITE);
+    }
+    if (g[0] < 0 || g[1] < 0 || g[2] < 0 || g[3] < 0 || !(g[6] > 0) || !(g[4] > 0) || g[5] < 0
+        || !recovery_valid(recovery)) {
+        return fail(cmd, ASMC_ERR_GAINS);
+    }
+    arg[0] = p; arg[1] = r; arg[2] = s; arg[3] = g; arg[4] = q;
+    res[0] = v; res[1] = omega; res[2] = den; res[3] = blend;
+    (void)asmc_recover(arg, res, iw, w, 0);
+    if (!isfinite(v[0]) || !isfinite(omega[0]) || !isfinite(blend[0])) {
+        return fail(cmd, ASMC_ERR_NONFINITE);
+    }
+    cmd->v = v[0];
+    cmd->omega = omega[0];
+    return blend[0] < ASMC_R(1.0) ? ASMC_RECOVERING : ASMC_OK;
+}
+
 static int wheel_fail(asmc_wheel_command *out, int code)
 {
     out->left = ASMC_R(0.0);

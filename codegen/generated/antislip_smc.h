@@ -8,6 +8,8 @@
  *     |s|^beta.
  * Surfaces: s1 = X_e, s2 = Y_e*c + theta_e + atan(sigma); omega divides by X_e*c + 1.
  * Law expressions sha256: 66aaeb482319bf28a33b6a989d2199e8336df3a615d56b95dbfb4976297a9a38
+ * Recovery expressions sha256:
+ *     0c687b445b6d464f60d4afc4cbbc91e0d24befc3315a3888df5f43fa5ed8a54f
  * Gains sha256: 699d2915145397992cdc2873558dc8d6698e120946d99afc3c0ada5077f69dff from
  *     tuning/gains.json
  */
@@ -64,6 +66,23 @@ typedef struct { asmc_real left, right, scale; } asmc_wheel_command;
 #define ASMC_ERR_GAINS     (-2)   /* xi, k < 0, c <= 0, alpha <= 0 or beta < 0 */
 #define ASMC_ERR_SINGULAR  (-3)   /* 1 + c*X_e (or |1 - i|) below ASMC_SINGULAR_EPS */
 #define ASMC_ERR_ARGUMENT  (-4)   /* a NULL pointer, or vehicle parameters not > 0 */
+/* Not an error: asmc_control_recover's command is valid and must be applied, but it comes
+ * (partly) from the recovery tracker, not from the sliding-mode law alone. */
+#define ASMC_RECOVERING    1
+
+/* Recovery near and outside the law's domain (derivations/recovery.py): Kanayama gains
+ * kx [1/s], ky [1/m^2], ktheta [1/m]; the sliding-mode law alone where 1 + c*X_e >= band_high,
+ * the position error <= radius_low [m] and |theta_e| <= heading_low [rad]; Kanayama's
+ * tracker alone where 1 + c*X_e <= band_low, the error >= radius_high or |theta_e| >=
+ * heading_high; a C^1 blend between. mode ASMC_RECOVERY_STOP keeps the hard stop of
+ * asmc_control. ASMC_DEFAULT_RECOVERY (antislip_smc_gains.h) holds the defaults. */
+#define ASMC_RECOVERY_STOP  0
+#define ASMC_RECOVERY_BLEND 1
+typedef struct {
+    int mode;
+    asmc_real kx, ky, ktheta;
+    asmc_real band_low, band_high, radius_low, radius_high, heading_low, heading_high;
+} asmc_recovery;
 
 /* Body speed command of the `exact` law with the tanh (soft-switching) reaching law.
  * sigma: lateral slip ratio the controller assumes, paper's sign convention (0: no slip).
@@ -71,6 +90,15 @@ typedef struct { asmc_real left, right, scale; } asmc_wheel_command;
  * and the code is returned. */
 int asmc_control(const asmc_gains *gains, const asmc_pose *pose,
                  const asmc_reference *ref, asmc_real sigma, asmc_command *cmd);
+
+/* asmc_control with a recovery choice. ASMC_RECOVERY_STOP: exactly asmc_control.
+ * ASMC_RECOVERY_BLEND: never ASMC_ERR_SINGULAR; returns ASMC_OK where the sliding-mode law
+ * alone gave the command, ASMC_RECOVERING where the blend weight was below 1 (approaching or
+ * beyond the singular set, far from the reference or heading away from it). The command is a
+ * continuous function of pose and reference, so it has no burst near 1 + c*X_e = 0.
+ * ASMC_ERR_GAINS also for invalid recovery parameters (gains <= 0, a band with low >= high). */
+int asmc_control_recover(const asmc_gains *gains, const asmc_recovery *recovery, const asmc_pose *pose,
+                         const asmc_reference *ref, asmc_real sigma, asmc_command *cmd);
 
 /* Wheel angular speeds producing *cmd under estimated longitudinal slip i_left, i_right
  * (Eq. 8 solved); if either wheel's surface speed exceeds the limit, both are scaled by

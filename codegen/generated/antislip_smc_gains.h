@@ -8,6 +8,8 @@
  *     |s|^beta.
  * Surfaces: s1 = X_e, s2 = Y_e*c + theta_e + atan(sigma); omega divides by X_e*c + 1.
  * Law expressions sha256: 66aaeb482319bf28a33b6a989d2199e8336df3a615d56b95dbfb4976297a9a38
+ * Recovery expressions sha256:
+ *     0c687b445b6d464f60d4afc4cbbc91e0d24befc3315a3888df5f43fa5ed8a54f
  * Gains sha256: 699d2915145397992cdc2873558dc8d6698e120946d99afc3c0ada5077f69dff from
  *     tuning/gains.json
  */
@@ -18,5 +20,10 @@
 #define ASMC_TUNED_GAINS_SHA256 "699d2915145397992cdc2873558dc8d6698e120946d99afc3c0ada5077f69dff"
 /* Order: xi1, xi2, k1, k2, alpha, beta, c.  static const asmc_gains g = ASMC_TUNED_GAINS; */
 #define ASMC_TUNED_GAINS {ASMC_LITERAL(99.996865), ASMC_LITERAL(0.010085432), ASMC_LITERAL(19.222261), ASMC_LITERAL(11.574023), ASMC_LITERAL(1.0010248), ASMC_LITERAL(0.0010014822), ASMC_LITERAL(2.9361891)}
+
+/* Recovery defaults (derivations.recovery.DEFAULT_BANDS, verify.sim.kanayama.DEFAULT_KANAYAMA):
+ * mode, kx, ky, ktheta, band_low, band_high, radius_low, radius_high, heading_low, heading_high.
+ * static const asmc_recovery r = ASMC_DEFAULT_RECOVERY; */
+#define ASMC_DEFAULT_RECOVERY {ASMC_RECOVERY_BLEND, ASMC_LITERAL(10.0), ASMC_LITERAL(64.0), ASMC_LITERAL(16.0), ASMC_LITERAL(0.1), ASMC_LITERAL(0.9), ASMC_LITERAL(0.25), ASMC_LITERAL(0.5), ASMC_LITERAL(1.0471975511965976), ASMC_LITERAL(1.5707963267948966)}
 
 #endif /* ANTISLIP_SMC_GAINS_H */

@@ -10,6 +10,8 @@
  *     |s|^beta.
  * Surfaces: s1 = X_e, s2 = Y_e*c + theta_e + atan(sigma); omega divides by X_e*c + 1.
  * Law expressions sha256: 66aaeb482319bf28a33b6a989d2199e8336df3a615d56b95dbfb4976297a9a38
+ * Recovery expressions sha256:
+ *     0c687b445b6d464f60d4afc4cbbc91e0d24befc3315a3888df5f43fa5ed8a54f
  * Gains sha256: 699d2915145397992cdc2873558dc8d6698e120946d99afc3c0ada5077f69dff from
  *     tuning/gains.json
  */
@@ -41,13 +43,17 @@ extern "C" {
 /* Add prefix to internal symbols */
 #define casadi_f0 CASADI_PREFIX(f0)
 #define casadi_f1 CASADI_PREFIX(f1)
+#define casadi_f2 CASADI_PREFIX(f2)
 #define casadi_fabs CASADI_PREFIX(fabs)
+#define casadi_fmax CASADI_PREFIX(fmax)
+#define casadi_fmin CASADI_PREFIX(fmin)
 #define casadi_s0 CASADI_PREFIX(s0)
 #define casadi_s1 CASADI_PREFIX(s1)
 #define casadi_s2 CASADI_PREFIX(s2)
 #define casadi_s3 CASADI_PREFIX(s3)
 #define casadi_s4 CASADI_PREFIX(s4)
 #define casadi_s5 CASADI_PREFIX(s5)
+#define casadi_s6 CASADI_PREFIX(s6)
 #define casadi_sq CASADI_PREFIX(sq)
 
 static casadi_real casadi_fabs(casadi_real x) {
@@ -60,6 +66,24 @@ static casadi_real casadi_fabs(casadi_real x) {
 }
 
 static casadi_real casadi_sq(casadi_real x) { return x*x;}
+
+static casadi_real casadi_fmax(casadi_real x, casadi_real y) {
+/* Pre-c99 compatibility */
+#if __STDC_VERSION__ < 199901L
+  return x>y ? x : y;
+#else
+  return ASMC_FMAX(x, y);
+#endif
+}
+
+static casadi_real casadi_fmin(casadi_real x, casadi_real y) {
+/* Pre-c99 compatibility */
+#if __STDC_VERSION__ < 199901L
+  return x<y ? x : y;
+#else
+  return ASMC_FMIN(x, y);
+#endif
+}
 
 /* Configuration this file was compiled with */
 void asmc_cg__casadi_version(int* major, int* minor, int* patch) {
@@ -76,6 +100,7 @@ static const casadi_int casadi_s2[3] = {1, 1, 1};
 static const casadi_int casadi_s3[3] = {7, 1, 1};
 static const casadi_int casadi_s4[3] = {6, 1, 1};
 static const casadi_int casadi_s5[3] = {2, 1, 1};
+static const casadi_int casadi_s6[3] = {9, 1, 1};
 
 /* asmc_law:(pose[3],reference[5],sigma,gains[7])->(v,omega,omega_denominator) */
 static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
@@ -343,6 +368,248 @@ int asmc_wheels_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, 
 int asmc_wheels_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
   if (sz_arg) *sz_arg = 1*sizeof(const casadi_real*);
   if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* asmc_recover:(pose[3],reference[5],sigma,gains[7],recovery[9])->(v,omega,omega_denominator,blend) */
+static int casadi_f2(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  (void)iw; (void)w; (void)mem;
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
+  a00=ASMC_R(1.);
+  a01=ASMC_R(0.);
+  a02=arg[3]? arg[3][6] : 0;
+  a03=arg[2]? arg[2][0] : 0;
+  a04=arg[0]? arg[0][2] : 0;
+  a05=ASMC_SIN(a04);
+  a06=(a03*a05);
+  a07=ASMC_COS(a04);
+  a06=(a06+a07);
+  a08=arg[1]? arg[1][0] : 0;
+  a09=arg[0]? arg[0][0] : 0;
+  a08=(a08-a09);
+  a09=(a06*a08);
+  a10=(a03*a07);
+  a10=(a10-a05);
+  a11=arg[1]? arg[1][1] : 0;
+  a12=arg[0]? arg[0][1] : 0;
+  a11=(a11-a12);
+  a12=(a10*a11);
+  a09=(a09-a12);
+  a12=(a02*a09);
+  a12=(a12+a00);
+  a13=arg[4]? arg[4][3] : 0;
+  a14=(a12-a13);
+  a15=arg[4]? arg[4][4] : 0;
+  a15=(a15-a13);
+  a14=(a14/a15);
+  a14=casadi_fmax(a01,a14);
+  a14=casadi_fmin(a00,a14);
+  a15=casadi_sq(a14);
+  a16=arg[1]? arg[1][2] : 0;
+  a16=(a16-a04);
+  a04=ASMC_COS(a16);
+  a17=arg[4]? arg[4][8] : 0;
+  a17=ASMC_COS(a17);
+  a18=(a04-a17);
+  a19=arg[4]? arg[4][7] : 0;
+  a19=ASMC_COS(a19);
+  a19=(a19-a17);
+  a18=(a18/a19);
+  a18=casadi_fmax(a01,a18);
+  a18=casadi_fmin(a00,a18);
+  a19=casadi_sq(a18);
+  a15=(a15*a19);
+  a19=arg[4]? arg[4][6] : 0;
+  a17=casadi_sq(a08);
+  a20=casadi_sq(a11);
+  a17=(a17+a20);
+  a17=ASMC_SQRT(a17);
+  a17=(a19-a17);
+  a20=arg[4]? arg[4][5] : 0;
+  a19=(a19-a20);
+  a17=(a17/a19);
+  a01=casadi_fmax(a01,a17);
+  a01=casadi_fmin(a00,a01);
+  a17=casadi_sq(a01);
+  a15=(a15*a17);
+  a17=ASMC_R(3.);
+  a14=(ASMC_R(2.)*a14);
+  a14=(a17-a14);
+  a15=(a15*a14);
+  a18=(ASMC_R(2.)*a18);
+  a18=(a17-a18);
+  a15=(a15*a18);
+  a01=(ASMC_R(2.)*a01);
+  a17=(a17-a01);
+  a15=(a15*a17);
+  a17=(a00-a15);
+  a01=arg[4]? arg[4][0] : 0;
+  a18=(a07*a08);
+  a14=(a05*a11);
+  a18=(a18+a14);
+  a01=(a01*a18);
+  a18=arg[1]? arg[1][3] : 0;
+  a14=(a18*a04);
+  a01=(a01+a14);
+  a01=(a17*a01);
+  a13=casadi_fmax(a13,a12);
+  a19=(a15/a13);
+  a20=arg[3]? arg[3][2] : 0;
+  a20=(a20*a09);
+  a21=casadi_fabs(a09);
+  a22=arg[3]? arg[3][5] : 0;
+  a23=ASMC_POW(a21,a22);
+  a20=(a20*a23);
+  a23=(a03*a18);
+  a16=ASMC_SIN(a16);
+  a23=(a23*a16);
+  a20=(a20-a23);
+  a20=(a20+a14);
+  a14=arg[3]? arg[3][4] : 0;
+  a21=ASMC_POW(a21,a14);
+  a23=arg[3]? arg[3][0] : 0;
+  a21=(a21*a23);
+  a09=ASMC_TANH(a09);
+  a21=(a21*a09);
+  a20=(a20+a21);
+  a13=(a13*a20);
+  a06=(a06*a11);
+  a10=(a10*a08);
+  a06=(a06+a10);
+  a10=(a02*a18);
+  a20=(a03*a04);
+  a20=(a20+a16);
+  a10=(a10*a20);
+  a20=arg[3]? arg[3][3] : 0;
+  a02=(a02*a06);
+  a21=ASMC_ATAN(a03);
+  a02=(a02+a21);
+  a04=ASMC_ATAN2(a16,a04);
+  a02=(a02+a04);
+  a20=(a20*a02);
+  a04=casadi_fabs(a02);
+  a22=ASMC_POW(a04,a22);
+  a20=(a20*a22);
+  a10=(a10+a20);
+  a20=arg[1]? arg[1][4] : 0;
+  a10=(a10+a20);
+  a04=ASMC_POW(a04,a14);
+  a14=arg[3]? arg[3][1] : 0;
+  a04=(a04*a14);
+  a02=ASMC_TANH(a02);
+  a04=(a04*a02);
+  a10=(a10+a04);
+  a06=(a06*a10);
+  a13=(a13+a06);
+  a13=(a19*a13);
+  a03=casadi_sq(a03);
+  a03=(a03+a00);
+  a13=(a13/a03);
+  a01=(a01+a13);
+  if (res[0]!=0) res[0][0]=a01;
+  a01=arg[4]? arg[4][2] : 0;
+  a01=(a01*a16);
+  a16=arg[4]? arg[4][1] : 0;
+  a07=(a07*a11);
+  a08=(a08*a05);
+  a07=(a07-a08);
+  a16=(a16*a07);
+  a01=(a01+a16);
+  a18=(a18*a01);
+  a20=(a20+a18);
+  a17=(a17*a20);
+  a10=(a10*a19);
+  a17=(a17+a10);
+  if (res[1]!=0) res[1][0]=a17;
+  if (res[2]!=0) res[2][0]=a12;
+  if (res[3]!=0) res[3][0]=a15;
+  return 0;
+}
+
+int asmc_recover(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f2(arg, res, iw, w, mem);
+}
+
+int asmc_recover_checkout(void) {
+  return 0;
+}
+
+void asmc_recover_release(int mem) {
+  (void)mem;
+}
+
+void asmc_recover_incref(void) {
+}
+
+void asmc_recover_decref(void) {
+}
+
+casadi_int asmc_recover_n_in(void) { return 5;}
+
+casadi_int asmc_recover_n_out(void) { return 4;}
+
+casadi_real asmc_recover_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+const char* asmc_recover_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "pose";
+    case 1: return "reference";
+    case 2: return "sigma";
+    case 3: return "gains";
+    case 4: return "recovery";
+    default: return 0;
+  }
+}
+
+const char* asmc_recover_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "v";
+    case 1: return "omega";
+    case 2: return "omega_denominator";
+    case 3: return "blend";
+    default: return 0;
+  }
+}
+
+const casadi_int* asmc_recover_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s1;
+    case 2: return casadi_s2;
+    case 3: return casadi_s3;
+    case 4: return casadi_s6;
+    default: return 0;
+  }
+}
+
+const casadi_int* asmc_recover_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s2;
+    case 1: return casadi_s2;
+    case 2: return casadi_s2;
+    case 3: return casadi_s2;
+    default: return 0;
+  }
+}
+
+int asmc_recover_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 5;
+  if (sz_res) *sz_res = 4;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+int asmc_recover_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 5*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 4*sizeof(casadi_real*);
   if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
   if (sz_w) *sz_w = 0*sizeof(casadi_real);
   return 0;

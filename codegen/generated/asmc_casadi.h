@@ -10,6 +10,8 @@
  *     |s|^beta.
  * Surfaces: s1 = X_e, s2 = Y_e*c + theta_e + atan(sigma); omega divides by X_e*c + 1.
  * Law expressions sha256: 66aaeb482319bf28a33b6a989d2199e8336df3a615d56b95dbfb4976297a9a38
+ * Recovery expressions sha256:
+ *     0c687b445b6d464f60d4afc4cbbc91e0d24befc3315a3888df5f43fa5ed8a54f
  * Gains sha256: 699d2915145397992cdc2873558dc8d6698e120946d99afc3c0ada5077f69dff from
  *     tuning/gains.json
  */
@@ -65,6 +67,24 @@ int asmc_wheels_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *s
 #define asmc_wheels_SZ_RES 1
 #define asmc_wheels_SZ_IW 0
 #define asmc_wheels_SZ_W 0
+int asmc_recover(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int asmc_recover_checkout(void);
+void asmc_recover_release(int mem);
+void asmc_recover_incref(void);
+void asmc_recover_decref(void);
+casadi_int asmc_recover_n_in(void);
+casadi_int asmc_recover_n_out(void);
+casadi_real asmc_recover_default_in(casadi_int i);
+const char* asmc_recover_name_in(casadi_int i);
+const char* asmc_recover_name_out(casadi_int i);
+const casadi_int* asmc_recover_sparsity_in(casadi_int i);
+const casadi_int* asmc_recover_sparsity_out(casadi_int i);
+int asmc_recover_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int asmc_recover_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define asmc_recover_SZ_ARG 5
+#define asmc_recover_SZ_RES 4
+#define asmc_recover_SZ_IW 0
+#define asmc_recover_SZ_W 0
 void asmc_cg__casadi_version(int* major, int* minor, int* patch);
 int asmc_cg__casadi_int_size(void);
 int asmc_cg__casadi_real_size(void);

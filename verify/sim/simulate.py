@@ -249,7 +249,8 @@ def _traction_period(ground, wl, wr, t0, period, true_slip, radius, traction):
     slip : callable
         ``slip(t) -> (sigma, i_L_eff, i_R_eff)`` for `integrate_period`.
     spin : ndarray
-        Largest wheelspin ratio 1 - ground / (R omega (1 - i)) of both sides over the period.
+        Largest wheelspin ratio |1 - ground / (R omega (1 - i))| of both sides at the period's
+        end, capped at 1 (the ground moving against the wheel).
     ground : ndarray, shape (2, N)
         Ground speeds at the end of the period.
     """
@@ -275,14 +276,12 @@ def _traction_period(ground, wl, wr, t0, period, true_slip, radius, traction):
     s_end, g_end = ground_at(t0 + period)
     spin = np.zeros_like(np.asarray(wl, dtype=float))
     for side in (0, 1):
+        # at the period's end: the wheel speed is held over the period (ZOH) and the ground
+        # catches up within it when the command changes no faster than the traction limit
         target = surface[side] * (1 - np.asarray(s_end[1 + side], dtype=float))
         with np.errstate(divide="ignore", invalid="ignore"):
-            ratio = np.where(np.abs(target) > SPIN_MIN_SPEED, 1 - g_end[side] / target, 0.0)
-        # the worst moment of a rate-limited approach is the period's start
-        g0 = ground[side]
-        with np.errstate(divide="ignore", invalid="ignore"):
-            ratio0 = np.where(np.abs(target) > SPIN_MIN_SPEED, 1 - g0 / target, 0.0)
-        spin = np.maximum(spin, np.maximum(np.abs(ratio), np.abs(ratio0)))
+            ratio = np.where(np.abs(target) > SPIN_MIN_SPEED, np.abs(1 - g_end[side] / target), 0.0)
+        spin = np.maximum(spin, np.minimum(ratio, 1.0))
     return slip, spin, np.stack(g_end)
 
 
