@@ -5,7 +5,8 @@ import sys
 from derivations.cli import run
 
 # Each module has main(argv) and prints its own table; order: cheapest first.
-BENCHMARKS = ["verify.bench.c_speed", "verify.bench.m4", "verify.bench.simulation", "verify.bench.tuning"]
+BENCHMARKS = ["verify.bench.c_speed", "verify.bench.m4", "verify.bench.simulation", "verify.bench.tuning",
+              "verify.bench.campaign"]
 
 
 def main(argv=None):

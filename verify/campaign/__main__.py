@@ -14,7 +14,7 @@ from derivations.cli import UserError, run
 
 from .report import write_outputs
 from .runner import ResultStore, check_plant, connect, execute, make_tasks
-from .spec import load_spec
+from .spec import Spec, load_spec
 
 ROOT = Path(__file__).resolve().parents[2]
 SHOWN = 4
@@ -24,11 +24,14 @@ SHOWN = 4
 def run_campaign(spec_path, out=None, scheduler=None, workers=None, max_tasks=None, local=False, log=None):
     """Run (or resume) a campaign and write its outputs; returns (spec, summary, stats).
 
+    ``spec_path`` is a spec file or a loaded `Spec`; ``summary`` is None while runs are missing
+    (``max_tasks`` stopped early); ``local`` runs without Dask, in this process.
+
     Examples
     --------
     >>> spec, summary, stats = run_campaign("spec.toml", out="build/x", workers=2)  # doctest: +SKIP
     """
-    spec = load_spec(spec_path)
+    spec = spec_path if isinstance(spec_path, Spec) else load_spec(spec_path)
     check_plant(spec.plant)
     out = Path(out) if out is not None else ROOT / "build" / "campaign" / spec.name
     try:

@@ -94,14 +94,21 @@ def run_kinematic(texts):
 def run_physics(texts):
     """Metrics of scenario texts on the physics plant: the dispatch point for `verify.physics`.
 
-    The physics package, where it exists, provides ``campaign_metrics(scenarios) -> list of
-    dicts`` with the keys of `verify.sim.metrics.METRICS`; the campaign's extra metrics it
-    does not report are NaN.
+    ``verify.physics.run(scenario)`` closes the loop with the generated C on MuJoCo and
+    returns a `verify.sim.simulate.BatchResult`, so the metrics are computed exactly as for
+    the kinematic plant (signals the physics run does not record, such as the recovery blend,
+    come back as zeros).
     """
     from verify import physics  # noqa: PLC0415
 
-    scenarios = [parse_scenario(tomllib.loads(t)) for t in texts]
-    return physics.campaign_metrics(scenarios)
+    out = []
+    for text in texts:
+        table = tomllib.loads(text)
+        table["plant"] = "physics"
+        batch = physics.run(parse_scenario(table))
+        metrics = {**batch_metrics(batch), **extra_metrics(batch)}
+        out.append({k: float(v[0]) for k, v in metrics.items()})
+    return out
 
 
 PLANT_RUNNERS = {"kinematic": run_kinematic, "physics": run_physics}
@@ -114,8 +121,10 @@ def check_plant(plant):
     if plant == "physics":
         from verify import physics  # noqa: PLC0415
 
-        if not hasattr(physics, "campaign_metrics"):
-            raise UserError("plant = physics: verify.physics has no campaign_metrics(scenarios) entry point yet")
+        if not hasattr(physics, "run"):
+            raise UserError("plant = physics: verify.physics has no run(scenario) entry point")
+        if importlib.util.find_spec("mujoco") is None:
+            raise UserError("plant = physics: mujoco is not installed (pip install -e '.[physics]')")
 
 
 def run_task(plant, texts):
@@ -185,6 +194,16 @@ def connect(scheduler=None, workers=2):
     return Client(cluster), cluster
 
 
+def warm_up():
+    """Build the lambdified laws once in this process (what every worker's first task would do)."""
+    from derivations import numeric  # noqa: PLC0415
+
+    numeric.control_function("exact", "tanh")
+    numeric.recovery_function("exact", "tanh")
+    numeric.kanayama_function()
+    return True
+
+
 def execute(tasks, store, client, log=None, max_tasks=None):
     """Run every task the store does not hold yet on ``client``; returns (rows by run index, stats).
 
@@ -204,7 +223,8 @@ def execute(tasks, store, client, log=None, max_tasks=None):
     rows : dict
         Run index -> metrics, for every finished run.
     stats : dict
-        ``submitted``, ``reused``, ``missing`` task counts and ``seconds``.
+        ``submitted``, ``reused``, ``missing`` task counts and ``seconds`` (wall time of the
+        tasks, after every worker has built the laws).
     """
     log = log or (lambda line: print(line, file=sys.stderr, flush=True))
     rows, todo = {}, []
@@ -218,6 +238,8 @@ def execute(tasks, store, client, log=None, max_tasks=None):
     if max_tasks is not None:
         todo = todo[:max_tasks]
     runs_total = sum(len(t.indices) for t in tasks)
+    if client is not None and todo:
+        client.run(warm_up)  # every worker builds the laws before the clock starts
     start = time.monotonic()
     log(f"[campaign] {len(tasks)} tasks ({runs_total} runs): {reused} already in {store.folder}, {len(todo)} to run")
     done = reused
