@@ -120,6 +120,8 @@ def main(argv=None):
                 continue
             print(f"  running on {name} ...", file=sys.stderr, flush=True)
             results[name] = fn(Path(tmp) / name.replace(" ", "_"))
+            print(f"  {name}: tasks {results[name][1]:.1f} s, start-up {results[name][2]:.1f} s", file=sys.stderr,
+                  flush=True)
     one = results["1 local worker"][1]
     ref_rows = results["2 local workers"][0]
     print(f"| configuration | tasks wall time (s) | runs/s | speed-up vs 1 worker | start-up (s) | results equal 2 local |")

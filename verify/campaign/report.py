@@ -15,7 +15,14 @@ PERCENTILES = (5, 25, 50, 75, 95, 99)
 
 
 def percentile_table(rows, metrics):
-    """{metric: {"p5": ..., ..., "max": ..., "nonfinite": count}} over the runs' finite values."""
+    """{metric: {"p5": ..., ..., "max": ..., "nonfinite": count}} over the runs' finite values.
+
+    Examples
+    --------
+    >>> t = percentile_table([{"ss_peak": 1.0}, {"ss_peak": 3.0}, {"ss_peak": float("inf")}], ["ss_peak"])
+    >>> t["ss_peak"]["p50"], t["ss_peak"]["max"], t["ss_peak"]["nonfinite"]
+    (2.0, 3.0, 1)
+    """
     out = {}
     for m in metrics:
         values = np.array([r[m] for r in rows], dtype=float)

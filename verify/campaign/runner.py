@@ -32,7 +32,13 @@ NEAR_THRESHOLD = 0.5
 
 
 def run_hash(plant, scenario_text):
-    """SHA-256 of what decides a run's result: the plant, the scenario text, the store version."""
+    """SHA-256 of what decides a run's result: the plant, the scenario text, the store version.
+
+    Examples
+    --------
+    >>> run_hash("kinematic", "name = 'a'") == run_hash("kinematic", "name = 'a'") != run_hash("physics", "name = 'a'")
+    True
+    """
     return hashlib.sha256(f"{STORE_VERSION}\n{plant}\n{scenario_text}".encode()).hexdigest()
 
 

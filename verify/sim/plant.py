@@ -132,6 +132,12 @@ def ramp(w_left, w_right, prev_left, prev_right, wheel_radius, accel, period):
     w_left, w_right : ndarray
     limited : ndarray of bool
         Where the ramp was active.
+
+    Examples
+    --------
+    >>> wl, wr, limited = ramp(np.array([10.0]), np.array([5.0]), np.zeros(1), np.zeros(1), 0.3, 3.0, 0.01)
+    >>> float(0.3 * wl[0]), float(0.3 * wr[0]), bool(limited[0])   # 0.03 m/s per 10 ms step
+    (0.03, 0.015, True)
     """
     change = wheel_radius * np.maximum(np.abs(w_left - prev_left), np.abs(w_right - prev_right))
     allowed = accel * period
