@@ -226,3 +226,21 @@ def test_standing_start_spins_without_ramp_and_not_with_it():
     spin = b.spin.max(axis=1)
     assert spin[0] > 0.5 and spin[1] < 0.1
     assert b.ramped[1].any() and not b.ramped[0].any()
+
+
+def test_soft_start_reference_keeps_a_standing_start_on_the_path_without_wheelspin():
+    """Standing start on the path, 15 deg and mu 0.4: the reference starting from rest at 2.5 m/s^2
+    asks for no speed step, so neither wheelspin nor lag builds up (no command ramp at all)."""
+    from derivations.gains import Gains
+    from verify.sim.metrics import batch_metrics, position_error
+    accel = float(traction_accel_limit(0.4, 15.0))
+    line = {"kind": "waypoints", "points": [[0.0, 0.0], [10.0, 0.0], [20.0, 0.0]], "speed": 1.0, "closed": False}
+    from verify.sim.trajectories import make_trajectory
+    runs = [Scenario("start", 6.0, make_trajectory(dict(line, **extra)), initial_pose=(0.0, 0.0, 0.0),
+                     controller=Controller(gains=Gains(**TUNED))).with_(vehicle={"traction_accel": accel})
+            for extra in ({}, {"start_accel": 2.5})]
+    b = simulate_batch(runs)
+    spin, off = b.spin.max(axis=1), position_error(b).max(axis=1)
+    assert spin[0] > 0.5 and off[0] > 0.1       # reference at full speed: the wheels spin, the robot lags
+    assert spin[1] < 0.1 and off[1] < 0.01      # from rest: the issue's 10 % wheelspin and far under 0.2 m
+    assert np.isfinite(batch_metrics(b)["settle_2mm"][1])

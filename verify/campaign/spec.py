@@ -44,6 +44,7 @@ PARAMETERS = {
     "noise_std": ("m, rad", "pose measurement noise (std of x, y and theta)"),
     "estimate_error": ("", "relative error of the slip estimate: it believes (1 + e) x the true slip"),
     "accel_limit": ("m/s^2", "controller ramp on the wheel commands (controller.accel_limit)"),
+    "start_accel": ("m/s^2", "the reference starts from rest at this acceleration (trajectory.start_accel; 0: at speed)"),
 }
 """Parameters a campaign can vary: name -> (unit, what it sets)."""
 DISTRIBUTIONS = {
@@ -160,7 +161,7 @@ def _axis(name, table, kind):
 
 
 def _check_value(name, value, where):
-    if name in ("friction", "noise_std", "start_offset") and value < 0:
+    if name in ("friction", "noise_std", "start_offset", "start_accel") and value < 0:
         raise UserError(f"{where}: {name} must be >= 0, got {value!r}")
     if name == "accel_limit" and not value > 0:
         raise UserError(f"{where}: accel_limit must be > 0, got {value!r}")
@@ -176,13 +177,14 @@ def _check_value(name, value, where):
 
 def _scaled_trajectory(table, speed, where):
     """The trajectory table with its speed set so the reference moves at ``speed`` at t = 0."""
-    traj = make_trajectory(table, where)
+    soft = {k: v for k, v in table.items() if k == "start_accel"}
+    traj = make_trajectory({k: v for k, v in table.items() if k != "start_accel"}, where)
     if table["kind"] == "waypoints":
-        return {**traj.params(), "speed": float(speed)}
+        return {**traj.params(), "speed": float(speed), **soft}
     v0 = float(traj.reference(np.array([0.0]))[0, 3])
     params = traj.params()
     params["omega"] = params["omega"] * speed / v0
-    return params
+    return {**params, **soft}
 
 
 def apply_parameters(base_table, params, paths, where="run"):
@@ -192,6 +194,8 @@ def apply_parameters(base_table, params, paths, where="run"):
         t["trajectory"] = copy.deepcopy(paths[params["path"]])
     if "speed" in params:
         t["trajectory"] = _scaled_trajectory(t["trajectory"], params["speed"], f"{where}: trajectory")
+    if params.get("start_accel", 0) > 0:
+        t["trajectory"] = {**t["trajectory"], "start_accel": float(params["start_accel"])}
     slip = t.setdefault("slip", {})
     if "sigma_deg" in params:
         slip["sigma"] = {"kind": "constant", "value": float(params["sigma_deg"]), "unit": "deg"}

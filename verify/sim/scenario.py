@@ -19,7 +19,7 @@ from derivations.recovery import BAND_NAMES, DEFAULT_BANDS
 
 from .kanayama import DEFAULT_KANAYAMA, KanayamaGains
 from .plant import DEFAULT_VEHICLE, Vehicle
-from .slip_profiles import ZERO, Profile, parse_profile
+from .slip_profiles import SLIP_CHANNELS, ZERO, Profile, parse_profile
 from .trajectories import Circle, Trajectory, make_trajectory
 
 SCENARIO_DIR = Path(__file__).resolve().parent / "scenarios"
@@ -30,7 +30,6 @@ ESTIMATE_MODES = {
     "biased": "it believes sigma + bias and i + i_bias",
     "none": "it believes there is no slip",
 }
-SLIP_CHANNELS = ("sigma", "i_L", "i_R")
 
 
 RECOVERY_MODES = {

@@ -21,7 +21,6 @@ Each controller period T = 1 / rate (see `verify.sim.plant` for the contract):
 """
 import argparse
 import json
-import math
 import sys
 from dataclasses import dataclass
 
@@ -34,7 +33,7 @@ from derivations.numeric import SINGULAR_EPS, outside_domain
 
 from . import kanayama
 from .plant import integrate_period, ramp, saturate, traction_step, wheel_commands
-from .slip_profiles import ProfileBatch
+from .sampler import StepSampler, node_offsets
 
 SINGULAR_TOL = SINGULAR_EPS
 """omega's denominator below this (signed) counts as a singular command (held at zero)."""
@@ -77,17 +76,6 @@ class BatchResult:
         return len(self.scenarios)
 
 
-def _estimate_coefficients(estimate):
-    """(a_sigma, b_sigma, a_i, b_i): the estimate is a * true + b."""
-    if estimate.mode == "exact":
-        return 1.0, 0.0, 1.0, 0.0
-    if estimate.mode == "scaled":
-        return estimate.scale, 0.0, estimate.scale, 0.0
-    if estimate.mode == "biased":
-        return 1.0, estimate.bias, 1.0, estimate.i_bias
-    return 0.0, 0.0, 0.0, 0.0
-
-
 def _law_groups(scenarios):
     groups = {}
     for j, s in enumerate(scenarios):
@@ -117,25 +105,10 @@ def simulate_batch(scenarios, gains=None, progress=None):
     scenarios = list(scenarios)
     if not scenarios:
         raise UserError("simulate: no scenarios given")
-    timing = {(s.controller.rate_hz, s.duration, s.simulation.substeps) for s in scenarios}
-    if len(timing) != 1:
+    if len({(s.controller.rate_hz, s.duration, s.simulation.substeps) for s in scenarios}) != 1:
         raise UserError("simulate_batch: scenarios differ in rate, duration or substeps; use simulate()")
-    rate, duration, substeps = timing.pop()
-    n = len(scenarios)
-    period = 1.0 / rate
-    n_steps = int(math.floor(duration * rate + 1e-9))
-    t = np.arange(n_steps + 1) * period
-
-    # Reference: one table per distinct trajectory, gathered per step.
-    keys, tables, ref_index = {}, [], np.empty(n, dtype=int)
-    for j, s in enumerate(scenarios):
-        key = json.dumps(s.trajectory.params(), sort_keys=True)
-        if key not in keys:
-            keys[key] = len(tables)
-            tables.append(s.trajectory.reference(t))
-        ref_index[j] = keys[key]
-    tables = np.stack(tables)  # (U, n_t, 5)
-    single_ref = len(tables) == 1
+    sampler = StepSampler(scenarios)
+    n, t, n_steps, period, substeps = sampler.n, sampler.t, sampler.n_steps, sampler.period, sampler.substeps
 
     g = np.array([s.controller.gains.as_tuple() for s in scenarios]) if gains is None else \
         np.broadcast_to(np.asarray(gains, dtype=float), (n, 7))
@@ -153,27 +126,12 @@ def simulate_batch(scenarios, gains=None, progress=None):
     any_traction = bool(np.isfinite(traction).any())
     ground = np.zeros((2, n))  # ground speed under each side: the robot starts at rest
     prev_wl, prev_wr = np.zeros(n), np.zeros(n)
+    offsets = node_offsets(period, substeps)
 
     radius = np.array([s.vehicle.wheel_radius for s in scenarios])
     track = np.array([s.vehicle.track_width for s in scenarios])
     limit = np.array([s.vehicle.wheel_speed_limit for s in scenarios])
-    true = [ProfileBatch([s.slip[c] for s in scenarios], duration) for c in ("sigma", "i_L", "i_R")]
-    coef = np.array([_estimate_coefficients(s.estimate) for s in scenarios]).T
-    all_constant = all(b.constant for b in true)
-    const_slip = tuple(b(0.0) for b in true)
-
-    def true_slip(tt):
-        return const_slip if all_constant else (true[0](tt), true[1](tt), true[2](tt))
-
-    true_slip.constant = all_constant
-
-    noise = None
-    if any(s.simulation.noise_std > 0 for s in scenarios):
-        noise = np.zeros((n_steps + 1, 3, n))
-        for j, s in enumerate(scenarios):
-            if s.simulation.noise_std > 0:
-                rng = np.random.default_rng(s.simulation.seed)
-                noise[:, :, j] = s.simulation.noise_std * rng.standard_normal((n_steps + 1, 3))
+    noise = sampler.noise
 
     rec = {name: np.empty((n_steps + 1, n)) for name in SIGNALS}
     singular = np.zeros((n_steps + 1, n), dtype=bool)
@@ -189,12 +147,9 @@ def simulate_batch(scenarios, gains=None, progress=None):
     for k in range(n_steps + 1):
         tk = t[k]
         meas = pose if noise is None else tuple(pose[i] + noise[k, i] for i in range(3))
-        ref = np.broadcast_to(tables[0, k][:, None], (5, n)) if single_ref else tables[ref_index, k].T
-        s_true, il_true, ir_true = true_slip(tk)
-        s_est = coef[0] * s_true + coef[1]
-        il_est = coef[2] * il_true + coef[3]
-        ir_est = coef[2] * ir_true + coef[3]
-        s_est = np.broadcast_to(s_est, (n,))
+        ref = sampler.reference(k)
+        s_true = sampler.true_slip(tk)[0]
+        s_est, il_est, ir_est = sampler.estimate(k)
         with np.errstate(all="ignore"):
             for key, ix in groups:
                 args = (*(m[ix] for m in meas), *(r[ix] for r in ref))
@@ -217,9 +172,9 @@ def simulate_batch(scenarios, gains=None, progress=None):
             wl, wr, ramped[k] = ramp(wl, wr, prev_wl, prev_wr, radius, accel, period)
             prev_wl, prev_wr = wl, wr
         spin = np.zeros(n)
-        slip_now = true_slip
+        node_slip = sampler.node_slip(tk)
         if any_traction:
-            slip_now, spin, ground_next = _traction_period(ground, wl, wr, tk, period, true_slip, radius, traction)
+            node_slip, spin, ground_next = _traction_period(ground, wl, wr, offsets, node_slip, radius, traction)
         for name, value in (("x", pose[0]), ("y", pose[1]), ("theta", pose[2]), ("xd", ref[0]), ("yd", ref[1]),
                             ("thetad", ref[2]), ("vd", ref[3]), ("wd", ref[4]), ("v", v), ("w", w),
                             ("wl", wl), ("wr", wr), ("sigma", s_true), ("sigma_est", s_est),
@@ -227,7 +182,7 @@ def simulate_batch(scenarios, gains=None, progress=None):
             rec[name][k] = value
         singular[k], saturated[k], recovering[k] = bad, sat, lam < 1
         if k < n_steps:
-            pose = integrate_period(pose, wl, wr, tk, period, substeps, slip_now, radius, track)
+            pose = integrate_period(pose, wl, wr, period, substeps, node_slip, radius, track)
             if any_traction:
                 ground = ground_next
         if progress is not None and k >= next_report * n_steps:
@@ -237,17 +192,18 @@ def simulate_batch(scenarios, gains=None, progress=None):
                        recovering.T, ramped.T)
 
 
-def _traction_period(ground, wl, wr, t0, period, true_slip, radius, traction):
+def _traction_period(ground, wl, wr, offsets, node_slip, radius, traction):
     """Slip over one period under the traction limit, as an effective longitudinal slip.
 
     The ground speed under each side moves toward the wheel surface speed R omega (1 - i)
     at most ``traction`` m/s^2 (`plant.traction_step`); the plant of Eq. 8 then sees
-    i_eff = 1 - ground / (R omega) at every RK4 stage time, so the integrator is unchanged.
+    i_eff = 1 - ground / (R omega) at every RK4 node (``offsets`` from the period start), so
+    the integrator is unchanged.
 
     Returns
     -------
     slip : callable
-        ``slip(t) -> (sigma, i_L_eff, i_R_eff)`` for `integrate_period`.
+        ``slip(j) -> (sigma, i_L_eff, i_R_eff)`` at node j, for `integrate_period`.
     spin : ndarray
         Largest wheelspin ratio |1 - ground / (R omega (1 - i))| of both sides at the period's
         end, capped at 1 (the ground moving against the wheel).
@@ -256,16 +212,16 @@ def _traction_period(ground, wl, wr, t0, period, true_slip, radius, traction):
     """
     surface = (radius * wl, radius * wr)
 
-    def ground_at(tt):
-        s = true_slip(tt)
+    def ground_at(j):
+        s = node_slip(j)
         out = []
         for side in (0, 1):
             target = surface[side] * (1 - np.asarray(s[1 + side], dtype=float))
-            out.append(traction_step(ground[side], target, traction, tt - t0))
+            out.append(traction_step(ground[side], target, traction, offsets[j]))
         return s, out
 
-    def slip(tt):
-        s, g = ground_at(tt)
+    def slip(j):
+        s, g = ground_at(j)
         eff = []
         for side in (0, 1):
             with np.errstate(divide="ignore", invalid="ignore"):
@@ -273,7 +229,7 @@ def _traction_period(ground, wl, wr, t0, period, true_slip, radius, traction):
             eff.append(np.where(np.abs(surface[side]) > 0, i_eff, s[1 + side]))
         return s[0], eff[0], eff[1]
 
-    s_end, g_end = ground_at(t0 + period)
+    s_end, g_end = ground_at(len(offsets) - 1)
     spin = np.zeros_like(np.asarray(wl, dtype=float))
     for side in (0, 1):
         # at the period's end: the wheel speed is held over the period (ZOH) and the ground
@@ -283,6 +239,7 @@ def _traction_period(ground, wl, wr, t0, period, true_slip, radius, traction):
             ratio = np.where(np.abs(target) > SPIN_MIN_SPEED, np.abs(1 - g_end[side] / target), 0.0)
         spin = np.maximum(spin, np.minimum(ratio, 1.0))
     return slip, spin, np.stack(g_end)
+
 
 
 def simulate(scenarios, gains=None, progress=None):
