@@ -21,7 +21,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from derivations.cli import UserError, run
+from derivations.cli import UserError, parse_args, run
 from derivations.validate import option
 from verify.campaign.runner import ResultStore, connect, execute, make_tasks
 from verify.campaign.spec import SPEC_DIR, load_spec
@@ -105,7 +105,7 @@ def main(argv=None):
     parser.add_argument("--runs", type=option(integer=True, low=1), default=1000,
                         help="Monte-Carlo runs of the robustness spec (default 1000)")
     parser.add_argument("--no-separate", action="store_true", help="skip the separately started scheduler")
-    args = parser.parse_args(argv)
+    args = parse_args(parser, argv)
     spec = load_spec(SPEC_DIR / "robustness.toml")
     spec = dataclasses.replace(spec, runs=spec.runs[:args.runs])
     tasks = make_tasks(spec)

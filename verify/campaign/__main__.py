@@ -10,7 +10,7 @@ import os
 import sys
 from pathlib import Path
 
-from derivations.cli import UserError, run
+from derivations.cli import UserError, parse_args, run
 
 from .report import write_outputs
 from .runner import ResultStore, check_plant, connect, execute, make_tasks
@@ -65,7 +65,7 @@ def main(argv=None):
     parser.add_argument("--out", type=Path, help="output folder (default build/campaign/<name>)")
     parser.add_argument("--max-tasks", type=int, help="run at most this many new tasks now (resume later)")
     parser.add_argument("--local", action="store_true", help="no Dask: run the tasks in this process")
-    args = parser.parse_args(argv)
+    args = parse_args(parser, argv)
     if args.workers is not None and args.workers < 1:
         raise UserError(f"--workers: must be >= 1, got {args.workers}")
     if args.max_tasks is not None and args.max_tasks < 0:
