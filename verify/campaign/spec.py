@@ -34,8 +34,8 @@ PLANTS = ("kinematic", "physics")
 PARAMETERS = {
     "sigma_deg": ("deg", "lateral slip angle atan(sigma), constant"),
     "i_slip": ("", "longitudinal slip ratio of both sides, constant"),
-    "slope_deg": ("deg", "side slope: with friction sets the traction limit (vehicle.traction_accel)"),
-    "friction": ("", "friction coefficient mu: with slope_deg sets the traction limit"),
+    "slope_deg": ("deg", "side slope: with friction sets the traction limit (vehicle.traction_accel) and ground.slope_deg"),
+    "friction": ("", "friction coefficient mu: with slope_deg sets the traction limit, and ground.friction"),
     "speed": ("m/s", "reference speed at t = 0 (circle/figure-eight: omega scaled; waypoints: speed)"),
     "path": ("", "name of a trajectory table in [paths]"),
     "start_offset": ("m", "distance of the start from the reference's start"),
@@ -208,6 +208,9 @@ def apply_parameters(base_table, params, paths, where="run"):
             raise UserError(f"{where}: friction {params.get('friction', DEFAULT_FRICTION):g} cannot hold the robot "
                             f"on a {params.get('slope_deg', 0.0):g} deg slope (mu < tan(slope))")
         vehicle["traction_accel"] = accel
+        ground = t.setdefault("ground", {})  # what the physics plant tilts and rubs against
+        ground["slope_deg"] = float(params.get("slope_deg", ground.get("slope_deg", 0.0)))
+        ground["friction"] = float(params.get("friction", ground.get("friction", DEFAULT_FRICTION)))
     controller = t.setdefault("controller", {})
     if "accel_limit" in params:
         controller["accel_limit"] = float(params["accel_limit"])
