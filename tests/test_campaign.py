@@ -146,3 +146,30 @@ def test_shipped_specs_load():
     for path in sorted(SPEC_DIR.glob("*.toml")):
         spec = load_spec(path)
         assert spec.runs, path
+
+
+def test_physics_plant_campaign_dispatches_to_verify_physics(tmp_path):
+    """plant = "physics": each run goes through verify.physics.run (MuJoCo + the generated C)."""
+    pytest.importorskip("mujoco")
+    text = """
+    name = "physics_smoke"
+    kind = "grid"
+    plant = "physics"
+    chunk = 2
+
+    [base]
+    duration = 1.0
+    trajectory = { kind = "circle", radius = 5.0, omega = 0.2 }
+    initial_pose = { x = 0.0, y = 5.0, theta_deg = 0.0 }
+
+    [parameters]
+    slope_deg = { values = [0.0, 10.0] }
+    """
+    spec, summary, stats = run_campaign(_spec(tmp_path, text), out=tmp_path / "o", local=True, log=lambda _: None)
+    assert stats["submitted"] == 1 and summary["runs"] == 2
+    assert all(r.scenario.ground.slope_deg == r.params["slope_deg"] for r in spec.runs)
+    rows = (tmp_path / "o" / "runs.csv").read_text().splitlines()
+    assert len(rows) == 3
+    # the two slopes give different physics runs (the kinematic plant would ignore the ground)
+    table = summary["table"]["max_off_path"]
+    assert table["max"] > table["p5"]

@@ -400,7 +400,7 @@ def _parse_rule_report(data, param_names):
         raise UserError("report.metrics: expected a non-empty list of metric names")
     metrics = tuple(_metric_name(m, f"report.metrics[{j}]") for j, m in enumerate(metrics))
     numeric_params = [p for p in param_names if p != "path"]
-    plot = rep.get("plot", numeric_params[:2])
+    plot = rep.get("plot", numeric_params[:2] if len(numeric_params) >= 2 else [])
     if not isinstance(plot, list) or len(plot) not in (0, 2):
         raise UserError("report.plot: expected two parameter names (x and y of the failure-region plot)")
     for j, p in enumerate(plot):
