@@ -119,10 +119,16 @@ def test_gains_validator_rejects_what_codegen_could_not_use():
 
 
 def test_committed_gains_file_validates():
+    """By what the committed gains must satisfy (a full run of the shipped law that improved
+    every scenario it was tuned on), not by which scenario names it was tuned on: a re-tune on
+    other scenarios keeps this green when it is a real improvement."""
     data, gains = load_gains(ROOT / "tuning" / "gains.json")
-    assert data["law"] == "exact" and data["settings"]["quick"] is False
-    assert set(data["scenario_set"]) == {load.stem for load in TUNE.glob("*.toml")}
+    assert data["law"] == "exact" and data["reaching"] == "tanh" and data["settings"]["quick"] is False
     assert math.isfinite(gains.k1)
+    for name in data["scenario_set"]:
+        entry = data["scenarios"][name]
+        assert entry["after"]["cost"] <= entry["before"]["cost"], name
+        assert entry["after"]["singular_steps"] == 0, name
 
 
 def _cli(*args):
@@ -132,11 +138,11 @@ def _cli(*args):
 
 @pytest.mark.parametrize("args, message", [
     (["--scenarios", "no/such/file.toml"], "no such scenario file"),
-    (["--alpha-max", "0.9"], "infeasible bounds --alpha-max"),
+    (["--alpha-max", "0.9"], "argument --alpha-max: must be > 1"),
     (["--gain-min", "5", "--gain-max", "1"], "infeasible bounds --gain-min"),
     (["--variant", "nonsense"], "unknown law variant"),
     (["--weights", "no/such/weights.toml"], "cannot read"),
-    (["--w-effort", "-1"], "--w-*.effort: must be >= 0"),
+    (["--w-effort", "-1"], "argument --w-effort: must be >= 0"),
     (["--figures", "{tmp}/gains.json/figures"], "cannot write there"),  # parent is a file
 ])
 def test_bad_input_is_one_line_and_leaves_gains_untouched(tmp_path, args, message):
