@@ -36,9 +36,18 @@
     .beta = ASMC_LITERAL(0.0010014822), \
     .c = ASMC_LITERAL(2.9361891)}
 
-/* Recovery defaults (derivations.recovery.DEFAULT_BANDS, verify.sim.kanayama.DEFAULT_KANAYAMA):
- * mode, kx, ky, ktheta, band_low, band_high, radius_low, radius_high, heading_low, heading_high.
- * static const asmc_recovery r = ASMC_DEFAULT_RECOVERY; */
-#define ASMC_DEFAULT_RECOVERY {ASMC_RECOVERY_BLEND, ASMC_LITERAL(10.0), ASMC_LITERAL(64.0), ASMC_LITERAL(16.0), ASMC_LITERAL(0.1), ASMC_LITERAL(0.9), ASMC_LITERAL(0.25), ASMC_LITERAL(0.5), ASMC_LITERAL(1.0471975511965976), ASMC_LITERAL(1.5707963267948966)}
+/* Recovery defaults (derivations.recovery.DEFAULT_BANDS, verify.sim.kanayama.DEFAULT_KANAYAMA);
+ * headings in rad.  static const asmc_recovery r = ASMC_DEFAULT_RECOVERY; */
+#define ASMC_DEFAULT_RECOVERY { \
+    .mode = ASMC_RECOVERY_BLEND, \
+    .kx = ASMC_LITERAL(10.0), \
+    .ky = ASMC_LITERAL(64.0), \
+    .ktheta = ASMC_LITERAL(16.0), \
+    .band_low = ASMC_LITERAL(0.1), \
+    .band_high = ASMC_LITERAL(0.9), \
+    .radius_low = ASMC_LITERAL(0.25), \
+    .radius_high = ASMC_LITERAL(0.5), \
+    .heading_low = ASMC_LITERAL(1.0471975511965976), \
+    .heading_high = ASMC_LITERAL(1.5707963267948966)}
 
 #endif /* ANTISLIP_SMC_GAINS_H */
