@@ -155,7 +155,8 @@ def test_valid_gains_file_becomes_asmc_tuned_gains(tmp_path):
     path = tmp_path / "gains.json"
     path.write_text(gains_file.dumps(data))
     header = generate.sources(gains_path=path)["antislip_smc_gains.h"]
-    values = re.findall(r"\.(\w+) = ASMC_LITERAL\(([^)]+)\)", header.split("#define ASMC_TUNED_GAINS {")[1])
+    initializer = header.split("#define ASMC_TUNED_GAINS {")[1].split("}")[0]  # not ASMC_DEFAULT_RECOVERY after it
+    values = re.findall(r"\.(\w+) = ASMC_LITERAL\(([^)]+)\)", initializer)
     assert {n: float(v) for n, v in values} == gains and path.name in header
     data["gains"]["alpha"] = 0.5  # violates the paper's alpha > 1: the tuner's validator refuses it
     path.write_text(gains_file.dumps(data))
