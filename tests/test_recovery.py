@@ -242,5 +242,5 @@ def test_soft_start_reference_keeps_a_standing_start_on_the_path_without_wheelsp
     b = simulate_batch(runs)
     spin, off = b.spin.max(axis=1), position_error(b).max(axis=1)
     assert spin[0] > 0.5 and off[0] > 0.1       # reference at full speed: the wheels spin, the robot lags
-    assert spin[1] < 0.1 and off[1] < 0.01      # from rest: the 10 % wheelspin and far under 0.2 m
+    assert spin[1] < 0.1 and off[1] < 0.01      # from rest: under 10 % wheelspin and far under 0.2 m off the path
     assert np.isfinite(batch_metrics(b)["settle_2mm"][1])
