@@ -8,6 +8,8 @@
  *     |s|^beta.
  * Surfaces: s1 = X_e, s2 = Y_e*c + theta_e + atan(sigma); omega divides by X_e*c + 1.
  * Law expressions sha256: 66aaeb482319bf28a33b6a989d2199e8336df3a615d56b95dbfb4976297a9a38
+ * Recovery expressions sha256:
+ *     0c687b445b6d464f60d4afc4cbbc91e0d24befc3315a3888df5f43fa5ed8a54f
  * Gains sha256: f9832c496bb88c401f59fc260adfda7fe4cea2c13d281ea8035c654ea9d59393 from
  *     tuning/gains.json
  */
@@ -33,5 +35,19 @@
     .alpha = ASMC_LITERAL(3.998913), \
     .beta = ASMC_LITERAL(0.11645039), \
     .c = ASMC_LITERAL(5.0489781)}
+
+/* Recovery defaults (derivations.recovery.DEFAULT_BANDS, verify.sim.kanayama.DEFAULT_KANAYAMA);
+ * headings in rad.  static const asmc_recovery r = ASMC_DEFAULT_RECOVERY; */
+#define ASMC_DEFAULT_RECOVERY { \
+    .mode = ASMC_RECOVERY_BLEND, \
+    .kx = ASMC_LITERAL(10.0), \
+    .ky = ASMC_LITERAL(64.0), \
+    .ktheta = ASMC_LITERAL(16.0), \
+    .band_low = ASMC_LITERAL(0.1), \
+    .band_high = ASMC_LITERAL(0.9), \
+    .radius_low = ASMC_LITERAL(0.25), \
+    .radius_high = ASMC_LITERAL(0.5), \
+    .heading_low = ASMC_LITERAL(1.0471975511965976), \
+    .heading_high = ASMC_LITERAL(1.5707963267948966)}
 
 #endif /* ANTISLIP_SMC_GAINS_H */

@@ -8,7 +8,7 @@ from derivations.cli import UserError, parse_args, run
 # Each module has main(argv) and prints its own table; order: cheapest first.
 BENCHMARKS = {"c_speed": "verify.bench.c_speed", "m4": "verify.bench.m4",
               "simulation": "verify.bench.simulation", "tuning": "verify.bench.tuning",
-              "requirement_tuning": "verify.bench.requirement_tuning"}
+              "requirement_tuning": "verify.bench.requirement_tuning", "campaign": "verify.bench.campaign"}
 
 
 def main(argv=None):

@@ -124,10 +124,57 @@ def _check_keys(table, allowed, where):
         raise UserError(f"{where}.{extra[0]}: unknown key (allowed: {', '.join(sorted(allowed))})")
 
 
+class SoftStart(Trajectory):
+    """A trajectory that starts from rest: the reference accelerates at ``start_accel`` (m/s^2).
+
+    Time is warped, tau(t) = t^2 / (2 T) for t < T and t - T / 2 after, T = v_0 / start_accel
+    with v_0 the wrapped trajectory's speed at t = 0: the reference pose runs along the same
+    path, v_d and omega_d are scaled by tau'(t) = min(1, t / T). A robot standing at the start
+    of such a reference is asked for no step in speed (traction-aware start-up): the command
+    follows the reference's acceleration instead of the law's reaction to a lag.
+
+    Examples
+    --------
+    >>> ref = SoftStart(Circle(3.0, 0.4), 1.0).reference(np.array([0.0, 0.6, 1.2, 2.0]))
+    >>> np.round(ref[:, 3], 3).tolist()   # v_d: 0, then 1 m/s^2 up to the circle's 1.2 m/s
+    [0.0, 0.6, 1.2, 1.2]
+    """
+
+    def __init__(self, inner, start_accel):
+        self.inner, self.start_accel = inner, float(start_accel)
+        self.kind = inner.kind
+        self.ramp_time = float(inner.reference(np.array([0.0]))[0, 3]) / self.start_accel
+        self.closed = getattr(inner, "closed", True)
+        if hasattr(inner, "period"):
+            self.period = inner.period + self.ramp_time / 2
+
+    def warp(self, t):
+        """(tau, tau') at times ``t``."""
+        t = np.asarray(t, dtype=float)
+        T = self.ramp_time
+        if T <= 0:
+            return t, np.ones_like(t)
+        return np.where(t < T, t * t / (2 * T), t - T / 2), np.clip(t / T, 0.0, 1.0)
+
+    def reference(self, t):
+        tau, rate = self.warp(t)
+        ref = self.inner.reference(tau)
+        return np.concatenate([ref[..., :3], ref[..., 3:] * rate[..., None]], axis=-1)
+
+    def params(self):
+        return {**self.inner.params(), "start_accel": self.start_accel}
+
+
 def make_trajectory(table, where="trajectory"):
-    """Build a `Trajectory` from a scenario table; `UserError` names the bad field."""
+    """Build a `Trajectory` from a scenario table; `UserError` names the bad field.
+
+    Any kind takes ``start_accel`` (m/s^2): the reference then starts from rest (`SoftStart`).
+    """
     if not isinstance(table, dict):
         raise UserError(f"{where}: expected a table")
+    if "start_accel" in table:
+        inner = make_trajectory({k: v for k, v in table.items() if k != "start_accel"}, where)
+        return SoftStart(inner, _number(table, "start_accel", 1.0, where, positive=True))
     kind = table.get("kind")
     if kind is None:
         raise UserError(f"{where}.kind: missing (one of {', '.join(TRAJECTORY_KINDS)})")
