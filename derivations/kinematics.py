@@ -8,14 +8,16 @@ import sympy as sp
 from .symbols import R_c, b_w, i_L, i_R, omega_L, omega_R, omega_p, sigma, theta_p, v_p
 
 
-def wheel_to_body(w_L=omega_L, w_R=omega_R, slip_L=i_L, slip_R=i_R):
+def wheel_to_body(w_L=omega_L, w_R=omega_R, slip_L=i_L, slip_R=i_R, track_factor=1):
     """Body speed (v_p, omega_p) from wheel angular speeds with longitudinal slip (Eqs. 6, 8).
 
-    With ``slip_L = slip_R = 0`` this is the non-slip map of Eqs. 1-2.
+    With ``slip_L = slip_R = 0`` this is the non-slip map of Eqs. 1-2. ``track_factor`` is the
+    ICR expansion factor chi of a skid-steer vehicle: omega uses the effective track chi b_w
+    (`derivations.slip_model`); the default 1 is the paper's Eq. 8.
     """
     V_L = R_c * w_L - slip_L * R_c * w_L  # Eq. 6
     V_R = R_c * w_R - slip_R * R_c * w_R
-    return (V_R + V_L) / 2, (V_R - V_L) / b_w  # Eq. 2 applied to the slipping axle speeds
+    return (V_R + V_L) / 2, (V_R - V_L) / (track_factor * b_w)  # Eq. 2 applied to the slipping axle speeds
 
 
 def body_to_wheel(v=v_p, omega=omega_p, slip_L=i_L, slip_R=i_R):
