@@ -37,7 +37,7 @@ def test_shipped_scenarios_load_and_span_the_field_range():
     scenarios = [load_scenario(p) for p in paths]
     assert all(s.name == p.stem for s, p in zip(scenarios, paths))
     kinds = {s.trajectory.kind for s in scenarios}
-    assert kinds == {"circle", "figure_eight", "waypoints"}
+    assert kinds == {"circle", "figure_eight", "waypoints", "line"}
     profile_kinds = {s.slip[c].kind for s in scenarios for c in ("sigma", "i_L", "i_R")}
     assert profile_kinds == {"constant", "step", "sinusoid", "random_walk"}
     assert {s.estimate.mode for s in scenarios} >= {"exact", "scaled", "biased", "none"}
@@ -80,6 +80,17 @@ BAD = [
     ("typo_key", GOOD.replace("theta_deg", "theta_dg"), "initial_pose.theta_dg"),
     ("waypoints_repeat", GOOD.replace('kind = "circle"', 'kind = "waypoints"\npoints = [[0, 0], [1, 0], [1, 1], [0, 0]]'),
      "trajectory.points"),
+    ("negative_inner_slip_too_low", GOOD + 'i_R = { kind = "constant", value = -0.6 }\n', "slip.i_R"),
+    ("slip_walk_unbounded", GOOD + 'i_L = { kind = "random_walk", start = 0.1, std = 0.01, seed = 1 }\n', "slip.i_L"),
+    ("heading_typo", GOOD + 'heading = { sigma_cs = 0.1 }\n', "slip.heading.sigma_cs"),
+    ("heading_too_large", GOOD + 'heading = { sigma_sin = 0.9 }\n', "slip.heading.sigma_sin"),
+    ("creep_v0_zero", GOOD + 'heading = { creep_sin = 0.1, creep_v0 = 0.0 }\n', "slip.heading.creep_v0"),
+    ("slope_without_direction", GOOD + 'slope = { creep_speed = 0.1 }\n', "slip.slope.downhill_deg"),
+    ("slope_and_heading", GOOD + 'slope = { downhill_deg = 0.0 }\nheading = { sigma_sin = 0.1 }\n', "slip.slope"),
+    ("icr_expansion_zero", GOOD + '[vehicle]\nicr_expansion = 0.0\n', "vehicle.icr_expansion"),
+    ("icr_belief_text", GOOD + '[estimate]\nicr_expansion = "2"\n', "estimate.icr_expansion"),
+    ("line_start", GOOD.replace('kind = "circle"', 'kind = "line"\nstart = [0.0]'), "trajectory.start"),
+    ("circle_center", GOOD.replace('kind = "circle"', 'kind = "circle"\ncenter = [0.0, "a"]'), "trajectory.center"),
     ("open_path_too_short", GOOD.replace('kind = "circle"', 'kind = "waypoints"\npoints = [[0, 0], [1, 0], [1, 1]]\n'
                                                                   'closed = false'), "duration"),
 ]

@@ -10,13 +10,20 @@ only adds the timing contract that the C closed-loop example reproduces exactly:
 * over each controller period the wheel speeds are held (ZOH) and the pose is integrated by
   classical RK4 with ``substeps`` equal substeps; the right-hand side is Eq. 8 with the *true*
   i_L, i_R, then Eq. 11 with the *true* sigma, slip evaluated at the RK4 stage times.
+
+The slip model of `derivations.slip_model` generalises both steps: omega uses the effective
+track chi b_w (``icr_expansion``: the vehicle's true chi in the plant, the controller's belief in
+`wheel_commands`), i may be negative, and sigma may add heading and speed terms (``true_slip.heading``,
+evaluated at each RK4 stage's heading and body speed). With chi = 1 and no heading terms every
+function here computes exactly what it did before.
 """
 from dataclasses import dataclass
 
 import numpy as np
 import sympy as sp
 
-from derivations.kinematics import body_to_wheel, global_velocity_slip, wheel_to_body
+from derivations.kinematics import global_velocity_slip
+from derivations.slip_model import body_to_wheel_eff, chi, wheel_to_body_eff
 from derivations.symbols import R_c, b_w, i_L, i_R, omega_L, omega_R, omega_p, sigma, theta_p, v_p
 
 
@@ -32,24 +39,28 @@ class Vehicle:
         b_w in m (1.0).
     wheel_speed_limit : float
         Largest wheel surface speed R_c |omega_wheel| in m/s, per side (2.5; ``inf``: none).
+    icr_expansion : float
+        True ICR expansion factor chi: the plant turns with the effective track chi b_w
+        (1.0: a rolling differential drive; skid-steer about 2).
     """
 
     wheel_radius: float = 0.3
     track_width: float = 1.0
     wheel_speed_limit: float = 2.5
+    icr_expansion: float = 1.0
 
 
 DEFAULT_VEHICLE = Vehicle()
 
-_wheel_to_body = sp.lambdify((omega_L, omega_R, i_L, i_R, R_c, b_w), wheel_to_body(), "numpy")
-_body_to_wheel = sp.lambdify((v_p, omega_p, i_L, i_R, R_c, b_w), body_to_wheel(), "numpy")
+_wheel_to_body = sp.lambdify((omega_L, omega_R, i_L, i_R, R_c, b_w, chi), wheel_to_body_eff(), "numpy")
+_body_to_wheel = sp.lambdify((v_p, omega_p, i_L, i_R, R_c, b_w, chi), body_to_wheel_eff(), "numpy")
 _global_velocity = sp.lambdify((theta_p, v_p, omega_p, sigma), tuple(global_velocity_slip()), "numpy")
 
 
-def wheel_commands(v, omega, i_L_est, i_R_est, wheel_radius, track_width):
-    """Wheel angular speeds (omega_L, omega_R) giving (v, omega) under the estimated slip."""
+def wheel_commands(v, omega, i_L_est, i_R_est, wheel_radius, track_width, icr_expansion=1.0):
+    """Wheel angular speeds (omega_L, omega_R) giving (v, omega) under the estimated slip and chi."""
     with np.errstate(divide="ignore", invalid="ignore"):
-        wl, wr = _body_to_wheel(v, omega, i_L_est, i_R_est, wheel_radius, track_width)
+        wl, wr = _body_to_wheel(v, omega, i_L_est, i_R_est, wheel_radius, track_width, icr_expansion)
     return np.asarray(wl, dtype=float), np.asarray(wr, dtype=float)
 
 
@@ -69,19 +80,25 @@ def saturate(w_left, w_right, wheel_radius, limit):
     return w_left * factor, w_right * factor, saturated
 
 
-def body_speed(w_left, w_right, slip_left, slip_right, wheel_radius, track_width):
-    """(v_p, omega_p) actually produced by the wheels under the true longitudinal slip (Eq. 8)."""
-    return _wheel_to_body(w_left, w_right, slip_left, slip_right, wheel_radius, track_width)
+def body_speed(w_left, w_right, slip_left, slip_right, wheel_radius, track_width, icr_expansion=1.0):
+    """(v_p, omega_p) actually produced by the wheels under the true longitudinal slip (Eq. 8, b_eff)."""
+    return _wheel_to_body(w_left, w_right, slip_left, slip_right, wheel_radius, track_width, icr_expansion)
 
 
-def pose_rate(theta, w_left, w_right, slip, wheel_radius, track_width):
-    """(X', Y', theta') of the robot: Eq. 8 then Eq. 11. ``slip`` = (sigma, i_L, i_R), true values."""
+def pose_rate(theta, w_left, w_right, slip, wheel_radius, track_width, icr_expansion=1.0, heading=None):
+    """(X', Y', theta') of the robot: Eq. 8 then Eq. 11. ``slip`` = (sigma, i_L, i_R), true values.
+
+    ``heading(theta, v)``, if given, is the heading/speed share of sigma added to ``slip[0]``.
+    """
     s, il, ir = slip
-    v, w = _wheel_to_body(w_left, w_right, il, ir, wheel_radius, track_width)
+    v, w = _wheel_to_body(w_left, w_right, il, ir, wheel_radius, track_width, icr_expansion)
+    if heading is not None:
+        s = s + heading(theta, v)
     return _global_velocity(theta, v, w, s)
 
 
-def integrate_period(pose, w_left, w_right, t0, period, substeps, true_slip, wheel_radius, track_width):
+def integrate_period(pose, w_left, w_right, t0, period, substeps, true_slip, wheel_radius, track_width,
+                     icr_expansion=1.0):
     """Advance ``pose`` = (X, Y, theta) arrays over one controller period with ZOH wheel speeds.
 
     Parameters
@@ -96,8 +113,12 @@ def integrate_period(pose, w_left, w_right, t0, period, substeps, true_slip, whe
         Equal RK4 substeps per period.
     true_slip : callable
         ``true_slip(t) -> (sigma, i_L, i_R)`` arrays (or scalars) at time t; if it has a true
-        attribute ``constant``, it is evaluated once per period.
+        attribute ``constant``, it is evaluated once per period. An attribute ``heading``
+        (callable ``(theta, v) -> sigma share``, or None) adds the heading and speed terms of
+        sigma, evaluated at each RK4 stage.
     wheel_radius, track_width : float or ndarray
+    icr_expansion : float or ndarray
+        True chi (effective track chi b_w).
 
     Returns
     -------
@@ -107,20 +128,21 @@ def integrate_period(pose, w_left, w_right, t0, period, substeps, true_slip, whe
     x, y, th = pose
     h = period / substeps
     constant = getattr(true_slip, "constant", False)
+    heading = getattr(true_slip, "heading", None)
     if constant:  # Eq. 8 does not depend on the pose: one evaluation serves every stage
         s = true_slip(t0)
-        body = (s[0], *body_speed(w_left, w_right, s[1], s[2], wheel_radius, track_width))
+        body = (s[0], *body_speed(w_left, w_right, s[1], s[2], wheel_radius, track_width, icr_expansion))
     for j in range(substeps):
         t = t0 + j * h
         if constant:
             b0 = b_half = b1 = body
         else:
-            b0, b_half, b1 = (_stage_speed(true_slip(tt), w_left, w_right, wheel_radius, track_width)
-                              for tt in (t, t + h / 2, t + h))
-        k1 = _global_velocity(th, b0[1], b0[2], b0[0])
-        k2 = _global_velocity(th + h / 2 * k1[2], b_half[1], b_half[2], b_half[0])
-        k3 = _global_velocity(th + h / 2 * k2[2], b_half[1], b_half[2], b_half[0])
-        k4 = _global_velocity(th + h * k3[2], b1[1], b1[2], b1[0])
+            b0, b_half, b1 = (_stage_speed(true_slip(tt), w_left, w_right, wheel_radius, track_width,
+                                           icr_expansion) for tt in (t, t + h / 2, t + h))
+        k1 = _stage_rate(th, b0, heading)
+        k2 = _stage_rate(th + h / 2 * k1[2], b_half, heading)
+        k3 = _stage_rate(th + h / 2 * k2[2], b_half, heading)
+        k4 = _stage_rate(th + h * k3[2], b1, heading)
         # The rates depend on theta only, so X and Y never enter the stages.
         x = x + h / 6 * (k1[0] + 2 * k2[0] + 2 * k3[0] + k4[0])
         y = y + h / 6 * (k1[1] + 2 * k2[1] + 2 * k3[1] + k4[1])
@@ -128,6 +150,12 @@ def integrate_period(pose, w_left, w_right, t0, period, substeps, true_slip, whe
     return x, y, th
 
 
-def _stage_speed(slip, w_left, w_right, wheel_radius, track_width):
+def _stage_speed(slip, w_left, w_right, wheel_radius, track_width, icr_expansion=1.0):
     """(sigma, v_p, omega_p) at one RK4 stage time."""
-    return (slip[0], *body_speed(w_left, w_right, slip[1], slip[2], wheel_radius, track_width))
+    return (slip[0], *body_speed(w_left, w_right, slip[1], slip[2], wheel_radius, track_width, icr_expansion))
+
+
+def _stage_rate(theta, body, heading):
+    """Eq. 11 at a stage: body = (sigma_0, v, omega); heading terms of sigma at the stage heading."""
+    s = body[0] if heading is None else body[0] + heading(theta, body[1])
+    return _global_velocity(theta, body[1], body[2], s)

@@ -17,7 +17,10 @@ from derivations.reaching_law import REACHING_LAWS
 
 from .kanayama import DEFAULT_KANAYAMA, KanayamaGains
 from .plant import DEFAULT_VEHICLE, Vehicle
-from .slip_profiles import ZERO, Profile, parse_profile
+from derivations.slip_model import CHI_MAX, CHI_MIN
+
+from .slip_profiles import NO_HEADING, ZERO, HeadingSlip, Profile, check_longitudinal, parse_heading, parse_profile, \
+    parse_slope
 from .trajectories import Circle, Trajectory, make_trajectory
 
 SCENARIO_DIR = Path(__file__).resolve().parent / "scenarios"
@@ -46,6 +49,7 @@ class Estimate:
     scale: float = 1.0
     bias: float = 0.0
     i_bias: float = 0.0
+    icr_expansion: float = 1.0  # the chi the controller's wheel-speed inverse believes
 
 
 @dataclass(frozen=True)
@@ -69,6 +73,7 @@ class Scenario:
     vehicle: Vehicle = DEFAULT_VEHICLE
     simulation: Simulation = Simulation()
     description: str = ""
+    slip_heading: HeadingSlip = NO_HEADING  # heading/speed terms of the true sigma (slip.heading)
 
     def __post_init__(self):
         # A partial slip table means the other channels do not slip.
@@ -97,6 +102,13 @@ class Scenario:
                "vehicle": {"wheel_radius": v.wheel_radius, "track_width": v.track_width,
                            "wheel_speed_limit": v.wheel_speed_limit},
                "simulation": {"substeps": s.substeps, "noise_std": s.noise_std, "seed": s.seed}}
+        # The slip model's fields only when used: files of the paper's model read as before.
+        if not self.slip_heading.is_zero:
+            out["slip"]["heading"] = self.slip_heading.table()
+        if e.icr_expansion != 1.0:
+            out["estimate"]["icr_expansion"] = e.icr_expansion
+        if v.icr_expansion != 1.0:
+            out["vehicle"]["icr_expansion"] = v.icr_expansion
         return out
 
 
@@ -175,20 +187,26 @@ def parse_scenario(data):
     kanayama = KanayamaGains.from_mapping(ctl.get("kanayama", {}))
     controller = Controller(variant, reaching, rate, gains, kanayama)
     slip_table = data.get("slip", {})
-    _keys(slip_table, set(SLIP_CHANNELS), "slip")
+    _keys(slip_table, set(SLIP_CHANNELS) | {"heading", "slope"}, "slip")
     slip = {k: parse_profile(slip_table[k], f"slip.{k}", allow_deg=(k == "sigma")) if k in slip_table else ZERO
             for k in SLIP_CHANNELS}
+    for k in ("i_L", "i_R"):
+        check_longitudinal(slip[k], f"slip.{k}")
+    if "heading" in slip_table and "slope" in slip_table:
+        raise UserError("slip.slope: give slip.heading (coefficients) or slip.slope (a slope), not both")
+    slip_heading = parse_heading(slip_table["heading"]) if "heading" in slip_table else \
+        parse_slope(slip_table["slope"]) if "slope" in slip_table else NO_HEADING
     est = data.get("estimate", {})
-    _keys(est, {"mode", "scale", "bias", "i_bias"}, "estimate")
+    _keys(est, {"mode", "scale", "bias", "i_bias", "icr_expansion"}, "estimate")
     estimate = Estimate(_choice(est, "mode", tuple(ESTIMATE_MODES), "estimate", "exact"),
                         _num(est, "scale", "estimate", 1.0), _num(est, "bias", "estimate", 0.0),
-                        _num(est, "i_bias", "estimate", 0.0))
+                        _num(est, "i_bias", "estimate", 0.0), _chi(est, "estimate"))
     veh = data.get("vehicle", {})
-    _keys(veh, {"wheel_radius", "track_width", "wheel_speed_limit"}, "vehicle")
+    _keys(veh, {"wheel_radius", "track_width", "wheel_speed_limit", "icr_expansion"}, "vehicle")
     vehicle = Vehicle(_num(veh, "wheel_radius", "vehicle", DEFAULT_VEHICLE.wheel_radius, positive=True),
                       _num(veh, "track_width", "vehicle", DEFAULT_VEHICLE.track_width, positive=True),
                       _num(veh, "wheel_speed_limit", "vehicle", DEFAULT_VEHICLE.wheel_speed_limit,
-                           positive=True, allow_inf=True))
+                           positive=True, allow_inf=True), _chi(veh, "vehicle"))
     sim = data.get("simulation", {})
     _keys(sim, {"substeps", "noise_std", "seed"}, "simulation")
     substeps = sim.get("substeps", 10)
@@ -199,7 +217,16 @@ def parse_scenario(data):
         raise UserError(f"simulation.seed: expected a non-negative integer, got {seed!r}")
     simulation = Simulation(substeps, _num(sim, "noise_std", "simulation", 0.0, nonneg=True), seed)
     return Scenario(name, duration, trajectory, initial, controller, slip, estimate, vehicle, simulation,
-                    description)
+                    description, slip_heading)
+
+
+def _chi(table, where):
+    """ICR expansion factor chi (effective track chi b_w): CHI_MIN <= chi <= CHI_MAX."""
+    value = _num(table, "icr_expansion", where, 1.0)
+    if not CHI_MIN <= value <= CHI_MAX:
+        raise UserError(f"{where}.icr_expansion: must lie in [{CHI_MIN:g}, {CHI_MAX:g}] (effective track / "
+                        f"geometric track), got {value!r}")
+    return value
 
 
 def load_scenario(path):
@@ -270,7 +297,7 @@ def dump_scenario(scenario):
 
     for name in ("trajectory", "initial_pose", "controller"):
         section(name, table[name])
-    section("slip", table["slip"], inline=SLIP_CHANNELS)
+    section("slip", table["slip"], inline=SLIP_CHANNELS + ("heading",))
     for name in ("estimate", "vehicle", "simulation"):
         section(name, table[name])
     return "\n".join(lines) + "\n"

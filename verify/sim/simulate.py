@@ -3,12 +3,17 @@
 Each controller period T = 1 / rate (see `verify.sim.plant` for the contract):
 
 1. measure the pose (plus optional Gaussian noise, seeded per run);
-2. evaluate the reference at t_k; the controller's slip estimate from the true slip at t_k;
+2. evaluate the reference at t_k; the controller's slip estimate from the true slip at t_k
+   (heading and speed terms of sigma, `derivations.slip_model`, at the measured heading and the
+   reference speed v_d: what the controller knows before it commands);
 3. (v, omega) from the law: `derivations.numeric` (lambdified from SymPy) for the paper's
    variants, `verify.sim.kanayama` for the baseline; runs are grouped by law, one call per group;
-4. wheel speeds by Eq. 8 solved with the *estimated* i_L, i_R, non-finite -> zero (counted),
-   saturation (counted);
-5. RK4 over the period with the true slip.
+4. wheel speeds by Eq. 8 solved with the *estimated* i_L, i_R and believed ICR expansion chi,
+   non-finite -> zero (counted), saturation (counted);
+5. RK4 over the period with the true slip and the vehicle's true chi.
+
+The recorded ``sigma`` is the true sigma at t_k: the time profile plus the heading and speed terms
+at the true heading and the body speed the applied wheels give.
 
 ``python -m verify.sim.simulate FILE.toml ...`` prints the metrics of each scenario
 (``--json OUT`` also writes them).
@@ -27,8 +32,8 @@ from derivations.cli import UserError, run
 from derivations.numeric import SINGULAR_EPS, outside_domain
 
 from . import kanayama
-from .plant import integrate_period, saturate, wheel_commands
-from .slip_profiles import ProfileBatch
+from .plant import body_speed, integrate_period, saturate, wheel_commands
+from .slip_profiles import HeadingBatch, ProfileBatch
 
 SINGULAR_TOL = SINGULAR_EPS
 """omega's denominator below this (signed) counts as a singular command (held at zero)."""
@@ -131,6 +136,11 @@ def simulate_batch(scenarios, gains=None, progress=None):
     radius = np.array([s.vehicle.wheel_radius for s in scenarios])
     track = np.array([s.vehicle.track_width for s in scenarios])
     limit = np.array([s.vehicle.wheel_speed_limit for s in scenarios])
+    chi_true = np.array([s.vehicle.icr_expansion for s in scenarios])
+    chi_est = np.array([s.estimate.icr_expansion for s in scenarios])
+    if np.all(chi_true == 1.0) and np.all(chi_est == 1.0):
+        chi_true = chi_est = 1.0  # the paper's Eq. 8: scalar, as before
+    heading = HeadingBatch.of(s.slip_heading for s in scenarios)  # None without heading terms
     true = [ProfileBatch([s.slip[c] for s in scenarios], duration) for c in ("sigma", "i_L", "i_R")]
     coef = np.array([_estimate_coefficients(s.estimate) for s in scenarios]).T
     all_constant = all(b.constant for b in true)
@@ -140,6 +150,7 @@ def simulate_batch(scenarios, gains=None, progress=None):
         return const_slip if all_constant else (true[0](tt), true[1](tt), true[2](tt))
 
     true_slip.constant = all_constant
+    true_slip.heading = heading
 
     noise = None
     if any(s.simulation.noise_std > 0 for s in scenarios):
@@ -162,7 +173,8 @@ def simulate_batch(scenarios, gains=None, progress=None):
         meas = pose if noise is None else tuple(pose[i] + noise[k, i] for i in range(3))
         ref = np.broadcast_to(tables[0, k][:, None], (5, n)) if single_ref else tables[ref_index, k].T
         s_true, il_true, ir_true = true_slip(tk)
-        s_est = coef[0] * s_true + coef[1]
+        s_believed = s_true if heading is None else s_true + heading(meas[2], ref[3])
+        s_est = coef[0] * s_believed + coef[1]
         il_est = coef[2] * il_true + coef[3]
         ir_est = coef[2] * ir_true + coef[3]
         s_est = np.broadcast_to(s_est, (n,))
@@ -174,19 +186,22 @@ def simulate_batch(scenarios, gains=None, progress=None):
                 else:
                     out = laws[key](*args, s_est[ix], *g[ix].T)
                 v[ix], w[ix], den[ix] = out
-            wl, wr = wheel_commands(v, w, il_est, ir_est, radius, track)
+            wl, wr = wheel_commands(v, w, il_est, ir_est, radius, track, chi_est)
             bad = ~(np.isfinite(v) & np.isfinite(w) & np.isfinite(wl) & np.isfinite(wr)) | \
                 outside_domain(den, SINGULAR_TOL)
         if bad.any():
             v, w, wl, wr = (np.where(bad, 0.0, a) for a in (v, w, wl, wr))
         wl, wr, sat = saturate(wl, wr, radius, limit)
+        if heading is not None:  # the true sigma during the coming period's first stage
+            v_body = body_speed(wl, wr, il_true, ir_true, radius, track, chi_true)[0]
+            s_true = s_true + heading(pose[2], v_body)
         for name, value in (("x", pose[0]), ("y", pose[1]), ("theta", pose[2]), ("xd", ref[0]), ("yd", ref[1]),
                             ("thetad", ref[2]), ("vd", ref[3]), ("wd", ref[4]), ("v", v), ("w", w),
                             ("wl", wl), ("wr", wr), ("sigma", s_true), ("sigma_est", s_est)):
             rec[name][k] = value
         singular[k], saturated[k] = bad, sat
         if k < n_steps:
-            pose = integrate_period(pose, wl, wr, tk, period, substeps, true_slip, radius, track)
+            pose = integrate_period(pose, wl, wr, tk, period, substeps, true_slip, radius, track, chi_true)
         if progress is not None and k >= next_report * n_steps:
             progress(k / max(n_steps, 1))
             next_report += 0.1

@@ -9,6 +9,10 @@ few array operations:
 between (continuous, so RK4 sees a piecewise-smooth slip), clipped to [min, max].
 A sigma profile may be given as a slip angle in degrees (``unit = "deg"``): sigma = tan(angle),
 Eq. 7.
+
+Beside the time profiles: `HeadingSlip` (``slip.heading`` / ``slip.slope``), the heading and speed
+terms of sigma from `derivations.slip_model`, added to the sigma profile; and
+`check_longitudinal`, the signed range I_MIN <= i < I_MAX of a longitudinal-slip profile.
 """
 import math
 from dataclasses import dataclass, field
@@ -16,6 +20,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from derivations.cli import UserError
+from derivations.slip_model import CREEP_V0, I_MAX, I_MIN, SIGMA_MAX, lateral_slip_numeric, slope_coefficients
 
 PROFILE_KINDS = {
     "constant": "value",
@@ -172,3 +177,142 @@ def _walk(q, n_knots):
     for k, d in enumerate(steps):
         out[k + 1] = min(max(out[k] + d, lo), hi)  # clipped walk: stays in the physical range
     return out
+
+
+# ---------------------------------------------------------------------------------------------
+# Heading- and speed-dependent lateral slip and the longitudinal slip range (derivations.slip_model)
+
+HEADING_KEYS = ("sigma_cos", "sigma_sin", "creep_cos", "creep_sin", "creep_v0")
+SLOPE_KEYS = ("downhill_deg", "sigma_amplitude", "creep_speed", "creep_v0")
+CREEP_MAX = 1.0
+"""Largest accepted creep velocity coefficient (m/s)."""
+
+
+@dataclass(frozen=True)
+class HeadingSlip:
+    """The heading and speed terms of sigma (`derivations.slip_model.lateral_slip`).
+
+    sigma(t, theta, v) = sigma_0(t) + sigma_cos cos(theta) + sigma_sin sin(theta)
+    + (creep_cos cos(theta) + creep_sin sin(theta)) v / (v^2 + creep_v0^2); sigma_0(t) is the
+    scenario's ``slip.sigma`` profile. sigma_* are dimensionless, creep_* and creep_v0 in m/s.
+    """
+
+    sigma_cos: float = 0.0
+    sigma_sin: float = 0.0
+    creep_cos: float = 0.0
+    creep_sin: float = 0.0
+    creep_v0: float = CREEP_V0
+
+    @property
+    def is_zero(self):
+        return not any((self.sigma_cos, self.sigma_sin, self.creep_cos, self.creep_sin))
+
+    def table(self):
+        """The scenario-file inline table (``slip.heading``)."""
+        return {k: getattr(self, k) for k in HEADING_KEYS}
+
+    def coefficients(self):
+        """(sigma_cos, sigma_sin, creep_cos, creep_sin, creep_v0) as floats."""
+        return tuple(float(getattr(self, k)) for k in HEADING_KEYS)
+
+    def __call__(self, theta, v):
+        """The heading/speed share of sigma at heading ``theta`` (rad) and body speed ``v`` (m/s)."""
+        return lateral_slip_numeric()(theta, v, 0.0, *self.coefficients())
+
+
+NO_HEADING = HeadingSlip()
+
+
+def _finite(table, key, where, default):
+    value = table.get(key, default)
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+        raise UserError(f"{where}.{key}: expected a finite number, got {value!r}")
+    return float(value)
+
+
+def _check_heading(h, where):
+    for key in ("sigma_cos", "sigma_sin"):
+        if abs(getattr(h, key)) > SIGMA_MAX:
+            raise UserError(f"{where}.{key}: |{getattr(h, key):g}| exceeds tan 30 deg = {SIGMA_MAX:.4f}")
+    for key in ("creep_cos", "creep_sin"):
+        if abs(getattr(h, key)) > CREEP_MAX:
+            raise UserError(f"{where}.{key}: |{getattr(h, key):g}| m/s exceeds {CREEP_MAX:g} m/s")
+    if not h.creep_v0 > 0:
+        raise UserError(f"{where}.creep_v0: must be > 0 m/s, got {h.creep_v0!r}")
+    return h
+
+
+def parse_heading(table, where="slip.heading"):
+    """`HeadingSlip` from the coefficient table ``{ sigma_cos, sigma_sin, creep_cos, creep_sin, creep_v0 }``."""
+    if not isinstance(table, dict):
+        raise UserError(f"{where}: expected a table such as {{ sigma_cos = 0.0, sigma_sin = 0.1 }}")
+    extra = sorted(set(table) - set(HEADING_KEYS))
+    if extra:
+        raise UserError(f"{where}.{extra[0]}: unknown key (allowed: {', '.join(HEADING_KEYS)})")
+    return _check_heading(HeadingSlip(*(_finite(table, k, where, getattr(NO_HEADING, k)) for k in HEADING_KEYS)),
+                          where)
+
+
+def parse_slope(table, where="slip.slope"):
+    """`HeadingSlip` of a side slope ``{ downhill_deg, sigma_amplitude, creep_speed, creep_v0 }``.
+
+    sigma swings ``sigma_amplitude`` sin(theta - psi) and the creep velocity ``creep_speed``
+    sin(theta - psi) (m/s), psi = ``downhill_deg`` the azimuth of the downhill direction
+    (`derivations.slip_model.slope_coefficients`).
+    """
+    if not isinstance(table, dict):
+        raise UserError(f"{where}: expected a table such as {{ downhill_deg = 90.0, sigma_amplitude = 0.1 }}")
+    extra = sorted(set(table) - set(SLOPE_KEYS))
+    if extra:
+        raise UserError(f"{where}.{extra[0]}: unknown key (allowed: {', '.join(SLOPE_KEYS)})")
+    if "downhill_deg" not in table:
+        raise UserError(f"{where}.downhill_deg: missing (azimuth of the downhill direction, deg)")
+    psi = math.radians(_finite(table, "downhill_deg", where, 0.0))
+    amplitude = _finite(table, "sigma_amplitude", where, 0.0)
+    creep = _finite(table, "creep_speed", where, 0.0)
+    if amplitude < 0 or creep < 0:
+        raise UserError(f"{where}: sigma_amplitude and creep_speed must be >= 0 (turn downhill_deg instead)")
+    sc, ss, uc, us = (float(e) for e in slope_coefficients(psi, amplitude, creep))
+    return _check_heading(HeadingSlip(sc, ss, uc, us, _finite(table, "creep_v0", where, CREEP_V0)), where)
+
+
+class HeadingBatch:
+    """N `HeadingSlip` evaluated together: ``batch(theta, v) -> ndarray (N,)``.
+
+    `HeadingBatch.of` returns None when no run has heading terms (the paper's model).
+    """
+
+    def __init__(self, terms):
+        self.coef = np.array([h.coefficients() for h in terms]).T  # (5, N)
+
+    @classmethod
+    def of(cls, terms):
+        terms = list(terms)
+        return None if all(h.is_zero for h in terms) else cls(terms)
+
+    def __call__(self, theta, v):
+        return lateral_slip_numeric()(theta, v, 0.0, *self.coef)
+
+
+def profile_range(profile):
+    """(lowest, highest) value a profile can take (the walk: its clip bounds, possibly infinite)."""
+    q = profile.params
+    if profile.kind == "constant":
+        lo = hi = q["value"]
+    elif profile.kind == "step":
+        lo, hi = min(q["before"], q["after"]), max(q["before"], q["after"])
+    elif profile.kind == "sinusoid":
+        lo, hi = q["mean"] - abs(q["amplitude"]), q["mean"] + abs(q["amplitude"])
+    else:
+        lo, hi = q.get("min", -math.inf), q.get("max", math.inf)
+    return lo, hi
+
+
+def check_longitudinal(profile, where):
+    """`UserError` unless the profile stays in the signed range I_MIN <= i < I_MAX."""
+    lo, hi = profile_range(profile)
+    if not (lo >= I_MIN and hi < I_MAX):
+        hint = " (a random walk needs min and max)" if profile.kind == "random_walk" else ""
+        raise UserError(f"{where}: longitudinal slip must stay in [{I_MIN:g}, {I_MAX:g}); this profile spans "
+                        f"[{lo:g}, {hi:g}]{hint}")
+    return profile

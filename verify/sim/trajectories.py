@@ -1,4 +1,4 @@
-"""Reference trajectories with analytic derivatives: circle (the paper's), figure-eight, waypoints.
+"""Reference trajectories with analytic derivatives: circle (the paper's), figure-eight, waypoints, line.
 
 Every trajectory gives X_d(t), Y_d(t) and their first and second time derivatives; the
 feed-forward of Eq. 13 follows from them: theta_d = atan2(Y', X') (unwrapped along time),
@@ -15,6 +15,7 @@ TRAJECTORY_KINDS = {
     "circle": "X_d = R sin(w t), Y_d = R cos(w t): the paper's circle at R = w = 1 (clockwise)",
     "figure_eight": "Gerono lemniscate X_d = A sin(w t), Y_d = (A/2) sin(2 w t) ('twisted pair')",
     "waypoints": "cubic spline through waypoints at constant nominal speed (periodic if closed)",
+    "line": "straight line X_d = x0 + v t cos(psi), Y_d = y0 + v t sin(psi) (e.g. a contour line on a slope)",
 }
 
 
@@ -46,24 +47,58 @@ class Trajectory:
 
 
 class Circle(Trajectory):
-    """X_d = R sin(w t), Y_d = R cos(w t); at R = w = 1: theta_d = -t, v_d = 1, omega_d = -1."""
+    """X_d = c_x + R sin(w t + phi), Y_d = c_y + R cos(w t + phi); at R = w = 1, c = 0, phi = 0:
+    theta_d = -t, v_d = 1, omega_d = -1 (the paper's circle)."""
 
     kind = "circle"
 
-    def __init__(self, radius=1.0, omega=1.0):
+    def __init__(self, radius=1.0, omega=1.0, center=(0.0, 0.0), phase_deg=0.0):
         self.radius, self.omega = float(radius), float(omega)
+        self.center = (float(center[0]), float(center[1]))
+        self.phase_deg = float(phase_deg)
 
     def derivatives(self, t):
         R, w = self.radius, self.omega
-        s, c = np.sin(w * t), np.cos(w * t)
-        return R * s, R * c, R * w * c, -R * w * s, -R * w * w * s, -R * w * w * c
+        a = w * np.asarray(t, dtype=float) + math.radians(self.phase_deg)
+        s, c = np.sin(a), np.cos(a)
+        return (self.center[0] + R * s, self.center[1] + R * c, R * w * c, -R * w * s, -R * w * w * s,
+                -R * w * w * c)
 
     def heading(self, t, dx, dy):
-        # Analytic and continuous: the velocity direction (cos wt, -sin wt) turns at -w.
-        return -self.omega * np.asarray(t, dtype=float) + (math.pi if self.omega < 0 else 0.0)
+        # Analytic and continuous: the velocity direction (cos a, -sin a) turns at -w.
+        return -self.omega * np.asarray(t, dtype=float) - math.radians(self.phase_deg) + \
+            (math.pi if self.omega < 0 else 0.0)
 
     def params(self):
-        return {"kind": self.kind, "radius": self.radius, "omega": self.omega}
+        out = {"kind": self.kind, "radius": self.radius, "omega": self.omega}
+        if self.center != (0.0, 0.0):
+            out["center"] = list(self.center)
+        if self.phase_deg != 0.0:
+            out["phase_deg"] = self.phase_deg
+        return out
+
+
+class Line(Trajectory):
+    """Straight line from ``start`` along azimuth ``heading_deg`` at constant ``speed`` (omega_d = 0)."""
+
+    kind = "line"
+
+    def __init__(self, start=(0.0, 0.0), heading_deg=0.0, speed=1.0):
+        self.start = (float(start[0]), float(start[1]))
+        self.heading_deg, self.speed = float(heading_deg), float(speed)
+
+    def derivatives(self, t):
+        t = np.asarray(t, dtype=float)
+        psi = math.radians(self.heading_deg)
+        vx, vy = self.speed * math.cos(psi), self.speed * math.sin(psi)
+        zero = np.zeros_like(t)
+        return self.start[0] + vx * t, self.start[1] + vy * t, zero + vx, zero + vy, zero, zero
+
+    def heading(self, t, dx, dy):
+        return np.full(np.shape(t), math.radians(self.heading_deg))
+
+    def params(self):
+        return {"kind": self.kind, "start": list(self.start), "heading_deg": self.heading_deg, "speed": self.speed}
 
 
 class FigureEight(Trajectory):
@@ -124,6 +159,15 @@ def _number(table, key, default, where, positive=False, nonzero=False):
     return float(value)
 
 
+def _point(table, key, default, where):
+    value = table.get(key, default)
+    ok = isinstance(value, (list, tuple)) and len(value) == 2 and all(
+        not isinstance(v, bool) and isinstance(v, (int, float)) and math.isfinite(v) for v in value)
+    if not ok:
+        raise UserError(f"{where}.{key}: expected a finite [x, y] pair in m, got {value!r}")
+    return float(value[0]), float(value[1])
+
+
 def _check_keys(table, allowed, where):
     extra = sorted(set(table) - set(allowed))
     if extra:
@@ -140,9 +184,14 @@ def make_trajectory(table, where="trajectory"):
     if kind not in TRAJECTORY_KINDS:
         raise UserError(f"{where}.kind: unknown trajectory {kind!r}; choose one of {', '.join(TRAJECTORY_KINDS)}")
     if kind == "circle":
-        _check_keys(table, {"kind", "radius", "omega"}, where)
+        _check_keys(table, {"kind", "radius", "omega", "center", "phase_deg"}, where)
         return Circle(_number(table, "radius", 1.0, where, positive=True),
-                      _number(table, "omega", 1.0, where, nonzero=True))
+                      _number(table, "omega", 1.0, where, nonzero=True),
+                      _point(table, "center", (0.0, 0.0), where), _number(table, "phase_deg", 0.0, where))
+    if kind == "line":
+        _check_keys(table, {"kind", "start", "heading_deg", "speed"}, where)
+        return Line(_point(table, "start", (0.0, 0.0), where), _number(table, "heading_deg", 0.0, where),
+                    _number(table, "speed", 1.0, where, positive=True))
     if kind == "figure_eight":
         _check_keys(table, {"kind", "size", "omega"}, where)
         return FigureEight(_number(table, "size", 2.0, where, positive=True),
