@@ -11,6 +11,13 @@ in ``substeps`` equal substeps with the *true* slip evaluated at each RK4 stage 
 
 Only the tuning copy is smoothed; results are always re-evaluated on the exact law by
 `verify.sim.simulate`.
+
+The slip model of `derivations.slip_model` enters through the per-scenario ``vehicle`` vector
+(`VEHICLE_FIELDS`): the plant turns with the true effective track chi b_w and adds the heading and
+speed terms of sigma at every RK4 stage (`derivations.slip_model.plant_rates`); the wheel-speed
+inverse uses the believed chi; the law's sigma is the per-step estimate of the time profile plus
+``sigma_scale`` times the heading/speed terms at the measured heading and the reference speed,
+as `verify.sim.simulate` gives it.
 """
 from dataclasses import dataclass
 from functools import lru_cache
@@ -19,14 +26,18 @@ import casadi as ca
 import sympy as sp
 
 from derivations.control_law import control_law, in_pose_coordinates
-from derivations.kinematics import body_to_wheel, global_velocity_slip, wheel_to_body
 from derivations.numeric import LAW_ARGS
-from derivations.symbols import R_c, b_w, i_L, i_R, omega_L, omega_R, omega_p, sigma, theta_p, v_p
+from derivations.slip_model import COEFFICIENTS, PLANT_ARGS, body_to_wheel_eff, chi, lateral_slip, plant_rates, v_0
+from derivations.symbols import R_c, b_w, i_L, i_R, omega_p, theta_p, v_p
 from derivations.to_casadi import lambdify_casadi
 
 # Per-step data column: reference (5), estimated sigma, i_L, i_R (3), chattering mask and
 # steady-state mask (2), measurement noise added to the pose the law sees (3), then the true (sigma, i_L, i_R) at the 2*substeps + 1 RK4 stage times t_k + j h / 2.
 N_REFERENCE, N_ESTIMATE, N_MASK, N_NOISE = 5, 3, 2, 3
+VEHICLE_FIELDS = ("wheel_radius", "track_width", "wheel_speed_limit", "icr_expansion", "icr_expansion_est",
+                  "sigma_cos", "sigma_sin", "creep_cos", "creep_sin", "creep_v0", "sigma_scale")
+"""Per-scenario constants of the loop, in order (the ``vehicle`` input)."""
+N_VEHICLE = len(VEHICLE_FIELDS)
 STAGE_NAMES = ("position", "heading", "effort", "chattering", "excess", "steady", "denominator")
 """Per-step outputs of the loop: squared position error * T, squared heading error * T,
 squared applied wheel surface speeds * T, squared command increments, squared commanded excess
@@ -95,30 +106,43 @@ def law_function(variant="exact", reaching="tanh", smoothing=Smoothing()):
 
 @lru_cache(maxsize=None)
 def plant_function():
-    """``casadi.Function`` (state[3], wheels[2], slip[3], vehicle[2]) -> state' (Eq. 8, then Eq. 11).
+    """``casadi.Function`` (state[3], wheels[2], slip[3], model[8]) -> state' (`derivations.slip_model.plant_rates`).
 
-    slip is (sigma, i_L, i_R) and vehicle (R_c, b_w).
+    slip is the time part (sigma_0, i_L, i_R) and model (R_c, b_w, chi, sigma_cos, sigma_sin,
+    creep_cos, creep_sin, creep_v0); with chi = 1 and zero coefficients this is Eq. 8 then Eq. 11.
     """
-    v, w = wheel_to_body(omega_L, omega_R, i_L, i_R)
-    rate = global_velocity_slip(theta_p, v, w, sigma)
-    args = (theta_p, omega_L, omega_R, sigma, i_L, i_R, R_c, b_w)
-    f = lambdify_casadi(args, tuple(rate))
+    f = lambdify_casadi(PLANT_ARGS, plant_rates())
     state, wheels = ca.SX.sym("state", 3), ca.SX.sym("wheels", 2)
-    slip, vehicle = ca.SX.sym("slip", 3), ca.SX.sym("vehicle", 2)
-    out = f(state[2], wheels[0], wheels[1], slip[0], slip[1], slip[2], vehicle[0], vehicle[1])
-    return ca.Function("plant", [state, wheels, slip, vehicle], [ca.vertcat(*out)],
-                       ["state", "wheels", "slip", "vehicle"], ["rate"])
+    slip, model = ca.SX.sym("slip", 3), ca.SX.sym("model", 8)
+    out = f(state[2], wheels[0], wheels[1], slip[0], slip[1], slip[2], *ca.vertsplit(model))
+    return ca.Function("plant", [state, wheels, slip, model], [ca.vertcat(*out)],
+                       ["state", "wheels", "slip", "model"], ["rate"])
 
 
 @lru_cache(maxsize=None)
 def wheel_command_function():
-    """``casadi.Function`` (v, omega, i_L, i_R, vehicle[2]) -> wheel angular speeds (Eq. 8 solved)."""
-    f = lambdify_casadi((v_p, omega_p, i_L, i_R, R_c, b_w), body_to_wheel(v_p, omega_p, i_L, i_R))
+    """``casadi.Function`` (v, omega, i_L, i_R, vehicle[3]) -> wheel angular speeds (Eq. 8 solved).
+
+    vehicle is (R_c, b_w, chi) with chi the *believed* ICR expansion factor.
+    """
+    f = lambdify_casadi((v_p, omega_p, i_L, i_R, R_c, b_w, chi), body_to_wheel_eff(v_p, omega_p, i_L, i_R))
     v, w, il, ir = (ca.SX.sym(n) for n in ("v", "omega", "i_L", "i_R"))
-    vehicle = ca.SX.sym("vehicle", 2)
-    out = f(v, w, il, ir, vehicle[0], vehicle[1])
+    vehicle = ca.SX.sym("vehicle", 3)
+    out = f(v, w, il, ir, vehicle[0], vehicle[1], vehicle[2])
     return ca.Function("wheel_command", [v, w, il, ir, vehicle], [ca.vertcat(*out)],
                        ["v", "omega", "i_L", "i_R", "vehicle"], ["wheels"])
+
+
+@lru_cache(maxsize=None)
+def heading_slip_function():
+    """``casadi.Function`` (theta, v, coefficients[5]) -> heading/speed share of sigma.
+
+    coefficients are (sigma_cos, sigma_sin, creep_cos, creep_sin, creep_v0).
+    """
+    f = lambdify_casadi((theta_p, v_p) + COEFFICIENTS[1:] + (v_0,), lateral_slip(theta_p, v_p, (0,) + COEFFICIENTS[1:]))
+    theta, v, coef = ca.SX.sym("theta"), ca.SX.sym("v"), ca.SX.sym("coefficients", 5)
+    return ca.Function("heading_slip", [theta, v, coef], [f(theta, v, *ca.vertsplit(coef))],
+                       ["theta", "v", "coefficients"], ["sigma"])
 
 
 def _smooth_abs(x, eps):
@@ -134,13 +158,15 @@ def step_function(variant="exact", reaching="tanh", substeps=10, smoothing=Smoot
     """One controller period as a ``casadi.Function``.
 
     Inputs: carry[5] = (X, Y, theta, u_L, u_R) with u the previous commanded wheel surface
-    speeds; data[`data_rows`]; gains[7]; vehicle[3] = (R_c, b_w, wheel surface-speed limit);
-    T (the period). Outputs: the next carry and stage[6] (see `STAGE_NAMES`).
+    speeds; data[`data_rows`]; gains[7]; vehicle[`N_VEHICLE`] (`VEHICLE_FIELDS`: R_c, b_w,
+    wheel surface-speed limit, true and believed chi, heading/speed coefficients of sigma, the
+    estimate's scale on them); T (the period). Outputs: the next carry and stage[6] (see `STAGE_NAMES`).
     """
     law, plant, inverse = law_function(variant, reaching, smoothing), plant_function(), wheel_command_function()
+    heading_slip = heading_slip_function()
     carry = ca.SX.sym("carry", 5)
     data = ca.SX.sym("data", data_rows(substeps))
-    gains, vehicle, T = ca.SX.sym("gains", 7), ca.SX.sym("vehicle", 3), ca.SX.sym("T")
+    gains, vehicle, T = ca.SX.sym("gains", 7), ca.SX.sym("vehicle", N_VEHICLE), ca.SX.sym("T")
     pose, u_prev = carry[:3], carry[3:]
     reference = data[:N_REFERENCE]
     est = data[N_REFERENCE:N_REFERENCE + N_ESTIMATE]
@@ -149,10 +175,15 @@ def step_function(variant="exact", reaching="tanh", substeps=10, smoothing=Smoot
     first = N_REFERENCE + N_ESTIMATE + N_MASK
     noise = data[first:first + N_NOISE]
     nodes = ca.reshape(data[first + N_NOISE:], 3, 2 * substeps + 1)
-    geometry, limit = vehicle[:2], vehicle[2]
+    limit = vehicle[2]
+    coefficients = vehicle[5:10]
+    model = ca.vertcat(vehicle[0], vehicle[1], vehicle[3], coefficients)  # the plant's truth
+    believed = ca.vertcat(vehicle[0], vehicle[1], vehicle[4])  # the wheel inverse's belief
 
-    v, omega, den = law(pose + noise, reference, est[0], gains)  # the law sees the measured pose
-    wheels = inverse(v, omega, est[1], est[2], geometry)
+    measured = pose + noise  # the law sees the measured pose
+    sigma_est = est[0] + vehicle[10] * heading_slip(measured[2], reference[3], coefficients)
+    v, omega, den = law(measured, reference, sigma_est, gains)
+    wheels = inverse(v, omega, est[1], est[2], believed)
     u = vehicle[0] * wheels  # commanded surface speeds
     eps = smoothing.sat_eps
     peak = _smooth_max(_smooth_abs(u[0], eps), _smooth_abs(u[1], eps), eps)
@@ -163,10 +194,10 @@ def step_function(variant="exact", reaching="tanh", substeps=10, smoothing=Smoot
     x = pose
     for j in range(substeps):
         s0, sm, s1 = nodes[:, 2 * j], nodes[:, 2 * j + 1], nodes[:, 2 * j + 2]
-        k1 = plant(x, applied, s0, geometry)
-        k2 = plant(x + h / 2 * k1, applied, sm, geometry)
-        k3 = plant(x + h / 2 * k2, applied, sm, geometry)
-        k4 = plant(x + h * k3, applied, s1, geometry)
+        k1 = plant(x, applied, s0, model)
+        k2 = plant(x + h / 2 * k1, applied, sm, model)
+        k3 = plant(x + h / 2 * k2, applied, sm, model)
+        k4 = plant(x + h * k3, applied, s1, model)
         x = x + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
 
     dtheta = reference[2] - pose[2]
@@ -212,7 +243,7 @@ def scenario_function(steps, variant="exact", reaching="tanh", substeps=10, smoo
                       softmin_width=0.02, jit=False):
     """One scenario's closed loop over ``steps`` periods, unrolled with ``Function.mapaccum``.
 
-    Inputs: gains[7], x0[3], data[rows x steps], vehicle[3], T. Outputs: totals[6] (the first
+    Inputs: gains[7], x0[3], data[rows x steps], vehicle[N_VEHICLE], T. Outputs: totals[6] (the first
     six `STAGE_NAMES` summed over the steps) and den_min, a smooth lower bound
     ``-w log sum exp(-D_k / w)`` of min_k (1 + c X_e) used as the singular-set constraint.
     """
@@ -221,7 +252,7 @@ def scenario_function(steps, variant="exact", reaching="tanh", substeps=10, smoo
     loop = step.mapaccum("loop", steps, ["carry"], ["carry_next"])
     gains, x0 = ca.MX.sym("gains", 7), ca.MX.sym("x0", 3)
     data = ca.MX.sym("data", data_rows(substeps), steps)
-    vehicle, T = ca.MX.sym("vehicle", 3), ca.MX.sym("T")
+    vehicle, T = ca.MX.sym("vehicle", N_VEHICLE), ca.MX.sym("T")
     res = loop(carry=ca.vertcat(x0, 0, 0), data=data, gains=gains, vehicle=vehicle, T=T)
     stage = res["stage"]
     totals = ca.sum2(stage[:6, :])
@@ -236,7 +267,7 @@ def group_function(steps, count, variant="exact", reaching="tanh", substeps=10, 
     """``count`` scenarios of equal length mapped in one call (``Function.map``).
 
     Inputs as `scenario_function`, scenarios side by side: x0[3 x count],
-    data[rows x steps*count], vehicle[3 x count], T[1 x count]; gains broadcast.
+    data[rows x steps*count], vehicle[N_VEHICLE x count], T[1 x count]; gains broadcast.
     """
     f = scenario_function(steps, variant, reaching, substeps, smoothing, jit=jit)
     return f.map(count, "thread", 2) if parallel else f.map(count)

@@ -23,7 +23,7 @@ from derivations.cli import UserError
 from verify.sim.slip_profiles import ProfileBatch
 from verify.sim.simulate import _estimate_coefficients  # the one definition of what the controller believes
 
-from .closed_loop import N_ESTIMATE, N_REFERENCE, data_rows
+from .closed_loop import N_ESTIMATE, N_REFERENCE, N_VEHICLE, data_rows
 
 COMPONENTS = ("position", "heading", "effort", "chattering", "excess", "steady")
 LARGE_LIMIT = 1e6
@@ -124,8 +124,11 @@ def scenario_data(scenario, substeps):
     assert data.shape[0] == data_rows(substeps)
     v = scenario.vehicle
     limit = v.wheel_speed_limit if math.isfinite(v.wheel_speed_limit) else LARGE_LIMIT
+    vehicle = np.array([v.wheel_radius, v.track_width, limit, v.icr_expansion, scenario.estimate.icr_expansion,
+                        *scenario.slip_heading.coefficients(), a_s])  # closed_loop.VEHICLE_FIELDS
+    assert vehicle.shape == (N_VEHICLE,)
     return ScenarioData(scenario.name, steps, period, np.array(scenario.initial_pose, dtype=float), data,
-                        np.array([v.wheel_radius, v.track_width, limit]), steps * period)
+                        vehicle, steps * period)
 
 
 def measurement_noise(scenario, steps):
@@ -166,7 +169,7 @@ def exact_costs(batch, index, scenario):
     i_est = [a_i * np.array([float(ProfileBatch([scenario.slip[c]], scenario.duration)(tk)[0]) for tk in t[:n]])
              + b_i for c in ("i_L", "i_R")]
     wl, wr = wheel_commands(batch.v[index, :n], batch.w[index, :n], i_est[0], i_est[1], r,
-                            scenario.vehicle.track_width)
+                            scenario.vehicle.track_width, scenario.estimate.icr_expansion)
     peak = r * np.maximum(np.abs(wl), np.abs(wr))
     excess = np.maximum(peak - scenario.vehicle.wheel_speed_limit, 0.0)
     return {

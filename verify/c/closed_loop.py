@@ -71,6 +71,10 @@ def scenario_tables(scenario):
     c = scenario.controller
     if (c.variant, c.reaching) != ("exact", "tanh"):
         raise UserError(f"{scenario.name}: controller: the C code implements exact/tanh, not {c.variant}/{c.reaching}")
+    if not scenario.slip_heading.is_zero or scenario.vehicle.icr_expansion != 1.0 or \
+            scenario.estimate.icr_expansion != 1.0:
+        raise UserError(f"{scenario.name}: slip: the C closed-loop example has the paper's plant (constant-in-heading "
+                        "sigma, icr_expansion = 1); drop slip.heading/slope and icr_expansion")
     period = 1.0 / c.rate_hz
     n = int(np.floor(scenario.duration * c.rate_hz + 1e-9))
     sub = scenario.simulation.substeps
