@@ -6,11 +6,12 @@ estimate of it, vehicle and integration settings. See ``verify/sim/scenarios/*.t
 """
 import json
 import math
-import tomllib
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 from derivations.cli import UserError
+from derivations.files import read_toml
+from derivations.validate import table_number
 from derivations.control_law import VARIANTS
 from derivations.gains import DEFAULT_GAINS, Gains
 from derivations.reaching_law import REACHING_LAWS
@@ -122,22 +123,12 @@ def _keys(table, allowed, where):
 
 
 def _num(table, key, where, default=None, *, positive=False, nonneg=False, allow_inf=False):
-    name = f"{where}.{key}" if where else key
-    if key not in table:
-        if default is None:
-            raise UserError(f"{name}: missing")
-        return float(default)
-    value = table[key]
-    if allow_inf and value == "inf":
+    """A number field of the scenario (`derivations.validate.field`); TOML has no inf, so "inf" stands for it."""
+    if allow_inf and table.get(key) == "inf":
         return math.inf
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or math.isnan(value):
-        raise UserError(f"{name}: expected a number, got {value!r}")
-    if math.isinf(value) and not allow_inf:
-        raise UserError(f"{name}: must be finite, got {value!r}")
-    if positive and not value > 0:
-        raise UserError(f"{name}: must be > 0, got {value!r}")
-    if nonneg and value < 0:
-        raise UserError(f"{name}: must be >= 0, got {value!r}")
+    low = 0.0 if positive or nonneg else None
+    value = table_number(table, key, where, None if default is None else float(default), low=low, low_open=positive,
+                  finite=not allow_inf)
     return float(value)
 
 
@@ -222,11 +213,7 @@ def parse_scenario(data):
 
 def _chi(table, where):
     """ICR expansion factor chi (effective track chi b_w): CHI_MIN <= chi <= CHI_MAX."""
-    value = _num(table, "icr_expansion", where, 1.0)
-    if not CHI_MIN <= value <= CHI_MAX:
-        raise UserError(f"{where}.icr_expansion: must lie in [{CHI_MIN:g}, {CHI_MAX:g}] (effective track / "
-                        f"geometric track), got {value!r}")
-    return value
+    return table_number(table, "icr_expansion", where, 1.0, low=CHI_MIN, high=CHI_MAX)
 
 
 def load_scenario(path):
@@ -238,16 +225,7 @@ def load_scenario(path):
         ``<file>: <field>: <what>`` for unreadable, malformed or invalid files.
     """
     path = Path(path)
-    try:
-        text = path.read_bytes().decode("utf-8")
-    except OSError as err:
-        raise UserError(f"{path}: cannot read: {err.strerror or err}") from None
-    except UnicodeDecodeError:
-        raise UserError(f"{path}: encoding: not UTF-8 text") from None
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as err:
-        raise UserError(f"{path}: syntax: malformed TOML: {err}") from None
+    data = read_toml(path)
     try:
         return parse_scenario(data)
     except UserError as err:

@@ -21,6 +21,7 @@ import numpy as np
 
 from derivations.cli import UserError
 from derivations.slip_model import CREEP_V0, I_MAX, I_MIN, SIGMA_MAX, lateral_slip_numeric, slope_coefficients
+from derivations.validate import table_number
 
 PROFILE_KINDS = {
     "constant": "value",
@@ -93,17 +94,10 @@ def parse_profile(table, where, allow_deg=False):
             if key in _OPTIONAL:
                 continue
             raise UserError(f"{where}.{key}: missing for a {kind} profile ({PROFILE_KINDS[kind]})")
-        value = table[key]
         if key == "seed":
-            if isinstance(value, bool) or not isinstance(value, int) or value < 0:
-                raise UserError(f"{where}.seed: expected a non-negative integer, got {value!r}")
-            params[key] = value
+            params[key] = table_number(table, key, where, integer=True, low=0)
             continue
-        if isinstance(value, bool) or not isinstance(value, (int, float)) or math.isnan(value):
-            raise UserError(f"{where}.{key}: expected a number, got {value!r}")
-        if key not in ("min", "max") and not math.isfinite(value):
-            raise UserError(f"{where}.{key}: must be finite, got {value!r}")
-        params[key] = float(value)
+        params[key] = table_number(table, key, where, finite=key not in ("min", "max"))
     if kind == "sinusoid" and params["period"] <= 0:
         raise UserError(f"{where}.period: must be > 0, got {params['period']!r}")
     if kind == "step" and params["time"] < 0:
@@ -224,10 +218,7 @@ NO_HEADING = HeadingSlip()
 
 
 def _finite(table, key, where, default):
-    value = table.get(key, default)
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-        raise UserError(f"{where}.{key}: expected a finite number, got {value!r}")
-    return float(value)
+    return table_number(table, key, where, float(default))
 
 
 def _check_heading(h, where):
