@@ -46,7 +46,7 @@ def test_piecewise_windows_and_scenario_output(tmp_path):
     log = tmp_path / "run.csv"
     out = tmp_path / "identified.toml"
     simulate_example_log(log, seed=2)
-    proc = subprocess.run([sys.executable, str(ROOT / "tuning" / "identify.py"), str(log), "--windows", "2",
+    proc = subprocess.run([sys.executable, "-m", "tuning.identify", str(log), "--windows", "2",
                            "--bootstrap", "10", "--out", str(out)], capture_output=True, text=True, cwd=ROOT)
     assert proc.returncode == 0, proc.stderr
     s = load_scenario(out)
@@ -74,7 +74,7 @@ def test_bad_log_is_one_line_error_exit_2(tmp_path, content, message):
     if content is not None:
         log.write_text(content)
     out = tmp_path / "out.toml"
-    proc = subprocess.run([sys.executable, str(ROOT / "tuning" / "identify.py"), str(log), "--out", str(out)],
+    proc = subprocess.run([sys.executable, "-m", "tuning.identify", str(log), "--out", str(out)],
                           capture_output=True, text=True, cwd=ROOT)
     assert proc.returncode == 2
     assert proc.stderr.startswith("error: ") and proc.stderr.count("\n") == 1 and message in proc.stderr, proc.stderr

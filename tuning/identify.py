@@ -1,11 +1,17 @@
-"""Estimate the slip (sigma, i_L, i_R) of a logged run and write a scenario file the tuner can use.
+"""Estimate the slip of a logged run (the slip model of `derivations.slip_model`) and write a
+scenario file of that run the tuner can use.
 
-``python tuning/identify.py LOG.csv [--out scenario.toml] [--windows N]``: LOG.csv has a header
-row with the columns t, x, y, theta, omega_L, omega_R (s, m, m, rad, rad/s, rad/s; "θ", "ω_L",
-"ω_R" are accepted too). The estimate is the convex least-squares fit of
-`tuning.slip_identification`, with bootstrap standard errors; the scenario written is the
-template's (default: the paper's circle) with the identified slip as its true slip, known to the
-controller.
+``python tuning/identify.py LOG.csv [--out scenario.toml] [--skip SECONDS] [--windows N]
+[--sigma-model auto|constant|heading|creep|full] [--icr-expansion auto|fit|VALUE]``: LOG.csv has
+a header row with the columns t, x, y, theta, omega_L, omega_R (s, m, m, rad, rad/s, rad/s; "θ",
+"ω_L", "ω_R" are accepted too). The estimate is the bounded nonlinear least-squares fit of
+`tuning.slip_identification` (signed i_L, i_R; the ICR expansion chi; sigma as a mean plus
+heading cos/sin terms and creep terms), with bootstrap standard errors; ``auto`` fits what the
+log excites (heading terms when the heading swept, creep terms when the speed varied, chi when
+the wheel-speed ratio varied). The scenario written drives the log's own path (a line, circle or
+waypoints fitted to it) from its first pose on the identified vehicle, with the identified slip
+as its true slip, known to the controller, and the gains of ``--gains`` (default
+tuning/gains.json); ``--keep-template-path`` keeps the template's path and gains instead.
 
 ``python tuning/identify.py --example`` simulates a noisy log with known slip
 (`verify.sim.simulate`), writes it to build/identify_example/, identifies it and prints the truth
@@ -24,6 +30,7 @@ from derivations.cli import UserError, run
 
 ROOT = Path(__file__).resolve().parent.parent
 DEFAULT_TEMPLATE = ROOT / "tuning" / "scenarios" / "targets" / "paper_circle_noslip.toml"
+DEFAULT_GAINS = ROOT / "tuning" / "gains.json"
 EXAMPLE_DIR = ROOT / "build" / "identify_example"
 COLUMNS = {"t": ("t", "time"), "x": ("x",), "y": ("y",), "theta": ("theta", "θ", "th"),
            "omega_L": ("omega_L", "ω_L", "w_L", "wl"), "omega_R": ("omega_R", "ω_R", "w_R", "wr")}
@@ -82,41 +89,84 @@ def write_log(path, t, x, y, theta, w_left, w_right):
     _write(path, "\n".join(lines) + "\n")
 
 
-def scenario_text(identification, template, name):
-    """The template scenario with the identified slip as its (known) true slip, as TOML text.
+def scenario_text(identification, template, name, log=None, gains_path=DEFAULT_GAINS):
+    """A scenario of the logged run with the identified slip as its (known) true slip, as TOML text.
 
-    One window gives constant profiles, two windows a step at the window boundary; more windows
-    give the time-weighted mean (the windows are listed in the description).
+    With ``log`` (the dict of `read_log` after any skipped start) the scenario drives the log's
+    own path (`tuning.log_path.fit_path`: line, circle or waypoints) from the log's first pose,
+    for the log's duration, at the log's sample rate, on the identified vehicle (wheel radius,
+    track width, identified chi as the true and the believed effective track) with the gains of
+    ``gains_path``; the template supplies only what a log cannot tell (law variant, reaching law,
+    wheel-speed limit, simulation settings). Without ``log``: the template's path and gains.
+
+    sigma_0 and i: one window gives constant profiles, two windows a step at the window boundary;
+    more windows give the time-weighted mean (every window is listed in the description). chi and
+    the heading terms: the time-weighted mean over the windows.
     """
+    from tuning.gains_file import load_gains
+    from tuning.log_path import fit_path
+    from tuning.slip_identification import HEADING_NAMES
     from verify.sim.scenario import dump_scenario, load_scenario
-    from verify.sim.slip_profiles import Profile
+    from verify.sim.slip_profiles import HeadingSlip, Profile
 
     base = load_scenario(template)
     w = identification.windows
+    span = np.array([win.t_end - win.t_start for win in w])
+
+    def mean(values):
+        return float(np.dot(values, span) / span.sum())
+
     slip = {}
     for key in ("sigma", "i_L", "i_R"):
         values = [getattr(win, key) for win in w]
         if len(w) == 1:
             slip[key] = Profile("constant", {"value": values[0]})
         elif len(w) == 2:
-            slip[key] = Profile("step", {"after": values[1], "before": values[0], "time": w[1].t_start})
+            slip[key] = Profile("step", {"after": values[1], "before": values[0], "time": w[1].t_start - w[0].t_start})
         else:
-            span = np.array([win.t_end - win.t_start for win in w])
-            slip[key] = Profile("constant", {"value": float(np.dot(values, span) / span.sum())})
-    windows = "; ".join(f"[{win.t_start:.3g}, {win.t_end:.3g}] s: sigma {win.sigma:.4g} +- {win.sigma_se:.2g}, "
-                        f"i_L {win.i_L:.4g} +- {win.i_L_se:.2g}, i_R {win.i_R:.4g} +- {win.i_R_se:.2g}" for win in w)
-    scenario = base.with_(name=name, slip=slip, estimate={"mode": "exact", "scale": 1.0, "bias": 0.0, "i_bias": 0.0},
-                          description=f"slip identified from a log ({windows}); trajectory from {Path(template).name}")
-    return dump_scenario(scenario)
+            slip[key] = Profile("constant", {"value": mean(values)})
+    chi = mean([win.chi for win in w])
+    heading = HeadingSlip(*(mean([win.heading[k] for win in w]) for k in HEADING_NAMES),
+                          identification.settings.get("creep_v0", HeadingSlip().creep_v0))
+    windows = "; ".join(_window_text(win, identification) for win in w)
+    changes = {"name": name, "slip": slip, "slip_heading": heading,
+               "estimate": {"mode": "exact", "scale": 1.0, "bias": 0.0, "i_bias": 0.0, "icr_expansion": chi},
+               "vehicle": {"wheel_radius": identification.wheel_radius, "track_width": identification.track_width,
+                           "icr_expansion": chi}}
+    if log is None:
+        changes["description"] = f"slip identified from a log ({windows}); trajectory from {Path(template).name}"
+        return dump_scenario(base.with_(**changes))
+    t = log["t"] - log["t"][0]
+    trajectory, path_text = fit_path(t, log["x"], log["y"], log["theta"])
+    duration = float(t[-1])
+    if getattr(trajectory, "closed", True) is False:
+        duration = min(duration, trajectory.period)
+    _, gains = load_gains(gains_path)
+    rate = float(f"{1.0 / float(np.median(np.diff(t))):.6g}")  # 100.00000000000213 -> 100.0
+    changes.update(trajectory=trajectory, duration=duration,
+                   initial_pose=(float(log["x"][0]), float(log["y"][0]), float(log["theta"][0])),
+                   controller={"rate_hz": rate, "gains": gains},
+                   description=f"slip identified from a log ({windows}); path of the log, {path_text}; gains from "
+                               f"{Path(gains_path).name}")
+    return dump_scenario(base.with_(**changes))
+
+
+def _window_text(win, identification):
+    parts = [f"[{win.t_start:.3g}, {win.t_end:.3g}] s"]
+    for key in identification.fitted:
+        flag = " (at bound)" if key in win.at_bound else ""
+        parts.append(f"{key} {win.value(key):.4g} +- {win.se(key):.2g}{flag}")
+    return ", ".join(parts)
 
 
 def _report(identification, truth=None):
     header = ["window", "param", "estimate", "std err"] + (["truth", "error"] if truth else [])
     rows = []
     for n, w in enumerate(identification.windows):
-        for key in ("sigma", "i_L", "i_R"):
-            est, se = getattr(w, key), getattr(w, f"{key}_se")
-            row = [f"{n + 1} [{w.t_start:.3g}, {w.t_end:.3g}] s", key, f"{est:.5f}", f"{se:.5f}"]
+        for key in identification.fitted:
+            est, se = w.value(key), w.se(key)
+            row = [f"{n + 1} [{w.t_start:.3g}, {w.t_end:.3g}] s", key, f"{est:.5f}",
+                   f"{se:.5f}" + (" at bound" if key in w.at_bound else "")]
             if truth:
                 tv = truth[n][key]
                 row += [f"{tv:.5f}", f"{est - tv:+.5f}"]
@@ -125,9 +175,35 @@ def _report(identification, truth=None):
     lines = ["  ".join(str(c).ljust(wd) for c, wd in zip(header, widths)), "  ".join("-" * wd for wd in widths)]
     lines += ["  ".join(str(c).ljust(wd) for c, wd in zip(r, widths)) for r in rows]
     rms = ", ".join(f"{w.residual_rms:.3g}" for w in identification.windows)
-    lines.append(f"stride {identification.stride} samples, {identification.bootstrap} bootstrap resamples, "
-                 f"residual RMS per window: {rms}")
+    st = identification.settings
+    held = "fitted" if st.get("icr_expansion") is None else f"held at {st['icr_expansion']:g}"
+    lines.append(f"sigma model {st.get('sigma_model')}, chi {held}; stride {identification.stride} samples, "
+                 f"{identification.bootstrap} bootstrap resamples, residual RMS per window: {rms}")
     return "\n".join(lines)
+
+
+def choose_sigma_model(data, wheel_radius):
+    """The sigma terms a log can identify (``auto``): heading terms if the heading swept, creep
+    terms if the speed varied; and whether chi can be told from the longitudinal slip.
+
+    Returns
+    -------
+    sigma_model : str
+        A key of `tuning.slip_identification.SIGMA_MODELS`.
+    fit_chi : bool
+        True when the wheel-speed ratio varied (the turn rate is not tied to one speed ratio).
+    """
+    theta = np.unwrap(data["theta"])
+    spread = 1.0 - abs(np.mean(np.exp(1j * theta)))  # 0: one heading, 1: all headings evenly
+    wl, wr = data["omega_L"], data["omega_R"]
+    v = wheel_radius * (wl + wr) / 2
+    moving = np.abs(v) > 0.05
+    heading = spread > 0.1
+    creep = bool(moving.any()) and np.percentile(np.abs(v[moving]), 90) > 1.5 * np.percentile(np.abs(v[moving]), 10)
+    model = {(False, False): "constant", (True, False): "heading", (False, True): "creep", (True, True): "full"}
+    ratio = (wr - wl)[moving] / np.where(np.abs(wr + wl) > 0, wr + wl, 1.0)[moving]
+    fit_chi = bool(moving.any()) and float(np.std(ratio)) > 0.02
+    return model[(heading, bool(creep))], fit_chi
 
 
 EXAMPLE_SLIP = {"sigma": {"kind": "step", "before": 0.05, "after": 0.1, "time": 15.0},
@@ -136,21 +212,28 @@ EXAMPLE_NOISE = (0.002, 0.002, math.radians(0.2))
 """Log noise of the example: 2 mm on x and y, 0.2 deg on theta (Gaussian, seeded)."""
 
 
-def simulate_example_log(path, slip=None, duration=30.0, noise=EXAMPLE_NOISE, seed=1, figure_eight=True):
-    """Simulate a closed-loop run with known slip and write a noisy log; return the truth table.
+def simulate_example_log(path, slip=None, duration=30.0, noise=EXAMPLE_NOISE, seed=1, figure_eight=True,
+                         trajectory=None, vehicle=None, estimate=None, initial_pose=None):
+    """Simulate a closed-loop run with known slip and write a noisy log; return the scenario.
 
-    The run is a figure-eight (its changing curvature separates i_L from i_R) tracked by the
-    exact law; the log holds the true pose plus Gaussian noise and the applied wheel speeds.
+    The run is a figure-eight (its changing curvature separates i_L from i_R and chi) tracked by
+    the exact law; the log holds the true pose plus Gaussian noise and the applied wheel speeds.
+    ``slip`` is a scenario ``[slip]`` table (it may hold ``heading`` or ``slope``), ``trajectory``,
+    ``vehicle``, ``estimate`` and ``initial_pose`` scenario tables replacing the defaults.
     """
     from verify.sim.scenario import parse_scenario
     from verify.sim.simulate import simulate
 
     slip = slip or EXAMPLE_SLIP
-    trajectory = {"kind": "figure_eight", "size": 2.5, "omega": 0.4} if figure_eight else {"kind": "circle"}
-    scenario = parse_scenario({"name": "identify_example", "duration": duration, "trajectory": trajectory,
-                               "initial_pose": {"x": 0.0, "y": 0.0, "theta_deg": 45.0},
-                               "controller": {"variant": "exact", "reaching": "tanh"}, "slip": slip,
-                               "estimate": {"mode": "exact"}})
+    if trajectory is None:
+        trajectory = {"kind": "figure_eight", "size": 2.5, "omega": 0.4} if figure_eight else {"kind": "circle"}
+    table = {"name": "identify_example", "duration": duration, "trajectory": trajectory,
+             "initial_pose": initial_pose or {"x": 0.0, "y": 0.0, "theta_deg": 45.0},
+             "controller": {"variant": "exact", "reaching": "tanh"}, "slip": slip,
+             "estimate": estimate or {"mode": "exact"}}
+    if vehicle:
+        table["vehicle"] = vehicle
+    scenario = parse_scenario(table)
     [(batch, j)] = simulate([scenario])
     rng = np.random.default_rng(seed)
     n = len(batch.t)
@@ -161,11 +244,13 @@ def simulate_example_log(path, slip=None, duration=30.0, noise=EXAMPLE_NOISE, se
 
 
 def _truth(scenario, identification):
-    """Time-averaged true slip over each window."""
+    """Time-averaged true slip over each window (chi and the heading terms are constant)."""
     out = []
     for w in identification.windows:
         t = np.linspace(w.t_start, w.t_end, 2001)
-        out.append({k: float(np.mean(scenario.slip[k](t, scenario.duration))) for k in ("sigma", "i_L", "i_R")})
+        row = {k: float(np.mean(scenario.slip[k](t, scenario.duration))) for k in ("sigma", "i_L", "i_R")}
+        row.update(scenario.slip_heading.table(), chi=scenario.vehicle.icr_expansion)
+        out.append(row)
     return out
 
 
@@ -180,13 +265,46 @@ def parse_args(argv):
     p.add_argument("--stride", type=int, help="samples per difference equation (default ~0.1 s)")
     p.add_argument("--wheel-radius", type=float, default=0.3, help="R_c (m)")
     p.add_argument("--track-width", type=float, default=1.0, help="b_w (m)")
+    p.add_argument("--skip", type=float, default=0.0, metavar="SECONDS",
+                   help="ignore the first SECONDS of the log (e.g. the approach to the path)")
+    p.add_argument("--sigma-model", default="auto", help="sigma terms to fit: auto (from what the log excites), "
+                   "constant, heading (mean + cos/sin of heading), creep (mean + creep velocity cos/sin), full")
+    p.add_argument("--icr-expansion", default="auto", help="chi = effective / geometric track: auto (fit when the "
+                   "wheel-speed ratio varies, else 1), fit, or a number to hold it at")
+    p.add_argument("--gains", default=str(DEFAULT_GAINS), help="gains file for the written scenario's controller")
+    p.add_argument("--keep-template-path", action="store_true",
+                   help="write the template's trajectory, start and gains instead of the log's own")
     p.add_argument("--bootstrap", type=int, default=100, help="bootstrap resamples for the standard errors")
     p.add_argument("--seed", type=int, default=0, help="bootstrap seed")
     return p.parse_args(argv)
 
 
+def _chi_option(text):
+    if text in ("auto", "fit"):
+        return text
+    try:
+        value = float(text)
+    except ValueError:
+        raise UserError(f"--icr-expansion {text!r}: expected auto, fit or a number") from None
+    from derivations.slip_model import CHI_MAX, CHI_MIN
+    if not CHI_MIN <= value <= CHI_MAX:
+        raise UserError(f"--icr-expansion {text}: must lie in [{CHI_MIN:g}, {CHI_MAX:g}]")
+    return value
+
+
+def skip_start(data, seconds):
+    """The log without its first ``seconds`` (`UserError` if fewer than 20 samples would remain)."""
+    if not (math.isfinite(seconds) and seconds >= 0):
+        raise UserError(f"--skip {seconds:g}: must be a finite number of seconds >= 0")
+    keep = data["t"] >= data["t"][0] + seconds
+    if np.count_nonzero(keep) < 20:
+        raise UserError(f"--skip {seconds:g}: leaves {np.count_nonzero(keep)} samples of a "
+                        f"{data['t'][-1] - data['t'][0]:.3g} s log; need at least 20")
+    return {k: v[keep] for k, v in data.items()}
+
+
 def main(argv=None):
-    from tuning.slip_identification import identify_slip
+    from tuning.slip_identification import SIGMA_MODELS, identify_slip
 
     args = parse_args(argv)
     if args.example == (args.log is not None):
@@ -199,8 +317,14 @@ def main(argv=None):
         raise UserError(f"--stride {args.stride}: must be >= 1")
     if args.bootstrap < 0:
         raise UserError(f"--bootstrap {args.bootstrap}: must be >= 0")
+    if args.sigma_model != "auto" and args.sigma_model not in SIGMA_MODELS:
+        raise UserError(f"--sigma-model {args.sigma_model!r}: choose auto, {', '.join(SIGMA_MODELS)}")
+    chi_choice = _chi_option(args.icr_expansion)
     if not Path(args.template).is_file():
         raise UserError(f"{args.template}: no such template scenario")
+    if not args.keep_template_path:
+        from tuning.gains_file import load_gains
+        load_gains(args.gains)  # a bad gains file fails before the fit
     scenario = None
     if args.example:
         log_path = EXAMPLE_DIR / "log.csv"
@@ -210,13 +334,18 @@ def main(argv=None):
     else:
         log_path = Path(args.log)
         windows = args.windows if args.windows is not None else 1
-    data = read_log(log_path)
+    data = skip_start(read_log(log_path), args.skip)
+    auto_model, fit_chi = choose_sigma_model(data, args.wheel_radius)
+    sigma_model = auto_model if args.sigma_model == "auto" else args.sigma_model
+    chi = (None if fit_chi else 1.0) if chi_choice == "auto" else None if chi_choice == "fit" else chi_choice
+    print(f"identifying: sigma model {sigma_model}, chi {'fitted' if chi is None else f'held at {chi:g}'}, "
+          f"{args.bootstrap} bootstrap resamples", file=sys.stderr)
     ident = identify_slip(data["t"], data["x"], data["y"], data["theta"], data["omega_L"], data["omega_R"],
-                          args.wheel_radius, args.track_width, args.stride, windows, bootstrap=args.bootstrap,
-                          seed=args.seed)
+                          args.wheel_radius, args.track_width, args.stride, windows, sigma_model=sigma_model,
+                          icr_expansion=chi, bootstrap=args.bootstrap, seed=args.seed)
     name = args.name or f"{log_path.stem}_identified"
     out = Path(args.out) if args.out else log_path.with_name(f"{log_path.stem}_slip.toml")
-    text = scenario_text(ident, args.template, name)
+    text = scenario_text(ident, args.template, name, None if args.keep_template_path else data, args.gains)
     _write(out, text)
     print(_report(ident, _truth(scenario, ident) if scenario is not None else None))
     print(f"wrote {out}")

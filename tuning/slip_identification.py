@@ -1,30 +1,55 @@
-"""Slip identification from a logged run as a convex least-squares problem (cvxpy).
+"""Slip identification from a logged run: bounded nonlinear least squares on the slip model.
 
-Model (Eqs. 8 and 11): with p = 1 - i per side, the body speeds are
-v = R_c/2 (omega_R p_R + omega_L p_L) and omega = R_c/b_w (omega_R p_R - omega_L p_L), and the
-pose moves as X' = v (cos th + sigma sin th), Y' = v (sin th - sigma cos th), th' = omega.
-sigma v is bilinear in (sigma, p); lifting q_L = sigma p_L, q_R = sigma p_R makes every
-displacement linear in z = (p_L, p_R, q_L, q_R):
+Model: `derivations.slip_model` (lambdified `plant_rates_numeric`, never retyped). Per log sample
+j (zero-order-hold wheel speeds omega_L, omega_R over dt_j, heading theta_j at the sample's
+middle) the model predicts
 
-    dX = sum_j R_c/2 [omega_R (p_R cos + q_R sin) + omega_L (p_L cos + q_L sin)] dt_j chord_j
-    dY = sum_j R_c/2 [omega_R (p_R sin - q_R cos) + omega_L (p_L sin - q_L cos)] dt_j chord_j
-    dth = sum_j R_c/b_w (omega_R p_R - omega_L p_L) dt_j
+    dX_j = X'(theta_j) dt_j chord_j,   dY_j = Y'(theta_j) dt_j chord_j,   dtheta_j = theta' dt_j
 
-summed over the samples j of a stride (differences over a stride of several samples keep the
-position noise from dominating), with the mid-sample heading and the arc-chord factor
-chord = sinc(dth_j / 2) that makes the sum exact for piecewise-constant wheel speeds. The
-bounds 0 <= i < 1 become p_min <= p <= 1, and |sigma| <= sigma_max becomes |q| <= sigma_max p
-(both linear). sigma is recovered as the least-squares ratio of the lateral speed
-(omega_R q_R + omega_L q_L) to the forward speed (omega_R p_R + omega_L p_L) over the run, which
-is well defined even when the run's wheel-speed ratio is constant and only q_L + q_R-like
-combinations are identified. A moving-block bootstrap of the strides gives standard errors.
+with X', Y', theta' the slip model's rates: signed longitudinal slip i_L, i_R, effective track
+chi b_w in omega, and sigma(theta, v) = sigma_0 + sigma_cos cos + sigma_sin sin
++ (creep_cos cos + creep_sin sin) v / (v^2 + v_0^2); chord_j = sinc(dtheta_j / 2) makes the sum
+exact for a constant turn rate over the sample. The predictions are summed over strides of
+several samples (differences over a stride keep the position noise from dominating) and fitted
+to the measured stride displacements, heading residuals weighted by b_w / 2 (one radian counts
+like the wheel travel it implies).
+
+Unknowns: i_L, i_R, chi (unless fixed), sigma_0 and the heading / creep coefficients of the
+chosen ``sigma_model`` (`SIGMA_MODELS`). Bounds are the physical ones of the slip model
+(I_MIN <= i < I_MAX: signed, a skid-steer inner wheel slips backwards; CHI_MIN <= chi <= CHI_MAX;
+|sigma terms| <= SIGMA_MAX; |creep| <= 1 m/s); they are there to keep the solver in the physical
+range, not to pull the fit: an estimate that ends on a bound is flagged (`WindowEstimate.at_bound`)
+and its standard error is not reported as a certainty.
+
+What a log can tell apart: sigma_0 needs forward motion; the heading terms need the heading to
+sweep (a straight run cannot tell sigma_cos/sin from sigma_0); the creep terms need speed
+changes (at one speed creep and the speed-independent terms are the same); chi and the
+individual i need the ratio of the wheel speeds to vary (on one circle only two of the three are
+determined). A moving-block bootstrap of the strides gives the standard errors.
 """
 from dataclasses import dataclass, field
 
-import cvxpy as cp
 import numpy as np
+from scipy.optimize import least_squares
 
 from derivations.cli import UserError
+from derivations.slip_model import CHI_MAX, CHI_MIN, CREEP_V0, I_MAX, I_MIN, SIGMA_MAX, plant_rates_numeric
+
+HEADING_NAMES = ("sigma_cos", "sigma_sin", "creep_cos", "creep_sin")
+PARAMETERS = ("i_L", "i_R", "chi", "sigma") + HEADING_NAMES
+"""Every fitted quantity, in the order of the internal parameter vector (sigma is sigma_0)."""
+SIGMA_MODELS = {
+    "constant": (),
+    "heading": ("sigma_cos", "sigma_sin"),
+    "creep": ("creep_cos", "creep_sin"),
+    "full": HEADING_NAMES,
+}
+"""Which heading/speed terms of sigma are fitted (the others are held at zero)."""
+CREEP_BOUND = 1.0
+BOUNDS = {"i_L": (I_MIN, I_MAX - 1e-9), "i_R": (I_MIN, I_MAX - 1e-9), "chi": (CHI_MIN, CHI_MAX),
+          "sigma": (-SIGMA_MAX, SIGMA_MAX), "sigma_cos": (-SIGMA_MAX, SIGMA_MAX),
+          "sigma_sin": (-SIGMA_MAX, SIGMA_MAX), "creep_cos": (-CREEP_BOUND, CREEP_BOUND),
+          "creep_sin": (-CREEP_BOUND, CREEP_BOUND)}
 
 
 @dataclass(frozen=True)
@@ -35,12 +60,18 @@ class WindowEstimate:
     ----------
     t_start, t_end : float
         Window bounds (s).
-    sigma, i_L, i_R : float
-        Estimates.
-    sigma_se, i_L_se, i_R_se : float
-        Bootstrap standard errors.
+    sigma, i_L, i_R, chi : float
+        Estimates (sigma is the heading-independent sigma_0; chi the ICR expansion factor).
+    sigma_se, i_L_se, i_R_se, chi_se : float
+        Bootstrap standard errors (0 for a quantity held fixed, nan without bootstrap).
+    heading : dict
+        sigma_cos, sigma_sin, creep_cos, creep_sin estimates (0 when not fitted).
+    heading_se : dict
+        Their standard errors.
+    at_bound : tuple of str
+        Fitted quantities that ended on a physical bound (their error bars mean little).
     residual_rms : float
-        RMS of the stride residuals (m for positions, rad for heading, pooled).
+        RMS of the stride residuals (m for positions, heading weighted by b_w / 2, pooled).
     strides : int
         Number of stride equations (each gives three residuals).
     """
@@ -55,6 +86,19 @@ class WindowEstimate:
     i_R_se: float
     residual_rms: float
     strides: int
+    chi: float = 1.0
+    chi_se: float = 0.0
+    heading: dict = field(default_factory=lambda: dict.fromkeys(HEADING_NAMES, 0.0))
+    heading_se: dict = field(default_factory=lambda: dict.fromkeys(HEADING_NAMES, 0.0))
+    at_bound: tuple = ()
+
+    def value(self, name):
+        """Estimate of any `PARAMETERS` name."""
+        return self.heading[name] if name in HEADING_NAMES else getattr(self, name)
+
+    def se(self, name):
+        """Standard error of any `PARAMETERS` name."""
+        return self.heading_se[name] if name in HEADING_NAMES else getattr(self, f"{name}_se")
 
 
 @dataclass(frozen=True)
@@ -68,99 +112,90 @@ class Identification:
     track_width: float
     settings: dict = field(default_factory=dict)
 
+    @property
+    def fitted(self):
+        """Names of the quantities fitted (the rest were held fixed)."""
+        return self.settings.get("fitted", ())
 
-def _regressors(t, x, y, theta, w_left, w_right, wheel_radius, track_width, stride):
-    """Stride rows: A (3 rows per stride x 4 unknowns), b, and the stride start times."""
+
+def _samples(t, theta, w_left, w_right, stride):
+    """Per-sample model inputs grouped by stride: dict of (strides, stride) arrays."""
     dt = np.diff(t)
     th_mid = (theta[:-1] + theta[1:]) / 2
-    dth = np.diff(theta)
-    chord = np.sinc(dth / (2 * np.pi))  # numpy sinc(u) = sin(pi u)/(pi u): this is sin(d/2)/(d/2)
-    c, s = np.cos(th_mid), np.sin(th_mid)
-    half = wheel_radius / 2 * dt * chord
-    wl, wr = w_left[:-1], w_right[:-1]  # zero-order hold: the command logged at the period start
-    # Per-sample regressors in z = (p_L, p_R, q_L, q_R).
-    ax = np.stack([half * wl * c, half * wr * c, half * wl * s, half * wr * s], axis=1)
-    ay = np.stack([half * wl * s, half * wr * s, -half * wl * c, -half * wr * c], axis=1)
-    k = wheel_radius / track_width * dt
-    ath = np.stack([-k * wl, k * wr, 0 * k, 0 * k], axis=1)
+    chord = np.sinc(np.diff(theta) / (2 * np.pi))  # numpy sinc(u) = sin(pi u)/(pi u): sin(d/2)/(d/2)
     n = (len(dt) // stride) * stride
     if n == 0:
         raise UserError(f"log too short for a stride of {stride} samples")
-
-    def block_sum(a):
-        return a[:n].reshape(n // stride, stride, *a.shape[1:]).sum(axis=1)
-
-    idx = np.arange(0, n + 1, stride)
-    A = np.stack([block_sum(ax), block_sum(ay), block_sum(ath)], axis=1)  # (strides, 3, 4)
-    b = np.stack([np.diff(x[idx]), np.diff(y[idx]), np.diff(theta[idx])], axis=1)
-    return A, b, t[idx[:-1]]
+    shape = (n // stride, stride)
+    return {"dt": dt[:n].reshape(shape), "theta": th_mid[:n].reshape(shape), "chord": chord[:n].reshape(shape),
+            "wl": w_left[:-1][:n].reshape(shape), "wr": w_right[:-1][:n].reshape(shape)}, n
 
 
-class _Problem:
-    """The window's cvxpy problem, with A and b as parameters so the bootstrap re-solves fast."""
+class _Model:
+    """Stride predictions of the slip model for a parameter vector over the free quantities."""
 
-    def __init__(self, rows, p_min, sigma_max, ridge):
-        self.A = cp.Parameter((rows, 4))
-        self.b = cp.Parameter(rows)
-        self.z = cp.Variable(4)
-        pL, pR, qL, qR = self.z[0], self.z[1], self.z[2], self.z[3]
-        # The tiny ridge only picks one of the equivalent q splits when the run cannot tell q_L
-        # from q_R (constant wheel-speed ratio); it is negligible against the data term.
-        objective = cp.sum_squares(self.A @ self.z - self.b) + ridge * cp.square(qL - qR)
-        constraints = [pL >= p_min, pR >= p_min, pL <= 1, pR <= 1,
-                       cp.abs(qL) <= sigma_max * pL, cp.abs(qR) <= sigma_max * pR]
-        self.problem = cp.Problem(cp.Minimize(objective), constraints)
+    def __init__(self, wheel_radius, track_width, free, fixed, v0):
+        self.R, self.b, self.free, self.fixed, self.v0 = wheel_radius, track_width, free, fixed, v0
+        self.rates = plant_rates_numeric()
+        self.weights = np.array([1.0, 1.0, track_width / 2])
 
-    def solve(self, A, b):
-        self.A.value, self.b.value = A, b
-        try:
-            self.problem.solve(solver=cp.CLARABEL)
-        except cp.error.SolverError as err:
-            raise UserError(f"slip identification: the least-squares solve failed ({err})") from None
-        if self.problem.status not in (cp.OPTIMAL, cp.OPTIMAL_INACCURATE):
-            raise UserError(f"slip identification: solver status {self.problem.status}")
-        return np.array(self.z.value, dtype=float)
+    def full(self, x):
+        p = dict(self.fixed)
+        p.update(zip(self.free, x))
+        return p
 
+    def predict(self, x, s):
+        """(strides, 3) predicted stride displacements (dX, dY, dtheta)."""
+        p = self.full(x)
+        X, Y, T = self.rates(s["theta"], s["wl"], s["wr"], p["sigma"], p["i_L"], p["i_R"], self.R, self.b, p["chi"],
+                             p["sigma_cos"], p["sigma_sin"], p["creep_cos"], p["creep_sin"], self.v0)
+        move = s["dt"] * s["chord"]
+        T = np.broadcast_to(T, s["dt"].shape)
+        return np.stack([np.sum(X * move, axis=1), np.sum(Y * move, axis=1), np.sum(T * s["dt"], axis=1)], axis=1)
 
-def _recover(z, A):
-    """(sigma, i_L, i_R) from the lifted z; sigma as the LS ratio of lateral to forward speed."""
-    pL, pR, qL, qR = z
-    # Per-stride forward and lateral wheel terms (rotation invariant: use the x, y rows' norms).
-    forward = A[:, :2, :2] @ np.array([pL, pR])
-    lateral = A[:, :2, 2:] @ np.array([qL, qR])
-    # lateral rows are the forward rows rotated by -90 deg times sigma; project onto that.
-    rot = np.stack([forward[:, 1], -forward[:, 0]], axis=1)
-    sigma = float(np.sum(lateral * rot) / np.sum(rot * rot))
-    return sigma, float(1 - pL), float(1 - pR)
+    def residuals(self, x, s, b):
+        return ((self.predict(x, s) - b) * self.weights).ravel()
 
 
-def _window_estimate(A, b, t0, t1, weights, p_min, sigma_max, ridge, bootstrap, block, rng):
-    rows = A.shape[0]
-    Aw = (A * weights[None, :, None]).reshape(rows * 3, 4)
-    bw = (b * weights[None, :]).reshape(rows * 3)
-    scale = float(np.sum(Aw * Aw)) / 4 or 1.0
-    problem = _Problem(rows * 3, p_min, sigma_max, ridge * scale)
-    z = problem.solve(Aw, bw)
-    est = _recover(z, A)
-    resid = (Aw @ z - bw).reshape(rows, 3) / weights[None, :]
+def _solve(model, s, b, x0, lower, upper):
+    try:
+        res = least_squares(model.residuals, x0, bounds=(lower, upper), args=(s, b), method="trf", x_scale="jac",
+                            xtol=1e-12, ftol=1e-12, gtol=1e-12, max_nfev=400)
+    except (ValueError, np.linalg.LinAlgError) as err:
+        raise UserError(f"slip identification: the least-squares solve failed ({err})") from None
+    if not np.all(np.isfinite(res.x)):
+        raise UserError("slip identification: the least-squares solve returned non-finite values")
+    return res.x, res.fun
+
+
+def _window_estimate(s, b, t0, t1, model, x0, lower, upper, bootstrap, block, rng):
+    rows = b.shape[0]
+    x, resid = _solve(model, s, b, x0, lower, upper)
+    span = upper - lower
+    at_bound = tuple(n for n, xi, lo, hi, w in zip(model.free, x, lower, upper, span)
+                     if min(xi - lo, hi - xi) < 1e-6 * max(w, 1e-12))
     samples = []
     if bootstrap:
         nblocks = int(np.ceil(rows / block))
         for _ in range(bootstrap):
             starts = rng.integers(0, max(rows - block, 0) + 1, size=nblocks)
-            idx = np.concatenate([np.arange(s, min(s + block, rows)) for s in starts])[:rows]
-            if len(idx) < rows:
-                idx = np.resize(idx, rows)
-            zb = problem.solve(Aw.reshape(rows, 3, 4)[idx].reshape(rows * 3, 4), bw.reshape(rows, 3)[idx].reshape(-1))
-            samples.append(_recover(zb, A[idx]))
-    se = np.std(np.array(samples), axis=0, ddof=1) if len(samples) > 1 else np.full(3, np.nan)
-    return WindowEstimate(float(t0), float(t1), est[0], est[1], est[2], float(se[0]), float(se[1]), float(se[2]),
-                          float(np.sqrt(np.mean(resid ** 2))), rows)
+            idx = np.resize(np.concatenate([np.arange(st, min(st + block, rows)) for st in starts]), rows)
+            sb = {k: v[idx] for k, v in s.items()}
+            samples.append(_solve(model, sb, b[idx], x, lower, upper)[0])
+    se = np.std(np.array(samples), axis=0, ddof=1) if len(samples) > 1 else np.full(len(x), np.nan)
+    p, pse = model.full(x), dict.fromkeys(PARAMETERS, 0.0)
+    pse.update(zip(model.free, se))
+    return WindowEstimate(float(t0), float(t1), float(p["sigma"]), float(p["i_L"]), float(p["i_R"]),
+                          float(pse["sigma"]), float(pse["i_L"]), float(pse["i_R"]),
+                          float(np.sqrt(np.mean(resid ** 2))), rows, float(p["chi"]), float(pse["chi"]),
+                          {k: float(p[k]) for k in HEADING_NAMES}, {k: float(pse[k]) for k in HEADING_NAMES},
+                          at_bound)
 
 
 def identify_slip(t, x, y, theta, w_left, w_right, wheel_radius=0.3, track_width=1.0, stride=None,
-                  windows=1, p_min=1e-3, sigma_max=1.0, ridge=1e-6, bootstrap=100, block=5, seed=0):
-    """Estimate sigma, i_L, i_R (constant, or piecewise constant over equal windows) from a log.
+                  windows=1, sigma_model="heading", icr_expansion=None, creep_v0=CREEP_V0, bootstrap=100, block=5,
+                  seed=0):
+    """Estimate the slip model (signed i_L, i_R, chi, sigma(theta, v)) from a log.
 
     Parameters
     ----------
@@ -168,17 +203,17 @@ def identify_slip(t, x, y, theta, w_left, w_right, wheel_radius=0.3, track_width
         The log: time (s, strictly increasing), pose (m, m, rad; theta may be wrapped), wheel
         angular speeds (rad/s) commanded over each sample period.
     wheel_radius, track_width : float
-        R_c and b_w (m).
+        R_c and the geometric b_w (m).
     stride : int, optional
         Samples per difference equation; default: about 0.1 s of samples.
     windows : int
-        Number of equal time windows with their own (sigma, i_L, i_R).
-    p_min : float
-        Lower bound of p = 1 - i (keeps i < 1 strictly).
-    sigma_max : float
-        Bound on |sigma| (1.0 is a 45 deg slip angle).
-    ridge : float
-        Relative weight of the tie-breaking ridge (q_L - q_R)^2.
+        Number of equal time windows, each with its own estimate.
+    sigma_model : str
+        Heading/speed terms of sigma to fit, a key of `SIGMA_MODELS`.
+    icr_expansion : float, optional
+        Hold chi at this value instead of fitting it (None: fit).
+    creep_v0 : float
+        The creep regularisation speed v_0 (m/s) of the model (not fitted).
     bootstrap : int
         Moving-block bootstrap resamples for the standard errors (0: none).
     block : int
@@ -189,25 +224,43 @@ def identify_slip(t, x, y, theta, w_left, w_right, wheel_radius=0.3, track_width
     Returns
     -------
     Identification
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> t = np.arange(0, 4, 0.01); w = np.full_like(t, 10 / 3)   # straight at 1 m/s, i = 0
+    >>> ident = identify_slip(t, t, 0 * t, 0 * t, w, w, sigma_model="constant", icr_expansion=1.0, bootstrap=0)
+    >>> round(ident.windows[0].i_L, 9), round(ident.windows[0].sigma, 9)
+    (0.0, 0.0)
     """
     t, x, y, theta, w_left, w_right = (np.asarray(a, dtype=float) for a in (t, x, y, theta, w_left, w_right))
     theta = np.unwrap(theta)
+    if sigma_model not in SIGMA_MODELS:
+        raise UserError(f"sigma model {sigma_model!r}: choose one of {', '.join(SIGMA_MODELS)}")
     if stride is None:
         stride = max(1, int(round(0.1 / float(np.median(np.diff(t))))))
     if not isinstance(windows, int) or windows < 1:
         raise UserError(f"windows: expected a positive integer, got {windows!r}")
-    A, b, t_rows = _regressors(t, x, y, theta, w_left, w_right, wheel_radius, track_width, stride)
-    # Heading residuals in rad against positions in m: weigh heading by the half track so one
-    # radian of heading counts like the wheel travel it implies.
-    weights = np.array([1.0, 1.0, track_width / 2])
+    s, n = _samples(t, theta, w_left, w_right, stride)
+    idx = np.arange(0, n + 1, stride)
+    b = np.stack([np.diff(x[idx]), np.diff(y[idx]), np.diff(theta[idx])], axis=1)
+    t_rows = t[idx[:-1]]
+    free = ["i_L", "i_R"] + (["chi"] if icr_expansion is None else []) + ["sigma"] + list(SIGMA_MODELS[sigma_model])
+    fixed = {**dict.fromkeys(HEADING_NAMES, 0.0), "chi": 1.0 if icr_expansion is None else float(icr_expansion)}
+    model = _Model(float(wheel_radius), float(track_width), free, fixed, float(creep_v0))
+    lower = np.array([BOUNDS[k][0] for k in free])
+    upper = np.array([BOUNDS[k][1] for k in free])
+    x0 = np.clip(np.array([fixed.get(k, 0.0) for k in free]), lower, upper)
     edges = np.linspace(t[0], t[-1], windows + 1)
     rng = np.random.default_rng(seed)
     out = []
     for w in range(windows):
         sel = (t_rows >= edges[w]) & ((t_rows < edges[w + 1]) if w < windows - 1 else True)
-        if np.count_nonzero(sel) < 4:
-            raise UserError(f"window {w + 1} of {windows} has fewer than 4 strides; use fewer windows")
-        out.append(_window_estimate(A[sel], b[sel], edges[w], edges[w + 1], weights, p_min, sigma_max, ridge,
-                                    bootstrap, block, rng))
+        if np.count_nonzero(sel) < max(4, len(free)):
+            raise UserError(f"window {w + 1} of {windows} has only {np.count_nonzero(sel)} strides for "
+                            f"{len(free)} unknowns; use fewer windows or a longer log")
+        out.append(_window_estimate({k: v[sel] for k, v in s.items()}, b[sel], edges[w], edges[w + 1], model, x0,
+                                    lower, upper, bootstrap, block, rng))
     return Identification(out, stride, bootstrap, float(wheel_radius), float(track_width),
-                          {"p_min": p_min, "sigma_max": sigma_max, "ridge": ridge, "block": block, "seed": seed})
+                          {"sigma_model": sigma_model, "fitted": tuple(free), "icr_expansion": icr_expansion,
+                           "creep_v0": float(creep_v0), "block": block, "seed": seed})
