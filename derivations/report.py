@@ -9,6 +9,7 @@ from pathlib import Path
 
 import sympy as sp
 
+from . import slip_model
 from .atomic_write import write_atomic
 from .control_law import VARIANTS, control_law, opaque_law
 from .equation_checks import check_all
@@ -85,6 +86,7 @@ def build(lyapunov_results=None):
         "singular_set": {k: sp.sstr(v) for k, v in singular.items()},
         "variants": {name: VARIANTS[name] for name in VARIANTS},
         "reaching_laws": dict(REACHING_LAWS),
+        "slip_model": slip_model.report_entries(),
     }
     return data, render_markdown(checks, proofs, manifold, (offset_frame, offset_metres), reaching, singular)
 
@@ -235,6 +237,7 @@ def render_markdown(checks, proofs, manifold, offsets, reaching, singular):
         "$s_2 = \\theta_e + cY_e$, so $s_2$ jumps by $2\\pi$ where the heading error crosses $\\pm\\pi$. The "
         "proofs above hold between such crossings; across one, $V_s$ can jump up. Without wrapping, $s_2$ is "
         "continuous but the robot may turn whole extra revolutions to unwind its heading.\n")
+    L.extend(slip_model.report_lines())
     return "\n".join(L).rstrip() + "\n"
 
 

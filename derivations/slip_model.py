@@ -318,3 +318,35 @@ def check_all():
     """Every slip-model check, in report order."""
     return [check_paper_special_case(), check_icr_track(), check_slope_mapping(), check_linear_in_coefficients(),
             check_limits()]
+
+
+def report_entries(checks=None):
+    """The checks as the ``slip_model`` entry of checks.json (strings and booleans)."""
+    checks = check_all() if checks is None else checks
+    return {c.key: {"title": c.title, "holds": c.holds, "expression": sp.sstr(c.expression),
+                    "residual": sp.sstr(c.residual), "note": c.note} for c in checks} | {
+        "model": {"sigma": sp.sstr(lateral_slip()), "omega": sp.sstr(wheel_to_body_eff()[1]),
+                  "bounds": {"sigma_max": SIGMA_MAX, "i": [I_MIN, I_MAX], "chi": [CHI_MIN, CHI_MAX]},
+                  "creep_v0_default": CREEP_V0}}
+
+
+def report_lines(checks=None):
+    """The report.md section on the slip model (Markdown lines)."""
+    checks = check_all() if checks is None else checks
+    L = ["## Slip model beyond the paper (`derivations/slip_model.py`)\n",
+         "Signed longitudinal slip, an effective track $\\chi b_w$ (ICR expansion, Mandow et al., IROS 2007) "
+         "and a lateral slip that depends on heading and speed, as a side slope makes it:\n",
+         f"$$\n\\omega = {sp.latex(wheel_to_body_eff()[1])}, \\qquad \\sigma = {sp.latex(lateral_slip())}\n$$\n",
+         "Units: $\\sigma_0, \\sigma_c, \\sigma_s$ dimensionless; $u_c, u_s, v_0$ in m/s. A slope with downhill "
+         "azimuth $\\psi$ gives $\\sigma_c\\cos\\theta + \\sigma_s\\sin\\theta = A\\sin(\\theta - \\psi)$ (tyre slip "
+         "angle, speed-independent) and a creep velocity $v_c\\sin(\\theta - \\psi)$ (soft contact; "
+         "$\\sigma$ falls as $1/v$). Bounds: "
+         f"$|\\sigma| \\le \\tan 30° = {SIGMA_MAX:.4f}$, ${I_MIN:g} \\le i < {I_MAX:g}$, "
+         f"${CHI_MIN:g} \\le \\chi \\le {CHI_MAX:g}$.\n",
+         "| check | holds | residual |", "|---|---|---|"]
+    for c in checks:
+        L.append(f"| {c.title} | {'yes' if c.holds else '**no**'} | ${sp.latex(c.residual)}$ |")
+    L.append("")
+    lim = next(c for c in checks if c.key == "limits")
+    L.append(f"Limits of the creep share $g(v) = v/(v^2 + v_0^2)$: {lim.note}.\n")
+    return L
