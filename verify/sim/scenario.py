@@ -3,6 +3,28 @@ estimate of it, vehicle and integration settings. See ``verify/sim/scenarios/*.t
 
 `load_scenario(path)` reads and validates one file; every problem is a `UserError`
 ``<file>: <field>: <what>``. `dump_scenario` writes a scenario back (round trip).
+
+Slip-model fields (`derivations.slip_model`; all optional, absent = the paper's model):
+
+``[trajectory] kind = "line"``
+    ``start = [x, y]`` (m, default [0, 0]), ``heading_deg`` (azimuth, default 0), ``speed``
+    (m/s > 0, default 1). A circle also takes ``center = [x, y]`` (m) and ``phase_deg``.
+``[slip] i_L``, ``i_R``
+    Any profile, signed: it must stay in [-0.5, 0.9) (a random walk needs ``min`` and ``max``).
+``[slip] heading = { sigma_cos, sigma_sin, creep_cos, creep_sin, creep_v0 }``
+    Added to the ``sigma`` profile: sigma_cos cos(theta) + sigma_sin sin(theta) (|.| <= tan 30 deg)
+    + (creep_cos cos(theta) + creep_sin sin(theta)) v / (v^2 + creep_v0^2); creep_* in m/s
+    (|.| <= 1), creep_v0 > 0 m/s (default 0.05). Evaluated at the true heading and body speed.
+``[slip] slope = { downhill_deg, sigma_amplitude, creep_speed, creep_v0 }``
+    The same terms from a side slope: downhill azimuth (deg, required), slip-ratio amplitude
+    (sigma swings sigma_amplitude sin(theta - downhill)) and creep velocity (m/s) across the
+    slope, both >= 0. Written back as ``heading``. Not together with ``heading``.
+``[vehicle] icr_expansion``
+    True chi, effective track = chi track_width (0.5 <= chi <= 5, default 1; skid-steer ~2).
+``[estimate] icr_expansion``
+    The chi the controller's wheel-speed inverse believes (default 1: the geometric track).
+    In the known modes (exact, scaled, biased) the controller's sigma includes the heading and
+    speed terms, evaluated at the measured heading and the reference speed.
 """
 import json
 import math
