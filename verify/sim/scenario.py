@@ -35,6 +35,7 @@ from derivations.cli import UserError
 from derivations.files import read_toml
 from derivations.validate import table_number
 from derivations.control_law import VARIANTS
+from derivations.estimator_numeric import DEFAULT_ESTIMATOR, EstimatorParams
 from derivations.gains import DEFAULT_GAINS, Gains
 from derivations.reaching_law import REACHING_LAWS
 
@@ -53,6 +54,7 @@ ESTIMATE_MODES = {
     "scaled": "it believes scale x the true values",
     "biased": "it believes sigma + bias and i + i_bias",
     "none": "it believes there is no slip",
+    "online": "it estimates sigma, i_L, i_R while it drives (derivations.slip_estimator; [estimate.online])",
 }
 SLIP_CHANNELS = ("sigma", "i_L", "i_R")
 
@@ -73,13 +75,31 @@ class Estimate:
     bias: float = 0.0
     i_bias: float = 0.0
     icr_expansion: float = 1.0  # the chi the controller's wheel-speed inverse believes
+    online: EstimatorParams = DEFAULT_ESTIMATOR  # tuning of the online estimator (mode "online")
+
+
+@dataclass(frozen=True)
+class Outlier:
+    """One pose measurement displaced by (dx, dy) m at the first controller step at or after ``time``."""
+
+    time: float = math.inf
+    dx: float = 0.0
+    dy: float = 0.0
 
 
 @dataclass(frozen=True)
 class Simulation:
+    """Integration and measurement: pose noise std (m; heading in rad, default the same number)."""
+
     substeps: int = 10
     noise_std: float = 0.0
     seed: int = 0
+    heading_noise_std: float = None
+    outlier: Outlier = Outlier()
+
+    def __post_init__(self):
+        if self.heading_noise_std is None:
+            object.__setattr__(self, "heading_noise_std", self.noise_std)
 
 
 @dataclass(frozen=True)
@@ -125,6 +145,12 @@ class Scenario:
                "vehicle": {"wheel_radius": v.wheel_radius, "track_width": v.track_width,
                            "wheel_speed_limit": v.wheel_speed_limit},
                "simulation": {"substeps": s.substeps, "noise_std": s.noise_std, "seed": s.seed}}
+        if e.mode == "online":
+            out["estimate"]["online"] = e.online.as_dict()
+        if s.heading_noise_std != s.noise_std:
+            out["simulation"]["heading_noise_std"] = s.heading_noise_std
+        if math.isfinite(s.outlier.time):
+            out["simulation"]["outlier"] = {"time": s.outlier.time, "dx": s.outlier.dx, "dy": s.outlier.dy}
         # The slip model's fields only when used: files of the paper's model read as before.
         if not self.slip_heading.is_zero:
             out["slip"]["heading"] = self.slip_heading.table()
@@ -210,10 +236,11 @@ def parse_scenario(data):
     slip_heading = parse_heading(slip_table["heading"]) if "heading" in slip_table else \
         parse_slope(slip_table["slope"]) if "slope" in slip_table else NO_HEADING
     est = data.get("estimate", {})
-    _keys(est, {"mode", "scale", "bias", "i_bias", "icr_expansion"}, "estimate")
+    _keys(est, {"mode", "scale", "bias", "i_bias", "icr_expansion", "online"}, "estimate")
+    online = EstimatorParams.from_mapping(est["online"], "estimate.online") if "online" in est else DEFAULT_ESTIMATOR
     estimate = Estimate(_choice(est, "mode", tuple(ESTIMATE_MODES), "estimate", "exact"),
                         _num(est, "scale", "estimate", 1.0), _num(est, "bias", "estimate", 0.0),
-                        _num(est, "i_bias", "estimate", 0.0), _chi(est, "estimate"))
+                        _num(est, "i_bias", "estimate", 0.0), _chi(est, "estimate"), online)
     veh = data.get("vehicle", {})
     _keys(veh, {"wheel_radius", "track_width", "wheel_speed_limit", "icr_expansion"}, "vehicle")
     vehicle = Vehicle(_num(veh, "wheel_radius", "vehicle", DEFAULT_VEHICLE.wheel_radius, positive=True),
@@ -221,14 +248,22 @@ def parse_scenario(data):
                       _num(veh, "wheel_speed_limit", "vehicle", DEFAULT_VEHICLE.wheel_speed_limit,
                            positive=True, allow_inf=True), _chi(veh, "vehicle"))
     sim = data.get("simulation", {})
-    _keys(sim, {"substeps", "noise_std", "seed"}, "simulation")
+    _keys(sim, {"substeps", "noise_std", "seed", "heading_noise_std", "outlier"}, "simulation")
     substeps = sim.get("substeps", 10)
     if isinstance(substeps, bool) or not isinstance(substeps, int) or substeps < 1:
         raise UserError(f"simulation.substeps: expected an integer >= 1, got {substeps!r}")
     seed = sim.get("seed", 0)
     if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
         raise UserError(f"simulation.seed: expected a non-negative integer, got {seed!r}")
-    simulation = Simulation(substeps, _num(sim, "noise_std", "simulation", 0.0, nonneg=True), seed)
+    noise_std = _num(sim, "noise_std", "simulation", 0.0, nonneg=True)
+    outlier = Outlier()
+    if "outlier" in sim:
+        _keys(sim["outlier"], {"time", "dx", "dy"}, "simulation.outlier")
+        outlier = Outlier(_num(sim["outlier"], "time", "simulation.outlier", nonneg=True),
+                          _num(sim["outlier"], "dx", "simulation.outlier", 0.0),
+                          _num(sim["outlier"], "dy", "simulation.outlier", 0.0))
+    simulation = Simulation(substeps, noise_std, seed,
+                            _num(sim, "heading_noise_std", "simulation", noise_std, nonneg=True), outlier)
     return Scenario(name, duration, trajectory, initial, controller, slip, estimate, vehicle, simulation,
                     description, slip_heading)
 

@@ -27,6 +27,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from derivations import numeric
+from derivations.estimator_numeric import estimator_init, estimator_update
 from derivations.atomic_write import write_atomic
 from derivations.cli import UserError, run
 from derivations.numeric import SINGULAR_EPS, outside_domain
@@ -38,7 +39,8 @@ from .slip_profiles import HeadingBatch, ProfileBatch
 SINGULAR_TOL = SINGULAR_EPS
 """omega's denominator below this (signed) counts as a singular command (held at zero)."""
 
-SIGNALS = ("x", "y", "theta", "xd", "yd", "thetad", "vd", "wd", "v", "w", "wl", "wr", "sigma", "sigma_est")
+SIGNALS = ("x", "y", "theta", "xd", "yd", "thetad", "vd", "wd", "v", "w", "wl", "wr", "sigma", "sigma_est",
+           "i_L", "i_R", "i_L_est", "i_R_est")
 
 
 @dataclass
@@ -153,12 +155,28 @@ def simulate_batch(scenarios, gains=None, progress=None):
     true_slip.heading = heading
 
     noise = None
-    if any(s.simulation.noise_std > 0 for s in scenarios):
+    if any(s.simulation.noise_std > 0 or s.simulation.heading_noise_std > 0 or
+           math.isfinite(s.simulation.outlier.time) for s in scenarios):
         noise = np.zeros((n_steps + 1, 3, n))
         for j, s in enumerate(scenarios):
-            if s.simulation.noise_std > 0:
-                rng = np.random.default_rng(s.simulation.seed)
-                noise[:, :, j] = s.simulation.noise_std * rng.standard_normal((n_steps + 1, 3))
+            sim = s.simulation
+            if sim.noise_std > 0 or sim.heading_noise_std > 0:
+                rng = np.random.default_rng(sim.seed)
+                noise[:, :, j] = np.array([sim.noise_std, sim.noise_std, sim.heading_noise_std]) * \
+                    rng.standard_normal((n_steps + 1, 3))
+            if math.isfinite(sim.outlier.time):
+                k_out = int(math.ceil(sim.outlier.time * rate - 1e-9))
+                if k_out <= n_steps:
+                    noise[k_out, :2, j] += (sim.outlier.dx, sim.outlier.dy)
+
+    # Online slip estimation (derivations.estimator_numeric): one estimator per online run, fed
+    # each period with the measured pose and the wheel speeds applied during the period before.
+    online = np.flatnonzero([s.estimate.mode == "online" for s in scenarios])
+    if online.size:
+        est_params = [scenarios[j].estimate.online for j in online]
+        est_vehicle = (radius[online], (track * chi_est)[online] if np.ndim(chi_est) else track[online])
+        est_state = estimator_init(est_params, est_vehicle, online.size)[1]
+        applied = np.zeros((online.size, 2))
 
     rec = {name: np.empty((n_steps + 1, n)) for name in SIGNALS}
     singular = np.zeros((n_steps + 1, n), dtype=bool)
@@ -177,7 +195,13 @@ def simulate_batch(scenarios, gains=None, progress=None):
         s_est = coef[0] * s_believed + coef[1]
         il_est = coef[2] * il_true + coef[3]
         ir_est = coef[2] * ir_true + coef[3]
-        s_est = np.broadcast_to(s_est, (n,))
+        s_est = np.array(np.broadcast_to(s_est, (n,)), dtype=float)
+        il_est = np.array(np.broadcast_to(il_est, (n,)), dtype=float)
+        ir_est = np.array(np.broadcast_to(ir_est, (n,)), dtype=float)
+        if online.size:
+            est_state, online_est = estimator_update(est_state, np.stack([m[online] for m in meas], axis=1),
+                                                     applied, period, est_params, est_vehicle)[1:3]
+            s_est[online], il_est[online], ir_est[online] = online_est
         with np.errstate(all="ignore"):
             for key, ix in groups:
                 args = (*(m[ix] for m in meas), *(r[ix] for r in ref))
@@ -192,12 +216,15 @@ def simulate_batch(scenarios, gains=None, progress=None):
         if bad.any():
             v, w, wl, wr = (np.where(bad, 0.0, a) for a in (v, w, wl, wr))
         wl, wr, sat = saturate(wl, wr, radius, limit)
+        if online.size:
+            applied = np.stack([wl[online], wr[online]], axis=1)
         if heading is not None:  # the true sigma during the coming period's first stage
             v_body = body_speed(wl, wr, il_true, ir_true, radius, track, chi_true)[0]
             s_true = s_true + heading(pose[2], v_body)
         for name, value in (("x", pose[0]), ("y", pose[1]), ("theta", pose[2]), ("xd", ref[0]), ("yd", ref[1]),
                             ("thetad", ref[2]), ("vd", ref[3]), ("wd", ref[4]), ("v", v), ("w", w),
-                            ("wl", wl), ("wr", wr), ("sigma", s_true), ("sigma_est", s_est)):
+                            ("wl", wl), ("wr", wr), ("sigma", s_true), ("sigma_est", s_est),
+                            ("i_L", il_true), ("i_R", ir_true), ("i_L_est", il_est), ("i_R_est", ir_est)):
             rec[name][k] = value
         singular[k], saturated[k] = bad, sat
         if k < n_steps:
