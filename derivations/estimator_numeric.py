@@ -19,6 +19,7 @@ from .cli import UserError
 from .validate import number
 from . import slip_estimator
 from .slip_estimator import PARAM_NAMES, STATE_NAMES, UPDATE_ARGS
+from .slip_model import I_MAX, I_MIN, SIGMA_MAX
 
 OK, ERR_NONFINITE, ERR_ARGUMENT = 0, -1, -4
 STATE_FIELDS = STATE_NAMES + ("x_prev", "y_prev", "theta_prev", "has_prev")
@@ -55,9 +56,9 @@ class EstimatorParams:
     gate_position: float = 0.05
     gate_heading: float = 0.2
     cov_max: float = 100.0
-    sigma_max: float = math.tan(math.radians(30.0))
-    i_min: float = -0.5
-    i_max: float = 0.899
+    sigma_max: float = SIGMA_MAX
+    i_min: float = I_MIN
+    i_max: float = I_MAX - 1e-3  # i < I_MAX strictly
     sigma0: float = 0.0
     i_left0: float = 0.0
     i_right0: float = 0.0

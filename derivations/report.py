@@ -9,7 +9,7 @@ from pathlib import Path
 
 import sympy as sp
 
-from . import slip_model
+from . import slip_estimator, slip_model
 from .atomic_write import write_atomic
 from .control_law import VARIANTS, control_law, opaque_law
 from .equation_checks import check_all
@@ -87,6 +87,7 @@ def build(lyapunov_results=None):
         "variants": {name: VARIANTS[name] for name in VARIANTS},
         "reaching_laws": dict(REACHING_LAWS),
         "slip_model": slip_model.report_entries(),
+        "slip_estimator": slip_estimator.report_entries(),
     }
     return data, render_markdown(checks, proofs, manifold, (offset_frame, offset_metres), reaching, singular)
 
@@ -238,6 +239,7 @@ def render_markdown(checks, proofs, manifold, offsets, reaching, singular):
         "proofs above hold between such crossings; across one, $V_s$ can jump up. Without wrapping, $s_2$ is "
         "continuous but the robot may turn whole extra revolutions to unwind its heading.\n")
     L.extend(slip_model.report_lines())
+    L.extend(slip_estimator.report_lines())
     return "\n".join(L).rstrip() + "\n"
 
 

@@ -264,17 +264,66 @@ def estimator_checks():
     out["excitation_longitudinal"] = {
         "status": "stated",
         "claim": "one period's forward and heading rows determine (p_L, p_R) iff their determinant "
-                 f"{sp.sstr(det)} is non-zero: both wheels must turn (S > 0 for |dth| < 2 pi). With a "
+                 f"{sp.sstr(det)} is non-zero: both wheels must turn (S > 0 for abs(dth) < 2 pi). With a "
                  "known track width no turning is needed; an unknown effective track width (skid-steer) "
                  "is separable from p only with varying curvature. Updates freeze below "
-                 "R_c |omega_L + omega_R| / 2 < v_min (standing still, turning on the spot)",
+                 "R_c abs(omega_L + omega_R) / 2 < v_min (standing still, turning on the spot)",
         "expression": det}
     out["excitation_lateral"] = {
         "status": "stated",
         "claim": "sigma is observable iff phi_l = S R_c/2 (omega_L p_L + omega_R p_R) = S v != 0: the robot "
                  "must move forward; standing still or spinning on the spot it is unobservable, and the "
-                 "filter freezes (no forgetting, estimate and covariance kept) while |phi_l| < v_min. With "
+                 "filter freezes (no forgetting, estimate and covariance kept) while abs(phi_l) < v_min. With "
                  "forgetting lambda the estimate follows a varying sigma with a lag of about "
                  "T / (1 - lambda) and a noise gain of about (1 - lambda)",
         "expression": sym_rows[2][1]}
     return out
+
+
+def report_entries(checks=None):
+    """The checks as the ``slip_estimator`` entry of checks.json (strings only)."""
+    checks = estimator_checks() if checks is None else checks
+    out = {k: {"status": v["status"], "claim": v["claim"], "expression": sp.sstr(v["expression"])}
+           for k, v in checks.items()}
+    out["method"] = ("cascaded recursive least squares with exponential forgetting: (p_L, p_R) from the "
+                     "forward and heading rows, then sigma from the lateral row; outlier gate, freeze when "
+                     "unobservable, covariance bound, clamps")
+    return out
+
+
+def report_lines(checks=None):
+    """The report.md section on the online estimator (Markdown lines)."""
+    checks = estimator_checks() if checks is None else checks
+    dX, dY, dth = closed_form_displacement()
+    _, _th_m, _S, d_f, d_l = measured_quantities()
+    S_sym = sp.Symbol("S", positive=True)
+    rows = regression_rows(S_sym, sp.Symbol("d_f"), sp.Symbol("d_l"), sp.Symbol(r"\Delta\theta"))
+    L = ["## Online slip estimation (`derivations/slip_estimator.py`)\n",
+         "Each control period $T$ the estimator gets the pose measured at both ends and the wheel speeds "
+         "held in between (ZOH). Integrating Eq. 11 with Eq. 8 over the period ($v$, $\\omega$, $\\sigma$ "
+         "constant) gives the exact discretisation, with $\\theta_m = \\theta_0 + \\omega T/2$ and "
+         "$S = \\sin(\\omega T/2)/(\\omega T/2)$:\n",
+         f"$$\n\\Delta X = {sp.latex(dX)}, \\quad \\Delta Y = {sp.latex(dY)}, \\quad \\Delta\\theta = {sp.latex(dth)}\n$$\n",
+         "From the measured poses: $\\Delta\\theta$ wrapped to $(-\\pi, \\pi]$, $\\theta_m = \\theta_0 + "
+         "\\Delta\\theta/2$, $S = \\operatorname{sinc}(\\Delta\\theta/2)$ and the displacement rotated by "
+         f"$\\theta_m$: $d_f = {sp.latex(d_f)}$, $d_l = {sp.latex(d_l)}$. With $p = 1 - i$ the three rows "
+         "(m/s) are linear in their unknowns:\n",
+         f"$$\n\\frac{{d_f}}{{T}} = {sp.latex(rows[0][1].T)} \\begin{{pmatrix}}p_L\\\\p_R\\end{{pmatrix}}, \\quad "
+         f"\\frac{{b_w \\Delta\\theta}}{{2T}} = {sp.latex(rows[1][1].T)} \\begin{{pmatrix}}p_L\\\\p_R\\end{{pmatrix}}, "
+         f"\\quad \\frac{{d_l}}{{T}} = {sp.latex(rows[2][1])}\\,\\sigma\n$$\n",
+         "Method: recursive least squares with exponential forgetting, cascaded: $(p_L, p_R)$ from the first "
+         "two rows (forgetting $\\lambda_p$), then $\\sigma$ from the third with the regressor built from the "
+         "wheel speeds and the updated $\\hat p$ (a regressor from the measured $d_f$ would bias $\\sigma$ "
+         "low under pose noise: errors in variables). Least squares rather than a Lyapunov adaptive law "
+         "because the rows are exact on the sampled model (no chord bias, no dependence on the tracking "
+         "error) and the lateral row telescopes position noise; rather than an EKF because every row is "
+         "linear, so RLS is the exact Kalman update for a random-walk parameter model without "
+         "linearisation. Robustness: a period is an outlier (not used) if a position residual exceeds "
+         "`gate_position` or the heading residual `gate_heading` or $|\\Delta\\theta| > \\pi/2$; updates freeze "
+         "(no forgetting) below `v_min`; covariances are bounded by `cov_max`; "
+         "$|\\hat\\sigma| \\le$ `sigma_max`, `i_min` $\\le \\hat i \\le$ `i_max`.\n",
+         "| check | status | claim | expression (0 when proved) |", "|---|---|---|---|"]
+    for key, v in checks.items():
+        L.append(f"| `{key}` | {v['status']} | {v['claim']} | ${sp.latex(v['expression'])}$ |")
+    L.append("")
+    return L
