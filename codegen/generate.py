@@ -54,7 +54,7 @@ WHEEL_ARGS = (v_p, omega_p, i_L, i_R, R_c, b_w)
 
 # libm functions CasADi may call -> our precision macros (asmc_internal.h defines each).
 MATH_MACROS = {name: f"ASMC_{name.upper()}" for name in
-               ("sin", "cos", "tan", "atan", "atan2", "tanh", "pow", "exp", "log", "sqrt", "fabs")}
+               ("sin", "cos", "tan", "atan", "atan2", "tanh", "pow", "exp", "log", "sqrt", "fabs", "fmin", "fmax")}
 _ANY_LIBM = re.compile(r"\b(?:a?sinh?|a?cosh?|a?tanh?|atan2|pow|exp|log|log10|sqrt|fabs|floor|ceil|"
                        r"fmin|fmax|fmod|erf|hypot|cbrt|expm1|log1p)\s*\(")
 _FLOAT_LITERAL = re.compile(r"(?<![\w.])(\d+\.\d*(?:[eE][+-]?\d+)?|\d+[eE][+-]?\d+)(?![\w.])")
@@ -188,6 +188,64 @@ def casadi_sources(gains, source):
     return out
 
 
+def estimator_hash():
+    """SHA-256 of the estimator's staged expressions (derivations.slip_estimator.estimator_update)."""
+    from derivations.slip_estimator import estimator_update  # noqa: PLC0415
+
+    stages, outputs = estimator_update()
+    text = "\n".join(f"{sp.srepr(s)} = {sp.srepr(e)}" for s, e in stages) + "\n" + sp.srepr(outputs)
+    return hashlib.sha256(text.encode()).hexdigest()
+
+
+def estimator_sources(gains, source):
+    """{name: text} of the online estimator: generated asmc_estimator_casadi.c/.h, wrapper asmc_estimator.c/.h.
+
+    A code generator of its own (prefix asmc_est_cg_), so the law's files do not change with it.
+    """
+    from derivations.to_casadi import estimator_casadi  # noqa: PLC0415
+
+    options = {"with_header": True, "casadi_real": "asmc_real", "casadi_int": "int", "with_export": False,
+               "static_aux": True, "prefix": "asmc_est_cg_", "verbose": False}
+    names = ("asmc_estimator_casadi.c", "asmc_estimator_casadi.h")
+    with tempfile.TemporaryDirectory() as tmp:
+        cg = ca.CodeGenerator(names[0], options)
+        cg.add(estimator_casadi("asmc_estimator_step"))
+        cg.generate(tmp + "/")
+        raw = {name: (Path(tmp) / name).read_text(encoding="utf-8") for name in names}
+    stamp = f"Estimator expressions sha256: {estimator_hash()} (derivations/slip_estimator.py)"
+    out = {}
+    for name, text in raw.items():
+        if not _CASADI_BANNER.search(text):
+            raise AssertionError(f"CasADi's banner in {name} changed form; update codegen/generate.py")
+        what = ("CasADi-generated period of the online slip estimator (derivations.to_casadi.estimator_casadi), "
+                "routed through asmc_internal.h so -DASMC_SINGLE is single precision. " + stamp)
+        head = banner(f"{name}: {what}", gains, source)
+        head += "/* CasADi runtime content: not copyrighted; CasADi template code: MIT-0. */\n"
+        body = _CASADI_BANNER.sub("", text)
+        if name.endswith(".h"):
+            guard = "ASMC_ESTIMATOR_CASADI_H"
+            body = f"#ifndef {guard}\n#define {guard}\n#include \"asmc_internal.h\"\n" + body + f"#endif /* {guard} */\n"
+        else:
+            body = "#include \"asmc_estimator_casadi.h\"\n" + mark_unused_parameters(single_precision_ready(body))
+        out[name] = head + body
+    for name, what in (("asmc_estimator.h", "online slip estimator API (hand-written template codegen/api/)"),
+                       ("asmc_estimator.c", "online slip estimator wrapper (hand-written template codegen/api/)")):
+        out[name] = banner(f"{name}: {what}. {stamp}", gains, source) + (API / name).read_text(encoding="utf-8")
+    return out
+
+
+def estimator_params_macro():
+    """``#define ASMC_TUNED_ESTIMATOR_PARAMS {...}`` from derivations.estimator_numeric.DEFAULT_ESTIMATOR."""
+    from derivations.estimator_numeric import DEFAULT_ESTIMATOR  # noqa: PLC0415
+
+    d = DEFAULT_ESTIMATOR.as_dict()
+    values = ", ".join(f"ASMC_LITERAL({float(v)!r})" for v in d.values())
+    return ("/* Online estimator parameters (derivations.estimator_numeric.DEFAULT_ESTIMATOR), asmc_estimator.h\n"
+            f" * order: {', '.join(d)}.\n"
+            " * static const asmc_estimator_params p = ASMC_TUNED_ESTIMATOR_PARAMS; */\n"
+            f"#define ASMC_TUNED_ESTIMATOR_PARAMS {{{values}}}\n")
+
+
 def gains_header(gains, source):
     """antislip_smc_gains.h: the ASMC_TUNED_GAINS initializer."""
     values = ", ".join(f"ASMC_LITERAL({getattr(gains, n)!r})" for n in GAIN_NAMES)
@@ -195,7 +253,8 @@ def gains_header(gains, source):
             + "#ifndef ANTISLIP_SMC_GAINS_H\n#define ANTISLIP_SMC_GAINS_H\n#include \"antislip_smc.h\"\n\n"
             + f"#define ASMC_TUNED_GAINS_SHA256 \"{gains_hash(gains)}\"\n"
             + "/* Order: xi1, xi2, k1, k2, alpha, beta, c.  static const asmc_gains g = ASMC_TUNED_GAINS; */\n"
-            + f"#define ASMC_TUNED_GAINS {{{values}}}\n\n#endif /* ANTISLIP_SMC_GAINS_H */\n")
+            + f"#define ASMC_TUNED_GAINS {{{values}}}\n\n" + estimator_params_macro()
+            + "\n#endif /* ANTISLIP_SMC_GAINS_H */\n")
 
 
 def sources(gains_path=GAINS_JSON):
@@ -211,6 +270,7 @@ def sources(gains_path=GAINS_JSON):
         "#ifdef __cplusplus\nextern \"C\" {",
         f"#define ASMC_LAW_SHA256 \"{law_hash()}\"\n\n#ifdef __cplusplus\nextern \"C\" {{", 1)
     files["antislip_smc_gains.h"] = gains_header(gains, source)
+    files.update(estimator_sources(gains, source))
     return dict(sorted(files.items()))
 
 

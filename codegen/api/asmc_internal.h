@@ -19,6 +19,8 @@
 #define ASMC_LOG(x) logf(x)
 #define ASMC_SQRT(x) sqrtf(x)
 #define ASMC_FABS(x) fabsf(x)
+#define ASMC_FMIN(x, y) fminf(x, y)
+#define ASMC_FMAX(x, y) fmaxf(x, y)
 #else
 #define ASMC_SIN(x) sin(x)
 #define ASMC_COS(x) cos(x)
@@ -31,6 +33,8 @@
 #define ASMC_LOG(x) log(x)
 #define ASMC_SQRT(x) sqrt(x)
 #define ASMC_FABS(x) fabs(x)
+#define ASMC_FMIN(x, y) fmin(x, y)
+#define ASMC_FMAX(x, y) fmax(x, y)
 #endif
 
 #endif /* ASMC_INTERNAL_H */

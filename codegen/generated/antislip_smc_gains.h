@@ -19,4 +19,9 @@
 /* Order: xi1, xi2, k1, k2, alpha, beta, c.  static const asmc_gains g = ASMC_TUNED_GAINS; */
 #define ASMC_TUNED_GAINS {ASMC_LITERAL(99.996865), ASMC_LITERAL(0.010085432), ASMC_LITERAL(19.222261), ASMC_LITERAL(11.574023), ASMC_LITERAL(1.0010248), ASMC_LITERAL(0.0010014822), ASMC_LITERAL(2.9361891)}
 
+/* Online estimator parameters (derivations.estimator_numeric.DEFAULT_ESTIMATOR), asmc_estimator.h
+ * order: lambda_sigma, lambda_p, v_min, gate_position, gate_heading, cov_max, sigma_max, i_min, i_max, sigma0, i_left0, i_right0, P0_sigma, P0_p.
+ * static const asmc_estimator_params p = ASMC_TUNED_ESTIMATOR_PARAMS; */
+#define ASMC_TUNED_ESTIMATOR_PARAMS {ASMC_LITERAL(0.95), ASMC_LITERAL(0.998), ASMC_LITERAL(0.05), ASMC_LITERAL(0.05), ASMC_LITERAL(0.2), ASMC_LITERAL(100.0), ASMC_LITERAL(0.5773502691896257), ASMC_LITERAL(-0.5), ASMC_LITERAL(0.899), ASMC_LITERAL(0.0), ASMC_LITERAL(0.0), ASMC_LITERAL(0.0), ASMC_LITERAL(10.0), ASMC_LITERAL(10.0)}
+
 #endif /* ANTISLIP_SMC_GAINS_H */
