@@ -399,6 +399,8 @@ def generate(outdir):
     conv = substep_check([runs["noslip/paper"], runs["slip/uncompensated"], runs["slip/exact"]])
     md = _report(fit, gains, kan, n_kan, sigma, res, vfit, vres, vkan, sres, batch, figures, conv)
     write_atomic(outdir / "reproduction.md", md)
+    from verify.paper import online_estimation  # noqa: PLC0415 (online slip estimation, same outdir)
+    online_estimation.generate(outdir)
     _log(f"[reproduce] wrote {outdir / 'reproduction.md'} and {len(figures)} figures "
          f"in {time.perf_counter() - t_start:.0f} s")
 
