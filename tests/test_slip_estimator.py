@@ -137,3 +137,12 @@ def test_online_mode_closed_loop_removes_the_slip_offset():
     m = batch_metrics(batch)
     assert m["ss_peak"][0] < 0.002 < m["ss_peak"][1]
     assert abs(batch.sigma_est[0, -1] - math.tan(math.radians(5))) < 1e-6
+
+
+@pytest.mark.slow
+def test_every_online_target_is_met(tmp_path):
+    """The shipped online scenarios against their targets (the reproduction's table)."""
+    from verify.paper import online_estimation
+
+    rows = online_estimation.generate(tmp_path)
+    assert [r["scenario"] for r in rows if not r["met"]] == []
