@@ -80,7 +80,7 @@ def test_cli_skips_the_start_and_writes_the_logs_circle_and_vehicle(tmp_path):
     slip = {"sigma": {"kind": "constant", "value": 0.03}, "i_R": {"kind": "constant", "value": -0.1},
             "slope": {"downhill_deg": -90.0, "sigma_amplitude": 0.1}}
     start = dict(CIRCLE, initial_pose={"x": 0.3, "y": 4.6, "theta_deg": 20.0})  # approach first
-    simulate_example_log(log, slip=slip, duration=40.0, seed=6, vehicle={"icr_expansion": 2.0},
+    simulate_example_log(log, slip=slip, duration=25.0, seed=6, vehicle={"icr_expansion": 2.0},
                          estimate={"mode": "exact", "icr_expansion": 2.0}, **start)
     proc = subprocess.run([sys.executable, "-m", "tuning.identify", str(log), "--skip", "5", "--icr-expansion", "2.0",
                            "--bootstrap", "5", "--out", str(out)], capture_output=True, text=True, cwd=ROOT)
@@ -89,7 +89,7 @@ def test_cli_skips_the_start_and_writes_the_logs_circle_and_vehicle(tmp_path):
     d = skip_start(read_log(log), 5.0)
     assert s.initial_pose == pytest.approx((d["x"][0], d["y"][0], d["theta"][0]))
     assert s.trajectory.kind == "circle" and s.trajectory.radius == pytest.approx(5.0, abs=0.02)
-    assert s.trajectory.omega == pytest.approx(0.2, rel=0.02) and s.duration == pytest.approx(35.0, abs=0.011)
+    assert s.trajectory.omega == pytest.approx(0.2, rel=0.02) and s.duration == pytest.approx(20.0, abs=0.011)
     assert s.vehicle.icr_expansion == 2.0 and s.estimate.icr_expansion == 2.0
     assert s.slip["i_R"].params["value"] == pytest.approx(-0.1, abs=0.01)
     assert s.slip_heading.sigma_cos == pytest.approx(0.1, abs=0.01)  # 0.1 sin(theta + 90 deg) = 0.1 cos(theta)
