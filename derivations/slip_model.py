@@ -86,8 +86,10 @@ Symbols: ``chi``, ``psi_down``, ``v_0`` and `COEFFICIENTS` (sigma_0, sigma_c, si
 `COEFFICIENT_NAMES` (the scenario-file and log-fit names).
 Expressions: `speed_weight`, `heading_regressor`, `lateral_slip`, `wheel_to_body_eff`,
 `body_to_wheel_eff`, `plant_rates`, `slope_coefficients`.
-Numeric (NumPy, lambdified once): `lateral_slip_numeric`, `plant_rates_numeric`.
-Checks for the report: `check_all` (list of `SlipModelCheck`).
+Numeric (NumPy, lambdified once): `lateral_slip_numeric`, `heading_regressor_numeric`,
+`plant_rates_numeric` (argument order `PLANT_ARGS`).
+Checks for the report: `check_all` (list of `SlipModelCheck`), `report_entries`, `report_lines`.
+Bounds: `SIGMA_MAX`, `I_MIN`, `I_MAX`, `CHI_MIN`, `CHI_MAX`; default v_0: `CREEP_V0`.
 """
 import math
 from dataclasses import dataclass
@@ -210,6 +212,19 @@ def plant_rates(theta=theta_p, w_L=omega_L, w_R=omega_R, sigma_t=sigma, slip_L=i
 def lateral_slip_numeric():
     """NumPy f(theta, v, sigma_0, sigma_c, sigma_s, u_c, u_s, v_0) -> sigma (broadcasting)."""
     return sp.lambdify((theta_p, v_p) + COEFFICIENTS + (v_0,), lateral_slip(), "numpy")
+
+
+@lru_cache(maxsize=None)
+def heading_regressor_numeric():
+    """NumPy f(theta, v, v_0) -> phi, shape (5, ...) broadcast over the inputs (sigma = phi . beta)."""
+    import numpy as np
+
+    f = sp.lambdify((theta_p, v_p, v_0), heading_regressor(), "numpy")
+
+    def phi(theta, v, v0=CREEP_V0):
+        return np.stack(np.broadcast_arrays(*(np.asarray(r, dtype=float) for r in f(theta, v, v0))))
+
+    return phi
 
 
 @lru_cache(maxsize=None)

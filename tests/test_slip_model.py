@@ -67,3 +67,11 @@ def test_regressor_times_coefficients_is_sigma():
     beta = (0.03, 0.01, -0.02, 0.004, 0.02)
     phi = [sp.lambdify((theta_p, v_p, m.v_0), e)(1.1, 0.8, 0.1) for e in m.heading_regressor()]
     assert np.dot(phi, beta) == pytest.approx(m.lateral_slip_numeric()(1.1, 0.8, *beta, 0.1))
+
+
+def test_numeric_regressor_matches_the_symbolic_one():
+    phi = m.heading_regressor_numeric()(0.7, 1.3, 0.05)
+    beta = np.array([0.02, -0.01, 0.05, 0.003, -0.02])
+    assert np.dot(np.array(phi, dtype=float), beta) == pytest.approx(m.lateral_slip_numeric()(0.7, 1.3, *beta, 0.05))
+    rows = m.heading_regressor_numeric()(np.array([0.1, 0.2, 0.3]), 1.0)
+    assert rows.shape == (5, 3) and np.all(rows[0] == 1.0)
