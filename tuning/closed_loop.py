@@ -14,10 +14,10 @@ Only the tuning copy is smoothed; results are always re-evaluated on the exact l
 
 The slip model of `derivations.slip_model` enters through the per-scenario ``vehicle`` vector
 (`VEHICLE_FIELDS`): the plant turns with the true effective track chi b_w and adds the heading and
-speed terms of sigma at every RK4 stage (`derivations.slip_model.plant_rates`); the wheel-speed
-inverse uses the believed chi; the law's sigma is the per-step estimate of the time profile plus
-``sigma_scale`` times the heading/speed terms at the measured heading and the reference speed,
-as `verify.sim.simulate` gives it.
+speed terms of sigma at every RK4 stage (`derivations.to_casadi.slip_model_plant_casadi`); the
+wheel-speed inverse uses the believed chi; the law's sigma is the per-step estimate of the time
+profile plus ``sigma_scale`` times the heading/speed terms at the measured heading and the
+reference speed, as `verify.sim.simulate` gives it.
 """
 from dataclasses import dataclass
 from functools import lru_cache
@@ -27,9 +27,8 @@ import sympy as sp
 
 from derivations.control_law import control_law, in_pose_coordinates
 from derivations.numeric import LAW_ARGS
-from derivations.slip_model import COEFFICIENTS, PLANT_ARGS, body_to_wheel_eff, chi, lateral_slip, plant_rates, v_0
-from derivations.symbols import R_c, b_w, i_L, i_R, omega_p, theta_p, v_p
-from derivations.to_casadi import lambdify_casadi
+from derivations.to_casadi import heading_slip_casadi, lambdify_casadi, slip_model_plant_casadi, wheel_inverse_casadi
+from verify.sim.plant import rk4
 
 # Per-step data column: reference (5), estimated sigma, i_L, i_R (3), chattering mask and
 # steady-state mask (2), measurement noise added to the pose the law sees (3), then the true (sigma, i_L, i_R) at the 2*substeps + 1 RK4 stage times t_k + j h / 2.
@@ -104,47 +103,6 @@ def law_function(variant="exact", reaching="tanh", smoothing=Smoothing()):
                        ["pose", "reference", "sigma", "gains"], ["v", "omega", "omega_denominator"])
 
 
-@lru_cache(maxsize=None)
-def plant_function():
-    """``casadi.Function`` (state[3], wheels[2], slip[3], model[8]) -> state' (`derivations.slip_model.plant_rates`).
-
-    slip is the time part (sigma_0, i_L, i_R) and model (R_c, b_w, chi, sigma_cos, sigma_sin,
-    creep_cos, creep_sin, creep_v0); with chi = 1 and zero coefficients this is Eq. 8 then Eq. 11.
-    """
-    f = lambdify_casadi(PLANT_ARGS, plant_rates())
-    state, wheels = ca.SX.sym("state", 3), ca.SX.sym("wheels", 2)
-    slip, model = ca.SX.sym("slip", 3), ca.SX.sym("model", 8)
-    out = f(state[2], wheels[0], wheels[1], slip[0], slip[1], slip[2], *ca.vertsplit(model))
-    return ca.Function("plant", [state, wheels, slip, model], [ca.vertcat(*out)],
-                       ["state", "wheels", "slip", "model"], ["rate"])
-
-
-@lru_cache(maxsize=None)
-def wheel_command_function():
-    """``casadi.Function`` (v, omega, i_L, i_R, vehicle[3]) -> wheel angular speeds (Eq. 8 solved).
-
-    vehicle is (R_c, b_w, chi) with chi the *believed* ICR expansion factor.
-    """
-    f = lambdify_casadi((v_p, omega_p, i_L, i_R, R_c, b_w, chi), body_to_wheel_eff(v_p, omega_p, i_L, i_R))
-    v, w, il, ir = (ca.SX.sym(n) for n in ("v", "omega", "i_L", "i_R"))
-    vehicle = ca.SX.sym("vehicle", 3)
-    out = f(v, w, il, ir, vehicle[0], vehicle[1], vehicle[2])
-    return ca.Function("wheel_command", [v, w, il, ir, vehicle], [ca.vertcat(*out)],
-                       ["v", "omega", "i_L", "i_R", "vehicle"], ["wheels"])
-
-
-@lru_cache(maxsize=None)
-def heading_slip_function():
-    """``casadi.Function`` (theta, v, coefficients[5]) -> heading/speed share of sigma.
-
-    coefficients are (sigma_cos, sigma_sin, creep_cos, creep_sin, creep_v0).
-    """
-    f = lambdify_casadi((theta_p, v_p) + COEFFICIENTS[1:] + (v_0,), lateral_slip(theta_p, v_p, (0,) + COEFFICIENTS[1:]))
-    theta, v, coef = ca.SX.sym("theta"), ca.SX.sym("v"), ca.SX.sym("coefficients", 5)
-    return ca.Function("heading_slip", [theta, v, coef], [f(theta, v, *ca.vertsplit(coef))],
-                       ["theta", "v", "coefficients"], ["sigma"])
-
-
 def _smooth_abs(x, eps):
     return ca.sqrt(x ** 2 + eps ** 2)
 
@@ -162,8 +120,8 @@ def step_function(variant="exact", reaching="tanh", substeps=10, smoothing=Smoot
     wheel surface-speed limit, true and believed chi, heading/speed coefficients of sigma, the
     estimate's scale on them); T (the period). Outputs: the next carry and stage[6] (see `STAGE_NAMES`).
     """
-    law, plant, inverse = law_function(variant, reaching, smoothing), plant_function(), wheel_command_function()
-    heading_slip = heading_slip_function()
+    law, plant, inverse = law_function(variant, reaching, smoothing), slip_model_plant_casadi(), wheel_inverse_casadi()
+    heading_slip = heading_slip_casadi()
     carry = ca.SX.sym("carry", 5)
     data = ca.SX.sym("data", data_rows(substeps))
     gains, vehicle, T = ca.SX.sym("gains", 7), ca.SX.sym("vehicle", N_VEHICLE), ca.SX.sym("T")
@@ -175,30 +133,23 @@ def step_function(variant="exact", reaching="tanh", substeps=10, smoothing=Smoot
     first = N_REFERENCE + N_ESTIMATE + N_MASK
     noise = data[first:first + N_NOISE]
     nodes = ca.reshape(data[first + N_NOISE:], 3, 2 * substeps + 1)
-    limit = vehicle[2]
+    geometry, limit = vehicle[:2], vehicle[2]
     coefficients = vehicle[5:10]
-    model = ca.vertcat(vehicle[0], vehicle[1], vehicle[3], coefficients)  # the plant's truth
-    believed = ca.vertcat(vehicle[0], vehicle[1], vehicle[4])  # the wheel inverse's belief
+    model = ca.vertcat(vehicle[3], coefficients)  # the plant's true chi and sigma terms
+    believed = ca.vertcat(vehicle[0], vehicle[1] * vehicle[4])  # the wheel inverse's effective track
 
     measured = pose + noise  # the law sees the measured pose
     sigma_est = est[0] + vehicle[10] * heading_slip(measured[2], reference[3], coefficients)
     v, omega, den = law(measured, reference, sigma_est, gains)
-    wheels = inverse(v, omega, est[1], est[2], believed)
+    wheels = inverse(ca.vertcat(v, omega), est[1:3], believed)
     u = vehicle[0] * wheels  # commanded surface speeds
     eps = smoothing.sat_eps
     peak = _smooth_max(_smooth_abs(u[0], eps), _smooth_abs(u[1], eps), eps)
     scale = limit / _smooth_max(limit, peak, eps)  # min(1, limit / peak): one factor keeps curvature
     applied = scale * wheels
 
-    h = T / substeps
-    x = pose
-    for j in range(substeps):
-        s0, sm, s1 = nodes[:, 2 * j], nodes[:, 2 * j + 1], nodes[:, 2 * j + 2]
-        k1 = plant(x, applied, s0, model)
-        k2 = plant(x + h / 2 * k1, applied, sm, model)
-        k3 = plant(x + h / 2 * k2, applied, sm, model)
-        k4 = plant(x + h * k3, applied, s1, model)
-        x = x + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+    x = rk4(lambda state, slip: plant(state, applied, slip, geometry, model), pose, lambda j: nodes[:, j], T / substeps,
+            substeps)
 
     dtheta = reference[2] - pose[2]
     heading = ca.atan2(ca.sin(dtheta), ca.cos(dtheta))

@@ -37,13 +37,12 @@ from derivations.validate import table_number
 from derivations.control_law import VARIANTS
 from derivations.gains import DEFAULT_GAINS, Gains
 from derivations.reaching_law import REACHING_LAWS
+from derivations.slip_model import CHI_MAX, CHI_MIN
 
 from .kanayama import DEFAULT_KANAYAMA, KanayamaGains
 from .plant import DEFAULT_VEHICLE, Vehicle
-from derivations.slip_model import CHI_MAX, CHI_MIN
-
-from .slip_profiles import NO_HEADING, ZERO, HeadingSlip, Profile, check_longitudinal, parse_heading, parse_profile, \
-    parse_slope
+from .slip_profiles import NO_HEADING, SLIP_CHANNELS, ZERO, HeadingSlip, Profile, check_longitudinal, parse_heading, \
+    parse_profile, parse_slope
 from .trajectories import Circle, Trajectory, make_trajectory
 
 SCENARIO_DIR = Path(__file__).resolve().parent / "scenarios"
@@ -54,7 +53,6 @@ ESTIMATE_MODES = {
     "biased": "it believes sigma + bias and i + i_bias",
     "none": "it believes there is no slip",
 }
-SLIP_CHANNELS = ("sigma", "i_L", "i_R")
 
 
 @dataclass(frozen=True)

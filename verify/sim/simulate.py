@@ -20,7 +20,6 @@ at the true heading and the body speed the applied wheels give.
 """
 import argparse
 import json
-import math
 import sys
 from dataclasses import dataclass
 
@@ -33,7 +32,7 @@ from derivations.numeric import SINGULAR_EPS, outside_domain
 
 from . import kanayama
 from .plant import body_speed, integrate_period, saturate, wheel_commands
-from .slip_profiles import HeadingBatch, ProfileBatch
+from .sampler import StepSampler
 
 SINGULAR_TOL = SINGULAR_EPS
 """omega's denominator below this (signed) counts as a singular command (held at zero)."""
@@ -68,17 +67,6 @@ class BatchResult:
         return len(self.scenarios)
 
 
-def _estimate_coefficients(estimate):
-    """(a_sigma, b_sigma, a_i, b_i): the estimate is a * true + b."""
-    if estimate.mode == "exact":
-        return 1.0, 0.0, 1.0, 0.0
-    if estimate.mode == "scaled":
-        return estimate.scale, 0.0, estimate.scale, 0.0
-    if estimate.mode == "biased":
-        return 1.0, estimate.bias, 1.0, estimate.i_bias
-    return 0.0, 0.0, 0.0, 0.0
-
-
 def _law_groups(scenarios):
     groups = {}
     for j, s in enumerate(scenarios):
@@ -106,25 +94,10 @@ def simulate_batch(scenarios, gains=None, progress=None):
     scenarios = list(scenarios)
     if not scenarios:
         raise UserError("simulate: no scenarios given")
-    timing = {(s.controller.rate_hz, s.duration, s.simulation.substeps) for s in scenarios}
-    if len(timing) != 1:
+    if len({(s.controller.rate_hz, s.duration, s.simulation.substeps) for s in scenarios}) != 1:
         raise UserError("simulate_batch: scenarios differ in rate, duration or substeps; use simulate()")
-    rate, duration, substeps = timing.pop()
-    n = len(scenarios)
-    period = 1.0 / rate
-    n_steps = int(math.floor(duration * rate + 1e-9))
-    t = np.arange(n_steps + 1) * period
-
-    # Reference: one table per distinct trajectory, gathered per step.
-    keys, tables, ref_index = {}, [], np.empty(n, dtype=int)
-    for j, s in enumerate(scenarios):
-        key = json.dumps(s.trajectory.params(), sort_keys=True)
-        if key not in keys:
-            keys[key] = len(tables)
-            tables.append(s.trajectory.reference(t))
-        ref_index[j] = keys[key]
-    tables = np.stack(tables)  # (U, n_t, 5)
-    single_ref = len(tables) == 1
+    sampler = StepSampler(scenarios)
+    n, t, n_steps, period, substeps = sampler.n, sampler.t, sampler.n_steps, sampler.period, sampler.substeps
 
     g = np.array([s.controller.gains.as_tuple() for s in scenarios]) if gains is None else \
         np.broadcast_to(np.asarray(gains, dtype=float), (n, 7))
@@ -136,29 +109,11 @@ def simulate_batch(scenarios, gains=None, progress=None):
     radius = np.array([s.vehicle.wheel_radius for s in scenarios])
     track = np.array([s.vehicle.track_width for s in scenarios])
     limit = np.array([s.vehicle.wheel_speed_limit for s in scenarios])
-    chi_true = np.array([s.vehicle.icr_expansion for s in scenarios])
-    chi_est = np.array([s.estimate.icr_expansion for s in scenarios])
+    noise = sampler.noise
+    heading = sampler.heading  # heading/speed terms of sigma, or None (the paper's model)
+    chi_true, chi_est = sampler.icr_expansion, sampler.icr_expansion_est
     if np.all(chi_true == 1.0) and np.all(chi_est == 1.0):
         chi_true = chi_est = 1.0  # the paper's Eq. 8: scalar, as before
-    heading = HeadingBatch.of(s.slip_heading for s in scenarios)  # None without heading terms
-    true = [ProfileBatch([s.slip[c] for s in scenarios], duration) for c in ("sigma", "i_L", "i_R")]
-    coef = np.array([_estimate_coefficients(s.estimate) for s in scenarios]).T
-    all_constant = all(b.constant for b in true)
-    const_slip = tuple(b(0.0) for b in true)
-
-    def true_slip(tt):
-        return const_slip if all_constant else (true[0](tt), true[1](tt), true[2](tt))
-
-    true_slip.constant = all_constant
-    true_slip.heading = heading
-
-    noise = None
-    if any(s.simulation.noise_std > 0 for s in scenarios):
-        noise = np.zeros((n_steps + 1, 3, n))
-        for j, s in enumerate(scenarios):
-            if s.simulation.noise_std > 0:
-                rng = np.random.default_rng(s.simulation.seed)
-                noise[:, :, j] = s.simulation.noise_std * rng.standard_normal((n_steps + 1, 3))
 
     rec = {name: np.empty((n_steps + 1, n)) for name in SIGNALS}
     singular = np.zeros((n_steps + 1, n), dtype=bool)
@@ -171,13 +126,11 @@ def simulate_batch(scenarios, gains=None, progress=None):
     for k in range(n_steps + 1):
         tk = t[k]
         meas = pose if noise is None else tuple(pose[i] + noise[k, i] for i in range(3))
-        ref = np.broadcast_to(tables[0, k][:, None], (5, n)) if single_ref else tables[ref_index, k].T
-        s_true, il_true, ir_true = true_slip(tk)
-        s_believed = s_true if heading is None else s_true + heading(meas[2], ref[3])
-        s_est = coef[0] * s_believed + coef[1]
-        il_est = coef[2] * il_true + coef[3]
-        ir_est = coef[2] * ir_true + coef[3]
-        s_est = np.broadcast_to(s_est, (n,))
+        ref = sampler.reference(k)
+        s_true, il_true, ir_true = sampler.true_slip(tk)
+        s_est, il_est, ir_est = sampler.estimate(k)
+        if heading is not None:
+            s_est = s_est + sampler.heading_belief(k, meas[2])
         with np.errstate(all="ignore"):
             for key, ix in groups:
                 args = (*(m[ix] for m in meas), *(r[ix] for r in ref))
@@ -201,7 +154,8 @@ def simulate_batch(scenarios, gains=None, progress=None):
             rec[name][k] = value
         singular[k], saturated[k] = bad, sat
         if k < n_steps:
-            pose = integrate_period(pose, wl, wr, tk, period, substeps, true_slip, radius, track, chi_true)
+            pose = integrate_period(pose, wl, wr, period, substeps, sampler.node_slip(tk), radius, track, chi_true,
+                                    heading)
         if progress is not None and k >= next_report * n_steps:
             progress(k / max(n_steps, 1))
             next_report += 0.1
