@@ -18,8 +18,7 @@ def _drive(slip, wheels, steps, state=None, params=DEFAULT_ESTIMATOR, noise=None
     """Open loop: the plant (RK4, ZOH wheels) drives, the estimator watches. Returns state, flags log."""
     if state is None:
         state = estimator_init(params, (R, B))[1]
-    true = lambda t: slip  # noqa: E731
-    true.constant = True
+    node = (np.array([slip[0]]), np.array([slip[1]]), np.array([slip[2]]))
     pose = tuple(np.array([v]) for v in pose0)
     prev = np.zeros((1, 2))
     log = []
@@ -29,7 +28,7 @@ def _drive(slip, wheels, steps, state=None, params=DEFAULT_ESTIMATOR, noise=None
         assert code[0] == OK
         log.append(flags)
         wl, wr = wheels(k * T)
-        pose = integrate_period(pose, np.array([wl]), np.array([wr]), k * T, T, 10, true, R, B)
+        pose = integrate_period(pose, np.array([wl]), np.array([wr]), T, 10, lambda j: node, R, B)
         prev = np.array([[wl, wr]])
     return state, log
 

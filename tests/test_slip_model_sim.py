@@ -12,14 +12,6 @@ from verify.sim.slip_profiles import HeadingSlip, Profile, parse_slope
 from verify.sim.trajectories import Circle, Line
 
 
-def _const(s, il, ir, heading=None):
-    def f(t):
-        return s, il, ir
-    f.constant = True
-    f.heading = heading
-    return f
-
-
 def test_effective_track_turns_slower_and_the_believed_track_compensates():
     R, B, chi = 0.3, 1.0, 2.0
     wl, wr = wheel_commands(1.0, 0.5, 0.0, -0.1, R, B, chi)
@@ -36,8 +28,9 @@ def test_creep_on_a_contour_line_is_a_constant_lateral_velocity():
     for speed in (0.5, 1.5):
         w = np.array([speed / 0.3])
         T = 2.0
-        _, y, _ = integrate_period((np.zeros(1), np.zeros(1), np.zeros(1)), w, w, 0.0, T, 50,
-                                   _const(0.0, 0.0, 0.0, h), 0.3, 1.0)
+        slip = (0.0, 0.0, 0.0)
+        _, y, _ = integrate_period((np.zeros(1), np.zeros(1), np.zeros(1)), w, w, T, 50, lambda j: slip, 0.3, 1.0,
+                                   heading=h)
         lateral = -y[0] / T
         assert lateral == pytest.approx(0.03 * speed ** 2 / (speed ** 2 + 0.05 ** 2), rel=1e-9)
 
@@ -123,3 +116,12 @@ def test_shipped_slope_scenarios_measure_the_compensation():
     res = simulate(runs)
     ss = [float(batch_metrics(b)["ss_rms"][j]) for b, j in res]
     assert ss[0] < ss[1] / 2 and ss[2] < ss[3] / 10, ss
+
+
+def test_c_closed_loop_example_refuses_slip_model_scenarios():
+    from derivations.cli import UserError
+    from verify.c.closed_loop import scenario_tables
+    from verify.sim.scenario import SCENARIO_DIR
+    s = load_scenario(SCENARIO_DIR / "field_slope_circle_skid.toml").with_(duration=0.1)
+    with pytest.raises(UserError, match="paper's plant"):
+        scenario_tables(s)

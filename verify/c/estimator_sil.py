@@ -175,22 +175,22 @@ def _near_threshold(rows, params, vehicle, rel=1e-4):
 def closed_loop_runs(quick=True):
     """(name, rows (n, SEQ_IN), Python estimates (n, 3)) of shipped online scenarios, simulated."""
     from verify.sim.scenario import SCENARIO_DIR, load_scenario  # noqa: PLC0415
+    from verify.sim.sampler import StepSampler  # noqa: PLC0415
     from verify.sim.simulate import simulate_batch  # noqa: PLC0415
 
     names = ["online_circle_sigma5deg", "online_circle_longitudinal"] + \
-        ([] if quick else ["online_figure_eight_sinusoid", "online_circle_sigma_step", "online_circle_outlier"])
+        ([] if quick else ["online_figure_eight_sinusoid", "online_circle_sigma_step", "online_circle_outlier",
+                           "online_circle_sigma5deg_noisy", "online_slope_circle_skid"])
     runs = []
     for name in names:
         s = load_scenario(SCENARIO_DIR / f"{name}.toml")
         if quick:
             s = s.with_(duration=5.0)
         b = simulate_batch([s])
-        if s.simulation.noise_std or s.simulation.heading_noise_std:
-            raise UserError(f"{name}: closed-loop SIL needs a noise-free run (the measured pose is the true one)")
         meas = np.stack([b.x[0], b.y[0], b.theta[0]], axis=1)
-        if np.isfinite(s.simulation.outlier.time):
-            k = int(np.ceil(s.simulation.outlier.time * s.controller.rate_hz - 1e-9))
-            meas[k, :2] += (s.simulation.outlier.dx, s.simulation.outlier.dy)
+        noise = StepSampler([s]).noise  # what the simulated controller measured: the same draw
+        if noise is not None:
+            meas = meas + noise[:, :, 0]
         applied = np.vstack([[0.0, 0.0], np.stack([b.wl[0], b.wr[0]], axis=1)[:-1]])
         dt = np.full(len(meas), 1.0 / s.controller.rate_hz)
         rows = np.column_stack([meas, applied, dt])

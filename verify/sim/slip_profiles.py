@@ -23,6 +23,8 @@ from derivations.cli import UserError
 from derivations.slip_model import CREEP_V0, I_MAX, I_MIN, SIGMA_MAX, lateral_slip_numeric, slope_coefficients
 from derivations.validate import table_number
 
+SLIP_CHANNELS = ("sigma", "i_L", "i_R")
+"""The three slip signals of the paper's model: lateral ratio sigma (Eq. 7), longitudinal i_L, i_R (Eq. 6)."""
 PROFILE_KINDS = {
     "constant": "value",
     "step": "before, after, time (s)",
