@@ -23,10 +23,22 @@ import math
 import sys
 from pathlib import Path
 
+if __name__ == "__main__" and not __package__:
+    # Run as `python tuning/<script>.py`: import the checkout this file sits in (not the tuning/
+    # folder itself, nor another tree an editable install may point at).
+    sys.path[0] = str(Path(__file__).resolve().parents[1])
+
 import numpy as np
 
 from derivations.atomic_write import write_atomic
 from derivations.cli import UserError, run
+from derivations.slip_model import CHI_MAX, CHI_MIN
+from tuning.gains_file import load_gains
+from tuning.log_path import fit_path
+from tuning.slip_identification import HEADING_NAMES, SIGMA_MODELS, identify_slip
+from verify.sim.scenario import dump_scenario, load_scenario, parse_scenario
+from verify.sim.simulate import simulate
+from verify.sim.slip_profiles import HeadingSlip, Profile
 
 ROOT = Path(__file__).resolve().parent.parent
 DEFAULT_TEMPLATE = ROOT / "tuning" / "scenarios" / "targets" / "paper_circle_noslip.toml"
@@ -103,11 +115,6 @@ def scenario_text(identification, template, name, log=None, gains_path=DEFAULT_G
     more windows give the time-weighted mean (every window is listed in the description). chi and
     the heading terms: the time-weighted mean over the windows.
     """
-    from tuning.gains_file import load_gains
-    from tuning.log_path import fit_path
-    from tuning.slip_identification import HEADING_NAMES
-    from verify.sim.scenario import dump_scenario, load_scenario
-    from verify.sim.slip_profiles import HeadingSlip, Profile
 
     base = load_scenario(template)
     w = identification.windows
@@ -221,8 +228,6 @@ def simulate_example_log(path, slip=None, duration=30.0, noise=EXAMPLE_NOISE, se
     ``slip`` is a scenario ``[slip]`` table (it may hold ``heading`` or ``slope``), ``trajectory``,
     ``vehicle``, ``estimate`` and ``initial_pose`` scenario tables replacing the defaults.
     """
-    from verify.sim.scenario import parse_scenario
-    from verify.sim.simulate import simulate
 
     slip = slip or EXAMPLE_SLIP
     if trajectory is None:
@@ -286,7 +291,6 @@ def _chi_option(text):
         value = float(text)
     except ValueError:
         raise UserError(f"--icr-expansion {text!r}: expected auto, fit or a number") from None
-    from derivations.slip_model import CHI_MAX, CHI_MIN
     if not CHI_MIN <= value <= CHI_MAX:
         raise UserError(f"--icr-expansion {text}: must lie in [{CHI_MIN:g}, {CHI_MAX:g}]")
     return value
@@ -304,7 +308,6 @@ def skip_start(data, seconds):
 
 
 def main(argv=None):
-    from tuning.slip_identification import SIGMA_MODELS, identify_slip
 
     args = parse_args(argv)
     if args.example == (args.log is not None):
@@ -323,7 +326,6 @@ def main(argv=None):
     if not Path(args.template).is_file():
         raise UserError(f"{args.template}: no such template scenario")
     if not args.keep_template_path:
-        from tuning.gains_file import load_gains
         load_gains(args.gains)  # a bad gains file fails before the fit
     scenario = None
     if args.example:
