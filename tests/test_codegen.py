@@ -9,6 +9,7 @@ import pytest
 
 from codegen import cbuild, generate
 from derivations.cli import UserError
+from derivations.estimator_numeric import DEFAULT_ESTIMATOR
 from derivations.gains import DEFAULT_GAINS
 from derivations.numeric import law_sha256
 from tests.conftest import require_tool
@@ -27,7 +28,7 @@ def test_no_dynamic_memory_or_stdio_in_generated_code():
         assert not re.search(r"\b(malloc|calloc|realloc|free|printf|fprintf|stdio)\b", code), name
         includes = set(re.findall(r"#include\s+[<\"]([^>\"]+)[>\"]", code))
         assert includes <= {"math.h", "stddef.h", "stdint.h", "antislip_smc.h", "asmc_casadi.h",
-                            "asmc_internal.h"}, (name, includes)
+                            "asmc_internal.h", "asmc_estimator.h", "asmc_estimator_casadi.h"}, (name, includes)
 
 
 def test_banner_says_do_not_edit_and_carries_the_hashes():
@@ -70,8 +71,12 @@ def test_generated_casadi_code_has_no_bare_libm_call_or_double_literal():
 def test_tuned_gains_header_matches_the_gains_source():
     gains, source = generate.load_tuned_gains()
     text = _generated_text()["antislip_smc_gains.h"]
-    values = [float(v) for v in re.findall(r"ASMC_LITERAL\(([^)]+)\)", text.split("#define ASMC_TUNED_GAINS {")[1])]
+    values = [float(v) for v in re.findall(r"ASMC_LITERAL\(([^)]+)\)",
+                                           text.split("#define ASMC_TUNED_GAINS {")[1].split("}")[0])]
     assert values == list(gains.as_tuple())
+    est = [float(v) for v in re.findall(r"ASMC_LITERAL\(([^)]+)\)",
+                                        text.split("#define ASMC_TUNED_ESTIMATOR_PARAMS {")[1].split("}")[0])]
+    assert est == list(DEFAULT_ESTIMATOR.as_tuple())
     if not generate.GAINS_JSON.exists():
         assert gains == DEFAULT_GAINS and "does not exist" in source and "does not exist" in text
 
