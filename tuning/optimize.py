@@ -158,6 +158,9 @@ def load_set(paths, horizon=None):
         if not Path(path).is_file():
             raise UserError(f"{path}: no such scenario file")
         s = load_scenario(path)
+        if s.estimate.mode == "online":  # the CasADi loop has no estimator state: it would tune as if sigma = 0
+            raise UserError(f"{path}: estimate.mode: the tuner does not simulate the online estimator yet; "
+                            "use a known estimate (exact, scaled, biased, none)")
         if horizon is not None:
             s = replace(s, duration=min(s.duration, horizon))
         scenarios.append(s)

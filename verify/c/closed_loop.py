@@ -178,6 +178,9 @@ def main(argv=None):
         raise UserError("--duration must be > 0")
     scenarios = [load_scenario(p).with_(duration=args.duration) for p in args.scenarios] or \
         default_scenarios(args.duration)
+    for s in scenarios:  # the C driver has no estimator; verify.c.estimator_sil checks it in closed loop
+        if s.estimate.mode == "online":
+            raise UserError(f"{s.name}: estimate.mode online: use python -m verify.c.estimator_sil for the estimator")
     ok = report(args.build_dir, scenarios)
     return 0 if ok in (True, None) else 1
 
