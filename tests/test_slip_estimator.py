@@ -125,12 +125,12 @@ def test_invalid_parameters():
 
 
 def test_online_mode_closed_loop_removes_the_slip_offset():
-    """Paper's circle, unknown 5 deg slip, 12 s: the online estimate holds the steady error near zero."""
+    """Paper's circle, unknown 5 deg slip, 8 s: the online estimate holds the steady error near zero."""
     from verify.sim.metrics import batch_metrics
     from verify.sim.scenario import SCENARIO_DIR, load_scenario
     from verify.sim.simulate import simulate_batch
 
-    known = load_scenario(SCENARIO_DIR / "online_circle_sigma5deg.toml").with_(duration=12.0)
+    known = load_scenario(SCENARIO_DIR / "online_circle_sigma5deg.toml").with_(duration=8.0)
     none = known.with_(name="none", estimate={"mode": "none"})
     batch = simulate_batch([known, none])
     m = batch_metrics(batch)
