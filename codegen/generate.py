@@ -33,12 +33,14 @@ import sympy as sp
 from derivations.atomic_write import write_atomic
 from derivations.cli import UserError, parse_args, run
 from derivations.control_law import VARIANTS, control_law
+from derivations.estimator_numeric import DEFAULT_ESTIMATOR
 from derivations.gains import DEFAULT_GAINS, Gains
 from derivations.kinematics import body_to_wheel
 from derivations.numeric import pose_law_expressions
 from derivations.reaching_law import REACHING_LAWS
+from derivations.slip_estimator import estimator_update
 from derivations.symbols import GAIN_NAMES, R_c, b_w, i_L, i_R, omega_p, v_p
-from derivations.to_casadi import control_casadi, wheel_inverse_casadi
+from derivations.to_casadi import control_casadi, estimator_casadi, wheel_inverse_casadi
 from tuning.gains_file import load_gains, require_law
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -193,8 +195,6 @@ def casadi_sources(gains, source):
 
 def estimator_hash():
     """SHA-256 of the estimator's staged expressions (derivations.slip_estimator.estimator_update)."""
-    from derivations.slip_estimator import estimator_update  # noqa: PLC0415
-
     stages, outputs = estimator_update()
     text = "\n".join(f"{sp.srepr(s)} = {sp.srepr(e)}" for s, e in stages) + "\n" + sp.srepr(outputs)
     return hashlib.sha256(text.encode()).hexdigest()
@@ -205,8 +205,6 @@ def estimator_sources(gains, source):
 
     A code generator of its own (prefix asmc_est_cg_), so the law's files do not change with it.
     """
-    from derivations.to_casadi import estimator_casadi  # noqa: PLC0415
-
     options = {"with_header": True, "casadi_real": "asmc_real", "casadi_int": "int", "with_export": False,
                "static_aux": True, "prefix": "asmc_est_cg_", "verbose": False}
     names = ("asmc_estimator_casadi.c", "asmc_estimator_casadi.h")
@@ -239,8 +237,6 @@ def estimator_sources(gains, source):
 
 def estimator_params_macro():
     """``#define ASMC_TUNED_ESTIMATOR_PARAMS {...}`` from derivations.estimator_numeric.DEFAULT_ESTIMATOR."""
-    from derivations.estimator_numeric import DEFAULT_ESTIMATOR  # noqa: PLC0415
-
     d = DEFAULT_ESTIMATOR.as_dict()
     values = ", ".join(f"ASMC_LITERAL({float(v)!r})" for v in d.values())
     return ("/* Online estimator parameters (derivations.estimator_numeric.DEFAULT_ESTIMATOR), asmc_estimator.h\n"

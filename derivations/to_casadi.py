@@ -15,6 +15,7 @@ from sympy.printing.lambdarepr import LambdaPrinter
 
 from .kinematics import body_to_wheel, global_velocity_slip, wheel_to_body
 from .numeric import LAW_ARGS, pose_law_expressions
+from .slip_estimator import PARAMS, STATE, UPDATE_ARGS, estimator_update
 from .symbols import R_c, b_w, i_L, i_R, omega_L, omega_R, omega_p, sigma, theta_p, v_p
 
 CASADI_NAMESPACE = {
@@ -154,8 +155,6 @@ def estimator_casadi(name="asmc_estimator_step"):
     ``out[10]``: the new state and the flags accepted_p, accepted_sigma, outlier (0/1). The stages
     are built in order, as `derivations.estimator_numeric` evaluates them.
     """
-    from .slip_estimator import PARAMS, STATE, UPDATE_ARGS, estimator_update  # noqa: PLC0415
-
     stages, outputs = estimator_update()
     state = ca.SX.sym("state", len(STATE))
     meas = ca.SX.sym("measurement", 9)

@@ -27,6 +27,9 @@ import numpy as np
 from codegen.cbuild import compile_c, generated_sources
 from derivations.cli import UserError, run
 from derivations.estimator_numeric import DEFAULT_ESTIMATOR, estimator_init, estimator_update
+from verify.sim.sampler import StepSampler
+from verify.sim.scenario import SCENARIO_DIR, load_scenario
+from verify.sim.simulate import simulate_batch
 
 HARNESS = Path(__file__).resolve().parent / "sil_src" / "estimator_harness.c"
 ROOT = Path(__file__).resolve().parents[2]
@@ -174,10 +177,6 @@ def _near_threshold(rows, params, vehicle, rel=1e-4):
 
 def closed_loop_runs(quick=True):
     """(name, rows (n, SEQ_IN), Python estimates (n, 3)) of shipped online scenarios, simulated."""
-    from verify.sim.scenario import SCENARIO_DIR, load_scenario  # noqa: PLC0415
-    from verify.sim.sampler import StepSampler  # noqa: PLC0415
-    from verify.sim.simulate import simulate_batch  # noqa: PLC0415
-
     names = ["online_circle_sigma5deg", "online_circle_longitudinal"] + \
         ([] if quick else ["online_figure_eight_sinusoid", "online_circle_sigma_step", "online_circle_outlier",
                            "online_circle_sigma5deg_noisy", "online_slope_circle_skid"])

@@ -28,6 +28,7 @@ from verify.sim.metrics import METRICS, batch_metrics, heading_error, position_e
 from verify.sim.scenario import SCENARIO_DIR, load_scenario
 from verify.sim.simulate import simulate_batch
 from verify.sim.slip_profiles import Profile
+from verify.paper import online_estimation
 
 ROOT = Path(__file__).resolve().parents[2]
 OUTDIR = ROOT / "verify" / "paper" / "generated"
@@ -398,7 +399,6 @@ def generate(outdir):
     conv = substep_check([runs["noslip/paper"], runs["slip/uncompensated"], runs["slip/exact"]])
     md = _report(fit, gains, kan, n_kan, sigma, res, vfit, vres, vkan, sres, batch, figures, conv)
     write_atomic(outdir / "reproduction.md", md)
-    from verify.paper import online_estimation  # noqa: PLC0415 (online slip estimation, same outdir)
     online_estimation.generate(outdir)
     _log(f"[reproduce] wrote {outdir / 'reproduction.md'} and {len(figures)} figures "
          f"in {time.perf_counter() - t_start:.0f} s")
