@@ -13,7 +13,7 @@ CLIS = [
     ["-m", "verify.c.sil"], ["-m", "verify.c.pil"], ["-m", "verify.c.closed_loop"], ["-m", "verify.bench"],
     ["-m", "verify.bench.c_speed"], ["-m", "verify.bench.m4"], ["-m", "verify.bench.simulation"],
     ["-m", "verify.bench.tuning"], ["tuning/optimize.py"], ["tuning/identify.py"], ["-m", "tuning.optimize"],
-    ["-m", "tuning.identify"], ["-m", "tuning.reachability"],
+    ["-m", "tuning.identify"], ["-m", "tuning.reachability"], ["-m", "verify.physics"],
 ]
 
 
