@@ -125,3 +125,12 @@ def test_c_closed_loop_example_refuses_slip_model_scenarios():
     s = load_scenario(SCENARIO_DIR / "field_slope_circle_skid.toml").with_(duration=0.1)
     with pytest.raises(UserError, match="paper's plant"):
         scenario_tables(s)
+
+
+def test_believing_the_mean_sigma_only():
+    """estimate.heading_terms = false: the controller's sigma is the profile (0.03), the truth swings."""
+    import tomllib
+    s = parse_scenario(tomllib.loads(SLOPE.replace("[estimate]\n", "[estimate]\nheading_terms = false\n")))
+    [(b, j)] = simulate([s.with_(duration=2.0)])
+    assert np.all(b.sigma_est[j] == 0.03) and np.ptp(b.sigma[j]) > 0.005
+    assert "heading_terms = false" in dump_scenario(s)

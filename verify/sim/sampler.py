@@ -144,8 +144,10 @@ class StepSampler:
 
     @property
     def sigma_scale(self):
-        """``a`` of the sigma estimate per run, shape (N,): the weight of the believed heading terms."""
-        return np.broadcast_to(self._coef[0], (self.n,))
+        """Weight of the heading terms in the controller's sigma per run, shape (N,): ``a`` of the
+        sigma estimate, 0 where ``estimate.heading_terms`` is false."""
+        believes = np.array([s.estimate.heading_terms for s in self.scenarios], dtype=float)
+        return np.broadcast_to(self._coef[0], (self.n,)) * believes
 
     def heading_belief(self, k, measured_theta):
         """The heading/speed share of the controller's sigma at tick k, shape (N,) (0 without terms).

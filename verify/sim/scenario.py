@@ -26,6 +26,9 @@ Slip-model fields (`derivations.slip_model`; all optional, absent = the paper's 
     The chi the controller's wheel-speed inverse believes (default 1: the geometric track).
     In the known modes (exact, scaled, biased) the controller's sigma includes the heading and
     speed terms, evaluated at the measured heading and the reference speed.
+``[estimate] heading_terms``
+    false: the controller's sigma leaves the heading and speed terms out (it believes the
+    sigma profile only, e.g. a constant sigma from an identification that ignored heading).
 """
 import json
 import math
@@ -72,6 +75,7 @@ class Estimate:
     bias: float = 0.0
     i_bias: float = 0.0
     icr_expansion: float = 1.0  # the chi the controller's wheel-speed inverse believes
+    heading_terms: bool = True  # False: the controller's sigma leaves out slip.heading (believes sigma_0 only)
 
 
 @dataclass(frozen=True)
@@ -129,6 +133,8 @@ class Scenario:
             out["slip"]["heading"] = self.slip_heading.table()
         if e.icr_expansion != 1.0:
             out["estimate"]["icr_expansion"] = e.icr_expansion
+        if not e.heading_terms:
+            out["estimate"]["heading_terms"] = False
         if v.icr_expansion != 1.0:
             out["vehicle"]["icr_expansion"] = v.icr_expansion
         return out
@@ -209,10 +215,13 @@ def parse_scenario(data):
     slip_heading = parse_heading(slip_table["heading"]) if "heading" in slip_table else \
         parse_slope(slip_table["slope"]) if "slope" in slip_table else NO_HEADING
     est = data.get("estimate", {})
-    _keys(est, {"mode", "scale", "bias", "i_bias", "icr_expansion"}, "estimate")
+    _keys(est, {"mode", "scale", "bias", "i_bias", "icr_expansion", "heading_terms"}, "estimate")
+    heading_terms = est.get("heading_terms", True)
+    if not isinstance(heading_terms, bool):
+        raise UserError(f"estimate.heading_terms: expected true or false, got {heading_terms!r}")
     estimate = Estimate(_choice(est, "mode", tuple(ESTIMATE_MODES), "estimate", "exact"),
                         _num(est, "scale", "estimate", 1.0), _num(est, "bias", "estimate", 0.0),
-                        _num(est, "i_bias", "estimate", 0.0), _chi(est, "estimate"))
+                        _num(est, "i_bias", "estimate", 0.0), _chi(est, "estimate"), heading_terms)
     veh = data.get("vehicle", {})
     _keys(veh, {"wheel_radius", "track_width", "wheel_speed_limit", "icr_expansion"}, "vehicle")
     vehicle = Vehicle(_num(veh, "wheel_radius", "vehicle", DEFAULT_VEHICLE.wheel_radius, positive=True),
