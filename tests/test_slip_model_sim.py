@@ -131,6 +131,6 @@ def test_believing_the_mean_sigma_only():
     """estimate.heading_terms = false: the controller's sigma is the profile (0.03), the truth swings."""
     import tomllib
     s = parse_scenario(tomllib.loads(SLOPE.replace("[estimate]\n", "[estimate]\nheading_terms = false\n")))
-    [(b, j)] = simulate([s.with_(duration=2.0)])
-    assert np.all(b.sigma_est[j] == 0.03) and np.ptp(b.sigma[j]) > 0.005
+    [(b, j)] = simulate([s.with_(duration=6.0)])
+    assert np.all(b.sigma_est[j] == 0.03) and np.ptp(b.sigma[j]) > 0.05
     assert "heading_terms = false" in dump_scenario(s)
