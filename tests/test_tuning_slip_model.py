@@ -9,7 +9,8 @@ from verify.sim.scenario import SCENARIO_DIR, load_scenario
 from verify.sim.slip_profiles import Profile
 
 
-@pytest.mark.parametrize("estimate", [{"mode": "exact"}, {"mode": "scaled", "scale": 0.7, "icr_expansion": 1.5}])
+@pytest.mark.parametrize("estimate", [{"mode": "exact"}, {"mode": "scaled", "scale": 0.7, "icr_expansion": 1.5},
+                                      {"mode": "exact", "heading_terms": False}])
 def test_casadi_loop_matches_the_simulation_with_the_slip_model(estimate):
     from verify.sim.simulate import simulate
 
