@@ -43,7 +43,7 @@ def estimate_coefficients(estimate):
     >>> estimate_coefficients(Estimate(mode="scaled", scale=0.7))
     (0.7, 0.0, 0.7, 0.0)
     """
-    if estimate.mode == "exact":
+    if estimate.mode in ("exact", "oracle"):  # oracle: the truth, on the kinematic plant
         return 1.0, 0.0, 1.0, 0.0
     if estimate.mode == "scaled":
         return estimate.scale, 0.0, estimate.scale, 0.0
