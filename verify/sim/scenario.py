@@ -26,6 +26,9 @@ Slip-model fields (`derivations.slip_model`; all optional, absent = the paper's 
     The chi the controller's wheel-speed inverse believes (default 1: the geometric track).
     In the known modes (exact, scaled, biased) the controller's sigma includes the heading and
     speed terms, evaluated at the measured heading and the reference speed.
+``[estimate] heading_terms``
+    false: the controller's sigma leaves the heading and speed terms out (it believes the
+    sigma profile only, e.g. a constant sigma from an identification that ignored heading).
 """
 import json
 import math
@@ -80,6 +83,7 @@ class Estimate:
     bias: float = 0.0
     i_bias: float = 0.0
     icr_expansion: float = 1.0  # the chi the controller's wheel-speed inverse believes
+    heading_terms: bool = True  # False: the controller's sigma leaves out slip.heading (believes sigma_0 only)
     online: EstimatorParams = DEFAULT_ESTIMATOR  # tuning of the online estimator (mode "online")
 
 
@@ -146,10 +150,10 @@ class Scenario:
     vehicle: Vehicle = DEFAULT_VEHICLE
     simulation: Simulation = Simulation()
     description: str = ""
-    slip_heading: HeadingSlip = NO_HEADING  # heading/speed terms of the true sigma (slip.heading)
     plant: str = "kinematic"
     ground: Ground = Ground()
     physics: PhysicsSettings = PhysicsSettings()
+    slip_heading: HeadingSlip = NO_HEADING  # heading/speed terms of the true sigma (slip.heading)
 
     def __post_init__(self):
         # A partial slip table means the other channels do not slip.
@@ -195,6 +199,8 @@ class Scenario:
             out["slip"]["heading"] = self.slip_heading.table()
         if e.icr_expansion != 1.0:
             out["estimate"]["icr_expansion"] = e.icr_expansion
+        if not e.heading_terms:
+            out["estimate"]["heading_terms"] = False
         if v.icr_expansion != 1.0:
             out["vehicle"]["icr_expansion"] = v.icr_expansion
         return out
@@ -275,23 +281,26 @@ def parse_scenario(data):
     slip_heading = parse_heading(slip_table["heading"]) if "heading" in slip_table else \
         parse_slope(slip_table["slope"]) if "slope" in slip_table else NO_HEADING
     est = data.get("estimate", {})
-    _keys(est, {"mode", "scale", "bias", "i_bias", "icr_expansion", "online"}, "estimate")
+    _keys(est, {"mode", "scale", "bias", "i_bias", "icr_expansion", "heading_terms", "online"},
+          "estimate")
+    heading_terms = est.get("heading_terms", True)
+    if not isinstance(heading_terms, bool):
+        raise UserError(f"estimate.heading_terms: expected true or false, got {heading_terms!r}")
     online = EstimatorParams.from_mapping(est["online"], "estimate.online") if "online" in est else DEFAULT_ESTIMATOR
     estimate = Estimate(_choice(est, "mode", tuple(ESTIMATE_MODES), "estimate", "exact"),
                         _num(est, "scale", "estimate", 1.0), _num(est, "bias", "estimate", 0.0),
-                        _num(est, "i_bias", "estimate", 0.0), _chi(est, "estimate"), online)
+                        _num(est, "i_bias", "estimate", 0.0), _chi(est, "estimate"), heading_terms, online)
     veh = data.get("vehicle", {})
-    _keys(veh, {"wheel_radius", "track_width", "wheel_speed_limit", "icr_expansion", "mass", "com_height",
-                "wheelbase", "drive"}, "vehicle")
+    _keys(veh, {"wheel_radius", "track_width", "wheel_speed_limit", "mass", "com_height", "wheelbase", "drive",
+                "icr_expansion"}, "vehicle")
     d = DEFAULT_VEHICLE
     vehicle = Vehicle(_num(veh, "wheel_radius", "vehicle", d.wheel_radius, positive=True),
                       _num(veh, "track_width", "vehicle", d.track_width, positive=True),
                       _num(veh, "wheel_speed_limit", "vehicle", d.wheel_speed_limit, positive=True, allow_inf=True),
-                      _chi(veh, "vehicle"),
                       _num(veh, "mass", "vehicle", d.mass, positive=True),
                       _num(veh, "com_height", "vehicle", d.com_height, positive=True),
                       _num(veh, "wheelbase", "vehicle", d.wheelbase, positive=True),
-                      _choice(veh, "drive", DRIVES, "vehicle", d.drive))
+                      _choice(veh, "drive", DRIVES, "vehicle", d.drive), _chi(veh, "vehicle"))
     plant = data.get("plant", "kinematic")
     if plant not in PLANTS:
         raise UserError(f"plant: unknown plant {plant!r}; choose one of {', '.join(PLANTS)}")
@@ -329,7 +338,7 @@ def parse_scenario(data):
     simulation = Simulation(substeps, noise_std, seed,
                             _num(sim, "heading_noise_std", "simulation", noise_std, nonneg=True), outlier)
     return Scenario(name, duration, trajectory, initial, controller, slip, estimate, vehicle, simulation,
-                    description, slip_heading, plant, ground, physics)
+                    description, plant, ground, physics, slip_heading)
 
 
 def _chi(table, where):
