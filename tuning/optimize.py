@@ -11,7 +11,7 @@ saturation (smoothed) plus a smooth penalty on the commanded excess (weight ``ex
 the singular set 1 + c X_e = 0 is kept away by one smooth constraint per scenario,
 softmin_k (1 + c X_e) >= den_min. Multi-start from the default gains and seeded random points.
 Every result is re-evaluated on the exact, unsmoothed law by `verify.sim.simulate`, on the tuning
-set, a held-out set and three target runs (tuning/scenarios/targets/); ``gains.json`` is written atomically
+set, a held-out set and three target runs scored against the paper's goals; ``gains.json`` is written atomically
 last, so a failed run leaves the previous file untouched. ``--quick`` writes
 build/gains_quick.json unless ``--out`` says otherwise.
 """
@@ -28,10 +28,12 @@ if __name__ == "__main__" and not __package__:
     # folder itself, nor another tree an editable install may point at).
     sys.path[0] = str(Path(__file__).resolve().parents[1])
 
+import derivations  # noqa: E402,F401 (first: a Python without the project's packages stops with one line)
 import casadi as ca
 import numpy as np
 
 from derivations.atomic_write import write_atomic
+from derivations import cli
 from derivations.cli import UserError, run
 from derivations.control_law import VARIANTS, check_variant
 from derivations.files import read_json
@@ -39,8 +41,9 @@ from derivations.gains import DEFAULT_GAINS, Gains
 from derivations.numeric import law_sha256
 from derivations.reaching_law import REACHING_LAWS, check_reaching
 from derivations.symbols import GAIN_NAMES
+from derivations.validate import option
 from tuning.closed_loop import Smoothing
-from tuning.gains_file import dumps, validate_gains
+from tuning.gains_file import dumps, tuned_for_record, validate_gains
 from tuning.objective import (
     Weights,
     build_objective,
@@ -81,33 +84,38 @@ def parse_args(argv):
     p.add_argument("--reaching", default="tanh", help=f"reaching law ({', '.join(REACHING_LAWS)})")
     p.add_argument("--scenarios", nargs="+", metavar="PATH", help="tuning scenarios (default tuning/scenarios/tune)")
     p.add_argument("--heldout", nargs="*", metavar="PATH",
-                   help="held-out scenarios (default tuning/scenarios/heldout; none if given empty)")
+                   help="held-out scenarios (default: tuning/scenarios/heldout without --scenarios, none with it)")
     p.add_argument("--targets", nargs="*", metavar="PATH",
-                   help="target runs (default tuning/scenarios/targets; none if given empty)")
+                   help="target runs scored against the paper's goals (default: tuning/scenarios/targets "
+                        "without --scenarios, none with it)")
     p.add_argument("--out", help="gains file (default tuning/gains.json; build/gains_quick.json with --quick)")
     p.add_argument("--figures", help="figure folder (default: figures/ beside --out; with --quick build/figures_quick)")
     p.add_argument("--no-figures", action="store_true", help="do not plot")
     p.add_argument("--weights", metavar="TOML", help="objective weights from a TOML file ([weights] table)")
     for name in ("position", "heading", "effort", "chattering", "excess", "steady"):
-        p.add_argument(f"--w-{name}", type=float, metavar="W", help=f"weight of the {name} term")
-    p.add_argument("--starts", type=int, help="multi-start count (default 3; quick 2)")
-    p.add_argument("--seed", type=int, default=0, help="seed of the random starting points")
+        p.add_argument(f"--w-{name}", type=option(low=0), metavar="W", help=f"weight of the {name} term (>= 0)")
+    p.add_argument("--starts", type=option(integer=True, low=1), help="multi-start count (default 3; quick 2)")
+    p.add_argument("--seed", type=option(integer=True, low=0), default=0, help="seed of the random starting points")
     p.add_argument("--start-gains", metavar="JSON", help="first starting point: a gains.json or {xi1: ..} JSON file")
-    p.add_argument("--max-iter", type=int, help="IPOPT iterations per start (default 100; quick 60)")
-    p.add_argument("--tol", type=float, default=1e-6, help="IPOPT tolerance")
-    p.add_argument("--substeps", type=int, default=1,
+    p.add_argument("--max-iter", type=option(integer=True, low=1),
+                   help="IPOPT iterations per start (default 100; quick 60)")
+    p.add_argument("--tol", type=option(low=0, low_open=True), default=1e-6, help="IPOPT tolerance (> 0)")
+    p.add_argument("--substeps", type=option(integer=True, low=1), default=1,
                    help="RK4 substeps in the tuning model (default 1; the exact re-evaluation uses the scenario's)")
-    p.add_argument("--horizon", type=float, help="truncate tuning runs to this many seconds (quick: 4)")
-    p.add_argument("--gain-min", type=float, default=0.01, help="lower bound of xi1, xi2, k1, k2")
-    p.add_argument("--gain-max", type=float, default=100.0, help="upper bound of xi1, xi2, k1, k2")
-    p.add_argument("--c-min", type=float, default=0.01, help="lower bound of c")
-    p.add_argument("--c-max", type=float, default=20.0, help="upper bound of c")
-    p.add_argument("--alpha-max", type=float, default=3.0, help="upper bound of alpha (> 1)")
-    p.add_argument("--den-min", type=float, default=0.1, help="keep 1 + c X_e above this")
-    p.add_argument("--threads", type=int, default=2, help="threads for the scenario map (1: serial)")
+    positive = option(low=0, low_open=True)
+    p.add_argument("--horizon", type=positive, help="truncate tuning runs to this many seconds (quick: 4)")
+    p.add_argument("--gain-min", type=positive, default=0.01, help="lower bound of xi1, xi2, k1, k2")
+    p.add_argument("--gain-max", type=positive, default=100.0, help="upper bound of xi1, xi2, k1, k2")
+    p.add_argument("--c-min", type=positive, default=0.01, help="lower bound of c")
+    p.add_argument("--c-max", type=positive, default=20.0, help="upper bound of c")
+    p.add_argument("--alpha-max", type=option(low=1, low_open=True), default=3.0, help="upper bound of alpha (> 1)")
+    p.add_argument("--den-min", type=option(low=0, high=1, low_open=True, high_open=True), default=0.1,
+                   help="keep 1 + c X_e above this (in (0, 1))")
+    p.add_argument("--threads", type=option(integer=True, low=1), default=2,
+                   help="threads for the scenario map (1: serial)")
     p.add_argument("--no-jit", action="store_true", help="do not compile the loop to C (slower, no compiler needed)")
-    p.add_argument("--max-seconds", type=float, help="IPOPT wall-time limit per start (s)")
-    return p.parse_args(argv)
+    p.add_argument("--max-seconds", type=positive, help="IPOPT wall-time limit per start (s, > 0)")
+    return cli.parse_args(p, argv)
 
 
 def bounds(args):
@@ -186,7 +194,8 @@ class _Progress:
         elapsed = time.perf_counter() - self.t0
         self.history.append((it, f, viol, elapsed))
         if not self.quiet:
-            print(f"  {self.label} iter {it:3d}  cost {f:.6e}  viol {viol:.1e}  elapsed {elapsed:6.1f} s",
+            print(f"  {self.label} iter {it:3d}  cost {f:.6e}  singular-set constraint violation {viol:.1e}  "
+                  f"elapsed {elapsed:6.1f} s",
                   file=sys.stderr, flush=True)
 
 
@@ -357,8 +366,11 @@ def main(argv=None):
 
     sets = _sets()
     tune_paths = args.scenarios if args.scenarios else sets["tune"]
-    heldout_paths = sets["heldout"] if args.heldout is None else args.heldout
-    target_paths = sets["targets"] if args.targets is None else args.targets
+    # Your own scenarios: held-out runs and targets are the ones you name, never the project's
+    # (tuned for its 2.5 m/s, 100 Hz vehicle), unless you name those too.
+    own = bool(args.scenarios)
+    heldout_paths = ([] if own else sets["heldout"]) if args.heldout is None else args.heldout
+    target_paths = ([] if own else sets["targets"]) if args.targets is None else args.targets
     tune_full = load_set(tune_paths)
     heldout = load_set(heldout_paths)
     targets = load_set(target_paths)
@@ -402,8 +414,8 @@ def main(argv=None):
     comps_model = np.array(objective(best["z"])[2])
 
     log("re-evaluating on the exact, unsmoothed law (verify.sim.simulate)")
-    before, _ = evaluate(tune_full, first.as_tuple(), weights)
-    after, _ = evaluate(tune_full, tuned.as_tuple(), weights)
+    before, runs_before = evaluate(tune_full, first.as_tuple(), weights)
+    after, runs_after = evaluate(tune_full, tuned.as_tuple(), weights)
     for j, s in enumerate(tune_full):
         if horizon is None:
             after[s.name]["model_cost"] = float(weights.vector() @ comps_model[:, j])
@@ -449,13 +461,15 @@ def main(argv=None):
         "scenarios": {n: {"before": before[n], "after": after[n]} for n in before},
         "heldout": {n: {"before": h_before[n], "after": h_after[n]} for n in h_before},
         "targets": _targets(t_before, t_after),
+        "tuned_for": tuned_for_record(tune_full, [_rel(p) for p in tune_paths]),
     }
 
     validate_gains(result, where=str(out))
     text = dumps(result)
     if not args.no_figures:
         plot_convergence(results, figures / "cost_convergence.png")
-        plot_tracking(tr_before, tr_after, figures / "tracking.png")
+        # The target runs when there are any, else your own tuning scenarios.
+        plot_tracking(*((tr_before, tr_after) if tr_after else (runs_before, runs_after)), figures / "tracking.png")
     write_or_fail(out, text)  # last: nothing before this touched the previous file
 
     print(_summary(result, results, t_build, t_solve, t_total, out))
@@ -503,20 +517,24 @@ def _summary(result, results, t_build, t_solve, t_total, out):
     for part in ("scenarios", "heldout"):
         for name, e in result[part].items():
             b, a = e["before"], e["after"]
-            rows.append([name + (" (held out)" if part == "heldout" else ""), f"{b['cost']:.4g}", f"{a['cost']:.4g}",
-                         f"{b['ss_peak'] * 1000:.3g}", f"{a['ss_peak'] * 1000:.3g}", f"{a['pos_err_0.6'] * 1000:.3g}",
-                         f"{a['peak_wheel_speed']:.3g}", int(a["saturated_steps"])])
-    lines += ["", "exact (unsmoothed) re-evaluation, untuned -> tuned:",
-              _table(rows, ["scenario", "cost before", "cost after", "ss mm before", "ss mm after",
-                            "err@0.6s mm", "peak wheel m/s", "sat steps"])]
+            pair = lambda key, scale=1.0, fmt=".3g": f"{b[key] * scale:{fmt}} -> {a[key] * scale:{fmt}}"
+            rows.append([name + (" (held out)" if part == "heldout" else ""), pair("cost", fmt=".4g"),
+                         pair("ss_peak", 1000), pair("pos_err_0.6", 1000), pair("peak_wheel_speed"),
+                         pair("tv_w"), pair("saturated_steps", fmt=".0f")])
+    lines += ["", "exact (unsmoothed) re-evaluation, each cell untuned -> tuned:",
+              _table(rows, ["scenario", "cost", "ss peak (mm)", "err@0.6s (mm)", "peak wheel (m/s)",
+                            "chattering TV omega (rad/s)", "saturated steps"])]
+    if not result["heldout"]:
+        lines.append("held-out runs: none named (add --heldout FILE ... to check the gains on runs they were not "
+                     "tuned on)")
     rows = [[n, t["what"], f"{t['goal'] * 1000:g} mm", f"{t['before'] * 1000:.4g} mm", f"{t['after'] * 1000:.4g} mm",
              "yes" if t["met"] else "NO"] for n, t in result["targets"].items()]
     if rows:
-        lines += ["", "targets (30 s paper circle, 2.5 m/s wheel limit, 100 Hz):",
+        lines += ["", "targets (the paper's goals on the named target runs):",
                   _table(rows, ["run", "what", "goal", "untuned", "tuned", "met"])]
     c = result["cost_exact"]
-    lines += ["", f"mean exact cost: tuning set {c['before']:.5g} -> {c['after']:.5g}; "
-              f"held out {c['heldout_before']:.5g} -> {c['heldout_after']:.5g}",
+    held = (f"; held out {c['heldout_before']:.5g} -> {c['heldout_after']:.5g}" if result["heldout"] else "")
+    lines += ["", f"mean exact cost: tuning set {c['before']:.5g} -> {c['after']:.5g}{held}",
               f"time: build {t_build:.1f} s, IPOPT {t_solve:.1f} s, total {t_total:.1f} s; wrote {out}"]
     return "\n".join(lines)
 
