@@ -39,13 +39,15 @@ import sympy as sp
 from derivations.atomic_write import check_writable, write_atomic
 from derivations.cli import UserError, parse_args, run
 from derivations.control_law import VARIANTS, control_law
+from derivations.estimator_numeric import DEFAULT_ESTIMATOR
 from derivations.gains import DEFAULT_GAINS
 from derivations.kinematics import body_to_wheel
 from derivations.numeric import pose_law_expressions
 from derivations.reaching_law import REACHING_LAWS
 from derivations.recovery import DEFAULT_BANDS, recovery_law
+from derivations.slip_estimator import estimator_update
 from derivations.symbols import GAIN_NAMES, R_c, b_w, i_L, i_R, omega_p, v_p
-from derivations.to_casadi import control_casadi, recovery_casadi, wheel_inverse_casadi
+from derivations.to_casadi import control_casadi, estimator_casadi, recovery_casadi, wheel_inverse_casadi
 from tuning.gains_file import check_tuned_for, load_gains, require_law
 from verify.sim.kanayama import DEFAULT_KANAYAMA
 
@@ -229,6 +231,58 @@ def casadi_sources(gains, source):
     return out
 
 
+def estimator_hash():
+    """SHA-256 of the estimator's staged expressions (derivations.slip_estimator.estimator_update)."""
+    stages, outputs = estimator_update()
+    text = "\n".join(f"{sp.srepr(s)} = {sp.srepr(e)}" for s, e in stages) + "\n" + sp.srepr(outputs)
+    return hashlib.sha256(text.encode()).hexdigest()
+
+
+def estimator_sources(gains, source):
+    """{name: text} of the online estimator: generated asmc_estimator_casadi.c/.h, wrapper asmc_estimator.c/.h.
+
+    A code generator of its own (prefix asmc_est_cg_), so the law's files do not change with it.
+    """
+    options = {"with_header": True, "casadi_real": "asmc_real", "casadi_int": "int", "with_export": False,
+               "static_aux": True, "prefix": "asmc_est_cg_", "verbose": False}
+    names = ("asmc_estimator_casadi.c", "asmc_estimator_casadi.h")
+    with tempfile.TemporaryDirectory() as tmp:
+        cg = ca.CodeGenerator(names[0], options)
+        cg.add(estimator_casadi("asmc_estimator_step"))
+        cg.generate(tmp + "/")
+        raw = {name: (Path(tmp) / name).read_text(encoding="utf-8") for name in names}
+    stamp = f"Estimator expressions sha256: {estimator_hash()} (derivations/slip_estimator.py)"
+    out = {}
+    for name, text in raw.items():
+        if not _CASADI_BANNER.search(text):
+            raise AssertionError(f"CasADi's banner in {name} changed form; update codegen/generate.py")
+        what = ("CasADi-generated period of the online slip estimator (derivations.to_casadi.estimator_casadi), "
+                "routed through asmc_internal.h so -DASMC_SINGLE is single precision. " + stamp)
+        head = banner(f"{name}: {what}", gains, source)
+        head += "/* CasADi runtime content: not copyrighted; CasADi template code: MIT-0. */\n"
+        body = _CASADI_BANNER.sub("", text)
+        if name.endswith(".h"):
+            guard = "ASMC_ESTIMATOR_CASADI_H"
+            body = f"#ifndef {guard}\n#define {guard}\n#include \"asmc_internal.h\"\n" + body + f"#endif /* {guard} */\n"
+        else:
+            body = "#include \"asmc_estimator_casadi.h\"\n" + mark_unused_parameters(single_precision_ready(body))
+        out[name] = head + body
+    for name, what in (("asmc_estimator.h", "online slip estimator API (hand-written template codegen/api/)"),
+                       ("asmc_estimator.c", "online slip estimator wrapper (hand-written template codegen/api/)")):
+        out[name] = banner(f"{name}: {what}. {stamp}", gains, source) + (API / name).read_text(encoding="utf-8")
+    return out
+
+
+def estimator_params_macro():
+    """``#define ASMC_TUNED_ESTIMATOR_PARAMS {...}`` from derivations.estimator_numeric.DEFAULT_ESTIMATOR."""
+    d = DEFAULT_ESTIMATOR.as_dict()
+    values = ", ".join(f"ASMC_LITERAL({float(v)!r})" for v in d.values())
+    return ("/* Online estimator parameters (derivations.estimator_numeric.DEFAULT_ESTIMATOR), asmc_estimator.h\n"
+            f" * order: {', '.join(d)}.\n"
+            " * static const asmc_estimator_params p = ASMC_TUNED_ESTIMATOR_PARAMS; */\n"
+            f"#define ASMC_TUNED_ESTIMATOR_PARAMS {{{values}}}\n")
+
+
 def _c_number(value):
     """A C initialiser for a float from a gains file (``INFINITY`` for an unlimited wheel speed)."""
     return "INFINITY" if value == math.inf else f"ASMC_LITERAL({float(value)!r})"
@@ -279,7 +333,8 @@ def gains_header(gains, source, tuned_for=None):
             + f"#define ASMC_TUNED_GAINS {{ \\\n    {values}}}\n\n"
             + "/* Recovery defaults (derivations.recovery.DEFAULT_BANDS, verify.sim.kanayama.DEFAULT_KANAYAMA);\n"
             + " * headings in rad.  static const asmc_recovery r = ASMC_DEFAULT_RECOVERY; */\n"
-            + f"#define ASMC_DEFAULT_RECOVERY {{ \\\n    {rec}}}\n\n#endif /* ANTISLIP_SMC_GAINS_H */\n")
+            + f"#define ASMC_DEFAULT_RECOVERY {{ \\\n    {rec}}}\n\n" + estimator_params_macro()
+            + "\n#endif /* ANTISLIP_SMC_GAINS_H */\n")
 
 
 def sources(gains_path=GAINS_JSON):
@@ -298,6 +353,7 @@ def sources(gains_path=GAINS_JSON):
     files["CMakeLists.txt"] = (banner("CMakeLists.txt: the generated tracker as a static library (hand-written "
                                       "template codegen/api/CMakeLists.txt).", gains, source, comment="#")
                                + (API / "CMakeLists.txt").read_text(encoding="utf-8"))
+    files.update(estimator_sources(gains, source))
     return dict(sorted(files.items()))
 
 
@@ -357,7 +413,8 @@ def main(argv=None):
     comment, _ = tuned_for_lines(tuned_for, source)
     print(" ".join(comment))
     print(f"wrote {len(paths)} files to {outdir}: antislip_smc.h, antislip_smc_gains.h, asmc_internal.h, "
-          "asmc_casadi.h, the two .c files and CMakeLists.txt (add_subdirectory); README: 'Use in your firmware'.")
+          "asmc_casadi.h, asmc_estimator.h, asmc_estimator_casadi.h, the .c files and CMakeLists.txt "
+          "(add_subdirectory); README: 'Use in your firmware'.")
 
 
 if __name__ == "__main__":

@@ -2,7 +2,10 @@
 
 The one place where the law, the plant (Eq. 8 then Eq. 11) and the wheel-speed inverse
 (Eq. 8 solved) become CasADi functions: the tuner's loop, the generated firmware C and the
-C closed-loop check all call these builders.
+C closed-loop check all call these builders. The slip model's plant (effective track, heading
+and speed terms of sigma, `derivations.slip_model`) and its sigma terms have their builders here
+too (`slip_model_plant_casadi`, `heading_slip_casadi`); its wheel inverse is `wheel_inverse_casadi`
+with the effective track chi b_w in place of b_w (the same expression, `body_to_wheel_eff`).
 """
 from functools import lru_cache
 
@@ -12,12 +15,15 @@ from sympy.printing.lambdarepr import LambdaPrinter
 
 from .kinematics import body_to_wheel, global_velocity_slip, wheel_to_body
 from .numeric import LAW_ARGS, RECOVERY_ARGS, pose_law_expressions
+from .slip_estimator import PARAMS, STATE, UPDATE_ARGS, estimator_update
 from .symbols import R_c, b_w, i_L, i_R, omega_L, omega_R, omega_p, sigma, theta_p, v_p
 
 CASADI_NAMESPACE = {
     "sin": ca.sin, "cos": ca.cos, "tan": ca.tan, "atan": ca.atan, "atan2": ca.atan2,
     "tanh": ca.tanh, "exp": ca.exp, "log": ca.log, "sqrt": ca.sqrt, "abs": ca.fabs,
-    "Abs": ca.fabs, "sign": ca.sign, "pi": ca.pi, "fmin": ca.fmin, "fmax": ca.fmax,
+    "Abs": ca.fabs, "sign": ca.sign, "pi": ca.pi,
+    "if_else": ca.if_else, "logic_and": ca.logic_and, "logic_or": ca.logic_or, "logic_not": ca.logic_not,
+    "fmin": ca.fmin, "fmax": ca.fmax,
 }
 
 
@@ -28,13 +34,30 @@ class _CasadiPrinter(LambdaPrinter):
     def _print_sign(self, expr):
         return f"sign({self._print(expr.args[0])})"
 
+    # Branches and logic as CasADi calls (a Python `if`/`and` needs a truth value SX does not have).
+    def _print_Piecewise(self, expr):
+        (value, cond), rest = expr.args[0], expr.args[1:]
+        if cond == sp.true:
+            return self._print(value)
+        other = self._print(sp.Piecewise(*rest)) if rest else "nan"
+        return f"if_else({self._print(cond)}, {self._print(value)}, {other})"
+
     def _fold(self, name, args):
         out = self._print(args[0])
         for a in args[1:]:
             out = f"{name}({out}, {self._print(a)})"
         return out
 
-    def _print_Min(self, expr):  # the builtin min() would ask an SX for its truth value
+    def _print_And(self, expr):
+        return self._fold("logic_and", expr.args)
+
+    def _print_Or(self, expr):
+        return self._fold("logic_or", expr.args)
+
+    def _print_Not(self, expr):
+        return f"logic_not({self._print(expr.args[0])})"
+
+    def _print_Min(self, expr):
         return self._fold("fmin", expr.args)
 
     def _print_Max(self, expr):
@@ -108,3 +131,60 @@ def wheel_inverse_casadi(name="wheel_command"):
     out = f(command[0], command[1], slip[0], slip[1], vehicle[0], vehicle[1])
     return ca.Function(name, [command, slip, vehicle], [ca.vertcat(*out)],
                        ["command", "slip", "vehicle"], ["wheels"])
+
+
+@lru_cache(maxsize=None)
+def slip_model_plant_casadi(name="slip_model_plant"):
+    """``casadi.Function`` (state[3], wheels[2], slip[3], vehicle[2], model[6]) -> rate[3].
+
+    The plant of `derivations.slip_model.plant_rates`: signed i, effective track chi b_w and sigma
+    with heading and speed terms. slip = (sigma_0, i_L, i_R) (the time part), vehicle = (R_c, b_w),
+    model = (chi, sigma_cos, sigma_sin, creep_cos, creep_sin, creep_v0). With model =
+    (1, 0, 0, 0, 0, v_0) it equals `plant_casadi` (Eq. 8 then Eq. 11).
+    """
+    from .slip_model import PLANT_ARGS, plant_rates
+
+    f = lambdify_casadi(PLANT_ARGS, plant_rates())
+    state, wheels = ca.SX.sym("state", 3), ca.SX.sym("wheels", 2)
+    slip, vehicle, model = ca.SX.sym("slip", 3), ca.SX.sym("vehicle", 2), ca.SX.sym("model", 6)
+    out = f(state[2], wheels[0], wheels[1], slip[0], slip[1], slip[2], vehicle[0], vehicle[1], *ca.vertsplit(model))
+    return ca.Function(name, [state, wheels, slip, vehicle, model], [ca.vertcat(*out)],
+                       ["state", "wheels", "slip", "vehicle", "model"], ["rate"])
+
+
+@lru_cache(maxsize=None)
+def heading_slip_casadi(name="heading_slip"):
+    """``casadi.Function`` (theta, v, coefficients[5]) -> the heading/speed share of sigma.
+
+    coefficients = (sigma_cos, sigma_sin, creep_cos, creep_sin, creep_v0)
+    (`derivations.slip_model.lateral_slip` with sigma_0 = 0).
+    """
+    from .slip_model import COEFFICIENTS, lateral_slip, v_0
+
+    f = lambdify_casadi((theta_p, v_p) + COEFFICIENTS[1:] + (v_0,), lateral_slip(theta_p, v_p, (0,) + COEFFICIENTS[1:]))
+    theta, v, coef = ca.SX.sym("theta"), ca.SX.sym("v"), ca.SX.sym("coefficients", 5)
+    return ca.Function(name, [theta, v, coef], [f(theta, v, *ca.vertsplit(coef))],
+                       ["theta", "v", "coefficients"], ["sigma"])
+
+
+def estimator_casadi(name="asmc_estimator_step"):
+    """``casadi.Function`` of one online-estimator period (`derivations.slip_estimator.estimator_update`).
+
+    Inputs ``state[7]`` (`STATE` order), ``measurement[9]`` (X_0, Y_0, theta_0, X_1, Y_1, theta_1,
+    omega_L, omega_R, T), ``vehicle[2]`` (R_c, b_w), ``params[9]`` (`PARAM_NAMES`); output
+    ``out[10]``: the new state and the flags accepted_p, accepted_sigma, outlier (0/1). The stages
+    are built in order, as `derivations.estimator_numeric` evaluates them.
+    """
+    stages, outputs = estimator_update()
+    state = ca.SX.sym("state", len(STATE))
+    meas = ca.SX.sym("measurement", 9)
+    vehicle = ca.SX.sym("vehicle", 2)
+    params = ca.SX.sym("params", len(PARAMS))
+    inputs = [*ca.vertsplit(state), *ca.vertsplit(meas), *ca.vertsplit(vehicle), *ca.vertsplit(params)]
+    values = {str(s): x for s, x in zip(UPDATE_ARGS, inputs)}
+    for sym, expr in stages:
+        syms = sorted(expr.free_symbols, key=str)
+        values[str(sym)] = lambdify_casadi(syms, expr)(*(values[str(s)] for s in syms))
+    out = ca.vertcat(*(values[str(o)] for o in outputs))
+    return ca.Function(name, [state, meas, vehicle, params], [out], ["state", "measurement", "vehicle", "params"],
+                       ["out"])

@@ -136,7 +136,8 @@ def test_generated_code_cross_compiles_single_precision_for_cortex_m4f(firmware)
     assert "-Werror" in pil.TARGET_FLAGS and "-Wdouble-promotion" in pil.TARGET_FLAGS
     size = pil.text_sizes(b)
     names = size["functions"]
-    assert 0 < size["objects"] < size["text"] < 64 * 1024
+    # the law's own code is part of what asmc_control links (with libm), which fits any M4 flash
+    assert 0 < size["law"] < size["text"] < 64 * 1024 and size["law"] < size["objects"]
     assert "asmc_control" in names and "asmc_law" in names and "sinf" in names
     # the generated code must call only float libm and no software-emulated double arithmetic
     undefined = subprocess.run(["arm-none-eabi-nm", "-u", *map(str, b.generated_objects)], check=True,

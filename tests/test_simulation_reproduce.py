@@ -23,7 +23,9 @@ def report():
 
 
 def test_every_figure_is_linked_and_exists(report):
-    linked = re.findall(r"!\[[^\]]*\]\(figures/([^)]+)\)", report)
+    # every figure is linked from one of the reports in the folder (the reproduction, the online estimation)
+    linked = [name for md in sorted(GEN.glob("*.md"))
+              for name in re.findall(r"!\[[^\]]*\]\(figures/([^)]+)\)", md.read_text(encoding="utf-8"))]
     on_disk = sorted(p.name for p in (GEN / "figures").glob("*.png"))
     assert sorted(linked) == on_disk
     for n in range(3, 16):

@@ -11,6 +11,13 @@ in ``substeps`` equal substeps with the *true* slip evaluated at each RK4 stage 
 
 Only the tuning copy is smoothed; results are always re-evaluated on the exact law by
 `verify.sim.simulate`.
+
+The slip model of `derivations.slip_model` enters through the per-scenario ``vehicle`` vector
+(`VEHICLE_FIELDS`): the plant turns with the true effective track chi b_w and adds the heading and
+speed terms of sigma at every RK4 stage (`derivations.to_casadi.slip_model_plant_casadi`); the
+wheel-speed inverse uses the believed chi; the law's sigma is the per-step estimate of the time
+profile plus ``sigma_scale`` times the heading/speed terms at the measured heading and the
+reference speed, as `verify.sim.simulate` gives it.
 """
 from dataclasses import dataclass
 from functools import lru_cache
@@ -20,12 +27,16 @@ import sympy as sp
 
 from derivations.control_law import control_law, in_pose_coordinates
 from derivations.numeric import LAW_ARGS
-from derivations.to_casadi import lambdify_casadi, plant_casadi, wheel_inverse_casadi
+from derivations.to_casadi import heading_slip_casadi, lambdify_casadi, slip_model_plant_casadi, wheel_inverse_casadi
 from verify.sim.plant import rk4
 
 # Per-step data column: reference (5), estimated sigma, i_L, i_R (3), chattering mask and
 # steady-state mask (2), measurement noise added to the pose the law sees (3), then the true (sigma, i_L, i_R) at the 2*substeps + 1 RK4 stage times t_k + j h / 2.
 N_REFERENCE, N_ESTIMATE, N_MASK, N_NOISE = 5, 3, 2, 3
+VEHICLE_FIELDS = ("wheel_radius", "track_width", "wheel_speed_limit", "icr_expansion", "icr_expansion_est",
+                  "sigma_cos", "sigma_sin", "creep_cos", "creep_sin", "creep_v0", "sigma_scale")
+"""Per-scenario constants of the loop, in order (the ``vehicle`` input)."""
+N_VEHICLE = len(VEHICLE_FIELDS)
 STAGE_NAMES = ("position", "heading", "effort", "chattering", "excess", "steady", "denominator",
                "u_left", "u_right", "peak")
 """Per-step outputs of the loop: squared position error * T, squared heading error * T,
@@ -108,13 +119,15 @@ def step_function(variant="exact", reaching="tanh", substeps=10, smoothing=Smoot
     """One controller period as a ``casadi.Function``.
 
     Inputs: carry[5] = (X, Y, theta, u_L, u_R) with u the previous commanded wheel surface
-    speeds; data[`data_rows`]; gains[7]; vehicle[3] = (R_c, b_w, wheel surface-speed limit);
-    T (the period). Outputs: the next carry and stage[10] (see `STAGE_NAMES`).
+    speeds; data[`data_rows`]; gains[7]; vehicle[`N_VEHICLE`] (`VEHICLE_FIELDS`: R_c, b_w,
+    wheel surface-speed limit, true and believed chi, heading/speed coefficients of sigma, the
+    estimate's scale on them); T (the period). Outputs: the next carry and stage[10] (see `STAGE_NAMES`).
     """
-    law, plant, inverse = law_function(variant, reaching, smoothing), plant_casadi(), wheel_inverse_casadi()
+    law, plant, inverse = law_function(variant, reaching, smoothing), slip_model_plant_casadi(), wheel_inverse_casadi()
+    heading_slip = heading_slip_casadi()
     carry = ca.SX.sym("carry", 5)
     data = ca.SX.sym("data", data_rows(substeps))
-    gains, vehicle, T = ca.SX.sym("gains", 7), ca.SX.sym("vehicle", 3), ca.SX.sym("T")
+    gains, vehicle, T = ca.SX.sym("gains", 7), ca.SX.sym("vehicle", N_VEHICLE), ca.SX.sym("T")
     pose, u_prev = carry[:3], carry[3:]
     reference = data[:N_REFERENCE]
     est = data[N_REFERENCE:N_REFERENCE + N_ESTIMATE]
@@ -124,16 +137,21 @@ def step_function(variant="exact", reaching="tanh", substeps=10, smoothing=Smoot
     noise = data[first:first + N_NOISE]
     nodes = ca.reshape(data[first + N_NOISE:], 3, 2 * substeps + 1)
     geometry, limit = vehicle[:2], vehicle[2]
+    coefficients = vehicle[5:10]
+    model = ca.vertcat(vehicle[3], coefficients)  # the plant's true chi and sigma terms
+    believed = ca.vertcat(vehicle[0], vehicle[1] * vehicle[4])  # the wheel inverse's effective track
 
-    v, omega, den = law(pose + noise, reference, est[0], gains)  # the law sees the measured pose
-    wheels = inverse(ca.vertcat(v, omega), est[1:3], geometry)
+    measured = pose + noise  # the law sees the measured pose
+    sigma_est = est[0] + vehicle[10] * heading_slip(measured[2], reference[3], coefficients)
+    v, omega, den = law(measured, reference, sigma_est, gains)
+    wheels = inverse(ca.vertcat(v, omega), est[1:3], believed)
     u = vehicle[0] * wheels  # commanded surface speeds
     eps = smoothing.sat_eps
     peak = _smooth_max(_smooth_abs(u[0], eps), _smooth_abs(u[1], eps), eps)
     scale = limit / _smooth_max(limit, peak, eps)  # min(1, limit / peak): one factor keeps curvature
     applied = scale * wheels
 
-    x = rk4(lambda state, slip: plant(state, applied, slip, geometry), pose, lambda j: nodes[:, j], T / substeps,
+    x = rk4(lambda state, slip: plant(state, applied, slip, geometry, model), pose, lambda j: nodes[:, j], T / substeps,
             substeps)
 
     dtheta = reference[2] - pose[2]
@@ -181,7 +199,7 @@ def scenario_function(steps, variant="exact", reaching="tanh", substeps=10, smoo
                       softmin_width=0.02, jit=False):
     """One scenario's closed loop over ``steps`` periods, unrolled with ``Function.mapaccum``.
 
-    Inputs: gains[7], x0[3], data[rows x steps], vehicle[3], T. Outputs: totals[6] (the first
+    Inputs: gains[7], x0[3], data[rows x steps], vehicle[N_VEHICLE], T. Outputs: totals[6] (the first
     six `STAGE_NAMES` summed over the steps) and den_min, a smooth lower bound
     ``-w log sum exp(-D_k / w)`` of min_k (1 + c X_e) used as the singular-set constraint.
     """
@@ -190,7 +208,7 @@ def scenario_function(steps, variant="exact", reaching="tanh", substeps=10, smoo
     loop = step.mapaccum("loop", steps, ["carry"], ["carry_next"])
     gains, x0 = ca.MX.sym("gains", 7), ca.MX.sym("x0", 3)
     data = ca.MX.sym("data", data_rows(substeps), steps)
-    vehicle, T = ca.MX.sym("vehicle", 3), ca.MX.sym("T")
+    vehicle, T = ca.MX.sym("vehicle", N_VEHICLE), ca.MX.sym("T")
     res = loop(carry=ca.vertcat(x0, 0, 0), data=data, gains=gains, vehicle=vehicle, T=T)
     stage = res["stage"]
     totals = ca.sum2(stage[:6, :])
@@ -205,7 +223,7 @@ def group_function(steps, count, variant="exact", reaching="tanh", substeps=10, 
     """``count`` scenarios of equal length mapped in one call (``Function.map``).
 
     Inputs as `scenario_function`, scenarios side by side: x0[3 x count],
-    data[rows x steps*count], vehicle[3 x count], T[1 x count]; gains broadcast.
+    data[rows x steps*count], vehicle[N_VEHICLE x count], T[1 x count]; gains broadcast.
     """
     f = scenario_function(steps, variant, reaching, substeps, smoothing, jit=jit)
     return f.map(count, "thread", 2) if parallel else f.map(count)
@@ -222,7 +240,7 @@ def signals_function(steps, variant="exact", reaching="tanh", substeps=1, smooth
     loop = step.mapaccum("loop", steps, ["carry"], ["carry_next"])
     gains, x0 = ca.MX.sym("gains", 7), ca.MX.sym("x0", 3)
     data = ca.MX.sym("data", data_rows(substeps), steps)
-    vehicle, T = ca.MX.sym("vehicle", 3), ca.MX.sym("T")
+    vehicle, T = ca.MX.sym("vehicle", N_VEHICLE), ca.MX.sym("T")
     res = loop(carry=ca.vertcat(x0, 0, 0), data=data, gains=gains, vehicle=vehicle, T=T)
     return ca.Function("signals", [gains, x0, data, vehicle, T], [res["stage"]],
                        ["gains", "x0", "data", "vehicle", "T"], ["stage"])

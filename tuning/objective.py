@@ -27,7 +27,7 @@ from verify.sim.metrics import heading_error, position_error, steady_mask
 from verify.sim.plant import wheel_commands
 from verify.sim.sampler import StepSampler
 
-from .closed_loop import N_ESTIMATE, N_REFERENCE, data_rows
+from .closed_loop import N_ESTIMATE, N_REFERENCE, N_VEHICLE, data_rows
 
 COMPONENTS = ("position", "heading", "effort", "chattering", "excess", "steady")
 LARGE_LIMIT = 1e6
@@ -105,8 +105,11 @@ def scenario_data(scenario, substeps):
     assert data.shape[0] == data_rows(substeps)
     v = scenario.vehicle
     limit = v.wheel_speed_limit if math.isfinite(v.wheel_speed_limit) else LARGE_LIMIT
+    vehicle = np.array([v.wheel_radius, v.track_width, limit, v.icr_expansion, scenario.estimate.icr_expansion,
+                        *scenario.slip_heading.coefficients(), sampler.sigma_scale[0]])  # closed_loop.VEHICLE_FIELDS
+    assert vehicle.shape == (N_VEHICLE,)
     return ScenarioData(scenario.name, steps, period, np.array(scenario.initial_pose, dtype=float), data,
-                        np.array([v.wheel_radius, v.track_width, limit]), steps * period)
+                        vehicle, steps * period)
 
 
 def exact_costs(batch, index, scenario):
@@ -129,7 +132,7 @@ def exact_costs(batch, index, scenario):
     # Eq. 8 solved with the controller's estimated i_L, i_R, as verify.sim.simulate does.
     estimate = StepSampler([scenario]).estimate_table(0)[:n]
     wl, wr = wheel_commands(batch.v[index, :n], batch.w[index, :n], estimate[:, 1], estimate[:, 2], r,
-                            scenario.vehicle.track_width)
+                            scenario.vehicle.track_width, scenario.estimate.icr_expansion)
     peak = r * np.maximum(np.abs(wl), np.abs(wr))
     excess = np.maximum(peak - scenario.vehicle.wheel_speed_limit, 0.0)
     return {

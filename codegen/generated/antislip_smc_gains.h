@@ -50,4 +50,9 @@
     .heading_low = ASMC_LITERAL(1.0471975511965976), \
     .heading_high = ASMC_LITERAL(1.5707963267948966)}
 
+/* Online estimator parameters (derivations.estimator_numeric.DEFAULT_ESTIMATOR), asmc_estimator.h
+ * order: lambda_sigma, lambda_p, v_min, gate_position, gate_heading, cov_max, sigma_max, i_min, i_max, sigma0, i_left0, i_right0, P0_sigma, P0_p.
+ * static const asmc_estimator_params p = ASMC_TUNED_ESTIMATOR_PARAMS; */
+#define ASMC_TUNED_ESTIMATOR_PARAMS {ASMC_LITERAL(0.95), ASMC_LITERAL(0.998), ASMC_LITERAL(0.05), ASMC_LITERAL(0.05), ASMC_LITERAL(0.2), ASMC_LITERAL(100.0), ASMC_LITERAL(0.5773502691896257), ASMC_LITERAL(-0.5), ASMC_LITERAL(0.899), ASMC_LITERAL(0.0), ASMC_LITERAL(0.0), ASMC_LITERAL(0.0), ASMC_LITERAL(10.0), ASMC_LITERAL(10.0)}
+
 #endif /* ANTISLIP_SMC_GAINS_H */

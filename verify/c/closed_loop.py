@@ -77,6 +77,10 @@ def scenario_tables(scenario):
     c = scenario.controller
     if (c.variant, c.reaching) != ("exact", "tanh"):
         raise UserError(f"{scenario.name}: controller: the C code implements exact/tanh, not {c.variant}/{c.reaching}")
+    if not scenario.slip_heading.is_zero or scenario.vehicle.icr_expansion != 1.0 or \
+            scenario.estimate.icr_expansion != 1.0:
+        raise UserError(f"{scenario.name}: slip: the C closed-loop example has the paper's plant (constant-in-heading "
+                        "sigma, icr_expansion = 1); drop slip.heading/slope and icr_expansion")
     sampler = StepSampler([scenario])
     n = sampler.n_steps
     v = scenario.vehicle
@@ -193,6 +197,9 @@ def main(argv=None):
     build_dir = args.build_dir or (DEFAULT_BUILD if args.c_dir is None else args.c_dir / "build")
     scenarios = [load_scenario(p).with_(duration=args.duration) for p in args.scenarios] or \
         default_scenarios(args.duration)
+    for s in scenarios:  # the C driver has no estimator; verify.c.estimator_sil checks it in closed loop
+        if s.estimate.mode == "online":
+            raise UserError(f"{s.name}: estimate.mode online: use python -m verify.c.estimator_sil for the estimator")
     if args.gains is not None:
         from tuning.gains_file import load_gains  # noqa: PLC0415
 

@@ -10,13 +10,20 @@ only adds the timing contract that the C closed-loop example reproduces exactly:
 * over each controller period the wheel speeds are held (ZOH) and the pose is integrated by
   classical RK4 with ``substeps`` equal substeps; the right-hand side is Eq. 8 with the *true*
   i_L, i_R, then Eq. 11 with the *true* sigma, slip evaluated at the RK4 stage times.
+
+The slip model of `derivations.slip_model` generalises both steps: omega uses the effective
+track chi b_w (``icr_expansion``: the vehicle's true chi in the plant, the controller's belief in
+`wheel_commands`), i may be negative, and sigma may add heading and speed terms (``heading``,
+evaluated at each RK4 stage's heading and body speed). With chi = 1 and no heading terms every
+function here computes exactly what it did before.
 """
 from dataclasses import dataclass
 
 import numpy as np
 import sympy as sp
 
-from derivations.kinematics import body_to_wheel, global_velocity_slip, wheel_to_body
+from derivations.kinematics import global_velocity_slip
+from derivations.slip_model import body_to_wheel_eff, chi, wheel_to_body_eff
 from derivations.symbols import R_c, b_w, i_L, i_R, omega_L, omega_R, omega_p, sigma, theta_p, v_p
 
 
@@ -47,6 +54,10 @@ class Vehicle:
         kinematic model). With a finite value the ground under each side follows the wheels'
         surface speed R_c omega (1 - i) only this fast; the difference is wheelspin
         (`traction_step`). `traction_accel_limit` gives it from friction and side slope.
+    icr_expansion : float
+        True ICR expansion factor chi: the kinematic plant turns with the effective track chi b_w
+        (1.0: a rolling differential drive; skid-steer about 2). The physics plant ignores it
+        (its contacts make their own).
     """
 
     wheel_radius: float = 0.3
@@ -57,6 +68,7 @@ class Vehicle:
     wheelbase: float = 1.0
     drive: str = "skid_steer"
     traction_accel: float = float("inf")
+    icr_expansion: float = 1.0
 
 
 DRIVES = ("skid_steer", "differential")
@@ -64,15 +76,15 @@ DRIVES = ("skid_steer", "differential")
 
 DEFAULT_VEHICLE = Vehicle()
 
-_wheel_to_body = sp.lambdify((omega_L, omega_R, i_L, i_R, R_c, b_w), wheel_to_body(), "numpy")
-_body_to_wheel = sp.lambdify((v_p, omega_p, i_L, i_R, R_c, b_w), body_to_wheel(), "numpy")
+_wheel_to_body = sp.lambdify((omega_L, omega_R, i_L, i_R, R_c, b_w, chi), wheel_to_body_eff(), "numpy")
+_body_to_wheel = sp.lambdify((v_p, omega_p, i_L, i_R, R_c, b_w, chi), body_to_wheel_eff(), "numpy")
 _global_velocity = sp.lambdify((theta_p, v_p, omega_p, sigma), tuple(global_velocity_slip()), "numpy")
 
 
-def wheel_commands(v, omega, i_L_est, i_R_est, wheel_radius, track_width):
-    """Wheel angular speeds (omega_L, omega_R) giving (v, omega) under the estimated slip."""
+def wheel_commands(v, omega, i_L_est, i_R_est, wheel_radius, track_width, icr_expansion=1.0):
+    """Wheel angular speeds (omega_L, omega_R) giving (v, omega) under the estimated slip and chi."""
     with np.errstate(divide="ignore", invalid="ignore"):
-        wl, wr = _body_to_wheel(v, omega, i_L_est, i_R_est, wheel_radius, track_width)
+        wl, wr = _body_to_wheel(v, omega, i_L_est, i_R_est, wheel_radius, track_width, icr_expansion)
     return np.asarray(wl, dtype=float), np.asarray(wr, dtype=float)
 
 
@@ -164,15 +176,20 @@ def ramp(w_left, w_right, prev_left, prev_right, wheel_radius, accel, period):
     return prev_left + factor * (w_left - prev_left), prev_right + factor * (w_right - prev_right), limited
 
 
-def body_speed(w_left, w_right, slip_left, slip_right, wheel_radius, track_width):
-    """(v_p, omega_p) actually produced by the wheels under the true longitudinal slip (Eq. 8)."""
-    return _wheel_to_body(w_left, w_right, slip_left, slip_right, wheel_radius, track_width)
+def body_speed(w_left, w_right, slip_left, slip_right, wheel_radius, track_width, icr_expansion=1.0):
+    """(v_p, omega_p) actually produced by the wheels under the true longitudinal slip (Eq. 8, b_eff)."""
+    return _wheel_to_body(w_left, w_right, slip_left, slip_right, wheel_radius, track_width, icr_expansion)
 
 
-def pose_rate(theta, w_left, w_right, slip, wheel_radius, track_width):
-    """(X', Y', theta') of the robot: Eq. 8 then Eq. 11. ``slip`` = (sigma, i_L, i_R), true values."""
+def pose_rate(theta, w_left, w_right, slip, wheel_radius, track_width, icr_expansion=1.0, heading=None):
+    """(X', Y', theta') of the robot: Eq. 8 then Eq. 11. ``slip`` = (sigma, i_L, i_R), true values.
+
+    ``heading(theta, v)``, if given, is the heading/speed share of sigma added to ``slip[0]``.
+    """
     s, il, ir = slip
-    v, w = _wheel_to_body(w_left, w_right, il, ir, wheel_radius, track_width)
+    v, w = _wheel_to_body(w_left, w_right, il, ir, wheel_radius, track_width, icr_expansion)
+    if heading is not None:
+        s = s + heading(theta, v)
     return _global_velocity(theta, v, w, s)
 
 
@@ -211,7 +228,8 @@ def rk4(rate, state, node, h, substeps):
     return state
 
 
-def integrate_period(pose, w_left, w_right, period, substeps, node_slip, wheel_radius, track_width):
+def integrate_period(pose, w_left, w_right, period, substeps, node_slip, wheel_radius, track_width,
+                     icr_expansion=1.0, heading=None):
     """Advance ``pose`` = (X, Y, theta) arrays over one controller period with ZOH wheel speeds.
 
     Parameters
@@ -228,6 +246,11 @@ def integrate_period(pose, w_left, w_right, period, substeps, node_slip, wheel_r
         ``node_slip(j) -> (sigma, i_L, i_R)`` true slip at node j of the period
         (`verify.sim.sampler.StepSampler.node_slip`).
     wheel_radius, track_width : float or ndarray
+    icr_expansion : float or ndarray
+        True chi (effective track chi b_w).
+    heading : callable, optional
+        ``heading(theta, v) -> sigma share`` (`verify.sim.slip_profiles.HeadingBatch`): the
+        heading and speed terms of sigma, evaluated at each RK4 stage's heading.
 
     Returns
     -------
@@ -242,11 +265,13 @@ def integrate_period(pose, w_left, w_right, period, substeps, node_slip, wheel_r
         slip = node_slip(j)
         key = id(slip)  # the cached entry keeps ``slip`` alive, so its id cannot be reused meanwhile
         if key not in speeds:
-            speeds[key] = (slip, (slip[0], *body_speed(w_left, w_right, slip[1], slip[2], wheel_radius, track_width)))
+            speeds[key] = (slip, (slip[0], *body_speed(w_left, w_right, slip[1], slip[2], wheel_radius, track_width,
+                                                       icr_expansion)))
         return speeds[key][1]
 
     def rate(state, b):
-        return np.stack(np.broadcast_arrays(*_global_velocity(state[2], b[1], b[2], b[0]), np.empty(n))[:3])
+        s = b[0] if heading is None else b[0] + heading(state[2], b[1])
+        return np.stack(np.broadcast_arrays(*_global_velocity(state[2], b[1], b[2], s), np.empty(n))[:3])
 
     state = rk4(rate, np.stack(np.broadcast_arrays(*pose)).astype(float), body, period / substeps, substeps)
     return state[0], state[1], state[2]

@@ -7,9 +7,12 @@ sample the same reference, estimate, noise and true slip at the same instants:
 * controller ticks ``t_k = k T`` (T = 1 / rate), k = 0 .. n_steps;
 * the reference ``(x_d, y_d, theta_d, v_d, omega_d)`` at ``t_k``;
 * the controller's slip estimate at ``t_k``: ``a * true + b`` per the scenario's estimate mode
-  (`estimate_coefficients`);
+  (`estimate_coefficients`); with heading/speed terms of sigma (`derivations.slip_model`) the
+  controller's sigma adds ``a`` times those terms at the *measured* heading and the reference
+  speed (`StepSampler.heading_belief`, which needs the measurement, so it is not a table);
 * the pose noise added to the measurement at ``t_k`` (seeded per run, one standard-normal
-  (x, y, theta) triple per tick, in order);
+  (x, y, theta) triple per tick, in order, scaled by ``noise_std`` for x, y and
+  ``heading_noise_std`` for theta), plus the optional one-tick pose outlier;
 * the true slip at the RK4 *nodes* of the period starting at ``t_k``: ``t_k + j h / 2``,
   j = 0 .. 2 substeps, h = T / substeps (substep i uses nodes 2i, 2i + 1, 2i + 2; see
   `verify.sim.plant.rk4`).
@@ -29,7 +32,7 @@ import numpy as np
 
 from derivations.cli import UserError
 
-from .slip_profiles import SLIP_CHANNELS, ProfileBatch
+from .slip_profiles import SLIP_CHANNELS, HeadingBatch, ProfileBatch
 
 
 def estimate_coefficients(estimate):
@@ -92,6 +95,10 @@ class StepSampler:
         self.constant_slip = all(b.constant for b in self._true)
         self._coef = np.array([estimate_coefficients(s.estimate) for s in self.scenarios]).T
         self.noise = self._noise()
+        # The slip model: heading/speed terms of sigma (None without), true and believed chi.
+        self.heading = HeadingBatch.of(s.slip_heading for s in self.scenarios)
+        self.icr_expansion = np.array([s.vehicle.icr_expansion for s in self.scenarios])
+        self.icr_expansion_est = np.array([s.estimate.icr_expansion for s in self.scenarios])
 
     def _reference_tables(self):
         # One table per distinct trajectory, gathered per step.
@@ -106,13 +113,19 @@ class StepSampler:
         self._tables = np.stack(tables)  # (U, n_t, 5)
 
     def _noise(self):
-        if not any(s.simulation.noise_std > 0 for s in self.scenarios):
+        sims = [s.simulation for s in self.scenarios]
+        if not any(m.noise_std > 0 or m.heading_noise_std > 0 or math.isfinite(m.outlier.time) for m in sims):
             return None
         noise = np.zeros((self.n_steps + 1, 3, self.n))
-        for j, s in enumerate(self.scenarios):
-            if s.simulation.noise_std > 0:
-                rng = np.random.default_rng(s.simulation.seed)
-                noise[:, :, j] = s.simulation.noise_std * rng.standard_normal((self.n_steps + 1, 3))
+        for j, m in enumerate(sims):
+            if m.noise_std > 0 or m.heading_noise_std > 0:  # heading std defaults to noise_std (rad)
+                rng = np.random.default_rng(m.seed)
+                noise[:, :, j] = np.array([m.noise_std, m.noise_std, m.heading_noise_std]) * \
+                    rng.standard_normal((self.n_steps + 1, 3))
+            if math.isfinite(m.outlier.time):  # one displaced measurement: the first tick at or after it
+                k = int(math.ceil(m.outlier.time / self.period - 1e-9))
+                if k <= self.n_steps:
+                    noise[k, :2, j] += (m.outlier.dx, m.outlier.dy)
         return noise
 
     def reference(self, k):
@@ -135,6 +148,22 @@ class StepSampler:
         a_s, b_s, a_i, b_i = self._coef
         return (np.broadcast_to(a_s * s + b_s, (self.n,)), np.broadcast_to(a_i * il + b_i, (self.n,)),
                 np.broadcast_to(a_i * ir + b_i, (self.n,)))
+
+    @property
+    def sigma_scale(self):
+        """Weight of the heading terms in the controller's sigma per run, shape (N,): ``a`` of the
+        sigma estimate, 0 where ``estimate.heading_terms`` is false."""
+        believes = np.array([s.estimate.heading_terms for s in self.scenarios], dtype=float)
+        return np.broadcast_to(self._coef[0], (self.n,)) * believes
+
+    def heading_belief(self, k, measured_theta):
+        """The heading/speed share of the controller's sigma at tick k, shape (N,) (0 without terms).
+
+        ``a`` times the heading terms at the measured heading and the reference speed v_d(t_k).
+        """
+        if self.heading is None:
+            return np.zeros(self.n)
+        return self.sigma_scale * self.heading(measured_theta, self.reference(k)[3])
 
     def estimate_table(self, run):
         """The controller's (sigma, i_L, i_R) of one run at every tick, shape (n_steps + 1, 3)."""

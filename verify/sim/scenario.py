@@ -4,6 +4,31 @@ estimate of it, vehicle and integration settings. Every field with its unit and 
 
 `load_scenario(path)` reads and validates one file; every problem is a `UserError`
 ``<file>: <field>: <what>``. `dump_scenario` writes a scenario back (round trip).
+
+Slip-model fields (`derivations.slip_model`; all optional, absent = the paper's model):
+
+``[trajectory] kind = "line"``
+    ``start = [x, y]`` (m, default [0, 0]), ``heading_deg`` (azimuth, default 0), ``speed``
+    (m/s > 0, default 1). A circle also takes ``center = [x, y]`` (m) and ``phase_deg``.
+``[slip] i_L``, ``i_R``
+    Any profile, signed: it must stay in [-0.5, 0.9) (a random walk needs ``min`` and ``max``).
+``[slip] heading = { sigma_cos, sigma_sin, creep_cos, creep_sin, creep_v0 }``
+    Added to the ``sigma`` profile: sigma_cos cos(theta) + sigma_sin sin(theta) (|.| <= tan 30 deg)
+    + (creep_cos cos(theta) + creep_sin sin(theta)) v / (v^2 + creep_v0^2); creep_* in m/s
+    (|.| <= 1), creep_v0 > 0 m/s (default 0.05). Evaluated at the true heading and body speed.
+``[slip] slope = { downhill_deg, sigma_amplitude, creep_speed, creep_v0 }``
+    The same terms from a side slope: downhill azimuth (deg, required), slip-ratio amplitude
+    (sigma swings sigma_amplitude sin(theta - downhill)) and creep velocity (m/s) across the
+    slope, both >= 0. Written back as ``heading``. Not together with ``heading``.
+``[vehicle] icr_expansion``
+    True chi, effective track = chi track_width (0.5 <= chi <= 5, default 1; skid-steer ~2).
+``[estimate] icr_expansion``
+    The chi the controller's wheel-speed inverse believes (default 1: the geometric track).
+    In the known modes (exact, scaled, biased) the controller's sigma includes the heading and
+    speed terms, evaluated at the measured heading and the reference speed.
+``[estimate] heading_terms``
+    false: the controller's sigma leaves the heading and speed terms out (it believes the
+    sigma profile only, e.g. a constant sigma from an identification that ignored heading).
 """
 import json
 import math
@@ -14,13 +39,16 @@ from derivations.cli import UserError
 from derivations.files import read_toml
 from derivations.validate import table_number
 from derivations.control_law import VARIANTS
+from derivations.estimator_numeric import DEFAULT_ESTIMATOR, EstimatorParams
 from derivations.gains import DEFAULT_GAINS, Gains
 from derivations.reaching_law import REACHING_LAWS
 from derivations.recovery import BAND_NAMES, DEFAULT_BANDS
+from derivations.slip_model import CHI_MAX, CHI_MIN
 
 from .kanayama import DEFAULT_KANAYAMA, KanayamaGains
 from .plant import DEFAULT_VEHICLE, DRIVES, Vehicle
-from .slip_profiles import SLIP_CHANNELS, ZERO, Profile, parse_profile
+from .slip_profiles import NO_HEADING, SLIP_CHANNELS, ZERO, HeadingSlip, Profile, check_longitudinal, parse_heading, \
+    parse_profile, parse_slope
 from .trajectories import Circle, Trajectory, make_trajectory
 
 SCENARIO_DIR = Path(__file__).resolve().parent / "scenarios"
@@ -30,6 +58,7 @@ ESTIMATE_MODES = {
     "scaled": "it believes scale x the true values",
     "biased": "it believes sigma + bias and i + i_bias",
     "none": "it believes there is no slip",
+    "online": "it estimates sigma, i_L, i_R while it drives (derivations.slip_estimator; [estimate.online])",
     "oracle": "physics plant: the sigma measured on the plant over the last period, i as exact (kinematic: as exact)",
 }
 PLANTS = {
@@ -89,13 +118,33 @@ class Estimate:
     scale: float = 1.0
     bias: float = 0.0
     i_bias: float = 0.0
+    icr_expansion: float = 1.0  # the chi the controller's wheel-speed inverse believes
+    heading_terms: bool = True  # False: the controller's sigma leaves out slip.heading (believes sigma_0 only)
+    online: EstimatorParams = DEFAULT_ESTIMATOR  # tuning of the online estimator (mode "online")
+
+
+@dataclass(frozen=True)
+class Outlier:
+    """One pose measurement displaced by (dx, dy) m at the first controller step at or after ``time``."""
+
+    time: float = math.inf
+    dx: float = 0.0
+    dy: float = 0.0
 
 
 @dataclass(frozen=True)
 class Simulation:
+    """Integration and measurement: pose noise std (m; heading in rad, default the same number)."""
+
     substeps: int = 10
     noise_std: float = 0.0
     seed: int = 0
+    heading_noise_std: float = None
+    outlier: Outlier = Outlier()
+
+    def __post_init__(self):
+        if self.heading_noise_std is None:
+            object.__setattr__(self, "heading_noise_std", self.noise_std)
 
 
 @dataclass(frozen=True)
@@ -140,6 +189,7 @@ class Scenario:
     plant: str = "kinematic"
     ground: Ground = Ground()
     physics: PhysicsSettings = PhysicsSettings()
+    slip_heading: HeadingSlip = NO_HEADING  # heading/speed terms of the true sigma (slip.heading)
 
     def __post_init__(self):
         # A partial slip table means the other channels do not slip.
@@ -181,6 +231,21 @@ class Scenario:
                "ground": {"slope_deg": g.slope_deg, "downhill_deg": g.downhill_deg, "friction": g.friction},
                "physics": {"timestep": p.timestep, "tyre_compliance": p.tyre_compliance,
                            "rolling_start": p.rolling_start}}
+        if e.mode == "online":
+            out["estimate"]["online"] = e.online.as_dict()
+        if s.heading_noise_std != s.noise_std:
+            out["simulation"]["heading_noise_std"] = s.heading_noise_std
+        if math.isfinite(s.outlier.time):
+            out["simulation"]["outlier"] = {"time": s.outlier.time, "dx": s.outlier.dx, "dy": s.outlier.dy}
+        # The slip model's fields only when used: files of the paper's model read as before.
+        if not self.slip_heading.is_zero:
+            out["slip"]["heading"] = self.slip_heading.table()
+        if e.icr_expansion != 1.0:
+            out["estimate"]["icr_expansion"] = e.icr_expansion
+        if not e.heading_terms:
+            out["estimate"]["heading_terms"] = False
+        if v.icr_expansion != 1.0:
+            out["vehicle"]["icr_expansion"] = v.icr_expansion
         return out
 
 
@@ -260,17 +325,28 @@ def parse_scenario(data):
     accel_limit = _num(ctl, "accel_limit", "controller", math.inf, positive=True, allow_inf=True)
     controller = Controller(variant, reaching, rate, gains, kanayama, recovery, accel_limit)
     slip_table = data.get("slip", {})
-    _keys(slip_table, set(SLIP_CHANNELS), "slip")
+    _keys(slip_table, set(SLIP_CHANNELS) | {"heading", "slope"}, "slip")
     slip = {k: parse_profile(slip_table[k], f"slip.{k}", allow_deg=(k == "sigma")) if k in slip_table else ZERO
             for k in SLIP_CHANNELS}
+    for k in ("i_L", "i_R"):
+        check_longitudinal(slip[k], f"slip.{k}")
+    if "heading" in slip_table and "slope" in slip_table:
+        raise UserError("slip.slope: give slip.heading (coefficients) or slip.slope (a slope), not both")
+    slip_heading = parse_heading(slip_table["heading"]) if "heading" in slip_table else \
+        parse_slope(slip_table["slope"]) if "slope" in slip_table else NO_HEADING
     est = data.get("estimate", {})
-    _keys(est, {"mode", "scale", "bias", "i_bias"}, "estimate")
+    _keys(est, {"mode", "scale", "bias", "i_bias", "icr_expansion", "heading_terms", "online"},
+          "estimate")
+    heading_terms = est.get("heading_terms", True)
+    if not isinstance(heading_terms, bool):
+        raise UserError(f"estimate.heading_terms: expected true or false, got {heading_terms!r}")
+    online = EstimatorParams.from_mapping(est["online"], "estimate.online") if "online" in est else DEFAULT_ESTIMATOR
     estimate = Estimate(_choice(est, "mode", tuple(ESTIMATE_MODES), "estimate", "exact"),
                         _num(est, "scale", "estimate", 1.0), _num(est, "bias", "estimate", 0.0),
-                        _num(est, "i_bias", "estimate", 0.0))
+                        _num(est, "i_bias", "estimate", 0.0), _chi(est, "estimate"), heading_terms, online)
     veh = data.get("vehicle", {})
     _keys(veh, {"wheel_radius", "track_width", "wheel_speed_limit", "mass", "com_height", "wheelbase", "drive",
-                "traction_accel"}, "vehicle")
+                "traction_accel", "icr_expansion"}, "vehicle")
     d = DEFAULT_VEHICLE
     vehicle = Vehicle(_num(veh, "wheel_radius", "vehicle", d.wheel_radius, positive=True),
                       _num(veh, "track_width", "vehicle", d.track_width, positive=True),
@@ -279,7 +355,8 @@ def parse_scenario(data):
                       _num(veh, "com_height", "vehicle", d.com_height, positive=True),
                       _num(veh, "wheelbase", "vehicle", d.wheelbase, positive=True),
                       _choice(veh, "drive", DRIVES, "vehicle", d.drive),
-                      _num(veh, "traction_accel", "vehicle", d.traction_accel, positive=True, allow_inf=True))
+                      _num(veh, "traction_accel", "vehicle", d.traction_accel, positive=True, allow_inf=True),
+                      _chi(veh, "vehicle"))
     plant = data.get("plant", "kinematic")
     if plant not in PLANTS:
         raise UserError(f"plant: unknown plant {plant!r}; choose one of {', '.join(PLANTS)}")
@@ -300,16 +377,29 @@ def parse_scenario(data):
         raise UserError(f"physics.timestep: {physics.timestep:g} s leaves fewer than 2 steps per controller "
                         f"period ({1.0 / rate:g} s)")
     sim = data.get("simulation", {})
-    _keys(sim, {"substeps", "noise_std", "seed"}, "simulation")
+    _keys(sim, {"substeps", "noise_std", "seed", "heading_noise_std", "outlier"}, "simulation")
     substeps = sim.get("substeps", 10)
     if isinstance(substeps, bool) or not isinstance(substeps, int) or substeps < 1:
         raise UserError(f"simulation.substeps: expected an integer >= 1, got {substeps!r}")
     seed = sim.get("seed", 0)
     if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
         raise UserError(f"simulation.seed: expected a non-negative integer, got {seed!r}")
-    simulation = Simulation(substeps, _num(sim, "noise_std", "simulation", 0.0, nonneg=True), seed)
+    noise_std = _num(sim, "noise_std", "simulation", 0.0, nonneg=True)
+    outlier = Outlier()
+    if "outlier" in sim:
+        _keys(sim["outlier"], {"time", "dx", "dy"}, "simulation.outlier")
+        outlier = Outlier(_num(sim["outlier"], "time", "simulation.outlier", nonneg=True),
+                          _num(sim["outlier"], "dx", "simulation.outlier", 0.0),
+                          _num(sim["outlier"], "dy", "simulation.outlier", 0.0))
+    simulation = Simulation(substeps, noise_std, seed,
+                            _num(sim, "heading_noise_std", "simulation", noise_std, nonneg=True), outlier)
     return Scenario(name, duration, trajectory, initial, controller, slip, estimate, vehicle, simulation,
-                    description, plant, ground, physics)
+                    description, plant, ground, physics, slip_heading)
+
+
+def _chi(table, where):
+    """ICR expansion factor chi (effective track chi b_w): CHI_MIN <= chi <= CHI_MAX."""
+    return table_number(table, "icr_expansion", where, 1.0, low=CHI_MIN, high=CHI_MAX)
 
 
 def load_scenario(path):
@@ -371,7 +461,7 @@ def dump_scenario(scenario):
 
     for name in ("trajectory", "initial_pose", "controller"):
         section(name, table[name])
-    section("slip", table["slip"], inline=SLIP_CHANNELS)
+    section("slip", table["slip"], inline=SLIP_CHANNELS + ("heading",))
     for name in ("estimate", "vehicle", "simulation", "ground", "physics"):
         section(name, table[name])
     return "\n".join(lines) + "\n"

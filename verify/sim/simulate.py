@@ -3,18 +3,25 @@
 Each controller period T = 1 / rate (see `verify.sim.plant` for the contract):
 
 1. measure the pose (plus optional Gaussian noise, seeded per run);
-2. evaluate the reference at t_k; the controller's slip estimate from the true slip at t_k;
+2. evaluate the reference at t_k; the controller's slip estimate from the true slip at t_k
+   (heading and speed terms of sigma, `derivations.slip_model`, at the measured heading and the
+   reference speed v_d: what the controller knows before it commands);
 3. (v, omega) from the law: `derivations.numeric` (lambdified from SymPy) for the paper's
    variants, `verify.sim.kanayama` for the baseline; runs are grouped by law, one call per group;
    with ``controller.recovery.mode = "blend"`` the law of `derivations.recovery` instead
    (sliding mode inside its domain, Kanayama's law outside, blended in a band of 1 + c X_e;
    steps with blend weight < 1 are counted as recovering);
-4. wheel speeds by Eq. 8 solved with the *estimated* i_L, i_R, non-finite or outside the
-   domain (hard stop) -> zero (counted as singular), saturation (counted), then the
-   optional ramp ``controller.accel_limit`` on the change of the wheel commands (counted);
-5. RK4 over the period with the true slip; with a finite ``vehicle.traction_accel`` the
-   ground under each side follows the wheel surface speed only that fast (`plant.traction_step`),
-   the difference is wheelspin (signal ``spin``: 1 - ground speed / wheel surface speed).
+4. wheel speeds by Eq. 8 solved with the *estimated* i_L, i_R and believed ICR expansion chi,
+   non-finite or outside the domain (hard stop) -> zero (counted as singular), saturation
+   (counted), then the optional ramp ``controller.accel_limit`` on the change of the wheel
+   commands (counted);
+5. RK4 over the period with the true slip and the vehicle's true chi; with a finite
+   ``vehicle.traction_accel`` the ground under each side follows the wheel surface speed only
+   that fast (`plant.traction_step`), the difference is wheelspin (signal ``spin``: 1 - ground
+   speed / wheel surface speed).
+
+The recorded ``sigma`` is the true sigma at t_k: the time profile plus the heading and speed terms
+at the true heading and the body speed the applied wheels give.
 
 ``python -m verify.sim.simulate FILE.toml ...`` prints a table of each scenario's metrics with
 units; ``--json OUT`` writes every metric, ``--plot OUT.png`` draws the runs, ``--log OUT.csv``
@@ -30,13 +37,14 @@ import numpy as np
 
 from derivations import cli, numeric
 from derivations.atomic_write import check_writable, write_atomic
+from derivations.estimator_numeric import estimator_init, estimator_update
 from derivations.cli import UserError, run
 from derivations.numeric import SINGULAR_EPS, outside_domain
 from verify.sim.metrics import METRICS, batch_metrics
 from verify.sim.scenario import load_scenario
 
 from . import kanayama
-from .plant import integrate_period, ramp, saturate, traction_step, wheel_commands
+from .plant import body_speed, integrate_period, ramp, saturate, traction_step, wheel_commands
 from .plots import plot_runs
 from .run_log import write_log
 from .sampler import StepSampler, node_offsets
@@ -45,7 +53,7 @@ SINGULAR_TOL = SINGULAR_EPS
 """omega's denominator below this (signed) counts as a singular command (held at zero)."""
 
 SIGNALS = ("x", "y", "theta", "xd", "yd", "thetad", "vd", "wd", "v", "w", "wl", "wr", "sigma", "sigma_est",
-           "blend", "spin")
+           "blend", "spin", "i_L", "i_R", "i_L_est", "i_R_est")
 SPIN_MIN_SPEED = 0.05
 """Wheel surface speeds (m/s) below which the spin ratio is not computed (reported as 0)."""
 
@@ -142,6 +150,19 @@ def simulate_batch(scenarios, gains=None, progress=None):
     track = np.array([s.vehicle.track_width for s in scenarios])
     limit = np.array([s.vehicle.wheel_speed_limit for s in scenarios])
     noise = sampler.noise
+    heading = sampler.heading  # heading/speed terms of sigma, or None (the paper's model)
+    chi_true, chi_est = sampler.icr_expansion, sampler.icr_expansion_est
+    if np.all(chi_true == 1.0) and np.all(chi_est == 1.0):
+        chi_true = chi_est = 1.0  # the paper's Eq. 8: scalar, as before
+
+    # Online slip estimation (derivations.estimator_numeric): one estimator per online run, fed
+    # each period with the measured pose and the wheel speeds applied during the period before.
+    online = np.flatnonzero([s.estimate.mode == "online" for s in scenarios])
+    if online.size:
+        est_params = [scenarios[j].estimate.online for j in online]
+        est_vehicle = (radius[online], (track * chi_est)[online] if np.ndim(chi_est) else track[online])
+        est_state = estimator_init(est_params, est_vehicle, online.size)[1]
+        applied = np.zeros((online.size, 2))
 
     rec = {name: np.empty((n_steps + 1, n)) for name in SIGNALS}
     singular = np.zeros((n_steps + 1, n), dtype=bool)
@@ -158,8 +179,15 @@ def simulate_batch(scenarios, gains=None, progress=None):
         tk = t[k]
         meas = pose if noise is None else tuple(pose[i] + noise[k, i] for i in range(3))
         ref = sampler.reference(k)
-        s_true = sampler.true_slip(tk)[0]
+        s_true, il_true, ir_true = sampler.true_slip(tk)
         s_est, il_est, ir_est = sampler.estimate(k)
+        if heading is not None:
+            s_est = s_est + sampler.heading_belief(k, meas[2])
+        if online.size:
+            s_est, il_est, ir_est = (np.array(e, dtype=float) for e in (s_est, il_est, ir_est))
+            est_state, online_est = estimator_update(est_state, np.stack([m[online] for m in meas], axis=1),
+                                                     applied, period, est_params, est_vehicle)[1:3]
+            s_est[online], il_est[online], ir_est[online] = online_est
         with np.errstate(all="ignore"):
             for key, ix in groups:
                 args = (*(m[ix] for m in meas), *(r[ix] for r in ref))
@@ -172,7 +200,7 @@ def simulate_batch(scenarios, gains=None, progress=None):
                 else:
                     out = laws[key](*args, s_est[ix], *g[ix].T)
                 v[ix], w[ix], den[ix] = out
-            wl, wr = wheel_commands(v, w, il_est, ir_est, radius, track)
+            wl, wr = wheel_commands(v, w, il_est, ir_est, radius, track, chi_est)
             bad = ~(np.isfinite(v) & np.isfinite(w) & np.isfinite(wl) & np.isfinite(wr)) | \
                 (outside_domain(den, SINGULAR_TOL) & hard_stop)
         if bad.any():
@@ -181,6 +209,11 @@ def simulate_batch(scenarios, gains=None, progress=None):
         if any_ramp:
             wl, wr, ramped[k] = ramp(wl, wr, prev_wl, prev_wr, radius, accel, period)
             prev_wl, prev_wr = wl, wr
+        if online.size:
+            applied = np.stack([wl[online], wr[online]], axis=1)
+        if heading is not None:  # the true sigma during the coming period's first stage
+            v_body = body_speed(wl, wr, il_true, ir_true, radius, track, chi_true)[0]
+            s_true = s_true + heading(pose[2], v_body)
         spin = np.zeros(n)
         node_slip = sampler.node_slip(tk)
         if any_traction:
@@ -188,11 +221,12 @@ def simulate_batch(scenarios, gains=None, progress=None):
         for name, value in (("x", pose[0]), ("y", pose[1]), ("theta", pose[2]), ("xd", ref[0]), ("yd", ref[1]),
                             ("thetad", ref[2]), ("vd", ref[3]), ("wd", ref[4]), ("v", v), ("w", w),
                             ("wl", wl), ("wr", wr), ("sigma", s_true), ("sigma_est", s_est),
-                            ("blend", np.where(bad, np.nan, lam)), ("spin", spin)):
+                            ("blend", np.where(bad, np.nan, lam)), ("spin", spin),
+                            ("i_L", il_true), ("i_R", ir_true), ("i_L_est", il_est), ("i_R_est", ir_est)):
             rec[name][k] = value
         singular[k], saturated[k], recovering[k] = bad, sat, lam < 1
         if k < n_steps:
-            pose = integrate_period(pose, wl, wr, period, substeps, node_slip, radius, track)
+            pose = integrate_period(pose, wl, wr, period, substeps, node_slip, radius, track, chi_true, heading)
             if any_traction:
                 ground = ground_next
         if progress is not None and k >= next_report * n_steps:
