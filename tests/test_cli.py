@@ -13,15 +13,21 @@ CLIS = [
     ["-m", "verify.c.sil"], ["-m", "verify.c.pil"], ["-m", "verify.c.closed_loop"], ["-m", "verify.bench"],
     ["-m", "verify.bench.c_speed"], ["-m", "verify.bench.m4"], ["-m", "verify.bench.simulation"],
     ["-m", "verify.bench.tuning"], ["tuning/optimize.py"], ["tuning/identify.py"], ["-m", "tuning.optimize"],
-    ["-m", "tuning.identify"], ["-m", "tuning.reachability"], ["-m", "verify.physics"],
+    ["-m", "tuning.identify"], ["-m", "tuning.reachability"], ["-m", "tuning.physical_limit"],
+    ["-m", "verify.physics"], ["-m", "verify.campaign"],
 ]
 
 
-@pytest.mark.parametrize("cli", CLIS, ids=" ".join)
-def test_help_works_everywhere(cli):
-    proc = subprocess.run([sys.executable, *cli, "--help"], capture_output=True, text=True, cwd=ROOT, timeout=120)
-    assert proc.returncode == 0, proc.stderr
-    assert proc.stdout.startswith("usage: ") and not proc.stderr
+def test_help_works_everywhere():
+    """All at once (each is an interpreter start that imports CasADi): the same check, a fraction of the time."""
+    procs = {" ".join(cli): subprocess.Popen([sys.executable, *cli, "--help"], stdout=subprocess.PIPE,
+                                             stderr=subprocess.PIPE, text=True, cwd=ROOT) for cli in CLIS}
+    problems = []
+    for name, proc in procs.items():
+        out, err = proc.communicate(timeout=300)
+        if proc.returncode != 0 or not out.startswith("usage: ") or err:
+            problems.append(f"{name} --help: exit {proc.returncode}: {err.strip()[:200]}")
+    assert not problems, "\n".join(problems)
 
 
 @pytest.mark.parametrize("script", ["tuning/optimize.py", "tuning/identify.py"])

@@ -96,6 +96,7 @@ def test_bad_gains_file_is_a_user_error_naming_the_file(tmp_path, content, messa
     assert "gains.json" in str(err.value)
 
 
+@pytest.mark.slow  # long: `make verify` runs it, `make test` keeps a faster sample of the same check
 def test_regeneration_is_identical_under_different_hash_seeds(tmp_path):
     outs = []
     for seed in ("1", "2"):

@@ -23,7 +23,13 @@ def _tree(folder):
     return {p.relative_to(folder).as_posix(): p.read_bytes() for p in sorted(folder.rglob("*")) if p.is_file()}
 
 
-@pytest.mark.parametrize("folder", sorted(GENERATED))
+# The reproduction re-runs every paper simulation (~50 s): `make verify` regenerates it, `make test`
+# checks the committed report's structure (tests/test_simulation_reproduce.py).
+SLOW_FOLDERS = {"verify/paper/generated"}
+
+
+@pytest.mark.parametrize("folder", [pytest.param(f, marks=pytest.mark.slow) if f in SLOW_FOLDERS else f
+                                    for f in sorted(GENERATED)])
 def test_generated_files_are_current(folder, tmp_path, update):
     module = importlib.import_module(GENERATED[folder])
     fresh_dir = tmp_path / "fresh"

@@ -40,6 +40,7 @@ def test_noisy_log_recovers_known_slip_to_stated_accuracy(tmp_path):
         assert 0 < se < 0.01 and abs(est - truth) < 4 * se + 1e-4, name
 
 
+@pytest.mark.slow  # long: `make verify` runs it, `make test` keeps a faster sample of the same check
 def test_piecewise_windows_and_scenario_output(tmp_path):
     """The example (sigma steps 0.05 -> 0.10 at 15 s) with two windows; the scenario it writes
     loads with a step profile at the window boundary."""
@@ -64,10 +65,10 @@ GOOD = "t,x,y,theta,omega_L,omega_R\n" + "".join(f"{0.01 * k},{0.01 * k},0,0,3,3
 @pytest.mark.parametrize("content, message", [
     (None, "cannot read"),
     ("t,x,y,theta,omega_L\n1,2,3,4,5\n", "column 'omega_R' missing"),
-    (GOOD.replace("0.05,0.05", "0.01,0.05", 1), "time not strictly increasing"),
+    pytest.param(GOOD.replace("0.05,0.05", "0.01,0.05", 1), "time not strictly increasing", marks=pytest.mark.slow),
     (GOOD.replace("0.1,0.1,0", "0.1,nan,0", 1), "not a finite number"),
-    (GOOD.replace("0.1,0.1,0", "0.1,abc,0", 1), "not a number"),
-    ("t,x,y,theta,omega_L,omega_R\n0,0,0,0,1,1\n", "need at least 20"),
+    pytest.param(GOOD.replace("0.1,0.1,0", "0.1,abc,0", 1), "not a number", marks=pytest.mark.slow),
+    pytest.param("t,x,y,theta,omega_L,omega_R\n0,0,0,0,1,1\n", "need at least 20", marks=pytest.mark.slow),
 ])
 def test_bad_log_is_one_line_error_exit_2(tmp_path, content, message):
     log = tmp_path / "log.csv"

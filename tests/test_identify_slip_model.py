@@ -74,6 +74,7 @@ def test_negative_inner_wheel_slip_is_not_a_false_zero(tmp_path):
     assert free.chi_se > 10 * w.i_R_se
 
 
+@pytest.mark.slow  # long: `make verify` runs it, `make test` keeps a faster sample of the same check
 def test_cli_skips_the_start_and_writes_the_logs_circle_and_vehicle(tmp_path):
     log = tmp_path / "circle.csv"
     out = tmp_path / "identified.toml"

@@ -72,6 +72,7 @@ def _run_small(tmp_path, *extra):
     return json.loads(out.read_text()), out
 
 
+@pytest.mark.slow  # long: `make verify` runs it, `make test` keeps a faster sample of the same check
 def test_optimiser_improves_a_poor_start_and_respects_the_constraints(tmp_path):
     start = tmp_path / "poor.json"
     start.write_text(json.dumps(POOR))

@@ -28,6 +28,8 @@ from verify.sim.metrics import METRICS, batch_metrics, heading_error, position_e
 from verify.sim.scenario import SCENARIO_DIR, load_scenario
 from verify.sim.simulate import simulate_batch
 from verify.sim.slip_profiles import Profile
+from tuning.gains_file import load_gains
+from tuning.physical_limit import scenario_minimum_time
 from verify.paper import online_estimation
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -398,10 +400,42 @@ def generate(outdir):
     figures = _figures(outdir, batch, names, veh_batch, veh_names)
     conv = substep_check([runs["noslip/paper"], runs["slip/uncompensated"], runs["slip/exact"]])
     md = _report(fit, gains, kan, n_kan, sigma, res, vfit, vres, vkan, sres, batch, figures, conv)
+    md += physical_limit_section(veh_ns, vres)
     write_atomic(outdir / "reproduction.md", md)
     online_estimation.generate(outdir)
     _log(f"[reproduce] wrote {outdir / 'reproduction.md'} and {len(figures)} figures "
          f"in {time.perf_counter() - t_start:.0f} s")
+
+
+def physical_limit_section(scenario, vres):
+    """Markdown: the minimum-time intercept on the vehicle beside the settle times the laws reach.
+
+    The fastest any controller can bring the robot onto the paper's reference from the paper's
+    start within the wheel limit (`tuning.physical_limit`), with the 2 mm settle time of the
+    committed tuned gains (`tuning/gains.json`) and of the vehicle-fitted gains above as ratios.
+    """
+    _log("[reproduce] minimum-time intercept (CasADi + IPOPT) ...")
+    pose = scenario_minimum_time(scenario, "pose").time
+    position = scenario_minimum_time(scenario, "position").time
+    _, tuned = load_gains(ROOT / "tuning" / "gains.json")
+    run = scenario.with_(controller={"variant": "exact", "reaching": "tanh", "gains": tuned}, duration=5.0)
+    tuned_settle = float(batch_metrics(simulate_batch([run]))["settle_2mm"][0])
+    rows = [("exact law, committed tuned gains (tuning/gains.json)", tuned_settle)]
+    rows += [(f"{v} law, gains fitted above for the vehicle", vres[f"noslip/{v}"]["settle_2mm"])
+             for v in ("paper", "exact", "kanayama")]
+    L = ["", "## The physical limit of the transient", "",
+         f"No controller can bring this vehicle (R_c = {scenario.vehicle.wheel_radius:g} m, b_w = "
+         f"{scenario.vehicle.track_width:g} m, wheel surface speed <= {scenario.vehicle.wheel_speed_limit:g} m/s, "
+         f"no slip) from the paper's start onto the paper's reference faster than the minimum-time intercept "
+         f"(CasADi Opti + IPOPT, multiple shooting, free final time): **{pose:.3f} s** to the exact pose, "
+         f"{position:.3f} s to the position alone. The settle times (within 2 mm to stay) of the laws, as a "
+         "ratio of the pose limit:", "",
+         "| law and gains | settle to 2 mm | / minimum time |", "|---|---|---|"]
+    for label, settle in rows:
+        ratio = f"{settle / pose:.2f}x" if math.isfinite(settle) else "never"
+        L.append(f"| {label} | {fmt(settle, ' s')} | {ratio} |")
+    L.append("")
+    return "\n".join(L) + "\n"
 
 
 def substep_check(runs, fine=10):
