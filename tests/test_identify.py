@@ -63,8 +63,8 @@ GOOD = "t,x,y,theta,omega_L,omega_R\n" + "".join(f"{0.01 * k},{0.01 * k},0,0,3,3
 
 
 @pytest.mark.parametrize("content, message", [
-    (None, "cannot read"),
-    ("t,x,y,theta,omega_L\n1,2,3,4,5\n", "column 'omega_R' missing"),
+    pytest.param(None, "cannot read", marks=pytest.mark.slow),
+    pytest.param("t,x,y,theta,omega_L\n1,2,3,4,5\n", "column 'omega_R' missing", marks=pytest.mark.slow),
     pytest.param(GOOD.replace("0.05,0.05", "0.01,0.05", 1), "time not strictly increasing", marks=pytest.mark.slow),
     (GOOD.replace("0.1,0.1,0", "0.1,nan,0", 1), "not a finite number"),
     pytest.param(GOOD.replace("0.1,0.1,0", "0.1,abc,0", 1), "not a number", marks=pytest.mark.slow),

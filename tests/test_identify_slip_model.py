@@ -100,8 +100,8 @@ def test_cli_skips_the_start_and_writes_the_logs_circle_and_vehicle(tmp_path):
 
 
 @pytest.mark.parametrize("args, message", [
-    (["--skip", "-1"], "--skip -1: must be"),
-    (["--skip", "1000"], "--skip 1000: leaves 0 samples"),
+    pytest.param(["--skip", "-1"], "--skip -1: must be", marks=pytest.mark.slow),
+    pytest.param(["--skip", "1000"], "--skip 1000: leaves 0 samples", marks=pytest.mark.slow),
     (["--sigma-model", "cubic"], "--sigma-model 'cubic'"),
     (["--icr-expansion", "9"], "--icr-expansion 9: must lie in"),
     (["--icr-expansion", "wide"], "--icr-expansion 'wide'"),

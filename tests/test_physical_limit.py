@@ -60,6 +60,7 @@ def test_circle_intercept_respects_the_reachable_set_bound_and_replays():
             assert abs(math.remainder(x[2][0] - end[2], 2 * math.pi)) < 1e-6
 
 
+@pytest.mark.slow  # long: `make verify` runs it, `make test` keeps a faster sample of the same check
 def test_slip_slows_the_intercept_and_no_limit_is_refused():
     start = (0.5, 0.5, math.pi / 4)
     with_slip = minimum_time(start, Circle(), 0.3, 1.0, 2.5, slip=(0.0, 0.2, 0.2), mode="position", intervals=30)

@@ -76,10 +76,9 @@ def _closed_loop(names, build_dir):
 
 
 def test_closed_loop_c_matches_python_simulation_over_30s(tmp_path):
-    """Constant slip, pose noise, random-walk slip: C and Python agree to 1e-9 over 30 s."""
-    from verify.c.closed_loop import QUICK
-
-    _closed_loop(QUICK, tmp_path)
+    """Random-walk sigma, i_L, i_R (the most general slip of the sample): C and Python agree to
+    1e-9 over 30 s. `make verify` runs every shipped scenario (below)."""
+    _closed_loop(("figure8_random_walk",), tmp_path)
 
 
 @pytest.mark.slow

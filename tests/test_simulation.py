@@ -132,6 +132,7 @@ def test_profiles_batch():
     np.testing.assert_array_equal(walk, [ProfileBatch(ps, 10.0)(t)[3] for t in np.linspace(0, 10, 500)])
 
 
+@pytest.mark.slow  # long: `make verify` runs it, `make test` keeps a faster sample of the same check
 def test_position_error_decreases_on_the_field_path():
     """The exact law on the shipped random-walk field scenario keeps the error within 5 cm after 10 s."""
     from verify.sim.scenario import SCENARIO_DIR, load_scenario

@@ -147,11 +147,12 @@ def _cli(*args):
 
 @pytest.mark.parametrize("args, message", [
     (["--scenarios", "no/such/file.toml"], "no such scenario file"),
-    (["--alpha-max", "0.9"], "argument --alpha-max: must be > 1"),
-    (["--gain-min", "5", "--gain-max", "1"], "infeasible bounds --gain-min"),
-    (["--variant", "nonsense"], "unknown law variant"),
-    (["--weights", "no/such/weights.toml"], "cannot read"),
-    (["--w-effort", "-1"], "argument --w-effort: must be >= 0"),
+    pytest.param(["--alpha-max", "0.9"], "argument --alpha-max: must be > 1", marks=pytest.mark.slow),
+    # each case is an interpreter start (~1.5 s): make test samples three, make verify runs all
+    pytest.param(["--gain-min", "5", "--gain-max", "1"], "infeasible bounds --gain-min", marks=pytest.mark.slow),
+    pytest.param(["--variant", "nonsense"], "unknown law variant", marks=pytest.mark.slow),
+    pytest.param(["--weights", "no/such/weights.toml"], "cannot read", marks=pytest.mark.slow),
+    pytest.param(["--w-effort", "-1"], "argument --w-effort: must be >= 0", marks=pytest.mark.slow),
     (["--figures", "{tmp}/gains.json/figures"], "cannot write there"),  # parent is a file
 ])
 def test_bad_input_is_one_line_and_leaves_gains_untouched(tmp_path, args, message):
@@ -164,6 +165,7 @@ def test_bad_input_is_one_line_and_leaves_gains_untouched(tmp_path, args, messag
     assert out.read_bytes() == b'{"previous": "run"}\n'
 
 
+@pytest.mark.slow  # long: `make verify` runs it, `make test` keeps a faster sample of the same check
 def test_solver_failure_leaves_gains_untouched(tmp_path):
     out = tmp_path / "gains.json"
     out.write_bytes(b'{"previous": "run"}\n')

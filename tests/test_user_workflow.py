@@ -111,7 +111,7 @@ def test_bad_numbers_and_missing_arguments_are_refused_before_any_work(args, wor
     assert all(w in str(err.value) for w in words) and "\n" not in str(err.value), err.value
 
 
-@pytest.mark.parametrize("script", ["tuning/optimize.py", "tuning/identify.py"])
+@pytest.mark.parametrize("script", ["tuning/optimize.py", pytest.param("tuning/identify.py", marks=pytest.mark.slow)])
 def test_a_bad_option_on_the_command_line_is_one_line(script):
     _one_line_error(_run([sys.executable, script, "--seed", "-1"], timeout=120), "--seed", ">= 0")
 
@@ -278,11 +278,18 @@ def test_readme_shows_how_to_enter_the_environment():
     assert re.search(r"^make\b", setup, re.M) and "source .venv/bin/activate" in setup
 
 
-@pytest.mark.parametrize("cli", sorted({" ".join(_cli_prefix(c)) for c in readme_commands()
-                                        if c.startswith("python ")}))
-def test_every_readme_python_command_answers_help(cli):
-    proc = _run([*shlex.split(cli), "--help"], timeout=120)
-    assert proc.returncode == 0 and proc.stdout.startswith("usage: ") and not proc.stderr, proc.stderr
+def test_every_readme_python_command_answers_help():
+    """Every python command of the README, started as written with --help, all at once."""
+    clis = sorted({" ".join(_cli_prefix(c)) for c in readme_commands() if c.startswith("python ")})
+    assert clis
+    procs = {cli: subprocess.Popen([*shlex.split(cli), "--help"], cwd=ROOT, stdout=subprocess.PIPE,
+                                   stderr=subprocess.PIPE, text=True, env=_env()) for cli in clis}
+    problems = []
+    for cli, proc in procs.items():
+        out, err = proc.communicate(timeout=300)
+        if proc.returncode != 0 or not out.startswith("usage: ") or err:
+            problems.append(f"{cli} --help: exit {proc.returncode}: {err.strip()[:200]}")
+    assert not problems, "\n".join(problems)
 
 
 @pytest.mark.parametrize("target", sorted({c.split()[1] for c in readme_commands() if c.startswith("make ")}))
