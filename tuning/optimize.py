@@ -17,7 +17,6 @@ build/gains_quick.json unless ``--out`` says otherwise.
 """
 import argparse
 import math
-import os
 import sys
 import time
 from dataclasses import replace
@@ -32,7 +31,7 @@ import derivations  # noqa: E402,F401 (first: a Python without the project's pac
 import casadi as ca
 import numpy as np
 
-from derivations.atomic_write import write_atomic
+from derivations.atomic_write import check_writable, write_atomic
 from derivations import cli
 from derivations.cli import UserError, run
 from derivations.control_law import VARIANTS, check_variant
@@ -519,18 +518,6 @@ def main(argv=None):
     if table_text is not None:
         print(_requirement_summary(result, _table_path(args, out)))
     return 0
-
-
-def check_writable(path):
-    """`UserError` now, before minutes of work, if ``path`` could not be written later."""
-    path = Path(path)
-    if path.is_dir():
-        raise UserError(f"{path}: is a directory, expected a file to write")
-    parent = path.parent
-    while not parent.exists() and parent != parent.parent:
-        parent = parent.parent
-    if not parent.is_dir() or not os.access(parent, os.W_OK | os.X_OK):
-        raise UserError(f"{path}: cannot write there ({parent} is not a writable folder)")
 
 
 def write_or_fail(path, data):
