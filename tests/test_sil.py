@@ -70,7 +70,7 @@ def _closed_loop(names, build_dir):
     exe = cl.build(build_dir)
     for s in scenarios:
         r = cl.compare(exe, s)
-        assert r["steps"] == 3000
+        assert r["steps"] == round(30.0 * s.controller.rate_hz)  # 30 s at the scenario's rate
         assert r["pose"] <= cl.TOLERANCE, (s.name, r)
         assert r["c_errors"] == r["py_singular"], (s.name, r)
 

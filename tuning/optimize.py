@@ -582,7 +582,7 @@ def _compare_reaching(args, tune_full, horizon, first, substeps, max_iter, log):
     from tuning import search
     from tuning.objective import z_from_gains
 
-    reqs = R.load_requirements(args.requirements) if args.requirements else R.load_requirements()
+    reqs, _ = R.requirements_for(args.requirements, [s.name for s in tune_full])
     lower, upper = bounds(args)
     out, cols = {}, []
     for fam in REACHING_LAWS:
@@ -590,7 +590,6 @@ def _compare_reaching(args, tune_full, horizon, first, substeps, max_iter, log):
         tune = [s.with_(controller=law) for s in tune_full]
         if horizon:
             tune = [replace(s, duration=min(s.duration, horizon)) for s in tune]
-        R.check_scenarios(reqs, [s.name for s in tune], where=str(args.requirements or R.DEFAULT_FILE))
         log(f"reaching law {fam}:")
         pop = args.population if args.population is not None else (256 if args.quick else 2048)
         pol = args.polish if args.polish is not None else (1 if args.quick else 2)
@@ -615,8 +614,8 @@ def _requirement_search(args, tune, lower, upper, first, substeps, max_iter, log
     from tuning import search
     from tuning.objective import z_from_gains
 
-    reqs = R.load_requirements(args.requirements) if args.requirements else R.load_requirements()
-    R.check_scenarios(reqs, [s.name for s in tune], where=str(args.requirements or R.DEFAULT_FILE))
+    reqs, used = R.requirements_for(args.requirements, [s.name for s in tune])
+    log(f"requirements: {_rel(used)}")
     quick = args.quick
     pop = args.population if args.population is not None else (256 if quick else 2048)
     pol = args.polish if args.polish is not None else (1 if quick else 2)
@@ -654,7 +653,7 @@ def _requirement_search(args, tune, lower, upper, first, substeps, max_iter, log
     best = {"status": f"chosen: {r['origin']}", "z": r["z"], "cost": score, "iterations":
             sum(p["iterations"] for p in r["polish"]), "start": z_from_gains(first.as_tuple())}
     record = {
-        "requirements_file": _rel(args.requirements or R.DEFAULT_FILE),
+        "requirements_file": _rel(used),
         "requirements": search.requirement_table(reqs, r["values_before"], r["values_after"]),
         "requirement_score": {"before": float(R.score(reqs, r["values_before"])[0]), "after": score},
         "audit": r.get("audit", {"samples": 0}),

@@ -26,6 +26,8 @@ import numpy as np
 from derivations.cli import UserError
 
 DEFAULT_FILE = Path(__file__).resolve().parent / "requirements" / "default.toml"
+ANY_ROBOT_FILE = Path(__file__).resolve().parent / "requirements" / "any_robot.toml"
+"""Worst-case requirements over any tuning set, used when yours is not the default set."""
 METRICS = {
     "settle_time": ("s", "time to reach and stay within the band (position error)"),
     "error_at": ("m", "position error at time 'at'"),
@@ -146,6 +148,26 @@ def load_requirements(path=DEFAULT_FILE):
 
     data = read_toml(path)
     return parse_requirements(data, where=str(path))
+
+
+def requirements_for(path, names):
+    """(requirements, file) for tuning scenarios ``names``: ``path``'s, checked against them; without a
+    path, `DEFAULT_FILE` when it fits the set (the project's scenarios), else `ANY_ROBOT_FILE`.
+
+    Examples
+    --------
+    >>> _, used = requirements_for(None, ["my_robot"])
+    >>> used.name
+    'any_robot.toml'
+    """
+    if path is not None:
+        reqs = load_requirements(path)
+        check_scenarios(reqs, names, where=str(path))
+        return reqs, Path(path)
+    reqs = load_requirements(DEFAULT_FILE)
+    if all(r.scenario is None or r.scenario in names for r in reqs):
+        return reqs, DEFAULT_FILE
+    return load_requirements(ANY_ROBOT_FILE), ANY_ROBOT_FILE
 
 
 def check_scenarios(requirements, names, where="requirements"):
