@@ -84,3 +84,66 @@ def test_pick_outside_the_pareto_front_is_a_one_line_error(tmp_path):
     with pytest.raises(UserError, match=r"--pick 5: the Pareto front has 0 rows"):
         _run(tmp_path, "--polish", "0", "--population", "8", "--pick", "5")
     assert not (tmp_path / "gains.json").exists()
+
+
+SWEEP_REQUIREMENTS = REQUIREMENTS + """
+[[requirement]]
+metric = "settle_time"
+scenario = "circle_sigma5deg"
+band = 0.01
+bound = 3.0
+kind = "soft"
+
+[[requirement]]
+metric = "peak_command"
+bound = 50.0
+kind = "hard"
+"""
+
+
+def test_epsilon_front_trades_settle_time_for_the_command_bound(tmp_path):
+    req = tmp_path / "req.toml"
+    req.write_text(SWEEP_REQUIREMENTS)
+    out = tmp_path / "gains.json"
+    argv = ["--quiet", "--scenarios", str(SCENARIO), "--heldout", "--targets", "--horizon", "6",
+            "--requirements", str(req), "--population", "64", "--polish", "1", "--max-iter", "30", "--audit", "0",
+            "--no-physical-limit", "--out", str(out), "--figures", str(tmp_path / "fig"),
+            "--sweep", "peak_command=30,2.5"]
+    assert optimize.main(argv) == 0
+    front = json.loads(out.read_text())["epsilon_front"]
+    assert front["constrained"] == "peak_command all" and front["objective"].startswith("settle_time")
+    rows = front["rows"]
+    assert [q["bound"] for q in rows] == [2.5, 30.0]  # taken in increasing order
+    for q in rows:
+        if q["feasible"]:
+            assert q["constrained"] <= q["bound"]  # exact law, not the surrogate
+    # the looser bound starts from the tighter one's solution: never worse
+    assert rows[0]["feasible"] and rows[1]["objective"] <= rows[0]["objective"]
+    assert (tmp_path / "fig" / "epsilon_front.png").stat().st_size > 0
+
+
+@pytest.mark.parametrize("value, message", [("nonsense=1", "METRIC one of"), ("peak_command=0", "positive"),
+                                             ("peak_command=a", "numbers")])
+def test_bad_sweep_option_is_a_one_line_error(value, message):
+    from derivations.cli import UserError
+
+    with pytest.raises(UserError, match=f"argument --sweep: .*{message}") as err:
+        optimize.parse_args(["--sweep", value])
+    assert "\n" not in str(err.value)
+
+
+def test_peak_command_is_the_law_before_saturation_and_its_surrogate_follows_it():
+    from verify.sim.simulate import simulate_batch
+    from tuning.objective import scenario_data
+    from tuning.surrogates import build_goals
+
+    s = optimize.load_set([ROOT / "tuning" / "scenarios" / "tune" / "circle_noslip.toml"], horizon=2.0)
+    hot = [200.0, 0.01, 20.0, 10.0, 2.0, 0.2, 5.0]  # commands far above the 2.5 m/s wheel limit
+    b = simulate_batch(s, gains=np.array([hot]))
+    applied = np.max(0.3 * np.maximum(np.abs(b.wl), np.abs(b.wr)))
+    req = R.Requirement("peak_command", 10.0, "hard")
+    exact = float(R.metric_value(req, b)[0])
+    assert applied <= 2.5 + 1e-9 < exact  # saturation clips what the wheels get, not what the law asks
+    fn, _ = build_goals([scenario_data(s[0], 1)], [req], jit=False)
+    surrogate = float(np.array(fn(z_from_gains(hot))[0]).ravel()[0])
+    assert surrogate == pytest.approx(1 + np.log(exact / req.bound), abs=0.15)

@@ -120,6 +120,10 @@ def parse_args(argv):
     p.add_argument("--table", help="full requirement table (default requirements_table.md beside --out)")
     p.add_argument("--pick", type=count, metavar="K",
                    help="write row K of the Pareto front (settle time / chattering / wrong-estimate error) as the gains")
+    p.add_argument("--sweep", type=_sweep_option, metavar="METRIC=B1,B2,...",
+                   help="epsilon-constraint trade-off: the best settle time (the first settle_time requirement) "
+                        "with the first METRIC requirement bounded by each B in turn (hard), e.g. "
+                        "peak_command=5,10,20,40; a table, a figure and gains.json's epsilon_front")
     p.add_argument("--no-physical-limit", action="store_true",
                    help="skip the minimum-time intercept that settle times are compared with")
     p.add_argument("--den-min", type=option(low=0, high=1, low_open=True, high_open=True), default=0.1,
@@ -129,6 +133,25 @@ def parse_args(argv):
     p.add_argument("--no-jit", action="store_true", help="do not compile the loop to C (slower, no compiler needed)")
     p.add_argument("--max-seconds", type=positive, help="IPOPT wall-time limit per start (s, > 0)")
     return cli.parse_args(p, argv)
+
+
+def _sweep_option(text):
+    """``METRIC=B1,B2,...`` -> (metric, [B1, B2, ...]) with every B a positive finite number."""
+    import argparse
+
+    from tuning.requirements import METRICS
+
+    metric, sep, values = text.partition("=")
+    if not sep or metric not in METRICS:
+        raise argparse.ArgumentTypeError(f"expected METRIC=B1,B2,... with METRIC one of {', '.join(METRICS)}, "
+                                         f"got {text!r}")
+    try:
+        out = [float(v) for v in values.split(",")]
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"bounds must be numbers, got {values!r}") from None
+    if not out or not all(math.isfinite(v) and v > 0 for v in out):
+        raise argparse.ArgumentTypeError(f"bounds must be positive finite numbers, got {values!r}")
+    return metric, out
 
 
 def bounds(args):
@@ -624,9 +647,27 @@ def _requirement_search(args, tune, lower, upper, first, substeps, max_iter, log
         raise UserError("--population must be >= 1, --polish and --audit >= 0")
     log(f"requirements search: {len(reqs)} requirements, Latin hypercube of {pop}, {pol} IPOPT polishes, "
         f"audit of {aud}")
+    sweep = None
+    if args.sweep is not None:
+        metric, eps = args.sweep
+        settle = next((i for i, q in enumerate(reqs) if q.metric == "settle_time"), None)
+        constrained = next((i for i, q in enumerate(reqs) if q.metric == metric), None)
+        if settle is None or constrained is None or settle == constrained:
+            raise UserError(f"--sweep {metric}: the requirements ({_rel(used)}) need a settle_time requirement "
+                            f"and a {metric} requirement")
+        sweep = (settle, constrained, eps)
     r = search.tune(tune, reqs, lower, upper, z_from_gains(first.as_tuple()), args.variant, args.reaching,
                     substeps, args.den_min, pop, pol, max_iter=max_iter, audit_samples=aud, seed=args.seed,
-                    threads=args.threads, jit=not args.no_jit, max_seconds=args.max_seconds, log=log)
+                    threads=args.threads, jit=not args.no_jit, max_seconds=args.max_seconds, log=log, sweep=sweep)
+    eps_front = None
+    if sweep is not None:
+        eps_front = {"objective": reqs[sweep[0]].label, "objective_unit": reqs[sweep[0]].unit,
+                     "constrained": reqs[sweep[1]].label, "constrained_unit": reqs[sweep[1]].unit,
+                     "rows": r["epsilon_front"]}
+        if pareto_png is not None:
+            from tuning.plots import plot_epsilon_front
+
+            plot_epsilon_front(eps_front, pareto_png.with_name("epsilon_front.png"))
     front = _pareto(reqs, tune, r)
     if args.pick is not None:
         if front is None or not 0 <= args.pick < len(front["rows"]):
@@ -648,7 +689,9 @@ def _requirement_search(args, tune, lower, upper, first, substeps, max_iter, log
         for q in front["rows"]:
             q.pop("gains_vector")
     score = float(R.score(reqs, r["values_after"])[0])
-    results = [{"status": p["status"], "z": p["z"], "cost": math.nan, "iterations": p["iterations"], "history": [],
+    results = [{"status": p["status"], "z": p["z"], "iterations": p["iterations"],
+                "cost": p["history"][-1][1] if p["history"] else math.nan,  # the surrogate minimax value
+                "history": p["history"],
                 "start": p["start"], "seconds": p["seconds"]} for p in r["polish"]]
     best = {"status": f"chosen: {r['origin']}", "z": r["z"], "cost": score, "iterations":
             sum(p["iterations"] for p in r["polish"]), "start": z_from_gains(first.as_tuple())}
@@ -661,6 +704,8 @@ def _requirement_search(args, tune, lower, upper, first, substeps, max_iter, log
         "search": {"population": r["population"], "candidates": r["candidates"], "seconds": r["seconds"]},
         "pareto": front,
     }
+    if eps_front is not None:
+        record["epsilon_front"] = eps_front
     if not args.no_physical_limit:
         record["physical_limit"] = _physical_limits(reqs, tune, r["values_after"], log)
     return {"results": results, "best": best, "record": record}
@@ -746,6 +791,14 @@ def _requirement_summary(result, table_path):
                   _table([[str(n), f"{q['transient']:.3f}", f"{q['chattering']:.3g}", f"{q['robustness'] * 1000:.3g}"]
                           for n, q in enumerate(front["rows"])],
                          ["row", front["labels"][0], front["labels"][1], front["labels"][2] + " [mm]"])]
+    eps = result.get("epsilon_front")
+    if eps:
+        lines += ["", f"epsilon-constraint trade-off: the best {eps['objective']} with {eps['constrained']} <= bound "
+                  "(and every other hard requirement; exact law):",
+                  _table([[f"{q['bound']:.4g}", f"{q['constrained']:.4g}", f"{q['objective']:.4g}",
+                           "yes" if q["feasible"] else "NO (a hard requirement missed)"] for q in eps["rows"]],
+                         [f"bound [{eps['constrained_unit']}]", f"{eps['constrained']} [{eps['constrained_unit']}]",
+                          f"{eps['objective']} [{eps['objective_unit']}]", "feasible"])]
     lines.append(f"full table: {table_path}")
     return "\n".join(lines)
 

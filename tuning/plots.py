@@ -30,10 +30,13 @@ def plot_convergence(results, path):
         if len(h):
             ax.semilogy(h[:, 0], h[:, 1], marker=".", label=f"start {n + 1}: {r['status']}")
     ax.set_xlabel("IPOPT iteration")
-    ax.set_ylabel("objective (smoothed tuning model)")
-    ax.set_title("Cost convergence")
+    ax.set_ylabel("objective (smoothed tuning model; requirements: largest normalised soft goal)")
+    ax.set_title("IPOPT convergence of each polish")
     ax.grid(True, which="both", alpha=0.3)
-    ax.legend(fontsize=8)
+    if ax.get_legend_handles_labels()[0]:
+        ax.legend(fontsize=8)
+    else:
+        ax.text(0.5, 0.5, "no IPOPT run (population only)", ha="center", va="center", transform=ax.transAxes)
     fig.tight_layout()
     _save(fig, path)
 
@@ -88,5 +91,28 @@ def plot_pareto(values, labels, chosen, path):
     fig.colorbar(sc, ax=ax, label=labels[2] + " [mm]")
     ax.set_title("Pareto front of the exactly evaluated gain sets (hard requirements met)")
     ax.grid(True, alpha=0.3)
+    fig.tight_layout()
+    _save(fig, path)
+
+
+def plot_epsilon_front(front, path):
+    """The epsilon-constraint trade-off: best objective (settle time) against the bound on the
+    constrained requirement; infeasible bounds marked with a cross."""
+    rows = front["rows"]
+    b = [q["bound"] for q in rows]
+    y = [q["objective"] for q in rows]
+    ok = [q["feasible"] for q in rows]
+    fig, ax = plt.subplots(figsize=(6.4, 4.2))
+    ax.plot(b, y, "-", color="0.6", lw=1)
+    ax.plot([x for x, f in zip(b, ok) if f], [v for v, f in zip(y, ok) if f], "o", label="feasible")
+    if not all(ok):
+        ax.plot([x for x, f in zip(b, ok) if not f], [v for v, f in zip(y, ok) if not f], "x", color="red",
+                label="a hard requirement missed")
+    ax.set_xscale("log")
+    ax.set_xlabel(f"bound on {front['constrained']} [{front['constrained_unit']}]")
+    ax.set_ylabel(f"{front['objective']} [{front['objective_unit']}]")
+    ax.set_title("What the bound costs: epsilon-constraint sweep on the exact law")
+    ax.grid(True, alpha=0.3, which="both")
+    ax.legend(fontsize=8)
     fig.tight_layout()
     _save(fig, path)

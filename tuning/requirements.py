@@ -35,6 +35,7 @@ METRICS = {
     "steady_rms": ("m", "RMS position error over the last two thirds"),
     "chattering": ("m/s per s", "wheel surface-speed total variation per second, last two thirds"),
     "peak_wheel_speed": ("m/s", "peak wheel surface speed"),
+    "peak_command": ("m/s", "peak wheel surface speed the law commands before saturation"),
     "time_saturated": ("s", "time with the wheel commands saturated"),
     "singular_time": ("s", "time with the law's command zeroed at the singular set 1 + c X_e <= eps"),
 }
@@ -199,6 +200,8 @@ def metric_value(requirement, batch, index=slice(None)):
         if requirement.metric == "chattering":
             return m.wheel_chattering(t, ul, ur)
         return np.max(np.maximum(np.abs(ul), np.abs(ur)), axis=-1)
+    if requirement.metric == "peak_command":
+        return np.max(batch.peak_command[index], axis=-1)
     if requirement.metric == "time_saturated":
         return m.flagged_time(t, batch.saturated[index])
     if requirement.metric == "singular_time":

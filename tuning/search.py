@@ -77,17 +77,52 @@ def _per_requirement(g, owner, count):
     return per_requirement(g, owner, count)
 
 
+def roles(requirements, bounds=None, objective=None):
+    """What each requirement is in a polish: "hard", "soft" (minimised) or "off".
+
+    Without ``bounds`` and ``objective``, each requirement's own kind. ``bounds`` ({index: bound})
+    makes those requirements hard with a new bound; with ``objective`` (indices), only those are
+    minimised and the other soft requirements are off (an epsilon-constraint problem).
+
+    Examples
+    --------
+    >>> reqs = [R.Requirement("settle_time", 1.0), R.Requirement("chattering", 10.0, "hard"),
+    ...         R.Requirement("steady_peak", 0.01)]
+    >>> roles(reqs, bounds={1: 5.0}, objective=[0])
+    ['soft', 'hard', 'off']
+    """
+    bounds = bounds or {}
+    out = []
+    for i, r in enumerate(requirements):
+        if i in bounds:
+            out.append("hard")
+        elif objective is not None:
+            out.append("soft" if i in objective else ("hard" if r.kind == "hard" else "off"))
+        else:
+            out.append(r.kind)
+    return out
+
+
 def polish(goals_fn, owner, requirements, starts, lower, upper, den_min=0.1, max_iter=60, tol=1e-6,
-           max_seconds=None, log=None, hard_limit=1.0):
+           max_seconds=None, log=None, hard_limit=1.0, bounds=None, objective=None):
     """IPOPT on the minimax problem (module docstring) from each start; list of dicts.
 
-    ``hard_limit``: upper bound of the normalised hard goals (1, or a little less for a margin)."""
+    ``hard_limit``: upper bound of the normalised hard goals (1, or a little less for a margin).
+    ``bounds``, ``objective``: an epsilon-constraint problem instead (see `roles`)."""
     import casadi as ca
 
-    hard = np.array([requirements[i].kind == "hard" for i in owner])
+    from .surrogates import rebound
+
+    role = roles(requirements, bounds, objective)
+    hard = np.array([role[i] == "hard" for i in owner])
+    soft = np.array([role[i] == "soft" for i in owner])
     z, t = ca.MX.sym("z", 7), ca.MX.sym("t")
     goals, dens = goals_fn(z)
-    soft_g = goals[np.flatnonzero(~hard).tolist()] if (~hard).any() else ca.MX.zeros(0)
+    if bounds:
+        goals = ca.vertcat(*[rebound(requirements[i], goals[j], bounds[i]) if i in bounds else goals[j]
+                             for j, i in enumerate(owner)])
+    goals_of = ca.Function("goals_of", [z], [goals])
+    soft_g = goals[np.flatnonzero(soft).tolist()] if soft.any() else ca.MX.zeros(0)
     hard_g = goals[np.flatnonzero(hard).tolist()] if hard.any() else ca.MX.zeros(0)
     n_soft = soft_g.shape[0]
     f = t + (1e-3 * ca.sum1(soft_g) / n_soft if n_soft else 0)
@@ -101,19 +136,24 @@ def polish(goals_fn, owner, requirements, starts, lower, upper, den_min=0.1, max
     solver = ca.nlpsol("minimax", "ipopt", {"x": ca.vertcat(z, t), "f": f, "g": g}, opts)
     out = []
     for n, z0 in enumerate(starts):
-        g0 = np.array(goals_fn(z0)[0], dtype=float).ravel()
-        t0 = float(np.max(g0[~hard])) if n_soft else 0.0
+        g0 = np.array(goals_of(z0), dtype=float).ravel()
+        t0 = float(np.max(g0[soft])) if n_soft else 0.0
         tic = time.perf_counter()
         try:
             sol = solver(x0=np.append(z0, t0), lbx=np.append(lower, -np.inf), ubx=np.append(upper, np.inf),
                          lbg=lbg, ubg=ubg)
-            status = solver.stats()["return_status"]
+            stats = solver.stats()
+            status = stats["return_status"]
             zs = np.array(sol["x"], dtype=float).ravel()[:7]
-            iters = int(solver.stats()["iter_count"])
+            iters = int(stats["iter_count"])
+            it = stats.get("iterations", {})
+            # (iteration, objective t, primal and dual infeasibility): the convergence figure
+            history = [(n, float(f), float(p), float(d)) for n, (f, p, d) in
+                       enumerate(zip(it.get("obj", []), it.get("inf_pr", []), it.get("inf_du", [])))]
         except RuntimeError as err:
-            status, zs, iters = f"error: {str(err).splitlines()[0]}", np.asarray(z0), 0
+            status, zs, iters, history = f"error: {str(err).splitlines()[0]}", np.asarray(z0), 0, []
         out.append({"start": np.asarray(z0), "z": zs, "status": status, "iterations": iters,
-                    "seconds": time.perf_counter() - tic})
+                    "seconds": time.perf_counter() - tic, "history": history})
         if log:
             log(f"  IPOPT polish {n + 1}/{len(starts)}: {status}, {iters} iterations, "
                 f"{time.perf_counter() - tic:.1f} s")
@@ -200,7 +240,7 @@ def requirement_table(requirements, before, after):
 
 def tune(scenarios, requirements, lower, upper, start_z, variant="exact", reaching="tanh", substeps=1,
          den_min=0.1, population_size=2048, polish_count=2, keep=8, max_iter=80, audit_samples=2000, seed=0,
-         threads=2, jit=True, hard_margin=0.97, max_seconds=None, log=None):
+         threads=2, jit=True, hard_margin=0.97, max_seconds=None, log=None, sweep=None):
     """The whole search of the module docstring on ``scenarios`` (the tuning set, full length).
 
     Returns a dict: z (best decision vector), gains, values_before / values_after (exact
@@ -209,6 +249,7 @@ def tune(scenarios, requirements, lower, upper, start_z, variant="exact", reachi
 
     ``hard_margin``: the surrogate hard goals are bounded by this (< 1) in the polish, since the
     smoothed single-substep model differs slightly from the exact law.
+    ``sweep``: (objective index, constrained index, bounds) adds ``epsilon_front`` (`epsilon_front`).
     """
     from .objective import scenario_data
     from .surrogates import build_goals
@@ -227,7 +268,7 @@ def tune(scenarios, requirements, lower, upper, start_z, variant="exact", reachi
     wide = population_size - 1 - population_size // 2  # the start is the first member
     points = np.vstack([np.clip(start_z, lower, upper), latin_hypercube(max(wide, 0), lower, upper, rng),
                         latin_hypercube(population_size // 2, np.minimum(c_lo, c_hi), np.maximum(c_lo, c_hi), rng)])
-    scores, _ = population(goals_fn, owner, requirements, points, threads, den_min, log)
+    scores, pop_values = population(goals_fn, owner, requirements, points, threads, den_min, log)
     order = np.argsort(scores, kind="stable")
     t_pop = time.perf_counter() - t0 - t_build
     runs = polish(goals_fn, owner, requirements, points[order[:polish_count]], lower, upper, den_min, max_iter,
@@ -263,9 +304,68 @@ def tune(scenarios, requirements, lower, upper, start_z, variant="exact", reachi
     else:
         result["pool"] = (gains, values)
     result["bound_flags"] = bound_flags(result["z"], lower, upper)
+    t_audit = time.perf_counter() - t0 - t_build - t_pop - t_polish - t_eval
     result["seconds"] = {"build": t_build, "population": t_pop, "polish": t_polish, "exact_choice": t_eval,
-                         "audit": time.perf_counter() - t0 - t_build - t_pop - t_polish - t_eval}
+                         "audit": t_audit}
+    if sweep is not None:
+        objective, constrained, eps = sweep
+        result["epsilon_front"] = epsilon_front(
+            goals_fn, owner, requirements, scenarios, points, pop_values, objective, constrained, eps, lower, upper,
+            den_min, max_iter, max_seconds, hard_margin, log)
+        result["seconds"]["epsilon_front"] = time.perf_counter() - t0 - sum(result["seconds"].values())
     return result
+
+
+def epsilon_front(goals_fn, owner, requirements, scenarios, points, point_values, objective, constrained, eps,
+                  lower, upper, den_min=0.1, max_iter=80, max_seconds=None, hard_margin=0.97, log=None, starts=2):
+    """Epsilon-constraint trade-off: for each bound ``e`` in ``eps`` on requirement ``constrained``,
+    the best value of requirement ``objective`` subject to it and to every other hard requirement
+    (the other soft ones ignored).
+
+    Each problem is polished by IPOPT from the ``starts`` best population points (``points``,
+    their normalised surrogate values ``point_values``, re-normalised by ``e``); the polished and
+    starting points are then re-evaluated on the exact law and the best one that meets the
+    constraints is kept. The bounds are taken in increasing order and each problem also starts
+    from the previous bound's solution (feasible for a looser bound too), so the front is
+    monotone unless IPOPT finds better from a population point. Returns a list of dicts (one per
+    ``e``, increasing): bound, objective and constrained exact values, feasible, gains, origin.
+    """
+    from dataclasses import replace
+
+    from .surrogates import rebound
+
+    log = log or (lambda *a: None)
+    rq_c = requirements[constrained]
+    out = []
+    previous = None  # z of the last feasible solution
+    for e in sorted(eps):
+        role = roles(requirements, {constrained: e}, [objective])
+        keep = [i for i, r in enumerate(role) if r != "off"]
+        sub = [replace(requirements[i], kind=role[i], bound=(e if i == constrained else requirements[i].bound))
+               for i in keep]
+        v = point_values[:, keep].copy()
+        v[:, keep.index(constrained)] = rebound(rq_c, point_values[:, constrained], e)
+        first = np.argsort(R.score_normalised(sub, v), kind="stable")[:starts]
+        starts_z = points[first] if previous is None else np.vstack([previous, points[first]])
+        runs = polish(goals_fn, owner, requirements, starts_z, lower, upper, den_min, max_iter,
+                      max_seconds=max_seconds, hard_limit=hard_margin, bounds={constrained: e}, objective=[objective])
+        cands = [(f"polish {n + 1}", r["z"]) for n, r in enumerate(runs)] + \
+            [(f"population #{n + 1}", points[i]) for n, i in enumerate(first)] + \
+            ([("previous bound", previous)] if previous is not None else [])
+        gains = np.array([gains_from_z(z) for _, z in cands])
+        exact = R.evaluate(requirements, scenarios, gains)[:, keep]
+        scores = R.score(sub, exact)
+        j = int(np.argmin(scores))
+        row = {"bound": float(e), "objective": float(exact[j, keep.index(objective)]),
+               "constrained": float(exact[j, keep.index(constrained)]),
+               "feasible": bool(scores[j] < 1e3), "origin": cands[j][0],
+               "gains": dict(zip(GAIN_NAMES, map(float, gains[j])))}
+        if row["feasible"]:
+            previous = np.asarray(cands[j][1], dtype=float)
+        out.append(row)
+        log(f"  epsilon front: {rq_c.label} <= {e:g}: {requirements[objective].label} = {row['objective']:.4g}"
+            f"{'' if row['feasible'] else ' (infeasible: a hard requirement missed)'}")
+    return out
 
 
 def _z_from_gains(g):

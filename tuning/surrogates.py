@@ -12,6 +12,9 @@ of `tuning.requirements` (which is what every report uses):
 * chattering: sum of sqrt(du^2 + eps^2) of both applied wheel surface speeds over the last two
   thirds, per second (eps = 1e-4 m/s);
 * peak_wheel_speed: a log-sum-exp soft maximum of the applied |u| (width 1 % of the bound);
+* peak_command: 1 + log of the soft maximum of the commanded (pre-saturation) peak |u| over the
+  bound (the same met/unmet boundary at 1; the log keeps the runaway commands of poor gain sets,
+  1e10 m/s and more, finite and their gradient usable);
 * time_saturated: sum_k T sigmoid((peak_k - limit) / w) of the commanded peak, w = 1 % of the limit;
 * singular_time: sum_k T sigmoid((eps - D_k) / 0.01) of the law's denominator D = 1 + c X_e
   (eps: `derivations.numeric.SINGULAR_EPS`, below which the exact loop zeroes the command).
@@ -65,12 +68,32 @@ def goal_expression(req, stage, d):
         return ca.sum2(ca.sum1(ca.sqrt(du ** 2 + CHATTER_EPS ** 2))) / span / b
     if req.metric == "peak_wheel_speed":
         return SOFTMAX_WIDTH * ca.logsumexp(ca.vec(ca.fabs(u)) / b / SOFTMAX_WIDTH)
+    if req.metric == "peak_command":
+        log_ratio = ca.log(ca.fmin(stage[9, :].T, 1e30) / b + 1e-12)
+        return 1 + SOFTMAX_WIDTH * ca.logsumexp(log_ratio / SOFTMAX_WIDTH)
     if req.metric == "singular_time":
         from derivations.numeric import SINGULAR_EPS
 
         return ca.sum2(T * _sigmoid((SINGULAR_EPS - stage[6, :]) / 0.01)) / b
     limit = d.vehicle[2]
     return ca.sum2(T * _sigmoid((stage[9, :] - limit) / (0.01 * limit))) / b
+
+
+def rebound(req, goal, bound):
+    """The normalised surrogate ``goal`` of ``req`` re-normalised by ``bound`` instead of
+    ``req.bound`` (for an epsilon-constraint sweep); works on CasADi expressions and NumPy arrays.
+
+    Examples
+    --------
+    >>> from tuning.requirements import Requirement
+    >>> float(rebound(Requirement("chattering", 10.0), 0.5, 5.0))
+    1.0
+    >>> float(rebound(Requirement("peak_command", 20.0), 1.0, 10.0)) > 1  # 20 m/s is over a 10 m/s bound
+    True
+    """
+    if req.metric == "peak_command":  # 1 + log(peak / bound)
+        return goal + math.log(req.bound / bound)
+    return goal * (req.bound / bound)
 
 
 def build_goals(datas, requirements, variant="exact", reaching="tanh", substeps=1, smoothing=None, jit=True,

@@ -53,7 +53,7 @@ SINGULAR_TOL = SINGULAR_EPS
 """omega's denominator below this (signed) counts as a singular command (held at zero)."""
 
 SIGNALS = ("x", "y", "theta", "xd", "yd", "thetad", "vd", "wd", "v", "w", "wl", "wr", "sigma", "sigma_est",
-           "blend", "spin", "i_L", "i_R", "i_L_est", "i_R_est")
+           "blend", "spin", "i_L", "i_R", "i_L_est", "i_R_est", "peak_command")
 SPIN_MIN_SPEED = 0.05
 """Wheel surface speeds (m/s) below which the spin ratio is not computed (reported as 0)."""
 
@@ -65,9 +65,10 @@ class BatchResult:
     Every signal in `SIGNALS` is an attribute of shape (N, n_t): true pose (x, y, theta),
     reference (xd, yd, thetad, vd, wd), the law's command (v, w; zero where singular), the
     applied wheel angular speeds (wl, wr, after saturation and ramp), the true and estimated
-    sigma, the recovery blend weight (1: the sliding-mode law alone) and the wheelspin ratio
+    sigma, the recovery blend weight (1: the sliding-mode law alone), the wheelspin ratio
     over the period that starts at the sample (largest of both sides; 0 without a traction
-    limit). ``singular``, ``saturated``, ``recovering`` and ``ramped`` are boolean (N, n_t);
+    limit) and ``peak_command``, the larger wheel surface speed the law asked for before
+    saturation and ramp (m/s; 0 where singular). ``singular``, ``saturated``, ``recovering`` and ``ramped`` are boolean (N, n_t);
     ``wheel_radius`` is (N,).
     """
 
@@ -205,6 +206,7 @@ def simulate_batch(scenarios, gains=None, progress=None):
                 (outside_domain(den, SINGULAR_TOL) & hard_stop)
         if bad.any():
             v, w, wl, wr = (np.where(bad, 0.0, a) for a in (v, w, wl, wr))
+        peak_command = radius * np.maximum(np.abs(wl), np.abs(wr))
         wl, wr, sat = saturate(wl, wr, radius, limit)
         if any_ramp:
             wl, wr, ramped[k] = ramp(wl, wr, prev_wl, prev_wr, radius, accel, period)
@@ -222,7 +224,8 @@ def simulate_batch(scenarios, gains=None, progress=None):
                             ("thetad", ref[2]), ("vd", ref[3]), ("wd", ref[4]), ("v", v), ("w", w),
                             ("wl", wl), ("wr", wr), ("sigma", s_true), ("sigma_est", s_est),
                             ("blend", np.where(bad, np.nan, lam)), ("spin", spin),
-                            ("i_L", il_true), ("i_R", ir_true), ("i_L_est", il_est), ("i_R_est", ir_est)):
+                            ("i_L", il_true), ("i_R", ir_true), ("i_L_est", il_est), ("i_R_est", ir_est),
+                            ("peak_command", peak_command)):
             rec[name][k] = value
         singular[k], saturated[k], recovering[k] = bad, sat, lam < 1
         if k < n_steps:
