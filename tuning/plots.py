@@ -30,7 +30,7 @@ def plot_convergence(results, path):
         if len(h):
             ax.semilogy(h[:, 0], h[:, 1], marker=".", label=f"start {n + 1}: {r['status']}")
     ax.set_xlabel("IPOPT iteration")
-    ax.set_ylabel("objective (smoothed tuning model; requirements: largest normalised soft goal)")
+    ax.set_ylabel("objective (surrogate model)")
     ax.set_title("IPOPT convergence of each polish")
     ax.grid(True, which="both", alpha=0.3)
     if ax.get_legend_handles_labels()[0]:

@@ -10,7 +10,7 @@
  * Law expressions sha256: 66aaeb482319bf28a33b6a989d2199e8336df3a615d56b95dbfb4976297a9a38
  * Recovery expressions sha256:
  *     0c687b445b6d464f60d4afc4cbbc91e0d24befc3315a3888df5f43fa5ed8a54f
- * Gains sha256: f9832c496bb88c401f59fc260adfda7fe4cea2c13d281ea8035c654ea9d59393 from
+ * Gains sha256: c9b4d258a2e9fbc3855be8f4c0c19df1a91ee27e4839e733d21b0dbe77a52f1a from
  *     tuning/gains.json
  */
 #ifndef ANTISLIP_SMC_GAINS_H
@@ -25,16 +25,16 @@
 #define ASMC_TUNED_RATES_HZ {ASMC_LITERAL(50.0), ASMC_LITERAL(100.0)}  /* every controller rate of the tuning set */
 #define ASMC_TUNED_VEHICLE {.wheel_radius = ASMC_LITERAL(0.3), .track_width = ASMC_LITERAL(1.0), .wheel_speed_limit = ASMC_LITERAL(2.5)}
 #define ASMC_TUNED_SCENARIOS "circle_longitudinal, circle_noslip, circle_sigma5deg, circle_sigma5deg_est70, circle_sigma5deg_noisy, circle_sigma_sine, figure8_50hz_sigma8deg_est80, figure8_sigma_sine, figure8_sigma_step"
-#define ASMC_TUNED_GAINS_SHA256 "f9832c496bb88c401f59fc260adfda7fe4cea2c13d281ea8035c654ea9d59393"
+#define ASMC_TUNED_GAINS_SHA256 "c9b4d258a2e9fbc3855be8f4c0c19df1a91ee27e4839e733d21b0dbe77a52f1a"
 /* static const asmc_gains g = ASMC_TUNED_GAINS; */
 #define ASMC_TUNED_GAINS { \
-    .xi1 = ASMC_LITERAL(999.99901), \
-    .xi2 = ASMC_LITERAL(502.43784), \
-    .k1 = ASMC_LITERAL(31.661556), \
-    .k2 = ASMC_LITERAL(12.230335), \
-    .alpha = ASMC_LITERAL(3.998913), \
-    .beta = ASMC_LITERAL(0.11645039), \
-    .c = ASMC_LITERAL(5.0489781)}
+    .xi1 = ASMC_LITERAL(728.27507), \
+    .xi2 = ASMC_LITERAL(0.00099999996), \
+    .k1 = ASMC_LITERAL(14.367467), \
+    .k2 = ASMC_LITERAL(5.3484376), \
+    .alpha = ASMC_LITERAL(1.001), \
+    .beta = ASMC_LITERAL(0.00099999), \
+    .c = ASMC_LITERAL(5.4331839)}
 
 /* Recovery defaults (derivations.recovery.DEFAULT_BANDS, verify.sim.kanayama.DEFAULT_KANAYAMA);
  * headings in rad.  static const asmc_recovery r = ASMC_DEFAULT_RECOVERY; */

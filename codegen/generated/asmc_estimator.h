@@ -12,7 +12,7 @@
  * Law expressions sha256: 66aaeb482319bf28a33b6a989d2199e8336df3a615d56b95dbfb4976297a9a38
  * Recovery expressions sha256:
  *     0c687b445b6d464f60d4afc4cbbc91e0d24befc3315a3888df5f43fa5ed8a54f
- * Gains sha256: f9832c496bb88c401f59fc260adfda7fe4cea2c13d281ea8035c654ea9d59393 from
+ * Gains sha256: c9b4d258a2e9fbc3855be8f4c0c19df1a91ee27e4839e733d21b0dbe77a52f1a from
  *     tuning/gains.json
  */
 #ifndef ASMC_ESTIMATOR_H

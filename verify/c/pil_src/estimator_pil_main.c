@@ -11,58 +11,21 @@
 #include "asmc_estimator.h"
 #include "estimator_inputs.h"
 #include "semihost.h"
+#include "pil_util.h"
 
 #ifndef PIL_PAINT_WORDS
 #define PIL_PAINT_WORDS 2048u /* 0 for the instruction-trace build */
 #endif
-#define PAINT 0xA5C3E1F0u
-
-static char *put_hex(char *out, uint32_t value, int digits)
-{
-    static const char hex[] = "0123456789abcdef";
-    int i;
-    for (i = digits - 1; i >= 0; --i) {
-        out[i] = hex[value & 0xFu];
-        value >>= 4;
-    }
-    return out + digits;
-}
-
-static uint32_t bits(asmc_real x)
-{
-    uint32_t u;
-    memcpy(&u, &x, sizeof u);
-    return u;
-}
-
-static asmc_real real(uint32_t u)
-{
-    asmc_real x;
-    memcpy(&x, &u, sizeof x);
-    return x;
-}
-
-static uint32_t stack_pointer(void)
-{
-    uint32_t sp;
-    __asm__ volatile("mov %0, sp" : "=r"(sp));
-    return sp;
-}
 
 __attribute__((noinline)) static int measured_update(asmc_estimator *est, const asmc_pose *pose,
                                                      const asmc_wheel_command *wheels, asmc_real dt,
                                                      asmc_slip_estimate *out, uint32_t *stack_used)
 {
     volatile uint32_t *top = (volatile uint32_t *)(uintptr_t)(stack_pointer() & ~3u);
-    uint32_t i;
     int code;
-    for (i = 1; i <= PIL_PAINT_WORDS; ++i) {
-        top[-(int32_t)i] = PAINT;
-    }
+    paint_stack(top, PIL_PAINT_WORDS);
     code = asmc_estimator_update(est, pose, wheels, dt, out);
-    for (i = PIL_PAINT_WORDS; i > 0 && top[-(int32_t)i] == PAINT; --i) {
-    }
-    *stack_used = 4u * i;
+    *stack_used = painted_stack_used(top, PIL_PAINT_WORDS);
     return code;
 }
 

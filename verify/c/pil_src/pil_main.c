@@ -11,6 +11,7 @@
 #include "pil_inputs.h"
 #include "asmc_law_row.h"  /* ASMC_LAW_ROW_LOAD: written from derivations.numeric.LAW_ARGS */
 #include "semihost.h"
+#include "pil_util.h"
 
 #ifdef PIL_HANDWRITTEN
 /* codegen/reference/asmc_handwritten.c: the one hand-written copy, the cycle baseline */
@@ -23,19 +24,7 @@ int asmc_handwritten(const asmc_gains *g, const asmc_pose *p, const asmc_referen
 #ifndef PIL_PAINT_WORDS
 #define PIL_PAINT_WORDS 4096u /* 0 for the instruction-trace build: no painting to trace */
 #endif
-#define PAINT 0xA5C3E1F0u
 #define BASELINE_RUNS 8u
-
-static char *put_hex(char *out, uint32_t value, int digits)
-{
-    static const char hex[] = "0123456789abcdef";
-    int i;
-    for (i = digits - 1; i >= 0; --i) {
-        out[i] = hex[value & 0xFu];
-        value >>= 4;
-    }
-    return out + digits;
-}
 
 static char *put_int(char *out, int value)
 {
@@ -55,27 +44,6 @@ static char *put_int(char *out, int value)
     return out;
 }
 
-static uint32_t bits(asmc_real x)
-{
-    uint32_t u;
-    memcpy(&u, &x, sizeof u);
-    return u;
-}
-
-static asmc_real real(uint32_t u)
-{
-    asmc_real x;
-    memcpy(&x, &u, sizeof x);
-    return x;
-}
-
-static uint32_t stack_pointer(void)
-{
-    uint32_t sp;
-    __asm__ volatile("mov %0, sp" : "=r"(sp));
-    return sp;
-}
-
 /* Not inlined, so the SP read here is the SP at the call: everything below it that the
    call overwrote is its stack use (asmc_control plus its callees). */
 __attribute__((noinline)) static int measured_call(const asmc_gains *gains, const asmc_pose *pose,
@@ -83,15 +51,10 @@ __attribute__((noinline)) static int measured_call(const asmc_gains *gains, cons
                                                    asmc_command *cmd, uint32_t *stack_used)
 {
     volatile uint32_t *top = (volatile uint32_t *)(uintptr_t)(stack_pointer() & ~3u);
-    uint32_t i;
     int code;
-    for (i = 1; i <= PIL_PAINT_WORDS; ++i) {
-        top[-(int32_t)i] = PAINT;
-    }
+    paint_stack(top, PIL_PAINT_WORDS);
     code = asmc_control(gains, pose, ref, sigma, cmd);
-    for (i = PIL_PAINT_WORDS; i > 0 && top[-(int32_t)i] == PAINT; --i) {
-    }
-    *stack_used = 4u * i;
+    *stack_used = painted_stack_used(top, PIL_PAINT_WORDS);
     return code;
 }
 
