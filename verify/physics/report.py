@@ -104,8 +104,11 @@ def identify(result, scenario):
     """Constant (sigma, i_L, i_R) from the run's log after `IDENTIFY_FROM` s (`tuning.slip_identification`)."""
     m = result.t >= IDENTIFY_FROM
     v = scenario.vehicle
+    # A constant sigma on the geometric track: the heading terms of the full model cannot be told
+    # from sigma_0 on a straight run (they would trade against it up to the |sigma| bound).
     ident = identify_slip(result.t[m], result.x[0, m], result.y[0, m], result.theta[0, m], result.wl[0, m],
-                          result.wr[0, m], v.wheel_radius, v.track_width, bootstrap=0)
+                          result.wr[0, m], v.wheel_radius, v.track_width, sigma_model="constant",
+                          icr_expansion=1.0, bootstrap=0)
     w = ident.windows[0]
     return {"sigma": w.sigma, "i_L": w.i_L, "i_R": w.i_R}
 
@@ -312,8 +315,7 @@ def _departures(rows, results, creep):
 - **Effective track width.** The skid-steer robot turns as if its track were {b_eff} m (geometric 1 m):
   the law needs about twice the wheel-speed difference it computes with b = 1 m, which the paper's
   model can only express as longitudinal slip of opposite sign on the two sides (negative on the inner
-  side); the identification bounds 0 <= i < 1 cannot fit that (i = {flat[1]['i_L']:.3f} / {flat[1]['i_R']:.3f} on
-  the flat circle).
+  side): the signed identification finds i = {flat[1]['i_L']:.3f} / {flat[1]['i_R']:.3f} on the flat circle.
 - **Turning paths.** On the flat 5 m circle the physics gives {pk(flat[0], 'uncompensated')} mm where the model
   predicts {pk(flat[0], 'kinematic prediction')} mm; on the 10 deg circle {pk(slope[0], 'uncompensated')} mm vs
   {pk(slope[0], 'kinematic prediction')} mm; the figure-eight {pk(eight, 'uncompensated')} mm vs
@@ -364,8 +366,8 @@ Open loop, wheel speeds held; mean over the last 2 s of an 8 s drive (`verify/ph
 
 Steady-state **peak off-path error** over the last third, mm (in brackets: RMS position error over
 the same window, mm, which includes any lag along the path). *identified*: constant slip fitted by
-`tuning/identify.py`'s least squares to the uncompensated run after {IDENTIFY_FROM:g} s (its bounds
-keep 0 <= i < 1, so a negative inner-wheel slip cannot be fitted); *known sigma*: the sigma measured on the
+`tuning/identify.py`'s least squares to the uncompensated run after {IDENTIFY_FROM:g} s (constant sigma,
+signed i_L, i_R, the geometric track); *known sigma*: the sigma measured on the
 plant each period, handed to the controller (i = 0); *kinematic model*: the project's simulator with the
 identified slip as its truth and no compensation, i.e. what the paper's model predicts for the first
 column; *Kanayama baseline*: Kanayama et al. (1990) with its default gains on the physics plant, no
