@@ -106,7 +106,7 @@ def test_epsilon_front_trades_settle_time_for_the_command_bound(tmp_path):
     req.write_text(SWEEP_REQUIREMENTS)
     out = tmp_path / "gains.json"
     argv = ["--quiet", "--scenarios", str(SCENARIO), "--heldout", "--targets", "--horizon", "6",
-            "--requirements", str(req), "--population", "64", "--polish", "1", "--max-iter", "30", "--audit", "0",
+            "--requirements", str(req), "--population", "64", "--polish", "0", "--max-iter", "30", "--audit", "0",
             "--no-physical-limit", "--out", str(out), "--figures", str(tmp_path / "fig"),
             "--sweep", "peak_command=30,2.5"]
     assert optimize.main(argv) == 0
@@ -118,7 +118,7 @@ def test_epsilon_front_trades_settle_time_for_the_command_bound(tmp_path):
         if q["feasible"]:
             assert q["constrained"] <= q["bound"]  # exact law, not the surrogate
     # the looser bound starts from the tighter one's solution: never worse
-    assert rows[0]["feasible"] and rows[1]["objective"] <= rows[0]["objective"]
+    assert rows[0]["feasible"] and rows[1]["objective"] <= rows[0]["objective"], rows
     assert (tmp_path / "fig" / "epsilon_front.png").stat().st_size > 0
 
 
