@@ -106,3 +106,27 @@ def test_cli_bad_input_is_one_line(argv, message):
     proc = subprocess.run([sys.executable, *argv], capture_output=True, text=True)
     assert proc.returncode == 2 and proc.stderr.startswith("error: ") and message in proc.stderr
     assert proc.stderr.count("\n") == 1
+
+
+def test_ramp_c_matches_the_python_ramp(tmp_path):
+    """asmc_ramp against verify.sim.plant.ramp: 1,000 draws and the edges, double 1e-12 and float 1e-4;
+    NaN/Inf -> ASMC_ERR_NONFINITE, a non-positive accel_limit, radius or dt -> ASMC_ERR_ARGUMENT (zeroed)."""
+    require_tool("gcc")
+    sets = sil.ramp_sets(1000)
+    for precision in ("double", "single"):
+        lib = sil.Library(sil.build_library(tmp_path, precision))
+        for label, rows in sets.items():
+            out, codes = lib.ramp(rows)
+            r = sil.compare_ramp(label, rows, out, codes, precision)
+            assert r.ok, r.failures
+        _, codes = lib.ramp(sets["ramp: NaN/Inf in every field"])
+        assert np.all(codes == sil.CODES["ASMC_ERR_NONFINITE"])
+        out, codes = lib.ramp(sets["ramp: invalid accel, radius, dt"])
+        assert np.all(codes == sil.CODES["ASMC_ERR_ARGUMENT"]) and np.all(out == 0)
+        out, codes = lib.ramp(sets["ramp: standing start"])
+        assert np.all(codes == sil.CODES["ASMC_RAMPED"])
+        # one common factor: the ratio of the two commands (the turn) is kept from rest
+        np.testing.assert_allclose(out[:, 0] * sets["ramp: standing start"][:, 1],
+                                   out[:, 1] * sets["ramp: standing start"][:, 0], rtol=1e-6)
+        assert sil.compare_ramp("draws", sets["ramp: hypothesis (seed 0)"],
+                                *lib.ramp(sets["ramp: hypothesis (seed 0)"]), precision).compared == 1000

@@ -1,5 +1,5 @@
 /* Hand-written wrapper around the generated law (asmc_casadi.c): input checks, the C
- * structs, error codes, and wheel-speed saturation. No arithmetic of the law lives here. */
+ * structs, error codes, wheel-speed saturation and the command ramp. No arithmetic of the law lives here. */
 #include <stddef.h>
 
 #include "antislip_smc.h"
@@ -183,4 +183,37 @@ int asmc_wheel_speeds(const asmc_vehicle *vehicle, const asmc_command *cmd,
     out->right = wheels[1] * scale;
     out->scale = scale;
     return ASMC_OK;
+}
+
+int asmc_ramp(asmc_wheel_command *cmd, const asmc_wheel_command *previous, asmc_real accel_limit,
+              asmc_real wheel_radius, asmc_real dt)
+{
+    asmc_real in[6], change_left, change_right, change, allowed, factor;
+
+    if (cmd == NULL) {
+        return ASMC_ERR_ARGUMENT;
+    }
+    if (previous == NULL) {
+        return wheel_fail(cmd, ASMC_ERR_ARGUMENT);
+    }
+    in[0] = cmd->left; in[1] = cmd->right; in[2] = previous->left; in[3] = previous->right;
+    in[4] = wheel_radius; in[5] = dt;
+    if (!all_finite(in, 6) || isnan(accel_limit)) {
+        return wheel_fail(cmd, ASMC_ERR_NONFINITE);
+    }
+    if (!(accel_limit > 0) || !(wheel_radius > 0) || !(dt > 0)) {
+        return wheel_fail(cmd, ASMC_ERR_ARGUMENT);
+    }
+    /* The operations of verify.sim.plant.ramp, in its order. */
+    change_left = ASMC_FABS(in[0] - in[2]);
+    change_right = ASMC_FABS(in[1] - in[3]);
+    change = wheel_radius * (change_left > change_right ? change_left : change_right);
+    allowed = accel_limit * dt;
+    if (!(change > allowed)) {
+        return ASMC_OK;
+    }
+    factor = allowed / change;
+    cmd->left = in[2] + factor * (in[0] - in[2]);
+    cmd->right = in[3] + factor * (in[1] - in[3]);
+    return ASMC_RAMPED;
 }

@@ -58,6 +58,8 @@ typedef struct { asmc_real left, right, scale; } asmc_wheel_command;
 /* Not an error: asmc_control_recover's command is valid and must be applied, but it comes
  * (partly) from the recovery tracker, not from the sliding-mode law alone. */
 #define ASMC_RECOVERING    1
+/* Not an error: asmc_ramp limited the change of the wheel command; apply the limited command. */
+#define ASMC_RAMPED        2
 
 /* Recovery near and outside the law's domain (derivations/recovery.py): Kanayama gains
  * kx [1/s], ky [1/m^2], ktheta [1/m]; the sliding-mode law alone where 1 + c*X_e >= band_high,
@@ -94,6 +96,22 @@ int asmc_control_recover(const asmc_gains *gains, const asmc_recovery *recovery,
  * the same factor (keeps the curvature). On any error *out = {0, 0, 0}. */
 int asmc_wheel_speeds(const asmc_vehicle *vehicle, const asmc_command *cmd,
                       asmc_real i_left, asmc_real i_right, asmc_wheel_command *out);
+
+/* Traction-aware start-up: limits how fast the wheel command may change, so a standing start
+ * on a slope does not spin the wheels. *previous is the command applied over the period that
+ * just ended (zero at rest), accel_limit the largest change of wheel surface speed [m/s^2]
+ * (INFINITY: no limit; at or below the traction limit g sqrt(mu^2 cos^2 phi - sin^2 phi) on a
+ * side slope phi), dt the period [s]. Where the larger of R |left - previous->left| and
+ * R |right - previous->right| exceeds accel_limit * dt, both changes are scaled by one common
+ * factor (the direction of the change, so a steady turn ratio, is kept):
+ * cmd = previous + (accel_limit dt / change) (cmd - previous), and ASMC_RAMPED is returned;
+ * otherwise *cmd is left as it is and ASMC_OK. cmd->scale (the saturation factor of
+ * asmc_wheel_speeds) is not changed. Call it after asmc_wheel_speeds, on the saturated command.
+ * The Python twin is verify.sim.plant.ramp (the SIL check compares them). Errors, with
+ * *cmd = {0, 0, 0}: ASMC_ERR_NONFINITE for NaN/Inf in a command, the radius or dt, or a NaN
+ * accel_limit; ASMC_ERR_ARGUMENT for a NULL pointer or accel_limit, wheel_radius or dt not > 0. */
+int asmc_ramp(asmc_wheel_command *cmd, const asmc_wheel_command *previous, asmc_real accel_limit,
+              asmc_real wheel_radius, asmc_real dt);
 
 #ifdef __cplusplus
 }

@@ -3,8 +3,8 @@
 ``python -m verify.c.sil [--n N | --full] [--seed S]`` compiles ``codegen/generated/*.c`` with
 ``gcc -std=c99 -Wall -Wextra -Wpedantic -Werror -O2`` (double, and float with ``-DASMC_SINGLE
 -Wdouble-promotion``), loads it through ctypes and compares ``asmc_control`` and
-``asmc_wheel_speeds`` with the reference on inputs drawn with hypothesis plus hand-picked
-edges (s = 0 exactly, theta_e near +-pi, tiny and large errors, sigma = 0, the singular set,
+``asmc_wheel_speeds`` with the reference, and ``asmc_ramp`` with `verify.sim.plant.ramp`, on
+inputs drawn with hypothesis plus hand-picked edges (s = 0 exactly, theta_e near +-pi, tiny and large errors, sigma = 0, the singular set,
 NaN/Inf in every field, invalid gains, overflow). It builds again with
 ``-fsanitize=address,undefined`` and runs a sample plus the C error-code checks
 (``verify/c/sil_src/error_codes.c``) under the sanitizers, and (when the simulation exists) runs
@@ -41,21 +41,22 @@ from derivations.gains import DEFAULT_GAINS
 from derivations.numeric import LAW_ARGS, control_function, outside_domain
 from derivations.symbols import GAINS
 from verify.c import closed_loop as sil_closed_loop
-from verify.sim.plant import saturate, wheel_commands
+from verify.sim.plant import ramp, saturate, wheel_commands
 
 ROOT = Path(__file__).resolve().parents[2]
 HARNESS = Path(__file__).resolve().parent / "sil_src"
 DEFAULT_BUILD = ROOT / "build" / "sil"
 TOLERANCE = {"double": 1e-12, "single": 1e-4}
 DTYPE = {"double": np.float64, "single": np.float32}
-LAW_WIDTH, WHEEL_WIDTH = len(LAW_ARGS), 7
+LAW_WIDTH, WHEEL_WIDTH, RAMP_WIDTH = len(LAW_ARGS), 7, 8
+RECOVER_WIDTH = LAW_WIDTH + 10
 GAIN_SLICE = slice(LAW_ARGS.index(GAINS[0]), LAW_ARGS.index(GAINS[-1]) + 1)
 
 
 def _header_constants():
-    """Error codes and ASMC_SINGULAR_EPS read from the generated header (not retyped here)."""
+    """Return codes and ASMC_SINGULAR_EPS read from the generated header (not retyped here)."""
     text = (GENERATED / "antislip_smc.h").read_text(encoding="utf-8")
-    codes = {m[1]: int(m[2]) for m in re.finditer(r"#define (ASMC_(?:OK|ERR_\w+))\s+\(?(-?\d+)\)?", text)}
+    codes = {m[1]: int(m[2]) for m in re.finditer(r"#define (ASMC_(?:OK|ERR_\w+|RECOVERING|RAMPED))\s+\(?(-?\d+)\)?", text)}
     block = re.search(r"#ifdef ASMC_SINGLE\n#define ASMC_SINGULAR_EPS (\S+)f\n#else\n#define ASMC_SINGULAR_EPS (\S+)\n", text)
     return codes, {"single": float(block[1]), "double": float(block[2])}
 
@@ -65,11 +66,16 @@ CODE_NAMES = {v: k for k, v in CODES.items()}
 
 
 # ----------------------------------------------------------------------------- building
+LIBRARY_HARNESSES = ("harness.c", "recover_harness.c", "estimator_harness.c")
+"""Batch entry points compiled into the shared library: law, wheels and ramp; recovery; estimator."""
+
+
 def build_library(build_dir=DEFAULT_BUILD, precision="double"):
-    """The generated C plus the harness as a shared library (strict flags)."""
+    """The generated C plus the harnesses (`LIBRARY_HARNESSES`) as a shared library (strict flags)."""
     out = Path(build_dir) / f"libasmc_sil_{precision}.so"
     include = write_law_row_header(build_dir)
-    return compile_c([*generated_sources(), HARNESS / "harness.c"], out, precision, shared=True, include=[include])
+    return compile_c([*generated_sources(), *(HARNESS / h for h in LIBRARY_HARNESSES)], out, precision, shared=True,
+                     include=[include])
 
 
 def build_sanitized(build_dir=DEFAULT_BUILD, precision="double"):
@@ -83,14 +89,18 @@ def build_sanitized(build_dir=DEFAULT_BUILD, precision="double"):
 
 
 class Library:
-    """ctypes view of the harness batch functions."""
+    """ctypes view of the harness batch functions (``estimator``: the estimator harness's view)."""
 
     def __init__(self, path):
+        from verify.c.estimator_sil import Library as EstimatorLibrary  # noqa: PLC0415 (imports the simulator)
+
         self.lib = ctypes.CDLL(str(path))
         dp, ip = ctypes.POINTER(ctypes.c_double), ctypes.POINTER(ctypes.c_int)
-        for name in ("asmc_sil_control_batch", "asmc_sil_wheels_batch"):
+        for name in ("asmc_sil_control_batch", "asmc_sil_wheels_batch", "asmc_sil_ramp_batch",
+                     "asmc_sil_recover_batch"):
             getattr(self.lib, name).argtypes = [ctypes.c_int, dp, dp, ip]
             getattr(self.lib, name).restype = None
+        self.estimator = EstimatorLibrary(path)
 
     def _batch(self, fn, rows, width_out):
         rows = np.ascontiguousarray(rows, dtype=np.float64)
@@ -108,6 +118,17 @@ class Library:
         """(out[N, 3] = (left, right, scale), codes[N]) from asmc_wheel_speeds."""
         return self._batch(self.lib.asmc_sil_wheels_batch, rows, 3)
 
+    def ramp(self, rows):
+        """(out[N, 3] = (left, right, scale), codes[N]) from asmc_ramp; rows of `RAMP_WIDTH`:
+        command left, right, scale, previous left, right, accel_limit, wheel_radius, dt."""
+        return self._batch(self.lib.asmc_sil_ramp_batch, rows, 3)
+
+    def recover(self, rows):
+        """(out[N, 2] = (v, omega), codes[N]) from asmc_control_recover; rows of `RECOVER_WIDTH`: the
+        law row (`derivations.numeric.LAW_ARGS`), the recovery mode (0 stop, 1 blend) and its 9
+        parameters (`derivations.recovery.RECOVERY_PARAMS`)."""
+        return self._batch(self.lib.asmc_sil_recover_batch, rows, 2)
+
 
 def run_program(exe, kind, rows):
     """Run the sanitizer harness on ``rows``; same return as `Library.control`/`wheels`.
@@ -115,7 +136,7 @@ def run_program(exe, kind, rows):
     Raises RuntimeError if the program fails or a sanitizer reports anything.
     """
     rows = np.ascontiguousarray(rows, dtype=np.float64)
-    width_out = 2 if kind == "control" else 3
+    width_out = 2 if kind == "control" else 3  # wheels and ramp: (left, right, scale)
     proc = subprocess.run([str(exe), kind, str(len(rows))], input=rows.tobytes(), capture_output=True)
     if proc.returncode != 0 or proc.stderr:
         raise RuntimeError(f"{exe.name} {kind} failed (exit {proc.returncode}):\n{proc.stderr.decode(errors='replace')}")
@@ -162,6 +183,24 @@ def wheel_strategy():
 
     limit = st.one_of(fl(0.05, 10), st.just(math.inf))
     return st.tuples(fl(-5, 5), fl(-5, 5), fl(-0.5, 0.9), fl(-0.5, 0.9), fl(0.05, 1), fl(0.1, 3), limit)
+
+
+def ramp_strategy():
+    """Hypothesis strategy for one row of ramp inputs (`RAMP_WIDTH`; changes large and small)."""
+    from hypothesis import strategies as st  # noqa: PLC0415
+
+    def fl(lo, hi):
+        return st.floats(lo, hi, allow_nan=False, allow_infinity=False)
+
+    @st.composite
+    def row(draw):
+        prev = (draw(fl(-10, 10)), draw(fl(-10, 10)))
+        step = draw(st.sampled_from([1.0, 1.0, 0.1, 1e-3]))
+        cmd = (prev[0] + step * draw(fl(-20, 20)), prev[1] + step * draw(fl(-20, 20)))
+        accel = draw(st.one_of(fl(0.1, 20), fl(0.1, 20), st.just(math.inf)))
+        return (*cmd, draw(fl(0.0, 1.0)), *prev, accel, draw(fl(0.05, 1)), draw(fl(0.001, 0.1)))
+
+    return row()
 
 
 def draw_rows(strategy, n, seed=0):
@@ -273,6 +312,32 @@ def wheel_edge_rows():
     return {k: np.array(v, dtype=float) for k, v in edges.items()}
 
 
+def ramp_edge_rows():
+    """{label: rows} of ramp edges (command left, right, scale, previous left, right, accel, R, dt)."""
+    base = [5.0, 2.0, 1.0, 0.0, 0.0, 2.5, 0.3, 0.01]
+    exact = 2.5 * 0.01 / 0.3  # a change of exactly accel_limit * dt at the surface: not limited
+    edges = {"standing start": [[wl, wr, 1.0, 0.0, 0.0, a, 0.3, 0.01] for wl, wr in ((8.3, 8.3), (8.3, 4.0), (-8.3, 2.0))
+                                for a in (0.5, 2.5, 10.0)],
+             "steady (no change)": [[3.0, 3.5, 0.7, 3.0, 3.5, 2.5, 0.3, 0.01], [0.0, 0.0, 1.0, 0.0, 0.0, 2.5, 0.3, 0.01]],
+             "one side changes": [[3.0, 6.0, 1.0, 3.0, 3.0, 2.5, 0.3, 0.01], [-1.0, 3.0, 1.0, 3.0, 3.0, 2.5, 0.3, 0.01]],
+             "reversal": [[-8.0, -8.0, 1.0, 8.0, 8.0, 2.5, 0.3, 0.01]],
+             "at the limit": [[1.0 + exact, 1.0, 1.0, 1.0, 1.0, 2.5, 0.3, 0.01]],
+             "no limit (inf)": [[8.0, -8.0, 1.0, 0.0, 0.0, math.inf, 0.3, 0.01]],
+             "invalid accel, radius, dt": [[*base[:5], a, r, dt] for a, r, dt in
+                                           ((0.0, 0.3, 0.01), (-1.0, 0.3, 0.01), (-math.inf, 0.3, 0.01),
+                                            (2.5, 0.0, 0.01), (2.5, -0.3, 0.01), (2.5, 0.3, 0.0), (2.5, 0.3, -0.01))]}
+    nonfinite = []
+    for i in (0, 1, 3, 4, 5, 6, 7):  # the scale is passed through, not read
+        for bad in (math.nan, math.inf, -math.inf):
+            if i == 5 and not math.isnan(bad):
+                continue  # an infinite accel_limit means "no limit"; -inf is in the invalid set
+            row = list(base)
+            row[i] = bad
+            nonfinite.append(row)
+    edges["NaN/Inf in every field"] = nonfinite
+    return {k: np.array(v, dtype=float) for k, v in edges.items()}
+
+
 # ----------------------------------------------------------------------------- reference
 def _rounded(rows, precision):
     """The inputs as the C build sees them (float32-rounded for a single build, in double)."""
@@ -353,6 +418,25 @@ def wheel_reference(rows, precision="double"):
     return sl, sr, scale, codes
 
 
+def ramp_reference(rows, precision="double"):
+    """(left, right, scale, expected codes, boundary) from `verify.sim.plant.ramp` at the rounded inputs.
+
+    ``boundary``: rows whose change is within rounding of accel_limit * dt, where the build's
+    precision may decide either way (code not compared; values still are).
+    """
+    rows = _rounded(rows, precision)
+    wl, wr, scale, pl, pr, accel, r, dt = rows.T
+    with np.errstate(all="ignore"):
+        left, right, limited = ramp(wl, wr, pl, pr, r, accel, dt)
+        change = r * np.maximum(np.abs(wl - pl), np.abs(wr - pr))
+        allowed = accel * dt
+        boundary = np.abs(change - allowed) <= 8 * np.finfo(DTYPE[precision]).eps * np.maximum(change, allowed)
+    codes = np.where(limited, CODES["ASMC_RAMPED"], CODES["ASMC_OK"])
+    codes[~((accel > 0) & (r > 0) & (dt > 0))] = CODES["ASMC_ERR_ARGUMENT"]
+    codes[~np.isfinite(rows[:, [0, 1, 3, 4, 6, 7]]).all(axis=1) | np.isnan(accel)] = CODES["ASMC_ERR_NONFINITE"]
+    return left, right, scale, codes, boundary & (codes >= 0)
+
+
 # ----------------------------------------------------------------------------- comparing
 def relative_error(c_value, py_value):
     """|c - p| / max(1, |p|), elementwise."""
@@ -418,6 +502,33 @@ def compare_wheels(label, rows, out, codes, precision):
     return res
 
 
+def compare_ramp(label, rows, out, codes, precision):
+    """Compare asmc_ramp's outputs on ``rows`` with `verify.sim.plant.ramp` (scale passed through)."""
+    left, right, scale, expected, boundary = ramp_reference(rows, precision)
+    mismatch = (codes != expected) & ~boundary
+    mismatch |= (codes < 0) & ~(out == 0).all(axis=1)  # on error the command must be {0, 0, 0}
+    ok = (codes >= 0) & (expected >= 0)
+    errs = {"left": relative_error(out[ok, 0], left[ok]), "right": relative_error(out[ok, 1], right[ok]),
+            "scale": relative_error(out[ok, 2], scale[ok])}
+    res = Comparison(label, precision, len(rows), int(mismatch.sum()), int(ok.sum()),
+                     {k: float(e.max(initial=0.0)) for k, e in errs.items()})
+    for i in np.flatnonzero(mismatch)[:3]:
+        res.failures.append(f"{label}: row {rows[i].tolist()} gave {CODE_NAMES.get(codes[i], codes[i])}, "
+                            f"expected {CODE_NAMES.get(expected[i], expected[i])}, command {out[i].tolist()}")
+    for k, e in errs.items():
+        if e.max(initial=0.0) > TOLERANCE[precision]:
+            i = np.flatnonzero(ok)[int(np.argmax(e))]
+            res.failures.append(f"{label}: ramp {k} error {e.max():.3g} at {rows[i].tolist()}")
+    return res
+
+
+def ramp_sets(n, seed=0):
+    """{label: rows}: n hypothesis draws, then every ramp edge set."""
+    sets = {f"ramp: hypothesis (seed {seed})": draw_rows(ramp_strategy(), n, seed)}
+    sets.update({f"ramp: {k}": v for k, v in ramp_edge_rows().items()})
+    return sets
+
+
 def law_sets(n, seed=0):
     """{label: rows}: n hypothesis draws, then every edge set."""
     sets = {f"hypothesis (seed {seed})": draw_rows(law_strategy(), n, seed)}
@@ -436,8 +547,8 @@ def check(n=5000, seed=0, sanitize_n=1000, build_dir=DEFAULT_BUILD, log=print):
     build_dir = Path(build_dir)
     t0 = time.perf_counter()
     log(f"drawing {n} law inputs and {max(n // 5, 200)} wheel inputs with hypothesis (seed {seed}) ...")
-    laws, wheels = law_sets(n, seed), wheel_sets(max(n // 5, 200), seed)
-    digest = hashlib.sha256(b"".join(r.tobytes() for r in (*laws.values(), *wheels.values()))).hexdigest()[:16]
+    laws, wheels, ramps = law_sets(n, seed), wheel_sets(max(n // 5, 200), seed), ramp_sets(max(n // 5, 200), seed)
+    digest = hashlib.sha256(b"".join(r.tobytes() for r in (*laws.values(), *wheels.values(), *ramps.values()))).hexdigest()[:16]
     log(f"  {sum(len(r) for r in laws.values())} law rows, {sum(len(r) for r in wheels.values())} wheel rows "
         f"(inputs sha256 {digest}, {time.perf_counter() - t0:.1f} s)")
     results = []
@@ -448,6 +559,8 @@ def check(n=5000, seed=0, sanitize_n=1000, build_dir=DEFAULT_BUILD, log=print):
             results.append(compare_law(label, rows, *lib.control(rows), precision))
         for label, rows in wheels.items():
             results.append(compare_wheels(label, rows, *lib.wheels(rows), precision))
+        for label, rows in ramps.items():
+            results.append(compare_ramp(label, rows, *lib.ramp(rows), precision))
     extra = {}
     for precision in ("double", "single"):
         log(f"building {precision} with -fsanitize=address,undefined ...")
@@ -462,6 +575,9 @@ def check(n=5000, seed=0, sanitize_n=1000, build_dir=DEFAULT_BUILD, log=print):
         for label, rows in wsample.items():
             results.append(compare_wheels(f"sanitized {label}", rows, *run_program(harness, "wheels", rows),
                                           precision))
+        rsample = {k: (v[:sanitize_n] if "hypothesis" in k else v) for k, v in ramps.items()}
+        for label, rows in rsample.items():
+            results.append(compare_ramp(f"sanitized {label}", rows, *run_program(harness, "ramp", rows), precision))
     return results, extra
 
 

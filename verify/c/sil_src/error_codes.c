@@ -1,5 +1,5 @@
 /* Error-code checks in C (run plain and under -fsanitize=address,undefined): every input
- * field NaN/Inf, each invalid gain, the singular set, NULL pointers, and the wheel helper.
+ * field NaN/Inf, each invalid gain, the singular set, NULL pointers, the wheel helper and the ramp.
  * Each failing case prints one line; the exit status is the number of failures. */
 #include <float.h>
 #include <math.h>
@@ -160,6 +160,29 @@ int main(void)
     expect(asmc_wheel_speeds(&veh, &cmd, 0, 0, &w) == ASMC_ERR_ARGUMENT, "negative track -> ARGUMENT", 0);
     expect(asmc_wheel_speeds(NULL, &cmd, 0, 0, &w) == ASMC_ERR_ARGUMENT && w.left == 0, "NULL vehicle", 0);
     expect(asmc_wheel_speeds(&veh, &cmd, 0, 0, NULL) == ASMC_ERR_ARGUMENT, "NULL output", 0);
+
+    {   /* asmc_ramp: limited, unchanged, and its error codes */
+        asmc_wheel_command c = {8, 4, 1}, prev = {0, 0, 1};
+        expect(asmc_ramp(&c, &prev, (asmc_real)2.5, (asmc_real)0.3, (asmc_real)0.01) == ASMC_RAMPED
+               && c.left > 0 && fabs((double)(c.left - 2 * c.right)) < 1e-5 && c.scale == 1, "ramp keeps the ratio", 0);
+        c.left = (asmc_real)0.05; c.right = (asmc_real)0.05;
+        expect(asmc_ramp(&c, &prev, (asmc_real)2.5, (asmc_real)0.3, (asmc_real)0.01) == ASMC_OK && c.left == (asmc_real)0.05,
+               "small change passes", 0);
+        expect(asmc_ramp(&c, &prev, (asmc_real)INFINITY, (asmc_real)0.3, (asmc_real)0.01) == ASMC_OK, "no limit", 0);
+        c.left = (asmc_real)NAN;
+        expect(asmc_ramp(&c, &prev, (asmc_real)2.5, (asmc_real)0.3, (asmc_real)0.01) == ASMC_ERR_NONFINITE
+               && c.left == 0 && c.right == 0 && c.scale == 0, "NaN command -> NONFINITE, zeroed", 0);
+        c.left = 1;
+        expect(asmc_ramp(&c, &prev, (asmc_real)NAN, (asmc_real)0.3, (asmc_real)0.01) == ASMC_ERR_NONFINITE,
+               "NaN accel_limit -> NONFINITE", 0);
+        expect(asmc_ramp(&c, &prev, 0, (asmc_real)0.3, (asmc_real)0.01) == ASMC_ERR_ARGUMENT, "zero accel_limit", 0);
+        expect(asmc_ramp(&c, &prev, (asmc_real)2.5, 0, (asmc_real)0.01) == ASMC_ERR_ARGUMENT, "zero radius", 0);
+        expect(asmc_ramp(&c, &prev, (asmc_real)2.5, (asmc_real)0.3, 0) == ASMC_ERR_ARGUMENT, "zero dt", 0);
+        expect(asmc_ramp(&c, NULL, (asmc_real)2.5, (asmc_real)0.3, (asmc_real)0.01) == ASMC_ERR_ARGUMENT && c.left == 0,
+               "NULL previous", 0);
+        expect(asmc_ramp(NULL, &prev, (asmc_real)2.5, (asmc_real)0.3, (asmc_real)0.01) == ASMC_ERR_ARGUMENT,
+               "NULL command", 0);
+    }
 
     printf("%d failures\n", failures);
     return failures;
