@@ -57,6 +57,8 @@ class Library:
             f.argtypes = [dp, dp, ctypes.c_int, dp, dp]
             f.restype = ctypes.c_int
         self.lib.asmc_est_sil_null_checks.restype = ctypes.c_int
+        self.lib.asmc_est_sil_init.argtypes = [dp, dp, dp]
+        self.lib.asmc_est_sil_init.restype = ctypes.c_int
 
     @staticmethod
     def _ptr(a):
@@ -79,6 +81,54 @@ class Library:
 
     def null_checks(self):
         return self.lib.asmc_est_sil_null_checks()
+
+
+    def init(self, params, vehicle):
+        """(code, state (11,)) of ``asmc_estimator_init`` (state layout of `IN_ROW`'s first 11 columns)."""
+        state = np.zeros(IN_ROW - SEQ_IN)
+        code = self.lib.asmc_est_sil_init(self._ptr(np.ascontiguousarray(params, dtype=np.float64)),
+                                          self._ptr(np.ascontiguousarray(vehicle, dtype=np.float64)),
+                                          self._ptr(state))
+        return int(code), state
+
+
+class OnlineEstimator:
+    """The generated C estimator stepped one control period at a time, its state kept here.
+
+    Each `update` is one ``asmc_estimator_update`` call on the state the previous call left
+    (through the harness's row entry point): the pose measured now, the wheel angular speeds
+    applied over the period that just ended, the period length.
+
+    Parameters
+    ----------
+    lib : Library
+        The harness (or `verify.c.sil.Library.estimator`, the same entry points).
+    params : derivations.estimator_numeric.EstimatorParams
+    vehicle : (wheel_radius, track_width)
+
+    Examples
+    --------
+    >>> from derivations.estimator_numeric import DEFAULT_ESTIMATOR
+    >>> est = OnlineEstimator(Library(build_library()), DEFAULT_ESTIMATOR, (0.3, 1.0))
+    >>> est.update((0.0, 0.0, 0.0), (0.0, 0.0), 0.01)   # the first call stores the pose
+    (0, (0.0, 0.0, 0.0))
+    """
+
+    def __init__(self, lib, params, vehicle):
+        self.lib = lib
+        self.params = np.array(params.as_tuple(), dtype=float)
+        self.vehicle = np.array(vehicle, dtype=float)
+        code, self.state = lib.init(self.params, self.vehicle)
+        if code != 0:
+            raise UserError(f"estimate.online: asmc_estimator_init returned {code} (invalid parameters or vehicle)")
+
+    def update(self, pose, applied, dt):
+        """(code, (sigma, i_left, i_right)); on an error code the state is unchanged (C contract)."""
+        row = np.concatenate([self.state, pose, applied, [dt]])[None, :]
+        _, out = self.lib.rows(self.params, self.vehicle, row)
+        code = int(out[0, 0])
+        self.state = out[0, 4:].copy()
+        return code, tuple(float(x) for x in out[0, 1:4])
 
 
 def draw_rows(n, seed=0):

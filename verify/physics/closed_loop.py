@@ -9,10 +9,23 @@ controller period T = 1 / rate:
    scenario's Gaussian noise; ticks, reference, noise and the believed slip come from the
    simulator's per-step sampler (`verify.sim.sampler.StepSampler`);
 2. the reference at t_k from the scenario's trajectory; the controller's slip estimate (below);
-3. ``asmc_control`` and ``asmc_wheel_speeds`` of the **generated C** (double build, loaded
-   through `verify.c.sil`'s ctypes harness), with the scenario's gains and vehicle; an error
-   code gives a zero command (counted as singular), ``scale < 1`` counts as saturated;
-4. the wheel speeds are held (ZOH) for the period while MuJoCo steps at its own timestep.
+3. with ``estimate.mode = "online"``, ``asmc_estimator_update`` of the **generated C**
+   (`verify.c.estimator_sil.OnlineEstimator`, parameters ``[estimate.online]``): the pose measured
+   now and the wheel angular speeds applied over the period that just ended; its sigma goes to the
+   law, its i_L, i_R to the wheel helper;
+4. ``asmc_control`` (``controller.recovery.mode = "stop"``) or ``asmc_control_recover``
+   (``"blend"``, the recovery of `derivations.recovery` as the kinematic simulator runs it: return
+   code ``ASMC_RECOVERING`` is a valid command, counted as recovering) and ``asmc_wheel_speeds``
+   of the **generated C** (double build, loaded through `verify.c.sil`'s ctypes harness), with the
+   scenario's gains and vehicle (track width times ``estimate.icr_expansion``, the believed ICR
+   expansion, as in the simulator); an error code gives a zero command (counted as singular),
+   ``scale < 1`` counts as saturated;
+5. with a finite ``controller.accel_limit``, ``asmc_ramp`` limits the change from the command
+   applied over the last period (counted as ramped), also on a zero command, as the simulator's
+   ramp (`verify.sim.plant.ramp`) does;
+6. the wheel speeds are held (ZOH) for the period while MuJoCo steps at its own timestep.
+
+The firmware's call order, estimator -> law or recovery -> wheel speeds -> ramp.
 
 The robot starts at the scenario's pose, at rest or (``physics.rolling_start``, the default)
 moving at the reference's initial speed and turn rate.
@@ -27,7 +40,10 @@ and i_L, i_R from the profiles as before: on a skid-steer robot the longitudinal
 property of the ground but of the wheel commands (soft tyres absorb any speed mismatch), so a
 measured i fed back is neutrally stable -- on the 10 deg circle it drifted to i_L = +0.44,
 i_R = -0.49 and the robot left the path. The recorded ``sigma`` is the measured one, whatever
-the controller was told.
+the controller was told; ``sigma_est``, ``i_L_est``, ``i_R_est`` what it was told
+(the online estimate where it runs), ``i_L``, ``i_R`` measured. ``blend`` is 1 where the
+sliding-mode law alone gave the command and 0 where the C returned ``ASMC_RECOVERING`` (the C
+does not return the blend weight); ``BatchResult.recovering`` and ``ramped`` count the steps.
 """
 import math
 import os
@@ -37,7 +53,8 @@ from pathlib import Path
 import numpy as np
 
 from derivations.cli import UserError
-from verify.c.sil import LAW_WIDTH, Library, build_library
+from verify.c.estimator_sil import OnlineEstimator
+from verify.c.sil import CODES, LAW_WIDTH, RECOVER_WIDTH, Library, build_library
 from verify.sim.kanayama import control as kanayama_control
 from verify.sim.sampler import StepSampler
 from verify.sim.simulate import BatchResult, SIGNALS
@@ -120,7 +137,9 @@ def run(scenario, progress=None, build_dir=None, log=None):
     log : dict, optional
         If given, filled with per-period arrays ``wheel_actual`` (N, 2: turning speeds, rad/s),
         ``body`` (N, 3: forward, left m/s and yaw rate rad/s at the period start) and
-        ``codes`` (the C return codes), ``i_est`` (N, 2: the i_L, i_R handed to the controller)
+        ``codes`` (the C return codes of the law or recovery and wheel helper), ``ramp_codes``
+        (of ``asmc_ramp``; 0 without a ramp), ``estimator_codes`` (of ``asmc_estimator_update``;
+        0 without the online estimate), ``i_est`` (N, 2: the i_L, i_R handed to the controller)
         ``i_measured`` (N, 2: measured over the previous period) and ``friction_usage`` (N: the
         largest tangential-to-limit force ratio of a tyre contact, `Robot.friction_usage`).
 
@@ -147,6 +166,11 @@ def run(scenario, progress=None, build_dir=None, log=None):
     ref = sampler.reference_table(0)
     believed = sampler.estimate_table(0)
     oracle = scenario.estimate.mode == "oracle"
+    # The track width the controller believes: b chi_est (estimate.icr_expansion), as the simulator's
+    # wheel-speed inverse and estimator use it; the plant's own track is what the physics makes of it.
+    track = veh.track_width * float(sampler.icr_expansion_est[0])
+    estimator = (OnlineEstimator(lib.estimator, scenario.estimate.online, (veh.wheel_radius, track))
+                 if scenario.estimate.mode == "online" else None)
     noise = sampler.noise_table(0)
     robot = Robot(veh, scenario.ground, scenario.physics)
     if scenario.physics.rolling_start:
@@ -157,44 +181,71 @@ def run(scenario, progress=None, build_dir=None, log=None):
     assert 3 + 5 + 1 + len(gains) == LAW_WIDTH  # pose, reference, sigma, gains: the harness row
     k = scenario.controller.kanayama
     kanayama = (k.kx, k.ky, k.ktheta) if scenario.controller.variant == "kanayama" else None
+    recovery = scenario.controller.recovery
+    blend = recovery.mode == "blend" and kanayama is None
+    recovery_row = [1.0, k.kx, k.ky, k.ktheta, *recovery.params()]  # ASMC_RECOVERY_BLEND, RECOVERY_PARAMS
+    assert LAW_WIDTH + len(recovery_row) == RECOVER_WIDTH
+    accel = scenario.controller.accel_limit
+    ramp = math.isfinite(accel)
     rec = {name: np.zeros(n_steps + 1) for name in SIGNALS}
     singular = np.zeros(n_steps + 1, dtype=bool)
     saturated = np.zeros(n_steps + 1, dtype=bool)
+    recovering = np.zeros(n_steps + 1, dtype=bool)
+    ramped = np.zeros(n_steps + 1, dtype=bool)
     extra = {"wheel_actual": np.zeros((n_steps + 1, 2)), "body": np.zeros((n_steps + 1, 3)),
-             "codes": np.zeros(n_steps + 1, dtype=int), "i_est": np.zeros((n_steps + 1, 2)),
+             "codes": np.zeros(n_steps + 1, dtype=int), "ramp_codes": np.zeros(n_steps + 1, dtype=int),
+             "estimator_codes": np.zeros(n_steps + 1, dtype=int), "i_est": np.zeros((n_steps + 1, 2)),
              "i_measured": np.zeros((n_steps + 1, 2)), "friction_usage": np.zeros(n_steps + 1)}
     measured = [0.0, 0.0, 0.0]  # last measured (sigma, i_L, i_R)
     filtered = [0.0, 0.0, 0.0]  # only filtered[0] (sigma) reaches the controller
     alpha = 1.0 - math.exp(-period / ORACLE_TAU)
     pose = robot.pose()
-    wl = wr = 0.0
+    wl, wr = robot.wheel_speeds()  # what the wheels were held at before t = 0 (zero at rest)
     next_report = 0.1
     for k in range(n_steps + 1):
         meas = tuple(pose[i] + noise[k, i] for i in range(3))
         s_est, il_est, ir_est = (float(x) for x in believed[k])
         if oracle:
             s_est = filtered[0]
+        if estimator is not None:  # the pose measured now, the wheels applied over the last period
+            extra["estimator_codes"][k], (s_est, il_est, ir_est) = estimator.update(meas, (wl, wr), period)
         if kanayama is not None:
             v, w, _ = (float(a) for a in kanayama_control(*meas, *ref[k], *kanayama))
             code_law = 0 if math.isfinite(v) and math.isfinite(w) else -1
         else:
-            row = np.array([[*meas, *ref[k], s_est, *gains]])  # derivations.numeric.LAW_ARGS order
-            cmd, codes = lib.control(row)
+            row = [*meas, *ref[k], s_est, *gains]  # derivations.numeric.LAW_ARGS order
+            if blend:
+                cmd, codes = lib.recover(np.array([row + recovery_row]))
+            else:
+                cmd, codes = lib.control(np.array([row]))
             (v, w), code_law = cmd[0], int(codes[0])
-        wheels, codes = lib.wheels(np.array([[v, w, il_est, ir_est, veh.wheel_radius, veh.track_width,
+            if code_law == CODES["ASMC_RECOVERING"]:
+                recovering[k] = True
+                code_law = CODES["ASMC_OK"]
+        wheels, codes = lib.wheels(np.array([[v, w, il_est, ir_est, veh.wheel_radius, track,
                                               veh.wheel_speed_limit]]))
         code = code_law or int(codes[0])
+        previous = (wl, wr)
         if code != 0:
             v = w = wl = wr = 0.0
+            scale = 0.0
             singular[k] = True
         else:
             wl, wr, scale = wheels[0]
             saturated[k] = scale < 1.0
+        if ramp:
+            out, codes = lib.ramp(np.array([[wl, wr, scale, *previous, accel, veh.wheel_radius, period]]))
+            extra["ramp_codes"][k] = int(codes[0])
+            if codes[0] < 0:
+                raise RuntimeError(f"asmc_ramp returned {int(codes[0])} on {wl, wr, previous}")
+            wl, wr = (float(x) for x in out[0, :2])
+            ramped[k] = codes[0] == CODES["ASMC_RAMPED"]
         body = robot.velocity()
         for name, value in (("x", pose[0]), ("y", pose[1]), ("theta", pose[2]), ("xd", ref[k, 0]),
                             ("yd", ref[k, 1]), ("thetad", ref[k, 2]), ("vd", ref[k, 3]), ("wd", ref[k, 4]),
                             ("v", v), ("w", w), ("wl", wl), ("wr", wr), ("sigma", measured[0]),
-                            ("sigma_est", s_est)):
+                            ("sigma_est", s_est), ("i_L", measured[1]), ("i_R", measured[2]),
+                            ("i_L_est", il_est), ("i_R_est", ir_est), ("blend", 0.0 if recovering[k] else 1.0)):
             rec[name][k] = value
         extra["wheel_actual"][k] = robot.wheel_speeds()
         extra["body"][k] = (body.forward, body.left, body.yaw_rate)
@@ -219,4 +270,4 @@ def run(scenario, progress=None, build_dir=None, log=None):
     if log is not None:
         log.update(extra)
     return BatchResult([scenario], t, {name: a[None, :] for name, a in rec.items()}, singular[None, :],
-                       saturated[None, :], np.array([veh.wheel_radius]))
+                       saturated[None, :], np.array([veh.wheel_radius]), recovering[None, :], ramped[None, :])

@@ -40,6 +40,22 @@ static int one(asmc_estimator *e, const double *pose_wheels_dt, double *o)
     return code;
 }
 
+/* The state asmc_estimator_init leaves (put_state layout, 11 doubles): the start of a stepwise
+ * run through asmc_est_sil_rows, one row per period. Returns the init code. */
+int asmc_est_sil_init(const double *params, const double *vehicle, double *state)
+{
+    asmc_estimator_params p;
+    asmc_vehicle v;
+    asmc_estimator e;
+    int code;
+    params_of(params, &p);
+    v.wheel_radius = (asmc_real)vehicle[0]; v.track_width = (asmc_real)vehicle[1];
+    v.wheel_speed_limit = (asmc_real)1;
+    code = asmc_estimator_init(&e, &p, &v);
+    put_state(&e, state);
+    return code;
+}
+
 /* Independent rows: each sets the state, makes one update, reports. Returns the init code. */
 int asmc_est_sil_rows(const double *params, const double *vehicle, int n, const double *in, double *out)
 {
