@@ -93,6 +93,59 @@ def test_short_closed_loop_with_the_generated_c(build_dir):
     assert np.all(known.sigma_est[0] == sigma)
 
 
+def test_online_c_estimator_in_the_loop_follows_the_measured_sigma(build_dir):
+    """8 s on the 10 deg contour line with sigma not given: the generated C estimator runs each period,
+    its sigma moves from its prior 0 to the sigma the plant shows, and it is exactly the estimator fed
+    the pose measured at each tick and the wheel speeds applied over the period before it."""
+    from derivations.estimator_numeric import DEFAULT_ESTIMATOR
+    from verify.c.estimator_sil import OnlineEstimator
+    from verify.physics.closed_loop import controller_library
+
+    s = base_scenario("contour_10deg", variant="online").with_(duration=8.0)
+    assert s.estimate.mode == "online" and s.estimate.online != DEFAULT_ESTIMATOR
+    log = {}
+    r = run(s, build_dir=build_dir, log=log)
+    assert np.all(log["estimator_codes"] == 0)
+    measured = float(np.mean(r.sigma[0, -200:]))
+    assert 0.02 < measured < 0.04
+    assert r.sigma_est[0, 0] == 0.0
+    assert abs(r.sigma_est[0, -1] - measured) < 0.2 * measured
+    assert np.all(np.abs(log["i_est"]) < 1e-3)  # the file holds the i prior
+    # The contract: replayed offline through the same C, the estimate is identical.
+    veh = s.vehicle
+    est = OnlineEstimator(controller_library(build_dir).estimator, s.estimate.online,
+                          (veh.wheel_radius, veh.track_width * s.estimate.icr_expansion))
+    replay = [est.update((r.x[0, k], r.y[0, k], r.theta[0, k]),
+                         (r.wl[0, k - 1], r.wr[0, k - 1]) if k else (0.0, 0.0), 0.01)[1][0] for k in range(len(r.t))]
+    np.testing.assert_array_equal(replay, r.sigma_est[0])
+
+
+def test_recovery_steps_are_counted_in_the_physics_loop(build_dir):
+    """Started 1 m ahead of the reference (1 + c X_e < 0): the hard stop gives zero commands, the
+    recovery blend (asmc_control_recover) none, and counts its recovering steps."""
+    base = base_scenario("contour_10deg").with_(duration=3.0, initial_pose=(1.0, 0.0, 0.0))
+    stop = run(base, build_dir=build_dir)
+    blend = run(base.with_(controller={"recovery": {"mode": "blend"}}), build_dir=build_dir)
+    assert stop.singular[0, 0] and stop.singular.sum() > 10 and not stop.recovering.any()
+    assert not blend.singular.any()
+    assert blend.recovering[0, 0] and 10 < blend.recovering.sum() < len(blend.t)
+    assert np.all(blend.blend[0][blend.recovering[0]] == 0.0)
+
+
+def test_ramp_limits_the_wheel_commands_in_the_physics_loop(build_dir):
+    """Standing start with the aids, 3 s: asmc_ramp is active, and no wheel command changes by more than
+    accel_limit * T at the surface from one period to the next (from rest)."""
+    s = load_scenario(SCENARIOS / "standing_start_15deg_mu04_aids.toml").with_(duration=3.0)
+    log = {}
+    r = run(s, build_dir=build_dir, log=log)
+    accel, R = s.controller.accel_limit, s.vehicle.wheel_radius
+    assert np.isfinite(accel) and r.ramped.sum() > 10
+    wheels = np.vstack([[0.0, 0.0], np.stack([r.wl[0], r.wr[0]], 1)])
+    change = R * np.abs(np.diff(wheels, axis=0)).max(axis=1)
+    assert np.all(change <= accel / s.controller.rate_hz * (1 + 1e-9))
+    assert set(np.unique(log["ramp_codes"])) <= {0, 2}  # ASMC_OK, ASMC_RAMPED
+
+
 def test_campaign_metrics_are_the_simulators_metrics(build_dir):
     from verify.physics import campaign_metrics
     from verify.sim.metrics import METRICS
@@ -106,7 +159,7 @@ def test_campaign_metrics_are_the_simulators_metrics(build_dir):
 
 def test_shipped_physics_scenarios_load_and_round_trip(tmp_path):
     paths = sorted(SCENARIOS.glob("*.toml"))
-    assert len(paths) == 7
+    assert len(paths) == 13  # 7 uncompensated, 5 online, the standing start with aids
     for p in paths:
         s = load_scenario(p)
         assert s.plant == "physics" and s.name == p.stem
@@ -156,10 +209,12 @@ def test_cli_errors_are_one_line(tmp_path, capsys):
 def test_committed_report_has_its_tables_and_figures():
     md = (GENERATED / "physics.md").read_text(encoding="utf-8")
     for heading in ("## Model checks", "## Closed loop, 40 s runs", "### Standing start", "### Timestep",
-                    "### Where the paper's model departs"):
+                    "### Where the paper's model departs", "### Online estimate and start-up aids",
+                    "### Diagnostic: the previous gains"):
         assert heading in md
+    assert "| online estimate (C) |" in md and "| **with aids**, shipped gains |" in md
     figures = re.findall(r"!\[[^\]]*\]\(([^)]+)\)", md)
-    assert len(figures) == 3
+    assert len(figures) == 4
     for name in figures:
         assert (GENERATED / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     assert sorted(p.name for p in GENERATED.iterdir()) == sorted(["physics.md", *figures])

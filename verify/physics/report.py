@@ -11,12 +11,20 @@ gains ``ASMC_TUNED_GAINS`` from ``tuning/gains.json``) runs three ways on the ph
 * **known sigma**: the ``oracle`` estimate, the sigma measured on the plant over the previous
   period (low-pass filtered), as if a perfect estimator existed (i_L = i_R = 0: a measured
   longitudinal slip fed back drifts, see `verify.physics.closed_loop`);
+* **online**: the case's ``*_online.toml`` file: the generated C estimator (``asmc_estimator_update``)
+  running in the loop, sigma not given; the file believes the skid-steer's effective track
+  (``estimate.icr_expansion = 2``, the model check's 2.0 m), holds the i prior (``P0_p`` tiny,
+  ``lambda_p = 1``) and uses the recovery blend (``asmc_control_recover``); **online, b = 1 m**:
+  the same with the geometric track believed; **online, hard stop**: with ``asmc_control``;
 
 once on the paper's kinematic plant (`verify.sim.simulate`) with the identified constant
 slip as its true slip and no compensation: what the project's own model predicts for the
 uncompensated run; and once on the physics plant with the naive baseline, Kanayama's tracker
 (`verify.sim.kanayama`, default gains, no slip model): a miss both share is the plant's, not
-the sliding-mode law's. Steady state: the last third of each 40 s run. The off-path error is the
+the sliding-mode law's. The standing start also runs with its start-up aids (``standing_start_15deg_mu04_aids.toml``:
+soft-start reference, ``asmc_ramp``, ``asmc_control_recover``, online estimate), and every online
+run and the aids run repeat with the previous gains (`PREVIOUS_GAINS`) as a diagnostic.
+Steady state: the last third of each 40 s run. The off-path error is the
 robot's offset normal to the reference heading, e = -(X - X_d) sin theta_d + (Y - Y_d) cos theta_d.
 
 ``python -m verify.physics report [--out DIR]`` regenerates it (about 2 min on 2 cores).
@@ -48,7 +56,14 @@ CASES = ("contour_10deg", "contour_15deg", "circle5m_slope10deg", "circle5m_flat
          "figure_eight_slope10deg", "standing_start_15deg_mu04")
 TIMESTEP_CHECK = ("contour_10deg", "circle5m_slope10deg")
 """Cases also run uncompensated at a 0.5 ms MuJoCo step."""
-ESTIMATES = ("uncompensated", "identified", "known")
+ESTIMATES = ("uncompensated", "identified", "known", "online", "online, b = 1 m", "online, hard stop")
+PREVIOUS_GAINS = {"xi1": 99.996865, "xi2": 0.010085432, "k1": 19.222261, "k2": 11.574023, "alpha": 1.0010248,
+                  "beta": 0.0010014822, "c": 2.9361891}
+"""The gains shipped before the requirement-based re-tuning (``tuning/gains.json`` before commit
+2ec4288): gentler (xi1 100 against 1000), run beside the shipped ones as a diagnostic."""
+ONLINE_CASES = ("contour_10deg", "contour_15deg", "circle5m_slope10deg", "circle5m_flat", "figure_eight_slope10deg")
+"""Cases with an ``*_online.toml`` file (the skid-steer robot)."""
+AIDS = "standing_start_15deg_mu04_aids"
 SLIDING = 0.95
 """A tyre whose tangential force is at least this fraction of its friction limit counts as sliding."""
 
@@ -62,10 +77,17 @@ def shipped_gains():
     return load_tuned_gains()[0]
 
 
-def base_scenario(case, gains=None):
-    """The case's scenario file with the shipped gains."""
-    s = load_scenario(SCENARIOS / f"{case}_uncompensated.toml")
+def base_scenario(case, gains=None, variant="uncompensated"):
+    """The case's scenario file (``{case}_{variant}.toml``) with the shipped (or the given) gains."""
+    s = load_scenario(SCENARIOS / f"{case}_{variant}.toml")
     return s.with_(controller={"gains": gains or shipped_gains()})
+
+
+def previous_gains():
+    """`PREVIOUS_GAINS` as `derivations.gains.Gains`."""
+    from derivations.gains import Gains  # noqa: PLC0415
+
+    return Gains(**PREVIOUS_GAINS)
 
 
 def off_path(result, j=0):
@@ -87,7 +109,9 @@ def summary(result, log=None):
     out = {"ss_offpath_peak": float(np.max(np.abs(e[m]))), "ss_pos_rms": float(np.sqrt(np.mean(pos[m] ** 2))),
            "max_offpath": float(np.max(np.abs(e))), "max_cmd_v": float(np.max(np.abs(result.v[0]))),
            "max_yaw_dev_deg": float(np.degrees(np.max(np.abs(result.theta[0] - result.thetad[0])))),
-           "singular_steps": int(np.sum(result.singular[0])), "saturated_steps": int(np.sum(result.saturated[0]))}
+           "singular_steps": int(np.sum(result.singular[0])), "saturated_steps": int(np.sum(result.saturated[0])),
+           "recovering_steps": int(np.sum(result.recovering[0])) if result.recovering is not None else 0,
+           "ramped_steps": int(np.sum(result.ramped[0])) if result.ramped is not None else 0}
     if log is not None:
         R = result.wheel_radius[0]
         surface = R * np.abs(log["wheel_actual"])
@@ -95,6 +119,16 @@ def summary(result, log=None):
         with np.errstate(invalid="ignore", divide="ignore"):
             slip = np.where(surface > 0.1, (surface - fwd[:, None]) / surface, 0.0)
         out["max_wheel_slip"] = float(np.max(slip))
+        # Per side: the ground speed under it, v -+ omega b_eff / 2 with the track the controller
+        # believes (b chi_est), against the wheel's surface speed: spin without the turning share.
+        s = result.scenarios[0]
+        half = s.vehicle.track_width * s.estimate.icr_expansion / 2
+        side = np.stack([log["body"][:, 0] - log["body"][:, 2] * half, log["body"][:, 0] + log["body"][:, 2] * half], 1)
+        wheel = R * log["wheel_actual"]
+        with np.errstate(invalid="ignore", divide="ignore"):
+            spin = np.where(np.abs(wheel) > 0.1, 1 - side / wheel, 0.0)  # > 0: wheelspin, < 0: the ground is faster
+        out["max_side_spin"] = float(np.max(spin))
+        out["max_side_skid"] = float(np.max(-spin))
         out["max_slide_speed"] = float(np.max(np.abs(log["body"][:, 1])))
         out["sliding_fraction"] = float(np.mean(log["friction_usage"] >= SLIDING))
     return out
@@ -120,10 +154,18 @@ def run_case(case, gains=None, progress=None):
     runs = {}
     logs = {}
     for label in ESTIMATES:
+        if label.startswith("online") and case not in ONLINE_CASES:
+            continue
         if label == "uncompensated":
             s = base
         elif label == "identified":
             s = base.with_(slip=_constant(slip), estimate={"mode": "exact"})
+        elif label == "online":
+            s = base_scenario(case, gains, "online")
+        elif label == "online, b = 1 m":
+            s = base_scenario(case, gains, "online").with_(estimate={"icr_expansion": 1.0})
+        elif label == "online, hard stop":
+            s = base_scenario(case, gains, "online").with_(controller={"recovery": {"mode": "stop"}})
         else:
             s = base.with_(estimate={"mode": "oracle"})
         log = {}
@@ -147,6 +189,94 @@ def run_case(case, gains=None, progress=None):
     return runs, slip, logs
 
 
+def run_diagnostic(gains, progress=None):
+    """The standing start with its aids (``gains`` and `PREVIOUS_GAINS`), and every online case's
+    uncompensated and online runs with `PREVIOUS_GAINS`: {case: {label: (result, summary, log)}}."""
+    out = {AIDS: {}}
+    for which, g in (("shipped", gains), ("previous", previous_gains())):
+        log = {}
+        r = run(load_scenario(SCENARIOS / f"{AIDS}.toml").with_(controller={"gains": g}), log=log)
+        out[AIDS][which] = (r, summary(r, log), log)
+        if progress:
+            progress(f"{AIDS} ({which} gains)")
+    for which, g in (("shipped", gains), ("previous", previous_gains())):
+        log = {}
+        r = run(load_scenario(SCENARIOS / f"{AIDS}.toml").with_(controller={"gains": g},
+                                                                 physics={"tyre_compliance": STIFF_TYRE}), log=log)
+        out[AIDS][f"stiff {which}"] = (r, summary(r, log), log)
+    for accel in OTHER_RAMPS:
+        log = {}
+        r = run(load_scenario(SCENARIOS / f"{AIDS}.toml").with_(controller={"gains": gains, "accel_limit": accel}),
+                log=log)
+        out[AIDS][f"ramp {accel:g}"] = (r, summary(r, log), log)
+    from derivations.estimator_numeric import DEFAULT_ESTIMATOR  # noqa: PLC0415
+
+    for chi in (1.0, 2.0):  # the estimator's default settings: i_L, i_R estimated and fed back
+        log = {}
+        s = base_scenario("contour_10deg", gains, "online").with_(estimate={"online": DEFAULT_ESTIMATOR,
+                                                                           "icr_expansion": chi})
+        r = run(s, log=log)
+        out[f"free i, chi {chi:g}"] = (r, summary(r, log), log)
+    for case in ONLINE_CASES:
+        out[case] = {}
+        for variant in ("uncompensated", "online"):
+            log = {}
+            r = run(base_scenario(case, previous_gains(), variant), log=log)
+            out[case][variant] = (r, summary(r, log), log)
+        if progress:
+            progress(f"{case} (previous gains)")
+    return out
+
+
+OTHER_RAMPS = (0.1, 0.6)
+"""m/s^2: the standing start with aids also runs with these wheel ramps (sensitivity)."""
+STIFF_TYRE = 0.02
+"""s: the standing start with aids also runs with this tyre compliance (a tenth of the default)."""
+FLAT_RAMP = 0.2
+"""m/s^2: open-loop wheel ramp from rest on flat ground (the slow-start check)."""
+OPEN_LOOP_RAMPS = (0.25, 0.5)
+"""m/s^2: straight wheel ramps from rest on the standing start's ground, run open loop."""
+
+
+def open_loop_start(accel, duration=6.0):
+    """Peak sideways slide (m/s) and peak fastest-wheel slip of a straight wheel-speed ramp from rest
+    at ``accel`` (m/s^2 of surface speed, to 1 m/s) on the standing start's ground, no controller."""
+    from .model import Robot  # noqa: PLC0415
+
+    s = load_scenario(SCENARIOS / "standing_start_15deg_mu04_uncompensated.toml")
+    robot = Robot(s.vehicle, s.ground, s.physics)
+    robot.reset(s.initial_pose)
+    R, period = s.vehicle.wheel_radius, 1.0 / s.controller.rate_hz
+    slide = slip = 0.0
+    for k in range(int(round(duration / period))):
+        v = min(1.0, accel * k * period)
+        robot.command(v / R, v / R)
+        robot.advance(period)
+        body = robot.velocity()
+        slide = max(slide, abs(body.left))
+        surface = R * max(abs(w) for w in robot.wheel_speeds())
+        if surface > 0.1:
+            slip = max(slip, (surface - abs(body.forward)) / surface)
+    return slide, slip
+
+
+def flat_ramp_check(physics):
+    """(body forward speed, wheel surface speed) in m/s after 1 s of a `FLAT_RAMP` wheel ramp from rest,
+    flat ground, friction 0.8, open loop: a body faster than its wheels has no physical cause here."""
+    from verify.sim.scenario import Ground  # noqa: PLC0415
+
+    from .model import Robot  # noqa: PLC0415
+
+    s = load_scenario(SCENARIOS / "standing_start_15deg_mu04_uncompensated.toml")
+    robot = Robot(s.vehicle, Ground(0.0, -90.0, 0.8), physics)
+    robot.reset(s.initial_pose)
+    R, period = s.vehicle.wheel_radius, 0.01
+    for k in range(101):
+        robot.command(FLAT_RAMP * k * period / R, FLAT_RAMP * k * period / R)
+        robot.advance(period)
+    return robot.velocity().forward, R * robot.wheel_speeds()[0]
+
+
 def _pct(x):
     return f"{100 * x:.0f} %"
 
@@ -164,7 +294,7 @@ def _save(fig, path):
     write_atomic(path, buf.getvalue())
 
 
-def _figures(outdir, results, creep):
+def _figures(outdir, results, creep, diagnostic):
     import matplotlib  # noqa: PLC0415
 
     matplotlib.use("Agg")
@@ -176,7 +306,9 @@ def _figures(outdir, results, creep):
     for ax, case in zip(axes, panels):
         runs = results[case][0]
         for label, style in (("uncompensated", "C0-"), ("identified", "C1--"), ("known", "C2-"),
-                             ("kinematic prediction", "k:")):
+                             ("online", "C3-"), ("kinematic prediction", "k:")):
+            if label not in runs:
+                continue
             r = runs[label][0]
             ax.plot(r.t, 1e3 * off_path(r), style, lw=1, label=label)
         ax.set_ylabel("off-path (mm)")
@@ -184,7 +316,7 @@ def _figures(outdir, results, creep):
         ax.axvspan(r.t[-1] * 2 / 3, r.t[-1], color="0.92")
         lim = max(5.0, 1.3e3 * max(np.max(np.abs(off_path(runs[k][0])[steady(runs[k][0])])) for k in runs))
         ax.set_ylim(-lim, lim)
-    axes[0].legend(fontsize=7, ncol=4, loc="upper right")
+    axes[0].legend(fontsize=7, ncol=5, loc="upper right")
     axes[-1].set_xlabel("t (s)  (shaded: steady state, last third)")
     fig.tight_layout()
     _save(fig, outdir / "offpath.png")
@@ -192,10 +324,13 @@ def _figures(outdir, results, creep):
 
     runs, _, logs = results["standing_start_15deg_mu04"]
     fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 3.6))
-    for label, style in (("uncompensated", "C0-"), ("identified", "C1--"), ("known", "C2-")):
-        r = runs[label][0]
+    starts = [(label, style, runs[label][0], logs[label]) for label, style in
+              (("uncompensated", "C0-"), ("identified", "C1--"), ("known", "C2-"))]
+    starts += [(f"with aids ({which} gains)", style, diagnostic[AIDS][which][0], diagnostic[AIDS][which][2])
+               for which, style in (("shipped", "C3-"), ("previous", "C4--"))]
+    for label, style, r, log in starts:
         a1.plot(r.t, off_path(r), style, lw=1, label=label)
-        surface = r.wheel_radius[0] * np.abs(logs[label]["wheel_actual"]).max(axis=1)
+        surface = r.wheel_radius[0] * np.abs(log["wheel_actual"]).max(axis=1)
         a2.plot(r.t, surface, style, lw=1, label=f"{label}: fastest wheel")
     a2.plot(r.t, np.abs(logs["uncompensated"]["body"][:, 0]), "k:", lw=1, label="uncompensated: body speed")
     a1.set(xlabel="t (s)", ylabel="off-path (m)", title="standing start, 15 deg, friction 0.4", xlim=(0, 10))
@@ -205,6 +340,19 @@ def _figures(outdir, results, creep):
     fig.tight_layout()
     _save(fig, outdir / "standing_start.png")
     names.append("standing_start.png")
+
+    fig, axes = plt.subplots(2, 1, figsize=(8, 5), sharex=True)
+    for ax, case in zip(axes, ("contour_10deg", "circle5m_slope10deg")):
+        r = results[case][0]["online"][0]
+        ax.plot(r.t, r.sigma[0], "0.6", lw=0.6, label="measured over each period (plant)")
+        ax.plot(r.t, r.sigma_est[0], "C3-", lw=1.2, label="online estimate (generated C)")
+        ax.set(ylabel="sigma (-)", title=f"{case.replace('_', ' ')}, online estimate, shipped gains")
+        ax.set_ylim(-0.6, 0.6)
+    axes[0].legend(fontsize=7, loc="upper right")
+    axes[-1].set_xlabel("t (s)")
+    fig.tight_layout()
+    _save(fig, outdir / "online_sigma.png")
+    names.append("online_sigma.png")
 
     fig, ax = plt.subplots(figsize=(5, 3.4))
     v = np.array(checks.CREEP_SPEEDS)
@@ -220,32 +368,53 @@ def _figures(outdir, results, creep):
 
 
 def _closed_loop_table(results):
-    lines = ["| case | uncompensated | identified | known sigma (oracle) | kinematic model, uncompensated, identified slip "
+    lines = ["| case | uncompensated | identified | known sigma (oracle) | online estimate (C) | "
+             "online, b 1 m | online, hard stop | kinematic model, uncompensated, identified slip "
              "| Kanayama baseline | identified sigma, i_L, i_R |",
-             "|---|---|---|---|---|---|---|"]
+             "|---|---|---|---|---|---|---|---|---|---|"]
     for case in CASES:
         if case == "standing_start_15deg_mu04":
             continue
         runs, slip, _ = results[case]
-        cells = [f"{_mm(runs[k][1]['ss_offpath_peak'])} ({_mm(runs[k][1]['ss_pos_rms'])})"
+        cells = [f"{_mm(runs[k][1]['ss_offpath_peak'])} ({_mm(runs[k][1]['ss_pos_rms'])})" if k in runs else "—"
                  for k in (*ESTIMATES, "kinematic prediction", "kanayama")]
         lines.append(f"| {case} | " + " | ".join(cells) +
                      f" | {slip['sigma']:.4f}, {slip['i_L']:.4f}, {slip['i_R']:.4f} |")
     return "\n".join(lines)
 
 
-def _start_table(results):
+def _start_table(results, diagnostic):
     runs, _, _ = results["standing_start_15deg_mu04"]
-    lines = ["| estimate | max off-path (m) | steady peak off-path (mm) | peak law command v (m/s) | "
-             "peak wheel slip | peak sideways slide (m/s) | peak heading error (deg) | saturated steps | "
-             "zero-command (error-code) steps |",
-             "|---|---|---|---|---|---|---|---|---|"]
-    for k in ESTIMATES:
-        s = runs[k][1]
-        k = "known sigma" if k == "known" else k
-        lines.append(f"| {k} | {s['max_offpath']:.3f} | {_mm(s['ss_offpath_peak'])} | {s['max_cmd_v']:.2f} | "
-                     f"{100 * s['max_wheel_slip']:.0f} % | {s['max_slide_speed']:.3f} | {s['max_yaw_dev_deg']:.1f} | "
-                     f"{s['saturated_steps']} | {s['singular_steps']} |")
+    lines = ["| run | max off-path (m) | steady peak off-path (mm) | peak law command v (m/s) | "
+             "peak wheel slip | peak side spin | ground ahead of wheel | peak sideways slide (m/s) | "
+             "peak heading error (deg) | saturated steps | zero-command (error-code) steps | recovering steps | "
+             "ramped steps |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    rows = [(("known sigma" if k == "known" else k), runs[k][1]) for k in ESTIMATES if k in runs]
+    rows += [(f"**with aids**, {which} gains", diagnostic[AIDS][which][1]) for which in ("shipped", "previous")]
+    rows += [(f"with aids, {which} gains, tyre compliance {STIFF_TYRE:g} s", diagnostic[AIDS][f"stiff {which}"][1])
+             for which in ("shipped", "previous")]
+    for k, s in rows:
+        lines.append(f"| {k} | {s['max_offpath']:.3f} | {_mm(s['ss_offpath_peak'])} | {s['max_cmd_v']:.3g} | "
+                     f"{100 * s['max_wheel_slip']:.0f} % | {100 * s['max_side_spin']:.0f} % | "
+                     f"{100 * s['max_side_skid']:.0f} % | {s['max_slide_speed']:.3f} | "
+                     f"{s['max_yaw_dev_deg']:.1f} | {s['saturated_steps']} | {s['singular_steps']} | "
+                     f"{s['recovering_steps']} | {s['ramped_steps']} |")
+    return "\n".join(lines)
+
+
+def _diagnostic_table(results, diagnostic):
+    lines = ["| case | uncompensated, shipped gains | uncompensated, previous gains | online, shipped gains | "
+             "online, previous gains | online, shipped: peak law v (m/s), zero-command steps | "
+             "online, previous: peak law v (m/s), zero-command steps |",
+             "|---|---|---|---|---|---|---|"]
+    for case in ONLINE_CASES:
+        now, before = results[case][0], diagnostic[case]
+        cell = lambda s: f"{_mm(s['ss_offpath_peak'])} ({_mm(s['ss_pos_rms'])})"  # noqa: E731
+        burst = lambda s: f"{s['max_cmd_v']:.3g}, {s['singular_steps']}"  # noqa: E731
+        lines.append(f"| {case} | {cell(now['uncompensated'][1])} | {cell(before['uncompensated'][1])} | "
+                     f"{cell(now['online'][1])} | {cell(before['online'][1])} | {burst(now['online'][1])} | "
+                     f"{burst(before['online'][1])} |")
     return "\n".join(lines)
 
 
@@ -272,14 +441,23 @@ def generate(outdir=GENERATED):
     for n, case in enumerate(CASES):
         _log(f"[physics] case {n + 1}/{len(CASES)}: {case}")
         results[case] = run_case(case, gains, lambda m: _log(f"[physics]   {m}"))
+    _log("[physics] standing start with aids, previous gains (diagnostic) ...")
+    diagnostic = run_diagnostic(gains, lambda m: _log(f"[physics]   {m}"))
+    diagnostic["open loop"] = {a: open_loop_start(a) for a in OPEN_LOOP_RAMPS}
+    import dataclasses  # noqa: PLC0415
+
+    ph = load_scenario(SCENARIOS / f"{AIDS}.toml").physics
+    diagnostic["flat ramp"] = {label: flat_ramp_check(p) for label, p in (
+        ("1 ms, tyre compliance 0.2 s", ph), ("0.5 ms", dataclasses.replace(ph, timestep=0.0005)),
+        (f"tyre compliance {STIFF_TYRE:g} s", dataclasses.replace(ph, tyre_compliance=STIFF_TYRE)))}
     fine = {}
     for case in TIMESTEP_CHECK:
         s = base_scenario(case, gains)
         r = run(s.with_(physics={"timestep": 0.0005}))
         fine[case] = summary(r)
         _log(f"[physics] {case} at 0.5 ms done")
-    figures = _figures(outdir, results, creep)
-    md = _markdown(rows, results, fine, gains, figures, creep)
+    figures = _figures(outdir, results, creep, diagnostic)
+    md = _markdown(rows, results, fine, gains, figures, creep, diagnostic)
     write_atomic(outdir / "physics.md", md)
     _log(f"[physics] wrote {outdir / 'physics.md'} and {len(figures)} figures in "
          f"{time.perf_counter() - t_start:.0f} s")
@@ -303,7 +481,8 @@ def _departures(rows, results, creep):
     def pk(runs, k):
         return _mm(runs[k][1]["ss_offpath_peak"])
 
-    return f"""- **Contour line: the model holds.** Given the sigma identified from the physics log, the kinematic
+    holds = abs(line["kinematic prediction"][1]["ss_offpath_peak"] - line["uncompensated"][1]["ss_offpath_peak"]) < 1e-3
+    return f"""- **Contour line: {'the model holds' if holds else 'the model does not predict this run'}.** Given the sigma identified from the physics log, the kinematic
   simulator predicts the uncompensated offset as {pk(line, 'kinematic prediction')} mm (physics
   {pk(line, 'uncompensated')} mm), and the compensation with that constant sigma leaves {pk(line, 'identified')} mm.
 - **sigma is not a ground constant.** The creep is a sideways *speed* set by the side load:
@@ -338,7 +517,81 @@ def _departures(rows, results, creep):
   off the path heading and strays {start['max_offpath']:.2f} m before it settles."""
 
 
-def _markdown(rows, results, fine, gains, figures, creep):
+def _verdict(value, target):
+    return f"target <= {_mm(target)} mm: {'met' if value <= target else 'missed'}"
+
+
+def _online_notes(results, diagnostic):
+    """Computed sentences on the online estimate and the start-up aids, against the targets."""
+    def on(case, label="online"):
+        return results[case][0][label][1]
+
+    line10, line15 = on("contour_10deg"), on("contour_15deg")
+    flat, flat_b1 = on("circle5m_flat"), on("circle5m_flat", "online, b = 1 m")
+    slope, eight = on("circle5m_slope10deg"), on("figure_eight_slope10deg")
+    r_line = results["contour_10deg"][0]["online"][0]
+    r_slope = results["circle5m_slope10deg"][0]["online"][0]
+    m = steady(r_slope)
+    kan = results["circle5m_slope10deg"][0]["kanayama"][1]
+    unc = results["circle5m_slope10deg"][0]["uncompensated"][1]
+    aids = diagnostic[AIDS]["shipped"][1]
+    aids_prev = diagnostic[AIDS]["previous"][1]
+    slow, fast = (diagnostic["open loop"][a] for a in OPEN_LOOP_RAMPS)
+    prev = {c: diagnostic[c]["online"][1] for c in ONLINE_CASES}
+    stop15 = on("contour_15deg", "online, hard stop")
+    free = {chi: diagnostic[f"free i, chi {chi:g}"] for chi in (1.0, 2.0)}
+    free_txt = "; ".join(
+        f"believing b chi with chi = {chi:g}: i_L, i_R end at {r.i_L_est[0, -1]:.3f}, {r.i_R_est[0, -1]:.3f} "
+        f"(peak |i| {np.max(np.abs(log['i_est'])):.2f}), steady peak off-path {_mm(s['ss_offpath_peak'])} mm, "
+        f"largest off-path {_mm(s['max_offpath'])} mm" for chi, (r, s, log) in free.items())
+    return f"""- **Contour lines, sigma not given:** {_mm(line10['ss_offpath_peak'])} mm on 10 deg
+  ({_verdict(line10['ss_offpath_peak'], 1e-3)}) and {_mm(line15['ss_offpath_peak'])} mm on 15 deg
+  ({_verdict(line15['ss_offpath_peak'], 1e-3)}); the estimate ends at {r_line.sigma_est[0, -1]:.4f}
+  where the plant's sigma is {r_line.sigma[0, -1]:.4f} (`online_sigma.png`). With the hard stop instead of
+  the recovery blend the 15 deg line gives {_mm(stop15['ss_offpath_peak'])} mm ({stop15['singular_steps']}
+  zero-command steps, peak law command {stop15['max_cmd_v']:.3g} m/s).
+- **Online estimate of i_L, i_R:** the files hold the i prior at 0 (the plant's longitudinal slip
+  is about 0.001 in the model checks). With the estimator's default settings on the 10 deg line
+  (i estimated and fed back to the wheel helper): {free_txt}.
+- **Flat 5 m circle:** {_mm(flat['ss_offpath_peak'])} mm ({_verdict(flat['ss_offpath_peak'], 2e-3)}) with the
+  effective track believed, {_mm(flat_b1['ss_offpath_peak'])} mm with the geometric 1 m: the miss of the
+  paper's model on a flat turn is the skid-steer's effective track width, not slip.
+- **5 m circle on 10 deg:** {_mm(slope['ss_offpath_peak'])} mm ({_verdict(slope['ss_offpath_peak'], 5e-3)});
+  figure-eight on 10 deg: {_mm(eight['ss_offpath_peak'])} mm. Why: on the sloped circle a tyre is at its
+  friction limit in {_pct(slope['sliding_fraction'])} of the periods, and the sigma the plant shows each period
+  spans {np.min(r_slope.sigma[0, m]):+.2f} to {np.max(r_slope.sigma[0, m]):+.2f} over the steady state
+  (against one slowly varying sigma in the paper's model, which the estimator follows with a lag); the
+  law answers with bursts (peak command {slope['max_cmd_v']:.3g} m/s, {slope['singular_steps']} zero-command
+  steps). Kanayama's tracker, no slip model, on the same plant: {_mm(kan['ss_offpath_peak'])} mm; the law
+  uncompensated: {_mm(unc['ss_offpath_peak'])} mm. A turning skid-steer on a side slope slides; none of
+  the three laws has a term for Coulomb friction, so this is the plant's physics outside the model.
+- **Standing start, 15 deg, friction 0.4, with the aids** (`{AIDS}.toml`: reference from rest at
+  2.5 m/s^2, wheel ramp 0.2 m/s^2, recovery blend, online estimate): off-path peak
+  {aids['max_offpath']:.3f} m (target <= 0.2 m: {'met' if aids['max_offpath'] <= 0.2 else 'missed'}),
+  fastest-wheel slip {_pct(aids['max_wheel_slip'])}, side spin {_pct(aids['max_side_spin'])}
+  (target <= 10 %: {'met' if max(aids['max_wheel_slip'], aids['max_side_spin']) <= 0.1 else 'missed'}),
+  {aids['recovering_steps']} recovering and {aids['ramped_steps']} ramped steps; previous gains
+  {aids_prev['max_offpath']:.3f} m, {_pct(aids_prev['max_wheel_slip'])}. **This start is not trustworthy on this
+  model:** open loop on flat ground, after 1 s of a {FLAT_RAMP:g} m/s^2 wheel ramp from rest, the body moves at
+  {'; '.join(f"{b:.3f} m/s with the wheel surface at {w:.3f} m/s ({label})" for label, (b, w) in diagnostic['flat ramp'].items())}:
+  a body faster than its wheels on flat ground has no physical cause, and it changes with the timestep, so
+  it is an artefact of the soft tyre contact at low speed (the tyre-compliance assumption); the aids run's
+  "ground ahead of wheel" column shows it too. With the tyre compliance {STIFF_TYRE:g} s the same aids give an
+  off-path peak of {diagnostic[AIDS]['stiff shipped'][1]['max_offpath']:.2f} m (shipped gains) and
+  {diagnostic[AIDS]['stiff previous'][1]['max_offpath']:.2f} m (previous). Why the wheels slip: at rest a
+  tyre of this robot already uses most of its friction holding it on the slope, and turning a skid-steer
+  slides its tyres sideways. Open loop, no controller, a straight wheel ramp from rest at
+  {OPEN_LOOP_RAMPS[0]:g} m/s^2 slides the robot sideways at up to {slow[0]:.2f} m/s (wheel slip {_pct(slow[1])}),
+  at {OPEN_LOOP_RAMPS[1]:g} m/s^2 at {fast[0]:.2f} m/s (wheel slip {_pct(fast[1])}), far below the equal-load
+  traction limit 2.8 m/s^2 of `verify.sim.plant.traction_accel_limit` (the load moves to the downhill
+  wheels: the CoM is 0.72 m up on a 1 m track). The result is sensitive to the ramp: with
+  {' and '.join(f"{a:g}" for a in OTHER_RAMPS)} m/s^2 instead of 0.2 the off-path peak is
+  {' and '.join(f"{diagnostic[AIDS][f'ramp {a:g}'][1]['max_offpath']:.2f}" for a in OTHER_RAMPS)} m.
+- **Gains (diagnostic):** the previous, gentler gains give {', '.join(f"{_mm(prev[c]['ss_offpath_peak'])}" for c in ONLINE_CASES)}
+  mm with the online estimate on {', '.join(ONLINE_CASES)} (table below)."""
+
+
+def _markdown(rows, results, fine, gains, figures, creep, diagnostic):
     import mujoco  # noqa: PLC0415
 
     g = ", ".join(f"{k} = {v:.4g}" for k, v in gains.as_dict().items())
@@ -368,12 +621,23 @@ the same window, mm, which includes any lag along the path). *identified*: const
 keep 0 <= i < 1, so a negative inner-wheel slip cannot be fitted); *known sigma*: the sigma measured on the
 plant each period, handed to the controller (i = 0); *kinematic model*: the project's simulator with the
 identified slip as its truth and no compensation, i.e. what the paper's model predicts for the first
-column; *Kanayama baseline*: Kanayama et al. (1990) with its default gains on the physics plant, no
-slip model.
+column; *online estimate (C)*: the generated C estimator in the loop (`*_online.toml`: sigma not given,
+estimated from the measured pose and the applied wheel speeds each period; i_L, i_R held at their prior 0,
+since a longitudinal slip estimated and fed back on a skid-steer drifts: see *Online estimate* below), the
+controller believing the effective track 2 m of the model checks (`estimate.icr_expansion = 2`) and
+using the recovery blend (`asmc_control_recover`); *online, b 1 m*: the same believing the geometric track;
+*online, hard stop*: the same with `asmc_control` (zero command outside the domain); *Kanayama baseline*: Kanayama et al. (1990) with its default gains on the physics plant, no
+slip model. A dash: not run (the differential robot has no online file).
 
 {_closed_loop_table(results)}
 
 ![off-path error](offpath.png)
+
+### Online estimate and start-up aids: the targets
+
+{_online_notes(results, diagnostic)}
+
+![online sigma estimate](online_sigma.png)
 
 ### Where the paper's model departs from the physics
 
@@ -381,12 +645,25 @@ slip model.
 
 ### Standing start on 15 deg, friction 0.4
 
-The robot at rest on the contour line; the reference leaves at 1 m/s. Wheel slip: (R |w| - |v_forward|) / R |w|
-of the fastest-turning wheel, where it turns faster than 0.1 m/s at its surface.
+The robot at rest on the contour line; the reference leaves at 1 m/s (with aids: from rest at 2.5 m/s^2).
+Wheel slip: (R |w| - |v_forward|) / R |w| of the fastest-turning wheel, where it turns faster than 0.1 m/s
+at its surface (in a turn it counts the turning share too); side spin: 1 - (v -+ omega b_eff / 2) / R w
+per side, with the track the controller believes (wheelspin); *ground ahead*: the largest (v_side - R w) / R w,
+the ground under a side moving faster than its wheel surface. *with aids*: `{AIDS}.toml`, the firmware's call order
+estimator -> `asmc_control_recover` -> `asmc_wheel_speeds` -> `asmc_ramp` each period.
 
-{_start_table(results)}
+{_start_table(results, diagnostic)}
 
 ![standing start](standing_start.png)
+
+### Diagnostic: the previous gains
+
+The shipped gains ({g}) against the gains shipped before them
+({", ".join(f"{k} = {v:.4g}" for k, v in PREVIOUS_GAINS.items())}), uncompensated and with the online
+estimate: steady peak off-path, mm (RMS position error, mm); and the law's peak command and zero-command
+steps of the online runs.
+
+{_diagnostic_table(results, diagnostic)}
 
 ### Timestep
 
