@@ -223,6 +223,10 @@ def run_diagnostic(gains, progress=None):
             log = {}
             r = run(base_scenario(case, previous_gains(), variant), log=log)
             out[case][variant] = (r, summary(r, log), log)
+        for which, g in (("shipped", gains), ("previous", previous_gains())):
+            log = {}
+            r = run(base_scenario(case, g, "online").with_(physics={"tyre_compliance": STIFF_TYRE}), log=log)
+            out[case][f"stiff {which}"] = (r, summary(r, log), log)
         if progress:
             progress(f"{case} (previous gains)")
     return out
@@ -406,15 +410,17 @@ def _start_table(results, diagnostic):
 def _diagnostic_table(results, diagnostic):
     lines = ["| case | uncompensated, shipped gains | uncompensated, previous gains | online, shipped gains | "
              "online, previous gains | online, shipped: peak law v (m/s), zero-command steps | "
-             "online, previous: peak law v (m/s), zero-command steps |",
-             "|---|---|---|---|---|---|---|"]
+             "online, previous: peak law v (m/s), zero-command steps | "
+             f"online, shipped, tyre compliance {STIFF_TYRE:g} s | online, previous, tyre compliance {STIFF_TYRE:g} s |",
+             "|---|---|---|---|---|---|---|---|---|"]
     for case in ONLINE_CASES:
         now, before = results[case][0], diagnostic[case]
         cell = lambda s: f"{_mm(s['ss_offpath_peak'])} ({_mm(s['ss_pos_rms'])})"  # noqa: E731
         burst = lambda s: f"{s['max_cmd_v']:.3g}, {s['singular_steps']}"  # noqa: E731
         lines.append(f"| {case} | {cell(now['uncompensated'][1])} | {cell(before['uncompensated'][1])} | "
                      f"{cell(now['online'][1])} | {cell(before['online'][1])} | {burst(now['online'][1])} | "
-                     f"{burst(before['online'][1])} |")
+                     f"{burst(before['online'][1])} | {cell(before['stiff shipped'][1])} | "
+                     f"{cell(before['stiff previous'][1])} |")
     return "\n".join(lines)
 
 
@@ -563,7 +569,9 @@ def _online_notes(results, diagnostic):
   (against one slowly varying sigma in the paper's model, which the estimator follows with a lag); the
   law answers with bursts (peak command {slope['max_cmd_v']:.3g} m/s, {slope['singular_steps']} zero-command
   steps). Kanayama's tracker, no slip model, on the same plant: {_mm(kan['ss_offpath_peak'])} mm; the law
-  uncompensated: {_mm(unc['ss_offpath_peak'])} mm. A turning skid-steer on a side slope slides; none of
+  uncompensated: {_mm(unc['ss_offpath_peak'])} mm; with a ten times stiffer tyre (online, shipped gains)
+  {_mm(diagnostic['circle5m_slope10deg']['stiff shipped'][1]['ss_offpath_peak'])} mm, so the tyre-compliance
+  assumption is not the cause. A turning skid-steer on a side slope slides; none of
   the three laws has a term for Coulomb friction, so this is the plant's physics outside the model.
 - **Standing start, 15 deg, friction 0.4, with the aids** (`{AIDS}.toml`: reference from rest at
   2.5 m/s^2, wheel ramp 0.2 m/s^2, recovery blend, online estimate): off-path peak
@@ -660,8 +668,9 @@ estimator -> `asmc_control_recover` -> `asmc_wheel_speeds` -> `asmc_ramp` each p
 
 The shipped gains ({g}) against the gains shipped before them
 ({", ".join(f"{k} = {v:.4g}" for k, v in PREVIOUS_GAINS.items())}), uncompensated and with the online
-estimate: steady peak off-path, mm (RMS position error, mm); and the law's peak command and zero-command
-steps of the online runs.
+estimate: steady peak off-path, mm (RMS position error, mm); the law's peak command and zero-command
+steps of the online runs; and the online runs with a ten times stiffer tyre (compliance {STIFF_TYRE:g} s), to
+tell the tyre-compliance assumption apart from the plant's friction limit.
 
 {_diagnostic_table(results, diagnostic)}
 
