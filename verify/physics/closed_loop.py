@@ -230,9 +230,12 @@ def run(scenario, progress=None, build_dir=None, log=None):
             v = w = wl = wr = 0.0
             scale = 0.0
             singular[k] = True
+            peak_command = 0.0
         else:
             wl, wr, scale = wheels[0]
             saturated[k] = scale < 1.0
+            # what the law asked of the wheels before saturation (and ramp), as the simulator records it
+            peak_command = veh.wheel_radius * max(abs(wl), abs(wr)) / scale
         if ramp:
             out, codes = lib.ramp(np.array([[wl, wr, scale, *previous, accel, veh.wheel_radius, period]]))
             extra["ramp_codes"][k] = int(codes[0])
@@ -245,7 +248,8 @@ def run(scenario, progress=None, build_dir=None, log=None):
                             ("yd", ref[k, 1]), ("thetad", ref[k, 2]), ("vd", ref[k, 3]), ("wd", ref[k, 4]),
                             ("v", v), ("w", w), ("wl", wl), ("wr", wr), ("sigma", measured[0]),
                             ("sigma_est", s_est), ("i_L", measured[1]), ("i_R", measured[2]),
-                            ("i_L_est", il_est), ("i_R_est", ir_est), ("blend", 0.0 if recovering[k] else 1.0)):
+                            ("i_L_est", il_est), ("i_R_est", ir_est), ("blend", 0.0 if recovering[k] else 1.0),
+                            ("peak_command", peak_command)):
             rec[name][k] = value
         extra["wheel_actual"][k] = robot.wheel_speeds()
         extra["body"][k] = (body.forward, body.left, body.yaw_rate)
