@@ -76,6 +76,18 @@ def build_dir(tmp_path_factory):
     return tmp_path_factory.mktemp("physics_build")
 
 
+def test_slow_start_check_follows_a_fast_ramp_and_shows_the_stated_artefact():
+    """A fast wheel ramp from rest: the body follows its wheels. A slow one: the body outruns them,
+    by an amount that depends on the timestep (what checks.py and the report state as an artefact
+    of the soft tyre contact; if the model is fixed, change them with this test)."""
+    body, wheel = checks.slow_start(accel=5.0)
+    assert abs(wheel - 1.0) < 0.01 and abs(body - wheel) < 0.05
+    slow = {dt: checks.slow_start(dt) for dt in checks.TIMESTEPS}
+    ratios = [b / w for b, w in slow.values()]
+    assert all(abs(w - checks.SLOW_RAMP) < 0.01 for _, w in slow.values())
+    assert min(ratios) > 1.2 and abs(ratios[0] - ratios[1]) > 0.2
+
+
 def test_short_closed_loop_with_the_generated_c(build_dir):
     """6 s on the 10 deg contour line: the C law runs, and knowing sigma removes most of the offset."""
     base = base_scenario("contour_10deg").with_(duration=6.0)

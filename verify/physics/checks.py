@@ -17,7 +17,12 @@ depends on the step size shows.
   opposite sign on the two sides);
 * **creep**: straight along the contour line of a 10 deg slope at 0.5, 1 and 1.5 m/s;
   sigma = -v_left / v_forward (expected: a creep speed set by the side load, so sigma falls
-  as 1/v: about 0.057 / 0.029 / 0.019 with the default tyre compliance).
+  as 1/v: about 0.057 / 0.029 / 0.019 with the default tyre compliance);
+* **slow start**: flat ground, both wheels ramped from rest at `SLOW_RAMP` m/s^2 (no settling
+  first); the body's forward speed over the wheels' surface speed after 1 s (expected: about 1,
+  a little below; nothing but the tyres pushes the robot). Measured well above 1 and different
+  at the two timesteps: an artefact of the soft tyre contact at low speed, which makes any
+  standing start on this model untrustworthy.
 """
 from dataclasses import dataclass, replace
 
@@ -32,6 +37,8 @@ SETTLE, DRIVE, AVERAGE = 1.0, 8.0, 2.0
 TIMESTEPS = (0.001, 0.0005)
 CREEP_SPEEDS = (0.5, 1.0, 1.5)
 CREEP_SLOPE = 10.0
+SLOW_RAMP = 0.2
+"""m/s^2: wheel-surface acceleration of the slow-start check."""
 TURN = (1.0, 0.2)
 """(v m/s, omega rad/s) of the turn check."""
 
@@ -86,6 +93,28 @@ def effective_track(timestep=0.001, vehicle=DEFAULT_VEHICLE):
     return R * (r.wheel_right - r.wheel_left) / r.yaw_rate, R * (wr - wl) / r.yaw_rate
 
 
+def slow_start(timestep=0.001, vehicle=DEFAULT_VEHICLE, tyre_compliance=None, accel=SLOW_RAMP, seconds=1.0):
+    """(body forward speed, wheel surface speed) in m/s after ``seconds`` of a wheel ramp from rest
+    at ``accel`` (m/s^2 of surface speed), flat ground, friction 0.8, open loop, no settling.
+
+    Examples
+    --------
+    >>> body, wheel = slow_start(accel=5.0)
+    >>> abs(wheel - 1.0) < 0.01 and 0.9 < body < 1.05
+    True
+    """
+    physics = PhysicsSettings(timestep=timestep) if tyre_compliance is None else \
+        PhysicsSettings(timestep=timestep, tyre_compliance=tyre_compliance)
+    robot = Robot(vehicle, Ground(), physics)
+    robot.reset((0.0, 0.0, 0.0))
+    R, period = vehicle.wheel_radius, 0.01
+    for k in range(1, int(round(seconds / period)) + 1):
+        v = min(accel * k * period, 1.0)
+        robot.command(v / R, v / R)
+        robot.advance(period)
+    return robot.velocity().forward, R * robot.wheel_speeds()[0]
+
+
 def model_checks(progress=None):
     """Every check at every timestep: list of (check, expected, {timestep: measured text})."""
     rows = []
@@ -117,6 +146,9 @@ def model_checks(progress=None):
                      {dt: f"{s[1]:.4f}" for dt, s in cr.items()}))
         rows.append((f"creep on {CREEP_SLOPE:g} deg, {v:g} m/s: longitudinal slip i", "about 0",
                      {dt: f"{s[0]:.4f}" for dt, s in cr.items()}))
+    slow = each(lambda dt: slow_start(dt))
+    rows.append((f"slow start, flat, wheels ramped at {SLOW_RAMP:g} m/s^2 from rest: body / wheel surface speed "
+                 "after 1 s", "about 1 (at most 1)", {dt: f"{b / w:.2f}" for dt, (b, w) in slow.items()}))
     return rows
 
 

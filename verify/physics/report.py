@@ -236,8 +236,6 @@ OTHER_RAMPS = (0.1, 0.6)
 """m/s^2: the standing start with aids also runs with these wheel ramps (sensitivity)."""
 STIFF_TYRE = 0.02
 """s: the standing start with aids also runs with this tyre compliance (a tenth of the default)."""
-FLAT_RAMP = 0.2
-"""m/s^2: open-loop wheel ramp from rest on flat ground (the slow-start check)."""
 OPEN_LOOP_RAMPS = (0.25, 0.5)
 """m/s^2: straight wheel ramps from rest on the standing start's ground, run open loop."""
 
@@ -262,23 +260,6 @@ def open_loop_start(accel, duration=6.0):
         if surface > 0.1:
             slip = max(slip, (surface - abs(body.forward)) / surface)
     return slide, slip
-
-
-def flat_ramp_check(physics):
-    """(body forward speed, wheel surface speed) in m/s after 1 s of a `FLAT_RAMP` wheel ramp from rest,
-    flat ground, friction 0.8, open loop: a body faster than its wheels has no physical cause here."""
-    from verify.sim.scenario import Ground  # noqa: PLC0415
-
-    from .model import Robot  # noqa: PLC0415
-
-    s = load_scenario(SCENARIOS / "standing_start_15deg_mu04_uncompensated.toml")
-    robot = Robot(s.vehicle, Ground(0.0, -90.0, 0.8), physics)
-    robot.reset(s.initial_pose)
-    R, period = s.vehicle.wheel_radius, 0.01
-    for k in range(101):
-        robot.command(FLAT_RAMP * k * period / R, FLAT_RAMP * k * period / R)
-        robot.advance(period)
-    return robot.velocity().forward, R * robot.wheel_speeds()[0]
 
 
 def _pct(x):
@@ -450,12 +431,9 @@ def generate(outdir=GENERATED):
     _log("[physics] standing start with aids, previous gains (diagnostic) ...")
     diagnostic = run_diagnostic(gains, lambda m: _log(f"[physics]   {m}"))
     diagnostic["open loop"] = {a: open_loop_start(a) for a in OPEN_LOOP_RAMPS}
-    import dataclasses  # noqa: PLC0415
-
-    ph = load_scenario(SCENARIOS / f"{AIDS}.toml").physics
-    diagnostic["flat ramp"] = {label: flat_ramp_check(p) for label, p in (
-        ("1 ms, tyre compliance 0.2 s", ph), ("0.5 ms", dataclasses.replace(ph, timestep=0.0005)),
-        (f"tyre compliance {STIFF_TYRE:g} s", dataclasses.replace(ph, tyre_compliance=STIFF_TYRE)))}
+    diagnostic["flat ramp"] = {label: checks.slow_start(**kw) for label, kw in (
+        ("1 ms, tyre compliance 0.2 s", {}), ("0.5 ms", {"timestep": 0.0005}),
+        (f"tyre compliance {STIFF_TYRE:g} s", {"tyre_compliance": STIFF_TYRE}))}
     fine = {}
     for case in TIMESTEP_CHECK:
         s = base_scenario(case, gains)
@@ -580,7 +558,7 @@ def _online_notes(results, diagnostic):
   (target <= 10 %: {'met' if max(aids['max_wheel_slip'], aids['max_side_spin']) <= 0.1 else 'missed'}),
   {aids['recovering_steps']} recovering and {aids['ramped_steps']} ramped steps; previous gains
   {aids_prev['max_offpath']:.3f} m, {_pct(aids_prev['max_wheel_slip'])}. **This start is not trustworthy on this
-  model:** open loop on flat ground, after 1 s of a {FLAT_RAMP:g} m/s^2 wheel ramp from rest, the body moves at
+  model:** open loop on flat ground, after 1 s of a {checks.SLOW_RAMP:g} m/s^2 wheel ramp from rest, the body moves at
   {'; '.join(f"{b:.3f} m/s with the wheel surface at {w:.3f} m/s ({label})" for label, (b, w) in diagnostic['flat ramp'].items())}:
   a body faster than its wheels on flat ground has no physical cause, and it changes with the timestep, so
   it is an artefact of the soft tyre contact at low speed (the tyre-compliance assumption); the aids run's
