@@ -76,16 +76,35 @@ def build_dir(tmp_path_factory):
     return tmp_path_factory.mktemp("physics_build")
 
 
-def test_slow_start_check_follows_a_fast_ramp_and_shows_the_stated_artefact():
-    """A fast wheel ramp from rest: the body follows its wheels. A slow one: the body outruns them,
-    by an amount that depends on the timestep (what checks.py and the report state as an artefact
-    of the soft tyre contact; if the model is fixed, change them with this test)."""
+def test_slow_start_body_follows_its_wheels_at_either_timestep():
+    """A wheel ramp from rest on flat ground, fast or slow: the body follows its wheels, a little behind
+    (longitudinal slip), the same at both timesteps. Before the drive became a PI loop on MuJoCo's
+    Euler step, the stiff servo under the implicit integrator moved the body 2.8x (1 ms) and 1.9x
+    (0.5 ms) faster than its wheels on the slow ramp: this test fails on that model."""
     body, wheel = checks.slow_start(accel=5.0)
     assert abs(wheel - 1.0) < 0.01 and abs(body - wheel) < 0.05
     slow = {dt: checks.slow_start(dt) for dt in checks.TIMESTEPS}
     ratios = [b / w for b, w in slow.values()]
     assert all(abs(w - checks.SLOW_RAMP) < 0.01 for _, w in slow.values())
-    assert min(ratios) > 1.2 and abs(ratios[0] - ratios[1]) > 0.2
+    assert all(0.95 < r <= 1.0 for r in ratios), ratios
+    assert abs(ratios[0] - ratios[1]) < 0.005, ratios
+
+
+def test_wheel_speed_loop_has_no_steady_error_in_a_turn():
+    """The PI drive: in the skid-steer turn (about 176 N m per wheel) the wheels turn at the commanded
+    speeds, so the effective track from the commanded speeds is the one from the actual speeds."""
+    actual, commanded = checks.effective_track(0.001)
+    assert commanded == pytest.approx(actual, rel=0.002)
+
+
+def test_timestep_above_the_drive_stability_bound_is_a_one_line_error():
+    from verify.physics.model import MAX_TIMESTEP
+    from verify.sim.plant import DEFAULT_VEHICLE
+    from verify.sim.scenario import Ground, PhysicsSettings
+
+    mjcf(DEFAULT_VEHICLE, Ground(), PhysicsSettings(timestep=MAX_TIMESTEP))
+    with pytest.raises(UserError, match=re.escape("physics.timestep: 0.003 s is above 0.002 s")):
+        mjcf(DEFAULT_VEHICLE, Ground(), PhysicsSettings(timestep=0.003))
 
 
 def test_short_closed_loop_with_the_generated_c(build_dir):

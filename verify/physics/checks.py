@@ -20,9 +20,10 @@ depends on the step size shows.
   as 1/v: about 0.057 / 0.029 / 0.019 with the default tyre compliance);
 * **slow start**: flat ground, both wheels ramped from rest at `SLOW_RAMP` m/s^2 (no settling
   first); the body's forward speed over the wheels' surface speed after 1 s (expected: about 1,
-  a little below; nothing but the tyres pushes the robot). Measured well above 1 and different
-  at the two timesteps: an artefact of the soft tyre contact at low speed, which makes any
-  standing start on this model untrustworthy.
+  a little below; nothing but the tyres pushes the robot). Measured 0.98 at both timesteps (and at
+  0.25 and 2 ms): the soft tyre's longitudinal slip under the ramp's traction force. The model's
+  earlier drive (a stiff P servo under MuJoCo's implicit integrator) gave 2.8 and 1.9 here, a body
+  outrunning its wheels (see `verify.physics.model`, *Integrator*).
 """
 from dataclasses import dataclass, replace
 
@@ -137,7 +138,7 @@ def model_checks(progress=None):
         tr = each(lambda dt, veh=veh: effective_track(dt, veh))
         rows.append((f"turn 1 m/s, 0.2 rad/s, {drive}: effective track (m), actual wheel speeds", expect,
                      {dt: f"{v[0]:.3f}" for dt, v in tr.items()}))
-        rows.append((f"turn, {drive}: effective track (m), commanded wheel speeds", "about the same (servo error)",
+        rows.append((f"turn, {drive}: effective track (m), commanded wheel speeds", "the same (PI drive: no steady speed error)",
                      {dt: f"{v[1]:.3f}" for dt, v in tr.items()}))
     expected = {0.5: "about 0.057", 1.0: "about 0.028", 1.5: "about 0.019"}
     for v in CREEP_SPEEDS:

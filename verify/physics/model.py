@@ -10,12 +10,25 @@
   static corner load, damping ratio 0.5) preloaded so the robot starts at rest; a rigid
   four-point chassis would rock on two diagonal wheels and its wheel loads would jump.
 * **Wheels**: spheres of ``wheel_radius`` (one contact point each, on the hinge's plane), on
-  hinges with ``ARMATURE`` kg m^2 of reflected drive inertia, driven by stiff velocity servos
-  (``SERVO_GAIN`` N m s/rad, torque limited to ``MOTOR_TORQUE`` N m: without a limit a speed
-  step spins the wheels up in a millisecond and the robot slews round). ``drive = "skid_steer"``: four driven wheels at
+  hinges with ``ARMATURE`` kg m^2 of reflected drive inertia. Each wheel's drive is a PI speed
+  loop (a ``velocity`` actuator, ``SERVO_GAIN`` N m s/rad on the speed error, and an
+  ``intvelocity`` actuator, ``SERVO_INTEGRAL`` N m/rad on the integrated speed error), its
+  summed torque limited to ``MOTOR_TORQUE`` N m on the joint (``actuatorfrcrange``; without a
+  limit a speed step spins the wheels up in a millisecond and the robot slews round), the
+  integral held within one torque limit of the wheel angle after each `Robot.advance` (anti
+  windup). No steady speed error; bandwidth about 100 rad/s with the wheel rolling (the robot's
+  share of inertia on it), 800 rad/s with it in the air. ``drive = "skid_steer"``: four driven wheels at
   (+-wheelbase/2, +-track/2). ``"differential"``: two driven wheels on the axle through the
   origin and a frictionless caster ``wheelbase`` behind it (the body's mass a quarter of the
   way towards it).
+* **Integrator**: MuJoCo's semi-implicit ``Euler``, so the contact solver and the step see the
+  same drive torque. An implicit integrator (``implicitfast``) linearises a velocity actuator as
+  damping *after* the constraint solve (the contact forces are computed against the unmodified
+  inertia with the explicit servo torque): with the stiff P servo this model had before
+  (20000 N m s/rad on 0.95 kg m^2, h kv / I = 21 at 1 ms) every step in the command kicked the
+  body through the tyres harder than the wheel itself sped up, and a slow ramp from rest moved the
+  body 2.8x (1 ms) or 1.9x (0.5 ms) faster than its wheels. The explicit drive needs
+  h SERVO_GAIN / I < 2 (I the wheel's own inertia, in the air): the step is at most `MAX_TIMESTEP`.
 * **Ground**: the plane z = 0 with gravity rotated by ``slope_deg`` towards ``downhill_deg``
   (the model's frame stays the slope's, so X, Y, theta are measured in the slope plane).
   Elliptic friction cones, coefficient ``ground.friction`` in both tangent directions.
@@ -43,12 +56,19 @@ CASTER_MASS = 5.0
 CASTER_RADIUS = 0.1
 ARMATURE = 0.5
 """Reflected inertia of each wheel's drive (motor and gearbox), kg m^2."""
-SERVO_GAIN = 20000.0
-"""Velocity-servo gain, N m per rad/s of wheel-speed error (a stiff speed loop: 1 % error in a turn)."""
+SERVO_GAIN = 800.0
+"""Proportional gain of each wheel's speed loop, N m per rad/s of wheel-speed error (explicit: the
+stiffest gain the Euler step takes with margin at 1 ms, h kv / I = 0.84 on a wheel in the air)."""
+SERVO_INTEGRAL = 8000.0
+"""Integral gain of each wheel's speed loop, N m per rad of wheel-angle error (integral time
+SERVO_GAIN / SERVO_INTEGRAL = 0.1 s): no steady speed error under load, e.g. in a turn."""
 MOTOR_TORQUE = 300.0
 """Torque limit of each wheel's drive, N m: above the traction of a loaded wheel at friction 0.8
 (0.8 x 735 N x 0.3 m = 176 N m), so the ground, not the motor, limits; 150 N m stalled the
 skid-steer turns on the 10 deg circle (turning resistance needs about 176 N m per wheel)."""
+MAX_TIMESTEP = 0.002
+"""s: the largest MuJoCo step the explicit speed loop is stable at (h SERVO_GAIN / I = 1.68 < 2 for a
+wheel in the air, I = ARMATURE + the wheel's own 0.45 kg m^2)."""
 SUSPENSION_HZ = 2.5
 SUSPENSION_DAMPING = 0.5
 SUSPENSION_TRAVEL = 0.15
@@ -98,6 +118,9 @@ def mjcf(vehicle, ground, physics):
     >>> "<freejoint" in mjcf(DEFAULT_VEHICLE, Ground(), PhysicsSettings())
     True
     """
+    if physics.timestep > MAX_TIMESTEP:
+        raise UserError(f"physics.timestep: {physics.timestep:g} s is above {MAX_TIMESTEP:g} s, where the "
+                        "explicit wheel speed loop of the physics model goes unstable")
     R = vehicle.wheel_radius
     wheels = wheel_layout(vehicle)
     differential = vehicle.drive != "skid_steer"
@@ -124,7 +147,7 @@ def mjcf(vehicle, ground, physics):
             f'limited="true" range="{_f(-SUSPENSION_TRAVEL)} {_f(SUSPENSION_TRAVEL)}"')
     out = ['<mujoco model="field_robot">',
            f'  <option timestep="{_f(physics.timestep)}" gravity="{" ".join(_f(v) for v in g)}" '
-           'integrator="implicitfast" cone="elliptic"/>',
+           'integrator="Euler" cone="elliptic"/>',
            '  <worldbody>',
            f'    <geom name="ground" type="plane" size="0 0 1" friction="{mu} 0.005 0.0001" condim="3"/>',
            f'    <body name="chassis" pos="0 0 {_f(R)}">',
@@ -138,7 +161,8 @@ def mjcf(vehicle, ground, physics):
                 f'        <joint name="susp_{name}" {susp}/>',
                 f'        <inertial pos="0 0 0" mass="{_f(HUB_MASS)}" diaginertia="0.01 0.01 0.01"/>',
                 f'        <body name="wheel_{name}">',
-                f'          <joint name="spin_{name}" type="hinge" axis="0 1 0" armature="{_f(ARMATURE)}"/>',
+                f'          <joint name="spin_{name}" type="hinge" axis="0 1 0" armature="{_f(ARMATURE)}" '
+                f'actuatorfrcrange="{_f(-MOTOR_TORQUE)} {_f(MOTOR_TORQUE)}"/>',
                 f'          <inertial pos="0 0 0" mass="{_f(WHEEL_MASS)}" diaginertia="{" ".join(_f(v) for v in iw)}"/>',
                 f'          <geom name="tyre_{name}" type="sphere" size="{_f(R)}" contype="0" conaffinity="0" mass="0"/>',
                 '        </body>',
@@ -157,8 +181,9 @@ def mjcf(vehicle, ground, physics):
         out.append('    <pair geom1="caster" geom2="ground" condim="1"/>')
     out += ['  </contact>', '  <actuator>']
     for name, *_ in wheels:
-        out.append(f'    <velocity name="drive_{name}" joint="spin_{name}" kv="{_f(SERVO_GAIN)}" '
-                   f'forcelimited="true" forcerange="{_f(-MOTOR_TORQUE)} {_f(MOTOR_TORQUE)}"/>')
+        out.append(f'    <velocity name="drive_{name}" joint="spin_{name}" kv="{_f(SERVO_GAIN)}"/>')
+        out.append(f'    <intvelocity name="drive_int_{name}" joint="spin_{name}" kp="{_f(SERVO_INTEGRAL)}" '
+                   'actrange="-1e9 1e9"/>')
     out += ['  </actuator>', '</mujoco>', '']
     return "\n".join(out)
 
@@ -204,6 +229,10 @@ class Robot:
         layout = wheel_layout(vehicle)
         self.left = np.array([side == "left" for *_, side in layout])
         self.spin_dof = np.array([self.model.jnt_dofadr[self.model.joint(f"spin_{n}").id] for n, *_ in layout])
+        self.spin_qpos = np.array([self.model.jnt_qposadr[self.model.joint(f"spin_{n}").id] for n, *_ in layout])
+        self.ctrl_p = np.array([self.model.actuator(f"drive_{n}").id for n, *_ in layout])
+        self.ctrl_i = np.array([self.model.actuator(f"drive_int_{n}").id for n, *_ in layout])
+        self.act_i = np.array([self.model.actuator_actadr[j] for j in self.ctrl_i])
         self._yaw = 0.0
 
     @property
@@ -233,13 +262,20 @@ class Robot:
 
     def command(self, w_left, w_right):
         """Hold wheel angular speeds (rad/s) on the left and right side."""
-        self.data.ctrl[:] = np.where(self.left, w_left, w_right)
+        w = np.where(self.left, w_left, w_right)
+        self.data.ctrl[self.ctrl_p] = w
+        self.data.ctrl[self.ctrl_i] = w
 
     def advance(self, seconds):
-        """Step the physics for ``seconds`` (a whole number of timesteps)."""
+        """Step the physics for ``seconds`` (a whole number of timesteps), then hold each speed loop's
+        integral within ``MOTOR_TORQUE / SERVO_INTEGRAL`` rad of its wheel angle."""
         n = int(round(seconds / self.timestep))
         if n > 0:
             self.mujoco.mj_step(self.model, self.data, nstep=n)
+            # anti windup: the integral part of each speed loop within one torque limit of its wheel
+            q = self.data.qpos[self.spin_qpos]
+            wind = MOTOR_TORQUE / SERVO_INTEGRAL
+            self.data.act[self.act_i] = np.clip(self.data.act[self.act_i], q - wind, q + wind)
 
     def pose(self):
         """(X, Y, theta) of the chassis origin; theta unwrapped continuously across calls."""
