@@ -18,6 +18,14 @@ speed terms of sigma at every RK4 stage (`derivations.to_casadi.slip_model_plant
 wheel-speed inverse uses the believed chi; the law's sigma is the per-step estimate of the time
 profile plus ``sigma_scale`` times the heading/speed terms at the measured heading and the
 reference speed, as `verify.sim.simulate` gives it.
+
+Scenarios with ``estimate.mode = "online"`` use the online step (``online=True``): the carry
+also holds the estimator's state and the pose it measured the period before, and each period
+first runs the online estimator on the measured pose and the wheel speeds applied during the
+period that just ended -- the CasADi function `derivations.to_casadi.estimator_casadi`, the one
+the generated C is made from -- then the law uses its sigma and the wheel inverse its i_L, i_R,
+as `verify.sim.simulate` does. The estimator's parameters (`ESTIMATOR_PARAMS`, the C struct's
+first nine fields) are an input, so the tuner can search them together with the gains.
 """
 from dataclasses import dataclass
 from functools import lru_cache
@@ -27,7 +35,14 @@ import sympy as sp
 
 from derivations.control_law import control_law, in_pose_coordinates
 from derivations.numeric import LAW_ARGS
-from derivations.to_casadi import heading_slip_casadi, lambdify_casadi, slip_model_plant_casadi, wheel_inverse_casadi
+from derivations.slip_estimator import PARAM_NAMES as ESTIMATOR_PARAMS, STATE as ESTIMATOR_STATE
+from derivations.to_casadi import (
+    estimator_casadi,
+    heading_slip_casadi,
+    lambdify_casadi,
+    slip_model_plant_casadi,
+    wheel_inverse_casadi,
+)
 from verify.sim.plant import rk4
 
 # Per-step data column: reference (5), estimated sigma, i_L, i_R (3), chattering mask and
@@ -37,6 +52,13 @@ VEHICLE_FIELDS = ("wheel_radius", "track_width", "wheel_speed_limit", "icr_expan
                   "sigma_cos", "sigma_sin", "creep_cos", "creep_sin", "creep_v0", "sigma_scale")
 """Per-scenario constants of the loop, in order (the ``vehicle`` input)."""
 N_VEHICLE = len(VEHICLE_FIELDS)
+N_ESTIMATOR = len(ESTIMATOR_PARAMS)
+"""Length of the ``estimator`` input: the update parameters of `derivations.slip_estimator` (PARAM_NAMES)."""
+N_ESTIMATOR_STATE = len(ESTIMATOR_STATE)
+N_CARRY, N_CARRY_ONLINE = 5, 5 + N_ESTIMATOR_STATE + 3
+"""Carry of a period: (X, Y, theta, u_L, u_R); online, then the estimator state and the last measured pose."""
+ONLINE_STAGE_NAMES = ("sigma_est", "i_L_est", "i_R_est")
+"""Rows the online step appends to `STAGE_NAMES`: the estimate the law and the wheel inverse used."""
 STAGE_NAMES = ("position", "heading", "effort", "chattering", "excess", "steady", "denominator",
                "u_left", "u_right", "peak")
 """Per-step outputs of the loop: squared position error * T, squared heading error * T,
@@ -115,20 +137,24 @@ def _smooth_max(a, b, eps):
 
 
 @lru_cache(maxsize=None)
-def step_function(variant="exact", reaching="tanh", substeps=10, smoothing=Smoothing()):
+def step_function(variant="exact", reaching="tanh", substeps=10, smoothing=Smoothing(), online=False):
     """One controller period as a ``casadi.Function``.
 
-    Inputs: carry[5] = (X, Y, theta, u_L, u_R) with u the previous commanded wheel surface
-    speeds; data[`data_rows`]; gains[7]; vehicle[`N_VEHICLE`] (`VEHICLE_FIELDS`: R_c, b_w,
-    wheel surface-speed limit, true and believed chi, heading/speed coefficients of sigma, the
-    estimate's scale on them); T (the period). Outputs: the next carry and stage[10] (see `STAGE_NAMES`).
+    Inputs: carry = (X, Y, theta, u_L, u_R) with u the previous applied wheel surface speeds
+    (online: then the estimator state, `derivations.slip_estimator.STATE`, and the pose measured
+    the period before; `N_CARRY_ONLINE`); data[`data_rows`]; gains[7]; vehicle[`N_VEHICLE`]
+    (`VEHICLE_FIELDS`: R_c, b_w, wheel surface-speed limit, true and believed chi, heading/speed
+    coefficients of sigma, the estimate's scale on them); T (the period); estimator[`N_ESTIMATOR`]
+    (the online estimator's parameters; unused unless ``online``). Outputs: the next carry and
+    stage (`STAGE_NAMES`, online followed by `ONLINE_STAGE_NAMES`).
     """
     law, plant, inverse = law_function(variant, reaching, smoothing), slip_model_plant_casadi(), wheel_inverse_casadi()
     heading_slip = heading_slip_casadi()
-    carry = ca.SX.sym("carry", 5)
+    carry = ca.SX.sym("carry", N_CARRY_ONLINE if online else N_CARRY)
     data = ca.SX.sym("data", data_rows(substeps))
     gains, vehicle, T = ca.SX.sym("gains", 7), ca.SX.sym("vehicle", N_VEHICLE), ca.SX.sym("T")
-    pose, u_prev = carry[:3], carry[3:]
+    est_params = ca.SX.sym("estimator", N_ESTIMATOR)
+    pose, u_prev = carry[:3], carry[3:5]
     reference = data[:N_REFERENCE]
     est = data[N_REFERENCE:N_REFERENCE + N_ESTIMATE]
     mask = data[N_REFERENCE + N_ESTIMATE]
@@ -142,9 +168,20 @@ def step_function(variant="exact", reaching="tanh", substeps=10, smoothing=Smoot
     believed = ca.vertcat(vehicle[0], vehicle[1] * vehicle[4])  # the wheel inverse's effective track
 
     measured = pose + noise  # the law sees the measured pose
-    sigma_est = est[0] + vehicle[10] * heading_slip(measured[2], reference[3], coefficients)
+    if online:
+        # The estimator first (verify.sim.simulate's order): the pose measured now, the one measured
+        # the period before and the wheel speeds applied in between (rad/s; none before the first
+        # period, where the update changes nothing: nothing moved), with the believed track.
+        state, measured_prev = carry[5:5 + N_ESTIMATOR_STATE], carry[5 + N_ESTIMATOR_STATE:]
+        applied_prev = u_prev / vehicle[0]
+        update = estimator_casadi()(state, ca.vertcat(measured_prev, measured, applied_prev, T), believed, est_params)
+        state_next = update[:N_ESTIMATOR_STATE]
+        sigma_est, slip_est = state_next[0], 1 - state_next[2:4]  # p = 1 - i
+    else:
+        sigma_est = est[0] + vehicle[10] * heading_slip(measured[2], reference[3], coefficients)
+        slip_est = est[1:3]
     v, omega, den = law(measured, reference, sigma_est, gains)
-    wheels = inverse(ca.vertcat(v, omega), est[1:3], believed)
+    wheels = inverse(ca.vertcat(v, omega), slip_est, believed)
     u = vehicle[0] * wheels  # commanded surface speeds
     eps = smoothing.sat_eps
     peak = _smooth_max(_smooth_abs(u[0], eps), _smooth_abs(u[1], eps), eps)
@@ -170,20 +207,24 @@ def step_function(variant="exact", reaching="tanh", substeps=10, smoothing=Smoot
         u_applied,
         peak,
     )
-    return ca.Function("step", [carry, data, gains, vehicle, T], [ca.vertcat(x, u_applied), stage],
-                       ["carry", "data", "gains", "vehicle", "T"], ["carry_next", "stage"])
+    carry_next = ca.vertcat(x, u_applied)
+    if online:
+        stage = ca.vertcat(stage, sigma_est, slip_est)
+        carry_next = ca.vertcat(carry_next, state_next, measured)
+    return ca.Function("step", [carry, data, gains, vehicle, T, est_params], [carry_next, stage],
+                       ["carry", "data", "gains", "vehicle", "T", "estimator"], ["carry_next", "stage"])
 
 
 JIT_OPTIONS = {"compiler": "shell", "jit_options": {"flags": ["-O2"], "verbose": False}}
 
 
 @lru_cache(maxsize=None)
-def compiled_step(variant="exact", reaching="tanh", substeps=10, smoothing=Smoothing()):
+def compiled_step(variant="exact", reaching="tanh", substeps=10, smoothing=Smoothing(), online=False):
     """`step_function` JIT-compiled to C (derivatives too), or None if no C compiler works.
 
     The Hessian through a 1000-step loop is about 5x faster compiled than interpreted.
     """
-    step = step_function(variant, reaching, substeps, smoothing)
+    step = step_function(variant, reaching, substeps, smoothing, online)
     args = step.sx_in()
     opts = {"jit": True, **JIT_OPTIONS, "der_options": {"jit": True, **JIT_OPTIONS}}
     try:
@@ -194,53 +235,66 @@ def compiled_step(variant="exact", reaching="tanh", substeps=10, smoothing=Smoot
     return f
 
 
-@lru_cache(maxsize=None)
-def scenario_function(steps, variant="exact", reaching="tanh", substeps=10, smoothing=Smoothing(),
-                      softmin_width=0.02, jit=False):
-    """One scenario's closed loop over ``steps`` periods, unrolled with ``Function.mapaccum``.
+def initial_length(online=False):
+    """Length of the ``x0`` input: the start pose (3); online also the estimator's initial state
+    and the pose measured at t = 0 (the first period's "before")."""
+    return N_CARRY_ONLINE - 2 if online else 3
 
-    Inputs: gains[7], x0[3], data[rows x steps], vehicle[N_VEHICLE], T. Outputs: totals[6] (the first
-    six `STAGE_NAMES` summed over the steps) and den_min, a smooth lower bound
-    ``-w log sum exp(-D_k / w)`` of min_k (1 + c X_e) used as the singular-set constraint.
-    """
-    step = (jit and compiled_step(variant, reaching, substeps, smoothing)) or \
-        step_function(variant, reaching, substeps, smoothing)
+
+def _loop(steps, variant, reaching, substeps, smoothing, jit, online):
+    """(mapaccum'd loop, inputs, its result) of one scenario over ``steps`` periods."""
+    step = (jit and compiled_step(variant, reaching, substeps, smoothing, online)) or \
+        step_function(variant, reaching, substeps, smoothing, online)
     loop = step.mapaccum("loop", steps, ["carry"], ["carry_next"])
-    gains, x0 = ca.MX.sym("gains", 7), ca.MX.sym("x0", 3)
+    gains, x0 = ca.MX.sym("gains", 7), ca.MX.sym("x0", initial_length(online))
     data = ca.MX.sym("data", data_rows(substeps), steps)
     vehicle, T = ca.MX.sym("vehicle", N_VEHICLE), ca.MX.sym("T")
-    res = loop(carry=ca.vertcat(x0, 0, 0), data=data, gains=gains, vehicle=vehicle, T=T)
+    estimator = ca.MX.sym("estimator", N_ESTIMATOR)
+    carry0 = ca.vertcat(x0[:3], 0, 0, x0[3:])  # no wheel speed before the first period
+    res = loop(carry=carry0, data=data, gains=gains, vehicle=vehicle, T=T, estimator=estimator)
+    return [gains, x0, data, vehicle, T, estimator], res
+
+
+IN_NAMES = ["gains", "x0", "data", "vehicle", "T", "estimator"]
+
+
+@lru_cache(maxsize=None)
+def scenario_function(steps, variant="exact", reaching="tanh", substeps=10, smoothing=Smoothing(),
+                      softmin_width=0.02, jit=False, online=False):
+    """One scenario's closed loop over ``steps`` periods, unrolled with ``Function.mapaccum``.
+
+    Inputs: gains[7], x0[`initial_length`], data[rows x steps], vehicle[N_VEHICLE], T,
+    estimator[N_ESTIMATOR]. Outputs: totals[6] (the first six `STAGE_NAMES` summed over the
+    steps) and den_min, a smooth lower bound ``-w log sum exp(-D_k / w)`` of min_k (1 + c X_e)
+    used as the singular-set constraint.
+    """
+    inputs, res = _loop(steps, variant, reaching, substeps, smoothing, jit, online)
     stage = res["stage"]
     totals = ca.sum2(stage[:6, :])
     den = stage[6, :].T
     den_min = -softmin_width * ca.logsumexp(-den / softmin_width)
-    return ca.Function("scenario", [gains, x0, data, vehicle, T], [totals, den_min],
-                       ["gains", "x0", "data", "vehicle", "T"], ["totals", "den_min"])
+    return ca.Function("scenario", inputs, [totals, den_min], IN_NAMES, ["totals", "den_min"])
 
 
 def group_function(steps, count, variant="exact", reaching="tanh", substeps=10, smoothing=Smoothing(),
-                   parallel=False, jit=False):
+                   parallel=False, jit=False, online=False):
     """``count`` scenarios of equal length mapped in one call (``Function.map``).
 
-    Inputs as `scenario_function`, scenarios side by side: x0[3 x count],
-    data[rows x steps*count], vehicle[N_VEHICLE x count], T[1 x count]; gains broadcast.
+    Inputs as `scenario_function`, scenarios side by side: x0[initial_length x count],
+    data[rows x steps*count], vehicle[N_VEHICLE x count], T[1 x count], estimator[N_ESTIMATOR x count];
+    gains broadcast.
     """
-    f = scenario_function(steps, variant, reaching, substeps, smoothing, jit=jit)
+    f = scenario_function(steps, variant, reaching, substeps, smoothing, jit=jit, online=online)
     return f.map(count, "thread", 2) if parallel else f.map(count)
 
 
 @lru_cache(maxsize=None)
-def signals_function(steps, variant="exact", reaching="tanh", substeps=1, smoothing=Smoothing(), jit=False):
-    """One scenario's per-step stage outputs (`STAGE_NAMES` x ``steps``), unrolled with ``mapaccum``.
+def signals_function(steps, variant="exact", reaching="tanh", substeps=1, smoothing=Smoothing(), jit=False,
+                     online=False):
+    """One scenario's per-step stage outputs (`STAGE_NAMES` x ``steps``; online also
+    `ONLINE_STAGE_NAMES`), unrolled with ``mapaccum``.
 
-    Inputs as `scenario_function`; output ``stage`` (10 x steps).
+    Inputs as `scenario_function`; output ``stage``.
     """
-    step = (jit and compiled_step(variant, reaching, substeps, smoothing)) or \
-        step_function(variant, reaching, substeps, smoothing)
-    loop = step.mapaccum("loop", steps, ["carry"], ["carry_next"])
-    gains, x0 = ca.MX.sym("gains", 7), ca.MX.sym("x0", 3)
-    data = ca.MX.sym("data", data_rows(substeps), steps)
-    vehicle, T = ca.MX.sym("vehicle", N_VEHICLE), ca.MX.sym("T")
-    res = loop(carry=ca.vertcat(x0, 0, 0), data=data, gains=gains, vehicle=vehicle, T=T)
-    return ca.Function("signals", [gains, x0, data, vehicle, T], [res["stage"]],
-                       ["gains", "x0", "data", "vehicle", "T"], ["stage"])
+    inputs, res = _loop(steps, variant, reaching, substeps, smoothing, jit, online)
+    return ca.Function("signals", inputs, [res["stage"]], IN_NAMES, ["stage"])

@@ -22,16 +22,26 @@ import numpy as np
 from derivations.cli import UserError
 from derivations.files import read_toml
 from derivations.validate import table_number
+from derivations.estimator_numeric import estimator_init
+from derivations.slip_estimator import PARAM_NAMES as ESTIMATOR_PARAMS
 from tuning.closed_loop import Smoothing, group_function
 from verify.sim.metrics import heading_error, position_error, steady_mask
 from verify.sim.plant import wheel_commands
 from verify.sim.sampler import StepSampler
 
-from .closed_loop import N_ESTIMATE, N_REFERENCE, N_VEHICLE, data_rows
+from .closed_loop import N_ESTIMATE, N_ESTIMATOR_STATE, N_REFERENCE, N_VEHICLE, data_rows
 
 COMPONENTS = ("position", "heading", "effort", "chattering", "excess", "steady")
 LARGE_LIMIT = 1e6
 """Stand-in for an infinite wheel-speed limit inside the CasADi loop (m/s)."""
+ESTIMATOR_TUNABLE = ("lambda_sigma", "lambda_p")
+"""Online-estimator parameters the tuner searches together with the gains when a tuning scenario
+runs the online estimator. The forgetting factors are the estimator's one continuous trade-off
+(memory T / (1 - lambda): short follows a changing slip, long averages pose noise) and act
+smoothly on the loop; the gates, v_min and cov_max are robustness thresholds (a gradient of zero
+almost everywhere, set from the sensor and the physics), the clamps physical bounds and the
+initial values "unknown": those stay as the scenario files give them. Decision variable
+z = log(1 - lambda), so the memory is searched on a log scale."""
 
 
 @dataclass(frozen=True)
@@ -84,6 +94,10 @@ class ScenarioData:
     data: np.ndarray
     vehicle: np.ndarray
     duration: float
+    online: bool = False
+    estimator: np.ndarray = None
+    """The online estimator's update parameters (`ESTIMATOR_PARAMS` order); ``x0`` of an online
+    scenario is (pose, the estimator's initial state, the pose measured at t = 0)."""
 
 
 def scenario_data(scenario, substeps):
@@ -108,8 +122,16 @@ def scenario_data(scenario, substeps):
     vehicle = np.array([v.wheel_radius, v.track_width, limit, v.icr_expansion, scenario.estimate.icr_expansion,
                         *scenario.slip_heading.coefficients(), sampler.sigma_scale[0]])  # closed_loop.VEHICLE_FIELDS
     assert vehicle.shape == (N_VEHICLE,)
-    return ScenarioData(scenario.name, steps, period, np.array(scenario.initial_pose, dtype=float), data,
-                        vehicle, steps * period)
+    x0 = np.array(scenario.initial_pose, dtype=float)
+    online = scenario.estimate.mode == "online"
+    params = scenario.estimate.online
+    if online:  # the simulator's initial estimator state (its first update only stores the pose)
+        code, state = estimator_init(params, (v.wheel_radius, v.track_width * scenario.estimate.icr_expansion))
+        if code[0] != 0:
+            raise UserError(f"scenario {scenario.name}: estimate.online: invalid estimator parameters or vehicle")
+        x0 = np.concatenate([x0, state[0, :N_ESTIMATOR_STATE], x0 + sampler.noise_table(0)[0]])
+    estimator = np.array([getattr(params, name) for name in ESTIMATOR_PARAMS])
+    return ScenarioData(scenario.name, steps, period, x0, data, vehicle, steps * period, online, estimator)
 
 
 def exact_costs(batch, index, scenario):
@@ -166,29 +188,58 @@ def z_from_gains(g):
     return np.array([np.log(g[0]), np.log(g[1]), np.log(g[2]), np.log(g[3]), g[4], g[5], np.log(g[6])])
 
 
-def build_objective(datas, weights, variant="exact", reaching="tanh", substeps=1, smoothing=None,
-                    parallel=True, jit=True):
-    """``casadi.Function`` z[7] -> (J, g[S], components[5 x S]) over the scenario data.
+def estimator_from_z(z, names=ESTIMATOR_TUNABLE):
+    """Values of the tuned estimator parameters ``names`` from the decision vector's tail z[7:]
+    (lambda = 1 - exp(z)); NumPy floats or CasADi expressions.
 
-    g_s is the smooth lower bound of min_k (1 + c X_e) on scenario s (the singular-set
-    constraint g_s >= den_min). Scenarios of equal length are mapped in one call.
+    Examples
+    --------
+    >>> [round(float(v), 6) for v in estimator_from_z(np.r_[np.zeros(7), np.log([0.05, 0.002])])]
+    [0.95, 0.998]
     """
+    e = ca.exp if isinstance(z, (ca.SX, ca.MX)) else np.exp
+    return [1 - e(z[7 + i]) for i, _ in enumerate(names)]
 
 
+def z_from_estimator(values, names=ESTIMATOR_TUNABLE):
+    """Inverse of `estimator_from_z`: the decision tail of a mapping or sequence of values."""
+    vals = [values[n] for n in names] if isinstance(values, dict) else list(values)
+    return np.log1p(-np.asarray(vals, dtype=float))
+
+
+def estimator_vector(d, z, names=ESTIMATOR_TUNABLE):
+    """A scenario's estimator parameters (`ESTIMATOR_PARAMS`) with ``names`` taken from z (CasADi)."""
+    parts = [ca.DM(float(x)) for x in d.estimator]
+    for name, value in zip(names, estimator_from_z(z, names)):
+        parts[ESTIMATOR_PARAMS.index(name)] = value
+    return ca.vertcat(*parts)
+
+
+def build_objective(datas, weights, variant="exact", reaching="tanh", substeps=1, smoothing=None,
+                    parallel=True, jit=True, estimator_names=()):
+    """``casadi.Function`` z -> (J, g[S], components[5 x S]) over the scenario data.
+
+    z = (`z_from_gains` (7), then `z_from_estimator` of ``estimator_names``: the online
+    estimator's parameters tuned with the gains; the others as each scenario gives them).
+    g_s is the smooth lower bound of min_k (1 + c X_e) on scenario s (the singular-set
+    constraint g_s >= den_min). Scenarios of equal length and kind are mapped in one call.
+    """
     smoothing = smoothing or Smoothing()
-    z = ca.MX.sym("z", 7)
+    z = ca.MX.sym("z", 7 + len(estimator_names))
     gains = gains_from_z(z)
     groups = {}
     for j, d in enumerate(datas):
-        groups.setdefault(d.steps, []).append(j)
+        groups.setdefault((d.steps, d.online), []).append(j)
     comps, dens = [None] * len(datas), [None] * len(datas)
-    for steps, ix in groups.items():
-        f = group_function(steps, len(ix), variant, reaching, substeps, smoothing, parallel and len(ix) > 1, jit)
+    for (steps, online), ix in groups.items():
+        f = group_function(steps, len(ix), variant, reaching, substeps, smoothing, parallel and len(ix) > 1, jit,
+                           online)
         x0 = np.stack([datas[j].x0 for j in ix], axis=1)
         data = np.hstack([datas[j].data for j in ix])
         vehicle = np.stack([datas[j].vehicle for j in ix], axis=1)
         period = np.array([[datas[j].period for j in ix]])
-        totals, den_min = f(gains, x0, data, vehicle, period)
+        est = ca.horzcat(*[estimator_vector(datas[j], z, estimator_names) for j in ix])
+        totals, den_min = f(gains, x0, data, vehicle, period, est)
         for pos, j in enumerate(ix):
             steady_time = datas[j].period * float(np.sum(datas[j].data[N_REFERENCE + N_ESTIMATE + 1]))
             comps[j] = ca.vertcat(totals[:5, pos] / datas[j].duration, totals[5, pos] / steady_time)

@@ -74,9 +74,11 @@ def goal_expression(req, stage, d):
 
 
 def build_goals(datas, requirements, variant="exact", reaching="tanh", substeps=1, smoothing=None, jit=True,
-                softmin_width=0.02):
-    """``casadi.Function`` z[7] -> (goals[G], den_min[S]) and the requirement index of each goal.
+                softmin_width=0.02, estimator_names=()):
+    """``casadi.Function`` z -> (goals[G], den_min[S]) and the requirement index of each goal.
 
+    z = (7 gains as `tuning.objective.z_from_gains`, then the online estimator's parameters
+    ``estimator_names`` as `tuning.objective.z_from_estimator`; they act on the online scenarios).
     A requirement with a scenario gives one goal; one without gives a goal per scenario (the
     tuner bounds their maximum). den_min is the soft minimum of 1 + c X_e per scenario.
 
@@ -87,16 +89,16 @@ def build_goals(datas, requirements, variant="exact", reaching="tanh", substeps=
     import casadi as ca
 
     from .closed_loop import Smoothing, signals_function
-    from .objective import gains_from_z
+    from .objective import estimator_vector, gains_from_z
 
     smoothing = smoothing or Smoothing()
-    z = ca.MX.sym("z", 7)
+    z = ca.MX.sym("z", 7 + len(estimator_names))
     gains = gains_from_z(z)
     stages = {}
     dens = []
     for d in datas:
-        f = signals_function(d.steps, variant, reaching, substeps, smoothing, jit)
-        stage = f(gains, d.x0, d.data, d.vehicle, d.period)
+        f = signals_function(d.steps, variant, reaching, substeps, smoothing, jit, d.online)
+        stage = f(gains, d.x0, d.data, d.vehicle, d.period, estimator_vector(d, z, estimator_names))
         stages[d.name] = (stage, d)
         dens.append(-softmin_width * ca.logsumexp(-stage[6, :].T / softmin_width))
     goals, owner = [], []
