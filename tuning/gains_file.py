@@ -12,7 +12,12 @@ Schema (the ``gains`` object is what `codegen` turns into ASMC_TUNED_GAINS)::
                    "vehicle": {..}}]}}
 
 ``tuned_for`` (what codegen writes into the gains header: rate, vehicle, scenarios) is
-optional, so gains files from before it existed still validate.
+optional, so gains files from before it existed still validate. So is ``estimator``: the online
+estimator's parameters codegen writes as ASMC_TUNED_ESTIMATOR_PARAMS::
+
+    "estimator": {"params": {<every field of derivations.estimator_numeric.EstimatorParams>},
+                  "tuned": ["lambda_sigma", "lambda_p"] (or [] when not tuned), "start": {..},
+                  "bounds": {name: [min, max]}, "source": "..."}
 """
 import json
 import math
@@ -90,7 +95,31 @@ def validate_gains(data, where="gains.json"):
             raise UserError(f"{where}: scenarios.{name}: expected before and after metrics")
     if "tuned_for" in data:
         check_tuned_for(data["tuned_for"], where)
+    if "estimator" in data:
+        check_estimator(data["estimator"], where)
     return gains
+
+
+def check_estimator(record, where="gains.json"):
+    """The online estimator's parameters of a gains file's ``estimator`` record, or `UserError`.
+
+    Examples
+    --------
+    >>> check_estimator({"params": {"lambda_sigma": 0.97}, "tuned": ["lambda_sigma"]}).lambda_sigma
+    0.97
+    >>> check_estimator({"params": {"lambda_sigma": 1.5}, "tuned": []})
+    Traceback (most recent call last):
+    ...
+    derivations.cli.UserError: gains.json: estimator.params: lambda_sigma=1.5 must be in (0, 1]
+    """
+    from derivations.estimator_numeric import EstimatorParams
+
+    if not isinstance(record, dict) or not isinstance(record.get("params"), dict):
+        raise UserError(f"{where}: estimator: expected an object with params")
+    tuned = record.get("tuned", [])
+    if not isinstance(tuned, list) or not all(isinstance(n, str) and n in record["params"] for n in tuned):
+        raise UserError(f"{where}: estimator.tuned: expected a list of names among estimator.params")
+    return EstimatorParams.from_mapping(record["params"], f"{where}: estimator.params")
 
 
 def tuned_for_record(scenarios, paths):

@@ -35,6 +35,7 @@ from derivations.atomic_write import check_writable, write_atomic
 from derivations import cli
 from derivations.cli import UserError, run
 from derivations.control_law import VARIANTS, check_variant
+from derivations.estimator_numeric import DEFAULT_ESTIMATOR, EstimatorParams
 from derivations.files import read_json
 from derivations.gains import DEFAULT_GAINS, Gains
 from derivations.numeric import law_sha256
@@ -44,6 +45,7 @@ from derivations.validate import option
 from tuning.closed_loop import Smoothing
 from tuning.gains_file import dumps, tuned_for_record, validate_gains
 from tuning.objective import (
+    ESTIMATOR_TUNABLE,
     Weights,
     build_objective,
     exact_costs,
@@ -51,8 +53,10 @@ from tuning.objective import (
     load_weights,
     scenario_data,
     total_cost,
+    z_from_estimator,
     z_from_gains,
 )
+from tuning.requirements import with_estimator
 from tuning.plots import plot_convergence, plot_tracking
 from verify.sim.metrics import batch_metrics
 from verify.sim.scenario import load_scenario
@@ -68,6 +72,10 @@ SINGULAR_HANDLING = ("constraint: per scenario, a smooth lower bound (soft-min) 
                      ">= den_min; 1/(1 + c X_e) is regularised in the tuning copy only")
 EXPONENT_EPS = 1e-3
 """Margin of alpha >= 1 + eps and eps <= beta <= 1 - eps."""
+LAMBDA_SIGMA_BOUNDS = (0.8, 0.9995)
+"""Default bounds of lambda_sigma: a memory T / (1 - lambda) of 5 to 2000 periods (0.05 to 20 s at 100 Hz)."""
+LAMBDA_P_BOUNDS = (0.95, 0.9999)
+"""Default bounds of lambda_p: 20 to 10000 periods (the longitudinal slip changes slower; its rows are noisier)."""
 
 
 def _sets():
@@ -109,6 +117,14 @@ def parse_args(argv):
     p.add_argument("--c-min", type=positive, default=1e-3, help="lower bound of c")
     p.add_argument("--c-max", type=positive, default=50.0, help="upper bound of c")
     p.add_argument("--alpha-max", type=option(low=1, low_open=True), default=4.0, help="upper bound of alpha (> 1)")
+    lam = option(low=0, high=1, low_open=True, high_open=True)
+    p.add_argument("--lambda-sigma", type=lam, nargs=2, metavar=("MIN", "MAX"), default=list(LAMBDA_SIGMA_BOUNDS),
+                   help="bounds of the online estimator's sigma forgetting factor, tuned with the gains when a "
+                        "tuning scenario runs the estimator (estimate.mode = online); default %(default)s")
+    p.add_argument("--lambda-p", type=lam, nargs=2, metavar=("MIN", "MAX"), default=list(LAMBDA_P_BOUNDS),
+                   help="bounds of its (p_L, p_R) forgetting factor; default %(default)s")
+    p.add_argument("--fixed-estimator", action="store_true",
+                   help="do not tune the online estimator: online scenarios keep their estimate.online parameters")
     p.add_argument("--objective", choices=("requirements", "weights"), default="requirements",
                    help="requirements: population + IPOPT minimax on --requirements (default); "
                         "weights: IPOPT on the weighted sum (--weights, --w-*)")
@@ -148,6 +164,33 @@ def bounds(args):
     return lower, upper
 
 
+def estimator_bounds(args, names=ESTIMATOR_TUNABLE):
+    """(lower, upper) of the decision tail z = log(1 - lambda) of the tuned estimator parameters."""
+    boxes = {"lambda_sigma": ("--lambda-sigma", args.lambda_sigma), "lambda_p": ("--lambda-p", args.lambda_p)}
+    lower, upper = [], []
+    for name in names:
+        flag, (lo, hi) = boxes[name]
+        if not 0 < lo < hi < 1:
+            raise UserError(f"infeasible bounds {flag}: need 0 < min < max < 1, got {lo:g}, {hi:g}")
+        lower.append(math.log1p(-hi))  # z falls as lambda rises
+        upper.append(math.log1p(-lo))
+    return np.array(lower), np.array(upper)
+
+
+def estimator_record(names, start, tuned, args, base):
+    """The ``estimator`` entry of gains.json: every parameter of the online estimator codegen writes
+    as ASMC_TUNED_ESTIMATOR_PARAMS (``base`` with the tuned ``names`` replaced), which were tuned,
+    their bounds and start."""
+    params = EstimatorParams(**{**base.as_dict(), **(tuned or {})}).check("tuned estimator parameters")
+    bounds = {"lambda_sigma": list(args.lambda_sigma), "lambda_p": list(args.lambda_p)}
+    return {"params": params.as_dict(), "tuned": list(names), "start": {n: start[n] for n in names},
+            "bounds": {n: bounds[n] for n in names},
+            "source": ("tuned with the gains on the online tuning scenarios" if names else
+                       "not tuned (no online tuning scenario, or --fixed-estimator): " +
+                       ("the first online scenario's estimate.online" if base != DEFAULT_ESTIMATOR
+                        else "derivations.estimator_numeric.DEFAULT_ESTIMATOR"))}
+
+
 def start_points(first, count, seed, lower, upper):
     """``first`` (clipped into the box) and ``count - 1`` seeded random points in a moderate box."""
 
@@ -171,6 +214,15 @@ def _load_start(path):
     return Gains.from_mapping(data, where=str(path)).check(str(path))
 
 
+def _start_estimator(path, base):
+    """Starting estimator parameters: a gains.json's ``estimator`` record, else ``base``."""
+    if path:
+        data = read_json(path)
+        if isinstance(data, dict) and isinstance(data.get("estimator"), dict) and "params" in data["estimator"]:
+            return EstimatorParams.from_mapping(data["estimator"]["params"], f"{path}: estimator.params")
+    return base
+
+
 def load_set(paths, horizon=None):
     """Load scenario files (all validated before anything runs); optionally truncate them."""
 
@@ -179,9 +231,6 @@ def load_set(paths, horizon=None):
         if not Path(path).is_file():
             raise UserError(f"{path}: no such scenario file")
         s = load_scenario(path)
-        if s.estimate.mode == "online":  # the CasADi loop has no estimator state: it would tune as if sigma = 0
-            raise UserError(f"{path}: estimate.mode: the tuner does not simulate the online estimator yet; "
-                            "use a known estimate (exact, scaled, biased, none)")
         if horizon is not None:
             s = replace(s, duration=min(s.duration, horizon))
         scenarios.append(s)
@@ -299,11 +348,13 @@ def solve(objective, starts, lower, upper, den_min, max_iter, tol, quiet, max_se
     return results
 
 
-def evaluate(scenarios, gains, weights):
-    """Exact (unsmoothed) re-evaluation: cost, components and `verify.sim.metrics` per scenario."""
+def evaluate(scenarios, gains, weights, estimator=None):
+    """Exact (unsmoothed) re-evaluation: cost, components and `verify.sim.metrics` per scenario
+    (online scenarios with the estimator parameters ``estimator``, a dict, when given)."""
 
     if not scenarios:
         return {}, {}
+    scenarios = [with_estimator(s, estimator) for s in scenarios]
     results = simulate(scenarios, gains=np.tile(np.asarray(gains, dtype=float), (len(scenarios), 1)))
     out, runs = {}, {}
     cache = {}
@@ -397,6 +448,14 @@ def main(argv=None):
         if s.controller.variant == "kanayama":
             raise UserError(f"{s.name}: controller.variant = kanayama has no gains to tune")
     log = (lambda *a: None) if args.quiet else (lambda *a: print(*a, file=sys.stderr, flush=True))
+    # The online estimator: its forgetting factors are tuned with the gains when a tuning scenario runs it.
+    online = [s for s in tune_full if s.estimate.mode == "online"]
+    est_base = online[0].estimate.online if online else DEFAULT_ESTIMATOR
+    est_start = _start_estimator(args.start_gains, est_base)
+    est_names = ESTIMATOR_TUNABLE if online and not args.fixed_estimator and args.objective == "requirements" else ()
+    args.estimator_names, args.estimator_start = est_names, est_start
+    est_before = {n: getattr(est_start, n) for n in est_names} or None
+
     comparison = None
     if args.reaching == "all":
         comparison = _compare_reaching(args, tune_full, horizon, first, substeps, max_iter, log)
@@ -408,15 +467,15 @@ def main(argv=None):
     heldout = [s.with_(controller=law) for s in heldout]
     targets = [s.with_(controller=law) for s in targets]
     tune = [replace(s, duration=min(s.duration, horizon)) for s in tune_full] if horizon else tune_full
-
-
     log(f"building the CasADi closed loop: {len(tune)} scenarios, law {args.variant}/{args.reaching}, "
         f"{substeps} RK4 substeps")
     smoothing = Smoothing()
     datas = [scenario_data(s, substeps) for s in tune]
     objective = build_objective(datas, weights, args.variant, args.reaching, substeps, smoothing, args.threads > 1,
-                                not args.no_jit)
+                                not args.no_jit, est_names)
     starts = start_points(first.as_tuple(), starts_n, args.seed, lower, upper)
+    z_est = z_from_estimator(est_start.as_dict(), est_names)  # the objective's estimator tail (empty if not tuned)
+    starts = [np.r_[z, z_est] for z in starts]
     t_build = time.perf_counter() - t_start
     log(f"  built in {t_build:.1f} s" + ("" if args.objective == "requirements" else
                                           f"; IPOPT (exact Hessian) from {len(starts)} starts"))
@@ -440,6 +499,7 @@ def main(argv=None):
         raise UserError(f"IPOPT failed from every start ({statuses}); {out} left unchanged")
     best = found["best"] if found else min(good, key=lambda r: r["cost"])
     tuned = Gains(*[float(v) for v in gains_from_z(best["z"])])
+    est_after = found["estimator"] if found else None
     try:
         tuned.check("tuned gains")
     except UserError as err:
@@ -448,15 +508,15 @@ def main(argv=None):
     comps_model = np.array(objective(best["z"])[2])
 
     log("re-evaluating on the exact, unsmoothed law (verify.sim.simulate)")
-    before, runs_before = evaluate(tune_full, first.as_tuple(), weights)
-    after, runs_after = evaluate(tune_full, tuned.as_tuple(), weights)
+    before, runs_before = evaluate(tune_full, first.as_tuple(), weights, est_before)
+    after, runs_after = evaluate(tune_full, tuned.as_tuple(), weights, est_after)
     for j, s in enumerate(tune_full):
         if horizon is None:
             after[s.name]["model_cost"] = float(weights.vector() @ comps_model[:, j])
-    h_before, _ = evaluate(heldout, first.as_tuple(), weights)
-    h_after, _ = evaluate(heldout, tuned.as_tuple(), weights)
-    t_before, tr_before = evaluate(targets, first.as_tuple(), weights)
-    t_after, tr_after = evaluate(targets, tuned.as_tuple(), weights)
+    h_before, _ = evaluate(heldout, first.as_tuple(), weights, est_before)
+    h_after, _ = evaluate(heldout, tuned.as_tuple(), weights, est_after)
+    t_before, tr_before = evaluate(targets, first.as_tuple(), weights, est_before)
+    t_after, tr_after = evaluate(targets, tuned.as_tuple(), weights, est_after)
     if not all(math.isfinite(m["cost"]) for m in after.values()):
         raise UserError(f"the tuned gains give a non-finite exact cost; {out} left unchanged")
     t_total = time.perf_counter() - t_start
@@ -467,6 +527,7 @@ def main(argv=None):
         "law_sha256": law_sha256(args.variant, args.reaching),
         "gains": tuned.as_dict(),
         "start_gains": first.as_dict(),
+        "estimator": estimator_record(est_names, est_start.as_dict(), est_after, args, est_base),
         "wheel_speed_limit_handling": WHEEL_LIMIT_HANDLING,
         "singular_set_handling": SINGULAR_HANDLING,
         "solver": {"name": "ipopt", "hessian": "exact", "status": best["status"],
@@ -543,6 +604,10 @@ def _rel(path):
 def _summary(result, results, t_build, t_solve, t_total, out):
     g = result["gains"]
     lines = ["", f"tuned {result['law']}/{result['reaching']}: " + ", ".join(f"{k}={g[k]:.4g}" for k in GAIN_NAMES)]
+    est = result.get("estimator") or {}
+    if est.get("tuned"):
+        lines.append("tuned online estimator (with the gains): " +
+                     ", ".join(f"{k}={est['params'][k]:.6g}" for k in est["tuned"]))
     rows = [[f"{n + 1}", r["status"], r["iterations"], f"{r['cost']:.5g}"] for n, r in enumerate(results)]
     lines += ["", _table(rows, ["start", "IPOPT status", "iter", "model cost"])]
     rows = []
@@ -583,7 +648,9 @@ def _compare_reaching(args, tune_full, horizon, first, substeps, max_iter, log):
     from tuning.objective import z_from_gains
 
     reqs, _ = R.requirements_for(args.requirements, [s.name for s in tune_full])
-    lower, upper = bounds(args)
+    names = args.estimator_names
+    lower, upper = (np.r_[a, b] for a, b in zip(bounds(args), estimator_bounds(args, names)))
+    start_z = np.r_[z_from_gains(first.as_tuple()), z_from_estimator(args.estimator_start.as_dict(), names)]
     out, cols = {}, []
     for fam in REACHING_LAWS:
         law = {"variant": args.variant, "reaching": fam}
@@ -593,11 +660,12 @@ def _compare_reaching(args, tune_full, horizon, first, substeps, max_iter, log):
         log(f"reaching law {fam}:")
         pop = args.population if args.population is not None else (256 if args.quick else 2048)
         pol = args.polish if args.polish is not None else (1 if args.quick else 2)
-        r = search.tune(tune, reqs, lower, upper, z_from_gains(first.as_tuple()),
+        r = search.tune(tune, reqs, lower, upper, start_z,
                         args.variant, fam, substeps, args.den_min, pop, pol, max_iter=max_iter, audit_samples=0,
-                        seed=args.seed, threads=args.threads, jit=not args.no_jit, log=log)
+                        seed=args.seed, threads=args.threads, jit=not args.no_jit, log=log, estimator_names=names)
         out[fam] = {"score": float(R.score(reqs, r["values_after"])[0]),
                     "gains": dict(zip(GAIN_NAMES, map(float, r["gains"]))),
+                    **({"estimator": r["estimator"]} if r["estimator"] else {}),
                     "values": {q.label: float(v) for q, v in zip(reqs, r["values_after"])}}
         cols.append(fam)
     rows = [[q.label, q.kind, f"{q.bound:.4g}"] + [f"{out[f]['values'][q.label]:.4g}" for f in cols] for q in reqs]
@@ -616,6 +684,12 @@ def _requirement_search(args, tune, lower, upper, first, substeps, max_iter, log
 
     reqs, used = R.requirements_for(args.requirements, [s.name for s in tune])
     log(f"requirements: {_rel(used)}")
+    names = args.estimator_names
+    lo_e, hi_e = estimator_bounds(args, names)
+    lower, upper = np.r_[lower, lo_e], np.r_[upper, hi_e]
+    start_z = np.r_[z_from_gains(first.as_tuple()), z_from_estimator(args.estimator_start.as_dict(), names)]
+    if names:
+        log(f"  tuning the online estimator's {', '.join(names)} with the gains")
     quick = args.quick
     pop = args.population if args.population is not None else (256 if quick else 2048)
     pol = args.polish if args.polish is not None else (1 if quick else 2)
@@ -624,21 +698,25 @@ def _requirement_search(args, tune, lower, upper, first, substeps, max_iter, log
         raise UserError("--population must be >= 1, --polish and --audit >= 0")
     log(f"requirements search: {len(reqs)} requirements, Latin hypercube of {pop}, {pol} IPOPT polishes, "
         f"audit of {aud}")
-    r = search.tune(tune, reqs, lower, upper, z_from_gains(first.as_tuple()), args.variant, args.reaching,
+    r = search.tune(tune, reqs, lower, upper, start_z, args.variant, args.reaching,
                     substeps, args.den_min, pop, pol, max_iter=max_iter, audit_samples=aud, seed=args.seed,
-                    threads=args.threads, jit=not args.no_jit, max_seconds=args.max_seconds, log=log)
+                    threads=args.threads, jit=not args.no_jit, max_seconds=args.max_seconds, log=log,
+                    estimator_names=names)
     front = _pareto(reqs, tune, r)
     if args.pick is not None:
         if front is None or not 0 <= args.pick < len(front["rows"]):
             size = 0 if front is None else len(front["rows"])
             raise UserError(f"--pick {args.pick}: the Pareto front has {size} rows (0..{size - 1})")
         row = front["rows"][args.pick]
-        r.update(gains=np.array(row["gains_vector"]), z=z_from_gains(row["gains_vector"]),
+        est = row.get("estimator")
+        r.update(gains=np.array(row["gains_vector"]), estimator=est,
+                 z=np.r_[z_from_gains(row["gains_vector"]), z_from_estimator(est or {}, names)],
                  values_after=np.array(row["values"]), origin=f"Pareto front row {args.pick}")
-        r["bound_flags"] = search.bound_flags(r["z"], lower, upper)
+        r["bound_flags"] = search.bound_flags(r["z"], lower, upper, names=names)
     if front is not None:
         front["picked"] = args.pick
-        written = [n for n, q in enumerate(front["rows"]) if np.allclose(q["gains_vector"], r["gains"], rtol=1e-12)]
+        written = [n for n, q in enumerate(front["rows"]) if np.allclose(q["gains_vector"], r["gains"], rtol=1e-12)
+                   and q.get("estimator") == r["estimator"]]
         front["written_row"] = written[0] if written else None
         if pareto_png is not None:
             from tuning.plots import plot_pareto
@@ -663,7 +741,7 @@ def _requirement_search(args, tune, lower, upper, first, substeps, max_iter, log
     }
     if not args.no_physical_limit:
         record["physical_limit"] = _physical_limits(reqs, tune, r["values_after"], log)
-    return {"results": results, "best": best, "record": record}
+    return {"results": results, "best": best, "record": record, "estimator": r["estimator"]}
 
 
 def _pareto(reqs, tune, r):
@@ -679,11 +757,13 @@ def _pareto(reqs, tune, r):
     if None in (settle, chatter, robust):
         return None
     gains, values = r["pool"]
+    est = r.get("pool_estimator")
     axes = [settle, chatter, robust]
     idx = search.pareto_front(reqs, values, axes)
     rows = [{"transient": float(values[j, settle]), "chattering": float(values[j, chatter]),
              "robustness": float(values[j, robust]), "gains": dict(zip(GAIN_NAMES, map(float, gains[j]))),
-             "gains_vector": [float(x) for x in gains[j]], "values": [float(x) for x in values[j]]} for j in idx]
+             "gains_vector": [float(x) for x in gains[j]], "values": [float(x) for x in values[j]],
+             **({"estimator": est[j]} if est else {})} for j in idx]
     labels = [f"{reqs[settle].label} [s]", f"{reqs[chatter].label} [m/s per s]", reqs[robust].label]
     return {"labels": labels, "rows": rows, "pool_size": int(len(values))}
 

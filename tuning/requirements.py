@@ -213,7 +213,25 @@ def metric_value(requirement, batch, index=slice(None)):
     return m.steady_rms(t, e)
 
 
-def evaluate(requirements, scenarios, gains, progress=None):
+def with_estimator(scenario, params):
+    """``scenario`` with the online estimator parameters ``params`` (a dict of
+    `derivations.estimator_numeric.EstimatorParams` fields) replaced; unchanged unless it runs online.
+
+    Examples
+    --------
+    >>> from verify.sim.scenario import load_scenario
+    >>> s = load_scenario("verify/sim/scenarios/online_circle_sigma5deg.toml")
+    >>> with_estimator(s, {"lambda_sigma": 0.99}).estimate.online.lambda_sigma
+    0.99
+    """
+    from dataclasses import replace
+
+    if not params or scenario.estimate.mode != "online":
+        return scenario
+    return scenario.with_(estimate={"online": replace(scenario.estimate.online, **params)})
+
+
+def evaluate(requirements, scenarios, gains, progress=None, estimator=None):
     """Exact requirement values for each gain set.
 
     Parameters
@@ -223,6 +241,9 @@ def evaluate(requirements, scenarios, gains, progress=None):
         The tuning set (each requirement's scenario is looked up by name; a global requirement
         takes the worst value over all of them).
     gains : array_like, shape (N, 7) or (7,)
+    estimator : sequence of N dicts, optional
+        Online estimator parameters tuned with each gain set (`with_estimator`); the online
+        scenarios run with them.
 
     Returns
     -------
@@ -233,7 +254,9 @@ def evaluate(requirements, scenarios, gains, progress=None):
 
     g = np.atleast_2d(np.asarray(gains, dtype=float))
     n, s_count = len(g), len(scenarios)
-    runs = [sc for sc in scenarios for _ in range(n)]
+    if estimator is not None and len(estimator) != n:
+        raise ValueError(f"evaluate: {len(estimator)} estimator parameter sets for {n} gain sets")
+    runs = [sc if estimator is None else with_estimator(sc, estimator[i]) for sc in scenarios for i in range(n)]
     with np.errstate(all="ignore"):
         results = simulate(runs, gains=np.tile(g, (s_count, 1)), progress=progress)
     # Group the batch rows of each scenario: scenario j's n gain sets are consecutive in `runs`.

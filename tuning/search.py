@@ -10,6 +10,10 @@
    unsmoothed law (`tuning.requirements.evaluate`); the best exact score wins.
 4. Checks: `bound_flags` (a gain within 1 % of a bound) and `audit` (N random gain sets run on
    the same scenarios with the exact law: does any beat the result on every requirement?).
+
+With online scenarios in the set the decision vector is the 7 gains followed by the online
+estimator's tuned parameters (``estimator_names``, `tuning.objective.ESTIMATOR_TUNABLE`): every
+stage -- population, polish, exact choice, audit, Pareto pool -- searches and records both.
 """
 import math
 import sys
@@ -20,7 +24,7 @@ import numpy as np
 from derivations.symbols import GAIN_NAMES
 
 from . import requirements as R
-from .objective import gains_from_z
+from .objective import estimator_from_z, gains_from_z
 
 HESSIAN = "limited-memory"
 LOG_GAINS = (0, 1, 2, 3, 6)
@@ -71,6 +75,28 @@ def population(goals_fn, owner, requirements, points, threads=2, den_min=0.1, lo
     return scores, values
 
 
+def decisions(zs, names=()):
+    """(gains (N, 7), estimator parameters: N dicts, or None without ``names``) of decision rows.
+
+    Examples
+    --------
+    >>> g, e = decisions(np.array([[0.0] * 4 + [2.0, 0.5, 0.0, np.log(0.05)]]), ("lambda_sigma",))
+    >>> g[0].tolist(), round(e[0]["lambda_sigma"], 6)
+    ([1.0, 1.0, 1.0, 1.0, 2.0, 0.5, 1.0], 0.95)
+    """
+    zs = np.atleast_2d(np.asarray(zs, dtype=float))
+    gains = np.array([gains_from_z(z) for z in zs])
+    if not names:
+        return gains, None
+    return gains, [dict(zip(names, map(float, estimator_from_z(z, names)))) for z in zs]
+
+
+def evaluate_decisions(requirements, scenarios, zs, names=(), progress=None):
+    """Exact requirement values (`tuning.requirements.evaluate`) of decision rows ``zs``."""
+    gains, est = decisions(zs, names)
+    return R.evaluate(requirements, scenarios, gains, progress=progress, estimator=est)
+
+
 def _per_requirement(g, owner, count):
     from .surrogates import per_requirement
 
@@ -85,7 +111,7 @@ def polish(goals_fn, owner, requirements, starts, lower, upper, den_min=0.1, max
     import casadi as ca
 
     hard = np.array([requirements[i].kind == "hard" for i in owner])
-    z, t = ca.MX.sym("z", 7), ca.MX.sym("t")
+    z, t = ca.MX.sym("z", len(lower)), ca.MX.sym("t")
     goals, dens = goals_fn(z)
     soft_g = goals[np.flatnonzero(~hard).tolist()] if (~hard).any() else ca.MX.zeros(0)
     hard_g = goals[np.flatnonzero(hard).tolist()] if hard.any() else ca.MX.zeros(0)
@@ -108,7 +134,7 @@ def polish(goals_fn, owner, requirements, starts, lower, upper, den_min=0.1, max
             sol = solver(x0=np.append(z0, t0), lbx=np.append(lower, -np.inf), ubx=np.append(upper, np.inf),
                          lbg=lbg, ubg=ubg)
             status = solver.stats()["return_status"]
-            zs = np.array(sol["x"], dtype=float).ravel()[:7]
+            zs = np.array(sol["x"], dtype=float).ravel()[:len(lower)]
             iters = int(solver.stats()["iter_count"])
         except RuntimeError as err:
             status, zs, iters = f"error: {str(err).splitlines()[0]}", np.asarray(z0), 0
@@ -120,11 +146,12 @@ def polish(goals_fn, owner, requirements, starts, lower, upper, den_min=0.1, max
     return out
 
 
-def bound_flags(z, lower, upper, rel=0.01):
+def bound_flags(z, lower, upper, rel=0.01, names=()):
     """Gains at or within ``rel`` of a bound: list of {gain, value, bound, side}.
 
     For the log-scaled gains (xi1, xi2, k1, k2, c) "within 1 %" is relative to the bound's value;
-    for alpha and beta it is 1 % of their range.
+    for alpha and beta it is 1 % of their range; for the tuned estimator parameters ``names``
+    (forgetting factors, z = log(1 - lambda)) it is relative to 1 - lambda at the bound.
 
     Examples
     --------
@@ -145,27 +172,44 @@ def bound_flags(z, lower, upper, rel=0.01):
         if near_lo or near_hi:
             flags.append({"gain": name, "value": float(g[i]), "bound": float(glo[i] if near_lo else ghi[i]),
                           "side": "lower" if near_lo else "upper"})
+    for i, name in enumerate(names):
+        j = 7 + i
+        value, at_lo, at_hi = (float(estimator_from_z(np.r_[np.zeros(7), x], (name,))[0])
+                               for x in (z[j], lower[j], upper[j]))
+        # z = log(1 - lambda): the lower end of z is the upper end of lambda
+        near_hi_lambda = z[j] - lower[j] <= math.log(1 + rel)
+        near_lo_lambda = upper[j] - z[j] <= -math.log(1 - rel)
+        if near_lo_lambda or near_hi_lambda:
+            flags.append({"gain": name, "value": value, "bound": at_hi if near_lo_lambda else at_lo,
+                          "side": "lower" if near_lo_lambda else "upper"})
     return flags
 
 
 def random_gains(n, lower, upper, rng):
     """``n`` gain sets uniform in the decision box (log-uniform for the log-scaled gains), (n, 7)."""
-    z = lower + rng.random((n, 7)) * (upper - lower)
-    return np.array([gains_from_z(row) for row in z])
+    return decisions(random_decisions(n, lower, upper, rng))[0]
 
 
-def audit(requirements, scenarios, tuned_values, lower, upper, n=2000, seed=1, chunk=500, log=None):
-    """Dominance audit: ``n`` random gain sets on the same scenarios with the exact law.
+def random_decisions(n, lower, upper, rng):
+    """``n`` decision rows uniform in the box [lower, upper], (n, len(lower))."""
+    return lower + rng.random((n, len(lower))) * (upper - lower)
 
-    Returns a dict: samples, seed, dominating (count of sets no worse on every requirement and
-    better on one), best_dominating (its gains and values, if any), best_random_score and its gains.
+
+def audit(requirements, scenarios, tuned_values, lower, upper, n=2000, seed=1, chunk=500, log=None, names=()):
+    """Dominance audit: ``n`` random decisions (gains, and the estimator's ``names``) on the same
+    scenarios with the exact law.
+
+    Returns (dict, decision rows, values); the dict: samples, seed, dominating (count of sets no
+    worse on every requirement and better on one), best_dominating (its gains and values, if any),
+    best_random_score and its gains (and estimator parameters).
     """
     rng = np.random.default_rng(seed)
-    gains = random_gains(n, lower, upper, rng)
+    zs = random_decisions(n, lower, upper, rng)
+    gains, est = decisions(zs, names)
     values = np.empty((n, len(requirements)))
     t0 = time.perf_counter()
     for start in range(0, n, chunk):
-        values[start:start + chunk] = R.evaluate(requirements, scenarios, gains[start:start + chunk])
+        values[start:start + chunk] = evaluate_decisions(requirements, scenarios, zs[start:start + chunk], names)
         if log:
             log(f"  audit {min(start + chunk, n)}/{n} random gain sets (exact law), "
                 f"{time.perf_counter() - t0:5.1f} s")
@@ -175,11 +219,15 @@ def audit(requirements, scenarios, tuned_values, lower, upper, n=2000, seed=1, c
     out = {"samples": n, "seed": seed, "dominating": int(np.sum(dom)), "dominated": bool(dom.any()),
            "best_random_score": float(scores[best]),
            "best_random_gains": dict(zip(GAIN_NAMES, map(float, gains[best])))}
+    if est is not None:
+        out["best_random_estimator"] = est[best]
     if dom.any():
         j = int(np.flatnonzero(dom)[np.argmin(scores[dom])])
         out["best_dominating"] = {"gains": dict(zip(GAIN_NAMES, map(float, gains[j]))),
                                   "values": [float(v) for v in values[j]]}
-    return out, gains, values
+        if est is not None:
+            out["best_dominating"]["estimator"] = est[j]
+    return out, zs, values
 
 
 def stderr_log(quiet):
@@ -200,12 +248,14 @@ def requirement_table(requirements, before, after):
 
 def tune(scenarios, requirements, lower, upper, start_z, variant="exact", reaching="tanh", substeps=1,
          den_min=0.1, population_size=2048, polish_count=2, keep=8, max_iter=80, audit_samples=2000, seed=0,
-         threads=2, jit=True, hard_margin=0.97, max_seconds=None, log=None):
+         threads=2, jit=True, hard_margin=0.97, max_seconds=None, log=None, estimator_names=()):
     """The whole search of the module docstring on ``scenarios`` (the tuning set, full length).
 
-    Returns a dict: z (best decision vector), gains, values_before / values_after (exact
+    Returns a dict: z (best decision vector), gains, estimator (the tuned estimator parameters
+    ``estimator_names`` as a dict, or None without them), values_before / values_after (exact
     requirement values of the start and of the result), candidates (each re-evaluated
-    candidate: origin, gains, exact score), polish (IPOPT runs), audit, bound_flags, seconds.
+    candidate: origin, gains, exact score), polish (IPOPT runs), audit, bound_flags, seconds,
+    pool (gains, values) and pool_estimator of every exactly evaluated set.
 
     ``hard_margin``: the surrogate hard goals are bounded by this (< 1) in the polish, since the
     smoothed single-substep model differs slightly from the exact law.
@@ -213,17 +263,19 @@ def tune(scenarios, requirements, lower, upper, start_z, variant="exact", reachi
     from .objective import scenario_data
     from .surrogates import build_goals
 
+    names = tuple(estimator_names)
     log = log or (lambda *a: None)
     t0 = time.perf_counter()
     rng = np.random.default_rng(seed)
     datas = [scenario_data(s, substeps) for s in scenarios]
-    goals_fn, owner = build_goals(datas, requirements, variant, reaching, substeps, jit=jit)
+    goals_fn, owner = build_goals(datas, requirements, variant, reaching, substeps, jit=jit, estimator_names=names)
     t_build = time.perf_counter() - t0
     log(f"  built the requirement surrogates ({len(owner)} goals on {len(datas)} scenarios) in {t_build:.1f} s")
     # Half the population over the whole box, half over a central box (gains 0.05..50, c 0.1..20,
-    # alpha 1.001..3, beta 0.001..0.999, clipped to the bounds), where the useful sets are denser.
-    c_lo = np.clip(np.array([math.log(0.05)] * 4 + [1.001, 0.001, math.log(0.1)]), lower, upper)
-    c_hi = np.clip(np.array([math.log(50.0)] * 4 + [3.0, 0.999, math.log(20.0)]), lower, upper)
+    # alpha 1.001..3, beta 0.001..0.999, clipped to the bounds; the estimator's whole range),
+    # where the useful sets are denser.
+    c_lo = np.clip(np.r_[[math.log(0.05)] * 4 + [1.001, 0.001, math.log(0.1)], lower[7:]], lower, upper)
+    c_hi = np.clip(np.r_[[math.log(50.0)] * 4 + [3.0, 0.999, math.log(20.0)], upper[7:]], lower, upper)
     wide = population_size - 1 - population_size // 2  # the start is the first member
     points = np.vstack([np.clip(start_z, lower, upper), latin_hypercube(max(wide, 0), lower, upper, rng),
                         latin_hypercube(population_size // 2, np.minimum(c_lo, c_hi), np.maximum(c_lo, c_hi), rng)])
@@ -235,43 +287,41 @@ def tune(scenarios, requirements, lower, upper, start_z, variant="exact", reachi
     t_polish = time.perf_counter() - t0 - t_build - t_pop
     cands = [("start", points[0])] + [(f"polish {n + 1}", r["z"]) for n, r in enumerate(runs)] + \
         [(f"population #{n + 1}", points[i]) for n, i in enumerate(order[:keep])]
-    gains = np.array([gains_from_z(z) for _, z in cands])
+    zs = np.array([z for _, z in cands])
+    gains, est = decisions(zs, names)
     log(f"  re-evaluating {len(cands)} candidates on the exact law")
-    values = R.evaluate(requirements, scenarios, gains)
+    values = evaluate_decisions(requirements, scenarios, zs, names)
     exact = R.score(requirements, values)
     best = int(np.argmin(exact))
-    result = {"z": np.asarray(cands[best][1]), "gains": gains[best], "origin": cands[best][0],
-              "values_before": values[0], "values_after": values[best],
-              "candidates": [{"origin": o, "gains": dict(zip(GAIN_NAMES, map(float, g))), "exact_score": float(s)}
-                             for (o, _), g, s in zip(cands, gains, exact)],
+    result = {"z": np.asarray(cands[best][1]), "gains": gains[best], "estimator": est[best] if est else None,
+              "origin": cands[best][0], "values_before": values[0], "values_after": values[best],
+              "candidates": [{"origin": o, "gains": dict(zip(GAIN_NAMES, map(float, g))), "exact_score": float(s),
+                              **({"estimator": est[n]} if est else {})}
+                             for n, ((o, _), g, s) in enumerate(zip(cands, gains, exact))],
               "polish": runs, "population": {"size": int(population_size), "seed": int(seed),
                                              "best_surrogate_score": float(scores[order[0]])}}
     t_eval = time.perf_counter() - t0 - t_build - t_pop - t_polish
+    pool_z, pool_values = zs, values
     if audit_samples:
-        aud, a_gains, a_values = audit(requirements, scenarios, values[best], lower, upper, audit_samples,
-                                       seed + 1, log=log)
+        aud, a_zs, a_values = audit(requirements, scenarios, values[best], lower, upper, audit_samples,
+                                    seed + 1, log=log, names=names)
         if aud["dominated"]:  # adopt the audit's best dominating set: it is better on every requirement
             j = int(np.flatnonzero(R.dominated_by(values[best], a_values))[
                 np.argmin(R.score(requirements, a_values[R.dominated_by(values[best], a_values)]))])
-            result.update(z=np.array(_z_from_gains(a_gains[j])), gains=a_gains[j], origin="audit sample",
-                          values_after=a_values[j])
+            a_gains, a_est = decisions(a_zs[j:j + 1], names)
+            result.update(z=np.array(a_zs[j]), gains=a_gains[0], estimator=a_est[0] if a_est else None,
+                          origin="audit sample", values_after=a_values[j])
             still = R.dominated_by(a_values[j], a_values)
             aud.update(adopted_dominating_sample=True, dominating_after_adoption=int(np.sum(still)),
                        dominated=bool(still.any()))
         result["audit"] = aud
-        result["pool"] = (np.vstack([gains, a_gains]), np.vstack([values, a_values]))
-    else:
-        result["pool"] = (gains, values)
-    result["bound_flags"] = bound_flags(result["z"], lower, upper)
+        pool_z, pool_values = np.vstack([zs, a_zs]), np.vstack([values, a_values])
+    result["pool"] = (decisions(pool_z)[0], pool_values)
+    result["pool_estimator"] = decisions(pool_z, names)[1]
+    result["bound_flags"] = bound_flags(result["z"], lower, upper, names=names)
     result["seconds"] = {"build": t_build, "population": t_pop, "polish": t_polish, "exact_choice": t_eval,
                          "audit": time.perf_counter() - t0 - t_build - t_pop - t_polish - t_eval}
     return result
-
-
-def _z_from_gains(g):
-    from .objective import z_from_gains
-
-    return z_from_gains(g)
 
 
 def pareto_front(requirements, values, axes):
