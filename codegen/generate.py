@@ -48,7 +48,7 @@ from derivations.recovery import DEFAULT_BANDS, recovery_law
 from derivations.slip_estimator import estimator_update
 from derivations.symbols import GAIN_NAMES, R_c, b_w, i_L, i_R, omega_p, v_p
 from derivations.to_casadi import control_casadi, estimator_casadi, recovery_casadi, wheel_inverse_casadi
-from tuning.gains_file import check_tuned_for, load_gains, require_law
+from tuning.gains_file import check_estimator, check_tuned_for, load_gains, require_law
 from verify.sim.kanayama import DEFAULT_KANAYAMA
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -273,11 +273,31 @@ def estimator_sources(gains, source):
     return out
 
 
-def estimator_params_macro():
-    """``#define ASMC_TUNED_ESTIMATOR_PARAMS {...}`` from derivations.estimator_numeric.DEFAULT_ESTIMATOR."""
-    d = DEFAULT_ESTIMATOR.as_dict()
+def load_estimator_params(path=GAINS_JSON):
+    """(EstimatorParams, provenance text) of the online estimator for a gains file.
+
+    The file's ``estimator`` record (the parameters tuned with the gains, `tuning.optimize`);
+    `derivations.estimator_numeric.DEFAULT_ESTIMATOR` when the file is absent or predates the
+    record, and the text says which.
+    """
+    path = Path(path)
+    if not path.exists():
+        return DEFAULT_ESTIMATOR, "derivations.estimator_numeric.DEFAULT_ESTIMATOR"
+    data, _ = load_gains(path)
+    if "estimator" not in data:
+        return DEFAULT_ESTIMATOR, "derivations.estimator_numeric.DEFAULT_ESTIMATOR"
+    params = check_estimator(data["estimator"], str(path))
+    source = "tuning/gains.json" if path.resolve() == GAINS_JSON.resolve() else path.name
+    tuned = data["estimator"].get("tuned") or []
+    what = (f"{', '.join(tuned)} tuned with the gains" if tuned else "not tuned")
+    return params, f"{source} \"estimator\": {what}"
+
+
+def estimator_params_macro(params=DEFAULT_ESTIMATOR, source="derivations.estimator_numeric.DEFAULT_ESTIMATOR"):
+    """``#define ASMC_TUNED_ESTIMATOR_PARAMS {...}`` of ``params`` (from `load_estimator_params`)."""
+    d = params.as_dict()
     values = ", ".join(f"ASMC_LITERAL({float(v)!r})" for v in d.values())
-    return ("/* Online estimator parameters (derivations.estimator_numeric.DEFAULT_ESTIMATOR), asmc_estimator.h\n"
+    return (f"/* Online estimator parameters ({source}), asmc_estimator.h\n"
             f" * order: {', '.join(d)}.\n"
             " * static const asmc_estimator_params p = ASMC_TUNED_ESTIMATOR_PARAMS; */\n"
             f"#define ASMC_TUNED_ESTIMATOR_PARAMS {{{values}}}\n")
@@ -314,8 +334,10 @@ def tuned_for_lines(tuned_for, source):
     return comment, macros
 
 
-def gains_header(gains, source, tuned_for=None):
-    """antislip_smc_gains.h: the ASMC_TUNED_GAINS initializer and what the gains were tuned for."""
+def gains_header(gains, source, tuned_for=None, estimator=None):
+    """antislip_smc_gains.h: the ASMC_TUNED_GAINS initializer, what the gains were tuned for and the
+    online estimator's parameters (``estimator``: a `load_estimator_params` pair; default
+    DEFAULT_ESTIMATOR)."""
     values = ", \\\n    ".join(f".{n} = ASMC_LITERAL({getattr(gains, n)!r})" for n in GAIN_NAMES)
     comment, macros = tuned_for_lines(tuned_for, source)
     text = textwrap.fill(" ".join(comment), 88)
@@ -333,7 +355,7 @@ def gains_header(gains, source, tuned_for=None):
             + f"#define ASMC_TUNED_GAINS {{ \\\n    {values}}}\n\n"
             + "/* Recovery defaults (derivations.recovery.DEFAULT_BANDS, verify.sim.kanayama.DEFAULT_KANAYAMA);\n"
             + " * headings in rad.  static const asmc_recovery r = ASMC_DEFAULT_RECOVERY; */\n"
-            + f"#define ASMC_DEFAULT_RECOVERY {{ \\\n    {rec}}}\n\n" + estimator_params_macro()
+            + f"#define ASMC_DEFAULT_RECOVERY {{ \\\n    {rec}}}\n\n" + estimator_params_macro(*(estimator or ()))
             + "\n#endif /* ANTISLIP_SMC_GAINS_H */\n")
 
 
@@ -349,7 +371,7 @@ def sources(gains_path=GAINS_JSON):
     files["antislip_smc.h"] = files["antislip_smc.h"].replace(
         "#ifdef __cplusplus\nextern \"C\" {",
         f"#define ASMC_LAW_SHA256 \"{law_hash()}\"\n\n#ifdef __cplusplus\nextern \"C\" {{", 1)
-    files["antislip_smc_gains.h"] = gains_header(gains, source, tuned_for)
+    files["antislip_smc_gains.h"] = gains_header(gains, source, tuned_for, load_estimator_params(gains_path))
     files["CMakeLists.txt"] = (banner("CMakeLists.txt: the generated tracker as a static library (hand-written "
                                       "template codegen/api/CMakeLists.txt).", gains, source, comment="#")
                                + (API / "CMakeLists.txt").read_text(encoding="utf-8"))
