@@ -199,3 +199,7 @@ def test_example_firmware_loop_builds_for_host_and_cortex_m4f_and_tracks(tmp_pat
     assert (tmp_path / "example_m4.elf").stat().st_size > 0
     errors = [float(m) for m in re.findall(r"position error ([0-9.]+) m  code 0", res.stdout)]
     assert len(errors) >= 5 and errors[-1] < 0.1 * errors[0]   # converges onto the circle
+    # ... with the slip the toy board adds, learnt by the online estimator the loop calls first
+    estimates = re.findall(r"sigma_hat ([-0-9.]+) \(true ([-0-9.]+)\)  estimator code 0", res.stdout)
+    assert len(estimates) == len(errors) and float(estimates[0][0]) == 0.0
+    assert abs(float(estimates[-1][0]) - float(estimates[-1][1])) < 1e-3
