@@ -215,7 +215,10 @@ def step_function(variant="exact", reaching="tanh", substeps=10, smoothing=Smoot
                        ["carry", "data", "gains", "vehicle", "T", "estimator"], ["carry_next", "stage"])
 
 
-JIT_OPTIONS = {"compiler": "shell", "jit_options": {"flags": ["-O2"], "verbose": False}}
+JIT_OPTIONS = {"compiler": "shell", "jit_options": {"flags": ["-O1"], "verbose": False}}
+"""-O1: the derivative functions IPOPT needs are compiled once per run, and gcc -O1 builds them in
+half the time of -O2 (4.7 against 9.0 s for a 16-direction forward derivative of the online step)
+with the same evaluation speed (measured on this 2-core machine)."""
 
 
 @lru_cache(maxsize=None)

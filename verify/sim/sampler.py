@@ -7,7 +7,9 @@ sample the same reference, estimate, noise and true slip at the same instants:
 * controller ticks ``t_k = k T`` (T = 1 / rate), k = 0 .. n_steps;
 * the reference ``(x_d, y_d, theta_d, v_d, omega_d)`` at ``t_k``;
 * the controller's slip estimate at ``t_k``: ``a * true + b`` per the scenario's estimate mode
-  (`estimate_coefficients`); with heading/speed terms of sigma (`derivations.slip_model`) the
+  (`estimate_coefficients`; zero for ``mode = "online"``, whose estimate comes from the online
+  estimator run on the measured poses: `derivations.estimator_numeric` in the simulator,
+  `derivations.to_casadi.estimator_casadi` in the tuner's loop); with heading/speed terms of sigma (`derivations.slip_model`) the
   controller's sigma adds ``a`` times those terms at the *measured* heading and the reference
   speed (`StepSampler.heading_belief`, which needs the measurement, so it is not a table);
 * the pose noise added to the measurement at ``t_k`` (seeded per run, one standard-normal
