@@ -153,6 +153,8 @@ def _cli(*args):
     pytest.param(["--variant", "nonsense"], "unknown law variant", marks=pytest.mark.slow),
     pytest.param(["--weights", "no/such/weights.toml"], "cannot read", marks=pytest.mark.slow),
     pytest.param(["--w-effort", "-1"], "argument --w-effort: must be >= 0", marks=pytest.mark.slow),
+    pytest.param(["--lambda-sigma", "0.99", "0.9"], "infeasible bounds --lambda-sigma", marks=pytest.mark.slow),
+    pytest.param(["--lambda-p", "0.9", "1.5"], "argument --lambda-p: must be > 0 and < 1", marks=pytest.mark.slow),
     (["--figures", "{tmp}/gains.json/figures"], "cannot write there"),  # parent is a file
 ])
 def test_bad_input_is_one_line_and_leaves_gains_untouched(tmp_path, args, message):

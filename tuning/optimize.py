@@ -414,6 +414,7 @@ def main(argv=None):
     else:
         check_reaching(args.reaching)
     lower, upper = bounds(args)
+    estimator_bounds(args)  # bad --lambda-* bounds fail before anything runs
     quick = args.quick
     starts_n = args.starts if args.starts is not None else (2 if quick else 3)
     max_iter = args.max_iter if args.max_iter is not None else (60 if quick else 100)
