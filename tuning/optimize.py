@@ -760,7 +760,7 @@ def _requirement_search(args, tune, lower, upper, first, substeps, max_iter, log
         written = [n for n, q in enumerate(front["rows"]) if np.allclose(q["gains_vector"], r["gains"], rtol=1e-12)
                    and q.get("estimator") == r["estimator"]]
         front["written_row"] = written[0] if written else None
-        if pareto_png is not None:
+        if pareto_png is not None and front["rows"]:  # empty when no evaluated set meets every hard requirement
             from tuning.plots import plot_pareto
 
             plot_pareto(np.array([[q[a] for a in ("transient", "chattering", "robustness")] for q in front["rows"]]),
