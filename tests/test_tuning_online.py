@@ -108,6 +108,32 @@ kind = "soft"
 """
 
 
+def test_codegen_writes_the_gains_files_estimator_record(tmp_path):
+    """ASMC_TUNED_ESTIMATOR_PARAMS comes from gains.json's estimator record; a bad record is a one-line
+    error; a file without one falls back to DEFAULT_ESTIMATOR and says so."""
+    from codegen.generate import gains_header, load_estimator_params, load_gains_record
+    from derivations.cli import UserError
+    from derivations.estimator_numeric import DEFAULT_ESTIMATOR
+
+    data = json.loads((ROOT / "tuning" / "gains.json").read_text())
+    data.pop("estimator", None)
+    path = tmp_path / "gains.json"
+    path.write_text(json.dumps(data))
+    assert load_estimator_params(path) == (DEFAULT_ESTIMATOR, "derivations.estimator_numeric.DEFAULT_ESTIMATOR")
+    params = {**DEFAULT_ESTIMATOR.as_dict(), "lambda_sigma": 0.9731, "P0_sigma": 0.1}
+    path.write_text(json.dumps({**data, "estimator": {"params": params, "tuned": ["lambda_sigma"]}}))
+    est, source = load_estimator_params(path)
+    assert (est.lambda_sigma, est.P0_sigma) == (0.9731, 0.1) and "lambda_sigma tuned with the gains" in source
+    gains, src, tuned_for = load_gains_record(path)
+    line = next(x for x in gains_header(gains, src, tuned_for, (est, source)).splitlines()
+                if x.startswith("#define ASMC_TUNED_ESTIMATOR_PARAMS"))
+    assert line.startswith("#define ASMC_TUNED_ESTIMATOR_PARAMS {ASMC_LITERAL(0.9731), ASMC_LITERAL(0.998),")
+    path.write_text(json.dumps({**data, "estimator": {"params": {**params, "lambda_p": 1.2}, "tuned": []}}))
+    with pytest.raises(UserError, match=r"estimator.params: lambda_p=1.2 must be in \(0, 1\]"):
+        load_estimator_params(path)
+
+
+@pytest.mark.slow  # a small tuner run (~10 s): `make verify`
 def test_tuner_searches_the_estimator_with_the_gains_and_codegen_writes_it(tmp_path):
     from codegen.generate import gains_header, load_estimator_params, load_gains_record
 
