@@ -105,6 +105,21 @@ def test_short_closed_loop_with_the_generated_c(build_dir):
     assert np.all(known.sigma_est[0] == sigma)
 
 
+def test_believed_heading_terms_reach_the_controller_at_the_measured_heading(build_dir):
+    """A [slip] heading term the controller is told (e.g. identified from a log) is evaluated at the
+    measured heading each period, as in the kinematic simulator."""
+    from verify.sim.slip_profiles import Profile
+
+    from verify.sim.slip_profiles import parse_heading
+
+    s = base_scenario("circle5m_flat").with_(duration=2.0, slip={"sigma": Profile("constant", {"value": 0.01})},
+                                               slip_heading=parse_heading({"sigma_sin": 0.05}),
+                                               estimate={"mode": "exact"})
+    r = run(s, build_dir=build_dir)
+    assert np.allclose(r.sigma_est[0], 0.01 + 0.05 * np.sin(r.theta[0]), atol=1e-12)
+    assert np.ptp(r.sigma_est[0]) > 0.01  # the robot turned: the belief changed with the heading
+
+
 def test_online_c_estimator_in_the_loop_follows_the_measured_sigma(build_dir):
     """8 s on the 10 deg contour line with sigma not given: the generated C estimator runs each period,
     its sigma moves from its prior 0 to the sigma the plant shows, and it is exactly the estimator fed

@@ -205,6 +205,9 @@ def run(scenario, progress=None, build_dir=None, log=None):
     for k in range(n_steps + 1):
         meas = tuple(pose[i] + noise[k, i] for i in range(3))
         s_est, il_est, ir_est = (float(x) for x in believed[k])
+        # the heading/speed terms the controller believes ([slip] heading, e.g. identified from a
+        # log), at the measured heading, as the kinematic simulator adds them
+        s_est += float(sampler.heading_belief(k, np.array([meas[2]]))[0])
         if oracle:
             s_est = filtered[0]
         if estimator is not None:  # the pose measured now, the wheels applied over the last period
