@@ -55,8 +55,9 @@ derive: $(STAMP)
 reproduce: $(STAMP)
 	$(PY) -m verify.paper.reproduce
 
+# the committed gains.json: the default tuning plus the commanded-speed trade-off sweep
 tune: $(STAMP)
-	$(PY) tuning/optimize.py
+	$(PY) tuning/optimize.py --sweep peak_command=5,10,20,40,80
 
 tune-quick: $(STAMP)
 	$(PY) tuning/optimize.py --quick
