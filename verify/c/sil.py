@@ -482,24 +482,30 @@ def compare_law(label, rows, out, codes, precision):
     return res
 
 
+def _compare_wheel_triple(label, what, rows, out, codes, precision, reference, expected, ok, mismatch,
+                          show_command=False):
+    """The (left, right, scale) comparison shared by `compare_wheels` and `compare_ramp`."""
+    errs = {k: relative_error(out[ok, n], r[ok]) for n, (k, r) in enumerate(zip(("left", "right", "scale"), reference))}
+    res = Comparison(label, precision, len(rows), int(mismatch.sum()), int(ok.sum()),
+                     {k: float(e.max(initial=0.0)) for k, e in errs.items()})
+    for i in np.flatnonzero(mismatch)[:3]:
+        res.failures.append(f"{label}: row {rows[i].tolist()} gave {CODE_NAMES.get(codes[i], codes[i])}, "
+                            f"expected {CODE_NAMES.get(expected[i], expected[i])}"
+                            + (f", command {out[i].tolist()}" if show_command else ""))
+    for k, e in errs.items():
+        if e.max(initial=0.0) > TOLERANCE[precision]:
+            i = np.flatnonzero(ok)[int(np.argmax(e))]
+            res.failures.append(f"{label}: {what} {k} error {e.max():.3g} at {rows[i].tolist()}")
+    return res
+
+
 def compare_wheels(label, rows, out, codes, precision):
     """Compare asmc_wheel_speeds' outputs on ``rows`` with `verify.sim.plant`."""
     sl, sr, scale, expected = wheel_reference(rows, precision)
     mismatch = codes != expected
     mismatch |= (codes != CODES["ASMC_OK"]) & ~(out == 0).all(axis=1)
     ok = (codes == CODES["ASMC_OK"]) & (expected == CODES["ASMC_OK"])
-    errs = {"left": relative_error(out[ok, 0], sl[ok]), "right": relative_error(out[ok, 1], sr[ok]),
-            "scale": relative_error(out[ok, 2], scale[ok])}
-    res = Comparison(label, precision, len(rows), int(mismatch.sum()), int(ok.sum()),
-                     {k: float(e.max(initial=0.0)) for k, e in errs.items()})
-    for i in np.flatnonzero(mismatch)[:3]:
-        res.failures.append(f"{label}: row {rows[i].tolist()} gave {CODE_NAMES.get(codes[i], codes[i])}, "
-                            f"expected {CODE_NAMES.get(expected[i], expected[i])}")
-    for k, e in errs.items():
-        if e.max(initial=0.0) > TOLERANCE[precision]:
-            i = np.flatnonzero(ok)[int(np.argmax(e))]
-            res.failures.append(f"{label}: wheel {k} error {e.max():.3g} at {rows[i].tolist()}")
-    return res
+    return _compare_wheel_triple(label, "wheel", rows, out, codes, precision, (sl, sr, scale), expected, ok, mismatch)
 
 
 def compare_ramp(label, rows, out, codes, precision):
@@ -508,18 +514,8 @@ def compare_ramp(label, rows, out, codes, precision):
     mismatch = (codes != expected) & ~boundary
     mismatch |= (codes < 0) & ~(out == 0).all(axis=1)  # on error the command must be {0, 0, 0}
     ok = (codes >= 0) & (expected >= 0)
-    errs = {"left": relative_error(out[ok, 0], left[ok]), "right": relative_error(out[ok, 1], right[ok]),
-            "scale": relative_error(out[ok, 2], scale[ok])}
-    res = Comparison(label, precision, len(rows), int(mismatch.sum()), int(ok.sum()),
-                     {k: float(e.max(initial=0.0)) for k, e in errs.items()})
-    for i in np.flatnonzero(mismatch)[:3]:
-        res.failures.append(f"{label}: row {rows[i].tolist()} gave {CODE_NAMES.get(codes[i], codes[i])}, "
-                            f"expected {CODE_NAMES.get(expected[i], expected[i])}, command {out[i].tolist()}")
-    for k, e in errs.items():
-        if e.max(initial=0.0) > TOLERANCE[precision]:
-            i = np.flatnonzero(ok)[int(np.argmax(e))]
-            res.failures.append(f"{label}: ramp {k} error {e.max():.3g} at {rows[i].tolist()}")
-    return res
+    return _compare_wheel_triple(label, "ramp", rows, out, codes, precision, (left, right, scale), expected, ok,
+                                 mismatch, show_command=True)
 
 
 def ramp_sets(n, seed=0):
