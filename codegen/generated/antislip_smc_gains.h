@@ -10,7 +10,7 @@
  * Law expressions sha256: 66aaeb482319bf28a33b6a989d2199e8336df3a615d56b95dbfb4976297a9a38
  * Recovery expressions sha256:
  *     0c687b445b6d464f60d4afc4cbbc91e0d24befc3315a3888df5f43fa5ed8a54f
- * Gains sha256: c9b4d258a2e9fbc3855be8f4c0c19df1a91ee27e4839e733d21b0dbe77a52f1a from
+ * Gains sha256: 45d0ad75005f8290cbc7a677d8f5056b038430314be4a520013e086d55178833 from
  *     tuning/gains.json
  */
 #ifndef ANTISLIP_SMC_GAINS_H
@@ -18,23 +18,24 @@
 #include "antislip_smc.h"
 
 /* Tuned for 50, 100 Hz; vehicle wheel radius 0.3 m, track width 1 m, wheel surface-speed
- * limit 2.5 m/s; 9 scenario(s): circle_longitudinal, circle_noslip, circle_sigma5deg,
- * circle_sigma5deg_est70, circle_sigma5deg_noisy, circle_sigma_sine,
- * figure8_50hz_sigma8deg_est80, figure8_sigma_sine, figure8_sigma_step. Gains tuned for
- * one rate and vehicle are not valid for another: re-tune when either changes. */
+ * limit 2.5 m/s; 12 scenario(s): circle_longitudinal, circle_noslip, circle_sigma5deg,
+ * circle_sigma5deg_est70, circle_sigma5deg_noisy, circle_sigma5deg_noisy_online,
+ * circle_sigma5deg_online, circle_sigma_sine, figure8_50hz_sigma8deg_est80,
+ * figure8_sigma_sine, figure8_sigma_sine_online, figure8_sigma_step. Gains tuned for one
+ * rate and vehicle are not valid for another: re-tune when either changes. */
 #define ASMC_TUNED_RATES_HZ {ASMC_LITERAL(50.0), ASMC_LITERAL(100.0)}  /* every controller rate of the tuning set */
 #define ASMC_TUNED_VEHICLE {.wheel_radius = ASMC_LITERAL(0.3), .track_width = ASMC_LITERAL(1.0), .wheel_speed_limit = ASMC_LITERAL(2.5)}
-#define ASMC_TUNED_SCENARIOS "circle_longitudinal, circle_noslip, circle_sigma5deg, circle_sigma5deg_est70, circle_sigma5deg_noisy, circle_sigma_sine, figure8_50hz_sigma8deg_est80, figure8_sigma_sine, figure8_sigma_step"
-#define ASMC_TUNED_GAINS_SHA256 "c9b4d258a2e9fbc3855be8f4c0c19df1a91ee27e4839e733d21b0dbe77a52f1a"
+#define ASMC_TUNED_SCENARIOS "circle_longitudinal, circle_noslip, circle_sigma5deg, circle_sigma5deg_est70, circle_sigma5deg_noisy, circle_sigma5deg_noisy_online, circle_sigma5deg_online, circle_sigma_sine, figure8_50hz_sigma8deg_est80, figure8_sigma_sine, figure8_sigma_sine_online, figure8_sigma_step"
+#define ASMC_TUNED_GAINS_SHA256 "45d0ad75005f8290cbc7a677d8f5056b038430314be4a520013e086d55178833"
 /* static const asmc_gains g = ASMC_TUNED_GAINS; */
 #define ASMC_TUNED_GAINS { \
-    .xi1 = ASMC_LITERAL(728.27507), \
+    .xi1 = ASMC_LITERAL(728.2751), \
     .xi2 = ASMC_LITERAL(0.00099999996), \
-    .k1 = ASMC_LITERAL(14.367467), \
-    .k2 = ASMC_LITERAL(5.3484376), \
+    .k1 = ASMC_LITERAL(14.36747), \
+    .k2 = ASMC_LITERAL(5.3484292), \
     .alpha = ASMC_LITERAL(1.001), \
     .beta = ASMC_LITERAL(0.00099999), \
-    .c = ASMC_LITERAL(5.4331839)}
+    .c = ASMC_LITERAL(5.43319)}
 
 /* Recovery defaults (derivations.recovery.DEFAULT_BANDS, verify.sim.kanayama.DEFAULT_KANAYAMA);
  * headings in rad.  static const asmc_recovery r = ASMC_DEFAULT_RECOVERY; */
@@ -50,9 +51,9 @@
     .heading_low = ASMC_LITERAL(1.0471975511965976), \
     .heading_high = ASMC_LITERAL(1.5707963267948966)}
 
-/* Online estimator parameters (derivations.estimator_numeric.DEFAULT_ESTIMATOR), asmc_estimator.h
+/* Online estimator parameters (tuning/gains.json "estimator": lambda_sigma, lambda_p tuned with the gains), asmc_estimator.h
  * order: lambda_sigma, lambda_p, v_min, gate_position, gate_heading, cov_max, sigma_max, i_min, i_max, sigma0, i_left0, i_right0, P0_sigma, P0_p.
  * static const asmc_estimator_params p = ASMC_TUNED_ESTIMATOR_PARAMS; */
-#define ASMC_TUNED_ESTIMATOR_PARAMS {ASMC_LITERAL(0.95), ASMC_LITERAL(0.998), ASMC_LITERAL(0.05), ASMC_LITERAL(0.05), ASMC_LITERAL(0.2), ASMC_LITERAL(100.0), ASMC_LITERAL(0.5773502691896257), ASMC_LITERAL(-0.5), ASMC_LITERAL(0.899), ASMC_LITERAL(0.0), ASMC_LITERAL(0.0), ASMC_LITERAL(0.0), ASMC_LITERAL(10.0), ASMC_LITERAL(10.0)}
+#define ASMC_TUNED_ESTIMATOR_PARAMS {ASMC_LITERAL(0.95514331), ASMC_LITERAL(0.99916348), ASMC_LITERAL(0.05), ASMC_LITERAL(0.05), ASMC_LITERAL(0.2), ASMC_LITERAL(100.0), ASMC_LITERAL(0.57735027), ASMC_LITERAL(-0.5), ASMC_LITERAL(0.899), ASMC_LITERAL(0.0), ASMC_LITERAL(0.0), ASMC_LITERAL(0.0), ASMC_LITERAL(0.1), ASMC_LITERAL(0.1)}
 
 #endif /* ANTISLIP_SMC_GAINS_H */

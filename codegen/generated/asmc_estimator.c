@@ -13,7 +13,7 @@
  * Law expressions sha256: 66aaeb482319bf28a33b6a989d2199e8336df3a615d56b95dbfb4976297a9a38
  * Recovery expressions sha256:
  *     0c687b445b6d464f60d4afc4cbbc91e0d24befc3315a3888df5f43fa5ed8a54f
- * Gains sha256: c9b4d258a2e9fbc3855be8f4c0c19df1a91ee27e4839e733d21b0dbe77a52f1a from
+ * Gains sha256: 45d0ad75005f8290cbc7a677d8f5056b038430314be4a520013e086d55178833 from
  *     tuning/gains.json
  */
 /* Hand-written wrapper around the generated estimator period (asmc_estimator_casadi.c):

@@ -1,8 +1,9 @@
 """Online slip estimation on the default vehicle: what it buys, measured against the known-slip cases.
 
 ``python -m verify.paper.online_estimation [--outdir DIR]`` (also run by ``python -m verify.paper``)
-simulates, on the default vehicle (100 Hz, 2.5 m/s wheels, the gains of the shipped scenario
-files = tuning/gains.json), the paper's circle with a constant 5 deg slip and the figure-eight
+simulates, on the default vehicle (100 Hz, 2.5 m/s wheels; the shipped gains and, for the online
+runs, the shipped estimator settings of tuning/gains.json, i.e. ASMC_TUNED_GAINS and
+ASMC_TUNED_ESTIMATOR_PARAMS of the generated C), the paper's circle with a constant 5 deg slip and the figure-eight
 with sigma = 0.1 sin(0.3 t), each with five controllers: no compensation (Eq. 18 law), the
 printed compensation (Eq. 25/26) told the true sigma, `exact` told the true sigma, `exact` told
 a sigma 30 % low, and `exact` fed by the online estimator (`derivations.slip_estimator`, starting
@@ -16,6 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
+from codegen.generate import load_estimator_params, load_tuned_gains
 from derivations.atomic_write import write_atomic
 from derivations.cli import UserError, run
 from verify.sim.metrics import batch_metrics
@@ -68,13 +70,21 @@ def _recovery(t, e, t0, tol=0.005):
     return float(t[bad[-1] + 1] - t0)
 
 
+def shipped(scenario):
+    """``scenario`` with the shipped gains and (online runs) the shipped estimator settings."""
+    change = {"controller": {"gains": load_tuned_gains()[0]}}
+    if scenario.estimate.mode == "online":
+        change["estimate"] = {"online": load_estimator_params()[0]}
+    return scenario.with_(**change)
+
+
 def comparison_runs():
     """{(path, case): Scenario} of the five controllers on both paths."""
     out = {}
     for path, name in PATHS.items():
         base = load_scenario(SCENARIO_DIR / f"{name}.toml")
         for case, (_, change) in CASES.items():
-            out[(path, case)] = base.with_(name=f"{path}/{case}", **change)
+            out[(path, case)] = shipped(base.with_(name=f"{path}/{case}", **change))
     return out
 
 
@@ -82,7 +92,7 @@ def target_runs():
     """{scenario name: Scenario} of every target, plus the known-slip baselines the table quotes."""
     out = {}
     for name, *_ in TARGETS:
-        s = load_scenario(SCENARIO_DIR / f"{name}.toml")
+        s = shipped(load_scenario(SCENARIO_DIR / f"{name}.toml"))
         out[name] = s
         out[name + "/exact"] = s.with_(name=name + "/exact", estimate={"mode": "exact"})
     return out
