@@ -9,7 +9,6 @@ import pytest
 
 from codegen import cbuild, generate
 from derivations.cli import UserError
-from derivations.estimator_numeric import DEFAULT_ESTIMATOR
 from derivations.gains import DEFAULT_GAINS
 from derivations.numeric import law_sha256
 from tests.conftest import require_tool
@@ -76,7 +75,7 @@ def test_tuned_gains_header_matches_the_gains_source():
     assert values == list(gains.as_tuple())
     est = [float(v) for v in re.findall(r"ASMC_LITERAL\(([^)]+)\)",
                                         text.split("#define ASMC_TUNED_ESTIMATOR_PARAMS {")[1].split("}")[0])]
-    assert est == list(DEFAULT_ESTIMATOR.as_tuple())
+    assert est == list(generate.load_estimator_params()[0].as_tuple())  # gains.json's tuned record
     if not generate.GAINS_JSON.exists():
         assert gains == DEFAULT_GAINS and "does not exist" in source and "does not exist" in text
 
