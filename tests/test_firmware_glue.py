@@ -3,7 +3,6 @@ ASMC_LITERAL(1) in a float build, initialise structs by field name, build for an
 Cortex-M0 with unused sections dropped."""
 import shutil
 import subprocess
-from pathlib import Path
 
 import pytest
 

@@ -9,7 +9,7 @@ import sympy as sp
 from codegen.cbuild import compile_c, generated_sources
 from derivations import numeric
 from derivations.kanayama import lyapunov_rate
-from derivations.recovery import DEFAULT_BANDS, RECOVERY_PARAMS, recovery_law
+from derivations.recovery import DEFAULT_BANDS
 from verify.sim.kanayama import DEFAULT_KANAYAMA
 from verify.sim.plant import ramp, traction_accel_limit, traction_step
 from verify.sim.scenario import Controller, Scenario, dump_scenario, parse_scenario

@@ -12,7 +12,6 @@ inputs (|a - b| <= 1e-4 max(1, |b|), equal codes). It then reports the worst-cas
 instruction trace x Cortex-M4 TRM cycle counts, zero-wait memory).
 """
 import argparse
-import re
 import statistics
 import struct
 import subprocess

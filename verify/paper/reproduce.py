@@ -554,7 +554,7 @@ def _report(fit, gains, kan, n_kan, sigma, res, vfit, vres, vkan, sres, batch, f
     dth = np.degrees(np.arctan2(np.sin(batch.theta[jp] - batch.thetad[jp]), np.cos(batch.theta[jp] - batch.thetad[jp])))
     first = batch.t <= 1.0
     k_max = int(np.argmax(np.abs(dth[first])))
-    a(f"In that transient the paper's law first turns the robot *away* from the reference heading: the heading")
+    a("In that transient the paper's law first turns the robot *away* from the reference heading: the heading")
     a(f"error grows from 45 deg to {fmt(float(abs(dth[k_max])), ' deg')} at t = {fmt(float(batch.t[k_max]), ' s')} (Fig. 5), because")
     a("s_2 = theta_e + c Y_e can be brought to 0 faster through theta_e than through Y_e.")
     a("")
@@ -616,7 +616,7 @@ def _report(fit, gains, kan, n_kan, sigma, res, vfit, vres, vkan, sres, batch, f
           f"{fmt(r['settle_2mm'], ' s')} | {fmt(amplitude(r), ' m')} | {int(r['saturated_steps'])} | "
           f"{int(r['singular_steps'])} |")
     a("")
-    a(f"Gains re-fitted for the vehicle (same grid and score at 100 Hz with the limit; admissible =")
+    a("Gains re-fitted for the vehicle (same grid and score at 100 Hz with the limit; admissible =")
     a(f"no singular step): **{_gains_text(vfit['gains'])}**; Kanayama K_x = {vkan.kx:g}, K_y = {vkan.ky:g},")
     a(f"K_theta = {vkan.ktheta:.3g}. What is reachable then:")
     a("")

@@ -30,7 +30,6 @@ robot's offset normal to the reference heading, e = -(X - X_d) sin theta_d + (Y 
 ``python -m verify.physics report [--out DIR]`` regenerates it (about 2 min on 2 cores).
 """
 import io
-import math
 import sys
 import time
 from pathlib import Path
@@ -156,6 +155,7 @@ def run_case(case, gains=None, progress=None):
     base = base_scenario(case, gains)
     runs = {}
     logs = {}
+    slip = None  # identified from the uncompensated run, which ESTIMATES lists first
     for label in ESTIMATES:
         if label.startswith("online") and case not in ONLINE_CASES:
             continue

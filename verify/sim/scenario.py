@@ -47,7 +47,7 @@ from derivations.slip_model import CHI_MAX, CHI_MIN
 
 from .kanayama import DEFAULT_KANAYAMA, KanayamaGains
 from .plant import DEFAULT_VEHICLE, DRIVES, Vehicle
-from .slip_profiles import NO_HEADING, SLIP_CHANNELS, ZERO, HeadingSlip, Profile, check_longitudinal, parse_heading, \
+from .slip_profiles import NO_HEADING, SLIP_CHANNELS, ZERO, HeadingSlip, check_longitudinal, parse_heading, \
     parse_profile, parse_slope
 from .trajectories import Circle, Trajectory, make_trajectory
 

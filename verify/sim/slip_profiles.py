@@ -346,20 +346,6 @@ class HeadingBatch:
         return lateral_slip_numeric()(theta, v, 0.0, *self.coef)
 
 
-def profile_range(profile):
-    """(lowest, highest) value a profile can take (the walk: its clip bounds, possibly infinite)."""
-    q = profile.params
-    if profile.kind == "constant":
-        lo = hi = q["value"]
-    elif profile.kind == "step":
-        lo, hi = min(q["before"], q["after"]), max(q["before"], q["after"])
-    elif profile.kind == "sinusoid":
-        lo, hi = q["mean"] - abs(q["amplitude"]), q["mean"] + abs(q["amplitude"])
-    else:
-        lo, hi = q.get("min", -math.inf), q.get("max", math.inf)
-    return lo, hi
-
-
 def check_longitudinal(profile, where):
     """`UserError` unless the profile stays in the signed range I_MIN <= i < I_MAX."""
     lo, hi = profile_range(profile)
