@@ -101,6 +101,7 @@ kind = "hard"
 """
 
 
+@pytest.mark.slow  # the CLI end to end; make test runs the direct small problem below
 def test_epsilon_front_trades_settle_time_for_the_command_bound(tmp_path):
     req = tmp_path / "req.toml"
     req.write_text(SWEEP_REQUIREMENTS)
@@ -147,3 +148,19 @@ def test_peak_command_is_the_law_before_saturation_and_its_surrogate_follows_it(
     fn, _ = build_goals([scenario_data(s[0], 1)], [req], jit=False)
     surrogate = float(np.array(fn(z_from_gains(hot))[0]).ravel()[0])
     assert surrogate == pytest.approx(1 + np.log(exact / req.bound), abs=0.15)
+
+
+def test_epsilon_problem_roles_and_rebounded_goals():
+    """What the sweep's polish solves: the constrained requirement hard at the new bound, the objective
+    the only soft goal, the other soft ones off; goals re-normalised so that 1 is still the bound."""
+    from tuning.surrogates import rebound
+
+    reqs = R.parse_requirements(tomllib.loads(SWEEP_REQUIREMENTS))
+    settle, peak = 2, 3  # settle_time, peak_command in SWEEP_REQUIREMENTS
+    assert search.roles(reqs, {peak: 5.0}, [settle]) == ["hard", "off", "soft", "hard"]
+    assert search.roles(reqs) == ["hard", "soft", "soft", "hard"]
+    # peak_command's goal is 1 + log(peak / bound): 40 m/s is goal 1 + log(0.8) at 50 m/s, 1 + log(8) at 5
+    goal = 1 + np.log(40.0 / 50.0)
+    assert rebound(reqs[peak], goal, 5.0) == pytest.approx(1 + np.log(8.0))
+    assert rebound(reqs[peak], goal, 40.0) == pytest.approx(1.0)
+    assert rebound(reqs[0], 0.5, 0.005) == pytest.approx(1.0)  # linear goals: value / bound
