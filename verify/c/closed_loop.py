@@ -122,10 +122,15 @@ QUICK = ("paper_circle_sigma5deg", "circle_large_noisy", "figure8_random_walk")
 
 
 def default_scenarios(duration=DURATION, names=None):
-    """Shipped exact/tanh scenarios (tuning/scenarios; all, or those in ``names``), ``duration`` s each."""
+    """Shipped exact/tanh scenarios (tuning/scenarios; all, or those in ``names``), ``duration`` s each.
+
+    Online-estimate scenarios are left out: this harness runs the law alone; the estimator's closed
+    loops are `verify.c.estimator_sil`'s."""
     out = []
     for path in sorted((ROOT / "tuning" / "scenarios").rglob("*.toml")):
         s = load_scenario(path)
+        if s.estimate.mode == "online":
+            continue
         if (s.controller.variant, s.controller.reaching) == ("exact", "tanh") and (names is None or s.name in names):
             out.append(s.with_(duration=duration))
     return out

@@ -22,7 +22,8 @@ import numpy as np
 
 from derivations.atomic_write import write_atomic
 from derivations.cli import UserError, run
-from derivations.estimator_numeric import DEFAULT_ESTIMATOR, estimator_init, estimator_update
+from codegen.generate import load_estimator_params
+from derivations.estimator_numeric import estimator_init, estimator_update
 
 from . import m4_cycles, m4_stack
 from .estimator_sil import closed_loop_runs
@@ -54,12 +55,14 @@ def inputs(steps=120):
     return out, labels
 
 
-def reference(rows):
-    """(codes, estimates (n, 3)) of the Python reference along the rows, from init."""
-    _, state = estimator_init(DEFAULT_ESTIMATOR, VEHICLE)
+def reference(rows, params=None):
+    """(codes, estimates (n, 3)) of the Python reference along the rows, from init, with the
+    parameters the firmware is built with (``ASMC_TUNED_ESTIMATOR_PARAMS``: gains.json's record)."""
+    params = params or load_estimator_params()[0]
+    _, state = estimator_init(params, VEHICLE)
     codes, est = [], []
     for r in rows:
-        code, state, e, _ = estimator_update(state, r[None, :3], r[None, 3:5], r[5], DEFAULT_ESTIMATOR, VEHICLE)
+        code, state, e, _ = estimator_update(state, r[None, :3], r[None, 3:5], r[5], params, VEHICLE)
         codes.append(int(code[0]))
         est.append([x[0] for x in e])
     return codes, np.array(est)
