@@ -132,7 +132,7 @@ def parse_args(argv):
     p.add_argument("--population", type=option(integer=True, low=1),
                    help="Latin-hypercube population size (default 2048; quick 256)")
     p.add_argument("--polish", type=count, help="IPOPT polishes of the best population points (default 2; quick 1)")
-    p.add_argument("--audit", type=count, help="random gain sets of the dominance audit (default 2000; quick 200; 0: none)")
+    p.add_argument("--audit", type=count, help="random gain sets of the dominance audit (default 2000; quick 100; 0: none)")
     p.add_argument("--table", help="full requirement table (default requirements_table.md beside --out)")
     p.add_argument("--pick", type=count, metavar="K",
                    help="write row K of the Pareto front (settle time / chattering / wrong-estimate error) as the gains")
@@ -374,14 +374,24 @@ def solve(objective, starts, lower, upper, den_min, max_iter, tol, quiet, max_se
 def evaluate(scenarios, gains, weights, estimator=None):
     """Exact (unsmoothed) re-evaluation: cost, components and `verify.sim.metrics` per scenario
     (online scenarios with the estimator parameters ``estimator``, a dict, when given)."""
+    return evaluate_many([(scenarios, gains, estimator)], weights)[0]
 
-    if not scenarios:
-        return {}, {}
-    scenarios = [with_estimator(s, estimator) for s in scenarios]
-    results = simulate(scenarios, gains=np.tile(np.asarray(gains, dtype=float), (len(scenarios), 1)))
-    out, runs = {}, {}
+
+def evaluate_many(jobs, weights):
+    """`evaluate` of several (scenarios, gains, estimator) jobs in one simulation call (runs that
+    share rate and duration share one vectorised loop): a list of (metrics, runs), one per job."""
+    flat, owner, rows = [], [], []
+    for n, (scenarios, gains, estimator) in enumerate(jobs):
+        for s in scenarios:
+            flat.append(with_estimator(s, estimator))
+            owner.append(n)
+            rows.append(np.asarray(gains, dtype=float))
+    outs = [({}, {}) for _ in jobs]
+    if not flat:
+        return outs
+    results = simulate(flat, gains=np.array(rows))
     cache = {}
-    for s, (batch, j) in zip(scenarios, results):
+    for s, n, (batch, j) in zip(flat, owner, results):
         if id(batch) not in cache:
             cache[id(batch)] = batch_metrics(batch)
         m = cache[id(batch)]
@@ -389,9 +399,9 @@ def evaluate(scenarios, gains, weights, estimator=None):
         entry = {name: float(m[name][j]) for name in m}
         entry.update({f"cost_{k}": v for k, v in comps.items()})
         entry["cost"] = total_cost(comps, weights)
-        out[s.name] = entry
-        runs[s.name] = (batch, j)
-    return out, runs
+        outs[n][0][s.name] = entry
+        outs[n][1][s.name] = (batch, j)
+    return outs
 
 
 TARGETS = {
@@ -532,15 +542,12 @@ def main(argv=None):
     comps_model = np.array(objective(best["z"])[2])
 
     log("re-evaluating on the exact, unsmoothed law (verify.sim.simulate)")
-    before, runs_before = evaluate(tune_full, first.as_tuple(), weights, est_before)
-    after, runs_after = evaluate(tune_full, tuned.as_tuple(), weights, est_after)
+    ((before, runs_before), (after, runs_after), (h_before, _), (h_after, _), (t_before, tr_before),
+     (t_after, tr_after)) = evaluate_many([(sc, g.as_tuple(), est) for sc in (tune_full, heldout, targets)
+                                           for g, est in ((first, est_before), (tuned, est_after))], weights)
     for j, s in enumerate(tune_full):
         if horizon is None:
             after[s.name]["model_cost"] = float(weights.vector() @ comps_model[:, j])
-    h_before, _ = evaluate(heldout, first.as_tuple(), weights, est_before)
-    h_after, _ = evaluate(heldout, tuned.as_tuple(), weights, est_after)
-    t_before, tr_before = evaluate(targets, first.as_tuple(), weights, est_before)
-    t_after, tr_after = evaluate(targets, tuned.as_tuple(), weights, est_after)
     if not all(math.isfinite(m["cost"]) for m in after.values()):
         raise UserError(f"the tuned gains give a non-finite exact cost; {out} left unchanged")
     t_total = time.perf_counter() - t_start
@@ -717,7 +724,7 @@ def _requirement_search(args, tune, lower, upper, first, substeps, max_iter, log
     quick = args.quick
     pop = args.population if args.population is not None else (256 if quick else 2048)
     pol = args.polish if args.polish is not None else (1 if quick else 2)
-    aud = args.audit if args.audit is not None else (200 if quick else 2000)
+    aud = args.audit if args.audit is not None else (100 if quick else 2000)
     if pop < 1 or pol < 0 or aud < 0:
         raise UserError("--population must be >= 1, --polish and --audit >= 0")
     log(f"requirements search: {len(reqs)} requirements, Latin hypercube of {pop}, {pol} IPOPT polishes, "
