@@ -42,8 +42,9 @@ demo: $(STAMP)
 	$(PY) -m codegen
 	$(PY) -m verify.c.sil
 
+# the fast tests, spread over the machine's cores (pytest-xdist)
 test: $(STAMP)
-	$(PY) -m pytest -q -m "not slow"
+	$(PY) -m pytest -q -m "not slow" -n auto
 
 verify: $(STAMP)
 	$(PY) -m pytest -q

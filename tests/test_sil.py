@@ -51,8 +51,9 @@ def _run(n, sanitize_n, build_dir):
 
 
 def test_sil_sample_double_and_float_and_sanitized(tmp_path):
-    """5,000 hypothesis inputs + every edge, double and float; 500 + edges under the sanitizers."""
-    _run(5000, 500, tmp_path)
+    """2,000 hypothesis inputs + every edge, double and float; 300 + edges under the sanitizers
+    (drawing the inputs is most of the time; the full 100,000 are `test_sil_full`)."""
+    _run(2000, 300, tmp_path)
 
 
 @pytest.mark.slow
