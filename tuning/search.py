@@ -174,7 +174,7 @@ def polish(goals_fn, owner, requirements, starts, lower, upper, den_min=0.1, max
             iters = int(stats["iter_count"])
             it = stats.get("iterations", {})
             # (iteration, objective t, primal and dual infeasibility): the convergence figure
-            history = [(n, float(f), float(p), float(d)) for n, (f, p, d) in
+            history = [(k, float(obj), float(pr), float(du)) for k, (obj, pr, du) in
                        enumerate(zip(it.get("obj", []), it.get("inf_pr", []), it.get("inf_du", [])))]
         except RuntimeError as err:
             status, zs, iters, history = f"error: {str(err).splitlines()[0]}", np.asarray(z0), 0, []
