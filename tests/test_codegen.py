@@ -183,11 +183,12 @@ def test_readme_firmware_example_compiles(tmp_path, precision):
 
 @pytest.mark.parametrize("precision", cbuild.PRECISIONS)
 def test_readme_call_order_example_compiles(tmp_path, precision):
-    """The README's call order (estimator -> recovery -> wheel speeds -> asmc_ramp) as firmware code."""
+    """The README's call order (estimator -> recovery -> turn limit -> wheel speeds -> asmc_ramp) as firmware code."""
     require_tool("gcc")
     readme = (cbuild.GENERATED.parents[1] / "README.md").read_text(encoding="utf-8")
     code = readme.split("**The call order each period**", 1)[1].split("```c\n", 1)[1].split("```", 1)[0]
     assert "asmc_ramp(" in code and "asmc_estimator_update(" in code and "asmc_control_recover(" in code
+    assert "asmc_turn_limit(" in code
     stubs = ('#include "antislip_smc.h"\n#include "asmc_estimator.h"\n'
              "asmc_pose read_pose(void); asmc_reference reference_at(double t); double now(void);\n"
              "void set_wheels(asmc_real l, asmc_real r); void log_fault(int c);\n"

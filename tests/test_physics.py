@@ -179,9 +179,10 @@ def test_recovery_steps_are_counted_in_the_physics_loop(build_dir):
 
 
 def test_ramp_limits_the_wheel_commands_in_the_physics_loop(build_dir):
-    """Standing start with the aids, 3 s: asmc_ramp is active, and no wheel command changes by more than
-    accel_limit * T at the surface from one period to the next (from rest)."""
-    s = load_scenario(SCENARIOS / "standing_start_15deg_mu04_aids.toml").with_(duration=3.0)
+    """Standing start with the aids but a reference leaving at full speed, 3 s: asmc_ramp is active, and
+    no wheel command changes by more than accel_limit * T at the surface from one period to the next."""
+    s = load_scenario(SCENARIOS / "standing_start_15deg_mu04_aids.toml")
+    s = s.with_(duration=3.0, trajectory=s.trajectory.inner)  # the file's soft start leaves the ramp idle
     log = {}
     r = run(s, build_dir=build_dir, log=log)
     accel, R = s.controller.accel_limit, s.vehicle.wheel_radius
@@ -190,6 +191,28 @@ def test_ramp_limits_the_wheel_commands_in_the_physics_loop(build_dir):
     change = R * np.abs(np.diff(wheels, axis=0)).max(axis=1)
     assert np.all(change <= accel / s.controller.rate_hz * (1 + 1e-9))
     assert set(np.unique(log["ramp_codes"])) <= {0, 2}  # ASMC_OK, ASMC_RAMPED
+
+
+def test_turn_limit_keeps_the_standing_start_on_15_deg_on_its_path(build_dir):
+    """Standing start on 15 deg, friction 0.4, 15 s, shipped gains: with the file's aids (asmc_turn_limit among them)
+    the robot stays within 0.2 m of the path and no wheel slips more than 10 %; the same aids without
+    the turn limit let the law answer the first creep with a turn on the spot that slides the robot
+    off the path (the issue's targets; the report runs the full 40 s)."""
+    from verify.physics.report import shipped_gains, summary
+
+    s = load_scenario(SCENARIOS / "standing_start_15deg_mu04_aids.toml").with_(
+        duration=15.0, controller={"gains": shipped_gains()})  # as the report runs it
+    assert math.isfinite(s.controller.turn_limit)
+    out = {}
+    for label, case in (("aids", s), ("no turn limit", s.with_(controller={"turn_limit": math.inf}))):
+        log = {}
+        r = run(case, build_dir=build_dir, log=log)
+        out[label] = summary(r, log), log
+    aids, log = out["aids"]
+    assert aids["max_offpath"] <= 0.2 and aids["max_wheel_slip"] <= 0.10 and aids["max_side_spin"] <= 0.10
+    assert log["turn_limited"].sum() > 10
+    assert out["no turn limit"][0]["max_offpath"] > 0.5
+    assert not out["no turn limit"][1]["turn_limited"].any()
 
 
 def test_campaign_metrics_are_the_simulators_metrics(build_dir):

@@ -7,6 +7,7 @@ import pytest
 import sympy as sp
 
 from codegen.cbuild import compile_c, generated_sources
+from derivations.cli import UserError
 from derivations import numeric
 from derivations.kanayama import lyapunov_rate
 from derivations.recovery import DEFAULT_BANDS
@@ -188,8 +189,30 @@ def test_recovery_grid_full():
     assert m["singular_steps"].sum() == 0
 
 
+def test_turn_limit_bounds_the_turn_correction_in_the_simulator():
+    """Started 0.5 m beside a line: the recorded omega - omega_d stays within rate + per_speed times the
+    speed of the command applied over the period before, the limit is reached, and the robot still
+    reaches the line (more slowly than without the limit)."""
+    from derivations.gains import Gains
+    from verify.sim.metrics import position_error
+    from verify.sim.trajectories import make_trajectory
+    line = make_trajectory({"kind": "line", "speed": 1.0})
+    base = Scenario("turn", 20.0, line, initial_pose=(0.0, -0.5, 0.0), controller=Controller(gains=Gains(**TUNED)))
+    limited = base.with_(controller={"turn_limit": 0.0, "turn_limit_per_speed": 0.5})
+    b = simulate_batch([base, limited])
+    R = base.vehicle.wheel_radius
+    applied = np.concatenate([[0.0], R * (b.wl[1, :-1] + b.wr[1, :-1]) / 2])
+    correction = np.abs(b.w[1] - b.wd[1])
+    assert np.all(correction <= 0.5 * np.abs(applied) + 1e-12)
+    assert np.any(correction >= 0.5 * np.abs(applied) - 1e-12) and correction[0] == 0.0  # none at rest
+    assert np.abs(b.w[0] - b.wd[0]).max() > 2 * correction.max()
+    err = position_error(b)
+    assert err[1, -1] < 2e-3 and np.argmax(err[1] < 0.05) > np.argmax(err[0] < 0.05)
+
+
 def test_scenario_recovery_round_trip_and_errors():
-    s = Scenario("x", 1.0).with_(controller={"recovery": {"mode": "blend", "band_low": 0.3}, "accel_limit": 2.0},
+    s = Scenario("x", 1.0).with_(controller={"recovery": {"mode": "blend", "band_low": 0.3}, "accel_limit": 2.0,
+                                             "turn_limit": 0.1, "turn_limit_per_speed": 0.05},
                                  vehicle={"traction_accel": 2.8})
     import tomllib
     back = parse_scenario(tomllib.loads(dump_scenario(s)))
@@ -198,6 +221,11 @@ def test_scenario_recovery_round_trip_and_errors():
     table["controller"]["recovery"]["band_low"] = 0.95
     with pytest.raises(Exception, match="band_low .* must be below band_high"):
         parse_scenario(table)
+    for key, bad in (("turn_limit", -0.1), ("turn_limit_per_speed", -1.0), ("turn_limit_per_speed", "inf")):
+        table = tomllib.loads(dump_scenario(s))
+        table["controller"][key] = bad
+        with pytest.raises(UserError, match=f"controller.{key}"):
+            parse_scenario(table)
     table["controller"]["recovery"] = {"mode": "drive_on"}
     with pytest.raises(Exception, match="controller.recovery.mode: unknown"):
         parse_scenario(table)

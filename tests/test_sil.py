@@ -109,6 +109,31 @@ def test_cli_bad_input_is_one_line(argv, message):
     assert proc.stderr.count("\n") == 1
 
 
+def test_turn_limit_c_matches_the_python_turn_limit(tmp_path):
+    """asmc_turn_limit against verify.sim.plant.turn_limit: 1,000 draws and the edges, double 1e-12 and
+    float 1e-4; NaN/Inf -> ASMC_ERR_NONFINITE, a negative rate or per_speed, or an infinite per_speed
+    -> ASMC_ERR_ARGUMENT (zeroed); at rest with no rate no correction is left."""
+    require_tool("gcc")
+    sets = sil.turn_sets(1000)
+    for precision in ("double", "single"):
+        lib = sil.Library(sil.build_library(tmp_path, precision))
+        for label, rows in sets.items():
+            out, codes = lib.turn_limit(rows)
+            r = sil.compare_turn(label, rows, out, codes, precision)
+            assert r.ok, r.failures
+        _, codes = lib.turn_limit(sets["turn limit: NaN/Inf in every field"])
+        assert np.all(codes == sil.CODES["ASMC_ERR_NONFINITE"])
+        out, codes = lib.turn_limit(sets["turn limit: invalid rate, per_speed"])
+        assert np.all(codes == sil.CODES["ASMC_ERR_ARGUMENT"]) and np.all(out == 0)
+        rows = sets["turn limit: standing start"]
+        out, codes = lib.turn_limit(rows)
+        assert np.all(out[:, 1] == 0.0) and np.all(out[:, 0] == sil._rounded(rows, precision)[:, 0])  # v passes
+        assert set(codes[rows[:, 1] != 0]) == {sil.CODES["ASMC_TURN_LIMITED"]}  # no turn at rest
+        draws = sets["turn limit: hypothesis (seed 0)"]
+        out, codes = lib.turn_limit(draws)
+        assert 100 < np.sum(codes == sil.CODES["ASMC_TURN_LIMITED"]) < 900  # both sides of the bound drawn
+
+
 def test_ramp_c_matches_the_python_ramp(tmp_path):
     """asmc_ramp against verify.sim.plant.ramp: 1,000 draws and the edges, double 1e-12 and float 1e-4;
     NaN/Inf -> ASMC_ERR_NONFINITE, a non-positive accel_limit, radius or dt -> ASMC_ERR_ARGUMENT (zeroed)."""

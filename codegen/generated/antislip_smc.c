@@ -14,7 +14,8 @@
  *     tuning/gains.json
  */
 /* Hand-written wrapper around the generated law (asmc_casadi.c): input checks, the C
- * structs, error codes, wheel-speed saturation and the command ramp. No arithmetic of the law lives here. */
+ * structs, error codes, wheel-speed saturation, the command ramp and the turn limit. No arithmetic
+ * of the law lives here. */
 #include <stddef.h>
 
 #include "antislip_smc.h"
@@ -231,4 +232,34 @@ int asmc_ramp(asmc_wheel_command *cmd, const asmc_wheel_command *previous, asmc_
     cmd->left = in[2] + factor * (in[0] - in[2]);
     cmd->right = in[3] + factor * (in[1] - in[3]);
     return ASMC_RAMPED;
+}
+
+int asmc_turn_limit(asmc_command *cmd, asmc_real omega_ref, asmc_real v_applied, asmc_real rate,
+                    asmc_real per_speed)
+{
+    asmc_real in[4], allowed, low, high;
+
+    if (cmd == NULL) {
+        return ASMC_ERR_ARGUMENT;
+    }
+    in[0] = cmd->v; in[1] = cmd->omega; in[2] = omega_ref; in[3] = v_applied;
+    if (!all_finite(in, 4) || isnan(rate) || isnan(per_speed)) {
+        return fail(cmd, ASMC_ERR_NONFINITE);
+    }
+    if (!(rate >= 0) || !(per_speed >= 0) || isinf(per_speed)) {
+        return fail(cmd, ASMC_ERR_ARGUMENT);
+    }
+    /* The operations of verify.sim.plant.turn_limit, in its order. */
+    allowed = rate + per_speed * ASMC_FABS(v_applied);
+    low = omega_ref - allowed;
+    high = omega_ref + allowed;
+    if (in[1] < low) {
+        cmd->omega = low;
+        return ASMC_TURN_LIMITED;
+    }
+    if (in[1] > high) {
+        cmd->omega = high;
+        return ASMC_TURN_LIMITED;
+    }
+    return ASMC_OK;
 }

@@ -77,6 +77,8 @@ typedef struct { asmc_real left, right, scale; } asmc_wheel_command;
 #define ASMC_RECOVERING    1
 /* Not an error: asmc_ramp limited the change of the wheel command; apply the limited command. */
 #define ASMC_RAMPED        2
+/* Not an error: asmc_turn_limit limited the turn correction; apply the limited command. */
+#define ASMC_TURN_LIMITED  3
 
 /* Recovery near and outside the law's domain (derivations/recovery.py): Kanayama gains
  * kx [1/s], ky [1/m^2], ktheta [1/m]; the sliding-mode law alone where 1 + c*X_e >= band_high,
@@ -129,6 +131,23 @@ int asmc_wheel_speeds(const asmc_vehicle *vehicle, const asmc_command *cmd,
  * accel_limit; ASMC_ERR_ARGUMENT for a NULL pointer or accel_limit, wheel_radius or dt not > 0. */
 int asmc_ramp(asmc_wheel_command *cmd, const asmc_wheel_command *previous, asmc_real accel_limit,
               asmc_real wheel_radius, asmc_real dt);
+
+/* Traction-aware turning: limits the law's turn correction, |cmd->omega - omega_ref| <=
+ * rate + per_speed |v_applied|, so the robot does not answer a small lateral error with a turn
+ * on the spot (a skid-steer turns by sliding its tyres sideways, and a sliding tyre no longer
+ * holds the robot against a side slope). omega_ref is the reference's turn rate (ref->omega),
+ * v_applied the forward speed of the wheel command applied over the period that just ended
+ * (R (left + right) / 2, zero at rest), rate [rad/s] the correction allowed at rest (INFINITY:
+ * no limit), per_speed [rad/m] the extra per m/s: the yaw-induced slip angle of a tyre is about
+ * atan(per_speed L / 2) on wheelbase L. Where the bound is exceeded cmd->omega is set to it and
+ * ASMC_TURN_LIMITED is returned; otherwise *cmd is left as it is and ASMC_OK. cmd->v is not
+ * changed. Call it after asmc_control_recover (or asmc_control), before asmc_wheel_speeds.
+ * The Python twin is verify.sim.plant.turn_limit (the SIL check compares them). Errors, with
+ * *cmd = {0, 0}: ASMC_ERR_NONFINITE for NaN/Inf in the command, omega_ref or v_applied, or a
+ * NaN rate or per_speed; ASMC_ERR_ARGUMENT for a NULL pointer, rate or per_speed below 0, or
+ * an infinite per_speed. */
+int asmc_turn_limit(asmc_command *cmd, asmc_real omega_ref, asmc_real v_applied, asmc_real rate,
+                    asmc_real per_speed);
 
 #ifdef __cplusplus
 }

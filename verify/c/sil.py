@@ -3,7 +3,8 @@
 ``python -m verify.c.sil [--n N | --full] [--seed S]`` compiles ``codegen/generated/*.c`` with
 ``gcc -std=c99 -Wall -Wextra -Wpedantic -Werror -O2`` (double, and float with ``-DASMC_SINGLE
 -Wdouble-promotion``), loads it through ctypes and compares ``asmc_control`` and
-``asmc_wheel_speeds`` with the reference, and ``asmc_ramp`` with `verify.sim.plant.ramp`, on
+``asmc_wheel_speeds`` with the reference, ``asmc_ramp`` with `verify.sim.plant.ramp` and
+``asmc_turn_limit`` with `verify.sim.plant.turn_limit`, on
 inputs drawn with hypothesis plus hand-picked edges (s = 0 exactly, theta_e near +-pi, tiny and large errors, sigma = 0, the singular set,
 NaN/Inf in every field, invalid gains, overflow). It builds again with
 ``-fsanitize=address,undefined`` and runs a sample plus the C error-code checks
@@ -41,14 +42,14 @@ from derivations.gains import DEFAULT_GAINS
 from derivations.numeric import LAW_ARGS, control_function, outside_domain
 from derivations.symbols import GAINS
 from verify.c import closed_loop as sil_closed_loop
-from verify.sim.plant import ramp, saturate, wheel_commands
+from verify.sim.plant import ramp, saturate, turn_limit, wheel_commands
 
 ROOT = Path(__file__).resolve().parents[2]
 HARNESS = Path(__file__).resolve().parent / "sil_src"
 DEFAULT_BUILD = ROOT / "build" / "sil"
 TOLERANCE = {"double": 1e-12, "single": 1e-4}
 DTYPE = {"double": np.float64, "single": np.float32}
-LAW_WIDTH, WHEEL_WIDTH, RAMP_WIDTH = len(LAW_ARGS), 7, 8
+LAW_WIDTH, WHEEL_WIDTH, RAMP_WIDTH, TURN_WIDTH = len(LAW_ARGS), 7, 8, 6
 RECOVER_WIDTH = LAW_WIDTH + 10
 GAIN_SLICE = slice(LAW_ARGS.index(GAINS[0]), LAW_ARGS.index(GAINS[-1]) + 1)
 
@@ -56,7 +57,7 @@ GAIN_SLICE = slice(LAW_ARGS.index(GAINS[0]), LAW_ARGS.index(GAINS[-1]) + 1)
 def _header_constants():
     """Return codes and ASMC_SINGULAR_EPS read from the generated header (not retyped here)."""
     text = (GENERATED / "antislip_smc.h").read_text(encoding="utf-8")
-    codes = {m[1]: int(m[2]) for m in re.finditer(r"#define (ASMC_(?:OK|ERR_\w+|RECOVERING|RAMPED))\s+\(?(-?\d+)\)?", text)}
+    codes = {m[1]: int(m[2]) for m in re.finditer(r"#define (ASMC_(?:OK|ERR_\w+|RECOVERING|RAMPED|TURN_LIMITED))\s+\(?(-?\d+)\)?", text)}
     block = re.search(r"#ifdef ASMC_SINGLE\n#define ASMC_SINGULAR_EPS (\S+)f\n#else\n#define ASMC_SINGULAR_EPS (\S+)\n", text)
     return codes, {"single": float(block[1]), "double": float(block[2])}
 
@@ -67,7 +68,7 @@ CODE_NAMES = {v: k for k, v in CODES.items()}
 
 # ----------------------------------------------------------------------------- building
 LIBRARY_HARNESSES = ("harness.c", "recover_harness.c", "estimator_harness.c")
-"""Batch entry points compiled into the shared library: law, wheels and ramp; recovery; estimator."""
+"""Batch entry points compiled into the shared library: law, wheels, ramp and turn limit; recovery; estimator."""
 
 
 def build_library(build_dir=DEFAULT_BUILD, precision="double"):
@@ -97,7 +98,7 @@ class Library:
         self.lib = ctypes.CDLL(str(path))
         dp, ip = ctypes.POINTER(ctypes.c_double), ctypes.POINTER(ctypes.c_int)
         for name in ("asmc_sil_control_batch", "asmc_sil_wheels_batch", "asmc_sil_ramp_batch",
-                     "asmc_sil_recover_batch"):
+                     "asmc_sil_turn_batch", "asmc_sil_recover_batch"):
             getattr(self.lib, name).argtypes = [ctypes.c_int, dp, dp, ip]
             getattr(self.lib, name).restype = None
         self.estimator = EstimatorLibrary(path)
@@ -123,6 +124,11 @@ class Library:
         command left, right, scale, previous left, right, accel_limit, wheel_radius, dt."""
         return self._batch(self.lib.asmc_sil_ramp_batch, rows, 3)
 
+    def turn_limit(self, rows):
+        """(out[N, 2] = (v, omega), codes[N]) from asmc_turn_limit; rows of `TURN_WIDTH`:
+        v, omega, omega_ref, v_applied, rate, per_speed."""
+        return self._batch(self.lib.asmc_sil_turn_batch, rows, 2)
+
     def recover(self, rows):
         """(out[N, 2] = (v, omega), codes[N]) from asmc_control_recover; rows of `RECOVER_WIDTH`: the
         law row (`derivations.numeric.LAW_ARGS`), the recovery mode (0 stop, 1 blend) and its 9
@@ -136,7 +142,7 @@ def run_program(exe, kind, rows):
     Raises RuntimeError if the program fails or a sanitizer reports anything.
     """
     rows = np.ascontiguousarray(rows, dtype=np.float64)
-    width_out = 2 if kind == "control" else 3  # wheels and ramp: (left, right, scale)
+    width_out = 2 if kind in ("control", "turn") else 3  # wheels and ramp: (left, right, scale)
     proc = subprocess.run([str(exe), kind, str(len(rows))], input=rows.tobytes(), capture_output=True)
     if proc.returncode != 0 or proc.stderr:
         raise RuntimeError(f"{exe.name} {kind} failed (exit {proc.returncode}):\n{proc.stderr.decode(errors='replace')}")
@@ -338,6 +344,40 @@ def ramp_edge_rows():
     return {k: np.array(v, dtype=float) for k, v in edges.items()}
 
 
+def turn_strategy():
+    """Hypothesis strategy for one row of turn-limit inputs (`TURN_WIDTH`; inside and beyond the bound)."""
+    from hypothesis import strategies as st  # noqa: PLC0415
+
+    def fl(lo, hi):
+        return st.floats(lo, hi, allow_nan=False, allow_infinity=False)
+
+    rate = st.one_of(fl(0, 1), st.just(0.0), st.just(math.inf))
+    return st.tuples(fl(-3, 3), fl(-5, 5), fl(-1, 1), fl(-3, 3), rate, st.one_of(fl(0, 2), st.just(0.0)))
+
+
+def turn_edge_rows():
+    """{label: rows} of turn-limit edges (v, omega, omega_ref, v_applied, rate, per_speed)."""
+    base = [1.0, 0.3, 0.0, 0.5, 0.0, 0.05]
+    edges = {"standing start": [[0.2, w, 0.0, 0.0, 0.0, k] for w in (0.5, -0.5, 0.0) for k in (0.05, 1.0)],
+             "reference turn passes": [[1.0, 0.2, 0.2, 1.0, 0.0, 0.05], [1.0, 0.3, 0.2, 1.0, 0.0, 0.05],
+                                       [1.0, 0.1, 0.2, -1.0, 0.0, 0.05]],
+             "at the bound": [[1.0, 0.05, 0.0, 1.0, 0.0, 0.05], [1.0, -0.125, -0.1, 0.5, 0.0, 0.05]],
+             "no limit (inf)": [[1.0, 5.0, 0.0, 0.0, math.inf, 0.0], [1.0, -5.0, 0.0, 2.0, math.inf, 0.05]],
+             "invalid rate, per_speed": [[*base[:4], r, k] for r, k in
+                                         ((-0.1, 0.05), (-math.inf, 0.05), (0.0, -0.05), (0.0, math.inf),
+                                          (0.0, -math.inf))]}
+    nonfinite = []
+    for i in range(TURN_WIDTH):
+        for bad in (math.nan, math.inf, -math.inf):
+            if i >= 4 and not math.isnan(bad):
+                continue  # an infinite rate means "no limit"; the rest are in the invalid set
+            row = list(base)
+            row[i] = bad
+            nonfinite.append(row)
+    edges["NaN/Inf in every field"] = nonfinite
+    return {k: np.array(v, dtype=float) for k, v in edges.items()}
+
+
 # ----------------------------------------------------------------------------- reference
 def _rounded(rows, precision):
     """The inputs as the C build sees them (float32-rounded for a single build, in double)."""
@@ -437,6 +477,24 @@ def ramp_reference(rows, precision="double"):
     return left, right, scale, codes, boundary & (codes >= 0)
 
 
+def turn_reference(rows, precision="double"):
+    """(v, omega, expected codes, boundary) from `verify.sim.plant.turn_limit` at the rounded inputs.
+
+    ``boundary``: rows whose |omega - omega_ref| is within rounding of the bound (code not compared).
+    """
+    rows = _rounded(rows, precision)
+    v, w, w_ref, v_applied, rate, per_speed = rows.T
+    with np.errstate(all="ignore"):
+        omega, limited = turn_limit(w, w_ref, v_applied, rate, per_speed)
+        allowed = rate + per_speed * np.abs(v_applied)
+        gap = np.abs(np.abs(w - w_ref) - allowed)
+        boundary = gap <= 8 * np.finfo(DTYPE[precision]).eps * np.maximum.reduce([np.abs(w), np.abs(w_ref), allowed, np.ones_like(w)])
+    codes = np.where(limited, CODES["ASMC_TURN_LIMITED"], CODES["ASMC_OK"])
+    codes[~((rate >= 0) & (per_speed >= 0) & ~np.isinf(per_speed))] = CODES["ASMC_ERR_ARGUMENT"]
+    codes[~np.isfinite(rows[:, :4]).all(axis=1) | np.isnan(rate) | np.isnan(per_speed)] = CODES["ASMC_ERR_NONFINITE"]
+    return v, omega, codes, boundary & (codes >= 0)
+
+
 # ----------------------------------------------------------------------------- comparing
 def relative_error(c_value, py_value):
     """|c - p| / max(1, |p|), elementwise."""
@@ -518,6 +576,32 @@ def compare_ramp(label, rows, out, codes, precision):
                                  mismatch, show_command=True)
 
 
+def compare_turn(label, rows, out, codes, precision):
+    """Compare asmc_turn_limit's outputs on ``rows`` with `verify.sim.plant.turn_limit` (v passed through)."""
+    v, omega, expected, boundary = turn_reference(rows, precision)
+    mismatch = (codes != expected) & ~boundary
+    mismatch |= (codes < 0) & ~(out == 0).all(axis=1)  # on error the command must be {0, 0}
+    ok = (codes >= 0) & (expected >= 0)
+    errs = {"v": relative_error(out[ok, 0], v[ok]), "omega": relative_error(out[ok, 1], omega[ok])}
+    res = Comparison(label, precision, len(rows), int(mismatch.sum()), int(ok.sum()),
+                     {k: float(e.max(initial=0.0)) for k, e in errs.items()})
+    for i in np.flatnonzero(mismatch)[:3]:
+        res.failures.append(f"{label}: row {rows[i].tolist()} gave {CODE_NAMES.get(codes[i], codes[i])}, "
+                            f"expected {CODE_NAMES.get(expected[i], expected[i])}, command {out[i].tolist()}")
+    for k, e in errs.items():
+        if e.max(initial=0.0) > TOLERANCE[precision]:
+            i = np.flatnonzero(ok)[int(np.argmax(e))]
+            res.failures.append(f"{label}: turn limit {k} error {e.max():.3g} at {rows[i].tolist()}")
+    return res
+
+
+def turn_sets(n, seed=0):
+    """{label: rows}: n hypothesis draws, then every turn-limit edge set."""
+    sets = {f"turn limit: hypothesis (seed {seed})": draw_rows(turn_strategy(), n, seed)}
+    sets.update({f"turn limit: {k}": v for k, v in turn_edge_rows().items()})
+    return sets
+
+
 def ramp_sets(n, seed=0):
     """{label: rows}: n hypothesis draws, then every ramp edge set."""
     sets = {f"ramp: hypothesis (seed {seed})": draw_rows(ramp_strategy(), n, seed)}
@@ -544,7 +628,9 @@ def check(n=5000, seed=0, sanitize_n=1000, build_dir=DEFAULT_BUILD, log=print):
     t0 = time.perf_counter()
     log(f"drawing {n} law inputs and {max(n // 5, 200)} wheel inputs with hypothesis (seed {seed}) ...")
     laws, wheels, ramps = law_sets(n, seed), wheel_sets(max(n // 5, 200), seed), ramp_sets(max(n // 5, 200), seed)
-    digest = hashlib.sha256(b"".join(r.tobytes() for r in (*laws.values(), *wheels.values(), *ramps.values()))).hexdigest()[:16]
+    turns = turn_sets(max(n // 5, 200), seed)
+    digest = hashlib.sha256(b"".join(r.tobytes() for r in (*laws.values(), *wheels.values(), *ramps.values(),
+                                                            *turns.values()))).hexdigest()[:16]
     log(f"  {sum(len(r) for r in laws.values())} law rows, {sum(len(r) for r in wheels.values())} wheel rows "
         f"(inputs sha256 {digest}, {time.perf_counter() - t0:.1f} s)")
     results = []
@@ -557,6 +643,8 @@ def check(n=5000, seed=0, sanitize_n=1000, build_dir=DEFAULT_BUILD, log=print):
             results.append(compare_wheels(label, rows, *lib.wheels(rows), precision))
         for label, rows in ramps.items():
             results.append(compare_ramp(label, rows, *lib.ramp(rows), precision))
+        for label, rows in turns.items():
+            results.append(compare_turn(label, rows, *lib.turn_limit(rows), precision))
     extra = {}
     for precision in ("double", "single"):
         log(f"building {precision} with -fsanitize=address,undefined ...")
@@ -574,6 +662,9 @@ def check(n=5000, seed=0, sanitize_n=1000, build_dir=DEFAULT_BUILD, log=print):
         rsample = {k: (v[:sanitize_n] if "hypothesis" in k else v) for k, v in ramps.items()}
         for label, rows in rsample.items():
             results.append(compare_ramp(f"sanitized {label}", rows, *run_program(harness, "ramp", rows), precision))
+        tsample = {k: (v[:sanitize_n] if "hypothesis" in k else v) for k, v in turns.items()}
+        for label, rows in tsample.items():
+            results.append(compare_turn(f"sanitized {label}", rows, *run_program(harness, "turn", rows), precision))
     return results, extra
 
 

@@ -20,12 +20,15 @@ controller period T = 1 / rate:
    scenario's gains and vehicle (track width times ``estimate.icr_expansion``, the believed ICR
    expansion, as in the simulator); an error code gives a zero command (counted as singular),
    ``scale < 1`` counts as saturated;
-5. with a finite ``controller.accel_limit``, ``asmc_ramp`` limits the change from the command
+5. with a finite ``controller.turn_limit``, ``asmc_turn_limit`` bounds the turn correction
+   omega - omega_d by the speed of the command applied over the last period (counted in the log's
+   ``turn_limited``), before the wheel speeds;
+6. with a finite ``controller.accel_limit``, ``asmc_ramp`` limits the change from the command
    applied over the last period (counted as ramped), also on a zero command, as the simulator's
    ramp (`verify.sim.plant.ramp`) does;
-6. the wheel speeds are held (ZOH) for the period while MuJoCo steps at its own timestep.
+7. the wheel speeds are held (ZOH) for the period while MuJoCo steps at its own timestep.
 
-The firmware's call order, estimator -> law or recovery -> wheel speeds -> ramp.
+The firmware's call order, estimator -> law or recovery -> turn limit -> wheel speeds -> ramp.
 
 The robot starts at the scenario's pose, at rest or (``physics.rolling_start``, the default)
 moving at the reference's initial speed and turn rate.
@@ -138,7 +141,7 @@ def run(scenario, progress=None, build_dir=None, log=None):
         If given, filled with per-period arrays ``wheel_actual`` (N, 2: turning speeds, rad/s),
         ``body`` (N, 3: forward, left m/s and yaw rate rad/s at the period start) and
         ``codes`` (the C return codes of the law or recovery and wheel helper), ``ramp_codes``
-        (of ``asmc_ramp``; 0 without a ramp), ``estimator_codes`` (of ``asmc_estimator_update``;
+        (of ``asmc_ramp``; 0 without a ramp), ``turn_limited`` (bool: ``asmc_turn_limit`` was active), ``estimator_codes`` (of ``asmc_estimator_update``;
         0 without the online estimate), ``i_est`` (N, 2: the i_L, i_R handed to the controller)
         ``i_measured`` (N, 2: measured over the previous period) and ``friction_usage`` (N: the
         largest tangential-to-limit force ratio of a tyre contact, `Robot.friction_usage`).
@@ -186,6 +189,7 @@ def run(scenario, progress=None, build_dir=None, log=None):
     recovery_row = [1.0, k.kx, k.ky, k.ktheta, *recovery.params()]  # ASMC_RECOVERY_BLEND, RECOVERY_PARAMS
     assert LAW_WIDTH + len(recovery_row) == RECOVER_WIDTH
     accel = scenario.controller.accel_limit
+    turn = scenario.controller.turn_limit, scenario.controller.turn_limit_per_speed
     ramp = math.isfinite(accel)
     rec = {name: np.zeros(n_steps + 1) for name in SIGNALS}
     singular = np.zeros(n_steps + 1, dtype=bool)
@@ -194,7 +198,8 @@ def run(scenario, progress=None, build_dir=None, log=None):
     ramped = np.zeros(n_steps + 1, dtype=bool)
     extra = {"wheel_actual": np.zeros((n_steps + 1, 2)), "body": np.zeros((n_steps + 1, 3)),
              "codes": np.zeros(n_steps + 1, dtype=int), "ramp_codes": np.zeros(n_steps + 1, dtype=int),
-             "estimator_codes": np.zeros(n_steps + 1, dtype=int), "i_est": np.zeros((n_steps + 1, 2)),
+             "estimator_codes": np.zeros(n_steps + 1, dtype=int),
+             "turn_limited": np.zeros(n_steps + 1, dtype=bool), "i_est": np.zeros((n_steps + 1, 2)),
              "i_measured": np.zeros((n_steps + 1, 2)), "friction_usage": np.zeros(n_steps + 1)}
     measured = [0.0, 0.0, 0.0]  # last measured (sigma, i_L, i_R)
     filtered = [0.0, 0.0, 0.0]  # only filtered[0] (sigma) reaches the controller
@@ -225,6 +230,12 @@ def run(scenario, progress=None, build_dir=None, log=None):
             if code_law == CODES["ASMC_RECOVERING"]:
                 recovering[k] = True
                 code_law = CODES["ASMC_OK"]
+        if math.isfinite(turn[0]) and code_law == 0:  # the speed the wheels were held at over the last period
+            cmd, codes = lib.turn_limit(np.array([[v, w, ref[k, 4], veh.wheel_radius * (wl + wr) / 2, *turn]]))
+            if codes[0] < 0:
+                raise RuntimeError(f"asmc_turn_limit returned {int(codes[0])} on {v, w, ref[k, 4], wl, wr}")
+            v, w = (float(x) for x in cmd[0])
+            extra["turn_limited"][k] = codes[0] == CODES["ASMC_TURN_LIMITED"]
         wheels, codes = lib.wheels(np.array([[v, w, il_est, ir_est, veh.wheel_radius, track,
                                               veh.wheel_speed_limit]]))
         code = code_law or int(codes[0])

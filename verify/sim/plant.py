@@ -176,6 +176,37 @@ def ramp(w_left, w_right, prev_left, prev_right, wheel_radius, accel, period):
     return prev_left + factor * (w_left - prev_left), prev_right + factor * (w_right - prev_right), limited
 
 
+def turn_limit(w, w_ref, v_applied, rate, per_speed):
+    """Limit the law's turn correction: |omega - omega_d| <= ``rate`` + ``per_speed`` |v_applied|.
+
+    A skid-steer turns by sliding its tyres sideways, and a sliding tyre no longer holds the
+    robot against a side slope: at rest on 15 deg with friction 0.4 the high-gain law answers the
+    first millimetres of creep with a turn on the spot that slides the robot downhill (the physics
+    report). Bounding the correction by the speed the wheels were commanded over the last period
+    (``v_applied``, m/s) bounds the yaw-induced slip angle of the tyres, about
+    atan(``per_speed`` L / 2) for wheelbase L; the reference's own turn rate ``w_ref`` passes.
+    ``rate`` (rad/s, >= 0) is the correction allowed at rest; ``inf`` leaves omega unchanged.
+
+    Returns
+    -------
+    w : ndarray
+        The limited turn rate (rad/s).
+    limited : ndarray of bool
+        Where the limit was active.
+
+    Examples
+    --------
+    >>> w, limited = turn_limit(np.array([0.3, 0.01]), 0.0, 0.5, 0.0, 0.05)
+    >>> w.tolist(), limited.tolist()   # 0.05 rad/m at 0.5 m/s: 0.025 rad/s
+    ([0.025, 0.01], [True, False])
+    """
+    w, w_ref = np.asarray(w, dtype=float), np.asarray(w_ref, dtype=float)
+    allowed = rate + per_speed * np.abs(v_applied)
+    low, high = w_ref - allowed, w_ref + allowed
+    limited = (w < low) | (w > high)
+    return np.where(w < low, low, np.where(w > high, high, w)), limited
+
+
 def body_speed(w_left, w_right, slip_left, slip_right, wheel_radius, track_width, icr_expansion=1.0):
     """(v_p, omega_p) actually produced by the wheels under the true longitudinal slip (Eq. 8, b_eff)."""
     return _wheel_to_body(w_left, w_right, slip_left, slip_right, wheel_radius, track_width, icr_expansion)

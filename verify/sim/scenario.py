@@ -101,7 +101,9 @@ class Recovery:
 
 @dataclass(frozen=True)
 class Controller:
-    """Law, rate, gains, recovery and the wheel-command ramp ``accel_limit`` (m/s^2, inf: none)."""
+    """Law, rate, gains, recovery, the wheel-command ramp ``accel_limit`` (m/s^2, inf: none) and the
+    turn limit |omega - omega_d| <= ``turn_limit`` + ``turn_limit_per_speed`` |v_applied| (rad/s and
+    rad/m; ``turn_limit`` inf: none; `verify.sim.plant.turn_limit`)."""
 
     variant: str = "exact"
     reaching: str = "tanh"
@@ -110,6 +112,8 @@ class Controller:
     kanayama: KanayamaGains = DEFAULT_KANAYAMA
     recovery: Recovery = Recovery()
     accel_limit: float = math.inf
+    turn_limit: float = math.inf
+    turn_limit_per_speed: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -217,7 +221,8 @@ class Scenario:
                "trajectory": self.trajectory.params(),
                "initial_pose": {"x": x, "y": y, "theta_deg": math.degrees(th)},
                "controller": {"variant": c.variant, "reaching": c.reaching, "rate_hz": c.rate_hz,
-                              "accel_limit": c.accel_limit,
+                              "accel_limit": c.accel_limit, "turn_limit": c.turn_limit,
+                              "turn_limit_per_speed": c.turn_limit_per_speed,
                               "gains": c.gains.as_dict(), "kanayama": c.kanayama.as_dict(),
                               "recovery": {"mode": c.recovery.mode,
                                            **{k: getattr(c.recovery, k) for k in BAND_NAMES}}},
@@ -304,7 +309,8 @@ def parse_scenario(data):
     if "controller" not in data:
         raise UserError("controller: missing table (variant, reaching, rate_hz)")
     ctl = data["controller"]
-    _keys(ctl, {"variant", "reaching", "rate_hz", "gains", "kanayama", "recovery", "accel_limit"}, "controller")
+    _keys(ctl, {"variant", "reaching", "rate_hz", "gains", "kanayama", "recovery", "accel_limit",
+               "turn_limit", "turn_limit_per_speed"}, "controller")
     variant = _choice(ctl, "variant", CONTROLLERS, "controller")
     reaching = _choice(ctl, "reaching", tuple(REACHING_LAWS), "controller", "tanh")
     rate = _num(ctl, "rate_hz", "controller", 100.0, positive=True)
@@ -323,7 +329,9 @@ def parse_scenario(data):
     if not recovery.heading_high_deg <= 180:
         raise UserError(f"controller.recovery.heading_high_deg: must be <= 180, got {recovery.heading_high_deg:g}")
     accel_limit = _num(ctl, "accel_limit", "controller", math.inf, positive=True, allow_inf=True)
-    controller = Controller(variant, reaching, rate, gains, kanayama, recovery, accel_limit)
+    turn = _num(ctl, "turn_limit", "controller", math.inf, nonneg=True, allow_inf=True)
+    per_speed = _num(ctl, "turn_limit_per_speed", "controller", 0.0, nonneg=True)
+    controller = Controller(variant, reaching, rate, gains, kanayama, recovery, accel_limit, turn, per_speed)
     slip_table = data.get("slip", {})
     _keys(slip_table, set(SLIP_CHANNELS) | {"heading", "slope"}, "slip")
     slip = {k: parse_profile(slip_table[k], f"slip.{k}", allow_deg=(k == "sigma")) if k in slip_table else ZERO

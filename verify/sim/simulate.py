@@ -10,7 +10,9 @@ Each controller period T = 1 / rate (see `verify.sim.plant` for the contract):
    variants, `verify.sim.kanayama` for the baseline; runs are grouped by law, one call per group;
    with ``controller.recovery.mode = "blend"`` the law of `derivations.recovery` instead
    (sliding mode inside its domain, Kanayama's law outside, blended in a band of 1 + c X_e;
-   steps with blend weight < 1 are counted as recovering);
+   steps with blend weight < 1 are counted as recovering); with a finite ``controller.turn_limit``
+   the turn correction omega - omega_d limited by the speed of the last applied command
+   (`plant.turn_limit`);
 4. wheel speeds by Eq. 8 solved with the *estimated* i_L, i_R and believed ICR expansion chi,
    non-finite or outside the domain (hard stop) -> zero (counted as singular), saturation
    (counted), then the optional ramp ``controller.accel_limit`` on the change of the wheel
@@ -44,7 +46,7 @@ from verify.sim.metrics import METRICS, batch_metrics
 from verify.sim.scenario import load_scenario
 
 from . import kanayama
-from .plant import body_speed, integrate_period, ramp, saturate, traction_step, wheel_commands
+from .plant import body_speed, integrate_period, ramp, saturate, traction_step, turn_limit, wheel_commands
 from .plots import plot_runs
 from .run_log import write_log
 from .sampler import StepSampler, node_offsets
@@ -141,6 +143,9 @@ def simulate_batch(scenarios, gains=None, progress=None):
                           for s in scenarios])
     accel = np.array([s.controller.accel_limit for s in scenarios])
     any_ramp = bool(np.isfinite(accel).any())
+    turn_rate = np.array([s.controller.turn_limit for s in scenarios])
+    turn_per_speed = np.array([s.controller.turn_limit_per_speed for s in scenarios])
+    any_turn = bool(np.isfinite(turn_rate).any())
     traction = np.array([s.vehicle.traction_accel for s in scenarios])
     any_traction = bool(np.isfinite(traction).any())
     ground = np.zeros((2, n))  # ground speed under each side: the robot starts at rest
@@ -201,6 +206,8 @@ def simulate_batch(scenarios, gains=None, progress=None):
                 else:
                     out = laws[key](*args, s_est[ix], *g[ix].T)
                 v[ix], w[ix], den[ix] = out
+            if any_turn:  # the speed the wheels were commanded over the last period
+                w = turn_limit(w, ref[4], radius * (prev_wl + prev_wr) / 2, turn_rate, turn_per_speed)[0]
             wl, wr = wheel_commands(v, w, il_est, ir_est, radius, track, chi_est)
             bad = ~(np.isfinite(v) & np.isfinite(w) & np.isfinite(wl) & np.isfinite(wr)) | \
                 (outside_domain(den, SINGULAR_TOL) & hard_stop)
@@ -210,7 +217,7 @@ def simulate_batch(scenarios, gains=None, progress=None):
         wl, wr, sat = saturate(wl, wr, radius, limit)
         if any_ramp:
             wl, wr, ramped[k] = ramp(wl, wr, prev_wl, prev_wr, radius, accel, period)
-            prev_wl, prev_wr = wl, wr
+        prev_wl, prev_wr = wl, wr
         if online.size:
             applied = np.stack([wl[online], wr[online]], axis=1)
         if heading is not None:  # the true sigma during the coming period's first stage

@@ -1,5 +1,6 @@
 /* Error-code checks in C (run plain and under -fsanitize=address,undefined): every input
- * field NaN/Inf, each invalid gain, the singular set, NULL pointers, the wheel helper and the ramp.
+ * field NaN/Inf, each invalid gain, the singular set, NULL pointers, the wheel helper, the ramp and the
+ * turn limit.
  * Each failing case prints one line; the exit status is the number of failures. */
 #include <float.h>
 #include <math.h>
@@ -182,6 +183,33 @@ int main(void)
                "NULL previous", 0);
         expect(asmc_ramp(NULL, &prev, (asmc_real)2.5, (asmc_real)0.3, (asmc_real)0.01) == ASMC_ERR_ARGUMENT,
                "NULL command", 0);
+    }
+
+    {   /* asmc_turn_limit: limited, unchanged, the reference turn passes, and its error codes */
+        asmc_command c = {(asmc_real)0.2, (asmc_real)0.5};
+        expect(asmc_turn_limit(&c, 0, 0, 0, (asmc_real)0.05) == ASMC_TURN_LIMITED && c.omega == 0
+               && c.v == (asmc_real)0.2, "no correction at rest", 0);
+        c.omega = (asmc_real)0.3;
+        expect(asmc_turn_limit(&c, (asmc_real)0.2, (asmc_real)1.0, 0, (asmc_real)0.05) == ASMC_TURN_LIMITED
+               && fabs((double)c.omega - 0.25) < 1e-6, "bound around the reference turn", 0);
+        c.omega = (asmc_real)-0.1;
+        expect(asmc_turn_limit(&c, 0, (asmc_real)-4.0, 0, (asmc_real)0.05) == ASMC_OK && c.omega == (asmc_real)-0.1,
+               "inside the bound (reversing) passes", 0);
+        c.omega = 5;
+        expect(asmc_turn_limit(&c, 0, 0, (asmc_real)INFINITY, 0) == ASMC_OK && c.omega == 5, "no limit", 0);
+        c.omega = (asmc_real)NAN;
+        expect(asmc_turn_limit(&c, 0, 1, 0, (asmc_real)0.05) == ASMC_ERR_NONFINITE && c.v == 0 && c.omega == 0,
+               "NaN command -> NONFINITE, zeroed", 0);
+        c.v = 1; c.omega = 1;
+        expect(asmc_turn_limit(&c, (asmc_real)INFINITY, 1, 0, (asmc_real)0.05) == ASMC_ERR_NONFINITE,
+               "Inf omega_ref -> NONFINITE", 0);
+        c.v = 1; c.omega = 1;
+        expect(asmc_turn_limit(&c, 0, 1, (asmc_real)NAN, (asmc_real)0.05) == ASMC_ERR_NONFINITE, "NaN rate -> NONFINITE", 0);
+        c.v = 1; c.omega = 1;
+        expect(asmc_turn_limit(&c, 0, 1, (asmc_real)-0.1, (asmc_real)0.05) == ASMC_ERR_ARGUMENT, "negative rate", 0);
+        c.v = 1; c.omega = 1;
+        expect(asmc_turn_limit(&c, 0, 1, 0, (asmc_real)INFINITY) == ASMC_ERR_ARGUMENT, "infinite per_speed", 0);
+        expect(asmc_turn_limit(NULL, 0, 1, 0, (asmc_real)0.05) == ASMC_ERR_ARGUMENT, "NULL command", 0);
     }
 
     printf("%d failures\n", failures);

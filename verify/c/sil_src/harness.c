@@ -9,6 +9,7 @@
 #define ASMC_SIL_LAW_IN ASMC_LAW_ROW_LEN
 #define ASMC_SIL_WHEEL_IN 7  /* v, omega, i_L, i_R, wheel_radius, track_width, wheel_speed_limit */
 #define ASMC_SIL_RAMP_IN 8   /* left, right, scale, previous left, right, accel_limit, wheel_radius, dt */
+#define ASMC_SIL_TURN_IN 6   /* v, omega, omega_ref, v_applied, rate, per_speed */
 
 void asmc_sil_control_batch(int n, const double *in, double *out, int *codes)
 {
@@ -63,27 +64,42 @@ void asmc_sil_ramp_batch(int n, const double *in, double *out, int *codes)
     }
 }
 
+/* Row: v, omega, omega_ref, v_applied, rate, per_speed. */
+void asmc_sil_turn_batch(int n, const double *in, double *out, int *codes)
+{
+    int i;
+    for (i = 0; i < n; ++i) {
+        const double *x = in + (size_t)i * ASMC_SIL_TURN_IN;
+        asmc_command cmd;
+        cmd.v = (asmc_real)x[0]; cmd.omega = (asmc_real)x[1];
+        codes[i] = asmc_turn_limit(&cmd, (asmc_real)x[2], (asmc_real)x[3], (asmc_real)x[4], (asmc_real)x[5]);
+        out[2 * (size_t)i] = (double)cmd.v;
+        out[2 * (size_t)i + 1] = (double)cmd.omega;
+    }
+}
+
 #ifdef ASMC_SIL_MAIN
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
-/* usage: harness control|wheels|ramp N < inputs (N rows of doubles) > outputs (doubles, then ints) */
+/* usage: harness control|wheels|ramp|turn N < inputs (N rows of doubles) > outputs (doubles, then ints) */
 int main(int argc, char **argv)
 {
-    int n, law, ramp, width_in, width_out, ok;
+    int n, law, ramp, turn, width_in, width_out, ok;
     double *in, *out;
     int *codes;
     if (argc != 3 || (strcmp(argv[1], "control") != 0 && strcmp(argv[1], "wheels") != 0
-                      && strcmp(argv[1], "ramp") != 0)) {
-        fprintf(stderr, "usage: %s control|wheels|ramp N < inputs > outputs\n", argv[0]);
+                      && strcmp(argv[1], "ramp") != 0 && strcmp(argv[1], "turn") != 0)) {
+        fprintf(stderr, "usage: %s control|wheels|ramp|turn N < inputs > outputs\n", argv[0]);
         return 2;
     }
     law = strcmp(argv[1], "control") == 0;
     ramp = strcmp(argv[1], "ramp") == 0;
+    turn = strcmp(argv[1], "turn") == 0;
     n = atoi(argv[2]);
-    width_in = law ? ASMC_SIL_LAW_IN : ramp ? ASMC_SIL_RAMP_IN : ASMC_SIL_WHEEL_IN;
-    width_out = law ? 2 : 3;
+    width_in = law ? ASMC_SIL_LAW_IN : ramp ? ASMC_SIL_RAMP_IN : turn ? ASMC_SIL_TURN_IN : ASMC_SIL_WHEEL_IN;
+    width_out = law || turn ? 2 : 3;
     in = malloc(sizeof(double) * (size_t)(n * width_in + 1));
     out = malloc(sizeof(double) * (size_t)(n * width_out + 1));
     codes = malloc(sizeof(int) * (size_t)(n + 1));
@@ -93,6 +109,8 @@ int main(int argc, char **argv)
             asmc_sil_control_batch(n, in, out, codes);
         } else if (ramp) {
             asmc_sil_ramp_batch(n, in, out, codes);
+        } else if (turn) {
+            asmc_sil_turn_batch(n, in, out, codes);
         } else {
             asmc_sil_wheels_batch(n, in, out, codes);
         }
