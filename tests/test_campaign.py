@@ -173,3 +173,18 @@ def test_physics_plant_campaign_dispatches_to_verify_physics(tmp_path):
     # the two slopes give different physics runs (the kinematic plant would ignore the ground)
     table = summary["table"]["max_off_path"]
     assert table["max"] > table["p5"]
+
+
+def test_turn_limit_parameter_sets_the_controller_fields():
+    """``turn_limit_per_speed`` sets the turn limit with none at rest; a negative value is a one-line error."""
+    from derivations.cli import UserError
+    from verify.campaign.spec import apply_parameters
+    from verify.sim.scenario import parse_scenario
+    base = {"name": "t", "duration": 1.0, "trajectory": {"kind": "line"},
+            "initial_pose": {"x": 0.0, "y": 0.0, "theta_deg": 0.0}, "controller": {"variant": "exact"}}
+    s = parse_scenario(apply_parameters(base, {"turn_limit_per_speed": 0.05}, {}))
+    assert (s.controller.turn_limit, s.controller.turn_limit_per_speed) == (0.0, 0.05)
+    assert parse_scenario(apply_parameters(base, {}, {})).controller.turn_limit == math.inf
+    from verify.campaign.spec import _check_value
+    with pytest.raises(UserError, match="turn_limit_per_speed must be >= 0"):
+        _check_value("turn_limit_per_speed", -0.1, "parameters.turn_limit_per_speed")

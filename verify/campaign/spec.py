@@ -44,6 +44,8 @@ PARAMETERS = {
     "noise_std": ("m, rad", "pose measurement noise (std of x, y and theta)"),
     "estimate_error": ("", "relative error of the slip estimate: it believes (1 + e) x the true slip"),
     "accel_limit": ("m/s^2", "controller ramp on the wheel commands (controller.accel_limit)"),
+    "turn_limit_per_speed": ("rad/m", "turn limit |omega - omega_d| <= this x the applied speed, none at rest "
+                             "(controller.turn_limit = 0 and controller.turn_limit_per_speed)"),
     "start_accel": ("m/s^2", "the reference starts from rest at this acceleration (trajectory.start_accel; 0: at speed)"),
 }
 """Parameters a campaign can vary: name -> (unit, what it sets)."""
@@ -161,7 +163,7 @@ def _axis(name, table, kind):
 
 
 def _check_value(name, value, where):
-    if name in ("friction", "noise_std", "start_offset", "start_accel") and value < 0:
+    if name in ("friction", "noise_std", "start_offset", "start_accel", "turn_limit_per_speed") and value < 0:
         raise UserError(f"{where}: {name} must be >= 0, got {value!r}")
     if name == "accel_limit" and not value > 0:
         raise UserError(f"{where}: accel_limit must be > 0, got {value!r}")
@@ -214,6 +216,9 @@ def apply_parameters(base_table, params, paths, where="run"):
     controller = t.setdefault("controller", {})
     if "accel_limit" in params:
         controller["accel_limit"] = float(params["accel_limit"])
+    if "turn_limit_per_speed" in params:
+        controller["turn_limit"] = 0.0
+        controller["turn_limit_per_speed"] = float(params["turn_limit_per_speed"])
     if "noise_std" in params:
         t.setdefault("simulation", {})["noise_std"] = float(params["noise_std"])
     if "estimate_error" in params:

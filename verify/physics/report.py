@@ -22,14 +22,16 @@ slip as its true slip and no compensation: what the project's own model predicts
 uncompensated run; and once on the physics plant with the naive baseline, Kanayama's tracker
 (`verify.sim.kanayama`, default gains, no slip model): a miss both share is the plant's, not
 the sliding-mode law's. The standing start also runs with its start-up aids (``standing_start_15deg_mu04_aids.toml``:
-soft-start reference, ``asmc_ramp``, ``asmc_control_recover``, online estimate), and every online
-run and the aids run repeat with the previous gains (`PREVIOUS_GAINS`) as a diagnostic.
+soft-start reference, ``asmc_turn_limit``, ``asmc_ramp``, ``asmc_control_recover``, online estimate), once
+per aid removed or changed (`AIDS_VARIANTS`), and every online run and the aids run repeat with the
+previous gains (`PREVIOUS_GAINS`) as a diagnostic.
 Steady state: the last third of each 40 s run. The off-path error is the
 robot's offset normal to the reference heading, e = -(X - X_d) sin theta_d + (Y - Y_d) cos theta_d.
 
 ``python -m verify.physics report [--out DIR]`` regenerates it (about 2 min on 2 cores).
 """
 import io
+import math
 import sys
 import time
 from pathlib import Path
@@ -42,6 +44,7 @@ from tuning.slip_identification import identify_slip
 from verify.sim.scenario import load_scenario
 from verify.sim.simulate import simulate
 from verify.sim.slip_profiles import Profile
+from verify.sim.trajectories import SoftStart
 
 from . import checks
 from .closed_loop import SLIP_CLIP, run
@@ -207,11 +210,14 @@ def run_diagnostic(gains, progress=None):
         r = run(load_scenario(SCENARIOS / f"{AIDS}.toml").with_(controller={"gains": g},
                                                                  physics={"tyre_compliance": STIFF_TYRE}), log=log)
         out[AIDS][f"stiff {which}"] = (r, summary(r, log), log)
-    for accel in OTHER_RAMPS:
+    for label, change in AIDS_VARIANTS.items():
         log = {}
-        r = run(load_scenario(SCENARIOS / f"{AIDS}.toml").with_(controller={"gains": gains, "accel_limit": accel}),
+        s = load_scenario(SCENARIOS / f"{AIDS}.toml")
+        if "start_accel" in change:  # the same path, another soft-start rate
+            s = s.with_(trajectory=SoftStart(s.trajectory.inner, change["start_accel"]))
+        r = run(s.with_(controller={"gains": gains, **{k: v for k, v in change.items() if k != "start_accel"}}),
                 log=log)
-        out[AIDS][f"ramp {accel:g}"] = (r, summary(r, log), log)
+        out[AIDS][label] = (r, summary(r, log), log)
     from derivations.estimator_numeric import DEFAULT_ESTIMATOR  # noqa: PLC0415
 
     for chi in (1.0, 2.0):  # the estimator's default settings: i_L, i_R estimated and fed back
@@ -235,8 +241,12 @@ def run_diagnostic(gains, progress=None):
     return out
 
 
-OTHER_RAMPS = (0.1, 0.6)
-"""m/s^2: the standing start with aids also runs with these wheel ramps (sensitivity)."""
+AIDS_VARIANTS = {"no turn limit": {"turn_limit": math.inf}, "no ramp": {"accel_limit": math.inf},
+                 "reference 0.15 m/s^2": {"start_accel": 0.15}, "reference 0.3 m/s^2": {"start_accel": 0.3},
+                 "turn limit 0.03 rad/m": {"turn_limit_per_speed": 0.03},
+                 "turn limit 0.08 rad/m": {"turn_limit_per_speed": 0.08},
+                 "turn limit 0.05 rad/s at rest": {"turn_limit": 0.05}}
+"""The standing start with aids also runs, shipped gains, with one aid removed or changed (sensitivity)."""
 STIFF_TYRE = 0.02
 """s: the standing start with aids also runs with this tyre compliance (a tenth of the default)."""
 SLOW_START_FOLLOWS = (0.95, 1.0)
@@ -318,12 +328,17 @@ def _figures(outdir, results, creep, diagnostic):
               (("uncompensated", "C0-"), ("identified", "C1--"), ("known", "C2-"))]
     starts += [(f"with aids ({which} gains)", style, diagnostic[AIDS][which][0], diagnostic[AIDS][which][2])
                for which, style in (("shipped", "C3-"), ("previous", "C4--"))]
+    starts.append(("with aids, no turn limit", "C5-.", *(diagnostic[AIDS]["no turn limit"][i] for i in (0, 2))))
     for label, style, r, log in starts:
         a1.plot(r.t, off_path(r), style, lw=1, label=label)
         surface = r.wheel_radius[0] * np.abs(log["wheel_actual"]).max(axis=1)
         a2.plot(r.t, surface, style, lw=1, label=f"{label}: fastest wheel")
     a2.plot(r.t, np.abs(logs["uncompensated"]["body"][:, 0]), "k:", lw=1, label="uncompensated: body speed")
-    a1.set(xlabel="t (s)", ylabel="off-path (m)", title="standing start, 15 deg, friction 0.4", xlim=(0, 10))
+    a1.set(xlabel="t (s)", ylabel="off-path (m, linear within 0.05 m)", title="standing start, 15 deg, friction 0.4",
+           xlim=(0, 10))
+    a1.set_yscale("symlog", linthresh=0.05)  # metres of slide beside a 0.13 m start
+    ticks = [-10, -1, -0.1, 0, 0.1, 1, 10]
+    a1.set_yticks(ticks, [f"{t:g}" for t in ticks])
     a2.set(xlabel="t (s)", ylabel="speed (m/s)", title="wheel surface speed vs body speed", xlim=(0, 10))
     a1.legend(fontsize=7)
     a2.legend(fontsize=7)
@@ -384,6 +399,7 @@ def _start_table(results, diagnostic):
     rows += [(f"**with aids**, {which} gains", diagnostic[AIDS][which][1]) for which in ("shipped", "previous")]
     rows += [(f"with aids, {which} gains, tyre compliance {STIFF_TYRE:g} s", diagnostic[AIDS][f"stiff {which}"][1])
              for which in ("shipped", "previous")]
+    rows += [(f"with aids, {label}", diagnostic[AIDS][label][1]) for label in AIDS_VARIANTS]
     for k, s in rows:
         lines.append(f"| {k} | {s['max_offpath']:.3f} | {_mm(s['ss_offpath_peak'])} | {s['max_cmd_v']:.3g} | "
                      f"{100 * s['max_wheel_slip']:.0f} % | {100 * s['max_side_spin']:.0f} % | "
@@ -537,6 +553,14 @@ def _online_notes(results, diagnostic):
                    ": a body faster than its wheels on flat ground has no physical cause, so **this start is not "
                    "trustworthy on this model** (a soft-contact artefact)."))
     prev = {c: diagnostic[c]["online"][1] for c in ONLINE_CASES}
+    aids_file = diagnostic[AIDS]["shipped"][0].scenarios[0]
+    no_turn = diagnostic[AIDS]["no turn limit"][1]
+    r_aids = diagnostic[AIDS]["shipped"][0]
+    uphill = float(np.degrees(np.mean(r_aids.theta[0, steady(r_aids)] - r_aids.thetad[0, steady(r_aids)])))
+    unc_start = results["standing_start_15deg_mu04"][0]["uncompensated"][1]
+    variants_txt = "; ".join(f"{label}: {diagnostic[AIDS][label][1]['max_offpath']:.3f} m, "
+                             f"{_pct(diagnostic[AIDS][label][1]['max_wheel_slip'])} slip"
+                             for label in AIDS_VARIANTS if label != "no turn limit")
     stop15 = on("contour_15deg", "online, hard stop")
     free = {chi: diagnostic[f"free i, chi {chi:g}"] for chi in (1.0, 2.0)}
     free_txt = "; ".join(
@@ -566,22 +590,33 @@ def _online_notes(results, diagnostic):
   assumption is not the cause. A turning skid-steer on a side slope slides; none of
   the three laws has a term for Coulomb friction, so this is the plant's physics outside the model.
 - **Standing start, 15 deg, friction 0.4, with the aids** (`{AIDS}.toml`: reference from rest at
-  2.5 m/s^2, wheel ramp 0.2 m/s^2, recovery blend, online estimate): off-path peak
+  {aids_file.trajectory.start_accel:g} m/s^2, turn limit {aids_file.controller.turn_limit:g} rad/s at rest plus
+  {aids_file.controller.turn_limit_per_speed:g} rad/s per m/s of applied speed (`asmc_turn_limit`), wheel ramp
+  {aids_file.controller.accel_limit:g} m/s^2, recovery blend, online estimate): off-path peak
   {aids['max_offpath']:.3f} m (target <= 0.2 m: {'met' if aids['max_offpath'] <= 0.2 else 'missed'}),
   fastest-wheel slip {_pct(aids['max_wheel_slip'])}, side spin {_pct(aids['max_side_spin'])}
   (target <= 10 %: {'met' if max(aids['max_wheel_slip'], aids['max_side_spin']) <= 0.1 else 'missed'}),
-  {aids['recovering_steps']} recovering and {aids['ramped_steps']} ramped steps; previous gains
-  {aids_prev['max_offpath']:.3f} m, {_pct(aids_prev['max_wheel_slip'])}. {ramp_txt} With the tyre compliance {STIFF_TYRE:g} s the same aids give an
-  off-path peak of {diagnostic[AIDS]['stiff shipped'][1]['max_offpath']:.2f} m (shipped gains) and
-  {diagnostic[AIDS]['stiff previous'][1]['max_offpath']:.2f} m (previous). Why the wheels slip: at rest a
-  tyre of this robot already uses most of its friction holding it on the slope, and turning a skid-steer
-  slides its tyres sideways. Open loop, no controller, a straight wheel ramp from rest at
+  steady peak {_mm(aids['ss_offpath_peak'])} mm; {aids['recovering_steps']} recovering and {aids['ramped_steps']}
+  ramped steps; previous gains {aids_prev['max_offpath']:.3f} m, {_pct(aids_prev['max_wheel_slip'])}.
+  **The turn limit is the aid that matters:** without it the same file gives
+  {no_turn['max_offpath']:.2f} m off the path and {_pct(no_turn['max_wheel_slip'])} slip, and without the
+  reference's soft start and the ramp as well (uncompensated row) {unc_start['max_offpath']:.2f} m. Why: at rest a
+  tyre of this robot already uses most of its friction holding it on the slope (the uphill tyres all of it:
+  the CoM is 0.72 m up on a 1 m track, so the load moves downhill), the robot creeps downhill, and the
+  high-gain law answers the first millimetres with a turn on the spot; a skid-steer turns by sliding its
+  tyres sideways, a sliding tyre no longer holds the robot, and it slides downhill faster (without the turn
+  limit: up to {no_turn['max_slide_speed']:.2f} m/s sideways, and the heading, unwrapped, up to
+  {no_turn['max_yaw_dev_deg']:.0f} deg from the path's). Bounding the turn correction by the applied speed bounds the yaw-induced slip angle of the
+  tyres (atan({aids_file.controller.turn_limit_per_speed:g} x {aids_file.vehicle.wheelbase:g} m / 2) =
+  {math.degrees(math.atan(aids_file.controller.turn_limit_per_speed * aids_file.vehicle.wheelbase / 2)):.1f} deg):
+  the robot first rolls, then turns uphill by the {uphill:.1f} deg its creep needs (steady heading offset). Open loop, no controller, a straight wheel ramp from rest at
   {OPEN_LOOP_RAMPS[0]:g} m/s^2 slides the robot sideways at up to {slow[0]:.2f} m/s (wheel slip {_pct(slow[1])}),
   at {OPEN_LOOP_RAMPS[1]:g} m/s^2 at {fast[0]:.2f} m/s (wheel slip {_pct(fast[1])}), far below the equal-load
-  traction limit 2.8 m/s^2 of `verify.sim.plant.traction_accel_limit` (the load moves to the downhill
-  wheels: the CoM is 0.72 m up on a 1 m track). The result is sensitive to the ramp: with
-  {' and '.join(f"{a:g}" for a in OTHER_RAMPS)} m/s^2 instead of 0.2 the off-path peak is
-  {' and '.join(f"{diagnostic[AIDS][f'ramp {a:g}'][1]['max_offpath']:.2f}" for a in OTHER_RAMPS)} m.
+  traction limit 2.8 m/s^2 of `verify.sim.plant.traction_accel_limit`: the reference's start rate is kept
+  below the first. Sensitivity (shipped gains, one aid changed): {variants_txt}. {ramp_txt} With the tyre
+  compliance {STIFF_TYRE:g} s the aids give an off-path peak of
+  {diagnostic[AIDS]['stiff shipped'][1]['max_offpath']:.2f} m (shipped gains) and
+  {diagnostic[AIDS]['stiff previous'][1]['max_offpath']:.2f} m (previous).
 - **Gains (diagnostic):** the previous, gentler gains give {', '.join(f"{_mm(prev[c]['ss_offpath_peak'])}" for c in ONLINE_CASES)}
   mm with the online estimate on {', '.join(ONLINE_CASES)} (table below)."""
 
@@ -640,12 +675,13 @@ slip model. A dash: not run (the differential robot has no online file).
 
 ### Standing start on 15 deg, friction 0.4
 
-The robot at rest on the contour line; the reference leaves at 1 m/s (with aids: from rest at 2.5 m/s^2).
+The robot at rest on the contour line; the reference leaves at 1 m/s (with aids: from rest, see above).
 Wheel slip: (R |w| - |v_forward|) / R |w| of the fastest-turning wheel, where it turns faster than 0.1 m/s
 at its surface (in a turn it counts the turning share too); side spin: 1 - (v -+ omega b_eff / 2) / R w
 per side, with the track the controller believes (wheelspin); *ground ahead*: the largest (v_side - R w) / R w,
 the ground under a side moving faster than its wheel surface. *with aids*: `{AIDS}.toml`, the firmware's call order
-estimator -> `asmc_control_recover` -> `asmc_wheel_speeds` -> `asmc_ramp` each period.
+estimator -> `asmc_control_recover` -> `asmc_turn_limit` -> `asmc_wheel_speeds` -> `asmc_ramp` each period;
+*with aids, ...*: the same with one aid removed or changed (shipped gains).
 
 {_start_table(results, diagnostic)}
 
