@@ -47,7 +47,9 @@ from derivations.reaching_law import REACHING_LAWS
 from derivations.recovery import DEFAULT_BANDS, recovery_law
 from derivations.slip_estimator import estimator_update
 from derivations.symbols import GAIN_NAMES, R_c, b_w, i_L, i_R, omega_p, v_p
-from derivations.to_casadi import control_casadi, estimator_casadi, recovery_casadi, wheel_inverse_casadi
+from derivations.command_limits import LIMITS
+from derivations.to_casadi import (command_limit_casadi, control_casadi, estimator_casadi, recovery_casadi,
+                                   wheel_inverse_casadi)
 from tuning.gains_file import check_estimator, check_tuned_for, load_gains, require_law
 from verify.sim.kanayama import DEFAULT_KANAYAMA
 
@@ -211,14 +213,16 @@ def casadi_sources(gains, source):
         cg.add(control_casadi(VARIANT, REACHING, name="asmc_law"))
         cg.add(wheel_casadi("asmc_wheels"))
         cg.add(recovery_casadi(VARIANT, REACHING, name="asmc_recover"))
+        for limit in LIMITS:  # saturation, ramp, turn limit: asmc_limit_<name>
+            cg.add(command_limit_casadi(limit))
         cg.generate(tmp + "/")
         raw = {name: (Path(tmp) / name).read_text(encoding="utf-8") for name in ("asmc_casadi.c", "asmc_casadi.h")}
     out = {}
     for name, text in raw.items():
         if not _CASADI_BANNER.search(text):
             raise AssertionError(f"CasADi's banner in {name} changed form; update codegen/generate.py")
-        what = ("CasADi-generated law and wheel-speed functions (casadi.CodeGenerator, version pinned in "
-                "pyproject.toml), routed through asmc_internal.h so -DASMC_SINGLE is single precision.")
+        what = ("CasADi-generated law, wheel-speed and command-limit functions (casadi.CodeGenerator, version "
+                "pinned in pyproject.toml), routed through asmc_internal.h so -DASMC_SINGLE is single precision.")
         head = banner(f"{name}: {what}", gains, source)
         head += "/* CasADi runtime content: not copyrighted; CasADi template code: MIT-0. */\n"
         body = _CASADI_BANNER.sub("", text)

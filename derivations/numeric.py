@@ -7,7 +7,9 @@ from functools import lru_cache
 
 import numpy as np
 import sympy as sp
+from sympy.printing.numpy import NumPyPrinter
 
+from .command_limits import LIMITS
 from .control_law import control_law, in_pose_coordinates
 from .gains import Gains
 from .kanayama import KANAYAMA_GAINS
@@ -120,3 +122,44 @@ def recovery_function(variant="exact", reaching="tanh"):
 def kanayama_function():
     """Vectorised f(*KANAYAMA_ARGS) -> (v, omega) of Kanayama's law (`derivations.kanayama`)."""
     return sp.lambdify(KANAYAMA_ARGS, kanayama_pose_law(), modules="numpy", cse=True)
+
+
+@lru_cache(maxsize=None)
+def command_limit_function(name):
+    """Vectorised f(*args) -> outputs of a command limit of `derivations.command_limits` (``LIMITS``).
+
+    Every branch is evaluated (NumPy ``select``); call it under ``np.errstate(all="ignore")``.
+
+    Examples
+    --------
+    >>> f = command_limit_function("turn_limit")   # omega, omega_ref, v_applied, rate, per_speed
+    >>> [float(x) for x in f(0.3, 0.0, 0.5, 0.0, 0.05)]   # 0.05 rad/m at 0.5 m/s; limited
+    [0.025, 1.0]
+    """
+    args, outputs = LIMITS[name]()
+    return sp.lambdify(args, outputs, modules="numpy", printer=_WherePrinter, cse=True)
+
+
+class _WherePrinter(NumPyPrinter):
+    """Prints a Piecewise as nested ``numpy.where``: ``select`` costs ~50 us a call on the
+    simulator's small arrays, and the command limits run once per run and step."""
+
+    def _print_Piecewise(self, expr):
+        (value, cond), rest = expr.args[0], expr.args[1:]
+        if cond == sp.true:
+            return self._print(value)
+        other = self._print(sp.Piecewise(*rest)) if rest else "numpy.nan"
+        return f"numpy.where({self._print(cond)}, {self._print(value)}, {other})"
+
+    def _fold(self, name, args):
+        out = self._print(args[0])
+        for a in args[1:]:
+            out = f"numpy.{name}({out}, {self._print(a)})"
+        return out
+
+    def _print_Max(self, expr):
+        return self._fold("maximum", expr.args)
+
+    def _print_Min(self, expr):
+        return self._fold("minimum", expr.args)
+

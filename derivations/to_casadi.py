@@ -13,6 +13,7 @@ import casadi as ca
 import sympy as sp
 from sympy.printing.lambdarepr import LambdaPrinter
 
+from .command_limits import LIMITS
 from .kinematics import body_to_wheel, global_velocity_slip, wheel_to_body
 from .numeric import LAW_ARGS, RECOVERY_ARGS, pose_law_expressions
 from .slip_estimator import PARAMS, STATE, UPDATE_ARGS, estimator_update
@@ -188,3 +189,23 @@ def estimator_casadi(name="asmc_estimator_step"):
     out = ca.vertcat(*(values[str(o)] for o in outputs))
     return ca.Function(name, [state, meas, vehicle, params], [out], ["state", "measurement", "vehicle", "params"],
                        ["out"])
+
+
+def command_limit_casadi(limit, name=None):
+    """``casadi.Function`` in[n] -> out[m] of a command limit of `derivations.command_limits`.
+
+    The inputs in one flat array in the limit's argument order, the outputs (the limited command
+    and the 0/1 flag) in one: the form the C wrapper (``asmc_wheel_speeds``, ``asmc_ramp``,
+    ``asmc_turn_limit``) fills and reads.
+
+    Examples
+    --------
+    >>> f = command_limit_casadi("turn_limit")   # omega, omega_ref, v_applied, rate, per_speed
+    >>> [float(x) for x in f([0.3, 0.0, 0.5, 0.0, 0.05]).full().ravel()]
+    [0.025, 1.0]
+    """
+    args, outputs = LIMITS[limit]()
+    x = ca.SX.sym("in", len(args))
+    out = lambdify_casadi(args, outputs)(*ca.vertsplit(x))
+    return ca.Function(name or f"asmc_limit_{limit}", [x], [ca.vertcat(*out)], ["in"], ["out"])
+

@@ -197,7 +197,7 @@ def test_turn_limit_keeps_the_standing_start_on_15_deg_on_its_path(build_dir):
     """Standing start on 15 deg, friction 0.4, 15 s, shipped gains: with the file's aids (asmc_turn_limit among them)
     the robot stays within 0.2 m of the path and no wheel slips more than 10 %; the same aids without
     the turn limit let the law answer the first creep with a turn on the spot that slides the robot
-    off the path (the issue's targets; the report runs the full 40 s)."""
+    off the path (the report runs the full 40 s)."""
     from verify.physics.report import shipped_gains, summary
 
     s = load_scenario(SCENARIOS / "standing_start_15deg_mu04_aids.toml").with_(

@@ -1,6 +1,6 @@
-/* Hand-written wrapper around the generated law (asmc_casadi.c): input checks, the C
- * structs, error codes, wheel-speed saturation, the command ramp and the turn limit. No arithmetic
- * of the law lives here. */
+/* Hand-written wrapper around the generated functions (asmc_casadi.c): input checks, the C
+ * structs and the error codes. No arithmetic of the law, the wheel-speed saturation, the command
+ * ramp or the turn limit lives here (derivations/command_limits.py). */
 #include <stddef.h>
 
 #include "antislip_smc.h"
@@ -20,6 +20,18 @@ static int all_finite(const asmc_real *x, int n)
     }
     return 1;
 }
+
+/* One call of a generated command limit (asmc_limit_*): flat inputs in, flat outputs out. */
+#define ASMC_CALL_LIMIT(fn, in, out)                                        \
+    do {                                                                    \
+        const asmc_real *arg_[ASMC_ATLEAST1(fn##_SZ_ARG)];                  \
+        asmc_real *res_[ASMC_ATLEAST1(fn##_SZ_RES)];                        \
+        int iw_[ASMC_ATLEAST1(fn##_SZ_IW)];                                 \
+        asmc_real w_[ASMC_ATLEAST1(fn##_SZ_W)];                             \
+        arg_[0] = (in);                                                     \
+        res_[0] = (out);                                                    \
+        (void)fn(arg_, res_, iw_, w_, 0);                                   \
+    } while (0)
 
 static int fail(asmc_command *cmd, int code)
 {
@@ -141,7 +153,7 @@ static int wheel_fail(asmc_wheel_command *out, int code)
 int asmc_wheel_speeds(const asmc_vehicle *vehicle, const asmc_command *cmd,
                       asmc_real i_left, asmc_real i_right, asmc_wheel_command *out)
 {
-    asmc_real in[6], wheels[2], surface_left, surface_right, fastest, scale;
+    asmc_real in[6], wheels[2], limit_in[4], limited[4];
     const asmc_real *arg[ASMC_ATLEAST1(asmc_wheels_SZ_ARG)];
     asmc_real *res[ASMC_ATLEAST1(asmc_wheels_SZ_RES)];
     int iw[ASMC_ATLEAST1(asmc_wheels_SZ_IW)];
@@ -173,23 +185,18 @@ int asmc_wheel_speeds(const asmc_vehicle *vehicle, const asmc_command *cmd,
         return wheel_fail(out, ASMC_ERR_NONFINITE);
     }
     /* Saturation: one common factor for both wheels keeps the commanded curvature. */
-    surface_left = in[4] * ASMC_FABS(wheels[0]);
-    surface_right = in[4] * ASMC_FABS(wheels[1]);
-    fastest = surface_left > surface_right ? surface_left : surface_right;
-    scale = ASMC_R(1.0);
-    if (fastest > vehicle->wheel_speed_limit) {
-        scale = vehicle->wheel_speed_limit / fastest;
-    }
-    out->left = wheels[0] * scale;
-    out->right = wheels[1] * scale;
-    out->scale = scale;
+    limit_in[0] = wheels[0]; limit_in[1] = wheels[1]; limit_in[2] = in[4]; limit_in[3] = vehicle->wheel_speed_limit;
+    ASMC_CALL_LIMIT(asmc_limit_saturation, limit_in, limited);
+    out->left = limited[0];
+    out->right = limited[1];
+    out->scale = limited[2];
     return ASMC_OK;
 }
 
 int asmc_ramp(asmc_wheel_command *cmd, const asmc_wheel_command *previous, asmc_real accel_limit,
               asmc_real wheel_radius, asmc_real dt)
 {
-    asmc_real in[6], change_left, change_right, change, allowed, factor;
+    asmc_real in[7], out[3];
 
     if (cmd == NULL) {
         return ASMC_ERR_ARGUMENT;
@@ -198,31 +205,29 @@ int asmc_ramp(asmc_wheel_command *cmd, const asmc_wheel_command *previous, asmc_
         return wheel_fail(cmd, ASMC_ERR_ARGUMENT);
     }
     in[0] = cmd->left; in[1] = cmd->right; in[2] = previous->left; in[3] = previous->right;
-    in[4] = wheel_radius; in[5] = dt;
+    in[4] = wheel_radius; in[5] = dt;  /* the finite ones; accel_limit may be INFINITY */
     if (!all_finite(in, 6) || isnan(accel_limit)) {
         return wheel_fail(cmd, ASMC_ERR_NONFINITE);
     }
     if (!(accel_limit > 0) || !(wheel_radius > 0) || !(dt > 0)) {
         return wheel_fail(cmd, ASMC_ERR_ARGUMENT);
     }
-    /* The operations of verify.sim.plant.ramp, in its order. */
-    change_left = ASMC_FABS(in[0] - in[2]);
-    change_right = ASMC_FABS(in[1] - in[3]);
-    change = wheel_radius * (change_left > change_right ? change_left : change_right);
-    allowed = accel_limit * dt;
-    if (!(change > allowed)) {
+    /* derivations.command_limits.ramp; argument order: left, right, previous left, right, R, accel, dt. */
+    in[0] = cmd->left; in[1] = cmd->right; in[2] = previous->left; in[3] = previous->right;
+    in[4] = wheel_radius; in[5] = accel_limit; in[6] = dt;
+    ASMC_CALL_LIMIT(asmc_limit_ramp, in, out);
+    if (out[2] == 0) {
         return ASMC_OK;
     }
-    factor = allowed / change;
-    cmd->left = in[2] + factor * (in[0] - in[2]);
-    cmd->right = in[3] + factor * (in[1] - in[3]);
+    cmd->left = out[0];
+    cmd->right = out[1];
     return ASMC_RAMPED;
 }
 
 int asmc_turn_limit(asmc_command *cmd, asmc_real omega_ref, asmc_real v_applied, asmc_real rate,
                     asmc_real per_speed)
 {
-    asmc_real in[4], allowed, low, high;
+    asmc_real in[6], out[2];
 
     if (cmd == NULL) {
         return ASMC_ERR_ARGUMENT;
@@ -234,17 +239,13 @@ int asmc_turn_limit(asmc_command *cmd, asmc_real omega_ref, asmc_real v_applied,
     if (!(rate >= 0) || !(per_speed >= 0) || isinf(per_speed)) {
         return fail(cmd, ASMC_ERR_ARGUMENT);
     }
-    /* The operations of verify.sim.plant.turn_limit, in its order. */
-    allowed = rate + per_speed * ASMC_FABS(v_applied);
-    low = omega_ref - allowed;
-    high = omega_ref + allowed;
-    if (in[1] < low) {
-        cmd->omega = low;
-        return ASMC_TURN_LIMITED;
+    /* derivations.command_limits.turn_limit; argument order: omega, omega_ref, v_applied, rate, per_speed. */
+    in[4] = rate;
+    in[5] = per_speed;
+    ASMC_CALL_LIMIT(asmc_limit_turn_limit, in + 1, out);
+    if (out[1] == 0) {
+        return ASMC_OK;
     }
-    if (in[1] > high) {
-        cmd->omega = high;
-        return ASMC_TURN_LIMITED;
-    }
-    return ASMC_OK;
+    cmd->omega = out[0];
+    return ASMC_TURN_LIMITED;
 }

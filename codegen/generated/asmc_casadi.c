@@ -1,7 +1,7 @@
 /*
- * asmc_casadi.c: CasADi-generated law and wheel-speed functions (casadi.CodeGenerator, version
- *     pinned in pyproject.toml), routed through asmc_internal.h so -DASMC_SINGLE is single
- *     precision.
+ * asmc_casadi.c: CasADi-generated law, wheel-speed and command-limit functions
+ *     (casadi.CodeGenerator, version pinned in pyproject.toml), routed through asmc_internal.h
+ *     so -DASMC_SINGLE is single precision.
  *
  * Generated from derivations/ by `python -m codegen` (codegen/generate.py): do not edit.
  * Law: exact -- robot slips (Eq. 11), reference does not (Eq. 13); surface shifted by
@@ -44,6 +44,9 @@ extern "C" {
 #define casadi_f0 CASADI_PREFIX(f0)
 #define casadi_f1 CASADI_PREFIX(f1)
 #define casadi_f2 CASADI_PREFIX(f2)
+#define casadi_f3 CASADI_PREFIX(f3)
+#define casadi_f4 CASADI_PREFIX(f4)
+#define casadi_f5 CASADI_PREFIX(f5)
 #define casadi_fabs CASADI_PREFIX(fabs)
 #define casadi_fmax CASADI_PREFIX(fmax)
 #define casadi_fmin CASADI_PREFIX(fmin)
@@ -54,6 +57,7 @@ extern "C" {
 #define casadi_s4 CASADI_PREFIX(s4)
 #define casadi_s5 CASADI_PREFIX(s5)
 #define casadi_s6 CASADI_PREFIX(s6)
+#define casadi_s7 CASADI_PREFIX(s7)
 #define casadi_sq CASADI_PREFIX(sq)
 
 static casadi_real casadi_fabs(casadi_real x) {
@@ -101,6 +105,7 @@ static const casadi_int casadi_s3[3] = {7, 1, 1};
 static const casadi_int casadi_s4[3] = {6, 1, 1};
 static const casadi_int casadi_s5[3] = {2, 1, 1};
 static const casadi_int casadi_s6[3] = {9, 1, 1};
+static const casadi_int casadi_s7[3] = {4, 1, 1};
 
 /* asmc_law:(pose[3],reference[5],sigma,gains[7])->(v,omega,omega_denominator) */
 static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
@@ -610,6 +615,333 @@ int asmc_recover_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw,
 int asmc_recover_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
   if (sz_arg) *sz_arg = 5*sizeof(const casadi_real*);
   if (sz_res) *sz_res = 4*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* asmc_limit_saturation:(in[4])->(out[4]) */
+static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  (void)iw; (void)w; (void)mem;
+  casadi_real a0, a1, a2, a3, a4, a5;
+  a0=arg[0]? arg[0][3] : 0;
+  a1=arg[0]? arg[0][2] : 0;
+  a2=arg[0]? arg[0][0] : 0;
+  a3=casadi_fabs(a2);
+  a4=arg[0]? arg[0][1] : 0;
+  a5=casadi_fabs(a4);
+  a3=casadi_fmax(a3,a5);
+  a5=(a1*a3);
+  a5=(a0<a5);
+  a1=(a1*a3);
+  a0=(a0/a1);
+  a1=(a2*a0);
+  a1=(a5?a1:0);
+  a3=(!a5);
+  a3=(a3?a2:0);
+  a1=(a1+a3);
+  if (res[0]!=0) res[0][0]=a1;
+  a1=(a4*a0);
+  a1=(a5?a1:0);
+  a3=(!a5);
+  a3=(a3?a4:0);
+  a1=(a1+a3);
+  if (res[0]!=0) res[0][1]=a1;
+  a0=(a5?a0:0);
+  a1=(!a5);
+  a3=ASMC_R(1.);
+  a1=(a1?a3:0);
+  a0=(a0+a1);
+  if (res[0]!=0) res[0][2]=a0;
+  a5=(a5?a3:0);
+  if (res[0]!=0) res[0][3]=a5;
+  return 0;
+}
+
+int asmc_limit_saturation(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f3(arg, res, iw, w, mem);
+}
+
+int asmc_limit_saturation_checkout(void) {
+  return 0;
+}
+
+void asmc_limit_saturation_release(int mem) {
+  (void)mem;
+}
+
+void asmc_limit_saturation_incref(void) {
+}
+
+void asmc_limit_saturation_decref(void) {
+}
+
+casadi_int asmc_limit_saturation_n_in(void) { return 1;}
+
+casadi_int asmc_limit_saturation_n_out(void) { return 1;}
+
+casadi_real asmc_limit_saturation_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+const char* asmc_limit_saturation_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "in";
+    default: return 0;
+  }
+}
+
+const char* asmc_limit_saturation_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "out";
+    default: return 0;
+  }
+}
+
+const casadi_int* asmc_limit_saturation_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s7;
+    default: return 0;
+  }
+}
+
+const casadi_int* asmc_limit_saturation_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s7;
+    default: return 0;
+  }
+}
+
+int asmc_limit_saturation_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 1;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+int asmc_limit_saturation_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 1*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* asmc_limit_ramp:(in[7])->(out[3]) */
+static int casadi_f4(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  (void)iw; (void)w; (void)mem;
+  casadi_real a0, a1, a2, a3, a4, a5, a6, a7, a8, a9;
+  a0=arg[0]? arg[0][5] : 0;
+  a1=arg[0]? arg[0][6] : 0;
+  a0=(a0*a1);
+  a1=arg[0]? arg[0][4] : 0;
+  a2=arg[0]? arg[0][2] : 0;
+  a3=arg[0]? arg[0][0] : 0;
+  a4=(a2-a3);
+  a5=casadi_fabs(a4);
+  a6=arg[0]? arg[0][3] : 0;
+  a7=arg[0]? arg[0][1] : 0;
+  a8=(a6-a7);
+  a9=casadi_fabs(a8);
+  a5=casadi_fmax(a5,a9);
+  a9=(a1*a5);
+  a9=(a0<a9);
+  a1=(a1*a5);
+  a0=(a0/a1);
+  a4=(a4*a0);
+  a2=(a2-a4);
+  a2=(a9?a2:0);
+  a4=(!a9);
+  a4=(a4?a3:0);
+  a2=(a2+a4);
+  if (res[0]!=0) res[0][0]=a2;
+  a8=(a8*a0);
+  a6=(a6-a8);
+  a6=(a9?a6:0);
+  a8=(!a9);
+  a8=(a8?a7:0);
+  a6=(a6+a8);
+  if (res[0]!=0) res[0][1]=a6;
+  a6=ASMC_R(1.);
+  a9=(a9?a6:0);
+  if (res[0]!=0) res[0][2]=a9;
+  return 0;
+}
+
+int asmc_limit_ramp(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f4(arg, res, iw, w, mem);
+}
+
+int asmc_limit_ramp_checkout(void) {
+  return 0;
+}
+
+void asmc_limit_ramp_release(int mem) {
+  (void)mem;
+}
+
+void asmc_limit_ramp_incref(void) {
+}
+
+void asmc_limit_ramp_decref(void) {
+}
+
+casadi_int asmc_limit_ramp_n_in(void) { return 1;}
+
+casadi_int asmc_limit_ramp_n_out(void) { return 1;}
+
+casadi_real asmc_limit_ramp_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+const char* asmc_limit_ramp_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "in";
+    default: return 0;
+  }
+}
+
+const char* asmc_limit_ramp_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "out";
+    default: return 0;
+  }
+}
+
+const casadi_int* asmc_limit_ramp_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s3;
+    default: return 0;
+  }
+}
+
+const casadi_int* asmc_limit_ramp_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    default: return 0;
+  }
+}
+
+int asmc_limit_ramp_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 1;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+int asmc_limit_ramp_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 1*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* asmc_limit_turn_limit:(in[5])->(out[2]) */
+static int casadi_f5(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  (void)iw; (void)w; (void)mem;
+  casadi_real a0, a1, a2, a3, a4, a5, a6;
+  a0=arg[0]? arg[0][0] : 0;
+  a1=arg[0]? arg[0][1] : 0;
+  a2=arg[0]? arg[0][4] : 0;
+  a3=arg[0]? arg[0][2] : 0;
+  a3=casadi_fabs(a3);
+  a2=(a2*a3);
+  a3=arg[0]? arg[0][3] : 0;
+  a2=(a2+a3);
+  a3=(a1-a2);
+  a4=(a0<a3);
+  a3=(a4?a3:0);
+  a5=(!a4);
+  a1=(a1+a2);
+  a2=(a1<a0);
+  a1=(a2?a1:0);
+  a6=(!a2);
+  a6=(a6?a0:0);
+  a1=(a1+a6);
+  a5=(a5?a1:0);
+  a3=(a3+a5);
+  if (res[0]!=0) res[0][0]=a3;
+  a4=(a4||a2);
+  a2=ASMC_R(1.);
+  a4=(a4?a2:0);
+  if (res[0]!=0) res[0][1]=a4;
+  return 0;
+}
+
+int asmc_limit_turn_limit(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f5(arg, res, iw, w, mem);
+}
+
+int asmc_limit_turn_limit_checkout(void) {
+  return 0;
+}
+
+void asmc_limit_turn_limit_release(int mem) {
+  (void)mem;
+}
+
+void asmc_limit_turn_limit_incref(void) {
+}
+
+void asmc_limit_turn_limit_decref(void) {
+}
+
+casadi_int asmc_limit_turn_limit_n_in(void) { return 1;}
+
+casadi_int asmc_limit_turn_limit_n_out(void) { return 1;}
+
+casadi_real asmc_limit_turn_limit_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+const char* asmc_limit_turn_limit_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "in";
+    default: return 0;
+  }
+}
+
+const char* asmc_limit_turn_limit_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "out";
+    default: return 0;
+  }
+}
+
+const casadi_int* asmc_limit_turn_limit_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s1;
+    default: return 0;
+  }
+}
+
+const casadi_int* asmc_limit_turn_limit_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s5;
+    default: return 0;
+  }
+}
+
+int asmc_limit_turn_limit_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 1;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+int asmc_limit_turn_limit_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 1*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
   if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
   if (sz_w) *sz_w = 0*sizeof(casadi_real);
   return 0;

@@ -1,7 +1,7 @@
 /*
- * asmc_casadi.h: CasADi-generated law and wheel-speed functions (casadi.CodeGenerator, version
- *     pinned in pyproject.toml), routed through asmc_internal.h so -DASMC_SINGLE is single
- *     precision.
+ * asmc_casadi.h: CasADi-generated law, wheel-speed and command-limit functions
+ *     (casadi.CodeGenerator, version pinned in pyproject.toml), routed through asmc_internal.h
+ *     so -DASMC_SINGLE is single precision.
  *
  * Generated from derivations/ by `python -m codegen` (codegen/generate.py): do not edit.
  * Law: exact -- robot slips (Eq. 11), reference does not (Eq. 13); surface shifted by
@@ -85,6 +85,60 @@ int asmc_recover_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *
 #define asmc_recover_SZ_RES 4
 #define asmc_recover_SZ_IW 0
 #define asmc_recover_SZ_W 0
+int asmc_limit_saturation(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int asmc_limit_saturation_checkout(void);
+void asmc_limit_saturation_release(int mem);
+void asmc_limit_saturation_incref(void);
+void asmc_limit_saturation_decref(void);
+casadi_int asmc_limit_saturation_n_in(void);
+casadi_int asmc_limit_saturation_n_out(void);
+casadi_real asmc_limit_saturation_default_in(casadi_int i);
+const char* asmc_limit_saturation_name_in(casadi_int i);
+const char* asmc_limit_saturation_name_out(casadi_int i);
+const casadi_int* asmc_limit_saturation_sparsity_in(casadi_int i);
+const casadi_int* asmc_limit_saturation_sparsity_out(casadi_int i);
+int asmc_limit_saturation_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int asmc_limit_saturation_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define asmc_limit_saturation_SZ_ARG 1
+#define asmc_limit_saturation_SZ_RES 1
+#define asmc_limit_saturation_SZ_IW 0
+#define asmc_limit_saturation_SZ_W 0
+int asmc_limit_ramp(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int asmc_limit_ramp_checkout(void);
+void asmc_limit_ramp_release(int mem);
+void asmc_limit_ramp_incref(void);
+void asmc_limit_ramp_decref(void);
+casadi_int asmc_limit_ramp_n_in(void);
+casadi_int asmc_limit_ramp_n_out(void);
+casadi_real asmc_limit_ramp_default_in(casadi_int i);
+const char* asmc_limit_ramp_name_in(casadi_int i);
+const char* asmc_limit_ramp_name_out(casadi_int i);
+const casadi_int* asmc_limit_ramp_sparsity_in(casadi_int i);
+const casadi_int* asmc_limit_ramp_sparsity_out(casadi_int i);
+int asmc_limit_ramp_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int asmc_limit_ramp_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define asmc_limit_ramp_SZ_ARG 1
+#define asmc_limit_ramp_SZ_RES 1
+#define asmc_limit_ramp_SZ_IW 0
+#define asmc_limit_ramp_SZ_W 0
+int asmc_limit_turn_limit(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int asmc_limit_turn_limit_checkout(void);
+void asmc_limit_turn_limit_release(int mem);
+void asmc_limit_turn_limit_incref(void);
+void asmc_limit_turn_limit_decref(void);
+casadi_int asmc_limit_turn_limit_n_in(void);
+casadi_int asmc_limit_turn_limit_n_out(void);
+casadi_real asmc_limit_turn_limit_default_in(casadi_int i);
+const char* asmc_limit_turn_limit_name_in(casadi_int i);
+const char* asmc_limit_turn_limit_name_out(casadi_int i);
+const casadi_int* asmc_limit_turn_limit_sparsity_in(casadi_int i);
+const casadi_int* asmc_limit_turn_limit_sparsity_out(casadi_int i);
+int asmc_limit_turn_limit_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int asmc_limit_turn_limit_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define asmc_limit_turn_limit_SZ_ARG 1
+#define asmc_limit_turn_limit_SZ_RES 1
+#define asmc_limit_turn_limit_SZ_IW 0
+#define asmc_limit_turn_limit_SZ_W 0
 void asmc_cg__casadi_version(int* major, int* minor, int* patch);
 int asmc_cg__casadi_int_size(void);
 int asmc_cg__casadi_real_size(void);

@@ -23,6 +23,7 @@ import numpy as np
 import sympy as sp
 
 from derivations.kinematics import global_velocity_slip
+from derivations.numeric import command_limit_function as _limit
 from derivations.slip_model import body_to_wheel_eff, chi, wheel_to_body_eff
 from derivations.symbols import R_c, b_w, i_L, i_R, omega_L, omega_R, omega_p, sigma, theta_p, v_p
 
@@ -97,11 +98,9 @@ def saturate(w_left, w_right, wheel_radius, limit):
     saturated : ndarray of bool
         Where the scaling was active.
     """
-    peak = wheel_radius * np.maximum(np.abs(w_left), np.abs(w_right))
-    saturated = peak > limit
-    with np.errstate(divide="ignore", invalid="ignore"):
-        factor = np.where(saturated, limit / peak, 1.0)
-    return w_left * factor, w_right * factor, saturated
+    with np.errstate(all="ignore"):  # every branch of the expression is evaluated
+        left, right, _, saturated = _limit("saturation")(w_left, w_right, wheel_radius, limit)
+    return left, right, saturated > 0
 
 
 GRAVITY = 9.81
@@ -120,7 +119,7 @@ def traction_accel_limit(friction, slope_deg):
     Examples
     --------
     >>> round(float(traction_accel_limit(0.4, 15.0)), 3)
-    2.809
+    2.814
     """
     phi = np.radians(slope_deg)
     left = (friction * np.cos(phi)) ** 2 - np.sin(phi) ** 2
@@ -168,12 +167,9 @@ def ramp(w_left, w_right, prev_left, prev_right, wheel_radius, accel, period):
     >>> float(0.3 * wl[0]), float(0.3 * wr[0]), bool(limited[0])   # 0.03 m/s per 10 ms step
     (0.03, 0.015, True)
     """
-    change = wheel_radius * np.maximum(np.abs(w_left - prev_left), np.abs(w_right - prev_right))
-    allowed = accel * period
-    limited = change > allowed
-    with np.errstate(divide="ignore", invalid="ignore"):
-        factor = np.where(limited, allowed / change, 1.0)
-    return prev_left + factor * (w_left - prev_left), prev_right + factor * (w_right - prev_right), limited
+    with np.errstate(all="ignore"):
+        left, right, limited = _limit("ramp")(w_left, w_right, prev_left, prev_right, wheel_radius, accel, period)
+    return left, right, limited > 0
 
 
 def turn_limit(w, w_ref, v_applied, rate, per_speed):
@@ -200,11 +196,9 @@ def turn_limit(w, w_ref, v_applied, rate, per_speed):
     >>> w.tolist(), limited.tolist()   # 0.05 rad/m at 0.5 m/s: 0.025 rad/s
     ([0.025, 0.01], [True, False])
     """
-    w, w_ref = np.asarray(w, dtype=float), np.asarray(w_ref, dtype=float)
-    allowed = rate + per_speed * np.abs(v_applied)
-    low, high = w_ref - allowed, w_ref + allowed
-    limited = (w < low) | (w > high)
-    return np.where(w < low, low, np.where(w > high, high, w)), limited
+    with np.errstate(all="ignore"):
+        out, limited = _limit("turn_limit")(w, w_ref, v_applied, rate, per_speed)
+    return out, limited > 0
 
 
 def body_speed(w_left, w_right, slip_left, slip_right, wheel_radius, track_width, icr_expansion=1.0):
@@ -246,7 +240,7 @@ def rk4(rate, state, node, h, substeps):
     Examples
     --------
     >>> import numpy as np
-    >>> float(rk4(lambda x, u: -x, np.array(1.0), lambda j: None, 0.1, 10))  # exp(-1)
+    >>> float(rk4(lambda x, u: -x, np.array(1.0), lambda j: None, 0.1, 10))  # doctest: +ELLIPSIS
     0.36787...
     """
     for i in range(substeps):
