@@ -308,3 +308,43 @@ def test_committed_report_is_current(tmp_path, update):
     for p in sorted(tmp_path.iterdir()):
         assert p.read_bytes() == (GENERATED / p.name).read_bytes(), \
             f"verify/physics/generated/{p.name} is stale: run pytest --update -m slow tests/test_physics.py"
+
+
+def test_heading_belief_reaches_the_controller_as_the_scenario_heading_terms():
+    """`heading_study.with_belief`: the identified sigma(theta), i and the effective track become the
+    scenario's estimate; the off-path spectrum's peak is found at a known frequency."""
+    from verify.physics import heading_study
+    from verify.sim.sampler import StepSampler
+    from verify.sim.simulate import BatchResult
+
+    s = heading_study.with_belief(base_scenario("circle5m_slope10deg"),
+                                  {"sigma": -0.02, "i_L": 0.01, "i_R": -0.01, "sigma_cos": 0.04, "sigma_sin": 0.03})
+    assert s.estimate.mode == "exact" and s.estimate.icr_expansion == heading_study.EFFECTIVE_CHI
+    sampler = StepSampler([s])
+    for theta in (0.0, 1.0, 2.5):
+        believed = float(sampler.estimate(0)[0][0]) + float(sampler.heading_belief(0, np.array([theta]))[0])
+        assert believed == pytest.approx(-0.02 + 0.04 * math.cos(theta) + 0.03 * math.sin(theta))
+    assert heading_study.lap_time(s) == pytest.approx(2 * math.pi / 0.2)
+    t = np.arange(0, 20, 0.01)
+    wave = 0.01 * np.sin(2 * math.pi * 0.57 * t)[None, :]
+    zero = np.zeros_like(wave)
+    signals = {"x": zero, "y": wave, "xd": zero, "yd": zero, "thetad": zero}
+    r = BatchResult([s], t, signals, zero > 0, zero > 0, np.array([0.3]))
+    assert heading_study.dominant_frequency(r, t >= 0) == pytest.approx(0.57, abs=0.05)
+
+
+@pytest.mark.slow
+def test_sloped_circle_meets_5_mm_with_sigma_of_heading_identified_and_k2_halved(build_dir):
+    """5 m circle on 10 deg, 40 s: sigma(theta) identified from the uncompensated run with k2 halved
+    brings the steady peak off-path under 5 mm; the shipped k2 with the same method stays above it."""
+    from verify.physics import heading_study
+    from verify.physics.report import IDENTIFY_FROM, shipped_gains, summary
+
+    out = {}
+    for factor in (heading_study.LATERAL_SCALE, 1.0):
+        base = base_scenario("circle5m_slope10deg", heading_study.scaled(shipped_gains(), factor))
+        unc = run(base, build_dir=build_dir)
+        slip = heading_study.identify_heading(unc, base, IDENTIFY_FROM)
+        out[factor] = summary(run(heading_study.with_belief(base, slip), build_dir=build_dir))["ss_offpath_peak"]
+        assert abs(slip["sigma_cos"]) > 0.02  # the heading terms are what the slope shows
+    assert out[heading_study.LATERAL_SCALE] <= 5e-3 < out[1.0]

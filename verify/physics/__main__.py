@@ -5,7 +5,7 @@
 * ``run FILE.toml ... [--json OUT]``: simulate scenario files, each on the plant it names
   (``plant = "kinematic"`` through `verify.sim.simulate`, ``"physics"`` through
   `verify.physics.run`), and print their metrics (`verify.sim.metrics`);
-* ``report [--out DIR]``: regenerate ``verify/physics/generated/`` (about 2 min on 2 cores).
+* ``report [--out DIR]``: regenerate ``verify/physics/generated/`` (about 6 min on 2 cores).
 """
 import argparse
 import json

@@ -24,11 +24,12 @@ uncompensated run; and once on the physics plant with the naive baseline, Kanaya
 the sliding-mode law's. The standing start also runs with its start-up aids (``standing_start_15deg_mu04_aids.toml``:
 soft-start reference, ``asmc_turn_limit``, ``asmc_ramp``, ``asmc_control_recover``, online estimate), once
 per aid removed or changed (`AIDS_VARIANTS`), and every online run and the aids run repeat with the
-previous gains (`PREVIOUS_GAINS`) as a diagnostic.
+previous gains (`PREVIOUS_GAINS`) as a diagnostic. The turning paths also run with a heading-dependent
+sigma identified from the log, with the shipped and a halved lateral gain (`verify.physics.heading_study`).
 Steady state: the last third of each 40 s run. The off-path error is the
 robot's offset normal to the reference heading, e = -(X - X_d) sin theta_d + (Y - Y_d) cos theta_d.
 
-``python -m verify.physics report [--out DIR]`` regenerates it (about 2 min on 2 cores).
+``python -m verify.physics report [--out DIR]`` regenerates it (about 6 min on 2 cores).
 """
 import io
 import math
@@ -46,7 +47,7 @@ from verify.sim.simulate import simulate
 from verify.sim.slip_profiles import Profile
 from verify.sim.trajectories import SoftStart
 
-from . import checks
+from . import checks, heading_study
 from .closed_loop import SLIP_CLIP, run
 
 HERE = Path(__file__).resolve().parent
@@ -461,7 +462,11 @@ def generate(outdir=GENERATED):
         r = run(s.with_(physics={"timestep": 0.0005}))
         fine[case] = summary(r)
         _log(f"[physics] {case} at 0.5 ms done")
+    _log("[physics] sloped turns: sigma(theta) identified, the lateral gain ...")
+    diagnostic["heading"] = heading_study.run_study(gains, lambda m: _log(f"[physics]   {m}"))
     figures = _figures(outdir, results, creep, diagnostic)
+    heading_study.figure(diagnostic["heading"], outdir / "heading_slip.png", _save)
+    figures.append("heading_slip.png")
     md = _markdown(rows, results, fine, gains, figures, creep, diagnostic)
     write_atomic(outdir / "physics.md", md)
     _log(f"[physics] wrote {outdir / 'physics.md'} and {len(figures)} figures in "
@@ -539,6 +544,7 @@ def _online_notes(results, diagnostic):
     kan = results["circle5m_slope10deg"][0]["kanayama"][1]
     unc = results["circle5m_slope10deg"][0]["uncompensated"][1]
     aids = diagnostic[AIDS]["shipped"][1]
+    heading = diagnostic["heading"]["cases"]["circle5m_slope10deg"]["scaled"]["identified"]
     aids_prev = diagnostic[AIDS]["previous"][1]
     slow, fast = (diagnostic["open loop"][a] for a in OPEN_LOOP_RAMPS)
     flat_ramp = diagnostic["flat ramp"]
@@ -579,7 +585,10 @@ def _online_notes(results, diagnostic):
 - **Flat 5 m circle:** {_mm(flat['ss_offpath_peak'])} mm ({_verdict(flat['ss_offpath_peak'], 2e-3)}) with the
   effective track believed, {_mm(flat_b1['ss_offpath_peak'])} mm with the geometric 1 m: the miss of the
   paper's model on a flat turn is the skid-steer's effective track width, not slip.
-- **5 m circle on 10 deg:** {_mm(slope['ss_offpath_peak'])} mm ({_verdict(slope['ss_offpath_peak'], 5e-3)});
+- **5 m circle on 10 deg:** online estimate {_mm(slope['ss_offpath_peak'])} mm
+  ({_verdict(slope['ss_offpath_peak'], 5e-3)}); sigma(theta) identified from the log with k2 x
+  {heading_study.LATERAL_SCALE:g}: {_mm(heading['ss_offpath_peak'])} mm ({_verdict(heading['ss_offpath_peak'], 5e-3)};
+  *Sloped turns* below);
   figure-eight on 10 deg: {_mm(eight['ss_offpath_peak'])} mm. Why: on the sloped circle a tyre is at its
   friction limit in {_pct(slope['sliding_fraction'])} of the periods, and the sigma the plant shows each period
   spans {np.min(r_slope.sigma[0, m]):+.2f} to {np.max(r_slope.sigma[0, m]):+.2f} over the steady state
@@ -587,8 +596,9 @@ def _online_notes(results, diagnostic):
   law's peak command is {slope['max_cmd_v']:.3g} m/s ({slope['singular_steps']} zero-command steps). Kanayama's tracker, no slip model, on the same plant: {_mm(kan['ss_offpath_peak'])} mm; the law
   uncompensated: {_mm(unc['ss_offpath_peak'])} mm; with a ten times stiffer tyre (online, shipped gains)
   {_mm(diagnostic['circle5m_slope10deg']['stiff shipped'][1]['ss_offpath_peak'])} mm, so the tyre-compliance
-  assumption is not the cause. A turning skid-steer on a side slope slides; none of
-  the three laws has a term for Coulomb friction, so this is the plant's physics outside the model.
+  assumption is not the cause. What is: a sigma that follows the heading, which one estimated
+  sigma cannot follow, and the shipped lateral gain, which sets off an oscillation on this plant
+  (*Sloped turns* below).
 - **Standing start, 15 deg, friction 0.4, with the aids** (`{AIDS}.toml`: reference from rest at
   {aids_file.trajectory.start_accel:g} m/s^2, turn limit {aids_file.controller.turn_limit:g} rad/s at rest plus
   {aids_file.controller.turn_limit_per_speed:g} rad/s per m/s of applied speed (`asmc_turn_limit`), wheel ramp
@@ -668,6 +678,12 @@ slip model. A dash: not run (the differential robot has no online file).
 {_online_notes(results, diagnostic)}
 
 ![online sigma estimate](online_sigma.png)
+
+### Sloped turns: a heading-dependent sigma and the lateral gain
+
+{heading_study.section(diagnostic["heading"], gains.k2)}
+
+![heading-dependent sigma and the lateral gain](heading_slip.png)
 
 ### Where the paper's model departs from the physics
 
