@@ -140,26 +140,35 @@ def command_limit_function(name):
     return sp.lambdify(args, outputs, modules="numpy", printer=_WherePrinter, cse=True)
 
 
-class _WherePrinter(NumPyPrinter):
-    """Prints a Piecewise as nested ``numpy.where``: ``select`` costs ~50 us a call on the
-    simulator's small arrays, and the command limits run once per run and step."""
+class BranchPrinting:
+    """Printer mixin: Piecewise as nested ``WHERE(cond, a, b)`` calls, Min/Max as nested binary calls.
+
+    For backends without a branch statement in an expression (NumPy's ``where``, CasADi's
+    ``if_else``); the subclass names the calls.
+    """
+
+    WHERE, NAN, MIN, MAX = "numpy.where", "numpy.nan", "numpy.minimum", "numpy.maximum"
 
     def _print_Piecewise(self, expr):
         (value, cond), rest = expr.args[0], expr.args[1:]
         if cond == sp.true:
             return self._print(value)
-        other = self._print(sp.Piecewise(*rest)) if rest else "numpy.nan"
-        return f"numpy.where({self._print(cond)}, {self._print(value)}, {other})"
+        other = self._print(sp.Piecewise(*rest)) if rest else self.NAN
+        return f"{self.WHERE}({self._print(cond)}, {self._print(value)}, {other})"
 
     def _fold(self, name, args):
         out = self._print(args[0])
         for a in args[1:]:
-            out = f"numpy.{name}({out}, {self._print(a)})"
+            out = f"{name}({out}, {self._print(a)})"
         return out
 
-    def _print_Max(self, expr):
-        return self._fold("maximum", expr.args)
-
     def _print_Min(self, expr):
-        return self._fold("minimum", expr.args)
+        return self._fold(self.MIN, expr.args)
 
+    def _print_Max(self, expr):
+        return self._fold(self.MAX, expr.args)
+
+
+class _WherePrinter(BranchPrinting, NumPyPrinter):
+    """``numpy.where`` for Piecewise: ``select`` costs ~50 us a call on the simulator's small
+    arrays, and the command limits run once per run and step."""

@@ -15,7 +15,7 @@ from sympy.printing.lambdarepr import LambdaPrinter
 
 from .command_limits import LIMITS
 from .kinematics import body_to_wheel, global_velocity_slip, wheel_to_body
-from .numeric import LAW_ARGS, RECOVERY_ARGS, pose_law_expressions
+from .numeric import LAW_ARGS, RECOVERY_ARGS, BranchPrinting, pose_law_expressions
 from .slip_estimator import PARAMS, STATE, UPDATE_ARGS, estimator_update
 from .symbols import R_c, b_w, i_L, i_R, omega_L, omega_R, omega_p, sigma, theta_p, v_p
 
@@ -28,26 +28,15 @@ CASADI_NAMESPACE = {
 }
 
 
-class _CasadiPrinter(LambdaPrinter):
-    """Prints sign(x), Min and Max as calls: the default printer emits a Python branch on
-    x == 0 (or the builtins min/max), which have no truth value for a symbolic CasADi argument."""
+class _CasadiPrinter(BranchPrinting, LambdaPrinter):
+    """Prints sign(x), branches, logic, Min and Max as CasADi calls: the default printer emits a
+    Python branch on x == 0 (or ``and``/``or``, the builtins min/max), which have no truth value
+    for a symbolic CasADi argument."""
+
+    WHERE, NAN, MIN, MAX = "if_else", "nan", "fmin", "fmax"
 
     def _print_sign(self, expr):
         return f"sign({self._print(expr.args[0])})"
-
-    # Branches and logic as CasADi calls (a Python `if`/`and` needs a truth value SX does not have).
-    def _print_Piecewise(self, expr):
-        (value, cond), rest = expr.args[0], expr.args[1:]
-        if cond == sp.true:
-            return self._print(value)
-        other = self._print(sp.Piecewise(*rest)) if rest else "nan"
-        return f"if_else({self._print(cond)}, {self._print(value)}, {other})"
-
-    def _fold(self, name, args):
-        out = self._print(args[0])
-        for a in args[1:]:
-            out = f"{name}({out}, {self._print(a)})"
-        return out
 
     def _print_And(self, expr):
         return self._fold("logic_and", expr.args)
@@ -57,12 +46,6 @@ class _CasadiPrinter(LambdaPrinter):
 
     def _print_Not(self, expr):
         return f"logic_not({self._print(expr.args[0])})"
-
-    def _print_Min(self, expr):
-        return self._fold("fmin", expr.args)
-
-    def _print_Max(self, expr):
-        return self._fold("fmax", expr.args)
 
 
 def lambdify_casadi(args, exprs):

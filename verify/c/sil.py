@@ -540,10 +540,10 @@ def compare_law(label, rows, out, codes, precision):
     return res
 
 
-def _compare_wheel_triple(label, what, rows, out, codes, precision, reference, expected, ok, mismatch,
-                          show_command=False):
-    """The (left, right, scale) comparison shared by `compare_wheels` and `compare_ramp`."""
-    errs = {k: relative_error(out[ok, n], r[ok]) for n, (k, r) in enumerate(zip(("left", "right", "scale"), reference))}
+def _compare_outputs(label, what, rows, out, codes, precision, reference, expected, ok, mismatch,
+                     show_command=False, names=("left", "right", "scale")):
+    """The output-by-output comparison shared by `compare_wheels`, `compare_ramp` and `compare_turn`."""
+    errs = {k: relative_error(out[ok, n], r[ok]) for n, (k, r) in enumerate(zip(names, reference))}
     res = Comparison(label, precision, len(rows), int(mismatch.sum()), int(ok.sum()),
                      {k: float(e.max(initial=0.0)) for k, e in errs.items()})
     for i in np.flatnonzero(mismatch)[:3]:
@@ -563,7 +563,7 @@ def compare_wheels(label, rows, out, codes, precision):
     mismatch = codes != expected
     mismatch |= (codes != CODES["ASMC_OK"]) & ~(out == 0).all(axis=1)
     ok = (codes == CODES["ASMC_OK"]) & (expected == CODES["ASMC_OK"])
-    return _compare_wheel_triple(label, "wheel", rows, out, codes, precision, (sl, sr, scale), expected, ok, mismatch)
+    return _compare_outputs(label, "wheel", rows, out, codes, precision, (sl, sr, scale), expected, ok, mismatch)
 
 
 def compare_ramp(label, rows, out, codes, precision):
@@ -572,8 +572,8 @@ def compare_ramp(label, rows, out, codes, precision):
     mismatch = (codes != expected) & ~boundary
     mismatch |= (codes < 0) & ~(out == 0).all(axis=1)  # on error the command must be {0, 0, 0}
     ok = (codes >= 0) & (expected >= 0)
-    return _compare_wheel_triple(label, "ramp", rows, out, codes, precision, (left, right, scale), expected, ok,
-                                 mismatch, show_command=True)
+    return _compare_outputs(label, "ramp", rows, out, codes, precision, (left, right, scale), expected, ok,
+                            mismatch, show_command=True)
 
 
 def compare_turn(label, rows, out, codes, precision):
@@ -582,17 +582,8 @@ def compare_turn(label, rows, out, codes, precision):
     mismatch = (codes != expected) & ~boundary
     mismatch |= (codes < 0) & ~(out == 0).all(axis=1)  # on error the command must be {0, 0}
     ok = (codes >= 0) & (expected >= 0)
-    errs = {"v": relative_error(out[ok, 0], v[ok]), "omega": relative_error(out[ok, 1], omega[ok])}
-    res = Comparison(label, precision, len(rows), int(mismatch.sum()), int(ok.sum()),
-                     {k: float(e.max(initial=0.0)) for k, e in errs.items()})
-    for i in np.flatnonzero(mismatch)[:3]:
-        res.failures.append(f"{label}: row {rows[i].tolist()} gave {CODE_NAMES.get(codes[i], codes[i])}, "
-                            f"expected {CODE_NAMES.get(expected[i], expected[i])}, command {out[i].tolist()}")
-    for k, e in errs.items():
-        if e.max(initial=0.0) > TOLERANCE[precision]:
-            i = np.flatnonzero(ok)[int(np.argmax(e))]
-            res.failures.append(f"{label}: turn limit {k} error {e.max():.3g} at {rows[i].tolist()}")
-    return res
+    return _compare_outputs(label, "turn limit", rows, out, codes, precision, (v, omega), expected, ok, mismatch,
+                            show_command=True, names=("v", "omega"))
 
 
 def turn_sets(n, seed=0):
