@@ -279,11 +279,11 @@ def test_committed_report_has_its_tables_and_figures():
     md = (GENERATED / "physics.md").read_text(encoding="utf-8")
     for heading in ("## Model checks", "## Closed loop, 40 s runs", "### Standing start", "### Timestep",
                     "### Where the paper's model departs", "### Online estimate and start-up aids",
-                    "### Diagnostic: the previous gains"):
+                    "### Diagnostic: the previous gains", "### Sloped turns"):
         assert heading in md
     assert "| online estimate (C) |" in md and "| **with aids**, shipped gains |" in md
     figures = re.findall(r"!\[[^\]]*\]\(([^)]+)\)", md)
-    assert len(figures) == 4
+    assert len(figures) == 5
     for name in figures:
         assert (GENERATED / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     assert sorted(p.name for p in GENERATED.iterdir()) == sorted(["physics.md", *figures])
