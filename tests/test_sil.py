@@ -109,50 +109,47 @@ def test_cli_bad_input_is_one_line(argv, message):
     assert proc.stderr.count("\n") == 1
 
 
+def _limit_builds(tmp_path, sets, name, compare, prefix, invalid):
+    """For the double and the float build: every set of ``sets`` matches Python, NaN/Inf gives
+    ASMC_ERR_NONFINITE and the ``invalid`` set ASMC_ERR_ARGUMENT with a zeroed output; yields
+    (precision, the library's ``name`` call) for the limit's own checks."""
+    require_tool("gcc")
+    for precision in ("double", "single"):
+        call = getattr(sil.Library(sil.build_library(tmp_path, precision)), name)
+        for label, rows in sets.items():
+            r = compare(label, rows, *call(rows), precision)
+            assert r.ok, r.failures
+        _, codes = call(sets[f"{prefix}: NaN/Inf in every field"])
+        assert np.all(codes == sil.CODES["ASMC_ERR_NONFINITE"])
+        out, codes = call(sets[f"{prefix}: {invalid}"])
+        assert np.all(codes == sil.CODES["ASMC_ERR_ARGUMENT"]) and np.all(out == 0)
+        yield precision, call
+
+
 def test_turn_limit_c_matches_the_python_turn_limit(tmp_path):
     """asmc_turn_limit against verify.sim.plant.turn_limit: 1,000 draws and the edges, double 1e-12 and
     float 1e-4; NaN/Inf -> ASMC_ERR_NONFINITE, a negative rate or per_speed, or an infinite per_speed
     -> ASMC_ERR_ARGUMENT (zeroed); at rest with no rate no correction is left."""
-    require_tool("gcc")
     sets = sil.turn_sets(1000)
-    for precision in ("double", "single"):
-        lib = sil.Library(sil.build_library(tmp_path, precision))
-        for label, rows in sets.items():
-            out, codes = lib.turn_limit(rows)
-            r = sil.compare_turn(label, rows, out, codes, precision)
-            assert r.ok, r.failures
-        _, codes = lib.turn_limit(sets["turn limit: NaN/Inf in every field"])
-        assert np.all(codes == sil.CODES["ASMC_ERR_NONFINITE"])
-        out, codes = lib.turn_limit(sets["turn limit: invalid rate, per_speed"])
-        assert np.all(codes == sil.CODES["ASMC_ERR_ARGUMENT"]) and np.all(out == 0)
+    for precision, turn in _limit_builds(tmp_path, sets, "turn_limit", sil.compare_turn, "turn limit",
+                                         "invalid rate, per_speed"):
         rows = sets["turn limit: standing start"]
-        out, codes = lib.turn_limit(rows)
+        out, codes = turn(rows)
         assert np.all(out[:, 1] == 0.0) and np.all(out[:, 0] == sil._rounded(rows, precision)[:, 0])  # v passes
         assert set(codes[rows[:, 1] != 0]) == {sil.CODES["ASMC_TURN_LIMITED"]}  # no turn at rest
-        draws = sets["turn limit: hypothesis (seed 0)"]
-        out, codes = lib.turn_limit(draws)
+        _, codes = turn(sets["turn limit: hypothesis (seed 0)"])
         assert 100 < np.sum(codes == sil.CODES["ASMC_TURN_LIMITED"]) < 900  # both sides of the bound drawn
 
 
 def test_ramp_c_matches_the_python_ramp(tmp_path):
     """asmc_ramp against verify.sim.plant.ramp: 1,000 draws and the edges, double 1e-12 and float 1e-4;
     NaN/Inf -> ASMC_ERR_NONFINITE, a non-positive accel_limit, radius or dt -> ASMC_ERR_ARGUMENT (zeroed)."""
-    require_tool("gcc")
     sets = sil.ramp_sets(1000)
-    for precision in ("double", "single"):
-        lib = sil.Library(sil.build_library(tmp_path, precision))
-        for label, rows in sets.items():
-            out, codes = lib.ramp(rows)
-            r = sil.compare_ramp(label, rows, out, codes, precision)
-            assert r.ok, r.failures
-        _, codes = lib.ramp(sets["ramp: NaN/Inf in every field"])
-        assert np.all(codes == sil.CODES["ASMC_ERR_NONFINITE"])
-        out, codes = lib.ramp(sets["ramp: invalid accel, radius, dt"])
-        assert np.all(codes == sil.CODES["ASMC_ERR_ARGUMENT"]) and np.all(out == 0)
-        out, codes = lib.ramp(sets["ramp: standing start"])
+    for precision, ramp in _limit_builds(tmp_path, sets, "ramp", sil.compare_ramp, "ramp", "invalid accel, radius, dt"):
+        start = sets["ramp: standing start"]
+        out, codes = ramp(start)
         assert np.all(codes == sil.CODES["ASMC_RAMPED"])
         # one common factor: the ratio of the two commands (the turn) is kept from rest
-        np.testing.assert_allclose(out[:, 0] * sets["ramp: standing start"][:, 1],
-                                   out[:, 1] * sets["ramp: standing start"][:, 0], rtol=1e-6)
-        assert sil.compare_ramp("draws", sets["ramp: hypothesis (seed 0)"],
-                                *lib.ramp(sets["ramp: hypothesis (seed 0)"]), precision).compared == 1000
+        np.testing.assert_allclose(out[:, 0] * start[:, 1], out[:, 1] * start[:, 0], rtol=1e-6)
+        draws = sets["ramp: hypothesis (seed 0)"]
+        assert sil.compare_ramp("draws", draws, *ramp(draws), precision).compared == 1000
