@@ -42,6 +42,18 @@ def test_smoothed_law_is_the_symbolic_law_away_from_its_kinks():
         np.testing.assert_allclose(out[ok, 1], w_ref[ok], rtol=1e-8, atol=1e-9)
 
 
+@pytest.mark.parametrize("change, field", [({"controller": {"accel_limit": 2.0}}, "controller.accel_limit"),
+                                           ({"controller": {"turn_limit": 0.0}}, "controller.turn_limit"),
+                                           ({"vehicle": {"traction_accel": 2.8}}, "vehicle.traction_accel")])
+def test_tuning_scenario_with_a_limit_the_casadi_loop_lacks_is_a_one_line_error(change, field):
+    """The tuner's CasADi loop has no ramp, turn limit or traction limit: such a scenario is refused
+    (naming the field) instead of being tuned as another loop than the one it would be checked on."""
+    s = optimize.load_set([TUNE / "circle_longitudinal.toml"], horizon=1.0)[0].with_(**change)
+    with pytest.raises(UserError, match=f"{field} = .*the tuner's loop does not model it"):
+        scenario_data(s, 1)
+    scenario_data(optimize.load_set([TUNE / "circle_longitudinal.toml"], horizon=1.0)[0], 1)  # the file itself is fine
+
+
 @pytest.mark.parametrize("path", [TUNE / "circle_longitudinal.toml", TUNE / "figure8_sigma_step.toml",
                                   ROOT / "tuning" / "scenarios" / "heldout" / "circle_large_noisy.toml"])
 def test_casadi_loop_matches_the_exact_simulation(path):

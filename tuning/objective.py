@@ -109,6 +109,12 @@ def scenario_data(scenario, substeps):
     """
     if scenario.controller.variant == "kanayama":
         raise UserError(f"scenario {scenario.name}: controller.variant = kanayama has no gains to tune")
+    c = scenario.controller
+    for field, value in (("controller.accel_limit", c.accel_limit), ("controller.turn_limit", c.turn_limit),
+                         ("vehicle.traction_accel", scenario.vehicle.traction_accel)):
+        if math.isfinite(value):  # the CasADi loop has none of them: it would tune another loop than it reports
+            raise UserError(f"scenario {scenario.name}: {field} = {value:g}: the tuner's loop does not model it; "
+                            "tune without it and check it with python -m verify.sim.simulate")
     sampler = StepSampler([scenario], substeps)
     steps, period = sampler.n_steps, sampler.period
     mask = np.ones((steps, 2))
