@@ -3,6 +3,6 @@
 `python -m codegen` writes generated/ (antislip_smc.h and its .c files, committed);
 example/ is a minimal firmware loop that uses them.
 """
-from derivations.environment import require_environment as _require_environment
+from common.environment import require_environment as _require_environment
 
 _require_environment()  # a Python without the project's packages: one line saying what to run

@@ -1,7 +1,7 @@
 """`python -m codegen`: regenerate codegen/generated/ (the drop-in C code)."""
 import sys
 
-from derivations.cli import run
+from common.cli import run
 
 from .generate import main
 

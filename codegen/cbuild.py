@@ -3,8 +3,8 @@ import shutil
 import subprocess
 from pathlib import Path
 
-from derivations.atomic_write import write_atomic
-from derivations.cli import UserError
+from common.errors import UserError
+from common.files import write_atomic
 from derivations.numeric import LAW_ARGS
 
 GENERATED = Path(__file__).resolve().parent / "generated"

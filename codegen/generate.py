@@ -36,8 +36,10 @@ from pathlib import Path
 import casadi as ca
 import sympy as sp
 
-from derivations.atomic_write import check_writable, write_atomic
-from derivations.cli import UserError, parse_args, run
+from common.cli import parse_args, run
+from common.errors import UserError
+from common.files import check_writable, write_atomic
+from derivations.command_limits import LIMITS
 from derivations.control_law import VARIANTS, control_law
 from derivations.estimator_numeric import DEFAULT_ESTIMATOR
 from derivations.gains import DEFAULT_GAINS
@@ -47,9 +49,13 @@ from derivations.reaching_law import REACHING_LAWS
 from derivations.recovery import DEFAULT_BANDS, recovery_law
 from derivations.slip_estimator import estimator_update
 from derivations.symbols import GAIN_NAMES, R_c, b_w, i_L, i_R, omega_p, v_p
-from derivations.command_limits import LIMITS
-from derivations.to_casadi import (command_limit_casadi, control_casadi, estimator_casadi, recovery_casadi,
-                                   wheel_inverse_casadi)
+from derivations.to_casadi import (
+    command_limit_casadi,
+    control_casadi,
+    estimator_casadi,
+    recovery_casadi,
+    wheel_inverse_casadi,
+)
 from tuning.gains_file import check_estimator, check_tuned_for, load_gains, require_law
 from verify.sim.kanayama import DEFAULT_KANAYAMA
 

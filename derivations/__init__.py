@@ -4,6 +4,6 @@ SymPy models (Eqs. 1-11), tracking errors and their dynamics (Eqs. 12-14, 20-21)
 surfaces, reaching laws and control laws (Eqs. 15-26); `numeric` and `to_casadi` turn the
 same expressions into NumPy and CasADi functions. `python -m derivations` writes generated/.
 """
-from .environment import require_environment as _require_environment
+from common.environment import require_environment as _require_environment
 
 _require_environment()  # a Python without the project's packages: one line saying what to run

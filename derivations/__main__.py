@@ -4,7 +4,8 @@ import sys
 import time
 from pathlib import Path
 
-from .cli import UserError, run
+from common.cli import run
+from common.errors import UserError
 
 GENERATED = Path(__file__).resolve().parent / "generated"
 

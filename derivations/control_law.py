@@ -4,12 +4,13 @@ A variant fixes the error frame, the sliding surface and the error dynamics the 
 solved against; the reaching law (sgn, tanh, double_power) is chosen independently.
 """
 from dataclasses import dataclass
-from functools import lru_cache
+from functools import cache
 
 import sympy as sp
 
+from common.errors import UserError
+
 from . import printed
-from .cli import UserError
 from .error_dynamics import error_dynamics, tracking_error
 from .reaching_law import check_reaching, reaching_vector
 from .symbols import R_1, R_2, X_e, Y_e, c, omega_p, s_1, s_2, sigma, theta_d, theta_e, theta_p, v_p
@@ -112,7 +113,7 @@ def opaque_law(variant):
     return v, omega, sp.factor(sp.fraction(sp.together(omega))[1])
 
 
-@lru_cache(maxsize=None)
+@cache
 def control_law(variant="exact", reaching="tanh"):
     """Build the `ControlLaw` of a variant with a reaching law.
 

@@ -10,8 +10,13 @@ import sympy as sp
 from . import printed
 from .control_law import sliding_surface, solve_opaque, surface_rate
 from .error_dynamics import error_dynamics, error_transform
-from .kinematics import (body_to_global_printed, global_velocity_noslip, global_velocity_slip,
-                         nonholonomic_constraint, wheel_to_body)
+from .kinematics import (
+    body_to_global_printed,
+    global_velocity_noslip,
+    global_velocity_slip,
+    nonholonomic_constraint,
+    wheel_to_body,
+)
 from .reaching_law import reaching_vector
 from .symbols import R_1, alpha_slip, s_1, s_2, sigma, theta_p, v_p
 

@@ -3,13 +3,12 @@
 `error_dynamics` differentiates the error along the robot's motion and the reference's
 motion, each given its own lateral slip, and writes the result back in error coordinates.
 """
-from functools import lru_cache
+from functools import cache
 
 import sympy as sp
 
 from .kinematics import global_velocity_slip
-from .symbols import (X_d, X_e, X_p, Y_d, Y_e, Y_p, omega_d, omega_p, sigma, theta_d, theta_e,
-                      theta_p, v_d, v_p)
+from .symbols import X_d, X_e, X_p, Y_d, Y_e, Y_p, omega_d, omega_p, sigma, theta_d, theta_e, theta_p, v_d, v_p
 
 
 def error_transform(theta=theta_p, slip=sigma):
@@ -41,7 +40,7 @@ def tidy(expr):
     return sp.collect(sp.expand(expr), [v_p, omega_p, v_d, omega_d], evaluate=True)
 
 
-@lru_cache(maxsize=None)
+@cache
 def error_dynamics(robot_slip=sigma, reference_slip=0, frame_slip=sigma):
     """Time derivative of the tracking error, in error coordinates.
 

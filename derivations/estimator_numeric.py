@@ -10,13 +10,14 @@ is left unchanged and the estimate returned is the last good one (zero slip befo
 """
 import math
 from dataclasses import asdict, dataclass, fields
-from functools import lru_cache
+from functools import cache
 
 import numpy as np
 import sympy as sp
 
-from .cli import UserError
-from .validate import number
+from common.errors import UserError
+from common.validate import number
+
 from . import slip_estimator
 from .slip_estimator import PARAM_NAMES, STATE_NAMES, UPDATE_ARGS
 from .slip_model import I_MAX, I_MIN, SIGMA_MAX
@@ -117,7 +118,7 @@ class EstimatorParams:
 DEFAULT_ESTIMATOR = EstimatorParams()
 
 
-@lru_cache(maxsize=None)
+@cache
 def _stage_functions():
     """[(symbol name, argument names, f)] evaluating the update stage by stage."""
     stages, outputs = slip_estimator.estimator_update()

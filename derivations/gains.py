@@ -2,8 +2,9 @@
 import math
 from dataclasses import asdict, dataclass, fields
 
-from .cli import UserError
-from .validate import table_number
+from common.errors import UserError
+from common.validate import table_number
+
 from .symbols import GAIN_NAMES
 
 

@@ -5,7 +5,7 @@ of the same equations live in `derivations.printed` and are compared in `equatio
 """
 import sympy as sp
 
-from .symbols import R_c, b_w, i_L, i_R, omega_L, omega_R, omega_p, sigma, theta_p, v_p
+from .symbols import R_c, b_w, i_L, i_R, omega_L, omega_p, omega_R, sigma, theta_p, v_p
 
 
 def wheel_to_body(w_L=omega_L, w_R=omega_R, slip_L=i_L, slip_R=i_R, track_factor=1):

@@ -6,7 +6,7 @@ for s != 0 for the reaching law, by cases s = p and s = -p with p > 0. When (1) 
 seeded random search looks for a state where V_s' > 0 and reports it as a counterexample.
 """
 from dataclasses import dataclass
-from functools import lru_cache
+from functools import cache
 
 import numpy as np
 import sympy as sp
@@ -16,8 +16,24 @@ from derivations.equation_checks import simplify_residual
 from derivations.error_dynamics import error_dynamics
 from derivations.gains import DEFAULT_GAINS
 from derivations.reaching_law import REACHING_LAWS, reaching_law
-from derivations.symbols import (GAINS, R_1, R_2, X_e, Y_e, alpha, beta, c, k_1, omega_d, omega_p,
-                                 sigma, theta_e, v_d, v_p, xi_1)
+from derivations.symbols import (
+    GAINS,
+    R_1,
+    R_2,
+    X_e,
+    Y_e,
+    alpha,
+    beta,
+    c,
+    k_1,
+    omega_d,
+    omega_p,
+    sigma,
+    theta_e,
+    v_d,
+    v_p,
+    xi_1,
+)
 
 PLANTS = {
     "design": "the error dynamics the variant was solved against",
@@ -50,7 +66,7 @@ def plant_dynamics(variant, plant):
     return error_dynamics(sigma, 0, control_law(variant, "sgn").frame_slip)
 
 
-@lru_cache(maxsize=None)
+@cache
 def surface_residual(variant, plant):
     """s' - (R_1, R_2) along the closed loop, R opaque; zero means s' = R(s) for any R."""
     law = control_law(variant, "sgn")
@@ -60,7 +76,7 @@ def surface_residual(variant, plant):
     return simplify_residual(closed - sp.Matrix([R_1, R_2]))
 
 
-@lru_cache(maxsize=None)
+@cache
 def reaching_term_negative(reaching):
     """True when s R(s) < 0 for every s != 0 (and the gains' constraints), by sign cases."""
     s, p = sp.Symbol("s", real=True), sp.Symbol("p", positive=True)

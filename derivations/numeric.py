@@ -3,7 +3,7 @@
 All functions broadcast over arrays, so a batch of states is one call.
 """
 import hashlib
-from functools import lru_cache
+from functools import cache
 
 import numpy as np
 import sympy as sp
@@ -42,7 +42,7 @@ def pose_law_expressions(variant, reaching):
     return tuple(in_pose_coordinates(e, law.frame_slip) for e in (law.v, law.omega, law.omega_denominator))
 
 
-@lru_cache(maxsize=None)
+@cache
 def law_sha256(variant, reaching):
     """SHA-256 (hex) of a law's expressions in pose coordinates: what a set of gains was tuned for.
 
@@ -58,7 +58,7 @@ def law_sha256(variant, reaching):
     return hashlib.sha256(text.encode()).hexdigest()
 
 
-@lru_cache(maxsize=None)
+@cache
 def control_function(variant="exact", reaching="tanh"):
     """Vectorised f(*LAW_ARGS) -> (v, omega, omega_denominator) for one law."""
     exprs = pose_law_expressions(variant, reaching)
@@ -100,7 +100,7 @@ def control(pose, reference, slip, gains, variant="exact", reaching="tanh", chec
     return tuple(np.broadcast_to(np.asarray(o, dtype=float), shape) for o in out)
 
 
-@lru_cache(maxsize=None)
+@cache
 def recovery_function(variant="exact", reaching="tanh"):
     """Vectorised f(*RECOVERY_ARGS) -> (v, omega, omega_denominator, blend weight lambda).
 
@@ -118,13 +118,13 @@ def recovery_function(variant="exact", reaching="tanh"):
     return sp.lambdify(RECOVERY_ARGS, recovery_law(variant, reaching), modules="numpy", cse=True)
 
 
-@lru_cache(maxsize=None)
+@cache
 def kanayama_function():
     """Vectorised f(*KANAYAMA_ARGS) -> (v, omega) of Kanayama's law (`derivations.kanayama`)."""
     return sp.lambdify(KANAYAMA_ARGS, kanayama_pose_law(), modules="numpy", cse=True)
 
 
-@lru_cache(maxsize=None)
+@cache
 def command_limit_function(name):
     """Vectorised f(*args) -> outputs of a command limit of `derivations.command_limits` (``LIMITS``).
 

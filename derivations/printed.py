@@ -7,9 +7,34 @@ Eqs. 19 and 26 only swap sgn for tanh in Eqs. 17 and 24; ``None`` keeps R_1, R_2
 import sympy as sp
 
 from .reaching_law import reaching_vector
-from .symbols import (R_1, R_2, R_c, X_e, Y_e, b_w, c, i_L, i_R, k_1, k_2, omega_L, omega_R, omega_d,
-                      omega_p, s_1, s_2, sigma, theta_e, theta_p, v_d, v_p, xi_1, xi_2, alpha,
-                      beta)
+from .symbols import (
+    R_1,
+    R_2,
+    R_c,
+    X_e,
+    Y_e,
+    alpha,
+    b_w,
+    beta,
+    c,
+    i_L,
+    i_R,
+    k_1,
+    k_2,
+    omega_d,
+    omega_L,
+    omega_p,
+    omega_R,
+    s_1,
+    s_2,
+    sigma,
+    theta_e,
+    theta_p,
+    v_d,
+    v_p,
+    xi_1,
+    xi_2,
+)
 
 
 def _reaching(reaching):

@@ -1,7 +1,8 @@
 """Reaching laws s' = R(s): the paper's (Eqs. 17/24, 19/26) and the fixed-time double-power law."""
 import sympy as sp
 
-from .cli import UserError
+from common.errors import UserError
+
 from .symbols import alpha, beta, k_1, k_2, xi_1, xi_2
 
 REACHING_LAWS = {

@@ -23,7 +23,7 @@ from a reversed heading 0.4 m inside a 3 m circle the tuned gains spiral out to 
 expressions here are shared by the simulation (`derivations.numeric`) and the generated C
 (`asmc_control_recover`); nothing is retyped.
 """
-from functools import lru_cache
+from functools import cache
 
 import sympy as sp
 
@@ -80,7 +80,7 @@ def guarded(expr, denominator):
     return out
 
 
-@lru_cache(maxsize=None)
+@cache
 def recovery_law(variant="exact", reaching="tanh"):
     """(v, omega, D, lambda) of the blended law in pose coordinates (theta_e wrapped).
 

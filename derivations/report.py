@@ -9,8 +9,9 @@ from pathlib import Path
 
 import sympy as sp
 
+from common.files import write_atomic
+
 from . import slip_estimator, slip_model
-from .atomic_write import write_atomic
 from .control_law import VARIANTS, control_law, opaque_law
 from .equation_checks import check_all
 from .error_dynamics import tracking_error

@@ -31,7 +31,7 @@ derivation report renders it.
 import sympy as sp
 
 from .kinematics import global_velocity_slip, wheel_to_body
-from .symbols import R_c, b_w, omega_L, omega_R, omega_p, sigma, v_p
+from .symbols import R_c, b_w, omega_L, omega_p, omega_R, sigma, v_p
 
 # Measured poses at the start (0) and end (1) of the period, and the period length.
 X_0, Y_0, theta_0 = sp.symbols("X_0 Y_0 theta_0", real=True)
@@ -168,7 +168,7 @@ def estimator_update():
 
     dth_e, _th_m, S_e, d_f_e, d_l_e = measured_quantities()
     dth = let("dth", dth_e)
-    th_m = let("th_m", theta_0 + dth / 2)
+    let("th_m", theta_0 + dth / 2)  # a named stage of the generated C
     S = let("S", sinc(dth / 2))
     d_f = let("d_f", d_f_e.subs(dth_e, dth))
     d_l = let("d_l", d_l_e.subs(dth_e, dth))

@@ -93,12 +93,12 @@ Bounds: `SIGMA_MAX`, `I_MIN`, `I_MAX`, `CHI_MIN`, `CHI_MAX`; default v_0: `CREEP
 """
 import math
 from dataclasses import dataclass
-from functools import lru_cache
+from functools import cache
 
 import sympy as sp
 
 from .kinematics import global_velocity_slip, wheel_to_body
-from .symbols import R_c, b_w, i_L, i_R, omega_L, omega_R, omega_p, sigma, theta_p, v_p
+from .symbols import R_c, b_w, i_L, i_R, omega_L, omega_p, omega_R, sigma, theta_p, v_p
 
 # Model symbols (beside the paper's in `derivations.symbols`).
 chi = sp.Symbol("chi", positive=True)  # ICR expansion factor, b_eff = chi b_w
@@ -208,13 +208,13 @@ def plant_rates(theta=theta_p, w_L=omega_L, w_R=omega_R, sigma_t=sigma, slip_L=i
     return tuple(global_velocity_slip(theta, v, w, s))
 
 
-@lru_cache(maxsize=None)
+@cache
 def lateral_slip_numeric():
     """NumPy f(theta, v, sigma_0, sigma_c, sigma_s, u_c, u_s, v_0) -> sigma (broadcasting)."""
     return sp.lambdify((theta_p, v_p) + COEFFICIENTS + (v_0,), lateral_slip(), "numpy")
 
 
-@lru_cache(maxsize=None)
+@cache
 def heading_regressor_numeric():
     """NumPy f(theta, v, v_0) -> phi, shape (5, ...) broadcast over the inputs (sigma = phi . beta)."""
     import numpy as np
@@ -227,7 +227,7 @@ def heading_regressor_numeric():
     return phi
 
 
-@lru_cache(maxsize=None)
+@cache
 def plant_rates_numeric():
     """NumPy f(*PLANT_ARGS) -> (X', Y', theta') (broadcasting)."""
     return sp.lambdify(PLANT_ARGS, plant_rates(), "numpy", cse=True)

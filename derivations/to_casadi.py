@@ -7,7 +7,7 @@ and speed terms of sigma, `derivations.slip_model`) and its sigma terms have the
 too (`slip_model_plant_casadi`, `heading_slip_casadi`); its wheel inverse is `wheel_inverse_casadi`
 with the effective track chi b_w in place of b_w (the same expression, `body_to_wheel_eff`).
 """
-from functools import lru_cache
+from functools import cache
 
 import casadi as ca
 import sympy as sp
@@ -17,7 +17,7 @@ from .command_limits import LIMITS
 from .kinematics import body_to_wheel, global_velocity_slip, wheel_to_body
 from .numeric import LAW_ARGS, RECOVERY_ARGS, BranchPrinting, pose_law_expressions
 from .slip_estimator import PARAMS, STATE, UPDATE_ARGS, estimator_update
-from .symbols import R_c, b_w, i_L, i_R, omega_L, omega_R, omega_p, sigma, theta_p, v_p
+from .symbols import R_c, b_w, i_L, i_R, omega_L, omega_p, omega_R, sigma, theta_p, v_p
 
 CASADI_NAMESPACE = {
     "sin": ca.sin, "cos": ca.cos, "tan": ca.tan, "atan": ca.atan, "atan2": ca.atan2,
@@ -72,7 +72,7 @@ def recovery_casadi(variant="exact", reaching="tanh", name="asmc_recover"):
     The blended law of `derivations.recovery.recovery_law`; ``recovery`` is
     `derivations.recovery.RECOVERY_PARAMS` (K_x, K_y, K_theta, then the three bands).
     """
-    from .recovery import recovery_law  # noqa: PLC0415
+    from .recovery import recovery_law
 
     pose = ca.SX.sym("pose", 3)
     reference = ca.SX.sym("reference", 5)
@@ -86,7 +86,7 @@ def recovery_casadi(variant="exact", reaching="tanh", name="asmc_recover"):
                        ["pose", "reference", "sigma", "gains", "recovery"], ["v", "omega", "omega_denominator", "blend"])
 
 
-@lru_cache(maxsize=None)
+@cache
 def plant_casadi(name="plant"):
     """``casadi.Function`` (state[3], wheels[2], slip[3], vehicle[2]) -> rate[3]: Eq. 8, then Eq. 11.
 
@@ -103,7 +103,7 @@ def plant_casadi(name="plant"):
                        ["state", "wheels", "slip", "vehicle"], ["rate"])
 
 
-@lru_cache(maxsize=None)
+@cache
 def wheel_inverse_casadi(name="wheel_command"):
     """``casadi.Function`` (command[2], slip[2], vehicle[2]) -> wheels[2]: Eq. 8 solved for the wheels.
 
@@ -117,7 +117,7 @@ def wheel_inverse_casadi(name="wheel_command"):
                        ["command", "slip", "vehicle"], ["wheels"])
 
 
-@lru_cache(maxsize=None)
+@cache
 def slip_model_plant_casadi(name="slip_model_plant"):
     """``casadi.Function`` (state[3], wheels[2], slip[3], vehicle[2], model[6]) -> rate[3].
 
@@ -136,7 +136,7 @@ def slip_model_plant_casadi(name="slip_model_plant"):
                        ["state", "wheels", "slip", "vehicle", "model"], ["rate"])
 
 
-@lru_cache(maxsize=None)
+@cache
 def heading_slip_casadi(name="heading_slip"):
     """``casadi.Function`` (theta, v, coefficients[5]) -> the heading/speed share of sigma.
 

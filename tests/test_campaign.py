@@ -5,7 +5,7 @@ import textwrap
 
 import pytest
 
-from derivations.cli import run
+from common.cli import run
 from verify.campaign.__main__ import main, run_campaign
 from verify.campaign.runner import ResultStore, make_tasks
 from verify.campaign.spec import load_spec
@@ -177,7 +177,7 @@ def test_physics_plant_campaign_dispatches_to_verify_physics(tmp_path):
 
 def test_turn_limit_parameter_sets_the_controller_fields():
     """``turn_limit_per_speed`` sets the turn limit with none at rest; a negative value is a one-line error."""
-    from derivations.cli import UserError
+    from common.errors import UserError
     from verify.campaign.spec import apply_parameters
     from verify.sim.scenario import parse_scenario
     base = {"name": "t", "duration": 1.0, "trajectory": {"kind": "line"},

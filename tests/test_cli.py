@@ -33,10 +33,10 @@ def test_help_works_everywhere():
 @pytest.mark.parametrize("script", ["tuning/optimize.py", "tuning/identify.py"])
 def test_scripts_import_the_checkout_they_sit_in(tmp_path, script):
     """A second tree sharing this environment runs its own code, not the editable install's."""
-    for pkg in ("derivations", "verify", "tuning", "codegen"):
+    for pkg in ("common", "derivations", "verify", "tuning", "codegen"):
         shutil.copytree(ROOT / pkg, tmp_path / pkg, ignore=shutil.ignore_patterns("generated", "figures", "*.pyc"))
     marker = "imported from the copied tree"
-    with open(tmp_path / "derivations" / "cli.py", "a", encoding="utf-8") as f:
+    with open(tmp_path / "common" / "cli.py", "a", encoding="utf-8") as f:
         f.write(f"\nsys.stderr.write({marker!r} + '\\n')\n")
     proc = subprocess.run([sys.executable, str(tmp_path / script), "--help"], capture_output=True, text=True,
                           cwd=tmp_path.parent, timeout=120)

@@ -8,7 +8,7 @@ import sys
 import pytest
 
 from codegen import cbuild, generate
-from derivations.cli import UserError
+from common.errors import UserError
 from derivations.gains import DEFAULT_GAINS
 from derivations.numeric import law_sha256
 from tests.conftest import require_tool

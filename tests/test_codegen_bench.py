@@ -6,8 +6,8 @@ gives the same numbers and codes as the CasADi-generated C, in double and float.
 import numpy as np
 import pytest
 
-from verify.bench import c_speed as bench_c
 from tests.conftest import require_tool
+from verify.bench import c_speed as bench_c
 from verify.c.sil import edge_rows
 
 

@@ -1,10 +1,10 @@
 """The derivation's conclusions: which printed equations hold, and what the residuals are."""
-import sympy as sp
 import pytest
+import sympy as sp
 
-from derivations.cli import UserError
-from derivations.equation_checks import check_all
+from common.errors import UserError
 from derivations.control_law import control_law
+from derivations.equation_checks import check_all
 from derivations.kinematics import body_to_global_printed
 from derivations.manifold import manifold_cases, reaching_time, slip_offset
 from derivations.symbols import X_e, Y_e, c, sigma, theta_e, theta_p, v_d

@@ -42,7 +42,7 @@ def test_error_dynamics_match_finite_differences(case):
         reference = (*rng.uniform(-2, 2, 2), rng.uniform(-np.pi, np.pi), vd, wd, sig if case == "slipping_reference" else 0.0)
         frame = 0.0 if case == "no_slip" else sig
         t0 = rng.uniform(0, 3)
-        e = lambda t: error(t, robot, reference, frame)  # noqa: E731
+        e = lambda t: error(t, robot, reference, frame)
         fd = (e(t0 - 2 * h) - 8 * e(t0 - h) + 8 * e(t0 + h) - e(t0 + 2 * h)) / (12 * h)  # 5-point stencil
         derived = np.array(rhs(*e(t0), v, w, vd, wd, sig), dtype=float)
         worst = max(worst, float(np.max(np.abs(derived - fd))))

@@ -17,5 +17,5 @@ def test_estimator_pil_agrees(tmp_path):
     got = estimator_pil.parse(estimator_pil.run_qemu(elf, 120.0), len(rows))
     assert [g[0] for g in got] == codes
     assert set(codes) == {0, -1, -4}  # the error rows reach both codes
-    for (code, est, _), exp in zip(got, expected):
+    for (_code, est, _), exp in zip(got, expected):
         assert max(abs(a - b) / max(1.0, abs(b)) for a, b in zip(est, exp)) <= estimator_pil.TOLERANCE

@@ -1,4 +1,4 @@
-"""Imports follow the flow of the toolkit: derivations -> verify.sim -> tuning -> codegen -> checks.
+"""Imports follow the flow of the toolkit: common -> derivations -> verify.sim -> tuning -> codegen -> checks.
 
 Every import statement in the four packages (module top or inside a function) is read with `ast`
 and must point at the importer's own layer or one before it. The checks (SIL/PIL, the paper
@@ -10,20 +10,21 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
-PACKAGES = ("derivations", "verify", "tuning", "codegen")
+PACKAGES = ("common", "derivations", "verify", "tuning", "codegen")
 
 # (prefix, rank): the longest matching prefix decides a module's layer.
 LAYERS = (
-    ("derivations", 0),
-    ("verify", 1),  # the package itself only documents its sub-packages
-    ("verify.sim", 1),
-    ("tuning", 2),
-    ("codegen", 3),
-    ("verify.c", 4),
-    ("verify.paper", 4),
-    ("verify.bench", 4),
-    ("verify.physics", 4),
-    ("verify.campaign", 4),
+    ("common", 0),  # plumbing: errors, CLI wrapper, files, validation; imports no project package
+    ("derivations", 1),
+    ("verify", 2),  # the package itself only documents its sub-packages
+    ("verify.sim", 2),
+    ("tuning", 3),
+    ("codegen", 4),
+    ("verify.c", 5),
+    ("verify.paper", 5),
+    ("verify.bench", 5),
+    ("verify.physics", 5),
+    ("verify.campaign", 5),
 )
 
 

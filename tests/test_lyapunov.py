@@ -3,10 +3,10 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from derivations.cli import UserError
+from common.errors import UserError
 from derivations.gains import DEFAULT_GAINS, Gains
-from derivations.numeric import control, control_function
 from derivations.lyapunov import prove, reaching_term_negative
+from derivations.numeric import control, control_function
 
 
 @pytest.mark.parametrize("reaching", ["sgn", "tanh", "double_power"])
@@ -54,7 +54,7 @@ def test_counterexample_really_increases_V():
     pose2 = pose + dt * _plant(pose, float(v), float(w), 0.0)
     th_d = ref[2] + dt * ref[4]
     ref2 = np.array([ref[0] + dt * ref[3] * np.cos(ref[2]), ref[1] + dt * ref[3] * np.sin(ref[2]), th_d])
-    V = lambda p, r: 0.5 * np.sum(_surface(p, r, 0.0, g, 0.0) ** 2)  # noqa: E731
+    V = lambda p, r: 0.5 * np.sum(_surface(p, r, 0.0, g, 0.0) ** 2)
     assert (V(pose2, ref2) - V(pose, ref[:3])) / dt > 0.5 * ce["V_dot"]
 
 
@@ -62,9 +62,10 @@ def test_paper_surface_under_slip_settles_at_the_predicted_offset():
     """A law that keeps s' = R(s) on the paper's surface, on a slipping robot, settles at
     distance atan(sigma) / (c sqrt(1 + sigma^2)) from a straight reference."""
     import sympy as sp
+
     from derivations.control_law import reaching_values, sliding_surface, solve_opaque
     from derivations.error_dynamics import error_dynamics
-    from derivations.symbols import X_e, Y_e, omega_d, sigma, theta_e, v_d, GAINS
+    from derivations.symbols import GAINS, X_e, Y_e, omega_d, sigma, theta_e, v_d
 
     surface = sliding_surface("paper_fixed")
     v, w, _ = solve_opaque(surface, error_dynamics(sigma, 0, sigma))

@@ -6,7 +6,7 @@ import math
 import numpy as np
 import pytest
 
-from derivations.cli import UserError
+from common.errors import UserError
 from tuning.physical_limit import minimum_time
 from verify.sim.plant import integrate_period
 from verify.sim.trajectories import Circle, Trajectory

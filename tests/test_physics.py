@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from derivations.cli import UserError
+from common.errors import UserError
 from verify.sim.scenario import dump_scenario, load_scenario, parse_scenario
 
 mujoco = pytest.importorskip("mujoco", reason="mujoco is not installed: pip install -e '.[physics]' (make does)")
@@ -127,9 +127,7 @@ def test_short_closed_loop_with_the_generated_c(build_dir):
 def test_believed_heading_terms_reach_the_controller_at_the_measured_heading(build_dir):
     """A [slip] heading term the controller is told (e.g. identified from a log) is evaluated at the
     measured heading each period, as in the kinematic simulator."""
-    from verify.sim.slip_profiles import Profile
-
-    from verify.sim.slip_profiles import parse_heading
+    from verify.sim.slip_profiles import Profile, parse_heading
 
     s = base_scenario("circle5m_flat").with_(duration=2.0, slip={"sigma": Profile("constant", {"value": 0.01})},
                                                slip_heading=parse_heading({"sigma_sin": 0.05}),
@@ -258,7 +256,7 @@ def test_bad_physics_fields_are_one_line_errors(change, message):
 
 
 def test_cli_errors_are_one_line(tmp_path, capsys):
-    from derivations.cli import run as run_cli
+    from common.cli import run as run_cli
     from verify.physics.__main__ import main
 
     bad = tmp_path / "bad.toml"

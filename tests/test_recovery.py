@@ -7,7 +7,7 @@ import pytest
 import sympy as sp
 
 from codegen.cbuild import compile_c, generated_sources
-from derivations.cli import UserError
+from common.errors import UserError
 from derivations import numeric
 from derivations.kanayama import lyapunov_rate
 from derivations.recovery import DEFAULT_BANDS

@@ -8,9 +8,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from tuning import optimize
+from tuning import optimize, search
 from tuning import requirements as R
-from tuning import search
 from tuning.objective import z_from_gains
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -79,7 +78,7 @@ def test_a_tight_bound_is_flagged(tmp_path):
 
 
 def test_pick_outside_the_pareto_front_is_a_one_line_error(tmp_path):
-    from derivations.cli import UserError
+    from common.errors import UserError
 
     with pytest.raises(UserError, match=r"--pick 5: the Pareto front has 0 rows"):
         _run(tmp_path, "--polish", "0", "--population", "8", "--pick", "5")
@@ -126,7 +125,7 @@ def test_epsilon_front_trades_settle_time_for_the_command_bound(tmp_path):
 @pytest.mark.parametrize("value, message", [("nonsense=1", "METRIC one of"), ("peak_command=0", "positive"),
                                              ("peak_command=a", "numbers")])
 def test_bad_sweep_option_is_a_one_line_error(value, message):
-    from derivations.cli import UserError
+    from common.errors import UserError
 
     with pytest.raises(UserError, match=f"argument --sweep: .*{message}") as err:
         optimize.parse_args(["--sweep", value])
@@ -134,9 +133,9 @@ def test_bad_sweep_option_is_a_one_line_error(value, message):
 
 
 def test_peak_command_is_the_law_before_saturation_and_its_surrogate_follows_it():
-    from verify.sim.simulate import simulate_batch
     from tuning.objective import scenario_data
     from tuning.surrogates import build_goals
+    from verify.sim.simulate import simulate_batch
 
     s = optimize.load_set([ROOT / "tuning" / "scenarios" / "tune" / "circle_noslip.toml"], horizon=2.0)
     hot = [200.0, 0.01, 20.0, 10.0, 2.0, 0.2, 5.0]  # commands far above the 2.5 m/s wheel limit

@@ -5,7 +5,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from derivations.cli import UserError
+from common.errors import UserError
 from tuning import requirements as R
 from verify.sim import metrics
 

@@ -7,7 +7,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from derivations.cli import UserError
+from common.errors import UserError
 from verify.sim.scenario import dump_scenario, load_scenario, parse_scenario, shipped_scenarios
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -88,7 +88,7 @@ def test_closed_loop_every_shipped_scenario(tmp_path):
 
 
 def test_closed_loop_rejects_other_laws():
-    from derivations.cli import UserError
+    from common.errors import UserError
     from verify.c.closed_loop import default_scenarios, scenario_tables
 
     s = default_scenarios(1.0)[0]

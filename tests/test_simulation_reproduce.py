@@ -7,8 +7,8 @@ import numpy as np
 import pytest
 
 from derivations.gains import Gains
-from verify.sim.metrics import batch_metrics
 from verify.paper.reproduce import FIT_DURATION, PAPER_CLAIMS, base_scenarios
+from verify.sim.metrics import batch_metrics
 from verify.sim.simulate import simulate_batch
 
 GEN = Path(__file__).resolve().parents[1] / "verify" / "paper" / "generated"

@@ -5,9 +5,17 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from derivations.cli import UserError
-from derivations.estimator_numeric import (DEFAULT_ESTIMATOR, ERR_ARGUMENT, ERR_NONFINITE, OK, EstimatorParams,
-                                           estimate_of, estimator_init, estimator_update)
+from common.errors import UserError
+from derivations.estimator_numeric import (
+    DEFAULT_ESTIMATOR,
+    ERR_ARGUMENT,
+    ERR_NONFINITE,
+    OK,
+    EstimatorParams,
+    estimate_of,
+    estimator_init,
+    estimator_update,
+)
 from derivations.slip_estimator import estimator_checks
 from verify.sim.plant import integrate_period
 

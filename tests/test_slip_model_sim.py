@@ -119,7 +119,7 @@ def test_shipped_slope_scenarios_measure_the_compensation():
 
 
 def test_c_closed_loop_example_refuses_slip_model_scenarios():
-    from derivations.cli import UserError
+    from common.errors import UserError
     from verify.c.closed_loop import scenario_tables
     from verify.sim.scenario import SCENARIO_DIR
     s = load_scenario(SCENARIO_DIR / "field_slope_circle_skid.toml").with_(duration=0.1)

@@ -9,8 +9,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from common.errors import UserError
 from derivations import numeric
-from derivations.cli import UserError
 from derivations.gains import Gains
 from derivations.numeric import law_sha256
 from tuning import optimize

@@ -9,9 +9,8 @@ import numpy as np
 import pytest
 
 from derivations.gains import Gains
-from tuning import optimize
+from tuning import optimize, search
 from tuning import requirements as R
-from tuning import search
 from tuning.closed_loop import ONLINE_STAGE_NAMES, STAGE_NAMES, Smoothing, signals_function
 from tuning.objective import (
     ESTIMATOR_TUNABLE,
@@ -112,7 +111,7 @@ def test_codegen_writes_the_gains_files_estimator_record(tmp_path):
     """ASMC_TUNED_ESTIMATOR_PARAMS comes from gains.json's estimator record; a bad record is a one-line
     error; a file without one falls back to DEFAULT_ESTIMATOR and says so."""
     from codegen.generate import gains_header, load_estimator_params, load_gains_record
-    from derivations.cli import UserError
+    from common.errors import UserError
     from derivations.estimator_numeric import DEFAULT_ESTIMATOR
 
     data = json.loads((ROOT / "tuning" / "gains.json").read_text())

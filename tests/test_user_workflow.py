@@ -12,8 +12,8 @@ from pathlib import Path
 import pytest
 
 from codegen import generate
-from derivations import environment
-from derivations.atomic_write import current_umask, write_atomic
+from common import environment
+from common.files import current_umask, write_atomic
 from tests.conftest import require_tool
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -104,7 +104,7 @@ def _main_of(entry):
 
 @pytest.mark.parametrize("args, words", BAD_OPTIONS, ids=[" ".join(a) for a, _ in BAD_OPTIONS])
 def test_bad_numbers_and_missing_arguments_are_refused_before_any_work(args, words):
-    from derivations.cli import UserError
+    from common.errors import UserError
 
     with pytest.raises(UserError) as err:
         _main_of(args[0])(args[1:])
@@ -117,7 +117,7 @@ def test_a_bad_option_on_the_command_line_is_one_line(script):
 
 
 def test_slip_angle_of_45_deg_or_more_is_refused(tmp_path):
-    from derivations.cli import UserError
+    from common.errors import UserError
     from verify.sim.scenario import load_scenario
 
     scenario = (ROOT / "verify" / "sim" / "scenarios" / "paper_slip_exact.toml").read_text()
@@ -143,7 +143,7 @@ def _short_scenario(tmp_path, seconds=3.0):
 
 
 def test_simulate_checks_its_outputs_before_the_run(tmp_path, capsys):
-    from derivations.cli import UserError
+    from common.errors import UserError
     from verify.sim import simulate
 
     blocker = tmp_path / "a_file"

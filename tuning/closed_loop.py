@@ -28,14 +28,15 @@ as `verify.sim.simulate` does. The estimator's parameters (`ESTIMATOR_PARAMS`, t
 first nine fields) are an input, so the tuner can search them together with the gains.
 """
 from dataclasses import dataclass
-from functools import lru_cache
+from functools import cache
 
 import casadi as ca
 import sympy as sp
 
 from derivations.control_law import control_law, in_pose_coordinates
 from derivations.numeric import LAW_ARGS
-from derivations.slip_estimator import PARAM_NAMES as ESTIMATOR_PARAMS, STATE as ESTIMATOR_STATE
+from derivations.slip_estimator import PARAM_NAMES as ESTIMATOR_PARAMS
+from derivations.slip_estimator import STATE as ESTIMATOR_STATE
 from derivations.to_casadi import (
     estimator_casadi,
     heading_slip_casadi,
@@ -117,7 +118,7 @@ def tuning_law_expressions(variant, reaching, smoothing):
     return tuple(in_pose_coordinates(e, law.frame_slip) for e in exprs)
 
 
-@lru_cache(maxsize=None)
+@cache
 def law_function(variant="exact", reaching="tanh", smoothing=Smoothing()):
     """``casadi.Function`` (pose[3], reference[5], sigma, gains[7]) -> (v, omega, omega_denominator)."""
     pose, reference = ca.SX.sym("pose", 3), ca.SX.sym("reference", 5)
@@ -136,7 +137,7 @@ def _smooth_max(a, b, eps):
     return (a + b + ca.sqrt((a - b) ** 2 + eps ** 2)) / 2
 
 
-@lru_cache(maxsize=None)
+@cache
 def step_function(variant="exact", reaching="tanh", substeps=10, smoothing=Smoothing(), online=False):
     """One controller period as a ``casadi.Function``.
 
@@ -221,7 +222,7 @@ half the time of -O2 (4.7 against 9.0 s for a 16-direction forward derivative of
 with the same evaluation speed (measured on this 2-core machine)."""
 
 
-@lru_cache(maxsize=None)
+@cache
 def compiled_step(variant="exact", reaching="tanh", substeps=10, smoothing=Smoothing(), online=False):
     """`step_function` JIT-compiled to C (derivatives too), or None if no C compiler works.
 
@@ -261,7 +262,7 @@ def _loop(steps, variant, reaching, substeps, smoothing, jit, online):
 IN_NAMES = ["gains", "x0", "data", "vehicle", "T", "estimator"]
 
 
-@lru_cache(maxsize=None)
+@cache
 def scenario_function(steps, variant="exact", reaching="tanh", substeps=10, smoothing=Smoothing(),
                       softmin_width=0.02, jit=False, online=False):
     """One scenario's closed loop over ``steps`` periods, unrolled with ``Function.mapaccum``.
@@ -291,7 +292,7 @@ def group_function(steps, count, variant="exact", reaching="tanh", substeps=10, 
     return f.map(count, "thread", 2) if parallel else f.map(count)
 
 
-@lru_cache(maxsize=None)
+@cache
 def signals_function(steps, variant="exact", reaching="tanh", substeps=1, smoothing=Smoothing(), jit=False,
                      online=False):
     """One scenario's per-step stage outputs (`STAGE_NAMES` x ``steps``; online also

@@ -22,8 +22,8 @@ estimator's parameters codegen writes as ASMC_TUNED_ESTIMATOR_PARAMS::
 import json
 import math
 
-from derivations.cli import UserError
-from derivations.files import read_json
+from common.errors import UserError
+from common.files import read_json
 from derivations.control_law import VARIANTS
 from derivations.gains import Gains
 from derivations.numeric import law_sha256
@@ -110,7 +110,7 @@ def check_estimator(record, where="gains.json"):
     >>> check_estimator({"params": {"lambda_sigma": 1.5}, "tuned": []})
     Traceback (most recent call last):
     ...
-    derivations.cli.UserError: gains.json: estimator.params: lambda_sigma=1.5 must be in (0, 1]
+    common.errors.UserError: gains.json: estimator.params: lambda_sigma=1.5 must be in (0, 1]
     """
     from derivations.estimator_numeric import EstimatorParams
 
@@ -168,7 +168,7 @@ def check_tuned_for(record, where="gains.json"):
     >>> check_tuned_for({"rates_hz": [50.0], "vehicles": [], "scenarios": []})
     Traceback (most recent call last):
     ...
-    derivations.cli.UserError: gains.json: tuned_for: vehicles: expected a non-empty list of {track_width, wheel_radius, wheel_speed_limit} with values > 0
+    common.errors.UserError: gains.json: tuned_for: vehicles: expected a non-empty list of {track_width, wheel_radius, wheel_speed_limit} with values > 0
     """
     def bad(what):
         return UserError(f"{where}: tuned_for: {what}")
@@ -204,7 +204,7 @@ def require_law(data, variant, reaching, where="gains.json"):
     >>> require_law({"law": "paper_fixed", "reaching": "sgn"}, "exact", "tanh")
     Traceback (most recent call last):
     ...
-    derivations.cli.UserError: gains.json: tuned for the paper_fixed/sgn law, but this code implements exact/tanh: re-tune with `python tuning/optimize.py --variant exact --reaching tanh`
+    common.errors.UserError: gains.json: tuned for the paper_fixed/sgn law, but this code implements exact/tanh: re-tune with `python tuning/optimize.py --variant exact --reaching tanh`
     """
     if (data["law"], data["reaching"]) != (variant, reaching):
         raise UserError(f"{where}: tuned for the {data['law']}/{data['reaching']} law, but this code implements "

@@ -26,15 +26,19 @@ if __name__ == "__main__" and not __package__:
     # Run as `python tuning/<script>.py`: import the checkout this file sits in (not the tuning/
     # folder itself, nor another tree an editable install may point at).
     sys.path[0] = str(Path(__file__).resolve().parents[1])
-import derivations  # noqa: E402,F401 (first: a Python without the project's packages stops with one line)
 
+# first: a Python without the project's packages stops with one line, before NumPy's traceback
+import derivations  # noqa: F401
+
+# isort: split
 import numpy as np
 
-from derivations.atomic_write import check_writable, write_atomic
-from derivations import cli
-from derivations.cli import UserError, run
+from common import cli
+from common.cli import run
+from common.errors import UserError
+from common.files import check_writable, write_atomic
+from common.validate import option
 from derivations.slip_model import CHI_MAX, CHI_MIN
-from derivations.validate import option
 from tuning.gains_file import load_gains
 from tuning.log_path import fit_path
 from tuning.slip_identification import HEADING_NAMES, SIGMA_MODELS, identify_slip

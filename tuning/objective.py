@@ -19,9 +19,9 @@ from pathlib import Path
 import casadi as ca
 import numpy as np
 
-from derivations.cli import UserError
-from derivations.files import read_toml
-from derivations.validate import table_number
+from common.errors import UserError
+from common.files import read_toml
+from common.validate import table_number
 from derivations.estimator_numeric import estimator_init
 from derivations.slip_estimator import PARAM_NAMES as ESTIMATOR_PARAMS
 from tuning.closed_loop import Smoothing, group_function

@@ -27,21 +27,25 @@ if __name__ == "__main__" and not __package__:
     # folder itself, nor another tree an editable install may point at).
     sys.path[0] = str(Path(__file__).resolve().parents[1])
 
-import derivations  # noqa: E402,F401 (first: a Python without the project's packages stops with one line)
+# first: a Python without the project's packages stops with one line, before NumPy's traceback
+import derivations  # noqa: F401
+
+# isort: split
+
 import casadi as ca
 import numpy as np
 
-from derivations.atomic_write import check_writable, write_atomic
-from derivations import cli
-from derivations.cli import UserError, run
+from common import cli
+from common.cli import run
+from common.errors import UserError
+from common.files import check_writable, read_json, write_atomic
+from common.validate import option
 from derivations.control_law import VARIANTS, check_variant
 from derivations.estimator_numeric import DEFAULT_ESTIMATOR, EstimatorParams
-from derivations.files import read_json
 from derivations.gains import DEFAULT_GAINS, Gains
 from derivations.numeric import law_sha256
 from derivations.reaching_law import REACHING_LAWS, check_reaching
 from derivations.symbols import GAIN_NAMES
-from derivations.validate import option
 from tuning.closed_loop import Smoothing
 from tuning.gains_file import dumps, tuned_for_record, validate_gains
 from tuning.objective import (
@@ -56,8 +60,8 @@ from tuning.objective import (
     z_from_estimator,
     z_from_gains,
 )
-from tuning.requirements import with_estimator
 from tuning.plots import plot_convergence, plot_tracking
+from tuning.requirements import with_estimator
 from verify.sim.metrics import batch_metrics
 from verify.sim.scenario import load_scenario
 from verify.sim.simulate import simulate
@@ -613,7 +617,7 @@ def main(argv=None):
 
 
 def write_or_fail(path, data):
-    """`derivations.atomic_write.write_atomic`, with an OS failure as a one-line `UserError`."""
+    """`common.files.write_atomic`, with an OS failure as a one-line `UserError`."""
     try:
         write_atomic(path, data)
     except OSError as err:

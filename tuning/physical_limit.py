@@ -18,7 +18,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from derivations.cli import UserError, run
+from common.cli import run
+from common.errors import UserError
 
 MODES = ("pose", "position")
 

@@ -4,11 +4,11 @@ import io
 import matplotlib
 
 matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
+import matplotlib.pyplot as plt
+import numpy as np
 
-from derivations.atomic_write import write_atomic  # noqa: E402
-from derivations.cli import UserError  # noqa: E402
+from common.errors import UserError
+from common.files import write_atomic
 from verify.sim.metrics import position_error
 
 

@@ -12,7 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
-from derivations.cli import run
+from common.cli import run
 from derivations.symbols import GAIN_NAMES
 from verify.sim.metrics import batch_metrics
 from verify.sim.scenario import load_scenario
@@ -33,7 +33,7 @@ def main(argv=None):
         s = s.with_(vehicle={"wheel_speed_limit": math.inf})
     rng = np.random.default_rng(args.seed)
     n = args.samples
-    log_u = lambda lo, hi: np.exp(rng.uniform(math.log(lo), math.log(hi), n))  # noqa: E731
+    log_u = lambda lo, hi: np.exp(rng.uniform(math.log(lo), math.log(hi), n))
     gains = np.column_stack([log_u(0.05, 50), log_u(0.05, 50), log_u(0.05, 50), log_u(0.05, 50),
                              rng.uniform(1.001, 3, n), rng.uniform(0.001, 0.999, n), log_u(0.1, 20)])
     with np.errstate(all="ignore"):

@@ -23,7 +23,7 @@ from pathlib import Path
 
 import numpy as np
 
-from derivations.cli import UserError
+from common.errors import UserError
 
 DEFAULT_FILE = Path(__file__).resolve().parent / "requirements" / "default.toml"
 ANY_ROBOT_FILE = Path(__file__).resolve().parent / "requirements" / "any_robot.toml"
@@ -145,7 +145,7 @@ def parse_requirements(data, where="requirements"):
 
 def load_requirements(path=DEFAULT_FILE):
     """`parse_requirements` of a TOML file; every error is one line naming the file."""
-    from derivations.files import read_toml
+    from common.files import read_toml
 
     data = read_toml(path)
     return parse_requirements(data, where=str(path))

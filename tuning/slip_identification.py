@@ -32,7 +32,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.optimize import least_squares
 
-from derivations.cli import UserError
+from common.errors import UserError
 from derivations.slip_model import CHI_MAX, CHI_MIN, CREEP_V0, I_MAX, I_MIN, SIGMA_MAX, plant_rates_numeric
 
 HEADING_NAMES = ("sigma_cos", "sigma_sin", "creep_cos", "creep_sin")

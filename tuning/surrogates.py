@@ -25,7 +25,7 @@ import math
 
 import numpy as np
 
-from derivations.cli import UserError
+from common.errors import UserError
 
 from .closed_loop import N_ESTIMATE, N_REFERENCE
 

@@ -3,7 +3,8 @@ import argparse
 import importlib
 import sys
 
-from derivations.cli import UserError, parse_args, run
+from common.cli import parse_args, run
+from common.errors import UserError
 
 # Each module has main(argv) and prints its own table; order: cheapest first.
 BENCHMARKS = {"c_speed": "verify.bench.c_speed", "m4": "verify.bench.m4",

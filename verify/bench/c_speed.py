@@ -15,7 +15,8 @@ import numpy as np
 
 from codegen.cbuild import compile_c, generated_sources, write_law_row_header
 from codegen.generate import load_tuned_gains
-from derivations.cli import UserError, run
+from common.cli import run
+from common.errors import UserError
 
 ROOT = Path(__file__).resolve().parents[2]
 HARNESS = Path(__file__).resolve().parent / "bench_main.c"

@@ -21,8 +21,9 @@ import tempfile
 import time
 from pathlib import Path
 
-from derivations.cli import UserError, parse_args, run
-from derivations.validate import option
+from common.cli import parse_args, run
+from common.errors import UserError
+from common.validate import option
 from verify.campaign.runner import ResultStore, connect, execute, make_tasks
 from verify.campaign.spec import SPEC_DIR, load_spec
 
@@ -71,7 +72,7 @@ def separate(tasks, folder, workers=2):
             procs.append(subprocess.Popen([str(bindir / "dask"), "worker", address, "--nworkers", "1", "--nthreads",
                                            "1", "--no-dashboard"], cwd=ROOT, env=env,
                                           stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL))
-        from dask.distributed import Client  # noqa: PLC0415
+        from dask.distributed import Client
 
         deadline = time.monotonic() + 60
         client = None

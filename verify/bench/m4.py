@@ -20,8 +20,8 @@ from pathlib import Path
 
 import numpy as np
 
-from derivations.cli import UserError, run
-
+from common.cli import run
+from common.errors import UserError
 from verify.c import m4_cycles, pil
 
 PLOT = pil.ROOT / "build" / "pil_bench" / "m4_cycles.png"

@@ -14,7 +14,7 @@ import time
 
 import numpy as np
 
-from derivations.cli import run
+from common.cli import run
 from derivations.gains import DEFAULT_GAINS
 
 

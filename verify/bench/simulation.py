@@ -15,14 +15,13 @@ import time
 import numpy as np
 from scipy.integrate import solve_ivp
 
+from common.cli import run
+from common.errors import UserError
 from derivations import numeric
-from derivations.cli import UserError, run
 from derivations.gains import DEFAULT_GAINS
-
+from derivations.numeric import outside_domain
 from verify.sim.plant import _global_velocity, body_speed, saturate, wheel_commands
 from verify.sim.scenario import Controller, Estimate, Scenario
-from derivations.numeric import outside_domain
-
 from verify.sim.simulate import SINGULAR_TOL, simulate_batch
 from verify.sim.slip_profiles import Profile
 

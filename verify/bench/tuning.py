@@ -16,7 +16,7 @@ import time
 import numpy as np
 from scipy.optimize import differential_evolution
 
-from derivations.cli import run
+from common.cli import run
 from derivations.gains import DEFAULT_GAINS
 from tuning import optimize
 from tuning.closed_loop import Smoothing

@@ -23,8 +23,9 @@ import numpy as np
 
 from codegen.cbuild import GENERATED, compile_c, generated_sources
 from codegen.generate import mark_unused_parameters
-from derivations.atomic_write import write_atomic
-from derivations.cli import UserError, run
+from common.cli import run
+from common.errors import UserError
+from common.files import write_atomic
 from derivations.to_casadi import plant_casadi
 from verify.sim.plant import rk4
 from verify.sim.sampler import StepSampler
@@ -102,7 +103,7 @@ def run_c(exe, scenario):
 
 def compare(exe, scenario):
     """{pose, command, wheels: max |C - Python|, singular_c, singular_py} for one scenario."""
-    from verify.sim.metrics import steady_peak  # noqa: PLC0415
+    from verify.sim.metrics import steady_peak
 
     c_out = run_c(exe, scenario)
     py = simulate_batch([scenario])
@@ -138,10 +139,10 @@ def default_scenarios(duration=DURATION, names=None):
 
 def plot_deviation(exe, scenario, path):
     """|C - Python| of the pose along one run (log scale), beside the tolerance."""
-    import matplotlib  # noqa: PLC0415
+    import matplotlib
 
     matplotlib.use("Agg")
-    import matplotlib.pyplot as plt  # noqa: PLC0415
+    import matplotlib.pyplot as plt
 
     c_out = run_c(exe, scenario)
     py = simulate_batch([scenario])
@@ -182,8 +183,8 @@ def report(build_dir=DEFAULT_BUILD, scenarios=None, log=print, c_dir=None):
 
 
 def main(argv=None):
-    from derivations import cli  # noqa: PLC0415
-    from derivations.validate import option  # noqa: PLC0415
+    from common import cli
+    from common.validate import option
 
     parser = argparse.ArgumentParser(prog="python -m verify.c.closed_loop", description=__doc__.splitlines()[0])
     parser.add_argument("scenarios", nargs="*", metavar="FILE.toml",
@@ -206,7 +207,7 @@ def main(argv=None):
         if s.estimate.mode == "online":
             raise UserError(f"{s.name}: estimate.mode online: use python -m verify.c.estimator_sil for the estimator")
     if args.gains is not None:
-        from tuning.gains_file import load_gains  # noqa: PLC0415
+        from tuning.gains_file import load_gains
 
         _, gains = load_gains(args.gains)
         scenarios = [s.with_(controller={"gains": gains}) for s in scenarios]

@@ -20,9 +20,10 @@ from pathlib import Path
 
 import numpy as np
 
-from derivations.atomic_write import write_atomic
-from derivations.cli import UserError, run
 from codegen.generate import load_estimator_params
+from common.cli import run
+from common.errors import UserError
+from common.files import write_atomic
 from derivations.estimator_numeric import estimator_init, estimator_update
 
 from . import m4_cycles, m4_stack

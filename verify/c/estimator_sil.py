@@ -25,7 +25,8 @@ from pathlib import Path
 import numpy as np
 
 from codegen.cbuild import compile_c, generated_sources
-from derivations.cli import UserError, run
+from common.cli import run
+from common.errors import UserError
 from derivations.estimator_numeric import DEFAULT_ESTIMATOR, estimator_init, estimator_update
 from verify.sim.sampler import StepSampler
 from verify.sim.scenario import SCENARIO_DIR, load_scenario

@@ -36,8 +36,9 @@ import numpy as np
 
 from codegen.cbuild import write_law_row_header
 from codegen.generate import REACHING, VARIANT, load_tuned_gains
-from derivations.atomic_write import write_atomic
-from derivations.cli import UserError, run
+from common.cli import run
+from common.errors import UserError
+from common.files import write_atomic
 from derivations.gains import DEFAULT_GAINS
 from derivations.numeric import LAW_ARGS, control_function, outside_domain
 

@@ -36,8 +36,9 @@ from pathlib import Path
 import numpy as np
 
 from codegen.cbuild import GENERATED, compile_c, generated_sources, write_law_row_header
-from derivations.atomic_write import write_atomic
-from derivations.cli import UserError, run
+from common.cli import run
+from common.errors import UserError
+from common.files import write_atomic
 from derivations.gains import DEFAULT_GAINS
 from derivations.numeric import LAW_ARGS, control_function, outside_domain
 from derivations.symbols import GAINS
@@ -93,7 +94,7 @@ class Library:
     """ctypes view of the harness batch functions (``estimator``: the estimator harness's view)."""
 
     def __init__(self, path):
-        from verify.c.estimator_sil import Library as EstimatorLibrary  # noqa: PLC0415 (imports the simulator)
+        from verify.c.estimator_sil import Library as EstimatorLibrary
 
         self.lib = ctypes.CDLL(str(path))
         dp, ip = ctypes.POINTER(ctypes.c_double), ctypes.POINTER(ctypes.c_int)
@@ -155,7 +156,7 @@ def run_program(exe, kind, rows):
 # ----------------------------------------------------------------------------- inputs
 def law_strategy():
     """Hypothesis strategy for one row of the 16 law inputs (finite; valid-or-edge gains)."""
-    from hypothesis import strategies as st  # noqa: PLC0415 (dev dependency, only needed here)
+    from hypothesis import strategies as st
 
     def fl(lo, hi):
         return st.floats(lo, hi, allow_nan=False, allow_infinity=False)
@@ -182,7 +183,7 @@ def law_strategy():
 
 def wheel_strategy():
     """Hypothesis strategy for one row of wheel-helper inputs (v, omega, i_L, i_R, R, b, limit)."""
-    from hypothesis import strategies as st  # noqa: PLC0415
+    from hypothesis import strategies as st
 
     def fl(lo, hi):
         return st.floats(lo, hi, allow_nan=False, allow_infinity=False)
@@ -193,7 +194,7 @@ def wheel_strategy():
 
 def ramp_strategy():
     """Hypothesis strategy for one row of ramp inputs (`RAMP_WIDTH`; changes large and small)."""
-    from hypothesis import strategies as st  # noqa: PLC0415
+    from hypothesis import strategies as st
 
     def fl(lo, hi):
         return st.floats(lo, hi, allow_nan=False, allow_infinity=False)
@@ -211,8 +212,8 @@ def ramp_strategy():
 
 def draw_rows(strategy, n, seed=0):
     """``n`` examples of ``strategy`` drawn by hypothesis (fixed seed, no database)."""
-    from hypothesis import HealthCheck, Phase, given, settings  # noqa: PLC0415
-    from hypothesis import seed as hseed  # noqa: PLC0415
+    from hypothesis import HealthCheck, Phase, given, settings
+    from hypothesis import seed as hseed
 
     rows = []
 
@@ -346,7 +347,7 @@ def ramp_edge_rows():
 
 def turn_strategy():
     """Hypothesis strategy for one row of turn-limit inputs (`TURN_WIDTH`; inside and beyond the bound)."""
-    from hypothesis import strategies as st  # noqa: PLC0415
+    from hypothesis import strategies as st
 
     def fl(lo, hi):
         return st.floats(lo, hi, allow_nan=False, allow_infinity=False)
@@ -674,10 +675,10 @@ def summary_table(results):
 
 def plot_errors(results, path):
     """Bar chart of the worst error per input set and precision against the tolerances."""
-    import matplotlib  # noqa: PLC0415
+    import matplotlib
 
     matplotlib.use("Agg")
-    import matplotlib.pyplot as plt  # noqa: PLC0415
+    import matplotlib.pyplot as plt
 
     fig, axes = plt.subplots(1, 2, figsize=(12, 6), sharey=True)
     for ax, precision in zip(axes, ("double", "single")):

@@ -10,7 +10,8 @@ import os
 import sys
 from pathlib import Path
 
-from derivations.cli import UserError, parse_args, run
+from common.cli import parse_args, run
+from common.errors import UserError
 
 from .report import write_outputs
 from .runner import ResultStore, check_plant, connect, execute, make_tasks

@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 
-from derivations.atomic_write import write_atomic
+from common.files import write_atomic
 from verify.sim.scenario import dump_scenario
 
 from .spec import ALL_METRICS, PARAMETERS
@@ -121,10 +121,10 @@ def _label(name):
 
 def plot_outputs(spec, rows, failed, out):
     """histograms.png (one panel per report metric) and failure_region.png; their paths."""
-    import matplotlib  # noqa: PLC0415
+    import matplotlib
 
     matplotlib.use("Agg")
-    import matplotlib.pyplot as plt  # noqa: PLC0415
+    import matplotlib.pyplot as plt
 
     order = sorted(rows)
     metrics = spec.report_metrics

@@ -20,8 +20,8 @@ from pathlib import Path
 
 import numpy as np
 
-from derivations.atomic_write import write_atomic
-from derivations.cli import UserError
+from common.errors import UserError
+from common.files import write_atomic
 from verify.sim.metrics import batch_metrics, position_error
 from verify.sim.scenario import dump_scenario, parse_scenario
 
@@ -86,7 +86,7 @@ def extra_metrics(batch):
 
 def run_kinematic(texts):
     """Metrics (list of dicts) of scenario texts on the kinematic plant (`verify.sim.simulate`)."""
-    from verify.sim.simulate import simulate  # noqa: PLC0415
+    from verify.sim.simulate import simulate
 
     scenarios = [parse_scenario(tomllib.loads(t)) for t in texts]
     out, cache = [], {}
@@ -105,7 +105,7 @@ def run_physics(texts):
     the kinematic plant (signals the physics run does not record, such as the recovery blend,
     come back as zeros).
     """
-    from verify import physics  # noqa: PLC0415
+    from verify import physics
 
     out = []
     for text in texts:
@@ -125,7 +125,7 @@ def check_plant(plant):
     if plant == "physics" and importlib.util.find_spec("verify.physics") is None:
         raise UserError("plant = physics: verify.physics is not in this checkout (use plant = kinematic)")
     if plant == "physics":
-        from verify import physics  # noqa: PLC0415
+        from verify import physics
 
         if not hasattr(physics, "run"):
             raise UserError("plant = physics: verify.physics has no run(scenario) entry point")
@@ -184,9 +184,9 @@ def connect(scheduler=None, workers=2):
     Python loop over time steps: threads would share one interpreter lock). Returns
     (client, cluster or None); close both when done.
     """
-    import logging  # noqa: PLC0415
+    import logging
 
-    from dask.distributed import Client, LocalCluster  # noqa: PLC0415
+    from dask.distributed import Client, LocalCluster
 
     if scheduler:
         if not scheduler.startswith(("tcp://", "tls://", "inproc://", "ws://")):
@@ -202,7 +202,7 @@ def connect(scheduler=None, workers=2):
 
 def warm_up():
     """Build the lambdified laws once in this process (what every worker's first task would do)."""
-    from derivations import numeric  # noqa: PLC0415
+    from derivations import numeric
 
     numeric.control_function("exact", "tanh")
     numeric.recovery_function("exact", "tanh")
@@ -266,7 +266,7 @@ def execute(tasks, store, client, log=None, max_tasks=None):
         for task in todo:
             finish(task, run_task(task.plant, task.texts))
     elif todo:
-        from dask.distributed import as_completed  # noqa: PLC0415
+        from dask.distributed import as_completed
 
         futures = {client.submit(run_task, t.plant, t.texts, key=f"campaign-{t.hash}", pure=False): t for t in todo}
         for future in as_completed(futures):

@@ -18,9 +18,9 @@ from pathlib import Path
 
 import numpy as np
 
-from derivations.cli import UserError
-from derivations.files import read_toml
-from derivations.validate import number
+from common.errors import UserError
+from common.files import read_toml
+from common.validate import number
 from verify.sim.metrics import METRICS
 from verify.sim.plant import traction_accel_limit
 from verify.sim.scenario import parse_scenario
@@ -361,7 +361,7 @@ def _parse(data, path):
 
 def _gains(value, path):
     """Gains named by the spec: "shipped" (tuning/gains.json, what codegen ships) or a gains file."""
-    from tuning.gains_file import load_gains  # noqa: PLC0415
+    from tuning.gains_file import load_gains
 
     if not isinstance(value, str):
         raise UserError("gains: expected \"shipped\" or the path of a gains JSON file")

@@ -1,7 +1,7 @@
 """``python -m verify.paper``: the paper reproduction (same as ``python -m verify.paper.reproduce``)."""
 import sys
 
-from derivations.cli import run
+from common.cli import run
 from verify.paper.reproduce import main
 
 if __name__ == "__main__":

@@ -18,8 +18,9 @@ from pathlib import Path
 import numpy as np
 
 from codegen.generate import load_estimator_params, load_tuned_gains
-from derivations.atomic_write import write_atomic
-from derivations.cli import UserError, run
+from common.cli import run
+from common.errors import UserError
+from common.files import write_atomic
 from verify.sim.metrics import batch_metrics
 from verify.sim.scenario import SCENARIO_DIR, load_scenario
 from verify.sim.simulate import simulate
@@ -174,9 +175,9 @@ def generate(outdir=OUTDIR):
 
 
 def _figures(outdir, res):
-    import matplotlib  # noqa: PLC0415
+    import matplotlib
     matplotlib.use("Agg")
-    import matplotlib.pyplot as plt  # noqa: PLC0415
+    import matplotlib.pyplot as plt
 
     figdir = outdir / "figures"
     figdir.mkdir(parents=True, exist_ok=True)

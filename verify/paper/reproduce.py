@@ -17,20 +17,21 @@ from pathlib import Path
 import numpy as np
 import sympy as sp
 
-from derivations.atomic_write import write_atomic
-from derivations.cli import UserError, run
+from common.cli import run
+from common.errors import UserError
+from common.files import write_atomic
 from derivations.error_dynamics import tracking_error
 from derivations.gains import Gains
 from derivations.symbols import X_d, X_p, Y_d, Y_p, theta_d, theta_p
 from derivations.symbols import sigma as s_sym
+from tuning.gains_file import load_gains
+from tuning.physical_limit import scenario_minimum_time
+from verify.paper import online_estimation
 from verify.sim.kanayama import KanayamaGains
 from verify.sim.metrics import METRICS, batch_metrics, heading_error, position_error
 from verify.sim.scenario import SCENARIO_DIR, load_scenario
 from verify.sim.simulate import simulate_batch
 from verify.sim.slip_profiles import Profile
-from tuning.gains_file import load_gains
-from tuning.physical_limit import scenario_minimum_time
-from verify.paper import online_estimation
 
 ROOT = Path(__file__).resolve().parents[2]
 OUTDIR = ROOT / "verify" / "paper" / "generated"

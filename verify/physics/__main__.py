@@ -12,8 +12,9 @@ import json
 import sys
 from pathlib import Path
 
-from derivations.atomic_write import write_atomic
-from derivations.cli import UserError, parse_args, run
+from common.cli import parse_args, run
+from common.errors import UserError
+from common.files import write_atomic
 from verify.sim.metrics import METRICS, batch_metrics
 from verify.sim.scenario import load_scenario
 from verify.sim.simulate import simulate

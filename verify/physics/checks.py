@@ -55,8 +55,10 @@ class OpenLoop:
     wheel_right: float
 
 
-def open_loop(w_left, w_right, vehicle=DEFAULT_VEHICLE, ground=Ground(), physics=PhysicsSettings()):
+def open_loop(w_left, w_right, vehicle=DEFAULT_VEHICLE, ground=None, physics=None):
     """Hold (w_left, w_right) rad/s from rest at the origin heading +X; the mean motion at the end.
+
+    ``ground`` and ``physics`` default to flat ground and the default physics settings.
 
     Examples
     --------
@@ -64,7 +66,7 @@ def open_loop(w_left, w_right, vehicle=DEFAULT_VEHICLE, ground=Ground(), physics
     >>> abs(r.forward - 1.0) < 0.01
     True
     """
-    robot = Robot(vehicle, ground, physics)
+    robot = Robot(vehicle, ground or Ground(), physics or PhysicsSettings())
     robot.reset((0.0, 0.0, 0.0))
     robot.advance(SETTLE)
     robot.command(w_left, w_right)

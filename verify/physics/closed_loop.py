@@ -55,12 +55,12 @@ from pathlib import Path
 
 import numpy as np
 
-from derivations.cli import UserError
+from common.errors import UserError
 from verify.c.estimator_sil import OnlineEstimator
 from verify.c.sil import CODES, LAW_WIDTH, RECOVER_WIDTH, Library, build_library
 from verify.sim.kanayama import control as kanayama_control
 from verify.sim.sampler import StepSampler
-from verify.sim.simulate import BatchResult, SIGNALS
+from verify.sim.simulate import SIGNALS, BatchResult
 
 from .model import Robot
 

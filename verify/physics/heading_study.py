@@ -70,14 +70,14 @@ def lap_time(scenario):
 
 def after_first_lap(result, lap):
     """Peak |off-path| (m) over everything after the first lap."""
-    from .report import off_path  # noqa: PLC0415 (report imports this module)
+    from .report import off_path
 
     return float(np.max(np.abs(off_path(result)[result.t >= lap])))
 
 
 def dominant_frequency(result, window):
     """Hz: the strongest frequency of the off-path error over ``window`` (mean removed), above one per lap."""
-    from .report import off_path  # noqa: PLC0415
+    from .report import off_path
 
     e = off_path(result)[window]
     e = e - e.mean()
@@ -90,7 +90,7 @@ def dominant_frequency(result, window):
 
 def run_study(gains, progress=None):
     """Every run of the study: a dict the `section` and `figure` read."""
-    from .report import IDENTIFY_FROM, base_scenario, steady, summary  # noqa: PLC0415
+    from .report import IDENTIFY_FROM, base_scenario, steady, summary
 
     say = progress or (lambda _: None)
     out = {"cases": {}}
@@ -183,12 +183,12 @@ iteration. *online estimate*: the `*_online.toml` file with the same scaled gain
 
 def figure(study, path, save):
     """Off-path error of the long sloped-circle runs and the k2 sweep: ``save(fig, path)``."""
-    import matplotlib  # noqa: PLC0415
+    import matplotlib
 
     matplotlib.use("Agg")
-    import matplotlib.pyplot as plt  # noqa: PLC0415
+    import matplotlib.pyplot as plt
 
-    from .report import off_path  # noqa: PLC0415
+    from .report import off_path
 
     fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 3.6), gridspec_kw={"width_ratios": [2, 1]})
     for label, style, name in (("shipped", "C0-", "shipped gains"),

@@ -45,7 +45,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from derivations.cli import UserError
+from common.errors import UserError
 
 GRAVITY = 9.81
 WHEEL_MASS = 10.0
@@ -191,7 +191,7 @@ def mjcf(vehicle, ground, physics):
 def require_mujoco():
     """The ``mujoco`` module, or a `UserError` saying how to install it."""
     try:
-        import mujoco  # noqa: PLC0415 (optional dependency)
+        import mujoco
     except ImportError:
         raise UserError("the physics plant needs mujoco: pip install -e '.[physics]'") from None
     return mujoco

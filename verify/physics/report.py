@@ -40,7 +40,7 @@ from pathlib import Path
 import numpy as np
 
 from codegen.generate import load_tuned_gains
-from derivations.atomic_write import write_atomic
+from common.files import write_atomic
 from tuning.slip_identification import identify_slip
 from verify.sim.scenario import load_scenario
 from verify.sim.simulate import simulate
@@ -88,7 +88,7 @@ def base_scenario(case, gains=None, variant="uncompensated"):
 
 def previous_gains():
     """`PREVIOUS_GAINS` as `derivations.gains.Gains`."""
-    from derivations.gains import Gains  # noqa: PLC0415
+    from derivations.gains import Gains
 
     return Gains(**PREVIOUS_GAINS)
 
@@ -219,7 +219,7 @@ def run_diagnostic(gains, progress=None):
         r = run(s.with_(controller={"gains": gains, **{k: v for k, v in change.items() if k != "start_accel"}}),
                 log=log)
         out[AIDS][label] = (r, summary(r, log), log)
-    from derivations.estimator_numeric import DEFAULT_ESTIMATOR  # noqa: PLC0415
+    from derivations.estimator_numeric import DEFAULT_ESTIMATOR
 
     for chi in (1.0, 2.0):  # the estimator's default settings: i_L, i_R estimated and fed back
         log = {}
@@ -259,7 +259,7 @@ OPEN_LOOP_RAMPS = (0.25, 0.5)
 def open_loop_start(accel, duration=6.0):
     """Peak sideways slide (m/s) and peak fastest-wheel slip of a straight wheel-speed ramp from rest
     at ``accel`` (m/s^2 of surface speed, to 1 m/s) on the standing start's ground, no controller."""
-    from .model import Robot  # noqa: PLC0415
+    from .model import Robot
 
     s = load_scenario(SCENARIOS / "standing_start_15deg_mu04_uncompensated.toml")
     robot = Robot(s.vehicle, s.ground, s.physics)
@@ -287,7 +287,7 @@ def _mm(x):
 
 
 def _save(fig, path):
-    import matplotlib.pyplot as plt  # noqa: PLC0415
+    import matplotlib.pyplot as plt
 
     buf = io.BytesIO()
     fig.savefig(buf, format="png", dpi=80, metadata={"Software": None})
@@ -296,10 +296,10 @@ def _save(fig, path):
 
 
 def _figures(outdir, results, creep, diagnostic):
-    import matplotlib  # noqa: PLC0415
+    import matplotlib
 
     matplotlib.use("Agg")
-    import matplotlib.pyplot as plt  # noqa: PLC0415
+    import matplotlib.pyplot as plt
 
     names = []
     panels = [c for c in CASES if c != "standing_start_15deg_mu04"]
@@ -418,8 +418,8 @@ def _diagnostic_table(results, diagnostic):
              "|---|---|---|---|---|---|---|---|---|"]
     for case in ONLINE_CASES:
         now, before = results[case][0], diagnostic[case]
-        cell = lambda s: f"{_mm(s['ss_offpath_peak'])} ({_mm(s['ss_pos_rms'])})"  # noqa: E731
-        burst = lambda s: f"{s['max_cmd_v']:.3g}, {s['singular_steps']}"  # noqa: E731
+        cell = lambda s: f"{_mm(s['ss_offpath_peak'])} ({_mm(s['ss_pos_rms'])})"
+        burst = lambda s: f"{s['max_cmd_v']:.3g}, {s['singular_steps']}"
         lines.append(f"| {case} | {cell(now['uncompensated'][1])} | {cell(before['uncompensated'][1])} | "
                      f"{cell(now['online'][1])} | {cell(before['online'][1])} | {burst(now['online'][1])} | "
                      f"{burst(before['online'][1])} | {cell(before['stiff shipped'][1])} | "
@@ -632,7 +632,7 @@ def _online_notes(results, diagnostic):
 
 
 def _markdown(rows, results, fine, gains, figures, creep, diagnostic):
-    import mujoco  # noqa: PLC0415
+    import mujoco
 
     g = ", ".join(f"{k} = {v:.4g}" for k, v in gains.as_dict().items())
     return f"""# The controller on a physics-engine plant (MuJoCo {mujoco.__version__})

@@ -11,9 +11,9 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
-from derivations.cli import UserError
+from common.errors import UserError
+from common.validate import table_number
 from derivations.numeric import kanayama_function
-from derivations.validate import table_number
 
 
 @dataclass(frozen=True)

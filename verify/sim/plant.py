@@ -25,7 +25,7 @@ import sympy as sp
 from derivations.kinematics import global_velocity_slip
 from derivations.numeric import command_limit_function as _limit
 from derivations.slip_model import body_to_wheel_eff, chi, wheel_to_body_eff
-from derivations.symbols import R_c, b_w, i_L, i_R, omega_L, omega_R, omega_p, sigma, theta_p, v_p
+from derivations.symbols import R_c, b_w, i_L, i_R, omega_L, omega_p, omega_R, sigma, theta_p, v_p
 
 
 @dataclass(frozen=True)

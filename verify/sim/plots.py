@@ -4,8 +4,8 @@ from pathlib import Path
 
 import numpy as np
 
-from derivations.atomic_write import write_atomic
-from derivations.cli import UserError
+from common.errors import UserError
+from common.files import write_atomic
 
 from .metrics import heading_error, position_error
 
@@ -29,10 +29,10 @@ def plot_runs(results, path):
     >>> plot_runs(simulate([Scenario("demo", 2.0)]), out).stat().st_size > 0
     True
     """
-    import matplotlib  # noqa: PLC0415 (the simulator itself needs no plotting)
+    import matplotlib
 
     matplotlib.use("Agg")
-    import matplotlib.pyplot as plt  # noqa: PLC0415
+    import matplotlib.pyplot as plt
 
     fig, ax = plt.subplots(2, 2, figsize=(11, 8))
     (a_path, a_err), (a_head, a_wheel) = ax

@@ -11,8 +11,8 @@ from pathlib import Path
 
 import numpy as np
 
-from derivations.atomic_write import write_atomic
-from derivations.cli import UserError
+from common.errors import UserError
+from common.files import write_atomic
 
 COLUMNS = {"t": ("t", "time"), "x": ("x",), "y": ("y",), "theta": ("theta", "θ", "th"),
            "omega_L": ("omega_L", "ω_L", "w_L", "wl"), "omega_R": ("omega_R", "ω_R", "w_R", "wr")}

@@ -32,7 +32,7 @@ import math
 
 import numpy as np
 
-from derivations.cli import UserError
+from common.errors import UserError
 
 from .slip_profiles import SLIP_CHANNELS, HeadingBatch, ProfileBatch
 

@@ -35,9 +35,9 @@ import math
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
-from derivations.cli import UserError
-from derivations.files import read_toml
-from derivations.validate import table_number
+from common.errors import UserError
+from common.files import read_toml
+from common.validate import table_number
 from derivations.control_law import VARIANTS
 from derivations.estimator_numeric import DEFAULT_ESTIMATOR, EstimatorParams
 from derivations.gains import DEFAULT_GAINS, Gains
@@ -47,8 +47,16 @@ from derivations.slip_model import CHI_MAX, CHI_MIN
 
 from .kanayama import DEFAULT_KANAYAMA, KanayamaGains
 from .plant import DEFAULT_VEHICLE, DRIVES, Vehicle
-from .slip_profiles import NO_HEADING, SLIP_CHANNELS, ZERO, HeadingSlip, check_longitudinal, parse_heading, \
-    parse_profile, parse_slope
+from .slip_profiles import (
+    NO_HEADING,
+    SLIP_CHANNELS,
+    ZERO,
+    HeadingSlip,
+    check_longitudinal,
+    parse_heading,
+    parse_profile,
+    parse_slope,
+)
 from .trajectories import Circle, Trajectory, make_trajectory
 
 SCENARIO_DIR = Path(__file__).resolve().parent / "scenarios"
@@ -264,7 +272,7 @@ def _keys(table, allowed, where):
 
 
 def _num(table, key, where, default=None, *, positive=False, nonneg=False, allow_inf=False):
-    """A number field of the scenario (`derivations.validate.field`); TOML has no inf, so "inf" stands for it."""
+    """A number field of the scenario (`common.validate.field`); TOML has no inf, so "inf" stands for it."""
     if allow_inf and table.get(key) == "inf":
         return math.inf
     low = 0.0 if positive or nonneg else None

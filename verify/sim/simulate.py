@@ -37,10 +37,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from derivations import cli, numeric
-from derivations.atomic_write import check_writable, write_atomic
+from common import cli
+from common.cli import run
+from common.errors import UserError
+from common.files import check_writable, write_atomic
+from derivations import numeric
 from derivations.estimator_numeric import estimator_init, estimator_update
-from derivations.cli import UserError, run
 from derivations.numeric import SINGULAR_EPS, outside_domain
 from verify.sim.metrics import METRICS, batch_metrics
 from verify.sim.scenario import load_scenario

@@ -19,9 +19,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from derivations.cli import UserError
+from common.errors import UserError
+from common.validate import table_number
 from derivations.slip_model import CREEP_V0, I_MAX, I_MIN, SIGMA_MAX, lateral_slip_numeric, slope_coefficients
-from derivations.validate import table_number
 
 SLIP_CHANNELS = ("sigma", "i_L", "i_R")
 """The three slip signals of the paper's model: lateral ratio sigma (Eq. 7), longitudinal i_L, i_R (Eq. 6)."""
@@ -103,7 +103,7 @@ def check_slip_angle(profile, where, limit_deg=MAX_SLIP_ANGLE_DEG):
     >>> check_slip_angle(Profile("constant", {"value": 95.0}, "deg"), "slip.sigma")
     Traceback (most recent call last):
     ...
-    derivations.cli.UserError: slip.sigma: a slip angle of 95 deg is outside (-45, 45) deg (sigma = tan(alpha) must lie in (-1, 1)): beyond 45 deg the robot moves more sideways than forward
+    common.errors.UserError: slip.sigma: a slip angle of 95 deg is outside (-45, 45) deg (sigma = tan(alpha) must lie in (-1, 1)): beyond 45 deg the robot moves more sideways than forward
     """
     lo, hi = profile_range(profile)
     if profile.unit == "deg":

@@ -9,8 +9,8 @@ import math
 import numpy as np
 from scipy.interpolate import CubicSpline
 
-from derivations.cli import UserError
-from derivations.validate import table_number
+from common.errors import UserError
+from common.validate import table_number
 
 TRAJECTORY_KINDS = {
     "circle": "X_d = R sin(w t), Y_d = R cos(w t): the paper's circle at R = w = 1 (clockwise)",

@@ -6,18 +6,18 @@ that names the field and says what was expected.
 
 Examples
 --------
->>> from derivations.validate import number
+>>> from common.validate import number
 >>> number(2, "vehicle.track_width", low=0, low_open=True)
 2.0
 >>> number(-1, "vehicle.track_width", low=0, low_open=True)
 Traceback (most recent call last):
 ...
-derivations.cli.UserError: vehicle.track_width: must be > 0, got -1
+common.errors.UserError: vehicle.track_width: must be > 0, got -1
 """
 import argparse
 import math
 
-from .cli import UserError
+from .errors import UserError
 
 
 def _bound_text(low, high, low_open, high_open):

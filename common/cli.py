@@ -1,9 +1,7 @@
 """One-line errors for every command-line entry point: `UserError` and the `main` wrapper."""
 import sys
 
-
-class UserError(Exception):
-    """Bad input from the user: reported as one line, never as a traceback."""
+from .errors import UserError
 
 
 def run(main, argv=None):
@@ -32,7 +30,7 @@ def parse_args(parser, argv=None):
     >>> parse_args(p, ["--n", "x"])
     Traceback (most recent call last):
     ...
-    derivations.cli.UserError: argument --n: invalid int value: 'x' (see demo --help)
+    common.errors.UserError: argument --n: invalid int value: 'x' (see demo --help)
     """
     def fail(message):
         raise UserError(f"{message} (see {parser.prog} --help)")

@@ -1,13 +1,55 @@
-"""Write a file atomically: readers see the old content or the new, never half of either.
+"""Reading and writing the toolkit's files: the one JSON and TOML reader (every problem one
+`UserError` line) and the one atomic writer (readers see the old content or the new, never half).
 
-The file gets the mode a plain ``open(path, "w")`` would give it: ``0o666`` less the process
-umask (0644 with the usual umask 022). `tempfile.mkstemp` alone would leave every written file
-0600, and that mode travels with a ``cp`` into a firmware tree.
+Written files get the mode a plain ``open(path, "w")`` would give them (``0o666`` less the umask):
+`tempfile.mkstemp` alone would leave them 0600, and that mode travels with a ``cp`` into firmware.
+
+Examples
+--------
+>>> from common.files import read_toml
+>>> read_toml("no/such/file.toml")
+Traceback (most recent call last):
+...
+common.errors.UserError: no/such/file.toml: cannot read: No such file or directory
 """
+import json
 import os
 import tempfile
 import threading
+import tomllib
 from pathlib import Path
+
+from .errors import UserError
+
+
+def read_text(path):
+    """The UTF-8 text of ``path``; `UserError` ``<path>: cannot read: ...`` or ``<path>: encoding: ...``."""
+    path = Path(path)
+    try:
+        return path.read_bytes().decode("utf-8")
+    except OSError as err:
+        raise UserError(f"{path}: cannot read: {err.strerror or err}") from None
+    except UnicodeDecodeError:
+        raise UserError(f"{path}: encoding: not UTF-8 text") from None
+
+
+def read_json(path):
+    """Parse a JSON file; `UserError` naming the file when it cannot be read or parsed."""
+    text = read_text(path)
+    try:
+        return json.loads(text)
+    except json.JSONDecodeError as err:
+        raise UserError(f"{path}: not valid JSON: {err}") from None
+
+
+def read_toml(path):
+    """Parse a TOML file into a dict; `UserError` naming the file when it cannot be read or parsed."""
+    text = read_text(path)
+    try:
+        return tomllib.loads(text)
+    except tomllib.TOMLDecodeError as err:
+        raise UserError(f"{path}: syntax: malformed TOML: {err}") from None
+
 
 _UMASK_LOCK = threading.Lock()
 
@@ -63,7 +105,7 @@ def write_atomic(path, data):
 
 
 def check_writable(path):
-    """`derivations.cli.UserError` now, before minutes of work, if ``path`` could not be written later.
+    """`common.errors.UserError` now, before minutes of work, if ``path`` could not be written later.
 
     Examples
     --------
@@ -73,10 +115,8 @@ def check_writable(path):
     >>> check_writable(a_file / "figures" / "plot.png")  # doctest: +ELLIPSIS
     Traceback (most recent call last):
     ...
-    derivations.cli.UserError: .../gains.json/figures/plot.png: cannot write there (.../gains.json is not a writable folder)
+    common.errors.UserError: .../gains.json/figures/plot.png: cannot write there (.../gains.json is not a writable folder)
     """
-    from derivations.cli import UserError  # noqa: PLC0415 (cli imports nothing from here)
-
     path = Path(path)
     if path.is_dir():
         raise UserError(f"{path}: is a directory, expected a file to write")
