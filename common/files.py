@@ -1,4 +1,4 @@
-"""Reading and writing the toolkit's files: the one JSON and TOML reader (every problem one
+"""Reading and writing the toolkit's files: the one JSON, TOML and CSV reader (every problem one
 `UserError` line) and the one atomic writer (readers see the old content or the new, never half).
 
 Written files get the mode a plain ``open(path, "w")`` would give them (``0o666`` less the umask):
@@ -12,7 +12,9 @@ Traceback (most recent call last):
 ...
 common.errors.UserError: no/such/file.toml: cannot read: No such file or directory
 """
+import csv
 import json
+import math
 import os
 import tempfile
 import threading
@@ -49,6 +51,61 @@ def read_toml(path):
         return tomllib.loads(text)
     except tomllib.TOMLDecodeError as err:
         raise UserError(f"{path}: syntax: malformed TOML: {err}") from None
+
+
+def read_csv_columns(path, columns, what="table"):
+    """Named columns of a CSV file (header row first) as lists of finite floats.
+
+    ``columns`` maps each name to the header spellings accepted for it (the first one found is
+    read; other columns are ignored). Blank lines and lines starting with ``#`` are skipped.
+    Every problem is one `UserError` naming the file, line or column.
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> p = pathlib.Path(tempfile.mkdtemp()) / "t.csv"
+    >>> _ = p.write_text("t,v\\n0,1\\n1,nan\\n")
+    >>> read_csv_columns(p, {"t": ("t",), "v": ("v",)})  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    common.errors.UserError: .../t.csv: line 3, column v: nan is not a finite number
+    """
+    text = read_text(path).removeprefix("\ufeff")
+    rows = list(csv.reader(line for line in text.splitlines() if line.strip() and not line.startswith("#")))
+    if not rows:
+        raise UserError(f"{path}: empty {what}")
+    header = [h.strip() for h in rows[0]]
+    index = {}
+    for name, aliases in columns.items():
+        found = [i for i, h in enumerate(header) if h in aliases]
+        if not found:
+            raise UserError(f"{path}: column {name!r} missing (header: {', '.join(header)})")
+        index[name] = found[0]
+    data = {name: [] for name in columns}
+    for r, row in enumerate(rows[1:], start=2):
+        if len(row) != len(header):
+            raise UserError(f"{path}: line {r}: {len(row)} fields, header has {len(header)}")
+        for name, i in index.items():
+            try:
+                value = float(row[i])
+            except ValueError:
+                raise UserError(f"{path}: line {r}, column {name}: not a number: {row[i]!r}") from None
+            if not math.isfinite(value):
+                raise UserError(f"{path}: line {r}, column {name}: {row[i].strip()} is not a finite number")
+            data[name].append(value)
+    return data
+
+
+def write_csv(path, names, columns):
+    """Write equal-length ``columns`` under the header ``names`` atomically (repr floats: lossless).
+
+    `UserError` ``<path>: cannot write: ...`` if the file cannot be written.
+    """
+    lines = [",".join(names)] + [",".join(repr(float(v)) for v in row) for row in zip(*columns)]
+    try:
+        write_atomic(path, "\n".join(lines) + "\n")
+    except OSError as err:
+        raise UserError(f"{path}: cannot write: {err.strerror or err}") from None
 
 
 _UMASK_LOCK = threading.Lock()
@@ -115,7 +172,7 @@ def check_writable(path):
     >>> check_writable(a_file / "figures" / "plot.png")  # doctest: +ELLIPSIS
     Traceback (most recent call last):
     ...
-    common.errors.UserError: .../gains.json/figures/plot.png: cannot write there (.../gains.json is not a writable folder)
+    common.errors.UserError: .../figures/plot.png: cannot write there (.../gains.json is not a writable folder)
     """
     path = Path(path)
     if path.is_dir():
