@@ -1,4 +1,5 @@
-"""Figures of a tuning run: cost convergence per start, and tuned vs untuned tracking."""
+"""Figures of a tuning run (cost convergence per start, tuned vs untuned tracking, Pareto and epsilon
+fronts) and of a speed plan."""
 import io
 
 import matplotlib
@@ -114,5 +115,30 @@ def plot_epsilon_front(front, path):
     ax.set_title("What the bound costs: epsilon-constraint sweep on the exact law")
     ax.grid(True, alpha=0.3, which="both")
     ax.legend(fontsize=8)
+    fig.tight_layout()
+    _save(fig, path)
+
+
+def plot_speed_plan(plan, vehicle, ground, path):
+    """A speed plan (`tuning.speed_plan`): v(s) under each limit's pointwise cap, and the path coloured by v."""
+    from .speed_plan import pointwise_caps
+
+    p = plan.path
+    fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(11, 4.3))
+    for name, cap in pointwise_caps(p, vehicle, ground, plan.settings).items():
+        ax1.plot(p.s, np.minimum(cap, 2 * max(float(np.max(p.v_nom)), 1e-3)), ":", lw=1.0, label=f"{name} cap")
+    ax1.plot(p.s, plan.v, "k-", lw=1.6, label=f"plan ({plan.time:.2f} s)")
+    ax1.set_xlabel("s, arc length (m)")
+    ax1.set_ylabel("v (m/s)")
+    ax1.set_title("Minimum-time speed profile and the limits (zero acceleration)")
+    ax1.grid(True, alpha=0.3)
+    ax1.legend(fontsize=7)
+    sc = ax2.scatter(p.x, p.y, c=plan.v, s=4, cmap="viridis")
+    fig.colorbar(sc, ax=ax2, label="v (m/s)")
+    ax2.set_aspect("equal")
+    ax2.set_xlabel("X (m)")
+    ax2.set_ylabel("Y (m)")
+    ax2.set_title("Path, coloured by the planned speed")
+    ax2.grid(True, alpha=0.3)
     fig.tight_layout()
     _save(fig, path)

@@ -1,0 +1,187 @@
+"""The convex speed plan (tuning.speed_plan) against an independent forward-backward integration,
+and every row of the CSV its CLI writes against every limit of the model.
+
+The forward-backward pass and the path it runs on are written here from the model as the module
+docstring states it, not imported: the path is the trajectory's reference on a dense time grid
+(arc length from the chords), the pass accelerates at the limit forward, brakes at the limit
+backward and takes the smaller speed, under the pointwise speed cap.
+"""
+import ast
+import csv
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from common.errors import UserError
+from tuning import speed_plan
+from tuning.speed_path import PlanPath
+from verify.sim.scenario import load_scenario, parse_scenario
+
+ROOT = Path(__file__).resolve().parents[1]
+G = 9.81
+STANDING_START = ROOT / "verify" / "physics" / "scenarios" / "standing_start_15deg_mu04_uncompensated.toml"
+
+
+def scenario(trajectory, duration, slope=10.0, friction=0.5, vehicle=None):
+    table = {"name": "plan", "duration": duration, "trajectory": trajectory,
+             "initial_pose": {"x": 0.0, "y": 0.0, "theta_deg": 0.0}, "controller": {"variant": "exact"},
+             "ground": {"slope_deg": slope, "friction": friction, "downhill_deg": -90.0}}
+    if vehicle:
+        table["vehicle"] = vehicle
+    return parse_scenario(table)
+
+
+CIRCLE = scenario({"kind": "circle", "radius": 2.0, "omega": 1.2}, 20.0)
+FIGURE_EIGHT = scenario({"kind": "figure_eight", "size": 4.0, "omega": 0.45}, 30.0, friction=0.4)
+ROLLOVER = scenario({"kind": "circle", "radius": 1.0, "omega": 1.5}, 10.0, friction=0.9, vehicle={"com_height": 0.9})
+
+
+def dense_path(sc, samples=50_001):
+    """(ds, theta, kappa, v_nom) on the scenario's reference sampled densely in time."""
+    traj = sc.trajectory
+    duration = sc.duration
+    if hasattr(traj, "inner"):  # a soft start: the same stretch of path at the inner trajectory's speed
+        duration = float(traj.warp(np.array(duration))[0])
+        traj = traj.inner
+    ref = traj.reference(np.linspace(0.0, duration, samples))
+    ds = np.hypot(np.diff(ref[:, 0]), np.diff(ref[:, 1]))
+    return ds, ref[:, 2], ref[:, 4] / ref[:, 3], ref[:, 3]
+
+
+def forward_backward_time(sc, start_speed, eta=0.7, ltr_max=0.6, accel=math.inf, chi=1.0):
+    """Traversal time of the classic forward-backward pass on the point-mass limits."""
+    ds, theta, kappa, v_nom = dense_path(sc)
+    veh, gr = sc.vehicle, sc.ground
+    phi, psi = math.radians(gr.slope_deg), math.radians(gr.downhill_deg)
+    gx, gy = G * math.sin(phi) * math.cos(psi), G * math.sin(phi) * math.sin(psi)
+    g_t = gx * np.cos(theta) + gy * np.sin(theta)  # gravity along the tangent
+    g_n = -gx * np.sin(theta) + gy * np.cos(theta)  # ... and along the left normal
+    F = eta * gr.friction * G * math.cos(phi)
+    L = ltr_max * veh.track_width / (2 * veh.com_height) * G * math.cos(phi)
+    k = np.abs(kappa)
+    with np.errstate(divide="ignore"):
+        lateral_cap = np.where(k > 0, (np.minimum(F, L) + np.sign(kappa) * g_n) / k, np.inf)
+    cap = np.minimum.reduce([v_nom ** 2, (veh.wheel_speed_limit / (1 + k * chi * veh.track_width / 2)) ** 2,
+                             lateral_cap])
+
+    def room(i, b):  # how far the friction circle leaves the tangential force free at point i
+        return math.sqrt(max(F * F - (b * kappa[i] - g_n[i]) ** 2, 0.0))
+
+    b = cap.copy()
+    b[0] = cap[0] if start_speed is None else start_speed ** 2
+    for i in range(len(ds)):  # forward: the largest acceleration
+        up = min(g_t[i] + room(i, b[i]), accel)
+        b[i + 1] = min(cap[i + 1], b[i] + 2 * ds[i] * up)
+    for i in range(len(ds) - 1, -1, -1):  # backward: the largest deceleration
+        down = min(room(i + 1, b[i + 1]) - g_t[i + 1], accel)
+        b[i] = min(b[i], b[i + 1] + 2 * ds[i] * down)
+    v = np.sqrt(np.maximum(b, 0.0))
+    return float(np.sum(2 * ds / (v[:-1] + v[1:])))
+
+
+@pytest.mark.parametrize("case, start", [("circle", None), ("figure_eight", None), ("standing_start", 0.0)])
+def test_plan_is_within_one_percent_of_forward_backward(case, start):
+    sc = {"circle": CIRCLE, "figure_eight": FIGURE_EIGHT, "standing_start": load_scenario(STANDING_START)}[case]
+    plan = speed_plan.plan_scenario(sc)
+    reference = forward_backward_time(sc, start)
+    assert plan.settings.start_speed == start
+    assert abs(plan.time - reference) <= 0.01 * reference, (plan.time, reference)
+    assert plan.time > sc.duration * (1.005 if case != "standing_start" else 1.0)  # a limit slowed it down
+    active = {k for k in speed_plan.LIMITS if plan.active[k].any()}
+    assert {"circle": {"wheel", "friction"}, "figure_eight": {"wheel", "friction", "speed"},
+            "standing_start": {"friction", "speed"}}[case] <= active
+
+
+def read_rows(path):
+    with open(path, newline="") as f:
+        rows = list(csv.reader(f))
+    assert rows[0] == ["t", "s", "x", "y", "theta", "v", "omega"]
+    return np.array(rows[1:], dtype=float)
+
+
+def check_rows(table, sc, eta=0.7, ltr_max=0.6, accel=math.inf, chi=1.0, start=None, tol=1e-6):
+    """Every limit of the model at every row of the table, from the table's own columns."""
+    t, s, x, y, theta, v, omega = table.T
+    veh, gr = sc.vehicle, sc.ground
+    phi, psi = math.radians(gr.slope_deg), math.radians(gr.downhill_deg)
+    g_par = G * math.sin(phi) * np.array([math.cos(psi), math.sin(psi)])
+    T = np.stack([np.cos(theta), np.sin(theta)], axis=1)
+    N = np.stack([-np.sin(theta), np.cos(theta)], axis=1)
+    a_seg = np.diff(v ** 2) / (2 * np.diff(s))
+    centripetal = (v * omega)[:, None] * N  # v^2 kappa N
+    for a in (np.append(a_seg, a_seg[-1]), np.insert(a_seg, 0, a_seg[0])):  # the segment after, before
+        force = a[:, None] * T + centripetal - g_par
+        assert np.max(np.linalg.norm(force, axis=1) - eta * gr.friction * G * math.cos(phi)) <= tol
+        assert np.max(np.abs(a) - accel) <= tol
+    lateral = np.einsum("ij,ij->i", centripetal - g_par, N)
+    assert np.max(np.abs(lateral) - ltr_max * veh.track_width / (2 * veh.com_height) * G * math.cos(phi)) <= tol
+    half = omega * chi * veh.track_width / 2
+    assert np.max(np.maximum(np.abs(v + half), np.abs(v - half)) - veh.wheel_speed_limit) <= tol
+    ds, _, _, v_nom = dense_path(sc)
+    assert np.max(v - np.interp(s, np.concatenate([[0.0], np.cumsum(ds)]), v_nom)) <= tol
+    if start is not None:
+        assert abs(v[0] - start) <= tol
+    # the table is a consistent time table: t from v over the segments, omega = kappa v
+    assert np.allclose(np.diff(t), 2 * np.diff(s) / (v[:-1] + v[1:]), rtol=1e-9)
+
+
+@pytest.mark.parametrize("case, options", [
+    ("rollover", []), ("figure_eight", ["--accel-limit", "0.3", "--chi", "2", "--eta", "0.5"])])
+def test_every_row_of_the_csv_meets_every_limit(tmp_path, case, options, capsys):
+    sc = {"rollover": ROLLOVER, "figure_eight": FIGURE_EIGHT}[case]
+    path = tmp_path / "sc.toml"
+    from verify.sim.scenario import dump_scenario
+
+    path.write_text(dump_scenario(sc))
+    out = tmp_path / "plan.csv"
+    assert speed_plan.main([str(path), "--out", str(out), "--start-speed", "0", *options]) == 0
+    printed = capsys.readouterr().out
+    assert "traversal" in printed and "rollover" in printed
+    table = read_rows(out)
+    assert len(table) == speed_plan.PlanSettings.n_points
+    kw = {"accel": 0.3, "chi": 2.0, "eta": 0.5} if options else {}
+    check_rows(table, sc, start=0.0, **kw)
+    if case == "rollover":  # the nominal 1.5 m/s overturns downhill; the plan is slower there
+        assert "rollover  active: s" in printed
+        assert table[:, 5].min() < 1.4
+
+
+def test_infeasible_cases_name_the_limit_and_the_place():
+    steep = scenario({"kind": "line", "speed": 1.0}, 10.0, slope=20.0, friction=0.4)
+    with pytest.raises(UserError, match=r"cannot hold the slope at all: tan\(slope\) = 0.364 > eta mu = 0.280"):
+        speed_plan.plan_scenario(steep)
+    tipping = scenario({"kind": "line", "speed": 1.0}, 10.0, slope=25.0, friction=1.0)
+    with pytest.raises(UserError, match=r"rollover limit: standing at s = 0 m \(x 0.00, y 0.00\)"):
+        speed_plan.plan_scenario(tipping)
+    s = np.linspace(0.0, 4.0, 9)
+    kappa = np.where(s == 2.0, np.inf, 0.0)  # a cusp: the nominal speed is zero at s = 2 m
+    with pytest.raises(UserError, match=r"wheel limit: the curvature at s = 2 m .* is infinite"):
+        speed_plan.plan_speed(PlanPath(s, s, 0 * s, 0 * s, kappa, np.ones_like(s)))
+    fast = scenario({"kind": "circle", "radius": 1.0, "omega": 2.0}, 5.0, slope=0.0)
+    with pytest.raises(UserError, match=r"wheel limit: the start speed 2 m/s exceeds the 1.667 m/s"):
+        speed_plan.plan_scenario(fast, speed_plan.PlanSettings(start_speed=2.0))
+
+
+def test_cli_errors_are_one_line(tmp_path, capsys):
+    from common.cli import run
+
+    path = tmp_path / "sc.toml"
+    from verify.sim.scenario import dump_scenario
+
+    path.write_text(dump_scenario(scenario({"kind": "line", "speed": 1.0}, 10.0, slope=20.0, friction=0.4)))
+    for argv, expected in ((["--out", str(tmp_path / "p.csv")], "cannot hold the slope"),
+                           (["--out", str(tmp_path / "p.csv"), "--eta", "1.5"], "argument --eta: must be"),
+                           (["--out", str(tmp_path / "p.csv"), "--points", "2"], "argument --points: must be")):
+        assert run(speed_plan.main, [str(path), *argv]) == 2
+        err = capsys.readouterr().err
+        assert err.startswith("error: ") and expected in err and err.count("\n") == 1
+    assert not (tmp_path / "p.csv").exists()
+
+
+def test_both_cvxpy_jobs_import_cvxpy():
+    for module in ("speed_plan", "slip_identification"):
+        tree = ast.parse((ROOT / "tuning" / f"{module}.py").read_text())
+        names = {a.name for n in ast.walk(tree) if isinstance(n, ast.Import) for a in n.names}
+        assert "cvxpy" in names, module
