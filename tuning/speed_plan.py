@@ -59,6 +59,8 @@ from .speed_path import PlanPath, path_from_trajectory
 
 COLUMNS = ("t", "s", "x", "y", "theta", "v", "omega")
 """The plan table's columns (s, m, m, m, rad, m/s, rad/s)."""
+FLAT = Ground()
+"""The default ground: flat, friction 0.8."""
 LIMITS = ("wheel", "friction", "rollover", "drive", "speed")
 VERBOSE = False
 ACTIVE_TOL = 1e-5
@@ -142,7 +144,7 @@ def _terms(path, vehicle, ground, settings):
     return g_t, g_n, friction, rollover, wheel, float(np.hypot(*g_par))
 
 
-def pointwise_caps(path, vehicle=DEFAULT_VEHICLE, ground=Ground(), settings=PlanSettings(), terms=None):
+def pointwise_caps(path, vehicle=DEFAULT_VEHICLE, ground=FLAT, settings=PlanSettings(), terms=None):
     """The speed (m/s) each limit allows at each point on its own, at zero acceleration: ``speed``
     (v_nom), ``wheel`` (limit 1), ``rollover`` (limit 3) and ``friction`` (limit 2, lateral share)."""
     g_t, g_n, friction, rollover, wheel, _ = terms or _terms(path, vehicle, ground, settings)
@@ -191,7 +193,7 @@ def margins(path, vehicle, ground, settings, v, a):
             "rollover": rollover - np.abs(lateral), "drive": limit - accel, "speed": path.v_nom - v}
 
 
-def plan_speed(path, vehicle=DEFAULT_VEHICLE, ground=Ground(), settings=PlanSettings()):
+def plan_speed(path, vehicle=DEFAULT_VEHICLE, ground=FLAT, settings=PlanSettings()):
     """The minimum-time speed profile along ``path`` under the model of this module's docstring.
 
     Returns
