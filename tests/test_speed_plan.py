@@ -101,7 +101,7 @@ def read_rows(path):
     return np.array(rows[1:], dtype=float)
 
 
-def check_rows(table, sc, eta=0.7, ltr_max=0.6, accel=math.inf, chi=1.0, start=None, tol=1e-6):
+def check_rows(table, sc, eta=0.7, ltr_max=0.6, accel=math.inf, chi=1.0, wheel_use=1.0, start=None, tol=1e-6):
     """Every limit of the model at every row of the table, from the table's own columns."""
     t, s, x, y, theta, v, omega = table.T
     veh, gr = sc.vehicle, sc.ground
@@ -118,7 +118,7 @@ def check_rows(table, sc, eta=0.7, ltr_max=0.6, accel=math.inf, chi=1.0, start=N
     lateral = np.einsum("ij,ij->i", centripetal - g_par, N)
     assert np.max(np.abs(lateral) - ltr_max * veh.track_width / (2 * veh.com_height) * G * math.cos(phi)) <= tol
     half = omega * chi * veh.track_width / 2
-    assert np.max(np.maximum(np.abs(v + half), np.abs(v - half)) - veh.wheel_speed_limit) <= tol
+    assert np.max(np.maximum(np.abs(v + half), np.abs(v - half)) - wheel_use * veh.wheel_speed_limit) <= tol
     ds, _, _, v_nom = dense_path(sc)
     assert np.max(v - np.interp(s, np.concatenate([[0.0], np.cumsum(ds)]), v_nom)) <= tol
     if start is not None:
@@ -128,7 +128,7 @@ def check_rows(table, sc, eta=0.7, ltr_max=0.6, accel=math.inf, chi=1.0, start=N
 
 
 @pytest.mark.parametrize("case, options", [
-    ("rollover", []), ("figure_eight", ["--accel-limit", "0.3", "--chi", "2", "--eta", "0.5"])])
+    ("rollover", []), ("figure_eight", ["--accel-limit", "0.3", "--chi", "2", "--eta", "0.5", "--wheel-use", "0.9"])])
 def test_every_row_of_the_csv_meets_every_limit(tmp_path, case, options, capsys):
     sc = {"rollover": ROLLOVER, "figure_eight": FIGURE_EIGHT}[case]
     path = tmp_path / "sc.toml"
@@ -141,7 +141,7 @@ def test_every_row_of_the_csv_meets_every_limit(tmp_path, case, options, capsys)
     assert "traversal" in printed and "rollover" in printed
     table = read_rows(out)
     assert len(table) == speed_plan.PlanSettings.n_points
-    kw = {"accel": 0.3, "chi": 2.0, "eta": 0.5} if options else {}
+    kw = {"accel": 0.3, "chi": 2.0, "eta": 0.5, "wheel_use": 0.9} if options else {}
     check_rows(table, sc, start=0.0, **kw)
     if case == "rollover":  # the nominal 1.5 m/s overturns downhill; the plan is slower there
         assert "rollover  active: s" in printed

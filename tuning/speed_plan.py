@@ -2,7 +2,7 @@
 can physically follow.
 
 ``python -m tuning.speed_plan SCENARIO.toml --out plan.csv [--plot plan.png] [--eta 0.7]
-[--ltr-max 0.6] [--accel-limit A] [--chi X] [--start-speed V] [--points N]`` plans the
+[--ltr-max 0.6] [--accel-limit A] [--chi X] [--wheel-use 1] [--start-speed V] [--points N]`` plans the
 path the scenario's trajectory covers over its duration (`tuning.speed_path`) on the scenario's
 vehicle and ground, prints the traversal time and where each limit is active, and writes the
 table ``t, s, x, y, theta, v, omega`` (s, m, m, m, rad, m/s, rad/s), one row per path point;
@@ -18,13 +18,14 @@ Int. J. Control 2014). Symbols, per path point i = 0 .. N-1 at arc length s_i:
 * g_par = g sin(phi) (cos psi, sin psi): gravity in the slope plane, phi = ``ground.slope_deg``,
   psi = ``ground.downhill_deg`` (the fall line), g = 9.81 m/s^2; mu = ``ground.friction``;
 * b_w = ``vehicle.track_width`` (t in the rollover bound), h = ``vehicle.com_height``,
-  V_max = ``vehicle.wheel_speed_limit``; chi the effective-track scale, eta the friction-use
-  fraction, LTR_max, A the drive's acceleration limit, v_nom,i the path's nominal speed and v_0
-  the start speed (`PlanSettings`).
+  V_max = ``vehicle.wheel_speed_limit``; chi the effective-track scale, rho the share of V_max
+  the plan may use (1: all of it; below 1 leaves the feedback law headroom), eta the
+  friction-use fraction, LTR_max, A the drive's acceleration limit, v_nom,i the path's nominal
+  speed and v_0 the start speed (`PlanSettings`).
 
 Constraints, at every point i (the acceleration terms for both segments that meet there):
 
-1. wheel:    v_i |1 +- kappa_i chi b_w / 2| <= V_max                       (b_i bounded: linear)
+1. wheel:    v_i |1 +- kappa_i chi b_w / 2| <= rho V_max                   (b_i bounded: linear)
 2. friction: || a T_i + b_i kappa_i N_i - g_par || <= eta mu g cos(phi),  a = a_i-1 and a_i (SOC)
 3. rollover: |(b_i kappa_i N_i - g_par) . N_i| = |b_i kappa_i - g_par . N_i|
              <= LTR_max (b_w / 2 h) g cos(phi)                           (linear)
@@ -52,13 +53,12 @@ from common.errors import UserError
 from common.files import check_writable, write_csv
 from common.validate import number, option
 from derivations.slip_model import CHI_MAX, CHI_MIN
+from verify.sim.planned_reference import PLAN_COLUMNS
 from verify.sim.plant import DEFAULT_VEHICLE, GRAVITY
 from verify.sim.scenario import Ground, load_scenario
 
 from .speed_path import PlanPath, path_from_trajectory
 
-COLUMNS = ("t", "s", "x", "y", "theta", "v", "omega")
-"""The plan table's columns (s, m, m, m, rad, m/s, rad/s)."""
 FLAT = Ground()
 """The default ground: flat, friction 0.8."""
 LIMITS = ("wheel", "friction", "rollover", "drive", "speed")
@@ -69,7 +69,7 @@ ACTIVE_TOL = 1e-5
 
 @dataclass(frozen=True)
 class PlanSettings:
-    """Settings of a speed plan (the model's eta, LTR_max, A, chi, v_0 and the point count).
+    """Settings of a speed plan (the model's eta, LTR_max, A, chi, v_0, rho and the point count).
 
     ``start_speed`` None leaves v_0 free (within the limits); ``chi`` None means 1 in
     `plan_speed` and the controller's believed chi (``estimate.icr_expansion``) in
@@ -83,9 +83,11 @@ class PlanSettings:
     chi: float = None
     start_speed: float = None
     n_points: int = 500
+    wheel_use: float = 1.0
 
     def __post_init__(self):
         number(self.eta, "eta", low=0, low_open=True, high=1)
+        number(self.wheel_use, "wheel_use", low=0, low_open=True, high=1)
         number(self.ltr_max, "ltr_max", low=0, low_open=True, high=1)
         number(self.n_points, "n_points", integer=True, low=3, high=100000)
         for name, rules in (("accel_limit", {"low": 0, "low_open": True, "finite": False}),
@@ -115,7 +117,7 @@ class SpeedPlan:
         return self.path.kappa * self.v
 
     def columns(self):
-        """The table columns in `COLUMNS` order."""
+        """The table columns in `PLAN_COLUMNS` order."""
         p = self.path
         return (self.t, p.s, p.x, p.y, p.theta, self.v, self.omega)
 
@@ -152,8 +154,8 @@ def pointwise_caps(path, vehicle=DEFAULT_VEHICLE, ground=FLAT, settings=PlanSett
     with np.errstate(divide="ignore", invalid="ignore"):
         def lateral(bound):  # |b kappa - g_n| <= bound, b >= 0: b <= (bound + sign(kappa) g_n) / |kappa|
             return np.sqrt(np.where(k > 0, np.maximum(bound + np.sign(path.kappa) * g_n, 0.0) / k, np.inf))
-        return {"speed": path.v_nom, "wheel": vehicle.wheel_speed_limit / wheel, "rollover": lateral(rollover),
-                "friction": lateral(friction)}
+        return {"speed": path.v_nom, "wheel": settings.wheel_use * vehicle.wheel_speed_limit / wheel,
+                "rollover": lateral(rollover), "friction": lateral(friction)}
 
 
 def _check_feasible(path, vehicle, ground, settings, terms):
@@ -183,14 +185,13 @@ def _check_feasible(path, vehicle, ground, settings, terms):
 def margins(path, vehicle, ground, settings, v, a):
     """Each limit's margin (bound - value; >= 0 where it holds) per point, in its own units."""
     g_t, g_n, friction, rollover, wheel, _ = _terms(path, vehicle, ground, settings)
-    b = v * v
-    lateral = b * path.kappa - g_n
-    total = [np.hypot(np.concatenate([[a[0]], a]) - g_t, lateral), np.hypot(np.concatenate([a, [a[-1]]]) - g_t,
-                                                                            lateral)]
-    accel = np.maximum(np.abs(np.concatenate([[a[0]], a])), np.abs(np.concatenate([a, [a[-1]]])))
+    lateral = v * v * path.kappa - g_n
+    before, after = np.concatenate([[a[0]], a]), np.concatenate([a, [a[-1]]])  # the segments meeting at a point
+    force = np.maximum(np.hypot(before - g_t, lateral), np.hypot(after - g_t, lateral))
     limit = math.inf if settings.accel_limit is None else settings.accel_limit
-    return {"wheel": vehicle.wheel_speed_limit - v * wheel, "friction": friction - np.maximum(*total),
-            "rollover": rollover - np.abs(lateral), "drive": limit - accel, "speed": path.v_nom - v}
+    return {"wheel": settings.wheel_use * vehicle.wheel_speed_limit - v * wheel, "friction": friction - force,
+            "rollover": rollover - np.abs(lateral), "drive": limit - np.maximum(np.abs(before), np.abs(after)),
+            "speed": path.v_nom - v}
 
 
 def plan_speed(path, vehicle=DEFAULT_VEHICLE, ground=FLAT, settings=PlanSettings()):
@@ -255,7 +256,7 @@ def plan_speed(path, vehicle=DEFAULT_VEHICLE, ground=FLAT, settings=PlanSettings
         raise UserError(f"speed plan infeasible: the plan stops at {path.where(stop)} (every limit allows only "
                         f"v = 0 there)")
     margin = margins(path, vehicle, ground, settings, v, acc)
-    bounds = {"wheel": vehicle.wheel_speed_limit, "friction": friction, "rollover": rollover,
+    bounds = {"wheel": settings.wheel_use * vehicle.wheel_speed_limit, "friction": friction, "rollover": rollover,
               "drive": math.inf if settings.accel_limit is None else settings.accel_limit, "speed": path.v_nom}
     active = {k: np.isfinite(bounds[k]) & (margin[k] <= ACTIVE_TOL * (1 + np.abs(bounds[k]))) for k in LIMITS}
     return SpeedPlan(path, v, acc, t, float(t[-1]), active, margin, settings, time.perf_counter() - started)
@@ -284,8 +285,8 @@ def plan_scenario(scenario, settings=PlanSettings()):
 
 
 def write_plan(plan, path):
-    """Write the plan table (`COLUMNS`) atomically."""
-    write_csv(path, COLUMNS, plan.columns())
+    """Write the plan table (`verify.sim.planned_reference.PLAN_COLUMNS`) atomically."""
+    write_csv(path, PLAN_COLUMNS, plan.columns())
 
 
 def main(argv=None):
@@ -301,6 +302,8 @@ def main(argv=None):
                    help="drive acceleration limit A, m/s^2 (default: controller.accel_limit, else none)")
     p.add_argument("--chi", type=option(low=CHI_MIN, high=CHI_MAX),
                    help="effective-track scale (default: the scenario's estimate.icr_expansion)")
+    p.add_argument("--wheel-use", type=option(low=0, low_open=True, high=1), default=PlanSettings.wheel_use,
+                   help="share rho of the wheel-speed limit the plan may use (default 1)")
     p.add_argument("--start-speed", type=option(low=0),
                    help="v_0 in m/s (default: 0 for a physics run starting at rest, else free)")
     p.add_argument("--points", type=option(integer=True, low=3, high=100000), default=PlanSettings.n_points,
@@ -310,7 +313,8 @@ def main(argv=None):
         if out is not None:
             check_writable(out)
     scenario = load_scenario(args.scenario)
-    settings = PlanSettings(args.eta, args.ltr_max, args.accel_limit, args.chi, args.start_speed, args.points)
+    settings = PlanSettings(args.eta, args.ltr_max, args.accel_limit, args.chi, args.start_speed, args.points,
+                            args.wheel_use)
     plan = plan_scenario(scenario, settings)
     write_plan(plan, args.out)
     print(f"traversal {plan.time:.3f} s over {plan.path.s[-1]:.4g} m (nominal {scenario.duration:g} s, "
