@@ -4,11 +4,12 @@ scenario file of that run the tuner can use.
 ``python tuning/identify.py LOG.csv [--out scenario.toml] [--skip SECONDS] [--windows N]
 [--sigma-model auto|constant|heading|creep|full] [--icr-expansion auto|fit|VALUE]``: LOG.csv has
 a header row with the columns t, x, y, theta, omega_L, omega_R (s, m, m, rad, rad/s, rad/s; "θ",
-"ω_L", "ω_R" are accepted too). The estimate is the bounded nonlinear least-squares fit of
-`tuning.slip_identification` (signed i_L, i_R; the ICR expansion chi; sigma as a mean plus
-heading cos/sin terms and creep terms), with bootstrap standard errors; ``auto`` fits what the
-log excites (heading terms when the heading swept, creep terms when the speed varied, chi when
-the wheel-speed ratio varied). The scenario written drives the log's own path (a line, circle or
+"ω_L", "ω_R" are accepted too). The estimate is the fit of `tuning.slip_identification` (signed
+i_L, i_R; the ICR expansion chi; sigma as a mean plus heading cos/sin terms and creep terms) with
+bootstrap standard errors, by Huber regression in cvxpy (``--fit robust``, the default: GNSS
+outliers do not move it) or bounded nonlinear least squares (``--fit least_squares``); ``auto``
+fits what the log excites (heading terms when the heading swept, creep terms when the speed
+varied, chi when the wheel-speed ratio varied). The scenario written drives the log's own path (a line, circle or
 waypoints fitted to it) from its first pose on the identified vehicle, with the identified slip
 as its true slip, known to the controller, and the gains of ``--gains`` (default
 tuning/gains.json); ``--keep-template-path`` keeps the template's path and gains instead.
@@ -41,7 +42,7 @@ from common.validate import option
 from derivations.slip_model import CHI_MAX, CHI_MIN
 from tuning.gains_file import load_gains
 from tuning.log_path import fit_path
-from tuning.slip_identification import HEADING_NAMES, SIGMA_MODELS, identify_slip
+from tuning.slip_identification import FITS, HEADING_NAMES, SIGMA_MODELS, identify_slip
 from verify.sim.run_log import read_log, write_log
 from verify.sim.scenario import dump_scenario, load_scenario, parse_scenario
 from verify.sim.simulate import simulate
@@ -143,7 +144,8 @@ def _report(identification, truth=None):
     rms = ", ".join(f"{w.residual_rms:.3g}" for w in identification.windows)
     st = identification.settings
     held = "fitted" if st.get("icr_expansion") is None else f"held at {st['icr_expansion']:g}"
-    lines.append(f"sigma model {st.get('sigma_model')}, chi {held}; stride {identification.stride} samples, "
+    lines.append(f"{st.get('fit', 'least_squares')} fit, sigma model {st.get('sigma_model')}, chi {held}; "
+                 f"stride {identification.stride} samples, "
                  f"{identification.bootstrap} bootstrap resamples, residual RMS per window: {rms}")
     return "\n".join(lines)
 
@@ -226,8 +228,10 @@ def parse_args(argv):
     p.add_argument("--template", default=str(DEFAULT_TEMPLATE),
                    help="scenario whose law, wheel-speed limit and simulation settings are kept")
     p.add_argument("--name", help="scenario name (default: from the log file name)")
-    p.add_argument("--windows", type=option(integer=True, low=1), help="piecewise-constant windows (default 1; example 2)")
-    p.add_argument("--stride", type=option(integer=True, low=1), help="samples per difference equation (default ~0.1 s)")
+    p.add_argument("--windows", type=option(integer=True, low=1),
+                   help="piecewise-constant windows (default 1; example 2)")
+    p.add_argument("--stride", type=option(integer=True, low=1),
+                   help="samples per difference equation (default ~0.1 s)")
     p.add_argument("--wheel-radius", type=option(low=0, low_open=True),
                    help="R_c (m; default: the template's vehicle.wheel_radius)")
     p.add_argument("--track-width", type=option(low=0, low_open=True),
@@ -244,6 +248,8 @@ def parse_args(argv):
     p.add_argument("--bootstrap", type=option(integer=True, low=0), default=100,
                    help="bootstrap resamples for the standard errors")
     p.add_argument("--seed", type=option(integer=True, low=0), default=0, help="bootstrap seed")
+    p.add_argument("--fit", choices=tuple(FITS), default="robust",
+                   help="robust (default: Huber regression in cvxpy, GNSS outliers do not move it) or least_squares")
     return cli.parse_args(p, argv)
 
 
@@ -302,11 +308,12 @@ def main(argv=None):
     auto_model, fit_chi = choose_sigma_model(data, radius)
     sigma_model = auto_model if args.sigma_model == "auto" else args.sigma_model
     chi = (None if fit_chi else 1.0) if chi_choice == "auto" else None if chi_choice == "fit" else chi_choice
-    print(f"identifying: sigma model {sigma_model}, chi {'fitted' if chi is None else f'held at {chi:g}'}, "
+    held = "fitted" if chi is None else f"held at {chi:g}"
+    print(f"identifying ({args.fit}): sigma model {sigma_model}, chi {held}, "
           f"{args.bootstrap} bootstrap resamples", file=sys.stderr)
     ident = identify_slip(data["t"], data["x"], data["y"], data["theta"], data["omega_L"], data["omega_R"],
                           radius, track, args.stride, windows, sigma_model=sigma_model, icr_expansion=chi,
-                          bootstrap=args.bootstrap, seed=args.seed)
+                          bootstrap=args.bootstrap, seed=args.seed, fit=args.fit)
     name = args.name or f"{log_path.stem}_identified"
     out = Path(args.out) if args.out else log_path.with_name(f"{log_path.stem}_slip.toml")
     text = scenario_text(ident, args.template, name, None if args.keep_template_path else data, args.gains)

@@ -1,4 +1,4 @@
-"""Slip identification from a logged run: bounded nonlinear least squares on the slip model.
+"""Slip identification from a logged run: bounded nonlinear least squares, or Huber regression, on the slip model.
 
 Model: `derivations.slip_model` (lambdified `plant_rates_numeric`, never retyped). Per log sample
 j (zero-order-hold wheel speeds omega_L, omega_R over dt_j, heading theta_j at the sample's
@@ -26,9 +26,23 @@ sweep (a straight run cannot tell sigma_cos/sin from sigma_0); the creep terms n
 changes (at one speed creep and the speed-independent terms are the same); chi and the
 individual i need the ratio of the wheel speeds to vary (on one circle only two of the three are
 determined). A moving-block bootstrap of the strides gives the standard errors.
+
+Robust fit (``fit="robust"``, cvxpy + Clarabel): a GNSS outlier displaces a pose by metres and two
+stride residuals with it, which least squares spreads over every parameter. The stride predictions
+are linear in the lifted unknowns z = (a_L, a_L beta_k, a_L / chi; a_R, a_R beta_k, a_R / chi; u_c,
+u_s), a = 1 - i, beta_k the speed-independent sigma terms (sigma_0, sigma_cos, sigma_sin), u the
+creep velocities (their regressor at the current estimate of v, iterated to a fixed point); with
+chi held, a / chi is a itself scaled. Each column is the model's own prediction for a unit
+parameter (`_Model.predict`, never retyped), so the lift is exact. The fit minimises
+sum_j huber(r_j / s_j, 1.345) (`cp.huber`) under the bounds on i, the scale s_j per kind of row
+(positions, weighted heading) from the median absolute residual of a least-absolute-deviation fit.
+Back: i = 1 - a, beta_k = (a_L (a_L beta_k) + a_R (a_R beta_k)) / (a_L^2 + a_R^2), chi = a.g / g.g
+with g = a / chi; an estimate outside its bound is clipped and flagged. The bootstrap re-solves
+the one compiled problem with the resample counts as weights (a cvxpy Parameter).
 """
 from dataclasses import dataclass, field
 
+import cvxpy as cp
 import numpy as np
 from scipy.optimize import least_squares
 
@@ -50,6 +64,14 @@ BOUNDS = {"i_L": (I_MIN, I_MAX - 1e-9), "i_R": (I_MIN, I_MAX - 1e-9), "chi": (CH
           "sigma": (-SIGMA_MAX, SIGMA_MAX), "sigma_cos": (-SIGMA_MAX, SIGMA_MAX),
           "sigma_sin": (-SIGMA_MAX, SIGMA_MAX), "creep_cos": (-CREEP_BOUND, CREEP_BOUND),
           "creep_sin": (-CREEP_BOUND, CREEP_BOUND)}
+FITS = {"least_squares": "bounded nonlinear least squares (SciPy), every stride alike",
+        "robust": "Huber regression of the lifted linear model (cvxpy), outlier strides weighted down"}
+HUBER_M = 1.345
+"""Huber threshold in residual scales (95 % efficiency under Gaussian noise)."""
+SCALE_FLOOR = 1e-6
+"""Smallest residual scale (m): a noise-free log would otherwise scale its residuals by zero."""
+BETA_TERMS = ("sigma", "sigma_cos", "sigma_sin")
+"""The sigma terms whose lateral velocity is linear in a_L, a_R (the lift's a beta_k products)."""
 
 
 @dataclass(frozen=True)
@@ -174,14 +196,20 @@ def _window_estimate(s, b, t0, t1, model, x0, lower, upper, bootstrap, block, rn
     span = upper - lower
     at_bound = tuple(n for n, xi, lo, hi, w in zip(model.free, x, lower, upper, span)
                      if min(xi - lo, hi - xi) < 1e-6 * max(w, 1e-12))
-    samples = []
-    if bootstrap:
-        nblocks = int(np.ceil(rows / block))
-        for _ in range(bootstrap):
-            starts = rng.integers(0, max(rows - block, 0) + 1, size=nblocks)
-            idx = np.resize(np.concatenate([np.arange(st, min(st + block, rows)) for st in starts]), rows)
-            sb = {k: v[idx] for k, v in s.items()}
-            samples.append(_solve(model, sb, b[idx], x, lower, upper)[0])
+    samples = [_solve(model, {k: v[idx] for k, v in s.items()}, b[idx], x, lower, upper)[0]
+               for idx in _resamples(rows, block, bootstrap, rng)]
+    return _estimate(model, x, samples, resid, rows, t0, t1, at_bound)
+
+
+def _resamples(rows, block, count, rng):
+    """``count`` moving-block bootstrap resamples of ``rows`` strides (index arrays)."""
+    nblocks = int(np.ceil(rows / block))
+    for _ in range(count):
+        starts = rng.integers(0, max(rows - block, 0) + 1, size=nblocks)
+        yield np.resize(np.concatenate([np.arange(st, min(st + block, rows)) for st in starts]), rows)
+
+
+def _estimate(model, x, samples, resid, rows, t0, t1, at_bound):
     se = np.std(np.array(samples), axis=0, ddof=1) if len(samples) > 1 else np.full(len(x), np.nan)
     p, pse = model.full(x), dict.fromkeys(PARAMETERS, 0.0)
     pse.update(zip(model.free, se))
@@ -192,9 +220,103 @@ def _window_estimate(s, b, t0, t1, model, x0, lower, upper, bootstrap, block, rn
                           at_bound)
 
 
+class _Lift:
+    """The stride predictions as A z (module docstring): columns from the model's own predictions."""
+
+    def __init__(self, model, s, b):
+        self.model, self.s = model, s
+        self.full = _Model(model.R, model.b, list(PARAMETERS), {}, model.v0)
+        self.beta = [k for k in BETA_TERMS if k in model.free]
+        self.creep = [k for k in ("creep_cos", "creep_sin") if k in model.free]
+        self.chi_free = "chi" in model.free
+        self.y = (b * model.weights).ravel()
+        self.rows = b.shape[0]
+        self.per_side = 1 + len(self.beta) + self.chi_free  # columns of a_L (then as many of a_R, then creep)
+
+    def _predict(self, **values):
+        p = dict.fromkeys(PARAMETERS, 0.0)
+        p.update(chi=1.0, **values)
+        return self.full.predict(np.array([p[k] for k in PARAMETERS]), self.s) * self.model.weights
+
+    def matrix(self, i_L, i_R):
+        """A (3 rows per stride, flattened like the residuals) with the creep columns at these i."""
+        pos, head = np.array([1.0, 1.0, 0.0]), np.array([0.0, 0.0, 1.0])
+        chi = 1.0 if self.chi_free else self.model.fixed["chi"]
+        cols = []
+        for side in ({"i_L": 0.0, "i_R": 1.0}, {"i_L": 1.0, "i_R": 0.0}):  # a_L, a_R: one wheel rolling
+            base = self._predict(**side)
+            cols.append(base * (pos if self.chi_free else pos + head / chi))
+            cols += [(self._predict(**side, **{k: 1.0}) - base) * pos for k in self.beta]
+            if self.chi_free:
+                cols.append(base * head)
+        zero = self._predict(i_L=i_L, i_R=i_R)
+        cols += [(self._predict(i_L=i_L, i_R=i_R, **{k: 1.0}) - zero) * pos for k in self.creep]
+        return np.stack([c.ravel() for c in cols], axis=1)
+
+    def parameters(self, z):
+        """The model's free parameters from the lifted z (clipped to the bounds) and those clipped."""
+        per_side = self.per_side
+        aL, aR = z[0], z[per_side]
+        p = {"i_L": 1 - aL, "i_R": 1 - aR}
+        for j, k in enumerate(self.beta):
+            p[k] = (aL * z[1 + j] + aR * z[per_side + 1 + j]) / (aL * aL + aR * aR)
+        if self.chi_free:
+            g = np.array([z[per_side - 1], z[2 * per_side - 1]])
+            p["chi"] = float(np.dot([aL, aR], g) / np.dot(g, g))
+        p.update(zip(self.creep, z[2 * per_side:]))
+        x = np.array([p[k] for k in self.model.free])
+        lower, upper = (np.array([BOUNDS[k][i] for k in self.model.free]) for i in (0, 1))
+        clipped = tuple(k for k, xi, lo, hi in zip(self.model.free, x, lower, upper) if not lo <= xi <= hi)
+        return np.clip(x, lower, upper), clipped
+
+
+def _robust_window(s, b, t0, t1, model, bootstrap, block, rng):
+    lift = _Lift(model, s, b)
+    kinds = np.tile([0, 0, 1], lift.rows)  # positions, heading
+    A = lift.matrix(0.0, 0.0)
+    z = cp.Variable(A.shape[1])
+    _cvx_solve(cp.Problem(cp.Minimize(cp.norm1(A @ z - lift.y))))  # least absolute deviations: the scale
+    r = np.abs(A @ z.value - lift.y)
+    scale = np.array([1.4826 * np.median(r[kinds == k]) for k in (0, 1)])
+    scale = np.maximum(scale, SCALE_FLOOR)[kinds]
+    x = None
+    for _ in range(20):  # the creep regressor at the current speed estimate, to a fixed point
+        i_now = (0.0, 0.0) if x is None else (model.full(x)["i_L"], model.full(x)["i_R"])
+        problem, z, weight = _huber_problem(lift.matrix(*i_now), lift.y, scale, lift.per_side)
+        _cvx_solve(problem)
+        x_new, clipped = lift.parameters(z.value)
+        done = not lift.creep or (x is not None and np.max(np.abs(x_new - x)) < 1e-12)
+        x = x_new
+        if done:
+            break
+    samples = []
+    for idx in _resamples(lift.rows, block, bootstrap, rng):  # resample counts as weights: no recompilation
+        weight.value = np.repeat(np.bincount(idx, minlength=lift.rows), 3).astype(float)
+        _cvx_solve(problem)
+        samples.append(lift.parameters(z.value)[0])
+    return _estimate(model, x, samples, model.residuals(x, s, b), lift.rows, t0, t1, clipped)
+
+
+def _huber_problem(A, y, scale, per_side):
+    """min sum_j w_j huber((A z - y)_j / scale_j) under the bounds on i (w: a Parameter, 1 to start)."""
+    z, weight = cp.Variable(A.shape[1]), cp.Parameter(A.shape[0], nonneg=True, value=np.ones(A.shape[0]))
+    loss = cp.sum(cp.multiply(weight, cp.huber(cp.multiply(1 / scale, A @ z - y), HUBER_M)))
+    a = cp.hstack([z[0], z[per_side]])  # a_L, a_R
+    return cp.Problem(cp.Minimize(loss), [a >= 1 - I_MAX, a <= 1 - I_MIN]), z, weight
+
+
+def _cvx_solve(problem):
+    try:
+        problem.solve(solver=cp.CLARABEL)
+    except cp.error.SolverError as err:
+        raise UserError(f"slip identification: the robust fit failed (Clarabel: {err})") from None
+    if problem.status not in (cp.OPTIMAL, cp.OPTIMAL_INACCURATE):
+        raise UserError(f"slip identification: the robust fit failed (Clarabel status {problem.status})")
+
+
 def identify_slip(t, x, y, theta, w_left, w_right, wheel_radius=0.3, track_width=1.0, stride=None,
                   windows=1, sigma_model="heading", icr_expansion=None, creep_v0=CREEP_V0, bootstrap=100, block=5,
-                  seed=0):
+                  seed=0, fit="least_squares"):
     """Estimate the slip model (signed i_L, i_R, chi, sigma(theta, v)) from a log.
 
     Parameters
@@ -220,6 +342,8 @@ def identify_slip(t, x, y, theta, w_left, w_right, wheel_radius=0.3, track_width
         Strides per bootstrap block (adjacent strides share an endpoint, so they correlate).
     seed : int
         Bootstrap seed.
+    fit : str
+        A key of `FITS`: ``"least_squares"`` or ``"robust"`` (Huber, module docstring).
 
     Returns
     -------
@@ -232,11 +356,18 @@ def identify_slip(t, x, y, theta, w_left, w_right, wheel_radius=0.3, track_width
     >>> ident = identify_slip(t, t, 0 * t, 0 * t, w, w, sigma_model="constant", icr_expansion=1.0, bootstrap=0)
     >>> round(ident.windows[0].i_L, 9), round(ident.windows[0].sigma, 9)
     (0.0, 0.0)
+    >>> y = 0.05 * t; y[100] += 0.5                  # sigma = -0.05 (drift to the left), one 0.5 m outlier
+    >>> robust = identify_slip(t, t, y, 0 * t, w, w, sigma_model="constant", icr_expansion=1.0, bootstrap=0,
+    ...                        fit="robust")
+    >>> round(robust.windows[0].sigma, 6), round(robust.windows[0].i_L, 6) + 0.0
+    (-0.05, 0.0)
     """
     t, x, y, theta, w_left, w_right = (np.asarray(a, dtype=float) for a in (t, x, y, theta, w_left, w_right))
     theta = np.unwrap(theta)
     if sigma_model not in SIGMA_MODELS:
         raise UserError(f"sigma model {sigma_model!r}: choose one of {', '.join(SIGMA_MODELS)}")
+    if fit not in FITS:
+        raise UserError(f"fit {fit!r}: choose one of {', '.join(FITS)}")
     if stride is None:
         stride = max(1, int(round(0.1 / float(np.median(np.diff(t))))))
     if not isinstance(windows, int) or windows < 1:
@@ -259,8 +390,10 @@ def identify_slip(t, x, y, theta, w_left, w_right, wheel_radius=0.3, track_width
         if np.count_nonzero(sel) < max(4, len(free)):
             raise UserError(f"window {w + 1} of {windows} has only {np.count_nonzero(sel)} strides for "
                             f"{len(free)} unknowns; use fewer windows or a longer log")
-        out.append(_window_estimate({k: v[sel] for k, v in s.items()}, b[sel], edges[w], edges[w + 1], model, x0,
-                                    lower, upper, bootstrap, block, rng))
+        sw = {k: v[sel] for k, v in s.items()}
+        out.append(_robust_window(sw, b[sel], edges[w], edges[w + 1], model, bootstrap, block, rng) if fit == "robust"
+                   else _window_estimate(sw, b[sel], edges[w], edges[w + 1], model, x0, lower, upper, bootstrap,
+                                         block, rng))
     return Identification(out, stride, bootstrap, float(wheel_radius), float(track_width),
                           {"sigma_model": sigma_model, "fitted": tuple(free), "icr_expansion": icr_expansion,
-                           "creep_v0": float(creep_v0), "block": block, "seed": seed})
+                           "creep_v0": float(creep_v0), "block": block, "seed": seed, "fit": fit})
