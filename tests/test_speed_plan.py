@@ -1,10 +1,6 @@
-"""The convex speed plan (tuning.speed_plan) against an independent forward-backward integration,
-and every row of the CSV its CLI writes against every limit of the model.
-
-The forward-backward pass and the path it runs on are written here from the model as the module
-docstring states it, not imported: the path is the trajectory's reference on a dense time grid
-(arc length from the chords), the pass accelerates at the limit forward, brakes at the limit
-backward and takes the smaller speed, under the pointwise speed cap.
+"""The convex speed plan (tuning.speed_plan) against an independent forward-backward integration
+(tests/forward_backward.py, on its own dense path), and every row of the CSV its CLI writes
+against every limit of the model, recomputed here from the model as the module docstring states it.
 """
 import ast
 import csv
@@ -15,6 +11,7 @@ import numpy as np
 import pytest
 
 from common.errors import UserError
+from tests.forward_backward import dense_path, forward_backward_time
 from tuning import speed_plan
 from tuning.speed_path import PlanPath
 from verify.sim.scenario import load_scenario, parse_scenario
@@ -38,54 +35,11 @@ FIGURE_EIGHT = scenario({"kind": "figure_eight", "size": 4.0, "omega": 0.45}, 30
 ROLLOVER = scenario({"kind": "circle", "radius": 1.0, "omega": 1.5}, 10.0, friction=0.9, vehicle={"com_height": 0.9})
 
 
-def dense_path(sc, samples=50_001):
-    """(ds, theta, kappa, v_nom) on the scenario's reference sampled densely in time."""
-    traj = sc.trajectory
-    duration = sc.duration
-    if hasattr(traj, "inner"):  # a soft start: the same stretch of path at the inner trajectory's speed
-        duration = float(traj.warp(np.array(duration))[0])
-        traj = traj.inner
-    ref = traj.reference(np.linspace(0.0, duration, samples))
-    ds = np.hypot(np.diff(ref[:, 0]), np.diff(ref[:, 1]))
-    return ds, ref[:, 2], ref[:, 4] / ref[:, 3], ref[:, 3]
-
-
-def forward_backward_time(sc, start_speed, eta=0.7, ltr_max=0.6, accel=math.inf, chi=1.0):
-    """Traversal time of the classic forward-backward pass on the point-mass limits."""
-    ds, theta, kappa, v_nom = dense_path(sc)
-    veh, gr = sc.vehicle, sc.ground
-    phi, psi = math.radians(gr.slope_deg), math.radians(gr.downhill_deg)
-    gx, gy = G * math.sin(phi) * math.cos(psi), G * math.sin(phi) * math.sin(psi)
-    g_t = gx * np.cos(theta) + gy * np.sin(theta)  # gravity along the tangent
-    g_n = -gx * np.sin(theta) + gy * np.cos(theta)  # ... and along the left normal
-    F = eta * gr.friction * G * math.cos(phi)
-    L = ltr_max * veh.track_width / (2 * veh.com_height) * G * math.cos(phi)
-    k = np.abs(kappa)
-    with np.errstate(divide="ignore"):
-        lateral_cap = np.where(k > 0, (np.minimum(F, L) + np.sign(kappa) * g_n) / k, np.inf)
-    cap = np.minimum.reduce([v_nom ** 2, (veh.wheel_speed_limit / (1 + k * chi * veh.track_width / 2)) ** 2,
-                             lateral_cap])
-
-    def room(i, b):  # how far the friction circle leaves the tangential force free at point i
-        return math.sqrt(max(F * F - (b * kappa[i] - g_n[i]) ** 2, 0.0))
-
-    b = cap.copy()
-    b[0] = cap[0] if start_speed is None else start_speed ** 2
-    for i in range(len(ds)):  # forward: the largest acceleration
-        up = min(g_t[i] + room(i, b[i]), accel)
-        b[i + 1] = min(cap[i + 1], b[i] + 2 * ds[i] * up)
-    for i in range(len(ds) - 1, -1, -1):  # backward: the largest deceleration
-        down = min(room(i + 1, b[i + 1]) - g_t[i + 1], accel)
-        b[i] = min(b[i], b[i + 1] + 2 * ds[i] * down)
-    v = np.sqrt(np.maximum(b, 0.0))
-    return float(np.sum(2 * ds / (v[:-1] + v[1:])))
-
-
 @pytest.mark.parametrize("case, start", [("circle", None), ("figure_eight", None), ("standing_start", 0.0)])
 def test_plan_is_within_one_percent_of_forward_backward(case, start):
     sc = {"circle": CIRCLE, "figure_eight": FIGURE_EIGHT, "standing_start": load_scenario(STANDING_START)}[case]
     plan = speed_plan.plan_scenario(sc)
-    reference = forward_backward_time(sc, start)
+    reference = forward_backward_time(*dense_path(sc), sc.vehicle, sc.ground, start)
     assert plan.settings.start_speed == start
     assert abs(plan.time - reference) <= 0.01 * reference, (plan.time, reference)
     assert plan.time > sc.duration * (1.005 if case != "standing_start" else 1.0)  # a limit slowed it down
@@ -119,7 +73,7 @@ def check_rows(table, sc, eta=0.7, ltr_max=0.6, accel=math.inf, chi=1.0, wheel_u
     assert np.max(np.abs(lateral) - ltr_max * veh.track_width / (2 * veh.com_height) * G * math.cos(phi)) <= tol
     half = omega * chi * veh.track_width / 2
     assert np.max(np.maximum(np.abs(v + half), np.abs(v - half)) - wheel_use * veh.wheel_speed_limit) <= tol
-    ds, _, _, v_nom = dense_path(sc)
+    ds, _, _, v_nom = dense_path(sc)[:4]
     assert np.max(v - np.interp(s, np.concatenate([[0.0], np.cumsum(ds)]), v_nom)) <= tol
     if start is not None:
         assert abs(v[0] - start) <= tol
