@@ -39,6 +39,7 @@ def test_outliers_do_not_move_the_robust_fit(logs):
     ls_clean, ls_dirty = fit(clean, "least_squares", bootstrap=40), fit(dirty, "least_squares")
     for name in ("sigma", "i_L", "i_R"):
         assert abs(robust_dirty.value(name) - robust_clean.value(name)) <= 2 * robust_clean.se(name), name
+        assert abs(robust_dirty.value(name) - ls_clean.value(name)) <= 2 * ls_clean.se(name), name
         assert abs(robust_clean.value(name) - SLIP[name]["value"]) <= 3 * robust_clean.se(name), name
     shift = max(abs(ls_dirty.value(n) - ls_clean.value(n)) / ls_clean.se(n) for n in ("sigma", "i_L", "i_R"))
     assert shift > 2  # least squares is moved by the same outliers
@@ -59,8 +60,7 @@ def test_the_lift_reproduces_the_model(logs):
                   p["creep_cos"], p["creep_sin"]])
     predicted = model.predict(np.array([p[k] for k in free]), s) * model.weights
     assert np.allclose(lift.matrix(p["i_L"], p["i_R"]) @ z, predicted.ravel(), rtol=1e-10, atol=1e-13)
-    x, clipped = lift.parameters(z)
-    assert np.allclose(x, [p[k] for k in free]) and clipped == ()
+    assert np.allclose(lift.parameters(z), [p[k] for k in free])
 
 
 def test_identify_cli_fits_robustly_by_default():

@@ -28,17 +28,18 @@ individual i need the ratio of the wheel speeds to vary (on one circle only two 
 determined). A moving-block bootstrap of the strides gives the standard errors.
 
 Robust fit (``fit="robust"``, cvxpy + Clarabel): a GNSS outlier displaces a pose by metres and two
-stride residuals with it, which least squares spreads over every parameter. The stride predictions
-are linear in the lifted unknowns z = (a_L, a_L beta_k, a_L / chi; a_R, a_R beta_k, a_R / chi; u_c,
-u_s), a = 1 - i, beta_k the speed-independent sigma terms (sigma_0, sigma_cos, sigma_sin), u the
-creep velocities (their regressor at the current estimate of v, iterated to a fixed point); with
-chi held, a / chi is a itself scaled. Each column is the model's own prediction for a unit
-parameter (`_Model.predict`, never retyped), so the lift is exact. The fit minimises
-sum_j huber(r_j / s_j, 1.345) (`cp.huber`) under the bounds on i, the scale s_j per kind of row
-(positions, weighted heading) from the median absolute residual of a least-absolute-deviation fit.
-Back: i = 1 - a, beta_k = (a_L (a_L beta_k) + a_R (a_R beta_k)) / (a_L^2 + a_R^2), chi = a.g / g.g
-with g = a / chi; an estimate outside its bound is clipped and flagged. The bootstrap re-solves
-the one compiled problem with the resample counts as weights (a cvxpy Parameter).
+stride residuals with it, which least squares spreads over every parameter. First the linear part:
+the stride predictions are linear in z = (a_L, a_L beta_k, a_L / chi; a_R, a_R beta_k, a_R / chi;
+u_c, u_s), a = 1 - i, beta_k the speed-independent sigma terms, u the creep velocities (regressor
+at i = 0; chi held: a / chi is a scaled), each column the model's own prediction for a unit
+parameter (`_Model.predict`, never retyped). Huber regression of it,
+sum_j huber(r_j / s_j, M) (`cp.huber`, M = `HUBER_M`), the scale s_j per kind of row (positions, weighted
+heading) from the median absolute residual of a least-absolute-deviation fit, gives a start
+(i = 1 - a, beta_k = (a_L (a_L beta_k) + a_R (a_R beta_k)) / (a_L^2 + a_R^2), chi = a.g / g.g with
+g = a / chi). Gauss-Newton steps on the model itself then finish it, each a Huber regression of the
+model linearised at the estimate, within the physical bounds (the lift alone ties nothing between
+its products and loses half the efficiency in i). The bootstrap takes one such step from the
+estimate per resample, the resample counts as weights (a cvxpy Parameter: one compilation).
 """
 from dataclasses import dataclass, field
 
@@ -52,12 +53,8 @@ from derivations.slip_model import CHI_MAX, CHI_MIN, CREEP_V0, I_MAX, I_MIN, SIG
 HEADING_NAMES = ("sigma_cos", "sigma_sin", "creep_cos", "creep_sin")
 PARAMETERS = ("i_L", "i_R", "chi", "sigma") + HEADING_NAMES
 """Every fitted quantity, in the order of the internal parameter vector (sigma is sigma_0)."""
-SIGMA_MODELS = {
-    "constant": (),
-    "heading": ("sigma_cos", "sigma_sin"),
-    "creep": ("creep_cos", "creep_sin"),
-    "full": HEADING_NAMES,
-}
+SIGMA_MODELS = {"constant": (), "heading": ("sigma_cos", "sigma_sin"), "creep": ("creep_cos", "creep_sin"),
+                "full": HEADING_NAMES}
 """Which heading/speed terms of sigma are fitted (the others are held at zero)."""
 CREEP_BOUND = 1.0
 BOUNDS = {"i_L": (I_MIN, I_MAX - 1e-9), "i_R": (I_MIN, I_MAX - 1e-9), "chi": (CHI_MIN, CHI_MAX),
@@ -66,8 +63,8 @@ BOUNDS = {"i_L": (I_MIN, I_MAX - 1e-9), "i_R": (I_MIN, I_MAX - 1e-9), "chi": (CH
           "creep_sin": (-CREEP_BOUND, CREEP_BOUND)}
 FITS = {"least_squares": "bounded nonlinear least squares (SciPy), every stride alike",
         "robust": "Huber regression of the lifted linear model (cvxpy), outlier strides weighted down"}
-HUBER_M = 1.345
-"""Huber threshold in residual scales (95 % efficiency under Gaussian noise)."""
+HUBER_M = 3.0
+"""Huber threshold in residual scales (1.345 moved sigma 1 SE on a clean log; a 0.5 m outlier is ~100)."""
 SCALE_FLOOR = 1e-6
 """Smallest residual scale (m): a noise-free log would otherwise scale its residuals by zero."""
 BETA_TERMS = ("sigma", "sigma_cos", "sigma_sin")
@@ -193,12 +190,9 @@ def _solve(model, s, b, x0, lower, upper):
 def _window_estimate(s, b, t0, t1, model, x0, lower, upper, bootstrap, block, rng):
     rows = b.shape[0]
     x, resid = _solve(model, s, b, x0, lower, upper)
-    span = upper - lower
-    at_bound = tuple(n for n, xi, lo, hi, w in zip(model.free, x, lower, upper, span)
-                     if min(xi - lo, hi - xi) < 1e-6 * max(w, 1e-12))
     samples = [_solve(model, {k: v[idx] for k, v in s.items()}, b[idx], x, lower, upper)[0]
                for idx in _resamples(rows, block, bootstrap, rng)]
-    return _estimate(model, x, samples, resid, rows, t0, t1, at_bound)
+    return _estimate(model, x, samples, resid, rows, t0, t1)
 
 
 def _resamples(rows, block, count, rng):
@@ -209,7 +203,15 @@ def _resamples(rows, block, count, rng):
         yield np.resize(np.concatenate([np.arange(st, min(st + block, rows)) for st in starts]), rows)
 
 
-def _estimate(model, x, samples, resid, rows, t0, t1, at_bound):
+def _bounds(free):
+    """(lower, upper) arrays of the physical bounds of the ``free`` quantities."""
+    return tuple(np.array([BOUNDS[k][i] for k in free]) for i in (0, 1))
+
+
+def _estimate(model, x, samples, resid, rows, t0, t1):
+    lower, upper = _bounds(model.free)
+    at_bound = tuple(n for n, xi, lo, hi in zip(model.free, x, lower, upper)
+                     if min(xi - lo, hi - xi) < 1e-6 * max(hi - lo, 1e-12))
     se = np.std(np.array(samples), axis=0, ddof=1) if len(samples) > 1 else np.full(len(x), np.nan)
     p, pse = model.full(x), dict.fromkeys(PARAMETERS, 0.0)
     pse.update(zip(model.free, se))
@@ -254,7 +256,7 @@ class _Lift:
         return np.stack([c.ravel() for c in cols], axis=1)
 
     def parameters(self, z):
-        """The model's free parameters from the lifted z (clipped to the bounds) and those clipped."""
+        """The model's free parameters from the lifted z, clipped to their bounds."""
         per_side = self.per_side
         aL, aR = z[0], z[per_side]
         p = {"i_L": 1 - aL, "i_R": 1 - aR}
@@ -264,10 +266,7 @@ class _Lift:
             g = np.array([z[per_side - 1], z[2 * per_side - 1]])
             p["chi"] = float(np.dot([aL, aR], g) / np.dot(g, g))
         p.update(zip(self.creep, z[2 * per_side:]))
-        x = np.array([p[k] for k in self.model.free])
-        lower, upper = (np.array([BOUNDS[k][i] for k in self.model.free]) for i in (0, 1))
-        clipped = tuple(k for k, xi, lo, hi in zip(self.model.free, x, lower, upper) if not lo <= xi <= hi)
-        return np.clip(x, lower, upper), clipped
+        return np.clip([p[k] for k in self.model.free], *_bounds(self.model.free))
 
 
 def _robust_window(s, b, t0, t1, model, bootstrap, block, rng):
@@ -277,32 +276,34 @@ def _robust_window(s, b, t0, t1, model, bootstrap, block, rng):
     z = cp.Variable(A.shape[1])
     _cvx_solve(cp.Problem(cp.Minimize(cp.norm1(A @ z - lift.y))))  # least absolute deviations: the scale
     r = np.abs(A @ z.value - lift.y)
-    scale = np.array([1.4826 * np.median(r[kinds == k]) for k in (0, 1)])
-    scale = np.maximum(scale, SCALE_FLOOR)[kinds]
-    x = None
-    for _ in range(20):  # the creep regressor at the current speed estimate, to a fixed point
-        i_now = (0.0, 0.0) if x is None else (model.full(x)["i_L"], model.full(x)["i_R"])
-        problem, z, weight = _huber_problem(lift.matrix(*i_now), lift.y, scale, lift.per_side)
+    scale = np.maximum([1.4826 * np.median(r[kinds == k]) for k in (0, 1)], SCALE_FLOOR)[kinds]
+    problem, z, _ = _huber_problem(A, lift.y, scale, [0, lift.per_side], 1 - I_MAX, 1 - I_MIN)  # a_L, a_R
+    _cvx_solve(problem)
+    x = lift.parameters(z.value)
+    # Gauss-Newton on the model itself: Huber regressions of it linearised at x (central differences)
+    lower, upper = _bounds(model.free)
+    for _ in range(30):
+        e = np.diag(1e-6 * np.maximum(1.0, np.abs(x)))
+        J = np.stack([model.residuals(x + d, s, b) - model.residuals(x - d, s, b) for d in e], axis=1) / (2 * e.sum(0))
+        problem, step, weight = _huber_problem(J, -model.residuals(x, s, b), scale, np.arange(x.size), lower - x,
+                                               upper - x)
         _cvx_solve(problem)
-        x_new, clipped = lift.parameters(z.value)
-        done = not lift.creep or (x is not None and np.max(np.abs(x_new - x)) < 1e-12)
-        x = x_new
-        if done:
+        x_lin, x = x, np.clip(x + step.value, lower, upper)
+        if np.max(np.abs(step.value)) < 1e-10:
             break
     samples = []
     for idx in _resamples(lift.rows, block, bootstrap, rng):  # resample counts as weights: no recompilation
         weight.value = np.repeat(np.bincount(idx, minlength=lift.rows), 3).astype(float)
-        _cvx_solve(problem)
-        samples.append(lift.parameters(z.value)[0])
-    return _estimate(model, x, samples, model.residuals(x, s, b), lift.rows, t0, t1, clipped)
+        _cvx_solve(problem)  # one Gauss-Newton step per resample: the one-step bootstrap
+        samples.append(x_lin + step.value)
+    return _estimate(model, x, samples, model.residuals(x, s, b), lift.rows, t0, t1)
 
 
-def _huber_problem(A, y, scale, per_side):
-    """min sum_j w_j huber((A z - y)_j / scale_j) under the bounds on i (w: a Parameter, 1 to start)."""
+def _huber_problem(A, y, scale, bounded, lower, upper):
+    """min sum_j w_j huber((A z - y)_j / scale_j), lower <= z[bounded] <= upper (w: a Parameter, 1 to start)."""
     z, weight = cp.Variable(A.shape[1]), cp.Parameter(A.shape[0], nonneg=True, value=np.ones(A.shape[0]))
     loss = cp.sum(cp.multiply(weight, cp.huber(cp.multiply(1 / scale, A @ z - y), HUBER_M)))
-    a = cp.hstack([z[0], z[per_side]])  # a_L, a_R
-    return cp.Problem(cp.Minimize(loss), [a >= 1 - I_MAX, a <= 1 - I_MIN]), z, weight
+    return cp.Problem(cp.Minimize(loss), [z[bounded] >= lower, z[bounded] <= upper]), z, weight
 
 
 def _cvx_solve(problem):
@@ -379,8 +380,7 @@ def identify_slip(t, x, y, theta, w_left, w_right, wheel_radius=0.3, track_width
     free = ["i_L", "i_R"] + (["chi"] if icr_expansion is None else []) + ["sigma"] + list(SIGMA_MODELS[sigma_model])
     fixed = {**dict.fromkeys(HEADING_NAMES, 0.0), "chi": 1.0 if icr_expansion is None else float(icr_expansion)}
     model = _Model(float(wheel_radius), float(track_width), free, fixed, float(creep_v0))
-    lower = np.array([BOUNDS[k][0] for k in free])
-    upper = np.array([BOUNDS[k][1] for k in free])
+    lower, upper = _bounds(free)
     x0 = np.clip(np.array([fixed.get(k, 0.0) for k in free]), lower, upper)
     edges = np.linspace(t[0], t[-1], windows + 1)
     rng = np.random.default_rng(seed)
