@@ -43,7 +43,7 @@ import argparse
 import math
 import sys
 import time
-from dataclasses import dataclass, field, fields
+from dataclasses import dataclass, field, replace
 
 import cvxpy as cp
 import numpy as np
@@ -63,6 +63,7 @@ FLAT = Ground()
 """The default ground: flat, friction 0.8."""
 LIMITS = ("wheel", "friction", "rollover", "drive", "speed")
 VERBOSE = False
+"""True: Clarabel prints its iterations (diagnosis)."""
 ACTIVE_TOL = 1e-5
 """A limit is active where its margin is within this fraction of (1 + the bound)."""
 
@@ -114,6 +115,7 @@ class SpeedPlan:
 
     @property
     def omega(self):
+        """Turn rate at each point, kappa v (rad/s)."""
         return self.path.kappa * self.v
 
     def columns(self):
@@ -243,8 +245,9 @@ def plan_speed(path, vehicle=DEFAULT_VEHICLE, ground=FLAT, settings=PlanSettings
     except cp.error.SolverError as err:
         raise UserError(f"speed plan: solver failure (Clarabel: {err})") from None
     if problem.status in (cp.INFEASIBLE, cp.INFEASIBLE_INACCURATE):
-        raise UserError(f"speed plan infeasible: no speed profile from the start speed "
-                        f"{settings.start_speed} m/s meets every limit (Clarabel: {problem.status})")
+        start = "" if v0 is None else f" from the start speed {v0:g} m/s"
+        raise UserError(f"speed plan infeasible: no speed profile{start} meets every limit "
+                        f"(Clarabel: {problem.status})")
     if problem.status != cp.OPTIMAL or b_free.value is None:
         raise UserError(f"speed plan: solver failure (Clarabel status {problem.status})")
     v = np.sqrt(np.maximum(np.atleast_1d(b.value), 0.0))
@@ -272,8 +275,7 @@ def scenario_settings(scenario, settings=PlanSettings()):
         changes["accel_limit"] = scenario.controller.accel_limit
     if settings.start_speed is None and scenario.plant == "physics" and not scenario.physics.rolling_start:
         changes["start_speed"] = 0.0
-    values = {f.name: getattr(settings, f.name) for f in fields(settings)}
-    return PlanSettings(**{**values, **changes})
+    return replace(settings, **changes)
 
 
 def plan_scenario(scenario, settings=PlanSettings()):
@@ -281,7 +283,7 @@ def plan_scenario(scenario, settings=PlanSettings()):
     settings = scenario_settings(scenario, settings)
     path = path_from_trajectory(scenario.trajectory, scenario.duration, settings.n_points)
     plan = plan_speed(path, scenario.vehicle, scenario.ground, settings)
-    return SpeedPlan(**{**{f.name: getattr(plan, f.name) for f in fields(plan)}, "nominal_time": scenario.duration})
+    return replace(plan, nominal_time=scenario.duration)
 
 
 def write_plan(plan, path):
