@@ -172,7 +172,7 @@ def check_writable(path):
     >>> check_writable(a_file / "figures" / "plot.png")  # doctest: +ELLIPSIS
     Traceback (most recent call last):
     ...
-    common.errors.UserError: .../figures/plot.png: cannot write there (.../gains.json is not a writable folder)
+    common.errors.UserError: .../plot.png: cannot write there (.../gains.json is not a writable folder)
     """
     path = Path(path)
     if path.is_dir():
