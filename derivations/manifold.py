@@ -8,7 +8,7 @@ import sympy as sp
 
 from .control_law import sliding_surface
 from .error_dynamics import error_dynamics
-from .symbols import X_e, Y_e, alpha, beta, c, k_1, sigma, theta_e, v_d, xi_1
+from .symbols import X_e, Y_e, alpha, beta, c, k_1, sigma, theta_e, xi_1
 
 s, p, eps, s0 = sp.symbols("s p epsilon s_0", positive=True)
 
@@ -47,14 +47,6 @@ def slip_offset():
     y_star = sp.atan(sigma) / c
     # Eq. 20 scales the error by sqrt(1 + sigma^2), so the distance on the ground is smaller.
     return y_star, sp.simplify(y_star / sp.sqrt(1 + sigma ** 2))
-
-
-def exact_manifold_rate_closed_form():
-    """Check Y_e' = -v_d sqrt(1 + sigma^2) sin(c Y_e) on the exact surface; returns the form."""
-    closed = -v_d * sp.sqrt(1 + sigma ** 2) * sp.sin(c * Y_e)
-    rate = manifold_cases()["exact_surface_under_slip"]["rate"]
-    residual = sp.simplify(sp.expand_trig(rate - closed).subs(sp.cos(sp.atan(sigma)), 1 / sp.sqrt(1 + sigma ** 2)))
-    return closed, residual
 
 
 def reaching_time():

@@ -206,17 +206,6 @@ def body_speed(w_left, w_right, slip_left, slip_right, wheel_radius, track_width
     return _wheel_to_body(w_left, w_right, slip_left, slip_right, wheel_radius, track_width, icr_expansion)
 
 
-def pose_rate(theta, w_left, w_right, slip, wheel_radius, track_width, icr_expansion=1.0, heading=None):
-    """(X', Y', theta') of the robot: Eq. 8 then Eq. 11. ``slip`` = (sigma, i_L, i_R), true values.
-
-    ``heading(theta, v)``, if given, is the heading/speed share of sigma added to ``slip[0]``.
-    """
-    s, il, ir = slip
-    v, w = _wheel_to_body(w_left, w_right, il, ir, wheel_radius, track_width, icr_expansion)
-    if heading is not None:
-        s = s + heading(theta, v)
-    return _global_velocity(theta, v, w, s)
-
 
 def rk4(rate, state, node, h, substeps):
     """Classical RK4 over ``substeps`` substeps of width ``h``: the one integrator of the toolkit.
