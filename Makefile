@@ -28,7 +28,7 @@ help:
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install -q --upgrade pip
-	$(PY) -m pip install -q -e '.[dev,physics]'
+	$(PY) -m pip install -q -e '.[dev,physics,docs]'
 	@touch $(STAMP)
 
 system-deps:
