@@ -23,12 +23,35 @@ Traceback (most recent call last):
 common.errors.UserError: vehicle.trackwidth: unknown key (expected one of: track_width)
 """
 import math
+import re
 import types
 import typing
+from typing import Annotated
 
-from pydantic import BaseModel, ConfigDict, ValidationError
+from pydantic import AllowInfNan, BaseModel, BeforeValidator, ConfigDict, Strict, ValidationError
 
 from .errors import UserError
+
+Number = Annotated[float, Strict()]
+"""A finite number as a file writes it: an integer or a float, never a string or a boolean."""
+Integer = Annotated[int, Strict()]
+"""An integer as a file writes it (``3``, not ``3.0`` or ``"3"``)."""
+Flag = Annotated[bool, Strict()]
+"""``true`` or ``false``."""
+Text = Annotated[str, Strict()]
+"""A string."""
+
+
+def _inf_text(value):
+    if value == "inf":
+        return math.inf
+    if isinstance(value, float) and math.isnan(value):
+        raise ValueError("must not be nan")
+    return value
+
+
+Limit = Annotated[float, Strict(), AllowInfNan(True), BeforeValidator(_inf_text)]
+"""A number or ``inf`` (TOML's ``inf`` or the string ``"inf"``): a limit that may be absent."""
 
 
 class Schema(BaseModel):
@@ -40,6 +63,61 @@ class Schema(BaseModel):
     def replaced(self, **changes):
         """A validated copy with ``changes`` applied (`UserError` if they break a bound)."""
         return parse(type(self), {**self.model_dump(), **changes}, type(self).__name__)
+
+
+class Record(Schema):
+    """A `Schema` that is also the runtime value: it may be built with positional arguments in
+    field order, as the dataclass it replaces was (``Ground(10.0)``).
+
+    Examples
+    --------
+    >>> from pydantic import Field
+    >>> class Ground(Record):
+    ...     slope_deg: Number = Field(0.0, ge=-60, le=60, description="tilt (deg)")
+    ...     friction: Number = Field(0.8, gt=0, description="Coulomb friction (-)")
+    >>> Ground(10.0, friction=0.5)
+    Ground(slope_deg=10.0, friction=0.5)
+    """
+
+    def __init__(self, *args, **kwargs):
+        if args:
+            names = [n for n in type(self).model_fields if n not in type(self).keyword_only]
+            if len(args) > len(names):
+                raise TypeError(f"{type(self).__name__} takes at most {len(names)} positional arguments")
+            kwargs.update(zip(names, args))
+        super().__init__(**kwargs)
+
+    keyword_only: typing.ClassVar[tuple] = ()
+    """Fields that are not taken positionally (e.g. a ``kind`` tag)."""
+
+
+def bound_problems(record):
+    """``name=value must be > 0``-style phrases for every field of ``record`` outside its bounds or
+    not finite (a record built with ``model_construct``, as the C contract's error paths are tested).
+
+    Examples
+    --------
+    >>> from pydantic import Field
+    >>> class Rate(Record):
+    ...     hz: Number = Field(100.0, gt=0, description="rate (Hz)")
+    >>> bound_problems(Rate.model_construct(hz=-1.0))
+    ['hz=-1 must be > 0']
+    """
+    out = []
+    for name, field in type(record).model_fields.items():
+        value = getattr(record, name)
+        if not isinstance(value, (int, float)) or isinstance(value, bool):
+            continue
+        if not math.isfinite(value):
+            out.append(f"{name}={value} is not finite")
+            continue
+        for m in field.metadata:
+            for attr, sym, ok in (("gt", ">", value.__gt__), ("ge", ">=", value.__ge__),
+                                  ("lt", "<", value.__lt__), ("le", "<=", value.__le__)):
+                bound = getattr(m, attr, None)
+                if bound is not None and not ok(bound):
+                    out.append(f"{name}={value:g} must be {sym} {bound:g}")
+    return out
 
 
 _PHRASES = {
@@ -68,41 +146,92 @@ _PHRASES = {
 }
 
 
-def _where(prefix, loc):
+def _path(loc, model=None):
+    """``field.sub[2].key`` from a pydantic location, without the tags of discriminated unions."""
+    path, candidates = "", [model] if model is not None else []
+    for part in loc:
+        if isinstance(part, int):
+            path += f"[{part}]"
+            continue
+        if "[" in part or part.startswith("function-"):
+            continue
+        owner = next((m for m in candidates if part in m.model_fields), None)
+        if owner is None:
+            tagged = [m for m in candidates if _tag_of(m) == part]
+            if tagged:  # the tag pydantic puts in the location of a discriminated union's member
+                candidates = tagged
+                continue
+            path += f".{part}" if path else part
+            candidates = []
+            continue
+        path += f".{part}" if path else part
+        candidates = _models_of(owner.model_fields[part].annotation)
+    return path
+
+
+def _tag_of(model):
+    """The value of a model's one-valued ``Literal`` field (its tag in a discriminated union), or None."""
+    for f in model.model_fields.values():
+        args = typing.get_args(f.annotation) if typing.get_origin(f.annotation) is typing.Literal else ()
+        if len(args) == 1:
+            return args[0]
+    return None
+
+
+def _where(prefix, loc, model=None):
     """``prefix.field.sub`` (``file.toml: field.sub`` when the prefix ends with a colon)."""
-    parts = [str(p) for p in loc if not (isinstance(p, str) and ("[" in p or p.startswith("function-")))]
-    path = ".".join(parts)
+    path = _path(loc, model)
     if not prefix or not path:
         return prefix.rstrip(":") or path
     return f"{prefix} {path}" if prefix.endswith(":") else f"{prefix}.{path}"
 
 
+def _candidates(model, loc):
+    """The models a value at ``loc`` may be (nested models, list items and union tags followed)."""
+    candidates = [model]
+    for part in loc:
+        if isinstance(part, int):
+            continue
+        owner = next((m for m in candidates if part in m.model_fields), None)
+        if owner is not None:
+            candidates = _models_of(owner.model_fields[part].annotation)
+        else:
+            candidates = [m for m in candidates if _tag_of(m) == part]
+        if not candidates:
+            return []
+    return candidates
+
+
 def _expected_keys(model, loc):
-    """The field names allowed beside the unknown key at ``loc`` (nested models followed)."""
-    for part in loc[:-1]:
-        field = model.model_fields.get(part) if isinstance(part, str) else None
-        sub = _model_of(field.annotation) if field is not None else None
-        if sub is None:
-            return None
-        model = sub
-    return sorted(model.model_fields)
+    """The field names allowed beside the unknown key at ``loc``."""
+    candidates = _candidates(model, loc[:-1])
+    return sorted(candidates[0].model_fields) if len(candidates) == 1 else None
+
+
+def _models_of(annotation):
+    """Every Schema subclass inside an annotation (``X``, ``X | None``, ``list[X]``, ``A | B``)."""
+    if isinstance(annotation, type) and issubclass(annotation, BaseModel):
+        return [annotation]
+    return [m for arg in typing.get_args(annotation) for m in _models_of(arg)]
 
 
 def _model_of(annotation):
-    """The Schema subclass inside an annotation (``X``, ``X | None``, ``Optional[X]``), or None."""
-    if isinstance(annotation, type) and issubclass(annotation, BaseModel):
-        return annotation
-    for arg in typing.get_args(annotation):
-        found = _model_of(arg)
-        if found is not None:
-            return found
-    return None
+    """The first Schema subclass inside an annotation (``X``, ``X | None``, ``Optional[X]``), or None."""
+    found = _models_of(annotation)
+    return found[0] if found else None
 
 
 def message(error, prefix="", model=None):
     """One line for one pydantic error dict: ``<prefix>.<field>: <what is wrong>, got <value>``."""
     kind, ctx, loc = error["type"], error.get("ctx") or {}, tuple(error["loc"])
-    where = _where(prefix, loc)
+    where = _where(prefix, loc, model)
+    if kind in ("union_tag_invalid", "union_tag_not_found"):
+        key = ctx.get("discriminator", "kind").strip("'")
+        tags = ", ".join(str(_tag_of(m)) for m in _candidates(model, loc)) if model is not None else ""
+        tags = tags or ctx.get("expected_tags", "").replace("'", "")
+        if kind == "union_tag_not_found":
+            return f"{where}.{key}: missing" + (f" (one of {tags})" if tags else "")
+        return f"{where}.{key}: unknown {key} {ctx.get('tag')!r}; choose one of {tags}"
     if kind == "extra_forbidden":
         keys = _expected_keys(model, loc) if model is not None else None
         hint = f" (expected one of: {', '.join(keys)})" if keys else ""
@@ -117,13 +246,18 @@ def message(error, prefix="", model=None):
             text = error["msg"]
     elif kind in ("value_error", "assertion_error"):
         text = str(ctx.get("error", error["msg"])).removeprefix("Value error, ")
+        named = re.match(r"([A-Za-z_][\w.]*): (.*)", text)
+        if named and model is not None and any(named[1].split(".")[0] in m.model_fields
+                                               for m in _candidates(model, loc)):
+            # a model's check that names one of its fields: report it at that field
+            where, text = _where(prefix, loc + tuple(named[1].split(".")), model), named[2]
     else:
         text = error["msg"][0].lower() + error["msg"][1:]
     value = error.get("input")
     if kind in ("finite_number",) and isinstance(value, float) and math.isnan(value):
         text = "must be finite"
     shown = "" if isinstance(value, (dict, BaseModel)) or value is None else f", got {value!r}"
-    return f"{where}: {text}{shown}"
+    return f"{where}: {text}{shown}" if where else f"{text}{shown}"
 
 
 def parse(model, data, where=""):
@@ -143,7 +277,10 @@ def parse(model, data, where=""):
     try:
         return model.model_validate(data)
     except ValidationError as err:
-        raise UserError(message(err.errors(include_url=False)[0], where, model)) from None
+        errors = err.errors(include_url=False)
+        # A typo gives an unknown key and a missing one: the unknown key says what to fix.
+        first = next((e for e in errors if e["type"] == "extra_forbidden"), errors[0])
+        raise UserError(message(first, where, model)) from None
 
 
 # ---------------------------------------------------------------------------------------------
@@ -208,9 +345,7 @@ def field_table(model, title=None, level=2, seen=None):
         key = field.alias or name
         desc = (field.description or "").replace("|", "\\|").replace("\n", " ")
         lines.append(f"| `{key}` | {_type_name(field.annotation)} | {_default(field)} | {_bounds(field)} | {desc} |")
-        sub = _model_of(field.annotation)
-        if sub is not None:
-            nested.append((key, sub))
+        nested += [(key, sub) for sub in _models_of(field.annotation)]
     lines.append("")
     for key, sub in nested:
         lines += field_table(sub, f"`{key}`: {sub.__name__}", level + 1, seen)

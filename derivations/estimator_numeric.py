@@ -8,15 +8,14 @@ Error codes (the C header's values): `OK`, `ERR_NONFINITE` (a NaN/Inf input, or 
 overflowed), `ERR_ARGUMENT` (dt <= 0, or invalid parameters or vehicle). On an error the state
 is left unchanged and the estimate returned is the last good one (zero slip before any).
 """
-import math
-from dataclasses import asdict, dataclass, fields
 from functools import cache
 
 import numpy as np
 import sympy as sp
+from pydantic import Field, model_validator
 
 from common.errors import UserError
-from common.validate import number
+from common.schema import Number, Record, bound_problems, parse
 
 from . import slip_estimator
 from .slip_estimator import PARAM_NAMES, STATE_NAMES, UPDATE_ARGS
@@ -27,75 +26,55 @@ STATE_FIELDS = STATE_NAMES + ("x_prev", "y_prev", "theta_prev", "has_prev")
 """Columns of the estimator state (the C struct's fields in this order)."""
 
 
-@dataclass(frozen=True)
-class EstimatorParams:
-    """Tuning of the estimator (the C struct ``asmc_estimator_params``, same names and order).
+_POSITIVE = {"gt": 0}
+_FORGETTING = {"gt": 0, "le": 1}
 
-    Attributes
-    ----------
-    lambda_sigma, lambda_p : float
-        Forgetting factors in (0, 1] of the sigma and the (p_L, p_R) filters (memory about
-        T / (1 - lambda)).
-    v_min : float
-        Freeze below this forward speed (m/s): unobservable.
-    gate_position, gate_heading : float
-        A period whose position residual exceeds ``gate_position`` (m) or whose heading residual
-        exceeds ``gate_heading`` (rad) is an outlier and is not used.
-    cov_max : float
-        Upper bound of each covariance (trace for the 2x2): no wind-up.
-    sigma_max, i_min, i_max : float
-        Clamp |sigma| <= sigma_max, i_min <= i <= i_max.
-    sigma0, i_left0, i_right0 : float
-        Initial estimates.
-    P0_sigma, P0_p : float
-        Initial variances (1/P0 is the weight of the initial estimate, in (m/s)^2).
-    """
 
-    lambda_sigma: float = 0.95
-    lambda_p: float = 0.998
-    v_min: float = 0.05
-    gate_position: float = 0.05
-    gate_heading: float = 0.2
-    cov_max: float = 100.0
-    sigma_max: float = SIGMA_MAX
-    i_min: float = I_MIN
-    i_max: float = I_MAX - 1e-3  # i < I_MAX strictly
-    sigma0: float = 0.0
-    i_left0: float = 0.0
-    i_right0: float = 0.0
-    P0_sigma: float = 10.0
-    P0_p: float = 10.0
+class EstimatorParams(Record):
+    """Tuning of the online slip estimator (the C struct ``asmc_estimator_params``, same names and
+    order); a table of any subset of the fields (``[estimate.online]``)."""
+
+    lambda_sigma: Number = Field(0.95, **_FORGETTING, description="forgetting factor of the sigma filter, in "
+                                 "(0, 1] (memory about T / (1 - lambda))")
+    lambda_p: Number = Field(0.998, **_FORGETTING, description="forgetting factor of the (p_L, p_R) filter, in "
+                             "(0, 1]")
+    v_min: Number = Field(0.05, **_POSITIVE, description="freeze below this forward speed (m/s): unobservable")
+    gate_position: Number = Field(0.05, **_POSITIVE, description="a period whose position residual exceeds this "
+                                  "(m) is an outlier and is not used")
+    gate_heading: Number = Field(0.2, **_POSITIVE, description="likewise for the heading residual (rad)")
+    cov_max: Number = Field(100.0, **_POSITIVE, description="upper bound of each covariance (trace for the 2x2): "
+                            "no wind-up")
+    sigma_max: Number = Field(SIGMA_MAX, **_POSITIVE, description="clamp |sigma| <= sigma_max")
+    i_min: Number = Field(I_MIN, description="clamp i >= i_min")
+    i_max: Number = Field(I_MAX - 1e-3, lt=1, description="clamp i <= i_max (i < 0.9 strictly), above i_min")
+    sigma0: Number = Field(0.0, description="initial sigma estimate, |sigma0| <= sigma_max")
+    i_left0: Number = Field(0.0, description="initial i_L estimate, in [i_min, i_max]")
+    i_right0: Number = Field(0.0, description="initial i_R estimate, in [i_min, i_max]")
+    P0_sigma: Number = Field(10.0, **_POSITIVE, description="initial variance of sigma (1/P0 is the weight of "
+                             "the initial estimate, in (m/s)^2), at most cov_max")
+    P0_p: Number = Field(10.0, **_POSITIVE, description="initial variance of p_L, p_R, at most cov_max")
+
+    @model_validator(mode="after")
+    def _consistent(self):
+        problems = self.relation_problems()
+        if problems:
+            raise ValueError("; ".join(problems))
+        return self
 
     def as_tuple(self):
-        return tuple(getattr(self, f.name) for f in fields(self))
+        return tuple(self.model_dump().values())
 
     def as_dict(self):
-        return asdict(self)
+        return self.model_dump()
 
     @classmethod
     def from_mapping(cls, values, where="estimator"):
         """Build from a table of any subset of the fields; `UserError` names a bad one."""
-        if not isinstance(values, dict):
-            raise UserError(f"{where}: expected a table of estimator parameters")
-        names = [f.name for f in fields(cls)]
-        extra = sorted(set(values) - set(names))
-        if extra:
-            raise UserError(f"{where}.{extra[0]}: unknown estimator parameter (allowed: {', '.join(names)})")
-        out = {k: number(v, f"{where}.{k}") for k, v in values.items()}
-        return cls(**out).check(where)
+        return parse(cls, values, where)
 
-    def problems(self):
-        """List of what is invalid (empty when the parameters are usable)."""
-        out = [f"{f.name}={getattr(self, f.name)} is not finite" for f in fields(self)
-               if not math.isfinite(getattr(self, f.name))]
-        if out:
-            return out
-        for name in ("lambda_sigma", "lambda_p"):
-            if not 0 < getattr(self, name) <= 1:
-                out.append(f"{name}={getattr(self, name):g} must be in (0, 1]")
-        for name in ("v_min", "gate_position", "gate_heading", "cov_max", "sigma_max", "P0_sigma", "P0_p"):
-            if not getattr(self, name) > 0:
-                out.append(f"{name}={getattr(self, name):g} must be > 0")
+    def relation_problems(self):
+        """What is inconsistent between fields (each in its bounds)."""
+        out = []
         if not self.i_min < self.i_max < 1:
             out.append(f"need i_min < i_max < 1, got {self.i_min:g}, {self.i_max:g}")
         if self.P0_sigma > self.cov_max or self.P0_p > self.cov_max:
@@ -106,6 +85,10 @@ class EstimatorParams:
             if not self.i_min <= getattr(self, name) <= self.i_max:
                 out.append(f"{name}={getattr(self, name):g} outside [i_min, i_max]")
         return out
+
+    def problems(self):
+        """List of what is invalid (empty when the parameters are usable), as the C check finds it."""
+        return bound_problems(self) or self.relation_problems()
 
     def check(self, where="estimator"):
         """Raise `UserError` listing every problem; returns ``self``."""
@@ -132,13 +115,13 @@ def _stage_functions():
 def _params_array(params, n):
     """(n, len(fields)) array of parameters from one `EstimatorParams` or a sequence of them."""
     if isinstance(params, EstimatorParams):
-        return np.broadcast_to(np.array(params.as_tuple(), dtype=float), (n, len(fields(EstimatorParams))))
+        return np.broadcast_to(np.array(params.as_tuple(), dtype=float), (n, len(EstimatorParams.model_fields)))
     return np.array([p.as_tuple() for p in params], dtype=float).reshape(n, -1)
 
 
 def _params_valid(params):
     """Per-run validity of a parameter array (the checks of `EstimatorParams.problems`)."""
-    names = [f.name for f in fields(EstimatorParams)]
+    names = list(EstimatorParams.model_fields)
     q = {k: params[:, j] for j, k in enumerate(names)}
     ok = np.all(np.isfinite(params), axis=1)
     with np.errstate(invalid="ignore"):
@@ -186,7 +169,7 @@ def estimator_init(params=DEFAULT_ESTIMATOR, vehicle=(0.3, 1.0), n=1):
     (0, [0.0])
     """
     q = _params_array(params, n)
-    names = [f.name for f in fields(EstimatorParams)]
+    names = list(EstimatorParams.model_fields)
     p = {k: q[:, j] for j, k in enumerate(names)}
     ok = _params_valid(q) & np.broadcast_to(_vehicle_valid(tuple(np.asarray(v, float) for v in vehicle)), (n,))
     state = np.zeros((n, len(STATE_FIELDS)))

@@ -45,12 +45,10 @@ def test_creep_is_a_speed_and_independent_of_the_timestep():
 
 
 def test_skid_steer_turns_with_twice_the_track():
-    from dataclasses import replace
-
     from verify.sim.plant import DEFAULT_VEHICLE
 
     skid, _ = checks.effective_track(0.001)
-    diff, _ = checks.effective_track(0.001, replace(DEFAULT_VEHICLE, drive="differential"))
+    diff, _ = checks.effective_track(0.001, DEFAULT_VEHICLE.replaced(drive="differential"))
     assert skid == pytest.approx(2.0, rel=0.05)  # b (1 + L^2 / b^2) for L = b = 1 m
     assert diff == pytest.approx(1.0, rel=0.05)
 

@@ -1,6 +1,5 @@
 """Online slip estimator: proofs, convergence, freezing, gating, clamps, error codes, closed loop."""
 import math
-from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -89,7 +88,7 @@ def test_pose_outlier_is_rejected_and_does_not_move_the_estimate():
 
 def test_estimates_are_clamped_to_physical_bounds():
     params = DEFAULT_ESTIMATOR
-    state, _ = _drive((1.5, 0.0, 0.0), lambda t: (4.0, 4.0), 300, params=replace(params, gate_position=1.0))
+    state, _ = _drive((1.5, 0.0, 0.0), lambda t: (4.0, 4.0), 300, params=params.replaced(gate_position=1.0))
     s, l, r = (float(x[0]) for x in estimate_of(state))
     assert abs(s) <= params.sigma_max + 1e-15
     assert params.i_min <= l <= params.i_max and params.i_min <= r <= params.i_max
@@ -124,7 +123,7 @@ def test_never_nan_on_extreme_finite_inputs():
 
 
 def test_invalid_parameters():
-    code, state = estimator_init(replace(DEFAULT_ESTIMATOR, lambda_sigma=1.5), (R, B))
+    code, state = estimator_init(DEFAULT_ESTIMATOR.model_copy(update={"lambda_sigma": 1.5}), (R, B))
     assert code[0] == ERR_ARGUMENT and estimate_of(state)[0][0] == 0.0
     with pytest.raises(UserError, match=r"estimate.online.lambda_p"):
         EstimatorParams.from_mapping({"lambda_p": "x"}, "estimate.online")

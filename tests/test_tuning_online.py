@@ -2,7 +2,6 @@
 made from and reproduces verify.sim.simulate; the estimator's forgetting factors are searched with
 the gains, recorded in gains.json and written by codegen as ASMC_TUNED_ESTIMATOR_PARAMS."""
 import json
-from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -34,7 +33,7 @@ def _noisy():
 
 def _outlier():
     s = load_scenario(SCENARIO_DIR / "online_circle_outlier.toml").with_(duration=3.0)
-    return s.with_(simulation={"outlier": replace(s.simulation.outlier, time=1.5)})
+    return s.with_(simulation={"outlier": {"time": 1.5}})
 
 
 def _loop(s, estimator):

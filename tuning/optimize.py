@@ -19,7 +19,6 @@ import argparse
 import math
 import sys
 import time
-from dataclasses import replace
 from pathlib import Path
 
 if __name__ == "__main__" and not __package__:
@@ -39,6 +38,7 @@ from common import cli
 from common.cli import run
 from common.errors import UserError
 from common.files import check_writable, read_json, write_atomic
+from common.schema import parse
 from common.validate import option
 from derivations.control_law import VARIANTS, check_variant
 from derivations.estimator_numeric import DEFAULT_ESTIMATOR, EstimatorParams
@@ -208,7 +208,7 @@ def estimator_record(names, start, tuned, args, base):
     """The ``estimator`` entry of gains.json: every parameter of the online estimator codegen writes
     as ASMC_TUNED_ESTIMATOR_PARAMS (``base`` with the tuned ``names`` replaced), which were tuned,
     their bounds and start."""
-    params = EstimatorParams(**{**base.as_dict(), **(tuned or {})}).check("tuned estimator parameters")
+    params = parse(EstimatorParams, {**base.as_dict(), **(tuned or {})}, "tuned estimator parameters")
     bounds = {"lambda_sigma": list(args.lambda_sigma), "lambda_p": list(args.lambda_p)}
     return {"params": params.as_dict(), "tuned": list(names), "start": {n: start[n] for n in names},
             "bounds": {n: bounds[n] for n in names},
@@ -259,7 +259,7 @@ def load_set(paths, horizon=None):
             raise UserError(f"{path}: no such scenario file")
         s = load_scenario(path)
         if horizon is not None:
-            s = replace(s, duration=min(s.duration, horizon))
+            s = s.with_(duration=min(s.duration, horizon))
         scenarios.append(s)
     names = [s.name for s in scenarios]
     dup = sorted({n for n in names if names.count(n) > 1})
@@ -504,7 +504,7 @@ def main(argv=None):
     tune_full = [s.with_(controller=law) for s in tune_full]
     heldout = [s.with_(controller=law) for s in heldout]
     targets = [s.with_(controller=law) for s in targets]
-    tune = [replace(s, duration=min(s.duration, horizon)) for s in tune_full] if horizon else tune_full
+    tune = [s.with_(duration=min(s.duration, horizon)) for s in tune_full] if horizon else tune_full
     log(f"building the CasADi closed loop: {len(tune)} scenarios, law {args.variant}/{args.reaching}, "
         f"{substeps} RK4 substeps")
     smoothing = Smoothing()
@@ -691,7 +691,7 @@ def _compare_reaching(args, tune_full, horizon, first, substeps, max_iter, log):
         law = {"variant": args.variant, "reaching": fam}
         tune = [s.with_(controller=law) for s in tune_full]
         if horizon:
-            tune = [replace(s, duration=min(s.duration, horizon)) for s in tune]
+            tune = [s.with_(duration=min(s.duration, horizon)) for s in tune]
         log(f"reaching law {fam}:")
         pop = args.population if args.population is not None else (256 if args.quick else 2048)
         pol = args.polish if args.polish is not None else (1 if args.quick else 2)

@@ -227,11 +227,9 @@ def with_estimator(scenario, params):
     >>> with_estimator(s, {"lambda_sigma": 0.99}).estimate.online.lambda_sigma
     0.99
     """
-    from dataclasses import replace
-
     if not params or scenario.estimate.mode != "online":
         return scenario
-    return scenario.with_(estimate={"online": replace(scenario.estimate.online, **params)})
+    return scenario.with_(estimate={"online": scenario.estimate.online.model_copy(update=params)})
 
 
 def evaluate(requirements, scenarios, gains, progress=None, estimator=None):

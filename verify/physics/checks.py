@@ -25,7 +25,7 @@ depends on the step size shows.
   earlier drive (a stiff P servo under MuJoCo's implicit integrator) gave 2.8 and 1.9 here, a body
   outrunning its wheels (see `verify.physics.model`, *Integrator*).
 """
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -136,7 +136,7 @@ def model_checks(progress=None):
     rows.append(("straight, flat, 1 m/s: sigma", "0", {dt: f"{v[1]:.1e}" for dt, v in flat.items()}))
     for drive, expect in (("skid_steer", "about 2 (b (1 + L^2/b^2))"),
                           ("differential", "about 1 (b; a little less: see the docstring)")):
-        veh = replace(DEFAULT_VEHICLE, drive=drive)
+        veh = DEFAULT_VEHICLE.replaced(drive=drive)
         tr = each(lambda dt, veh=veh: effective_track(dt, veh))
         rows.append((f"turn 1 m/s, 0.2 rad/s, {drive}: effective track (m), actual wheel speeds", expect,
                      {dt: f"{v[0]:.3f}" for dt, v in tr.items()}))

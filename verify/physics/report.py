@@ -45,7 +45,6 @@ from tuning.slip_identification import identify_slip
 from verify.sim.scenario import load_scenario
 from verify.sim.simulate import simulate
 from verify.sim.slip_profiles import Profile
-from verify.sim.trajectories import SoftStart
 
 from . import checks, heading_study
 from .closed_loop import SLIP_CLIP, run
@@ -215,7 +214,7 @@ def run_diagnostic(gains, progress=None):
         log = {}
         s = load_scenario(SCENARIOS / f"{AIDS}.toml")
         if "start_accel" in change:  # the same path, another soft-start rate
-            s = s.with_(trajectory=SoftStart(s.trajectory.inner, change["start_accel"]))
+            s = s.with_(trajectory=s.trajectory.replaced(start_accel=change["start_accel"]))
         r = run(s.with_(controller={"gains": gains, **{k: v for k, v in change.items() if k != "start_accel"}}),
                 log=log)
         out[AIDS][label] = (r, summary(r, log), log)

@@ -7,38 +7,28 @@ derived once in `derivations.kanayama` (lambdified by `derivations.numeric.kanay
 the same expressions the generated C recovery uses); this module holds its gains and knows
 nothing of slip.
 """
-from dataclasses import asdict, dataclass
-
 import numpy as np
+from pydantic import Field
 
-from common.errors import UserError
-from common.validate import table_number
+from common.schema import Number, Record, parse
 from derivations.numeric import kanayama_function
 
 
-@dataclass(frozen=True)
-class KanayamaGains:
-    """K_x (1/s), K_y (1/m^2), K_theta (1/m). Defaults: critically damped at v_r = 1 m/s,
+class KanayamaGains(Record):
+    """Gains of Kanayama's tracker (the recovery controller). Defaults: critically damped at v_r = 1 m/s,
     natural frequency 8 rad/s (K_theta = 2 sqrt(K_y))."""
 
-    kx: float = 10.0
-    ky: float = 64.0
-    ktheta: float = 16.0
+    kx: Number = Field(10.0, gt=0, description="K_x (1/s)")
+    ky: Number = Field(64.0, gt=0, description="K_y (1/m^2)")
+    ktheta: Number = Field(16.0, gt=0, description="K_theta (1/m)")
 
     @classmethod
     def from_mapping(cls, values, where="controller.kanayama"):
-        if not isinstance(values, dict):
-            raise UserError(f"{where}: expected a table with kx, ky, ktheta")
-        extra = sorted(set(values) - {"kx", "ky", "ktheta"})
-        if extra:
-            raise UserError(f"{where}.{extra[0]}: unknown Kanayama gain (kx, ky, ktheta)")
-        out = {}
-        for name, default in asdict(cls()).items():
-            out[name] = table_number(values, name, where, default, low=0.0, low_open=True)
-        return cls(**out)
+        """Build from a table of any subset of kx, ky, ktheta; `UserError` names a bad one."""
+        return parse(cls, values, where)
 
     def as_dict(self):
-        return asdict(self)
+        return self.model_dump()
 
 
 DEFAULT_KANAYAMA = KanayamaGains()

@@ -17,62 +17,46 @@ track chi b_w (``icr_expansion``: the vehicle's true chi in the plant, the contr
 evaluated at each RK4 stage's heading and body speed). With chi = 1 and no heading terms every
 function here computes exactly what it did before.
 """
-from dataclasses import dataclass
+import math
+from typing import Literal
 
 import numpy as np
 import sympy as sp
+from pydantic import Field
 
+from common.schema import Limit, Number, Record
 from derivations.kinematics import global_velocity_slip
 from derivations.numeric import command_limit_function as _limit
-from derivations.slip_model import body_to_wheel_eff, chi, wheel_to_body_eff
+from derivations.slip_model import CHI_MAX, CHI_MIN, body_to_wheel_eff, chi, wheel_to_body_eff
 from derivations.symbols import R_c, b_w, i_L, i_R, omega_L, omega_p, omega_R, sigma, theta_p, v_p
 
-
-@dataclass(frozen=True)
-class Vehicle:
-    """Geometry and actuator limit (defaults documented in the README and common brief).
-
-    Attributes
-    ----------
-    wheel_radius : float
-        R_c in m (0.3).
-    track_width : float
-        b_w in m (1.0).
-    wheel_speed_limit : float
-        Largest wheel surface speed R_c |omega_wheel| in m/s, per side (2.5; ``inf``: none).
-    mass : float
-        Total mass in kg (300); used by the physics plant only.
-    com_height : float
-        Height of the centre of mass above the ground in m (0.72); physics plant only.
-    wheelbase : float
-        Distance between the front and rear axles in m (1.0); physics plant only (for a
-        differential robot: from the drive axle back to the caster).
-    drive : str
-        ``"skid_steer"`` (four driven wheels, the paper's robot) or ``"differential"`` (two
-        driven wheels and a caster); physics plant only.
-    traction_accel : float
-        Largest rate of change of each side's ground speed in m/s^2 (``inf``: none, the paper's
-        kinematic model). With a finite value the ground under each side follows the wheels'
-        surface speed R_c omega (1 - i) only this fast; the difference is wheelspin
-        (`traction_step`). `traction_accel_limit` gives it from friction and side slope.
-    icr_expansion : float
-        True ICR expansion factor chi: the kinematic plant turns with the effective track chi b_w
-        (1.0: a rolling differential drive; skid-steer about 2). The physics plant ignores it
-        (its contacts make their own).
-    """
-
-    wheel_radius: float = 0.3
-    track_width: float = 1.0
-    wheel_speed_limit: float = 2.5
-    mass: float = 300.0
-    com_height: float = 0.72
-    wheelbase: float = 1.0
-    drive: str = "skid_steer"
-    traction_accel: float = float("inf")
-    icr_expansion: float = 1.0
-
-
 DRIVES = ("skid_steer", "differential")
+_POSITIVE = {"gt": 0}
+
+
+class Vehicle(Record):
+    """Geometry, actuator limits and (physics plant only) mass properties of the robot."""
+
+    wheel_radius: Number = Field(0.3, **_POSITIVE, description="R_c (m)")
+    track_width: Number = Field(1.0, **_POSITIVE, description="b_w, the geometric track (m)")
+    wheel_speed_limit: Limit = Field(2.5, **_POSITIVE, description="largest wheel surface speed R_c "
+                                     "|omega_wheel| per side (m/s; inf: none); both sides are scaled by the "
+                                     "same factor above it (the curvature is kept)")
+    mass: Number = Field(300.0, **_POSITIVE, description="total mass (kg); physics plant only")
+    com_height: Number = Field(0.72, **_POSITIVE, description="height of the centre of mass above the ground (m); "
+                               "physics plant only")
+    wheelbase: Number = Field(1.0, **_POSITIVE, description="distance between the front and rear axles (m); "
+                              "physics plant only (differential drive: from the drive axle back to the caster)")
+    drive: Literal[DRIVES] = Field("skid_steer", description='"skid_steer" (four driven wheels, the paper\'s '
+                                   'robot) or "differential" (two driven wheels and a caster); physics plant only')
+    traction_accel: Limit = Field(math.inf, **_POSITIVE, description="largest rate of change of each side's "
+                                  "ground speed (m/s^2; inf: none, the paper's kinematic model): the ground under "
+                                  "each side follows the wheels' surface speed R_c omega (1 - i) only this fast, "
+                                  "the difference is wheelspin (`traction_step`; `traction_accel_limit` gives it "
+                                  "from friction and side slope)")
+    icr_expansion: Number = Field(1.0, ge=CHI_MIN, le=CHI_MAX, description="true ICR expansion factor chi: the "
+                                  "kinematic plant turns with the effective track chi b_w (1: a rolling "
+                                  "differential drive; skid-steer about 2); the physics plant makes its own")
 
 
 DEFAULT_VEHICLE = Vehicle()

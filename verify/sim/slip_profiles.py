@@ -10,45 +10,39 @@ between (continuous, so RK4 sees a piecewise-smooth slip), clipped to [min, max]
 A sigma profile may be given as a slip angle in degrees (``unit = "deg"``): sigma = tan(angle),
 Eq. 7.
 
-Beside the time profiles: `HeadingSlip` (``slip.heading`` / ``slip.slope``), the heading and speed
-terms of sigma from `derivations.slip_model`, added to the sigma profile; and
-`check_longitudinal`, the signed range I_MIN <= i < I_MAX of a longitudinal-slip profile.
+Each kind is a `common.schema.Record` (`Constant`, `Step`, `Sinusoid`, `RandomWalk`): its fields are
+the file's keys and their bounds. Beside the time profiles: `HeadingSlip` (``slip.heading``) and
+`SideSlope` (``slip.slope``), the heading and speed terms of sigma from `derivations.slip_model`,
+added to the sigma profile; `longitudinal_problem`, the signed range I_MIN <= i < I_MAX of a
+longitudinal-slip profile, and `slip_angle_problem`, the largest slip angle of a sigma profile.
 """
 import math
-from dataclasses import dataclass, field
+from typing import Annotated, ClassVar, Literal
 
 import numpy as np
+from pydantic import BeforeValidator, Field, model_validator
 
-from common.errors import UserError
-from common.validate import table_number
+from common.schema import Integer, Limit, Number, Record, parse
 from derivations.slip_model import CREEP_V0, I_MAX, I_MIN, SIGMA_MAX, lateral_slip_numeric, slope_coefficients
 
 SLIP_CHANNELS = ("sigma", "i_L", "i_R")
 """The three slip signals of the paper's model: lateral ratio sigma (Eq. 7), longitudinal i_L, i_R (Eq. 6)."""
-PROFILE_KINDS = {
-    "constant": "value",
-    "step": "before, after, time (s)",
-    "sinusoid": "mean, amplitude, period (s), phase_deg = 0",
-    "random_walk": "start, std (per sqrt(s)), seed, min, max",
-}
-_KEYS = {
-    "constant": {"value"},
-    "step": {"before", "after", "time"},
-    "sinusoid": {"mean", "amplitude", "period", "phase_deg"},
-    "random_walk": {"start", "std", "seed", "min", "max"},
-}
-_OPTIONAL = {"phase_deg": 0.0, "min": -math.inf, "max": math.inf}
 WALK_DT = 0.05
 """Spacing of random-walk knots (s)."""
 
+Unit = Literal["ratio", "deg"]
 
-@dataclass(frozen=True)
-class Profile:
-    """One slip signal. ``params`` holds the scenario-file fields; ``unit`` is ratio or deg."""
 
-    kind: str = "constant"
-    params: dict = field(default_factory=lambda: {"value": 0.0})
-    unit: str = "ratio"
+class SlipProfile(Record):
+    """One slip signal over time; subclasses are the kinds. `params` holds the kind's own fields."""
+
+    keyword_only: ClassVar[tuple] = ("kind",)
+
+    @property
+    def params(self):
+        """The kind's fields as given (optional ones only when set), e.g. ``{"value": 0.1}``."""
+        return {k: getattr(self, k) for k, f in type(self).model_fields.items()
+                if k not in ("kind", "unit") and (f.is_required() or k in self.model_fields_set)}
 
     def table(self):
         """The scenario-file inline table."""
@@ -66,6 +60,86 @@ class Profile:
     @property
     def is_constant(self):
         return self.kind == "constant"
+
+
+_UNIT = Field("ratio", description='"ratio", or "deg" for a sigma given as a slip angle (sigma = tan(angle), '
+              "Eq. 7; sigma only)")
+
+
+class Constant(SlipProfile):
+    """value(t) = value."""
+
+    kind: Literal["constant"] = "constant"
+    value: Number = Field(description="the slip (ratio, or deg)")
+    unit: Unit = _UNIT
+
+
+class Step(SlipProfile):
+    """value(t) = before until time, then after."""
+
+    kind: Literal["step"] = "step"
+    before: Number = Field(description="the slip before the step")
+    after: Number = Field(description="the slip from the step on")
+    time: Number = Field(ge=0, description="when it steps (s)")
+    unit: Unit = _UNIT
+
+
+class Sinusoid(SlipProfile):
+    """value(t) = mean + amplitude sin(2 pi t / period + phase)."""
+
+    kind: Literal["sinusoid"] = "sinusoid"
+    mean: Number = Field(description="the mean slip")
+    amplitude: Number = Field(description="the amplitude (signed)")
+    period: Number = Field(gt=0, description="the period (s)")
+    phase_deg: Number = Field(0.0, description="the phase at t = 0 (deg)")
+    unit: Unit = _UNIT
+
+
+class RandomWalk(SlipProfile):
+    """A seeded Gaussian random walk from start, on knots every `WALK_DT` s (linear between), clipped to
+    [min, max]."""
+
+    kind: Literal["random_walk"] = "random_walk"
+    start: Number = Field(description="the slip at t = 0, in [min, max]")
+    std: Number = Field(ge=0, description="standard deviation per sqrt(s)")
+    seed: Integer = Field(ge=0, description="random seed (the walk is reproducible)")
+    min: Limit = Field(-math.inf, description="lower clip (a longitudinal or sigma walk needs one)")
+    max: Limit = Field(math.inf, description="upper clip (a longitudinal or sigma walk needs one)")
+    unit: Unit = _UNIT
+
+    @model_validator(mode="after")
+    def _start_inside(self):
+        if not self.min <= self.start <= self.max:
+            raise ValueError(f"start: must lie in [min, max] = [{self.min}, {self.max}]")
+        return self
+
+
+PROFILE_MODELS = (Constant, Step, Sinusoid, RandomWalk)
+PROFILE_KINDS = {m.model_fields["kind"].default: " ".join(m.__doc__.split()) for m in PROFILE_MODELS}
+
+
+def _number_is_constant(value):
+    """A bare number in a file is a constant profile."""
+    if isinstance(value, (int, float)) and not isinstance(value, bool):
+        return {"kind": "constant", "value": value}
+    return value
+
+
+AnyProfile = Annotated[Constant | Step | Sinusoid | RandomWalk, Field(discriminator="kind"),
+                       BeforeValidator(_number_is_constant)]
+"""A profile inline table, e.g. ``{ kind = "constant", value = 0.0 }`` (a bare number: a constant)."""
+
+
+def Profile(kind="constant", params=None, unit="ratio"):
+    """The profile model of ``kind`` with fields ``params`` (default: constant 0).
+
+    Examples
+    --------
+    >>> Profile("step", {"before": 0.0, "after": 0.1, "time": 2.0}).table()
+    {'kind': 'step', 'before': 0.0, 'after': 0.1, 'time': 2.0}
+    """
+    model = next(m for m in PROFILE_MODELS if m.model_fields["kind"].default == kind)
+    return model(**({"value": 0.0} if params is None and kind == "constant" else params or {}), unit=unit)
 
 
 ZERO = Profile()
@@ -92,18 +166,16 @@ def profile_range(profile):
         return min(q["before"], q["after"]), max(q["before"], q["after"])
     if profile.kind == "sinusoid":
         return q["mean"] - abs(q["amplitude"]), q["mean"] + abs(q["amplitude"])
-    return q.get("min", -math.inf), q.get("max", math.inf)
+    return profile.min, profile.max
 
 
-def check_slip_angle(profile, where, limit_deg=MAX_SLIP_ANGLE_DEG):
-    """`UserError` unless a sigma profile stays within |alpha| < ``limit_deg`` (sigma = tan alpha).
+def slip_angle_problem(profile, limit_deg=MAX_SLIP_ANGLE_DEG):
+    """Why a sigma profile can reach |alpha| >= ``limit_deg`` (sigma = tan alpha), or None.
 
     Examples
     --------
-    >>> check_slip_angle(Profile("constant", {"value": 95.0}, "deg"), "slip.sigma")
-    Traceback (most recent call last):
-    ...
-    common.errors.UserError: slip.sigma: a slip angle of 95 deg is outside (-45, 45) deg (sigma = tan(alpha) must lie in (-1, 1)): beyond 45 deg the robot moves more sideways than forward
+    >>> slip_angle_problem(Profile("constant", {"value": 95.0}, "deg"))[:46]
+    'a slip angle of 95 deg is outside (-45, 45) deg'
     """
     lo, hi = profile_range(profile)
     if profile.unit == "deg":
@@ -112,64 +184,23 @@ def check_slip_angle(profile, where, limit_deg=MAX_SLIP_ANGLE_DEG):
     else:
         worst = math.degrees(math.atan(max(abs(lo), abs(hi))))
         shown = f"sigma = {max(abs(lo), abs(hi)):g} (a slip angle of {worst:.4g} deg)"
-    if not worst < limit_deg:
-        if math.isinf(max(abs(lo), abs(hi))):
-            raise UserError(f"{where}: a random walk of sigma needs min and max within (-{limit_deg:g}, "
-                            f"{limit_deg:g}) deg (sigma in (-{math.tan(math.radians(limit_deg)):g}, "
-                            f"{math.tan(math.radians(limit_deg)):g}))")
-        raise UserError(f"{where}: {'a slip angle of ' if profile.unit == 'deg' else ''}{shown} is outside "
-                        f"(-{limit_deg:g}, {limit_deg:g}) deg (sigma = tan(alpha) must lie in "
-                        f"(-{math.tan(math.radians(limit_deg)):g}, {math.tan(math.radians(limit_deg)):g})): "
-                        f"beyond {limit_deg:g} deg the robot moves more sideways than forward")
+    if worst < limit_deg:
+        return None
+    band = f"(-{math.tan(math.radians(limit_deg)):g}, {math.tan(math.radians(limit_deg)):g})"
+    if math.isinf(max(abs(lo), abs(hi))):
+        return f"a random walk of sigma needs min and max within (-{limit_deg:g}, {limit_deg:g}) deg (sigma in {band})"
+    return (f"{'a slip angle of ' if profile.unit == 'deg' else ''}{shown} is outside (-{limit_deg:g}, "
+            f"{limit_deg:g}) deg (sigma = tan(alpha) must lie in {band}): beyond {limit_deg:g} deg the robot "
+            "moves more sideways than forward")
 
 
-def parse_profile(table, where, allow_deg=False):
-    """Build a `Profile` from an inline table; `UserError` names the bad field.
-
-    A sigma profile (``allow_deg=True``) is also refused when it can reach a slip angle of
-    `MAX_SLIP_ANGLE_DEG` or more (`check_slip_angle`).
-    """
-    if isinstance(table, (int, float)) and not isinstance(table, bool):
-        table = {"kind": "constant", "value": table}
-    if not isinstance(table, dict):
-        raise UserError(f"{where}: expected a profile table such as {{ kind = \"constant\", value = 0.0 }}")
-    kind = table.get("kind")
-    if kind is None:
-        raise UserError(f"{where}.kind: missing (one of {', '.join(PROFILE_KINDS)})")
-    if kind not in PROFILE_KINDS:
-        raise UserError(f"{where}.kind: unknown profile {kind!r}; choose one of {', '.join(PROFILE_KINDS)}")
-    unit = table.get("unit", "ratio")
-    if unit not in ("ratio", "deg") or (unit == "deg" and not allow_deg):
-        allowed = "ratio or deg" if allow_deg else "ratio"
-        raise UserError(f"{where}.unit: expected {allowed}, got {unit!r}")
-    allowed = _KEYS[kind] | {"kind", "unit"}
-    extra = sorted(set(table) - allowed)
-    if extra:
-        raise UserError(f"{where}.{extra[0]}: unknown key for a {kind} profile ({PROFILE_KINDS[kind]})")
-    params = {}
-    for key in sorted(_KEYS[kind]):
-        if key not in table:
-            if key in _OPTIONAL:
-                continue
-            raise UserError(f"{where}.{key}: missing for a {kind} profile ({PROFILE_KINDS[kind]})")
-        if key == "seed":
-            params[key] = table_number(table, key, where, integer=True, low=0)
-            continue
-        params[key] = table_number(table, key, where, finite=key not in ("min", "max"))
-    if kind == "sinusoid" and params["period"] <= 0:
-        raise UserError(f"{where}.period: must be > 0, got {params['period']!r}")
-    if kind == "step" and params["time"] < 0:
-        raise UserError(f"{where}.time: must be >= 0, got {params['time']!r}")
-    if kind == "random_walk":
-        if params["std"] < 0:
-            raise UserError(f"{where}.std: must be >= 0, got {params['std']!r}")
-        lo, hi = params.get("min", -math.inf), params.get("max", math.inf)
-        if not lo <= params["start"] <= hi:
-            raise UserError(f"{where}.start: must lie in [min, max] = [{lo}, {hi}]")
-    profile = Profile(kind, params, unit)
-    if allow_deg:
-        check_slip_angle(profile, where)
-    return profile
+def longitudinal_problem(profile):
+    """Why a longitudinal profile leaves the signed range I_MIN <= i < I_MAX, or None."""
+    lo, hi = profile_range(profile)
+    if lo >= I_MIN and hi < I_MAX:
+        return None
+    hint = " (a random walk needs min and max)" if profile.kind == "random_walk" else ""
+    return f"longitudinal slip must stay in [{I_MIN:g}, {I_MAX:g}); this profile spans [{lo:g}, {hi:g}]{hint}"
 
 
 class ProfileBatch:
@@ -237,26 +268,26 @@ def _walk(q, n_knots):
 # ---------------------------------------------------------------------------------------------
 # Heading- and speed-dependent lateral slip and the longitudinal slip range (derivations.slip_model)
 
-HEADING_KEYS = ("sigma_cos", "sigma_sin", "creep_cos", "creep_sin", "creep_v0")
-SLOPE_KEYS = ("downhill_deg", "sigma_amplitude", "creep_speed", "creep_v0")
 CREEP_MAX = 1.0
 """Largest accepted creep velocity coefficient (m/s)."""
+_SIGMA_TERM = {"ge": -SIGMA_MAX, "le": SIGMA_MAX}
+_CREEP_TERM = {"ge": -CREEP_MAX, "le": CREEP_MAX}
+_CREEP_V0 = Field(CREEP_V0, gt=0, description="v_0 (m/s) of the creep term v / (v^2 + v_0^2)")
 
 
-@dataclass(frozen=True)
-class HeadingSlip:
-    """The heading and speed terms of sigma (`derivations.slip_model.lateral_slip`).
+class HeadingSlip(Record):
+    """The heading and speed terms of sigma (`derivations.slip_model.lateral_slip`), added to the
+    ``slip.sigma`` profile sigma_0(t) and evaluated at the true heading and body speed.
 
     sigma(t, theta, v) = sigma_0(t) + sigma_cos cos(theta) + sigma_sin sin(theta)
-    + (creep_cos cos(theta) + creep_sin sin(theta)) v / (v^2 + creep_v0^2); sigma_0(t) is the
-    scenario's ``slip.sigma`` profile. sigma_* are dimensionless, creep_* and creep_v0 in m/s.
+    + (creep_cos cos(theta) + creep_sin sin(theta)) v / (v^2 + creep_v0^2).
     """
 
-    sigma_cos: float = 0.0
-    sigma_sin: float = 0.0
-    creep_cos: float = 0.0
-    creep_sin: float = 0.0
-    creep_v0: float = CREEP_V0
+    sigma_cos: Number = Field(0.0, **_SIGMA_TERM, description="sigma share along cos(theta) (-), |.| <= tan 30 deg")
+    sigma_sin: Number = Field(0.0, **_SIGMA_TERM, description="sigma share along sin(theta) (-), |.| <= tan 30 deg")
+    creep_cos: Number = Field(0.0, **_CREEP_TERM, description="creep velocity along cos(theta) (m/s)")
+    creep_sin: Number = Field(0.0, **_CREEP_TERM, description="creep velocity along sin(theta) (m/s)")
+    creep_v0: Number = _CREEP_V0
 
     @property
     def is_zero(self):
@@ -264,11 +295,11 @@ class HeadingSlip:
 
     def table(self):
         """The scenario-file inline table (``slip.heading``)."""
-        return {k: getattr(self, k) for k in HEADING_KEYS}
+        return self.model_dump()
 
     def coefficients(self):
         """(sigma_cos, sigma_sin, creep_cos, creep_sin, creep_v0) as floats."""
-        return tuple(float(getattr(self, k)) for k in HEADING_KEYS)
+        return tuple(float(v) for v in self.model_dump().values())
 
     def __call__(self, theta, v):
         """The heading/speed share of sigma at heading ``theta`` (rad) and body speed ``v`` (m/s)."""
@@ -278,54 +309,40 @@ class HeadingSlip:
 NO_HEADING = HeadingSlip()
 
 
-def _finite(table, key, where, default):
-    return table_number(table, key, where, float(default))
+class SideSlope(Record):
+    """The heading terms of a side slope (`derivations.slip_model.slope_coefficients`): sigma swings
+    sigma_amplitude sin(theta - psi) and the creep velocity creep_speed sin(theta - psi), psi the
+    downhill azimuth. Written back as ``slip.heading``."""
 
+    downhill_deg: Number = Field(description="psi: azimuth of the downhill direction (deg)")
+    sigma_amplitude: Number = Field(0.0, ge=0, description="slip-ratio amplitude (-); turn downhill_deg to flip it")
+    creep_speed: Number = Field(0.0, ge=0, description="creep velocity across the slope (m/s)")
+    creep_v0: Number = _CREEP_V0
 
-def _check_heading(h, where):
-    for key in ("sigma_cos", "sigma_sin"):
-        if abs(getattr(h, key)) > SIGMA_MAX:
-            raise UserError(f"{where}.{key}: |{getattr(h, key):g}| exceeds tan 30 deg = {SIGMA_MAX:.4f}")
-    for key in ("creep_cos", "creep_sin"):
-        if abs(getattr(h, key)) > CREEP_MAX:
-            raise UserError(f"{where}.{key}: |{getattr(h, key):g}| m/s exceeds {CREEP_MAX:g} m/s")
-    if not h.creep_v0 > 0:
-        raise UserError(f"{where}.creep_v0: must be > 0 m/s, got {h.creep_v0!r}")
-    return h
+    def heading(self):
+        """The `HeadingSlip` of this slope (its coefficients' bounds are checked when the slope is built)."""
+        coef = slope_coefficients(math.radians(self.downhill_deg), self.sigma_amplitude, self.creep_speed)
+        return HeadingSlip(*(float(e) for e in coef), self.creep_v0)
+
+    @model_validator(mode="after")
+    def _bounded(self):
+        coef = [float(e) for e in slope_coefficients(math.radians(self.downhill_deg), self.sigma_amplitude,
+                                                     self.creep_speed)]
+        for name, value, bound in zip(("sigma_cos", "sigma_sin", "creep_cos", "creep_sin"), coef,
+                                      (SIGMA_MAX, SIGMA_MAX, CREEP_MAX, CREEP_MAX)):
+            if abs(value) > bound:
+                raise ValueError(f"its {name} |{value:g}| exceeds {bound:g}")
+        return self
 
 
 def parse_heading(table, where="slip.heading"):
     """`HeadingSlip` from the coefficient table ``{ sigma_cos, sigma_sin, creep_cos, creep_sin, creep_v0 }``."""
-    if not isinstance(table, dict):
-        raise UserError(f"{where}: expected a table such as {{ sigma_cos = 0.0, sigma_sin = 0.1 }}")
-    extra = sorted(set(table) - set(HEADING_KEYS))
-    if extra:
-        raise UserError(f"{where}.{extra[0]}: unknown key (allowed: {', '.join(HEADING_KEYS)})")
-    return _check_heading(HeadingSlip(*(_finite(table, k, where, getattr(NO_HEADING, k)) for k in HEADING_KEYS)),
-                          where)
+    return parse(HeadingSlip, table, where)
 
 
 def parse_slope(table, where="slip.slope"):
-    """`HeadingSlip` of a side slope ``{ downhill_deg, sigma_amplitude, creep_speed, creep_v0 }``.
-
-    sigma swings ``sigma_amplitude`` sin(theta - psi) and the creep velocity ``creep_speed``
-    sin(theta - psi) (m/s), psi = ``downhill_deg`` the azimuth of the downhill direction
-    (`derivations.slip_model.slope_coefficients`).
-    """
-    if not isinstance(table, dict):
-        raise UserError(f"{where}: expected a table such as {{ downhill_deg = 90.0, sigma_amplitude = 0.1 }}")
-    extra = sorted(set(table) - set(SLOPE_KEYS))
-    if extra:
-        raise UserError(f"{where}.{extra[0]}: unknown key (allowed: {', '.join(SLOPE_KEYS)})")
-    if "downhill_deg" not in table:
-        raise UserError(f"{where}.downhill_deg: missing (azimuth of the downhill direction, deg)")
-    psi = math.radians(_finite(table, "downhill_deg", where, 0.0))
-    amplitude = _finite(table, "sigma_amplitude", where, 0.0)
-    creep = _finite(table, "creep_speed", where, 0.0)
-    if amplitude < 0 or creep < 0:
-        raise UserError(f"{where}: sigma_amplitude and creep_speed must be >= 0 (turn downhill_deg instead)")
-    sc, ss, uc, us = (float(e) for e in slope_coefficients(psi, amplitude, creep))
-    return _check_heading(HeadingSlip(sc, ss, uc, us, _finite(table, "creep_v0", where, CREEP_V0)), where)
+    """`HeadingSlip` of a side slope ``{ downhill_deg, sigma_amplitude, creep_speed, creep_v0 }``."""
+    return parse(SideSlope, table, where).heading()
 
 
 class HeadingBatch:
@@ -344,13 +361,3 @@ class HeadingBatch:
 
     def __call__(self, theta, v):
         return lateral_slip_numeric()(theta, v, 0.0, *self.coef)
-
-
-def check_longitudinal(profile, where):
-    """`UserError` unless the profile stays in the signed range I_MIN <= i < I_MAX."""
-    lo, hi = profile_range(profile)
-    if not (lo >= I_MIN and hi < I_MAX):
-        hint = " (a random walk needs min and max)" if profile.kind == "random_walk" else ""
-        raise UserError(f"{where}: longitudinal slip must stay in [{I_MIN:g}, {I_MAX:g}); this profile spans "
-                        f"[{lo:g}, {hi:g}]{hint}")
-    return profile
