@@ -238,6 +238,10 @@ def message(error, prefix="", model=None):
         return f"{where}: unknown key{hint}"
     if kind == "missing":
         return f"{where}: missing"
+    if kind == "literal_error":
+        name = next((p for p in reversed(loc) if isinstance(p, str)), "value")
+        expected = ctx.get("expected", "").replace("'", "")
+        return f"{where}: unknown {name} {error.get('input')!r}; choose one of {expected}"
     phrase = _PHRASES.get(kind)
     if phrase is not None:
         try:

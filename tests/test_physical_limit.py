@@ -15,8 +15,8 @@ from verify.sim.trajectories import Circle, Trajectory
 class Line(Trajectory):
     """X_d = x0 + v t, Y_d = 0: a reference running away along the X axis."""
 
-    def __init__(self, x0, speed):
-        self.x0, self.speed = x0, speed
+    x0: float
+    speed: float
 
     def derivatives(self, t):
         t = np.asarray(t, dtype=float)

@@ -14,14 +14,14 @@ ROOT = Path(__file__).resolve().parents[1]
 
 @pytest.mark.parametrize("body, message", [
     ('[[requirement]]\nmetric = "overshoot"\nbound = 1.0\n', "unknown metric 'overshoot'"),
-    ('[[requirement]]\nmetric = "steady_peak"\nbound = -0.001\n', "bound: must not be negative"),
+    ('[[requirement]]\nmetric = "steady_peak"\nbound = -0.001\n', "bound: must be > 0, got -0.001"),
     ('[[requirement]]\nmetric = "steady_peak"\nbound = 0\n', "bound: must be > 0"),
     ('[[requirement]]\nmetric = "steady_peak"\n', "bound: missing"),
     ('[[requirement]]\nmetric = "error_at"\nbound = 0.01\n', "at: missing"),
-    ('[[requirement]]\nmetric = "steady_peak"\nbound = 0.01\nkind = "firm"\n', "kind: 'firm'"),
+    ('[[requirement]]\nmetric = "steady_peak"\nbound = 0.01\nkind = "firm"\n', "kind: unknown kind 'firm'"),
     ('[[requirement]]\nmetric = "steady_peak"\nbound = 0.01\nband = 0.002\n', "only settle_time takes a band"),
     ('[[requirement]]\nmetric = "steady_peak"\nbound = 0.01\ncolour = 1\n', "colour: unknown key"),
-    ('[[requirement]]\nmetric = "steady_peak"\nbound = "small"\n', "bound: expected a finite number"),
+    ('[[requirement]]\nmetric = "steady_peak"\nbound = "small"\n', "bound: expected a number, got 'small'"),
     ('[[requirement]\n', "malformed TOML"),
     ('title = "x"\n', "title: unknown key"),
 ])

@@ -1,6 +1,7 @@
 """Tuning requirements: what the tuned law must (hard) or should (soft) achieve, read from TOML.
 
-A requirements file is a list of ``[[requirement]]`` tables::
+A requirements file is a list of ``[[requirement]]`` tables (`Requirement`: every key, bound and
+default; ``docs/reference/requirements.md`` is generated from it)::
 
     [[requirement]]
     metric = "settle_time"     # one of METRICS
@@ -17,13 +18,14 @@ below 1. Values are always computed on the exact, unsmoothed law (`verify.sim.si
 metric functions of `verify.sim.metrics`); the tuner's smooth stand-ins live in
 `tuning.surrogates`.
 """
-import math
-from dataclasses import dataclass
 from pathlib import Path
+from typing import Literal
 
 import numpy as np
+from pydantic import Field, model_validator
 
 from common.errors import UserError
+from common.schema import Number, Record, Schema, Text, parse
 
 DEFAULT_FILE = Path(__file__).resolve().parent / "requirements" / "default.toml"
 ANY_ROBOT_FILE = Path(__file__).resolve().parent / "requirements" / "any_robot.toml"
@@ -40,21 +42,36 @@ METRICS = {
     "singular_time": ("s", "time with the law's command zeroed at the singular set 1 + c X_e <= eps"),
 }
 KINDS = ("hard", "soft")
-_KEYS = {"metric", "scenario", "bound", "kind", "band", "at", "name"}
 DEFAULT_BAND = 0.002
 
 
-@dataclass(frozen=True)
-class Requirement:
-    """One requirement (see the module docstring); ``scenario`` None means every tuning scenario."""
+class Requirement(Record):
+    """One requirement: every metric is "lower is better", normalised as value / bound (met when <= 1)."""
 
-    metric: str
-    bound: float
-    kind: str = "soft"
-    scenario: str = None
-    band: float = DEFAULT_BAND
-    at: float = None
-    name: str = ""
+    metric: Literal[tuple(METRICS)] = Field(description="what is measured: " + "; ".join(
+        f"{k} ({u}): {w}" for k, (u, w) in METRICS.items()))
+    bound: Number = Field(gt=0, description="upper bound, in the metric's unit (the requirement is normalised "
+                          "by it)")
+    kind: Literal[KINDS] = Field("soft", description='"hard": a constraint; "soft": minimised with the others '
+                                 "(the largest normalised soft value)")
+    scenario: Text | None = Field(None, min_length=1, description="a tuning scenario's name; absent: every "
+                                  "tuning scenario (the worst case)")
+    band: Number = Field(DEFAULT_BAND, gt=0, description="settle_time only: the position band (m)")
+    at: Number | None = Field(None, gt=0, description="error_at only, and required there: the time (s)")
+    name: Text = Field("", description="a label; absent: metric, detail and scenario")
+
+    @model_validator(mode="before")
+    @classmethod
+    def _band_and_time(cls, data):
+        if isinstance(data, dict):
+            metric = data.get("metric")
+            if "band" in data and metric != "settle_time":
+                raise ValueError("band: only settle_time takes a band")
+            if metric == "error_at" and "at" not in data:
+                raise ValueError("at: missing (error_at needs the time in s)")
+            if "at" in data and metric != "error_at":
+                raise ValueError("at: only error_at takes a time")
+        return data
 
     @property
     def label(self):
@@ -73,15 +90,18 @@ class Requirement:
         return METRICS[self.metric][0]
 
 
-def _number(table, key, where, *, positive=True):
-    value = table[key]
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-        raise UserError(f"{where}.{key}: expected a finite number, got {value!r}")
-    if value < 0:
-        raise UserError(f"{where}.{key}: must not be negative, got {value!r}")
-    if positive and value == 0:
-        raise UserError(f"{where}.{key}: must be > 0 (a requirement is normalised by it)")
-    return float(value)
+class RequirementsFile(Schema):
+    """A requirements file: a list of ``[[requirement]]`` tables, each label at most once."""
+
+    requirement: list[Requirement] = Field(min_length=1, description="the requirements (`Requirement`)")
+
+    @model_validator(mode="after")
+    def _unique(self):
+        labels = [r.label for r in self.requirement]
+        dup = sorted({x for x in labels if labels.count(x) > 1})
+        if dup:
+            raise ValueError(f"requirement {dup[0]!r} given twice")
+        return self
 
 
 def parse_requirements(data, where="requirements"):
@@ -91,56 +111,14 @@ def parse_requirements(data, where="requirements"):
     --------
     >>> parse_requirements({"requirement": [{"metric": "steady_peak", "bound": 0.001}]})[0].label
     'steady_peak all'
+    >>> parse_requirements({"requirement": [{"metric": "steady_peak", "bound": 0}]})
+    Traceback (most recent call last):
+    ...
+    common.errors.UserError: requirements.requirement[0].bound: must be > 0, got 0
     """
-    if not isinstance(data, dict):
-        raise UserError(f"{where}: expected a table")
-    extra = sorted(set(data) - {"requirement"})
-    if extra:
-        raise UserError(f"{where}.{extra[0]}: unknown key (expected [[requirement]] tables)")
-    items = data.get("requirement")
-    if not isinstance(items, list) or not items:
+    if isinstance(data, dict) and "requirement" not in data and not (set(data) - {"requirement"}):
         raise UserError(f"{where}: no [[requirement]] tables")
-    out = []
-    for n, table in enumerate(items):
-        w = f"{where}.requirement[{n}]"
-        if not isinstance(table, dict):
-            raise UserError(f"{w}: expected a table")
-        bad = sorted(set(table) - _KEYS)
-        if bad:
-            raise UserError(f"{w}.{bad[0]}: unknown key (allowed: {', '.join(sorted(_KEYS))})")
-        metric = table.get("metric")
-        if metric is None:
-            raise UserError(f"{w}.metric: missing (one of {', '.join(METRICS)})")
-        if metric not in METRICS:
-            raise UserError(f"{w}.metric: unknown metric {metric!r} (one of {', '.join(METRICS)})")
-        if "bound" not in table:
-            raise UserError(f"{w}.bound: missing")
-        bound = _number(table, "bound", w)
-        kind = table.get("kind", "soft")
-        if kind not in KINDS:
-            raise UserError(f"{w}.kind: {kind!r}; expected 'hard' or 'soft'")
-        scenario = table.get("scenario")
-        if scenario is not None and (not isinstance(scenario, str) or not scenario):
-            raise UserError(f"{w}.scenario: expected a scenario name")
-        band = _number(table, "band", w) if "band" in table else DEFAULT_BAND
-        if "band" in table and metric != "settle_time":
-            raise UserError(f"{w}.band: only settle_time takes a band")
-        at = None
-        if metric == "error_at":
-            if "at" not in table:
-                raise UserError(f"{w}.at: missing (error_at needs the time in s)")
-            at = _number(table, "at", w)
-        elif "at" in table:
-            raise UserError(f"{w}.at: only error_at takes a time")
-        name = table.get("name", "")
-        if not isinstance(name, str):
-            raise UserError(f"{w}.name: expected a string")
-        out.append(Requirement(metric, bound, kind, scenario, band, at, name))
-    labels = [r.label for r in out]
-    dup = sorted({x for x in labels if labels.count(x) > 1})
-    if dup:
-        raise UserError(f"{where}: requirement {dup[0]!r} given twice")
-    return out
+    return parse(RequirementsFile, data, where).requirement
 
 
 def load_requirements(path=DEFAULT_FILE):

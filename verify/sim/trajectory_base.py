@@ -57,7 +57,7 @@ class Trajectory(Record):
     @property
     def ramp_time(self):
         """T = v_0 / start_accel (s): how long the start ramp lasts (0 without one)."""
-        if self.start_accel is None:
+        if getattr(self, "start_accel", None) is None:
             return 0.0
         return float(self.path_reference(np.array([0.0]))[0, 3]) / self.start_accel
 
@@ -71,7 +71,7 @@ class Trajectory(Record):
 
     def reference(self, t):
         """Reference (X_d, Y_d, theta_d, v_d, omega_d) stacked on a last axis of length 5."""
-        if self.start_accel is None:
+        if getattr(self, "start_accel", None) is None:
             return self.path_reference(t)
         tau, rate = self.warp(t)
         ref = self.path_reference(tau)
