@@ -110,7 +110,7 @@ def test_store_ignores_results_of_another_spec(tmp_path):
 
 @pytest.mark.parametrize("change, message", [
     (("kind = \"monte_carlo\"", "kind = \"sideways\""), "kind: unknown kind 'sideways'"),
-    (("sigma_deg = { uniform", "sigma = { uniform"), "parameters.sigma: unknown parameter"),
+    (("sigma_deg = { uniform", "sigma = { uniform"), "parameters.sigma: unknown key"),
     (("runs = 8", "runs = -1"), "runs: must be > 0"),
     (("[0.0, 8.0]", "[8.0, 0.0]"), "parameters.sigma_deg.uniform: needs low <= high"),
     (("metric = \"final_err\"", "metric = \"fun\""), "pass.metric: unknown metric 'fun'"),
@@ -118,7 +118,7 @@ def test_store_ignores_results_of_another_spec(tmp_path):
     (("rate_hz = 50.0", "rate_hz = -5.0"), "base: controller.rate_hz: must be > 0"),
     (("plot = [\"sigma_deg\", \"start_offset\"]", "plot = [\"speed\", \"start_offset\"]"),
      "report.plot[0]: 'speed' is not a numeric parameter"),
-    (("name = \"small\"", "name = 3"), "name: missing, or not a plain non-empty string"),
+    (("name = \"small\"", "name = 3"), "name: expected a string, got 3"),
 ])
 def test_bad_specs_are_one_line_errors(tmp_path, capsys, change, message):
     text = SMALL.replace(*change) if change[0] != "plant" else SMALL + '\nplant = "mujoco"\n'

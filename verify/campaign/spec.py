@@ -8,8 +8,8 @@ run's content (and its hash) depends only on the spec and its index, never on th
 * ``kind = "monte_carlo"``: ``runs`` draws, run ``i`` drawn from its own generator seeded with
   ``(seed, i)`` (so adding runs keeps the first ones).
 
-Every problem is a one-line `UserError` naming the field. See ``verify/campaign/README.md`` and
-the shipped specs in ``verify/campaign/specs/``.
+The file's keys are `verify.campaign.spec_schema.CampaignSpec` (``docs/reference/campaign.md``);
+every problem is a one-line `UserError` naming the field. Shipped specs: ``verify/campaign/specs/``.
 """
 import copy
 import math
@@ -20,69 +20,22 @@ import numpy as np
 
 from common.errors import UserError
 from common.files import read_toml
-from common.validate import number
-from verify.sim.metrics import METRICS
+from common.schema import parse
 from verify.sim.plant import traction_accel_limit
 from verify.sim.scenario import parse_scenario
 from verify.sim.trajectories import make_trajectory
 
+from .spec_schema import ALL_METRICS, DISTRIBUTIONS, EXTRA_METRICS, KINDS, PARAMETERS, PLANTS, CampaignSpec, PassRule
+
+__all__ = ["ALL_METRICS", "DISTRIBUTIONS", "EXTRA_METRICS", "KINDS", "PARAMETERS", "PLANTS", "PassRule", "Run",
+           "Spec", "apply_parameters", "load_spec"]
+
 SPEC_DIR = Path(__file__).resolve().parent / "specs"
 SHIPPED_GAINS = Path(__file__).resolve().parents[2] / "tuning" / "gains.json"
-KINDS = ("grid", "monte_carlo")
-PLANTS = ("kinematic", "physics")
-
-PARAMETERS = {
-    "sigma_deg": ("deg", "lateral slip angle atan(sigma), constant"),
-    "i_slip": ("", "longitudinal slip ratio of both sides, constant"),
-    "slope_deg": ("deg", "side slope: with friction sets the traction limit (vehicle.traction_accel) and ground.slope_deg"),
-    "friction": ("", "friction coefficient mu: with slope_deg sets the traction limit, and ground.friction"),
-    "speed": ("m/s", "reference speed at t = 0 (circle/figure-eight: omega scaled; waypoints: speed)"),
-    "path": ("", "name of a trajectory table in [paths]"),
-    "start_offset": ("m", "distance of the start from the reference's start"),
-    "start_bearing_deg": ("deg", "direction of that offset, from the reference heading, counter-clockwise"),
-    "start_heading_deg": ("deg", "start heading minus the reference heading"),
-    "noise_std": ("m, rad", "pose measurement noise (std of x, y and theta)"),
-    "estimate_error": ("", "relative error of the slip estimate: it believes (1 + e) x the true slip"),
-    "accel_limit": ("m/s^2", "controller ramp on the wheel commands (controller.accel_limit)"),
-    "turn_limit_per_speed": ("rad/m", "turn limit |omega - omega_d| <= this x the applied speed, none at rest "
-                             "(controller.turn_limit = 0 and controller.turn_limit_per_speed)"),
-    "start_accel": ("m/s^2", "the reference starts from rest at this acceleration (trajectory.start_accel; 0: at speed)"),
-}
-"""Parameters a campaign can vary: name -> (unit, what it sets)."""
-DISTRIBUTIONS = {
-    "values": "a list: a grid axis, or (Monte Carlo) drawn with equal probability",
-    "range": "[start, stop, step]: a grid axis start, start + step, ... < stop",
-    "uniform": "[low, high]: Monte Carlo only",
-    "normal": "[mean, std]: Monte Carlo only",
-}
 DEFAULT_FRICTION = 0.8
-EXTRA_METRICS = {
-    "recovering_steps": ("", "controller steps with recovery blend weight < 1"),
-    "ramped_steps": ("", "controller steps where the command ramp was active"),
-    "max_spin": ("", "largest wheelspin ratio 1 - ground / wheel surface speed"),
-    "max_dv": ("m/s", "largest change of v between two controller steps"),
-    "max_dw": ("rad/s", "largest change of omega between two controller steps"),
-    "max_dwheel_near": ("m/s", "largest change of a wheel surface-speed command per step with 1 + c X_e < 0.5"),
-    "final_err": ("m", "position error at the end of the run"),
-    "max_off_path": ("m", "largest position error over the run"),
-}
-ALL_METRICS = {**METRICS, **EXTRA_METRICS}
-"""Every metric a campaign records per run: name -> (unit, what)."""
-
-
-@dataclass(frozen=True)
-class PassRule:
-    """A run fails when ``metric`` is non-finite or above ``limit``, or has more than
-    ``max_singular_steps`` stuck (zero-command) steps."""
-
-    metric: str = "settle_2mm"
-    limit: float = math.inf
-    max_singular_steps: float = 0.0
-
-    def failed(self, metrics):
-        value = metrics[self.metric]
-        return bool(not math.isfinite(value) or value > self.limit
-                    or metrics["singular_steps"] > self.max_singular_steps)
+BASE_DEFAULTS = {"duration": 20.0, "trajectory": {"kind": "circle", "radius": 3.0, "omega": 0.4},
+                 "initial_pose": {"x": 0.0, "y": 3.0, "theta_deg": 0.0}, "controller": {"variant": "exact"}}
+"""What a spec's ``[base]`` leaves out (`CampaignSpec.base` says so)."""
 
 
 @dataclass(frozen=True)
@@ -112,10 +65,6 @@ class Spec:
     path: Path
 
 
-def _number(value, where, *, positive=False, integer=False):
-    return number(value, where, integer=integer, **({"low": 0, "low_open": True} if positive else {}))
-
-
 def _merge(base, over):
     out = copy.deepcopy(base)
     for k, v in over.items():
@@ -123,43 +72,18 @@ def _merge(base, over):
     return out
 
 
-def _axis(name, table, kind):
-    """Grid axis values, or a Monte-Carlo sampler ``f(rng) -> value``, of one parameter."""
-    where = f"parameters.{name}"
-    if not isinstance(table, dict) or len(table) != 1:
-        raise UserError(f"{where}: expected one of {', '.join(f'{{ {d} = ... }}' for d in DISTRIBUTIONS)}")
-    (form, arg), = table.items()
-    if form not in DISTRIBUTIONS:
-        raise UserError(f"{where}.{form}: unknown distribution; choose one of {', '.join(DISTRIBUTIONS)}")
+def _axis(axis, kind):
+    """Grid axis values, or a Monte-Carlo sampler ``f(rng) -> value``, of one validated `Axis`."""
+    form, arg = axis.form
     if form == "values":
-        if not isinstance(arg, list) or not arg:
-            raise UserError(f"{where}.values: expected a non-empty list")
-        for j, v in enumerate(arg):
-            if name == "path":
-                if not isinstance(v, str):
-                    raise UserError(f"{where}.values[{j}]: expected a path name (a table in [paths])")
-            else:
-                _number(v, f"{where}.values[{j}]")
         return list(arg) if kind == "grid" else (lambda rng, a=list(arg): a[int(rng.integers(len(a)))])
-    if name == "path":
-        raise UserError(f"{where}: a path is chosen from a list: use {{ values = [...] }}")
-    if not isinstance(arg, list) or len(arg) != (3 if form == "range" else 2):
-        raise UserError(f"{where}.{form}: expected {'[start, stop, step]' if form == 'range' else '[a, b]'}")
-    a = [_number(v, f"{where}.{form}[{j}]") for j, v in enumerate(arg)]
     if form == "range":
-        if not a[2] > 0 or not a[1] > a[0]:
-            raise UserError(f"{where}.range: needs start < stop and step > 0, got {arg}")
+        a = arg
         values = [a[0] + j * a[2] for j in range(int(math.ceil((a[1] - a[0]) / a[2] - 1e-9)))]
         return values if kind == "grid" else (lambda rng, v=values: v[int(rng.integers(len(v)))])
-    if kind == "grid":
-        raise UserError(f"{where}.{form}: a grid needs values or range (uniform/normal are for kind = monte_carlo)")
     if form == "uniform":
-        if not a[1] >= a[0]:
-            raise UserError(f"{where}.uniform: needs low <= high, got {arg}")
-        return lambda rng, lo=a[0], hi=a[1]: float(rng.uniform(lo, hi))
-    if not a[1] >= 0:
-        raise UserError(f"{where}.normal: std must be >= 0, got {a[1]!r}")
-    return lambda rng, m=a[0], s=a[1]: float(rng.normal(m, s))
+        return lambda rng, lo=arg[0], hi=arg[1]: float(rng.uniform(lo, hi))
+    return lambda rng, m=arg[0], s=arg[1]: float(rng.normal(m, s))
 
 
 def _check_value(name, value, where):
@@ -181,7 +105,7 @@ def _scaled_trajectory(table, speed, where):
     """The trajectory table with its speed set so the reference moves at ``speed`` at t = 0."""
     soft = {k: v for k, v in table.items() if k == "start_accel"}
     traj = make_trajectory({k: v for k, v in table.items() if k != "start_accel"}, where)
-    if table["kind"] == "waypoints":
+    if "speed" in type(traj).model_fields:
         return {**traj.params(), "speed": float(speed), **soft}
     v0 = float(traj.reference(np.array([0.0]))[0, 3])
     params = traj.params()
@@ -254,31 +178,9 @@ def load_spec(path):
 
 
 def _parse(data, path):
-    allowed = {"name", "description", "kind", "plant", "seed", "runs", "chunk", "gains", "base", "paths",
-               "parameters", "pass", "report"}
-    extra = sorted(set(data) - allowed)
-    if extra:
-        raise UserError(f"{extra[0]}: unknown key (allowed: {', '.join(sorted(allowed))})")
-    name = data.get("name")
-    if not isinstance(name, str) or not name or any(ch in name for ch in "/\\"):
-        raise UserError("name: missing, or not a plain non-empty string")
-    description = data.get("description", "")
-    if not isinstance(description, str):
-        raise UserError("description: expected a string")
-    kind = data.get("kind", "grid")
-    if kind not in KINDS:
-        raise UserError(f"kind: unknown kind {kind!r}; choose one of {', '.join(KINDS)}")
-    plant = data.get("plant", "kinematic")
-    if plant not in PLANTS:
-        raise UserError(f"plant: unknown plant {plant!r}; choose one of {', '.join(PLANTS)}")
-    seed = _number(data.get("seed", 0), "seed", integer=True)
-    if seed < 0:
-        raise UserError(f"seed: must be >= 0, got {seed}")
-    chunk = _number(data.get("chunk", 16), "chunk", positive=True, integer=True)
-
-    base = data.get("base", {})
-    if not isinstance(base, dict):
-        raise UserError("base: expected a table (a scenario, optionally file = 'scenario.toml' to start from)")
+    spec = parse(CampaignSpec, data)
+    name, kind, seed = spec.name, spec.kind, spec.seed
+    base = spec.base
     table = {}
     if "file" in base:
         if not isinstance(base["file"], str):
@@ -286,59 +188,37 @@ def _parse(data, path):
         table = read_toml((path.parent / base["file"]).resolve())
     table = _merge(table, {k: v for k, v in base.items() if k != "file"})
     table.setdefault("name", name)
-    table.setdefault("duration", 20.0)
-    table.setdefault("trajectory", {"kind": "circle", "radius": 3.0, "omega": 0.4})
-    table.setdefault("initial_pose", {"x": 0.0, "y": 3.0, "theta_deg": 0.0})
-    table.setdefault("controller", {"variant": "exact"})
-    if "gains" in data:
-        table["controller"]["gains"] = _gains(data["gains"], path)
+    for key, value in BASE_DEFAULTS.items():
+        table.setdefault(key, copy.deepcopy(value))
+    if spec.gains is not None:
+        table["controller"]["gains"] = _gains(spec.gains, path)
     try:
         parse_scenario(table)
     except UserError as err:
         raise UserError(f"base: {err}") from None
+    paths = {k: traj.params() for k, traj in spec.paths.items()}
 
-    paths = data.get("paths", {})
-    if not isinstance(paths, dict):
-        raise UserError("paths: expected a table of trajectory tables")
-    for pname, ptable in paths.items():
-        make_trajectory(ptable, f"paths.{pname}")
-
-    params = data.get("parameters", {})
-    if not isinstance(params, dict) or not params:
-        raise UserError("parameters: missing or empty (e.g. start_offset = { values = [0.1, 0.5] })")
-    axes = {}
-    for pname, ptable in params.items():
-        if pname not in PARAMETERS:
-            raise UserError(f"parameters.{pname}: unknown parameter; choose from {', '.join(PARAMETERS)}")
-        axes[pname] = _axis(pname, ptable, kind)
-        if kind == "grid":
-            for v in axes[pname]:
-                if pname == "path":
-                    if v not in paths:
-                        raise UserError(f"parameters.path: {v!r} is not a table in [paths]")
-                else:
-                    _check_value(pname, v, f"parameters.{pname}")
-        elif pname == "path" and isinstance(params[pname], dict):
-            for v in params[pname].get("values", []):
-                if v not in paths:
-                    raise UserError(f"parameters.path: {v!r} is not a table in [paths]")
-
+    given = spec.parameter_axes()
+    order = [k for k in data["parameters"] if k in given]  # the file's order: the grid's nesting
+    axes = {k: _axis(given[k], kind) for k in order}
     if kind == "grid":
-        if "runs" in data:
-            raise UserError("runs: a grid's size is the product of its axes; runs is for kind = monte_carlo")
+        for pname, values in axes.items():
+            if pname != "path":
+                for v in values:
+                    _check_value(pname, v, f"parameters.{pname}")
         size = math.prod(len(v) for v in axes.values())
         if size > 1_000_000:
             raise UserError(f"parameters: the grid has {size} runs (at most 1,000,000)")
         combos = [dict(zip(axes, vals)) for vals in _product(list(axes.values()))]
     else:
-        n = _number(data.get("runs", 0), "runs", positive=True, integer=True)
         combos = []
-        for i in range(n):
+        for i in range(spec.runs):
             rng = np.random.default_rng(np.random.SeedSequence([seed, i, 1]))
             combos.append({k: f(rng) for k, f in axes.items()})
 
-    rule, report_metrics, plot, worst, worst_metric = _parse_rule_report(data, list(axes))
-
+    numeric = [p for p in order if p != "path"]
+    rep = spec.report
+    plot = tuple(rep.plot) if rep.plot is not None else tuple(numeric[:2] if len(numeric) >= 2 else [])
     runs = []
     for i, combo in enumerate(combos):
         where = f"run {i} ({', '.join(f'{k}={v}' for k, v in combo.items())})"
@@ -355,8 +235,8 @@ def _parse(data, path):
         except UserError as err:
             raise UserError(f"{where}: {err}") from None
         runs.append(Run(i, combo, scenario))
-    return Spec(name, description, kind, plant, seed, chunk, runs, params, rule, report_metrics, plot, worst,
-                worst_metric, path)
+    return Spec(name, spec.description, kind, spec.plant, seed, spec.chunk, runs, data["parameters"], spec.pass_,
+                tuple(rep.metrics), plot, rep.worst, rep.worst_metric or spec.pass_.metric, path)
 
 
 def _gains(value, path):
@@ -376,43 +256,3 @@ def _product(axes):
     for v in axes[0]:
         for rest in _product(axes[1:]):
             yield (v, *rest)
-
-
-def _metric_name(value, where):
-    if value not in ALL_METRICS:
-        raise UserError(f"{where}: unknown metric {value!r}; choose from {', '.join(ALL_METRICS)}")
-    return value
-
-
-def _parse_rule_report(data, param_names):
-    rule_t = data.get("pass", {})
-    if not isinstance(rule_t, dict):
-        raise UserError("pass: expected a table (metric, limit, max_singular_steps)")
-    extra = sorted(set(rule_t) - {"metric", "limit", "max_singular_steps"})
-    if extra:
-        raise UserError(f"pass.{extra[0]}: unknown key (allowed: limit, max_singular_steps, metric)")
-    rule = PassRule(_metric_name(rule_t.get("metric", "settle_2mm"), "pass.metric"),
-                    float(_number(rule_t["limit"], "pass.limit")) if "limit" in rule_t else math.inf,
-                    float(_number(rule_t.get("max_singular_steps", 0), "pass.max_singular_steps")))
-    rep = data.get("report", {})
-    if not isinstance(rep, dict):
-        raise UserError("report: expected a table (metrics, plot, worst, worst_metric)")
-    extra = sorted(set(rep) - {"metrics", "plot", "worst", "worst_metric"})
-    if extra:
-        raise UserError(f"report.{extra[0]}: unknown key (allowed: metrics, plot, worst, worst_metric)")
-    metrics = rep.get("metrics", ["settle_2mm", "ss_peak", "max_off_path", "peak_wheel_speed", "singular_steps"])
-    if not isinstance(metrics, list) or not metrics:
-        raise UserError("report.metrics: expected a non-empty list of metric names")
-    metrics = tuple(_metric_name(m, f"report.metrics[{j}]") for j, m in enumerate(metrics))
-    numeric_params = [p for p in param_names if p != "path"]
-    plot = rep.get("plot", numeric_params[:2] if len(numeric_params) >= 2 else [])
-    if not isinstance(plot, list) or len(plot) not in (0, 2):
-        raise UserError("report.plot: expected two parameter names (x and y of the failure-region plot)")
-    for j, p in enumerate(plot):
-        if p not in numeric_params:
-            raise UserError(f"report.plot[{j}]: {p!r} is not a numeric parameter of this campaign")
-    worst = _number(rep.get("worst", 5), "report.worst", integer=True)
-    if worst < 0:
-        raise UserError(f"report.worst: must be >= 0, got {worst}")
-    worst_metric = _metric_name(rep.get("worst_metric", rule.metric), "report.worst_metric")
-    return rule, metrics, tuple(plot), worst, worst_metric
