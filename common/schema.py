@@ -293,6 +293,8 @@ def parse(model, data, where=""):
 
 def _type_name(annotation):
     origin = typing.get_origin(annotation)
+    if origin is Annotated:
+        return _type_name(typing.get_args(annotation)[0])
     if origin is typing.Literal:
         return " \\| ".join(f"`{a!r}`".replace("'", '"') for a in typing.get_args(annotation))
     if origin in (typing.Union, types.UnionType):
@@ -304,7 +306,7 @@ def _type_name(annotation):
         return "table"
     if isinstance(annotation, type) and issubclass(annotation, BaseModel):
         return f"table `{annotation.__name__}`"
-    return {float: "number", int: "integer", bool: "boolean", str: "string"}.get(annotation, str(annotation))
+    return {float: "number", int: "integer", bool: "boolean", str: "string", dict: "table"}.get(annotation, str(annotation))
 
 
 def _bounds(field):
@@ -325,7 +327,13 @@ def _default(field):
         return "(table)"
     if isinstance(value, float) and math.isinf(value):
         return "inf" if value > 0 else "-inf"
-    return f"`{value!r}`".replace("'", '"') if value is not None else "none"
+    if value is None:
+        return "none"
+    if isinstance(value, bool):
+        return f"`{str(value).lower()}`"
+    if isinstance(value, tuple):
+        value = list(value)
+    return f"`{value!r}`".replace("'", '"')
 
 
 def field_table(model, title=None, level=2, seen=None):
@@ -341,7 +349,7 @@ def field_table(model, title=None, level=2, seen=None):
     if model in seen:
         return []
     seen.add(model)
-    doc = (model.__doc__ or "").strip().split("\n\n")[0].replace("\n", " ")
+    doc = " ".join((model.__doc__ or "").strip().split("\n\n")[0].split())
     lines = [f"{'#' * level} {title or model.__name__}", "", doc, "", "| key | type | default | bounds | meaning |",
              "|---|---|---|---|---|"]
     nested = []

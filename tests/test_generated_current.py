@@ -16,6 +16,7 @@ GENERATED = {
     "derivations/generated": "derivations.report",
     "codegen/generated": "codegen.generate",
     "verify/paper/generated": "verify.paper.reproduce",
+    "docs/reference": "asmc.reference_docs",
 }
 
 

@@ -10,7 +10,7 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
-PACKAGES = ("common", "derivations", "verify", "tuning", "codegen")
+PACKAGES = ("common", "derivations", "verify", "tuning", "codegen", "asmc")
 
 # (prefix, rank): the longest matching prefix decides a module's layer.
 LAYERS = (
@@ -25,6 +25,7 @@ LAYERS = (
     ("verify.bench", 5),
     ("verify.physics", 5),
     ("verify.campaign", 5),
+    ("asmc", 6),  # the user-facing command line and the docs generated from the schemas
 )
 
 

@@ -37,7 +37,7 @@ def test_shipped_scenarios_load_and_span_the_field_range():
     scenarios = [load_scenario(p) for p in paths]
     assert all(s.name == p.stem for s, p in zip(scenarios, paths))
     kinds = {s.trajectory.kind for s in scenarios}
-    assert kinds == {"circle", "figure_eight", "waypoints", "line"}
+    assert kinds == {"circle", "figure_eight", "waypoints", "line", "line_arc"}
     profile_kinds = {s.slip[c].kind for s in scenarios for c in ("sigma", "i_L", "i_R")}
     assert profile_kinds == {"constant", "step", "sinusoid", "random_walk"}
     assert {s.estimate.mode for s in scenarios} >= {"exact", "scaled", "biased", "none"}
@@ -152,8 +152,8 @@ def test_field_scenarios_track_within_field_accuracy():
 
 
 def test_schema_document_names_every_field_a_scenario_file_can_hold():
-    """verify/sim/scenarios/README.md lists every key that `Scenario.table()` writes (and so reads)."""
-    readme = (ROOT / "verify" / "sim" / "scenarios" / "README.md").read_text(encoding="utf-8")
+    """The generated docs/reference/scenario.md lists every key that `Scenario.table()` writes (and so reads)."""
+    readme = (ROOT / "docs" / "reference" / "scenario.md").read_text(encoding="utf-8")
     keys = set()
 
     def walk(table):
