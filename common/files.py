@@ -13,6 +13,7 @@ Traceback (most recent call last):
 common.errors.UserError: no/such/file.toml: cannot read: No such file or directory
 """
 import json
+import math
 import os
 import tempfile
 import threading
@@ -104,6 +105,33 @@ def write_atomic(path, data):
         raise
 
 
+def finite_json(data):
+    """``data`` with every non-finite float (a "never" settling time, a diverged error) as None."""
+    if isinstance(data, float):
+        return data if math.isfinite(data) else None
+    if isinstance(data, dict):
+        return {k: finite_json(v) for k, v in data.items()}
+    if isinstance(data, (list, tuple)):
+        return [finite_json(v) for v in data]
+    return data
+
+
+def json_text(data):
+    """The one JSON writer of every ``--json`` output: valid JSON, non-finite numbers as ``null``.
+
+    Python's `json` writes ``Infinity`` and ``NaN``, which no other JSON reader accepts.
+
+    Examples
+    --------
+    >>> print(json_text({"settle_2mm": float("inf"), "ss_peak": 0.002}), end="")
+    {
+      "settle_2mm": null,
+      "ss_peak": 0.002
+    }
+    """
+    return json.dumps(finite_json(data), indent=2, sort_keys=True, allow_nan=False) + "\n"
+
+
 def check_writable(path):
     """`common.errors.UserError` now, before minutes of work, if ``path`` could not be written later.
 
@@ -115,7 +143,7 @@ def check_writable(path):
     >>> check_writable(a_file / "figures" / "plot.png")  # doctest: +ELLIPSIS
     Traceback (most recent call last):
     ...
-    common.errors.UserError: .../gains.json/figures/plot.png: cannot write there (.../gains.json is not a writable folder)
+    common.errors.UserError: .../plot.png: cannot write there (.../gains.json is not a writable folder)
     """
     path = Path(path)
     if path.is_dir():

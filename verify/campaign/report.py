@@ -1,12 +1,11 @@
 """A campaign's outputs: percentile tables, per-run CSV, worst cases as scenario files, plots."""
 import csv
 import io
-import json
 import math
 
 import numpy as np
 
-from common.files import write_atomic
+from common.files import json_text, write_atomic
 from verify.sim.scenario import dump_scenario
 
 from .spec import ALL_METRICS, PARAMETERS
@@ -97,9 +96,7 @@ def write_outputs(spec, rows, out):
     for i in order:
         w.writerow([i, *[spec.runs[i].params[p] for p in params], *[repr(rows[i][m]) for m in metrics], int(failed[i])])
     write_atomic(out / "runs.csv", buf.getvalue())
-    write_atomic(out / "percentiles.json", json.dumps({m: {k: (v if not isinstance(v, float) or math.isfinite(v)
-                                                              else str(v)) for k, v in e.items()}
-                                                      for m, e in table.items()}, indent=2, sort_keys=True) + "\n")
+    write_atomic(out / "percentiles.json", json_text(table))
     rule = spec.rule
     lines = [f"# Campaign {spec.name}", "", spec.description, "",
              f"{len(order)} runs ({spec.kind}, plant {spec.plant}); failed: {n_fail} "
@@ -107,8 +104,8 @@ def write_outputs(spec, rows, out):
              f"or more than {rule.max_singular_steps:g} stuck steps)", "",
              markdown_table(table), "", "Worst runs (scenario files in `worst/`):", ""]
     for i, path, value in worst_files:
-        lines.append(f"- run {i}: {spec.worst_metric} = {_fmt(value)}; "
-                     + ", ".join(f"{k} = {_fmt(v)}" for k, v in spec.runs[i].params.items()) + f" (`worst/{path.name}`)")
+        given = ", ".join(f"{k} = {_fmt(v)}" for k, v in spec.runs[i].params.items())
+        lines.append(f"- run {i}: {spec.worst_metric} = {_fmt(value)}; {given} (`worst/{path.name}`)")
     write_atomic(out / "summary.md", "\n".join(lines) + "\n")
     plots = plot_outputs(spec, rows, failed, out)
     return {"runs": len(order), "failed": n_fail, "table": table, "worst": worst_files, "plots": plots}

@@ -8,13 +8,12 @@
 * ``report [--out DIR]``: regenerate ``verify/physics/generated/`` (about 6 min on 2 cores).
 """
 import argparse
-import json
 import sys
 from pathlib import Path
 
 from common.cli import parse_args, run
 from common.errors import UserError
-from common.files import write_atomic
+from common.files import json_text, write_atomic
 from verify.sim.metrics import METRICS, batch_metrics
 from verify.sim.scenario import load_scenario
 from verify.sim.simulate import simulate
@@ -59,7 +58,7 @@ def run_files(paths, json_out=None):
         print(f"{name:<{width}}  " + "  ".join(f"{k}={v:.4g}" if isinstance(v, float) else f"{k}={v}"
                                               for k, v in values.items()))
     if json_out:
-        _write(json_out, json.dumps(table, indent=2, sort_keys=True) + "\n")
+        _write(json_out, json_text(table))
     return table
 
 

@@ -30,7 +30,6 @@ units; ``--json OUT`` writes every metric, ``--plot OUT.png`` draws the runs, ``
 writes the log a robot would record (input for ``tuning/identify.py``).
 """
 import argparse
-import json
 import math
 import sys
 from dataclasses import dataclass
@@ -40,7 +39,7 @@ import numpy as np
 from common import cli
 from common.cli import run
 from common.errors import UserError
-from common.files import check_writable, write_atomic
+from common.files import check_writable, json_text, write_atomic
 from derivations import numeric
 from derivations.estimator_numeric import estimator_init, estimator_update
 from derivations.numeric import SINGULAR_EPS, outside_domain
@@ -72,8 +71,8 @@ class BatchResult:
     sigma, the recovery blend weight (1: the sliding-mode law alone), the wheelspin ratio
     over the period that starts at the sample (largest of both sides; 0 without a traction
     limit) and ``peak_command``, the larger wheel surface speed the law asked for before
-    saturation and ramp (m/s; 0 where singular). ``singular``, ``saturated``, ``recovering`` and ``ramped`` are boolean (N, n_t);
-    ``wheel_radius`` is (N,).
+    saturation and ramp (m/s; 0 where singular). ``singular``, ``saturated``, ``recovering`` and
+    ``ramped`` are boolean (N, n_t); ``wheel_radius`` is (N,).
     """
 
     scenarios: list
@@ -383,7 +382,7 @@ def main(argv=None):
     written = []
     if args.json_out:
         try:
-            write_atomic(args.json_out, json.dumps(table, indent=2, sort_keys=True) + "\n")
+            write_atomic(args.json_out, json_text(table))
         except OSError as err:
             raise UserError(f"{args.json_out}: cannot write: {err.strerror or err}") from None
         written.append(args.json_out)
