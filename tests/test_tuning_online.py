@@ -127,7 +127,7 @@ def test_codegen_writes_the_gains_files_estimator_record(tmp_path):
                 if x.startswith("#define ASMC_TUNED_ESTIMATOR_PARAMS"))
     assert line.startswith("#define ASMC_TUNED_ESTIMATOR_PARAMS {ASMC_LITERAL(0.9731), ASMC_LITERAL(0.998),")
     path.write_text(json.dumps({**data, "estimator": {"params": {**params, "lambda_p": 1.2}, "tuned": []}}))
-    with pytest.raises(UserError, match=r"estimator.params: lambda_p=1.2 must be in \(0, 1\]"):
+    with pytest.raises(UserError, match=r"estimator.params.lambda_p: must be <= 1, got 1.2"):
         load_estimator_params(path)
 
 
