@@ -6,20 +6,10 @@ import sys
 from pathlib import Path
 
 import pytest
+from test_scenarios import GOOD
 
 ROOT = Path(__file__).resolve().parents[1]
-NEVER_SETTLES = """\
-name = "never"
-duration = 0.5
-[trajectory]
-kind = "circle"
-[initial_pose]
-x = 0.5
-y = 0.5
-theta_deg = 45.0
-[controller]
-variant = "exact"
-"""
+NEVER_SETTLES = GOOD.replace('name = "t"', 'name = "never"').replace("duration = 5.0", "duration = 0.5")
 
 
 def _valid_json(path):

@@ -105,8 +105,8 @@ class Controller(Record):
                                                     + ", ".join(REACHING_LAWS))
     rate_hz: Number = Field(100.0, **_POSITIVE, description="controller rate (Hz)")
     gains: Annotated[Gains, BeforeValidator(_gains)] = Field(
-        DEFAULT_GAINS, description="table of the seven gains xi1, xi2, k1, k2 (> 0), alpha (> 1), beta (in (0, 1)), "
-        "c (> 0) (Eqs. 15, 17)")
+        DEFAULT_GAINS, description="table of the seven gains xi1, xi2, k1, k2, alpha, beta, c: xi, k, c > 0, "
+        "alpha > 1, 0 < beta < 1 (Eqs. 15, 17)")
     kanayama: KanayamaGains = DEFAULT_KANAYAMA
     recovery: Recovery = Recovery()
     accel_limit: Limit = Field(math.inf, **_POSITIVE, description="wheel-command ramp (m/s^2; inf: none)")
