@@ -110,7 +110,7 @@ def check_estimator(record, where="gains.json"):
     >>> check_estimator({"params": {"lambda_sigma": 1.5}, "tuned": []})
     Traceback (most recent call last):
     ...
-    common.errors.UserError: gains.json: estimator.params: lambda_sigma=1.5 must be in (0, 1]
+    common.errors.UserError: gains.json: estimator.params.lambda_sigma: must be <= 1, got 1.5
     """
     from derivations.estimator_numeric import EstimatorParams
 

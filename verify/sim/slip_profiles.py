@@ -174,7 +174,7 @@ def slip_angle_problem(profile, limit_deg=MAX_SLIP_ANGLE_DEG):
 
     Examples
     --------
-    >>> slip_angle_problem(Profile("constant", {"value": 95.0}, "deg"))[:46]
+    >>> slip_angle_problem(Profile("constant", {"value": 95.0}, "deg"))[:47]
     'a slip angle of 95 deg is outside (-45, 45) deg'
     """
     lo, hi = profile_range(profile)
