@@ -161,6 +161,33 @@ def write_atomic(path, data):
         raise
 
 
+def finite_json(data):
+    """``data`` with every non-finite float (a "never" settling time, a diverged error) as None."""
+    if isinstance(data, float):
+        return data if math.isfinite(data) else None
+    if isinstance(data, dict):
+        return {k: finite_json(v) for k, v in data.items()}
+    if isinstance(data, (list, tuple)):
+        return [finite_json(v) for v in data]
+    return data
+
+
+def json_text(data):
+    """The one JSON writer of every ``--json`` output: valid JSON, non-finite numbers as ``null``.
+
+    Python's `json` writes ``Infinity`` and ``NaN``, which no other JSON reader accepts.
+
+    Examples
+    --------
+    >>> print(json_text({"settle_2mm": float("inf"), "ss_peak": 0.002}), end="")
+    {
+      "settle_2mm": null,
+      "ss_peak": 0.002
+    }
+    """
+    return json.dumps(finite_json(data), indent=2, sort_keys=True, allow_nan=False) + "\n"
+
+
 def check_writable(path):
     """`common.errors.UserError` now, before minutes of work, if ``path`` could not be written later.
 
