@@ -54,7 +54,8 @@ def test_kinematic_simulator_tracks_the_planned_reference(kind):
     sc = fast_scenario(kind)
     plan, ref = planned(sc)
     start = tuple(sc.trajectory.reference(np.array(0.0))[:3])
-    runs = [sc.with_(initial_pose=start), sc.with_(trajectory=ref, duration=plan.time, initial_pose=start)]
+    on_plan = sc.with_(duration=plan.time, initial_pose=start).model_copy(update={"trajectory": ref})  # not wired yet
+    runs = [sc.with_(initial_pose=start), on_plan]
     (nominal, i), (tracked, j) = simulate(runs)
     e_nominal, e_planned = position_error(nominal)[i], position_error(tracked)[j]
     assert nominal.saturated[i].any() and not tracked.saturated[j].any()

@@ -6,8 +6,8 @@ s(t) = int v_d dt, and evaluates the reference again at the times where s reache
 spaced values: every point lies exactly on the path, with the trajectory's own heading and
 curvature kappa = omega_d / v_d (exact geometry for every kind; only s(t) is a quadrature,
 trapezoidal on 20 samples per path point). The nominal speed v_d at each point is the plan's
-speed cap. A `SoftStart` (``start_accel``) is a hand-picked speed profile itself: the plan keeps
-the same stretch of path and takes the speeds of the trajectory inside it.
+speed cap. A start ramp (``start_accel``) is a hand-picked speed profile itself: the plan keeps
+the same stretch of path and takes the speeds of the path without the ramp (``inner``).
 
 Examples
 --------
@@ -21,7 +21,6 @@ from dataclasses import dataclass
 import numpy as np
 
 from common.errors import UserError
-from verify.sim.trajectories import SoftStart
 
 SAMPLES_PER_POINT = 20
 """Time samples of the nominal reference per path point for the arc-length quadrature."""
@@ -63,7 +62,7 @@ def path_from_trajectory(trajectory, duration, n_points):
     A curvature that is not finite (the nominal speed is zero inside the path: a turn on the
     spot) is kept as it is; `tuning.speed_plan.plan_speed` names it.
     """
-    if isinstance(trajectory, SoftStart):
+    if getattr(trajectory, "start_accel", None) is not None:  # the stretch of path the ramped run covers
         duration = float(trajectory.warp(np.array(duration))[0])
         trajectory = trajectory.inner
     t = np.linspace(0.0, duration, SAMPLES_PER_POINT * (n_points - 1) + 1)

@@ -43,6 +43,7 @@ import argparse
 import math
 import sys
 import time
+import warnings
 from dataclasses import dataclass, field, replace
 
 import cvxpy as cp
@@ -64,6 +65,8 @@ FLAT = Ground()
 LIMITS = ("wheel", "friction", "rollover", "drive", "speed")
 VERBOSE = False
 """True: Clarabel prints its iterations (diagnosis)."""
+FEASIBILITY_TOL = 1e-7
+"""Largest excess over any limit (in its units) a returned plan may have."""
 ACTIVE_TOL = 1e-5
 """A limit is active where its margin is within this fraction of (1 + the bound)."""
 
@@ -241,14 +244,16 @@ def plan_speed(path, vehicle=DEFAULT_VEHICLE, ground=FLAT, settings=PlanSettings
         cons += [a <= settings.accel_limit, a >= -settings.accel_limit]
     problem = cp.Problem(cp.Minimize(2 * ds @ cp.inv_pos(c[:-1] + c[1:])), cons)
     try:
-        problem.solve(solver=cp.CLARABEL, verbose=VERBOSE)
+        with warnings.catch_warnings():  # an inaccurate solution is checked below, not warned about
+            warnings.filterwarnings("ignore", message="Solution may be inaccurate")
+            problem.solve(solver=cp.CLARABEL, verbose=VERBOSE)
     except cp.error.SolverError as err:
         raise UserError(f"speed plan: solver failure (Clarabel: {err})") from None
     if problem.status in (cp.INFEASIBLE, cp.INFEASIBLE_INACCURATE):
         start = "" if v0 is None else f" from the start speed {v0:g} m/s"
         raise UserError(f"speed plan infeasible: no speed profile{start} meets every limit "
                         f"(Clarabel: {problem.status})")
-    if problem.status != cp.OPTIMAL or b_free.value is None:
+    if problem.status not in (cp.OPTIMAL, cp.OPTIMAL_INACCURATE) or b_free.value is None:
         raise UserError(f"speed plan: solver failure (Clarabel status {problem.status})")
     v = np.sqrt(np.maximum(np.atleast_1d(b.value), 0.0))
     acc = np.diff(v * v) / (2 * ds)  # the table's own accelerations (what a check of it recomputes)
@@ -259,6 +264,10 @@ def plan_speed(path, vehicle=DEFAULT_VEHICLE, ground=FLAT, settings=PlanSettings
         raise UserError(f"speed plan infeasible: the plan stops at {path.where(stop)} (every limit allows only "
                         f"v = 0 there)")
     margin = margins(path, vehicle, ground, settings, v, acc)
+    worst = min(LIMITS, key=lambda k: np.min(margin[k]))
+    if np.min(margin[worst]) < -FEASIBILITY_TOL:  # Clarabel's "almost solved" is accepted only if it holds
+        raise UserError(f"speed plan: solver failure (Clarabel status {problem.status}: the {worst} limit is "
+                        f"exceeded by {-np.min(margin[worst]):.2g} at {path.where(int(np.argmin(margin[worst])))})")
     bounds = {"wheel": settings.wheel_use * vehicle.wheel_speed_limit, "friction": friction, "rollover": rollover,
               "drive": math.inf if settings.accel_limit is None else settings.accel_limit, "speed": path.v_nom}
     active = {k: np.isfinite(bounds[k]) & (margin[k] <= ACTIVE_TOL * (1 + np.abs(bounds[k]))) for k in LIMITS}

@@ -1,7 +1,9 @@
 """A reference that follows a speed-plan table (``t, s, x, y, theta, v, omega``, one row per path
-point; `tuning.speed_plan` writes it): the same interface as the trajectories of
-`verify.sim.trajectories`, so `verify.sim.simulate` (and anything else taking a `Trajectory`)
-runs it unchanged.
+point; `tuning.speed_plan` writes it): the interface of the trajectories of
+`verify.sim.trajectories` (``reference``, ``derivatives``, ``params``; no start ramp), so
+`verify.sim.simulate` and the physics plant run it unchanged. It is not one of the scenario
+file's ``[trajectory]`` kinds yet (a `Scenario` validates its trajectory against them): until
+``trajectory.speed_plan`` is wired, put it in with ``scenario.model_copy(update={"trajectory": ref})``.
 
 Kinematically consistent by construction, integrated from the plan's v and omega: between rows
 k and k+1 the speed changes at a constant rate, v(t) = v_k + (v_k+1 - v_k)(t - t_k)/(t_k+1 - t_k),
@@ -32,7 +34,6 @@ import numpy as np
 from common.errors import UserError
 from common.files import read_csv_columns
 
-from .trajectories import Trajectory
 
 PLAN_COLUMNS = ("t", "s", "x", "y", "theta", "v", "omega")
 """The columns of a speed-plan table, in file order (s, m, m, m, rad, m/s, rad/s)."""
@@ -51,7 +52,7 @@ def _refuse(where, bad, column, what):
         raise UserError(f"{where}: line {idx[0] + 2}, column {column}: {what}")
 
 
-class PlannedReference(Trajectory):
+class PlannedReference:
     """The reference of a speed-plan table (module docstring); ``table`` maps `PLAN_COLUMNS` to arrays.
 
     ``source`` (the file it came from) and ``path_params`` (the scenario table of the planned
@@ -59,6 +60,8 @@ class PlannedReference(Trajectory):
     """
 
     kind = "planned"
+    start_accel = None  # no start ramp: the plan starts at its own v_0
+    closed = True  # defined for every t (after the last row it goes on at the last speed and curvature)
 
     def __init__(self, table, source=None, path_params=None, where="speed plan"):
         cols = {k: np.asarray(table[k], dtype=float) for k in PLAN_COLUMNS}
@@ -153,6 +156,8 @@ class PlannedReference(Trajectory):
         """(X_d, Y_d, theta_d, v_d, omega_d) on a last axis of length 5, straight from the plan."""
         x, y, theta, v, omega, _ = self._state(t)
         return np.stack([x, y, theta, v, omega], axis=-1)
+
+    path_reference = reference
 
     def derivatives(self, t):
         x, y, theta, v, omega, a = self._state(t)
