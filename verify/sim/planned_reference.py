@@ -34,7 +34,6 @@ import numpy as np
 from common.errors import UserError
 from common.files import read_csv_columns
 
-
 PLAN_COLUMNS = ("t", "s", "x", "y", "theta", "v", "omega")
 """The columns of a speed-plan table, in file order (s, m, m, m, rad, m/s, rad/s)."""
 POSITION_TOL = 0.01
