@@ -1,4 +1,6 @@
-"""One-line errors for every command-line entry point: `UserError` and the `main` wrapper."""
+"""One-line errors for every command-line entry point: `UserError` and the `main` wrapper; the
+``--help`` description taken from a module's docstring.
+"""
 import sys
 
 from .errors import UserError
@@ -37,3 +39,15 @@ def parse_args(parser, argv=None):
 
     parser.error = fail
     return parser.parse_args(argv)
+
+
+def description(doc):
+    r"""The first paragraph of a docstring as one line: an entry point's ``--help`` description, a whole
+    sentence however many lines it spans.
+
+    Examples
+    --------
+    >>> description("Estimate the slip of a log\n  and write a scenario.\n\nDetails.")
+    'Estimate the slip of a log and write a scenario.'
+    """
+    return " ".join(doc.strip().split("\n\n")[0].split())

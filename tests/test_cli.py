@@ -1,4 +1,6 @@
-"""Every command-line entry point answers --help, and the tuning scripts run their own checkout."""
+"""Every command-line entry point answers --help with a complete description, and the tuning scripts
+run their own checkout."""
+import re
 import shutil
 import subprocess
 import sys
@@ -14,8 +16,28 @@ CLIS = [
     ["-m", "verify.bench.c_speed"], ["-m", "verify.bench.m4"], ["-m", "verify.bench.simulation"],
     ["-m", "verify.bench.tuning"], ["tuning/optimize.py"], ["tuning/identify.py"], ["-m", "tuning.optimize"],
     ["-m", "tuning.identify"], ["-m", "tuning.reachability"], ["-m", "tuning.physical_limit"],
-    ["-m", "verify.physics"], ["-m", "verify.campaign"],
+    ["-m", "verify.physics"], ["-m", "verify.campaign"], ["-m", "verify.paper.reproduce"],
+    ["-m", "verify.paper.online_estimation"], ["-m", "verify.c.estimator_sil"], ["-m", "verify.c.estimator_pil"],
+    ["-m", "verify.bench.campaign"], ["-m", "verify.bench.requirement_tuning"],
 ]
+SENTENCE_END = re.compile(r"[.?!][`'\")\]]*$")
+"""A description ends a sentence: a full stop (or ? !), maybe inside a closing quote or bracket."""
+
+
+def help_description(text):
+    r"""The description paragraph of an argparse ``--help`` text (the one after the usage block), one line.
+
+    Examples
+    --------
+    >>> help_description("usage: x [-h]\n         [--n N]\n\nDoes a thing\nwell.\n\noptions:\n  -h")
+    'Does a thing well.'
+    >>> help_description("usage: x [-h]\n\noptions:\n  -h") is None
+    True
+    """
+    paragraphs = text.split("\n\n")
+    if len(paragraphs) < 2 or paragraphs[1].splitlines()[0].endswith(":"):  # "options:" next: no description
+        return None
+    return " ".join(paragraphs[1].split())
 
 
 def test_help_works_everywhere():
@@ -27,6 +49,10 @@ def test_help_works_everywhere():
         out, err = proc.communicate(timeout=300)
         if proc.returncode != 0 or not out.startswith("usage: ") or err:
             problems.append(f"{name} --help: exit {proc.returncode}: {err.strip()[:200]}")
+            continue
+        text = help_description(out)
+        if text is None or not SENTENCE_END.search(text):
+            problems.append(f"{name} --help: the description is not a complete sentence: {text!r}")
     assert not problems, "\n".join(problems)
 
 

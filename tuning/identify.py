@@ -219,15 +219,17 @@ def _truth(scenario, identification):
 
 
 def parse_args(argv):
-    p = argparse.ArgumentParser(prog="python tuning/identify.py", description=__doc__.splitlines()[0])
+    p = argparse.ArgumentParser(prog="python tuning/identify.py", description=cli.description(__doc__))
     p.add_argument("log", nargs="?", help="log CSV (t, x, y, theta, omega_L, omega_R)")
     p.add_argument("--example", action="store_true", help="simulate a noisy log with known slip and identify it")
     p.add_argument("--out", help="scenario TOML to write (default: beside the log, <log>_slip.toml)")
     p.add_argument("--template", default=str(DEFAULT_TEMPLATE),
                    help="scenario whose law, wheel-speed limit and simulation settings are kept")
     p.add_argument("--name", help="scenario name (default: from the log file name)")
-    p.add_argument("--windows", type=option(integer=True, low=1), help="piecewise-constant windows (default 1; example 2)")
-    p.add_argument("--stride", type=option(integer=True, low=1), help="samples per difference equation (default ~0.1 s)")
+    p.add_argument("--windows", type=option(integer=True, low=1),
+                   help="piecewise-constant windows (default 1; example 2)")
+    p.add_argument("--stride", type=option(integer=True, low=1),
+                   help="samples per difference equation (default ~0.1 s)")
     p.add_argument("--wheel-radius", type=option(low=0, low_open=True),
                    help="R_c (m; default: the template's vehicle.wheel_radius)")
     p.add_argument("--track-width", type=option(low=0, low_open=True),

@@ -12,7 +12,9 @@ from pathlib import Path
 
 import numpy as np
 
+from common import cli
 from common.cli import run
+from common.validate import option
 from derivations.symbols import GAIN_NAMES
 from verify.sim.metrics import batch_metrics
 from verify.sim.scenario import load_scenario
@@ -23,11 +25,13 @@ TARGET = Path(__file__).resolve().parent / "scenarios" / "targets" / "paper_circ
 
 def main(argv=None):
 
-    p = argparse.ArgumentParser(prog="python -m tuning.reachability", description=__doc__.splitlines()[0])
-    p.add_argument("--samples", type=int, default=3000)
-    p.add_argument("--seed", type=int, default=0)
+    p = argparse.ArgumentParser(prog="python -m tuning.reachability", description=cli.description(__doc__))
+    p.add_argument("--samples", type=option(integer=True, low=1), default=3000,
+                   help="random gain sets to simulate (default %(default)s)")
+    p.add_argument("--seed", type=option(integer=True, low=0), default=0,
+                   help="seed of the random gain sets (default %(default)s)")
     p.add_argument("--no-limit", action="store_true", help="infinite wheel-speed limit")
-    args = p.parse_args(argv)
+    args = cli.parse_args(p, argv)
     s = load_scenario(TARGET).with_(duration=1.5)
     if args.no_limit:
         s = s.with_(vehicle={"wheel_speed_limit": math.inf})

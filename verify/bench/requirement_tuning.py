@@ -14,7 +14,7 @@ import time
 
 import numpy as np
 
-from common.cli import run
+from common.cli import description, run
 from derivations.gains import DEFAULT_GAINS
 
 
@@ -26,7 +26,7 @@ def main(argv=None):
     from tuning.objective import gains_from_z, scenario_data, z_from_gains
     from tuning.surrogates import build_goals
 
-    p = argparse.ArgumentParser(prog="python -m verify.bench.requirement_tuning", description=__doc__.splitlines()[0])
+    p = argparse.ArgumentParser(prog="python -m verify.bench.requirement_tuning", description=description(__doc__))
     p.add_argument("--population", type=int, default=2048, help="the tuner's Latin-hypercube size")
     p.add_argument("--polish", type=int, default=2, help="the tuner's IPOPT polishes")
     p.add_argument("--de-maxiter", type=int, default=60, help="DE generations at most")

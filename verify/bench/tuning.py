@@ -16,7 +16,7 @@ import time
 import numpy as np
 from scipy.optimize import differential_evolution
 
-from common.cli import run
+from common.cli import description, run
 from derivations.gains import DEFAULT_GAINS
 from tuning import optimize
 from tuning.closed_loop import Smoothing
@@ -26,7 +26,7 @@ from tuning.objective import Weights, build_objective, scenario_data
 def main(argv=None):
 
 
-    p = argparse.ArgumentParser(prog="python -m verify.bench.tuning", description=__doc__.splitlines()[0])
+    p = argparse.ArgumentParser(prog="python -m verify.bench.tuning", description=description(__doc__))
     p.add_argument("--horizon", type=float, default=4.0, help="seconds of each tuning scenario")
     p.add_argument("--starts", type=int, default=1, help="IPOPT starts (the first is the default gains)")
     p.add_argument("--de-maxiter", type=int, default=300, help="DE generations at most (it stops on reaching IPOPT's cost)")
