@@ -1,6 +1,8 @@
 """The requirement-based tuner (tuning/search.py through tuning/optimize.py) on small problems:
 it meets a hard requirement its start violates, its audit tells a poor gain set from the tuned
 one, and a tight bound is flagged in gains.json."""
+import contextlib
+import io
 import json
 import tomllib
 from pathlib import Path
@@ -8,9 +10,12 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from tuning import optimize, search
+from tuning import audit, optimize, polish
 from tuning import requirements as R
+from tuning.ipopt import status_line
 from tuning.objective import z_from_gains
+from tuning.problem import bounds, load_set
+from tuning.settings import TuningSettings
 
 ROOT = Path(__file__).resolve().parents[1]
 SCENARIO = ROOT / "tuning" / "scenarios" / "tune" / "circle_sigma5deg.toml"
@@ -32,6 +37,11 @@ kind = "soft"
 
 
 def _run(tmp_path, *extra):
+    return _run_printed(tmp_path, *extra)[0]
+
+
+def _run_printed(tmp_path, *extra):
+    """(gains.json's content, what the tuner printed on stdout) of a small tuning."""
     req = tmp_path / "req.toml"
     req.write_text(REQUIREMENTS)
     start = tmp_path / "poor.json"
@@ -40,13 +50,30 @@ def _run(tmp_path, *extra):
     argv = ["--quiet", "--scenarios", str(SCENARIO), "--heldout", "--targets", "--horizon", "6",
             "--requirements", str(req), "--start-gains", str(start), "--population", "64", "--polish", "1",
             "--max-iter", "30", "--audit", "0", "--no-physical-limit", "--no-figures", "--out", str(out), *extra]
-    assert optimize.main(argv) == 0
-    return json.loads(out.read_text())
+    printed = io.StringIO()
+    with contextlib.redirect_stdout(printed):
+        assert optimize.main(argv) == 0
+    return json.loads(out.read_text()), printed.getvalue()
 
 
 @pytest.fixture(scope="module")
-def tuned(tmp_path_factory):
-    return _run(tmp_path_factory.mktemp("tune"))
+def tuned_run(tmp_path_factory):
+    return _run_printed(tmp_path_factory.mktemp("tune"))
+
+
+@pytest.fixture(scope="module")
+def tuned(tuned_run):
+    return tuned_run[0]
+
+
+def test_the_summary_says_once_how_the_polishes_ended(tuned_run):
+    """One line for the IPOPT runs (here the one polish, 30 iterations at most), agreeing with the
+    status gains.json records; IPOPT's own status names are not printed."""
+    data, printed = tuned_run
+    [status] = [r["status"] for r in data["solver"]["starts"]]
+    assert [line for line in printed.splitlines() if line.startswith("IPOPT")] == [
+        status_line([status], 30, "polish")]
+    assert status not in printed and "Maximum_Iterations_Exceeded" not in printed
 
 
 def test_tuner_meets_a_hard_requirement_the_start_violates(tuned):
@@ -59,13 +86,13 @@ def test_tuner_meets_a_hard_requirement_the_start_violates(tuned):
 
 def test_audit_flags_a_poor_gain_set_and_passes_the_tuned_one(tuned):
     reqs = R.parse_requirements(tomllib.loads(REQUIREMENTS))
-    scenarios = optimize.load_set([SCENARIO], horizon=6.0)
+    scenarios = load_set([SCENARIO], horizon=6.0)
     gains = np.array([[POOR[k] for k in ("xi1", "xi2", "k1", "k2", "alpha", "beta", "c")],
                       [tuned["gains"][k] for k in ("xi1", "xi2", "k1", "k2", "alpha", "beta", "c")]])
     values = R.evaluate(reqs, scenarios, gains)
-    lower, upper = optimize.bounds(optimize.parse_args([]))
-    poor, _, _ = search.audit(reqs, scenarios, values[0], lower, upper, n=60, seed=3)
-    good, _, _ = search.audit(reqs, scenarios, values[1], lower, upper, n=60, seed=3)
+    lower, upper = bounds(TuningSettings())
+    poor, _, _ = audit.audit(reqs, scenarios, values[0], lower, upper, n=60, seed=3)
+    good, _, _ = audit.audit(reqs, scenarios, values[1], lower, upper, n=60, seed=3)
     assert poor["dominated"] and poor["dominating"] > 0
     assert not good["dominated"]
 
@@ -74,7 +101,7 @@ def test_a_tight_bound_is_flagged(tmp_path):
     data = _run(tmp_path, "--gain-min", "1", "--gain-max", "1.005", "--polish", "0", "--population", "8")
     flagged = {f["gain"] for f in data["bound_flags"]}
     assert {"xi1", "xi2", "k1", "k2"} <= flagged
-    assert search.bound_flags(z_from_gains([2, 2, 2, 2, 2.0, 0.5, 2]), *optimize.bounds(optimize.parse_args([]))) == []
+    assert audit.bound_flags(z_from_gains([2, 2, 2, 2, 2.0, 0.5, 2]), *bounds(TuningSettings())) == []
 
 
 def test_pick_outside_the_pareto_front_is_a_one_line_error(tmp_path):
@@ -137,7 +164,7 @@ def test_peak_command_is_the_law_before_saturation_and_its_surrogate_follows_it(
     from tuning.surrogates import build_goals
     from verify.sim.simulate import simulate_batch
 
-    s = optimize.load_set([ROOT / "tuning" / "scenarios" / "tune" / "circle_noslip.toml"], horizon=2.0)
+    s = load_set([ROOT / "tuning" / "scenarios" / "tune" / "circle_noslip.toml"], horizon=2.0)
     hot = [200.0, 0.01, 20.0, 10.0, 2.0, 0.2, 5.0]  # commands far above the 2.5 m/s wheel limit
     b = simulate_batch(s, gains=np.array([hot]))
     applied = np.max(0.3 * np.maximum(np.abs(b.wl), np.abs(b.wr)))
@@ -156,8 +183,8 @@ def test_epsilon_problem_roles_and_rebounded_goals():
 
     reqs = R.parse_requirements(tomllib.loads(SWEEP_REQUIREMENTS))
     settle, peak = 2, 3  # settle_time, peak_command in SWEEP_REQUIREMENTS
-    assert search.roles(reqs, {peak: 5.0}, [settle]) == ["hard", "off", "soft", "hard"]
-    assert search.roles(reqs) == ["hard", "soft", "soft", "hard"]
+    assert polish.roles(reqs, {peak: 5.0}, [settle]) == ["hard", "off", "soft", "hard"]
+    assert polish.roles(reqs) == ["hard", "soft", "soft", "hard"]
     # peak_command's goal is 1 + log(peak / bound): 40 m/s is goal 1 + log(0.8) at 50 m/s, 1 + log(8) at 5
     goal = 1 + np.log(40.0 / 50.0)
     assert rebound(reqs[peak], goal, 5.0) == pytest.approx(1 + np.log(8.0))

@@ -14,6 +14,8 @@ from derivations import numeric
 from derivations.gains import Gains
 from derivations.numeric import law_sha256
 from tuning import optimize
+from tuning.problem import EXPONENT_EPS, load_set
+from tuning.settings import TuningSettings
 from tuning.closed_loop import Smoothing, law_function
 from tuning.gains_file import dumps, load_gains, validate_gains
 from tuning.objective import Weights, build_objective, exact_costs, scenario_data, z_from_gains
@@ -48,10 +50,10 @@ def test_smoothed_law_is_the_symbolic_law_away_from_its_kinks():
 def test_tuning_scenario_with_a_limit_the_casadi_loop_lacks_is_a_one_line_error(change, field):
     """The tuner's CasADi loop has no ramp, turn limit or traction limit: such a scenario is refused
     (naming the field) instead of being tuned as another loop than the one it would be checked on."""
-    s = optimize.load_set([TUNE / "circle_longitudinal.toml"], horizon=1.0)[0].with_(**change)
+    s = load_set([TUNE / "circle_longitudinal.toml"], horizon=1.0)[0].with_(**change)
     with pytest.raises(UserError, match=f"{field} = .*the tuner's loop does not model it"):
         scenario_data(s, 1)
-    scenario_data(optimize.load_set([TUNE / "circle_longitudinal.toml"], horizon=1.0)[0], 1)  # the file itself is fine
+    scenario_data(load_set([TUNE / "circle_longitudinal.toml"], horizon=1.0)[0], 1)  # the file itself is fine
 
 
 @pytest.mark.parametrize("path", [TUNE / "circle_longitudinal.toml", TUNE / "figure8_sigma_step.toml",
@@ -62,7 +64,7 @@ def test_casadi_loop_matches_the_exact_simulation(path):
     agrees to 1e-6 relative, so the tuner optimises the plant it reports on."""
     from verify.sim.simulate import simulate
 
-    s = optimize.load_set([path], horizon=5.0)[0]
+    s = load_set([path], horizon=5.0)[0]
     data = scenario_data(s, s.simulation.substeps)
     sm = Smoothing(abs_eps=1e-9, den_eps=1e-9, sat_eps=1e-9)
     f = build_objective([data], Weights(), substeps=s.simulation.substeps, smoothing=sm, parallel=False, jit=False)
@@ -103,9 +105,9 @@ def test_optimiser_improves_a_poor_start_and_respects_the_constraints(tmp_path):
         assert entry["after"]["singular_steps"] == 0
     # The paper's constraints and the user's bounds hold.
     gains.check()
-    assert 1 + optimize.EXPONENT_EPS - 1e-12 <= gains.alpha <= 2.6 + 1e-9
-    assert optimize.EXPONENT_EPS - 1e-12 <= gains.beta <= 1 - optimize.EXPONENT_EPS + 1e-12
-    box = optimize.parse_args([])  # the default bounds, except those the run set
+    assert 1 + EXPONENT_EPS - 1e-12 <= gains.alpha <= 2.6 + 1e-9
+    assert EXPONENT_EPS - 1e-12 <= gains.beta <= 1 - EXPONENT_EPS + 1e-12
+    box = TuningSettings()  # the default bounds, except those the run set
     assert box.c_min * (1 - 1e-9) <= gains.c <= 8 + 1e-9
     for name in ("xi1", "xi2", "k1", "k2"):
         assert box.gain_min * (1 - 1e-9) <= getattr(gains, name) <= box.gain_max * (1 + 1e-9)

@@ -9,7 +9,11 @@ import numpy as np
 import pytest
 
 from derivations.gains import Gains
-from tuning import optimize, search
+from tuning import optimize
+from tuning.audit import bound_flags
+from tuning.decisions import decisions
+from tuning.problem import bounds, estimator_bounds, load_set
+from tuning.settings import TuningSettings
 from tuning import requirements as R
 from tuning.closed_loop import ONLINE_STAGE_NAMES, STAGE_NAMES, Smoothing, signals_function
 from tuning.objective import (
@@ -83,12 +87,12 @@ def test_forgetting_factors_change_the_loop_and_only_the_online_runs():
 
 
 def test_estimator_bound_flags_and_decisions():
-    args = optimize.parse_args([])
-    lo, hi = (np.r_[a, b] for a, b in zip(optimize.bounds(args), optimize.estimator_bounds(args)))
+    settings = TuningSettings()
+    lo, hi = (np.r_[a, b] for a, b in zip(bounds(settings), estimator_bounds(settings)))
     z = np.r_[z_from_gains([2, 2, 2, 2, 2.0, 0.5, 2]), z_from_estimator({"lambda_sigma": 0.9995, "lambda_p": 0.99})]
-    flags = search.bound_flags(z, lo, hi, names=ESTIMATOR_TUNABLE)
+    flags = bound_flags(z, lo, hi, names=ESTIMATOR_TUNABLE)
     assert [(f["gain"], f["side"]) for f in flags] == [("lambda_sigma", "upper")]
-    gains, est = search.decisions(z, ESTIMATOR_TUNABLE)
+    gains, est = decisions(z, ESTIMATOR_TUNABLE)
     assert est[0]["lambda_p"] == pytest.approx(0.99, abs=1e-12) and gains[0][4] == 2.0
 
 
@@ -149,7 +153,7 @@ def test_tuner_searches_the_estimator_with_the_gains_and_codegen_writes_it(tmp_p
     assert 0.8 <= est["params"]["lambda_sigma"] <= 0.9995 and 0.95 <= est["params"]["lambda_p"] <= 0.9999
     assert data["requirement_score"]["after"] <= data["requirement_score"]["before"]
     # the recorded values are those of the exact law with the recorded gains *and* estimator
-    s = optimize.load_set([TUNE / "circle_sigma5deg_noisy_online.toml"], horizon=4.0)
+    s = load_set([TUNE / "circle_sigma5deg_noisy_online.toml"], horizon=4.0)
     reqs = R.load_requirements(req)
     g = np.array([[data["gains"][k] for k in ("xi1", "xi2", "k1", "k2", "alpha", "beta", "c")]])
     again = R.evaluate(reqs, s, g, estimator=[{k: est["params"][k] for k in est["tuned"]}])[0]

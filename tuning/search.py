@@ -1,5 +1,8 @@
 """Global-then-local gain search on requirements, and the honesty checks of its result.
 
+`tune` runs the four stages below; the polish is `tuning.polish`, the checks `tuning.audit`, the
+trade-offs (Pareto and epsilon-constraint fronts) `tuning.front`, the decision vector `tuning.decisions`.
+
 1. Population: a seeded Latin hypercube over the whole bounded decision space (`latin_hypercube`;
    half of it over a central sub-box),
    every point's smooth requirement goals (`tuning.surrogates`) evaluated by the compiled CasADi
@@ -16,7 +19,6 @@ estimator's tuned parameters (``estimator_names``, `tuning.objective.ESTIMATOR_T
 stage -- population, polish, exact choice, audit, Pareto pool -- searches and records both.
 """
 import math
-import sys
 import time
 
 import numpy as np
@@ -24,11 +26,10 @@ import numpy as np
 from derivations.symbols import GAIN_NAMES
 
 from . import requirements as R
-from .objective import estimator_from_z, gains_from_z
-
-HESSIAN = "limited-memory"
-LOG_GAINS = (0, 1, 2, 3, 6)
-"""Decision-vector entries that are logs of gains (xi1, xi2, k1, k2, c); alpha, beta are plain."""
+from .audit import audit, bound_flags
+from .decisions import decisions, evaluate_decisions
+from .front import epsilon_front
+from .polish import polish
 
 
 def latin_hypercube(n, lower, upper, rng):
@@ -75,203 +76,10 @@ def population(goals_fn, owner, requirements, points, threads=2, den_min=0.1, lo
     return scores, values
 
 
-def decisions(zs, names=()):
-    """(gains (N, 7), estimator parameters: N dicts, or None without ``names``) of decision rows.
-
-    Examples
-    --------
-    >>> g, e = decisions(np.array([[0.0] * 4 + [2.0, 0.5, 0.0, np.log(0.05)]]), ("lambda_sigma",))
-    >>> g[0].tolist(), round(e[0]["lambda_sigma"], 6)
-    ([1.0, 1.0, 1.0, 1.0, 2.0, 0.5, 1.0], 0.95)
-    """
-    zs = np.atleast_2d(np.asarray(zs, dtype=float))
-    gains = np.array([gains_from_z(z) for z in zs])
-    if not names:
-        return gains, None
-    return gains, [dict(zip(names, map(float, estimator_from_z(z, names)))) for z in zs]
-
-
-def evaluate_decisions(requirements, scenarios, zs, names=(), progress=None):
-    """Exact requirement values (`tuning.requirements.evaluate`) of decision rows ``zs``."""
-    gains, est = decisions(zs, names)
-    return R.evaluate(requirements, scenarios, gains, progress=progress, estimator=est)
-
-
 def _per_requirement(g, owner, count):
     from .surrogates import per_requirement
 
     return per_requirement(g, owner, count)
-
-
-def roles(requirements, bounds=None, objective=None):
-    """What each requirement is in a polish: "hard", "soft" (minimised) or "off".
-
-    Without ``bounds`` and ``objective``, each requirement's own kind. ``bounds`` ({index: bound})
-    makes those requirements hard with a new bound; with ``objective`` (indices), only those are
-    minimised and the other soft requirements are off (an epsilon-constraint problem).
-
-    Examples
-    --------
-    >>> reqs = [R.Requirement("settle_time", 1.0), R.Requirement("chattering", 10.0, "hard"),
-    ...         R.Requirement("steady_peak", 0.01)]
-    >>> roles(reqs, bounds={1: 5.0}, objective=[0])
-    ['soft', 'hard', 'off']
-    """
-    bounds = bounds or {}
-    out = []
-    for i, r in enumerate(requirements):
-        if i in bounds:
-            out.append("hard")
-        elif objective is not None:
-            out.append("soft" if i in objective else ("hard" if r.kind == "hard" else "off"))
-        else:
-            out.append(r.kind)
-    return out
-
-
-def polish(goals_fn, owner, requirements, starts, lower, upper, den_min=0.1, max_iter=60, tol=1e-6,
-           max_seconds=None, log=None, hard_limit=1.0, bounds=None, objective=None):
-    """IPOPT on the minimax problem (module docstring) from each start; list of dicts.
-
-    ``hard_limit``: upper bound of the normalised hard goals (1, or a little less for a margin).
-    ``bounds``, ``objective``: an epsilon-constraint problem instead (see `roles`)."""
-    import casadi as ca
-
-    from .surrogates import rebound
-
-    role = roles(requirements, bounds, objective)
-    hard = np.array([role[i] == "hard" for i in owner])
-    soft = np.array([role[i] == "soft" for i in owner])
-    z, t = ca.MX.sym("z", len(lower)), ca.MX.sym("t")
-    goals, dens = goals_fn(z)
-    if bounds:
-        goals = ca.vertcat(*[rebound(requirements[i], goals[j], bounds[i]) if i in bounds else goals[j]
-                             for j, i in enumerate(owner)])
-    goals_of = ca.Function("goals_of", [z], [goals])
-    soft_g = goals[np.flatnonzero(soft).tolist()] if soft.any() else ca.MX.zeros(0)
-    hard_g = goals[np.flatnonzero(hard).tolist()] if hard.any() else ca.MX.zeros(0)
-    n_soft = soft_g.shape[0]
-    f = t + (1e-3 * ca.sum1(soft_g) / n_soft if n_soft else 0)
-    g = ca.vertcat(soft_g - t, hard_g, dens)
-    lbg = np.concatenate([np.full(n_soft, -np.inf), np.full(hard_g.shape[0], -np.inf), np.full(dens.shape[0], den_min)])
-    ubg = np.concatenate([np.zeros(n_soft), np.full(hard_g.shape[0], hard_limit), np.full(dens.shape[0], np.inf)])
-    opts = {"ipopt.hessian_approximation": HESSIAN, "ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes", "ipopt.max_iter": max_iter,
-            "ipopt.tol": tol, "error_on_fail": False}
-    if max_seconds:
-        opts["ipopt.max_wall_time"] = float(max_seconds)
-    solver = ca.nlpsol("minimax", "ipopt", {"x": ca.vertcat(z, t), "f": f, "g": g}, opts)
-    out = []
-    for n, z0 in enumerate(starts):
-        g0 = np.array(goals_of(z0), dtype=float).ravel()
-        t0 = float(np.max(g0[soft])) if n_soft else 0.0
-        tic = time.perf_counter()
-        try:
-            sol = solver(x0=np.append(z0, t0), lbx=np.append(lower, -np.inf), ubx=np.append(upper, np.inf),
-                         lbg=lbg, ubg=ubg)
-            stats = solver.stats()
-            status = stats["return_status"]
-            zs = np.array(sol["x"], dtype=float).ravel()[:len(lower)]
-            iters = int(stats["iter_count"])
-            it = stats.get("iterations", {})
-            # (iteration, objective t, primal and dual infeasibility): the convergence figure
-            history = [(k, float(obj), float(pr), float(du)) for k, (obj, pr, du) in
-                       enumerate(zip(it.get("obj", []), it.get("inf_pr", []), it.get("inf_du", [])))]
-        except RuntimeError as err:
-            status, zs, iters, history = f"error: {str(err).splitlines()[0]}", np.asarray(z0), 0, []
-        out.append({"start": np.asarray(z0), "z": zs, "status": status, "iterations": iters,
-                    "seconds": time.perf_counter() - tic, "history": history})
-        if log:
-            log(f"  IPOPT polish {n + 1}/{len(starts)}: {status}, {iters} iterations, "
-                f"{time.perf_counter() - tic:.1f} s")
-    return out
-
-
-def bound_flags(z, lower, upper, rel=0.01, names=()):
-    """Gains at or within ``rel`` of a bound: list of {gain, value, bound, side}.
-
-    For the log-scaled gains (xi1, xi2, k1, k2, c) "within 1 %" is relative to the bound's value;
-    for alpha and beta it is 1 % of their range; for the tuned estimator parameters ``names``
-    (forgetting factors, z = log(1 - lambda)) it is relative to 1 - lambda at the bound.
-
-    Examples
-    --------
-    >>> lo, hi = np.log([1e-2] * 7), np.log([1e2] * 7)
-    >>> lo[4], hi[4], lo[5], hi[5] = 1.001, 3.0, 0.001, 0.999
-    >>> z = np.array([np.log(99.5), 0, 0, 0, 2.0, 0.5, 0])
-    >>> [f["gain"] for f in bound_flags(z, lo, hi)]
-    ['xi1']
-    """
-    flags = []
-    g, glo, ghi = gains_from_z(z), gains_from_z(lower), gains_from_z(upper)
-    for i, name in enumerate(GAIN_NAMES):
-        if i in LOG_GAINS:
-            near_lo, near_hi = g[i] <= glo[i] * (1 + rel), g[i] >= ghi[i] * (1 - rel)
-        else:
-            width = ghi[i] - glo[i]
-            near_lo, near_hi = g[i] <= glo[i] + rel * width, g[i] >= ghi[i] - rel * width
-        if near_lo or near_hi:
-            flags.append({"gain": name, "value": float(g[i]), "bound": float(glo[i] if near_lo else ghi[i]),
-                          "side": "lower" if near_lo else "upper"})
-    for i, name in enumerate(names):
-        j = 7 + i
-        value, at_lo, at_hi = (float(estimator_from_z(np.r_[np.zeros(7), x], (name,))[0])
-                               for x in (z[j], lower[j], upper[j]))
-        # z = log(1 - lambda): the lower end of z is the upper end of lambda
-        near_hi_lambda = z[j] - lower[j] <= math.log(1 + rel)
-        near_lo_lambda = upper[j] - z[j] <= -math.log(1 - rel)
-        if near_lo_lambda or near_hi_lambda:
-            flags.append({"gain": name, "value": value, "bound": at_hi if near_lo_lambda else at_lo,
-                          "side": "lower" if near_lo_lambda else "upper"})
-    return flags
-
-
-def random_gains(n, lower, upper, rng):
-    """``n`` gain sets uniform in the decision box (log-uniform for the log-scaled gains), (n, 7)."""
-    return decisions(random_decisions(n, lower, upper, rng))[0]
-
-
-def random_decisions(n, lower, upper, rng):
-    """``n`` decision rows uniform in the box [lower, upper], (n, len(lower))."""
-    return lower + rng.random((n, len(lower))) * (upper - lower)
-
-
-def audit(requirements, scenarios, tuned_values, lower, upper, n=2000, seed=1, chunk=500, log=None, names=()):
-    """Dominance audit: ``n`` random decisions (gains, and the estimator's ``names``) on the same
-    scenarios with the exact law.
-
-    Returns (dict, decision rows, values); the dict: samples, seed, dominating (count of sets no
-    worse on every requirement and better on one), best_dominating (its gains and values, if any),
-    best_random_score and its gains (and estimator parameters).
-    """
-    rng = np.random.default_rng(seed)
-    zs = random_decisions(n, lower, upper, rng)
-    gains, est = decisions(zs, names)
-    values = np.empty((n, len(requirements)))
-    t0 = time.perf_counter()
-    for start in range(0, n, chunk):
-        values[start:start + chunk] = evaluate_decisions(requirements, scenarios, zs[start:start + chunk], names)
-        if log:
-            log(f"  audit {min(start + chunk, n)}/{n} random gain sets (exact law), "
-                f"{time.perf_counter() - t0:5.1f} s")
-    dom = R.dominated_by(tuned_values, values)
-    scores = R.score(requirements, values)
-    best = int(np.argmin(scores))
-    out = {"samples": n, "seed": seed, "dominating": int(np.sum(dom)), "dominated": bool(dom.any()),
-           "best_random_score": float(scores[best]),
-           "best_random_gains": dict(zip(GAIN_NAMES, map(float, gains[best])))}
-    if est is not None:
-        out["best_random_estimator"] = est[best]
-    if dom.any():
-        j = int(np.flatnonzero(dom)[np.argmin(scores[dom])])
-        out["best_dominating"] = {"gains": dict(zip(GAIN_NAMES, map(float, gains[j]))),
-                                  "values": [float(v) for v in values[j]]}
-        if est is not None:
-            out["best_dominating"]["estimator"] = est[j]
-    return out, zs, values
-
-
-def stderr_log(quiet):
-    return (lambda *a: None) if quiet else (lambda *a: print(*a, file=sys.stderr, flush=True))
 
 
 def requirement_table(requirements, before, after):
@@ -288,7 +96,8 @@ def requirement_table(requirements, before, after):
 
 def tune(scenarios, requirements, lower, upper, start_z, variant="exact", reaching="tanh", substeps=1,
          den_min=0.1, population_size=2048, polish_count=2, keep=8, max_iter=80, audit_samples=2000, seed=0,
-         threads=2, jit=True, hard_margin=0.97, max_seconds=None, log=None, sweep=None, estimator_names=()):
+         threads=2, jit=True, hard_margin=0.97, max_seconds=None, log=None, sweep=None, estimator_names=(),
+         statuses=None):
     """The whole search of the module docstring on ``scenarios`` (the tuning set, full length).
 
     Returns a dict: z (best decision vector), gains, estimator (the tuned estimator parameters
@@ -300,6 +109,7 @@ def tune(scenarios, requirements, lower, upper, start_z, variant="exact", reachi
     ``hard_margin``: the surrogate hard goals are bounded by this (< 1) in the polish, since the
     smoothed single-substep model differs slightly from the exact law.
     ``sweep``: (objective index, constrained index, bounds) adds ``epsilon_front`` (`epsilon_front`).
+    ``statuses``: a list every IPOPT run's return status is appended to (`tuning.ipopt.status_line`).
     """
     from .objective import scenario_data
     from .surrogates import build_goals
@@ -324,7 +134,7 @@ def tune(scenarios, requirements, lower, upper, start_z, variant="exact", reachi
     order = np.argsort(scores, kind="stable")
     t_pop = time.perf_counter() - t0 - t_build
     runs = polish(goals_fn, owner, requirements, points[order[:polish_count]], lower, upper, den_min, max_iter,
-                  max_seconds=max_seconds, log=log, hard_limit=hard_margin) if polish_count else []
+                  max_seconds=max_seconds, log=log, hard_limit=hard_margin, statuses=statuses) if polish_count else []
     t_polish = time.perf_counter() - t0 - t_build - t_pop
     cands = [("start", points[0])] + [(f"polish {n + 1}", r["z"]) for n, r in enumerate(runs)] + \
         [(f"population #{n + 1}", points[i]) for n, i in enumerate(order[:keep])]
@@ -367,85 +177,6 @@ def tune(scenarios, requirements, lower, upper, start_z, variant="exact", reachi
         objective, constrained, eps = sweep
         result["epsilon_front"] = epsilon_front(
             goals_fn, owner, requirements, scenarios, points, pop_values, objective, constrained, eps, lower, upper,
-            den_min, max_iter, max_seconds, hard_margin, log, names=names)
+            den_min, max_iter, max_seconds, hard_margin, log, names=names, statuses=statuses)
         result["seconds"]["epsilon_front"] = time.perf_counter() - t0 - sum(result["seconds"].values())
     return result
-
-
-def epsilon_front(goals_fn, owner, requirements, scenarios, points, point_values, objective, constrained, eps,
-                  lower, upper, den_min=0.1, max_iter=80, max_seconds=None, hard_margin=0.97, log=None, starts=2,
-                  names=()):
-    """Epsilon-constraint trade-off: for each bound ``e`` in ``eps`` on requirement ``constrained``,
-    the best value of requirement ``objective`` subject to it and to every other hard requirement
-    (the other soft ones ignored).
-
-    Each problem is polished by IPOPT from the ``starts`` best population points (``points``,
-    their normalised surrogate values ``point_values``, re-normalised by ``e``); the polished and
-    starting points are then re-evaluated on the exact law and the best one that meets the
-    constraints is kept. The bounds are taken in increasing order and each problem also starts
-    from the previous bound's solution (feasible for a looser bound too), so the front is
-    monotone unless IPOPT finds better from a population point. Returns a list of dicts (one per
-    ``e``, increasing): bound, objective and constrained exact values, feasible, gains, origin
-    (and the online estimator's tuned ``names`` as ``estimator``).
-    """
-    from dataclasses import replace
-
-    from .surrogates import rebound
-
-    log = log or (lambda *a: None)
-    rq_c = requirements[constrained]
-    out = []
-    previous = None  # z of the last feasible solution
-    for e in sorted(eps):
-        role = roles(requirements, {constrained: e}, [objective])
-        keep = [i for i, r in enumerate(role) if r != "off"]
-        sub = [replace(requirements[i], kind=role[i], bound=(e if i == constrained else requirements[i].bound))
-               for i in keep]
-        v = point_values[:, keep].copy()
-        v[:, keep.index(constrained)] = rebound(rq_c, point_values[:, constrained], e)
-        first = np.argsort(R.score_normalised(sub, v), kind="stable")[:starts]
-        starts_z = points[first] if previous is None else np.vstack([previous, points[first]])
-        runs = polish(goals_fn, owner, requirements, starts_z, lower, upper, den_min, max_iter,
-                      max_seconds=max_seconds, hard_limit=hard_margin, bounds={constrained: e}, objective=[objective])
-        cands = [(f"polish {n + 1}", r["z"]) for n, r in enumerate(runs)] + \
-            [(f"population #{n + 1}", points[i]) for n, i in enumerate(first)] + \
-            ([("previous bound", previous)] if previous is not None else [])
-        gains, est = decisions(np.array([z for _, z in cands]), names)
-        exact = evaluate_decisions(requirements, scenarios, np.array([z for _, z in cands]), names)[:, keep]
-        scores = R.score(sub, exact)
-        j = int(np.argmin(scores))
-        row = {"bound": float(e), "objective": float(exact[j, keep.index(objective)]),
-               "constrained": float(exact[j, keep.index(constrained)]),
-               "feasible": bool(scores[j] < 1e3), "origin": cands[j][0],
-               "gains": dict(zip(GAIN_NAMES, map(float, gains[j]))), **({"estimator": est[j]} if est else {})}
-        if row["feasible"]:
-            previous = np.asarray(cands[j][1], dtype=float)
-        out.append(row)
-        log(f"  epsilon front: {rq_c.label} <= {e:g}: {requirements[objective].label} = {row['objective']:.4g}"
-            f"{'' if row['feasible'] else ' (infeasible: a hard requirement missed)'}")
-    return out
-
-
-def pareto_front(requirements, values, axes):
-    """Indices of the rows of ``values`` that meet every hard requirement and are not dominated
-    on the columns ``axes`` (all minimised), sorted by the first axis.
-
-    Examples
-    --------
-    >>> reqs = [R.Requirement("settle_time", 1.0), R.Requirement("chattering", 10.0)]
-    >>> pareto_front(reqs, np.array([[1.0, 5.0], [2.0, 1.0], [2.0, 6.0]]), [0, 1]).tolist()
-    [0, 1]
-    """
-    v = np.asarray(values, dtype=float)
-    hard = [i for i, r in enumerate(requirements) if r.kind == "hard"]
-    ok = np.all(np.isfinite(v[:, axes]), axis=1)
-    if hard:
-        ok &= np.all(v[:, hard] <= np.array([requirements[i].bound for i in hard]), axis=1)
-    idx = np.flatnonzero(ok)
-    pts = v[idx][:, axes]
-    keep = [j for j in range(len(idx)) if not R.dominated_by(pts[j], np.delete(pts, j, axis=0)).any()]
-    front = idx[keep]
-    # one row per distinct point (duplicates, e.g. the adopted audit sample, appear once)
-    _, first = np.unique(np.round(v[front][:, axes], 12), axis=0, return_index=True)
-    front = front[np.sort(first)]
-    return front[np.argsort(v[front, axes[0]], kind="stable")]

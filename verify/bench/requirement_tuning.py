@@ -21,9 +21,11 @@ from derivations.gains import DEFAULT_GAINS
 def main(argv=None):
     from scipy.optimize import differential_evolution
 
-    from tuning import optimize, search
     from tuning import requirements as R
+    from tuning import search
     from tuning.objective import gains_from_z, scenario_data, z_from_gains
+    from tuning.problem import bounds, default_scenario_files, load_set
+    from tuning.settings import TuningSettings
     from tuning.surrogates import build_goals
 
     p = argparse.ArgumentParser(prog="python -m verify.bench.requirement_tuning", description=description(__doc__))
@@ -33,10 +35,9 @@ def main(argv=None):
     p.add_argument("--popsize", type=int, default=10, help="DE population per dimension")
     args = p.parse_args(argv)
 
-    defaults = optimize.parse_args([])
-    lower, upper = optimize.bounds(defaults)
+    lower, upper = bounds(TuningSettings())
     law = {"variant": "exact", "reaching": "tanh"}
-    scenarios = [s.with_(controller=law) for s in optimize.load_set(optimize._sets()["tune"])]
+    scenarios = [s.with_(controller=law) for s in load_set(default_scenario_files()["tune"])]
     reqs = R.load_requirements()
     print(f"problem: {len(scenarios)} scenarios, {len(reqs)} requirements, 7 gains; exact/tanh law", flush=True)
     t0 = time.perf_counter()

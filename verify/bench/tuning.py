@@ -18,9 +18,11 @@ from scipy.optimize import differential_evolution
 
 from common.cli import description, run
 from derivations.gains import DEFAULT_GAINS
-from tuning import optimize
+from tuning import ipopt
 from tuning.closed_loop import Smoothing
 from tuning.objective import Weights, build_objective, scenario_data
+from tuning.problem import bounds, default_scenario_files, load_set, start_points
+from tuning.settings import TuningSettings
 
 
 def main(argv=None):
@@ -29,23 +31,24 @@ def main(argv=None):
     p = argparse.ArgumentParser(prog="python -m verify.bench.tuning", description=description(__doc__))
     p.add_argument("--horizon", type=float, default=4.0, help="seconds of each tuning scenario")
     p.add_argument("--starts", type=int, default=1, help="IPOPT starts (the first is the default gains)")
-    p.add_argument("--de-maxiter", type=int, default=300, help="DE generations at most (it stops on reaching IPOPT's cost)")
+    p.add_argument("--de-maxiter", type=int, default=300,
+                   help="DE generations at most (it stops on reaching IPOPT's cost)")
     p.add_argument("--popsize", type=int, default=10, help="DE population per dimension")
     args = p.parse_args(argv)
 
-    defaults = optimize.parse_args([])
-    lower, upper = optimize.bounds(defaults)
+    defaults = TuningSettings()
+    lower, upper = bounds(defaults)
     law = {"variant": "exact", "reaching": "tanh"}
-    scenarios = [s.with_(controller=law) for s in optimize.load_set(optimize._sets()["tune"], args.horizon)]
+    scenarios = [s.with_(controller=law) for s in load_set(default_scenario_files()["tune"], args.horizon)]
     datas = [scenario_data(s, 1) for s in scenarios]
     f = build_objective(datas, Weights(), "exact", "tanh", 1, Smoothing(), parallel=True, jit=True)
     den_min = defaults.den_min
     print(f"problem: {len(datas)} scenarios x {datas[0].steps} steps, 7 gains; exact/tanh law", flush=True)
 
-    starts = optimize.start_points(DEFAULT_GAINS.as_tuple(), args.starts, 0, lower, upper)
+    starts = start_points(DEFAULT_GAINS.as_tuple(), args.starts, 0, lower, upper)
     runs = {}
     t0 = time.perf_counter()
-    results = optimize.solve(f, starts, lower, upper, den_min, 500, 1e-6, True)
+    results = ipopt.solve(f, starts, lower, upper, den_min, 500, 1e-6, True)
     total = time.perf_counter() - t0
     best = min(results, key=lambda r: r["cost"])
     runs["tol 1e-6 (the tuner's)"] = (best, total - results[0]["setup_seconds"], results[0]["setup_seconds"],
