@@ -76,6 +76,19 @@ def test_the_summary_says_once_how_the_polishes_ended(tuned_run):
     assert status not in printed and "Maximum_Iterations_Exceeded" not in printed
 
 
+def test_the_printed_tables_say_their_units_in_the_simulators_words(tuned_run):
+    _, printed = tuned_run
+    lines = printed.splitlines()
+    header = next(line for line in lines if line.startswith("scenario "))
+    for column in ("cost [-]", "ss peak [mm]", "err@0.6s [mm]", "peak wheel [m/s]", "TV omega [rad/s]",
+                   "saturated [steps]"):
+        assert column in header
+    assert "chattering" not in header  # the requirement metric (m/s per s) is the only one called that
+    assert next(line for line in lines if line.startswith("polish ")).split("  ")[2:] == ["surrogate score [-]",
+                                                                                         "time [s]"]
+    assert next(line for line in lines if line.startswith("requirement ")).split()[2] == "unit"
+
+
 def test_tuner_meets_a_hard_requirement_the_start_violates(tuned):
     hard = [q for q in tuned["requirements"] if q["kind"] == "hard"][0]
     assert hard["before"] > hard["bound"]  # the poor start misses it ...

@@ -150,7 +150,8 @@ def _pareto(reqs, tune, r):
              "robustness": float(values[j, robust]), "gains": dict(zip(GAIN_NAMES, map(float, gains[j]))),
              "gains_vector": [float(x) for x in gains[j]], "values": [float(x) for x in values[j]],
              **({"estimator": est[j]} if est else {})} for j in idx]
-    labels = [f"{reqs[settle].label} [s]", f"{reqs[chatter].label} [m/s per s]", reqs[robust].label]
+    labels = [f"{reqs[settle].label} [{reqs[settle].unit}]", f"{reqs[chatter].label} [{reqs[chatter].unit}]",
+              reqs[robust].label]  # the third's unit (m) is shown in mm by the summary
     return {"labels": labels, "rows": rows, "pool_size": int(len(values))}
 
 

@@ -1,10 +1,16 @@
-"""What the tuner prints: its summary tables and the full requirement table.
+"""What the tuner prints: its summary tables (every column with its unit) and the full requirement table.
 
-How the IPOPT runs ended is one line (`tuning.ipopt.status_line`), not a status per run.
+The metric columns take their names and units from the simulator's table
+(`verify.sim.simulate.SUMMARY`), so "TV omega [rad/s]" means the same here and there; "chattering" is
+only the requirement metric (wheel surface-speed total variation per second, m/s per s). How the IPOPT
+runs ended is one line (`tuning.ipopt.status_line`), not a status per run.
 """
 from derivations.symbols import GAIN_NAMES
+from verify.sim.simulate import SUMMARY
 
 REQ_HEADER = ["requirement", "kind", "unit", "bound", "before (start gains)", "after (tuned)", "margin", "result"]
+RE_EVALUATION = ("ss_peak", "pos_err_0.6", "peak_wheel_speed", "tv_w", "saturated_steps")
+"""Metrics of the exact re-evaluation table, in `verify.sim.simulate.SUMMARY`'s names and units."""
 DIMENSIONLESS = "[-]"
 
 
@@ -25,6 +31,19 @@ def table(rows, header):
     return "\n".join(lines)
 
 
+def metric_column(name):
+    """(header "label [unit]", scale from the metric's own unit) of a `verify.sim.metrics` metric, as
+    the simulator prints it.
+
+    Examples
+    --------
+    >>> metric_column("ss_peak"), metric_column("tv_w")
+    (('ss peak [mm]', 1000.0), ('TV omega [rad/s]', 1.0))
+    """
+    label, unit, scale = next((label, unit, scale) for key, label, unit, scale in SUMMARY if key == name)
+    return f"{label} [{unit}]", scale
+
+
 def run_summary(result, results, seconds, out, ipopt_line):
     """The printed summary of a tuning run: the tuned gains, the IPOPT runs (``results``) and how they
     ended (``ipopt_line``), the exact re-evaluation, the targets, the mean costs and the time
@@ -42,6 +61,7 @@ def run_summary(result, results, seconds, out, ipopt_line):
                                "time [s]"])]
     if ipopt_line:
         lines.append(ipopt_line)
+    columns = [metric_column(name) for name in RE_EVALUATION]
     rows = []
     for part in ("scenarios", "heldout"):
         for name, e in result[part].items():
@@ -50,20 +70,19 @@ def run_summary(result, results, seconds, out, ipopt_line):
             def pair(key, scale=1.0, fmt=".3g"):
                 return f"{b[key] * scale:{fmt}} -> {a[key] * scale:{fmt}}"
 
-            rows.append([name + (" (held out)" if part == "heldout" else ""), pair("cost", fmt=".4g"),
-                         pair("ss_peak", 1000), pair("pos_err_0.6", 1000), pair("peak_wheel_speed"),
-                         pair("tv_w"), pair("saturated_steps", fmt=".0f")])
+            rows.append([name + (" (held out)" if part == "heldout" else ""), pair("cost", fmt=".4g")] +
+                        [pair(key, scale, ".0f" if key == "saturated_steps" else ".3g")
+                         for key, (_, scale) in zip(RE_EVALUATION, columns)])
     lines += ["", "exact (unsmoothed) re-evaluation, each cell untuned -> tuned:",
-              table(rows, ["scenario", "cost", "ss peak (mm)", "err@0.6s (mm)", "peak wheel (m/s)",
-                           "chattering TV omega (rad/s)", "saturated steps"])]
+              table(rows, ["scenario", f"cost {DIMENSIONLESS}"] + [header for header, _ in columns])]
     if not result["heldout"]:
         lines.append("held-out runs: none named (add --heldout FILE ... to check the gains on runs they were not "
                      "tuned on)")
-    rows = [[n, t["what"], f"{t['goal'] * 1000:g} mm", f"{t['before'] * 1000:.4g} mm", f"{t['after'] * 1000:.4g} mm",
+    rows = [[n, t["what"], f"{t['goal'] * 1000:g}", f"{t['before'] * 1000:.4g}", f"{t['after'] * 1000:.4g}",
              "yes" if t["met"] else "NO"] for n, t in result["targets"].items()]
     if rows:
         lines += ["", "targets (the paper's goals on the named target runs):",
-                  table(rows, ["run", "what", "goal", "untuned", "tuned", "met"])]
+                  table(rows, ["run", "what", "goal [mm]", "untuned [mm]", "tuned [mm]", "met"])]
     c = result["cost_exact"]
     held = (f"; held out {c['heldout_before']:.5g} -> {c['heldout_after']:.5g}" if result["heldout"] else "")
     t_build, t_solve, t_total = seconds
@@ -130,11 +149,11 @@ def requirement_markdown(result):
 
 
 def reaching_table(requirements, compared):
-    """The ``--reaching all`` comparison: each requirement's value under each law's tuned gains."""
+    """The ``--reaching all`` comparison: each requirement's value (in its unit) under each law's tuned gains."""
     laws = list(compared)
-    rows = [[q.label, q.kind, f"{q.bound:.4g}"] + [f"{compared[f]['values'][q.label]:.4g}" for f in laws]
+    rows = [[q.label, q.kind, q.unit, f"{q.bound:.4g}"] + [f"{compared[f]['values'][q.label]:.4g}" for f in laws]
             for q in requirements]
-    rows.append(["score (max normalised soft; > 1e3: a hard one missed)", "", ""] +
+    rows.append(["score (max normalised soft; > 1e3: a hard one missed)", "", DIMENSIONLESS, ""] +
                 [f"{compared[f]['score']:.4g}" for f in laws])
     return ("\nreaching laws compared (exact law, same requirements, scenarios and search):\n"
-            + table(rows, ["requirement", "kind", "bound"] + laws))
+            + table(rows, ["requirement", "kind", "unit", "bound"] + laws))

@@ -8,7 +8,10 @@
   (t >= t_0 + (t_end - t_0) / 3), and the peak of each axis error (|X_d - X|, |Y_d - Y|: the
   "periodic amplitude" of the paper's Figs. 12, 15);
 * peak wheel surface speed R_c max(|omega_L|, |omega_R|);
-* control total variation sum |u_{k+1} - u_k| of v and of omega (chattering);
+* control total variation sum |u_{k+1} - u_k| of v and of omega over the whole run ("TV v", "TV
+  omega", in m/s and rad/s);
+* chattering (`wheel_chattering`, the tuner's requirement metric): the wheel surface-speed total
+  variation per second over the last two thirds (m/s per s); the only metric called chattering;
 * number of singular and of saturated controller steps.
 """
 import numpy as np
@@ -28,8 +31,8 @@ METRICS = {
     "ss_peak_y": ("m", "steady-state peak |Y_d - Y| (last 2/3)"),
     "ss_head_peak": ("deg", "steady-state peak heading error (last 2/3)"),
     "peak_wheel_speed": ("m/s", "peak wheel surface speed"),
-    "tv_v": ("m/s", "total variation of v (chattering)"),
-    "tv_w": ("rad/s", "total variation of omega (chattering)"),
+    "tv_v": ("m/s", "total variation of v over the run"),
+    "tv_w": ("rad/s", "total variation of omega over the run"),
     "singular_steps": ("", "singular (zeroed) controller steps"),
     "saturated_steps": ("", "saturated controller steps"),
 }

@@ -72,8 +72,8 @@ class BatchResult:
     sigma, the recovery blend weight (1: the sliding-mode law alone), the wheelspin ratio
     over the period that starts at the sample (largest of both sides; 0 without a traction
     limit) and ``peak_command``, the larger wheel surface speed the law asked for before
-    saturation and ramp (m/s; 0 where singular). ``singular``, ``saturated``, ``recovering`` and ``ramped`` are boolean (N, n_t);
-    ``wheel_radius`` is (N,).
+    saturation and ramp (m/s; 0 where singular). ``singular``, ``saturated``, ``recovering`` and
+    ``ramped`` are boolean (N, n_t); ``wheel_radius`` is (N,).
     """
 
     scenarios: list
@@ -327,7 +327,8 @@ SUMMARY = (  # (metric, column label, unit, scale from the metric's unit)
     ("tv_w", "TV omega", "rad/s", 1.0), ("saturated_steps", "saturated", "steps", 1.0),
     ("singular_steps", "singular", "steps", 1.0),
 )
-"""Columns of the printed table: errors in mm, chattering as total variation of the command."""
+"""Columns of the printed table: errors in mm, the commands' total variation (TV v, TV omega); the tuner
+prints these metrics under the same labels and units (`tuning.summary`)."""
 
 
 def summary_table(table):
@@ -358,7 +359,9 @@ def main(argv=None):
         prog="python -m verify.sim.simulate", description=__doc__.splitlines()[0],
         epilog="Columns: position error at 0.6 s and 1 s; time to reach and stay within 2 mm; steady-state "
                "(last 2/3 of the run) peak and RMS position error and peak heading error; peak wheel surface "
-               "speed; chattering as the total variation sum |u[k+1] - u[k]| of v and omega; saturated and "
+               "speed; TV v and TV omega, the total variation sum |u[k+1] - u[k]| of the commands v and omega over "
+               "the run (the tuner's chattering is another metric: wheel surface-speed total variation per "
+               "second over the last two thirds, m/s per s); saturated and "
                "singular (zeroed) controller steps.")
     parser.add_argument("scenarios", nargs="+", metavar="FILE.toml", help="scenario TOML files")
     parser.add_argument("--json", dest="json_out", metavar="OUT.json", help="also write every metric to this JSON file")
