@@ -2,7 +2,6 @@
 made from and reproduces verify.sim.simulate; the estimator's forgetting factors are searched with
 the gains, recorded in gains.json and written by codegen as ASMC_TUNED_ESTIMATOR_PARAMS."""
 import json
-from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -38,7 +37,7 @@ def _noisy():
 
 def _outlier():
     s = load_scenario(SCENARIO_DIR / "online_circle_outlier.toml").with_(duration=3.0)
-    return s.with_(simulation={"outlier": replace(s.simulation.outlier, time=1.5)})
+    return s.with_(simulation={"outlier": {"time": 1.5}})
 
 
 def _loop(s, estimator):
@@ -132,7 +131,7 @@ def test_codegen_writes_the_gains_files_estimator_record(tmp_path):
                 if x.startswith("#define ASMC_TUNED_ESTIMATOR_PARAMS"))
     assert line.startswith("#define ASMC_TUNED_ESTIMATOR_PARAMS {ASMC_LITERAL(0.9731), ASMC_LITERAL(0.998),")
     path.write_text(json.dumps({**data, "estimator": {"params": {**params, "lambda_p": 1.2}, "tuned": []}}))
-    with pytest.raises(UserError, match=r"estimator.params: lambda_p=1.2 must be in \(0, 1\]"):
+    with pytest.raises(UserError, match=r"estimator.params.lambda_p: must be <= 1, got 1.2"):
         load_estimator_params(path)
 
 

@@ -32,8 +32,6 @@ def epsilon_front(goals_fn, owner, requirements, scenarios, points, point_values
     (and the online estimator's tuned ``names`` as ``estimator``). Each polish's IPOPT return status
     is appended to ``statuses`` when given.
     """
-    from dataclasses import replace
-
     from .surrogates import rebound
 
     log = log or (lambda *a: None)
@@ -43,7 +41,10 @@ def epsilon_front(goals_fn, owner, requirements, scenarios, points, point_values
     for e in sorted(eps):
         role = roles(requirements, {constrained: e}, [objective])
         keep = [i for i, r in enumerate(role) if r != "off"]
-        sub = [replace(requirements[i], kind=role[i], bound=(e if i == constrained else requirements[i].bound))
+        # the sub-problem's requirements: each kept one in its role, the constrained one at bound e (the
+        # values are valid by construction; `Schema.replaced` would re-parse every field, unset ones too)
+        sub = [requirements[i].model_copy(update={"kind": role[i],
+                                                  "bound": e if i == constrained else requirements[i].bound})
                for i in keep]
         v = point_values[:, keep].copy()
         v[:, keep.index(constrained)] = rebound(rq_c, point_values[:, constrained], e)

@@ -83,7 +83,7 @@ def load_set(paths, horizon=None):
             raise UserError(f"{path}: no such scenario file")
         s = load_scenario(path)
         if horizon is not None:
-            s = replace(s, duration=min(s.duration, horizon))
+            s = s.with_(duration=min(s.duration, horizon))
         scenarios.append(s)
     names = [s.name for s in scenarios]
     dup = sorted({n for n in names if names.count(n) > 1})
@@ -219,7 +219,7 @@ class TuningProblem:
     def tune(self):
         """The tuning set as the tuner's model runs it: truncated to ``--horizon`` when given."""
         horizon = self.settings.horizon
-        return [replace(s, duration=min(s.duration, horizon)) for s in self.tune_full] if horizon else self.tune_full
+        return [s.with_(duration=min(s.duration, horizon)) for s in self.tune_full] if horizon else self.tune_full
 
     def with_law(self, reaching):
         """The problem with ``settings.reaching = reaching`` and the tuned law in every scenario

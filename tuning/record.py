@@ -11,6 +11,7 @@ import numpy as np
 
 from common.errors import UserError
 from common.files import check_writable, write_atomic
+from common.schema import parse
 from derivations.estimator_numeric import DEFAULT_ESTIMATOR, EstimatorParams
 from derivations.numeric import law_sha256
 from derivations.symbols import GAIN_NAMES
@@ -39,7 +40,7 @@ def estimator_record(names, start, tuned, settings, base):
     """The ``estimator`` entry of gains.json: every parameter of the online estimator codegen writes
     as ASMC_TUNED_ESTIMATOR_PARAMS (``base`` with the tuned ``names`` replaced), which were tuned,
     their bounds and start."""
-    params = EstimatorParams(**{**base.as_dict(), **(tuned or {})}).check("tuned estimator parameters")
+    params = parse(EstimatorParams, {**base.as_dict(), **(tuned or {})}, "tuned estimator parameters")
     bounds = {"lambda_sigma": list(settings.lambda_sigma), "lambda_p": list(settings.lambda_p)}
     return {"params": params.as_dict(), "tuned": list(names), "start": {n: start[n] for n in names},
             "bounds": {n: bounds[n] for n in names},

@@ -30,7 +30,6 @@ units; ``--json OUT`` writes every metric, ``--plot OUT.png`` draws the runs, ``
 writes the log a robot would record (input for ``tuning/identify.py``).
 """
 import argparse
-import json
 import math
 import sys
 from dataclasses import dataclass
@@ -40,7 +39,7 @@ import numpy as np
 from common import cli
 from common.cli import run
 from common.errors import UserError
-from common.files import check_writable, write_atomic
+from common.files import check_writable, json_text, write_atomic
 from derivations import numeric
 from derivations.estimator_numeric import estimator_init, estimator_update
 from derivations.numeric import SINGULAR_EPS, outside_domain
@@ -386,7 +385,7 @@ def main(argv=None):
     written = []
     if args.json_out:
         try:
-            write_atomic(args.json_out, json.dumps(table, indent=2, sort_keys=True) + "\n")
+            write_atomic(args.json_out, json_text(table))
         except OSError as err:
             raise UserError(f"{args.json_out}: cannot write: {err.strerror or err}") from None
         written.append(args.json_out)
