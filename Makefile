@@ -18,7 +18,7 @@ help:
 	@echo "make demo      - the main job end to end (derive, reproduce, tune --quick, identify, codegen, SIL)"
 	@echo "make test      - the test suite (fast sample of the long checks)"
 	@echo "make verify    - the full verification (all long checks, sanitizers, QEMU)"
-	@echo "make derive    - regenerate derivations/generated/ (report.md, checks.json)"
+	@echo "make derive    - regenerate derivations/generated/ (report.md, checks.json, law_hashes.json)"
 	@echo "make reproduce - closed-loop reproduction of the paper's Figs. 3-15"
 	@echo "make tune      - tune gains (python tuning/optimize.py)"
 	@echo "make codegen   - regenerate codegen/generated/ (C code)"

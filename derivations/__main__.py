@@ -1,4 +1,4 @@
-"""`python -m derivations` (make derive): regenerate derivations/generated/."""
+"""`python -m derivations` (make derive): regenerate derivations/generated/ (report, checks, law hashes)."""
 import argparse
 import sys
 import time
@@ -30,7 +30,7 @@ def main(argv=None):
     for entry in (e for e in data["equations"].values() if "rows" not in e):
         counts[entry["status"]] = counts.get(entry["status"], 0) + 1
     proved = sum(v == "proved" for v in data["lyapunov"].values())
-    print(f"wrote {args.out}/report.md and checks.json in {time.perf_counter() - start:.1f} s: "
+    print(f"wrote {args.out}/report.md, checks.json and law_hashes.json in {time.perf_counter() - start:.1f} s: "
           + ", ".join(f"{n} {s}" for s, n in sorted(counts.items()))
           + f"; Lyapunov {proved}/{len(data['lyapunov'])} proved")
 

@@ -11,7 +11,9 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 
-# committed folder -> module whose generate(outdir) writes exactly that folder's files
+# committed folder -> module whose generate(outdir) writes exactly that folder's files, in the order
+# they depend on each other (codegen reads derivations/generated/law_hashes.json), so that one
+# `make test-update` regenerates each folder from fresh inputs
 GENERATED = {
     "derivations/generated": "derivations.report",
     "codegen/generated": "codegen.generate",
@@ -30,7 +32,7 @@ SLOW_FOLDERS = {"verify/paper/generated"}
 
 
 @pytest.mark.parametrize("folder", [pytest.param(f, marks=pytest.mark.slow) if f in SLOW_FOLDERS else f
-                                    for f in sorted(GENERATED)])
+                                    for f in GENERATED])
 def test_generated_files_are_current(folder, tmp_path, update):
     module = importlib.import_module(GENERATED[folder])
     fresh_dir = tmp_path / "fresh"
