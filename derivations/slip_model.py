@@ -91,13 +91,13 @@ Numeric (NumPy, lambdified once): `lateral_slip_numeric`, `heading_regressor_num
 Checks for the report: `check_all` (list of `SlipModelCheck`), `report_entries`, `report_lines`.
 Bounds: `SIGMA_MAX`, `I_MIN`, `I_MAX`, `CHI_MIN`, `CHI_MAX`; default v_0: `CREEP_V0`.
 """
-import math
 from dataclasses import dataclass
 from functools import cache
 
 import sympy as sp
 
 from .kinematics import global_velocity_slip, wheel_to_body
+from .slip_bounds import CHI_MAX, CHI_MIN, I_MAX, I_MIN, SIGMA_MAX
 from .symbols import R_c, b_w, i_L, i_R, omega_L, omega_p, omega_R, sigma, theta_p, v_p
 
 # Model symbols (beside the paper's in `derivations.symbols`).
@@ -113,12 +113,6 @@ COEFFICIENTS = (sigma_0, sigma_c, sigma_s, u_c, u_s)
 COEFFICIENT_NAMES = ("sigma0", "sigma_cos", "sigma_sin", "creep_cos", "creep_sin")
 """Scenario-file / identification names of `COEFFICIENTS`, same order."""
 
-SIGMA_MAX = math.tan(math.radians(30.0))
-"""Largest physical |sigma| (a 30 deg slip angle)."""
-I_MIN, I_MAX = -0.5, 0.9
-"""Signed longitudinal slip bounds: I_MIN <= i < I_MAX."""
-CHI_MIN, CHI_MAX = 0.5, 5.0
-"""Accepted ICR expansion factors (skid-steer measurements: 1 to about 2.1)."""
 CREEP_V0 = 0.05
 """Default creep regularisation speed v_0 (m/s)."""
 
