@@ -65,7 +65,7 @@ def control_function(variant="exact", reaching="tanh"):
     return sp.lambdify(LAW_ARGS, exprs, modules="numpy", cse=True)
 
 
-def control(pose, reference, slip, gains, variant="exact", reaching="tanh", check_gains=True):
+def control(pose, reference, slip, gains, variant="exact", reaching="tanh"):
     """Evaluate a control law on a batch.
 
     Parameters
@@ -77,9 +77,9 @@ def control(pose, reference, slip, gains, variant="exact", reaching="tanh", chec
     slip : array_like, shape (...)
         Lateral slip ratio sigma the controller assumes (0 for none).
     gains : Gains or dict
+        A dict is read by `Gains.from_mapping` (`UserError` on a broken constraint); to probe the
+        law outside the paper's constraints, call `control_function` with the numbers.
     variant, reaching : str
-    check_gains : bool
-        Enforce the paper's constraints (`Gains.check`); off to probe the law outside them.
 
     Returns
     -------
@@ -88,8 +88,6 @@ def control(pose, reference, slip, gains, variant="exact", reaching="tanh", chec
     """
     if not isinstance(gains, Gains):
         gains = Gains.from_mapping(gains)
-    if check_gains:
-        gains.check()
     pose = np.asarray(pose, dtype=float)
     reference = np.asarray(reference, dtype=float)
     f = control_function(variant, reaching)

@@ -5,6 +5,8 @@ exponent (Eq. 17). Here ``alpha`` is the exponent and ``alpha_slip`` the slip an
 """
 import sympy as sp
 
+from .gains import GAIN_NAMES as GAIN_NAMES  # the gain names, defined once with their bounds
+
 # Robot pose in the global frame XOY (Eq. 5) and its inputs.
 X_p, Y_p, theta_p = sp.symbols("X_p Y_p theta_p", real=True)
 v_p, omega_p = sp.symbols("v_p omega_p", real=True)
@@ -33,4 +35,3 @@ POSE = (X_p, Y_p, theta_p)
 REFERENCE = (X_d, Y_d, theta_d, v_d, omega_d)
 ERROR = (X_e, Y_e, theta_e)
 GAINS = (xi_1, xi_2, k_1, k_2, alpha, beta, c)
-GAIN_NAMES = ("xi1", "xi2", "k1", "k2", "alpha", "beta", "c")

@@ -4,7 +4,7 @@ import pytest
 from scipy.integrate import solve_ivp
 
 from common.errors import UserError
-from derivations.gains import DEFAULT_GAINS, Gains
+from derivations.gains import DEFAULT_GAINS
 from derivations.lyapunov import prove, reaching_term_negative
 from derivations.numeric import control, control_function
 
@@ -90,9 +90,8 @@ def test_paper_surface_under_slip_settles_at_the_predicted_offset():
 
 
 def test_numeric_law_rejects_gains_outside_the_constraints():
-    bad = Gains(**{**DEFAULT_GAINS.as_dict(), "alpha": 0.9})
-    with pytest.raises(UserError, match="alpha=0.9 must be > 1"):
-        control(np.zeros(3), np.ones(5), 0.0, bad)
-    with pytest.raises(UserError, match="missing gains"):
+    with pytest.raises(UserError, match="gains.alpha: must be > 1, got 0.9"):
+        control(np.zeros(3), np.ones(5), 0.0, {**DEFAULT_GAINS.as_dict(), "alpha": 0.9})
+    with pytest.raises(UserError, match="gains.xi2: missing"):
         control(np.zeros(3), np.ones(5), 0.0, {"xi1": 1.0})
     assert control_function("exact", "tanh") is control_function("exact", "tanh")

@@ -15,7 +15,6 @@ run covers less than half a lap of the 5 m circle).
 ``run_study(gains)`` returns the numbers, `section(study)` the markdown, `figure(study, path)` the
 PNG; `verify.physics.report` calls the three.
 """
-import dataclasses
 import math
 
 import numpy as np
@@ -41,7 +40,7 @@ TARGET = 5e-3
 
 def scaled(gains, factor):
     """``gains`` with k2 multiplied by ``factor``."""
-    return dataclasses.replace(gains, k2=gains.k2 * factor)
+    return gains.replaced(k2=gains.k2 * factor)
 
 
 def identify_heading(result, scenario, identify_from):
