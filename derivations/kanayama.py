@@ -16,6 +16,9 @@ K_x, K_y, K_theta = sp.symbols("K_x K_y K_theta", positive=True)
 KANAYAMA_GAINS = (K_x, K_y, K_theta)
 """Gains K_x (1/s), K_y (1/m^2), K_theta (1/m), in this order everywhere (C struct, lambdify)."""
 KANAYAMA_GAIN_NAMES = ("kx", "ky", "ktheta")
+DEFAULT_KANAYAMA_GAINS = {"kx": 10.0, "ky": 64.0, "ktheta": 16.0}
+"""Default K_x (1/s), K_y (1/m^2), K_theta (1/m): critically damped at v_d = 1 m/s, natural frequency
+8 rad/s (K_theta = 2 sqrt(K_y)). The simulator's and the firmware's (ASMC_DEFAULT_RECOVERY) defaults."""
 
 
 def kanayama_law():

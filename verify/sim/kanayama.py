@@ -11,16 +11,18 @@ import numpy as np
 from pydantic import Field
 
 from common.schema import Number, Record, parse
+from derivations.kanayama import DEFAULT_KANAYAMA_GAINS
 from derivations.numeric import kanayama_function
 
 
 class KanayamaGains(Record):
-    """Gains of Kanayama's tracker (the recovery controller). Defaults: critically damped at v_r = 1 m/s,
-    natural frequency 8 rad/s (K_theta = 2 sqrt(K_y))."""
+    """Gains of Kanayama's tracker (the recovery controller). Defaults:
+    `derivations.kanayama.DEFAULT_KANAYAMA_GAINS` (critically damped at v_r = 1 m/s, natural
+    frequency 8 rad/s, K_theta = 2 sqrt(K_y))."""
 
-    kx: Number = Field(10.0, gt=0, description="K_x (1/s)")
-    ky: Number = Field(64.0, gt=0, description="K_y (1/m^2)")
-    ktheta: Number = Field(16.0, gt=0, description="K_theta (1/m)")
+    kx: Number = Field(DEFAULT_KANAYAMA_GAINS["kx"], gt=0, description="K_x (1/s)")
+    ky: Number = Field(DEFAULT_KANAYAMA_GAINS["ky"], gt=0, description="K_y (1/m^2)")
+    ktheta: Number = Field(DEFAULT_KANAYAMA_GAINS["ktheta"], gt=0, description="K_theta (1/m)")
 
     @classmethod
     def from_mapping(cls, values, where="controller.kanayama"):
