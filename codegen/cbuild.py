@@ -60,7 +60,8 @@ def compile_c(sources, output, precision="double", sanitize=False, shared=False,
 
 
 LAW_ROW_FIELDS = {"X_p": "(pose).x", "Y_p": "(pose).y", "theta_p": "(pose).theta",
-                  "X_d": "(ref).x", "Y_d": "(ref).y", "theta_d": "(ref).theta", "v_d": "(ref).v", "omega_d": "(ref).omega",
+                  "X_d": "(ref).x", "Y_d": "(ref).y", "theta_d": "(ref).theta", "v_d": "(ref).v",
+                  "omega_d": "(ref).omega",
                   "sigma": "(sigma)", "xi_1": "(gains).xi1", "xi_2": "(gains).xi2", "k_1": "(gains).k1",
                   "k_2": "(gains).k2", "alpha": "(gains).alpha", "beta": "(gains).beta", "c": "(gains).c"}
 """Where each argument of `derivations.numeric.LAW_ARGS` goes in the C API's structs."""

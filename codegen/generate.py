@@ -16,17 +16,16 @@
 ``antislip_smc_gains.h``
     ``ASMC_TUNED_GAINS`` from ``tuning/gains.json`` (or the defaults, and it says so), or from
     any gains file given with ``--gains``, with the rate, vehicle and scenarios it was tuned
-    for (``ASMC_TUNED_RATE_HZ``, ``ASMC_TUNED_VEHICLE``, ``ASMC_TUNED_SCENARIOS``).
+    for (``ASMC_TUNED_RATE_HZ``, ``ASMC_TUNED_VEHICLE``, ``ASMC_TUNED_SCENARIOS``):
+    `codegen.gains_header`.
 ``CMakeLists.txt``
     a static library target ``antislip_smc`` for ``add_subdirectory`` (from ``codegen/api/``).
 
 Output is deterministic: CasADi's version banner is replaced by ours, which carries SHA-256
-hashes of the law expressions and of the gains.
+hashes of the law expressions (as `derivations.hashes` recorded them in
+``derivations/generated/law_hashes.json``) and of the gains.
 """
 import argparse
-import hashlib
-import json
-import math
 import re
 import sys
 import tempfile
@@ -34,21 +33,15 @@ import textwrap
 from pathlib import Path
 
 import casadi as ca
-import sympy as sp
 
 from common.cli import parse_args, run
 from common.errors import UserError
 from common.files import check_writable, write_atomic
 from derivations.command_limits import LIMITS
 from derivations.control_law import VARIANTS, control_law
-from derivations.estimator_numeric import DEFAULT_ESTIMATOR
-from derivations.gains import DEFAULT_GAINS
-from derivations.kinematics import body_to_wheel
-from derivations.numeric import pose_law_expressions
+from derivations.law_hashes import FIRMWARE_LAW, firmware_hashes
 from derivations.reaching_law import REACHING_LAWS
-from derivations.recovery import DEFAULT_BANDS, recovery_law
-from derivations.slip_estimator import estimator_update
-from derivations.symbols import GAIN_NAMES, R_c, b_w, i_L, i_R, omega_p, v_p
+from derivations.symbols import R_c, b_w, i_L, i_R, omega_p, v_p
 from derivations.to_casadi import (
     command_limit_casadi,
     control_casadi,
@@ -56,15 +49,13 @@ from derivations.to_casadi import (
     recovery_casadi,
     wheel_inverse_casadi,
 )
-from tuning.gains_file import check_estimator, check_tuned_for, load_gains, require_law
-from verify.sim.kanayama import DEFAULT_KANAYAMA
 
-ROOT = Path(__file__).resolve().parents[1]
+from .gains_header import GAINS_JSON, gains_hash, gains_header, load_gains_file, tuned_for_lines
+
 API = Path(__file__).resolve().parent / "api"
 DEFAULT_OUT = Path(__file__).resolve().parent / "generated"
-GAINS_JSON = ROOT / "tuning" / "gains.json"
 
-VARIANT, REACHING = "exact", "tanh"
+VARIANT, REACHING = FIRMWARE_LAW
 """The shipped law."""
 
 WHEEL_ARGS = (v_p, omega_p, i_L, i_R, R_c, b_w)
@@ -91,57 +82,12 @@ def wheel_casadi(name="asmc_wheels"):
 
 
 def law_hash():
-    """SHA-256 of the shipped law's expressions in pose coordinates (v, omega, omega_denominator)."""
-    text = "\n".join(sp.srepr(e) for e in pose_law_expressions(VARIANT, REACHING))
-    text += "\n" + "\n".join(sp.srepr(e) for e in body_to_wheel())
-    return hashlib.sha256(text.encode()).hexdigest()
+    """SHA-256 of the shipped law and wheel-speed expressions (`ASMC_LAW_SHA256`), as recorded by the derivation.
 
-
-def recovery_hash():
-    """SHA-256 of the recovery law's expressions (`derivations.recovery.recovery_law`, shipped law)."""
-    text = "\n".join(sp.srepr(e) for e in recovery_law(VARIANT, REACHING))
-    return hashlib.sha256(text.encode()).hexdigest()
-
-
-def recovery_defaults():
-    """ASMC_DEFAULT_RECOVERY's values in asmc_recovery order (blend; headings in rad)."""
-    bands = DEFAULT_BANDS
-    return ("ASMC_RECOVERY_BLEND", DEFAULT_KANAYAMA.kx, DEFAULT_KANAYAMA.ky, DEFAULT_KANAYAMA.ktheta,
-            bands["band_low"], bands["band_high"], bands["radius_low"], bands["radius_high"],
-            math.radians(bands["heading_low_deg"]), math.radians(bands["heading_high_deg"]))
-
-
-def gains_hash(gains):
-    """SHA-256 of the gains as canonical JSON (shortest round-trip floats, GAIN_NAMES order)."""
-    return hashlib.sha256(json.dumps([[n, getattr(gains, n)] for n in GAIN_NAMES]).encode()).hexdigest()
-
-
-def _validate_gains_file(path):
-    """(Gains, parsed file) of a gains file, refused unless tuned for the law this C code implements (and its hash)."""
-    data, gains = load_gains(path)
-    require_law(data, VARIANT, REACHING, where=str(path))
-    return gains, data
-
-
-def load_tuned_gains(path=GAINS_JSON):
-    """(Gains, provenance text) from ``tuning/gains.json``; the defaults if the file is absent."""
-    gains, source, _ = load_gains_record(path)
-    return gains, source
-
-
-def load_gains_record(path=GAINS_JSON):
-    """(Gains, provenance text, tuned-for record or None) of a gains file.
-
-    An absent file gives the defaults, and the text says so (a fresh checkout before any
-    tuning); ``python -m codegen --gains FILE`` refuses a missing FILE instead.
+    Read from ``derivations/generated/law_hashes.json`` (`derivations.law_hashes`), which
+    `derivations.hashes` computes; ``tests/test_generated_current.py`` keeps it current.
     """
-    path = Path(path)
-    if not path.exists():
-        return DEFAULT_GAINS, ("derivations.gains.DEFAULT_GAINS: tuning/gains.json does not exist yet "
-                               "(run `make tune`, then `make codegen`)"), None
-    gains, data = _validate_gains_file(path)
-    source = "tuning/gains.json" if path.resolve() == GAINS_JSON.resolve() else path.name
-    return gains, source, (check_tuned_for(data["tuned_for"], str(path)) if "tuned_for" in data else None)
+    return firmware_hashes()["law_and_wheels"]
 
 
 def banner(what, gains, source, comment="c"):
@@ -155,7 +101,7 @@ def banner(what, gains, source, comment="c"):
         f"Reaching law: {REACHING} -- {REACHING_LAWS[REACHING]}.",
         f"Surfaces: s1 = {law.surface[0]}, s2 = {law.surface[1]}; omega divides by {law.omega_denominator}.",
         f"Law expressions sha256: {law_hash()}",
-        f"Recovery expressions sha256: {recovery_hash()}",
+        f"Recovery expressions sha256: {firmware_hashes()['recovery']}",
         f"Gains sha256: {gains_hash(gains)} from {source}",
     ]
     wrapped = [w for ln in lines for w in (textwrap.wrap(ln, 92, subsequent_indent="    ") or [""])]
@@ -234,18 +180,12 @@ def casadi_sources(gains, source):
         body = _CASADI_BANNER.sub("", text)
         if name.endswith(".h"):
             guard = "ASMC_CASADI_H"
-            body = f"#ifndef {guard}\n#define {guard}\n#include \"asmc_internal.h\"\n" + body + f"#endif /* {guard} */\n"
+            body = (f"#ifndef {guard}\n#define {guard}\n#include \"asmc_internal.h\"\n" + body
+                    + f"#endif /* {guard} */\n")
         else:
             body = "#include \"asmc_casadi.h\"\n" + mark_unused_parameters(single_precision_ready(body))
         out[name] = head + body
     return out
-
-
-def estimator_hash():
-    """SHA-256 of the estimator's staged expressions (derivations.slip_estimator.estimator_update)."""
-    stages, outputs = estimator_update()
-    text = "\n".join(f"{sp.srepr(s)} = {sp.srepr(e)}" for s, e in stages) + "\n" + sp.srepr(outputs)
-    return hashlib.sha256(text.encode()).hexdigest()
 
 
 def estimator_sources(gains, source):
@@ -261,7 +201,7 @@ def estimator_sources(gains, source):
         cg.add(estimator_casadi("asmc_estimator_step"))
         cg.generate(tmp + "/")
         raw = {name: (Path(tmp) / name).read_text(encoding="utf-8") for name in names}
-    stamp = f"Estimator expressions sha256: {estimator_hash()} (derivations/slip_estimator.py)"
+    stamp = f"Estimator expressions sha256: {firmware_hashes()['estimator']} (derivations/slip_estimator.py)"
     out = {}
     for name, text in raw.items():
         if not _CASADI_BANNER.search(text):
@@ -273,7 +213,8 @@ def estimator_sources(gains, source):
         body = _CASADI_BANNER.sub("", text)
         if name.endswith(".h"):
             guard = "ASMC_ESTIMATOR_CASADI_H"
-            body = f"#ifndef {guard}\n#define {guard}\n#include \"asmc_internal.h\"\n" + body + f"#endif /* {guard} */\n"
+            body = (f"#ifndef {guard}\n#define {guard}\n#include \"asmc_internal.h\"\n" + body
+                    + f"#endif /* {guard} */\n")
         else:
             body = "#include \"asmc_estimator_casadi.h\"\n" + mark_unused_parameters(single_precision_ready(body))
         out[name] = head + body
@@ -283,95 +224,10 @@ def estimator_sources(gains, source):
     return out
 
 
-def load_estimator_params(path=GAINS_JSON):
-    """(EstimatorParams, provenance text) of the online estimator for a gains file.
-
-    The file's ``estimator`` record (the parameters tuned with the gains, `tuning.optimize`);
-    `derivations.estimator_numeric.DEFAULT_ESTIMATOR` when the file is absent or predates the
-    record, and the text says which.
-    """
-    path = Path(path)
-    if not path.exists():
-        return DEFAULT_ESTIMATOR, "derivations.estimator_numeric.DEFAULT_ESTIMATOR"
-    data, _ = load_gains(path)
-    if "estimator" not in data:
-        return DEFAULT_ESTIMATOR, "derivations.estimator_numeric.DEFAULT_ESTIMATOR"
-    params = check_estimator(data["estimator"], str(path))
-    source = "tuning/gains.json" if path.resolve() == GAINS_JSON.resolve() else path.name
-    tuned = data["estimator"].get("tuned") or []
-    what = (f"{', '.join(tuned)} tuned with the gains" if tuned else "not tuned")
-    return params, f"{source} \"estimator\": {what}"
-
-
-def estimator_params_macro(params=DEFAULT_ESTIMATOR, source="derivations.estimator_numeric.DEFAULT_ESTIMATOR"):
-    """``#define ASMC_TUNED_ESTIMATOR_PARAMS {...}`` of ``params`` (from `load_estimator_params`)."""
-    d = params.as_dict()
-    values = ", ".join(f"ASMC_LITERAL({float(v)!r})" for v in d.values())
-    return (f"/* Online estimator parameters ({source}), asmc_estimator.h\n"
-            f" * order: {', '.join(d)}.\n"
-            " * static const asmc_estimator_params p = ASMC_TUNED_ESTIMATOR_PARAMS; */\n"
-            f"#define ASMC_TUNED_ESTIMATOR_PARAMS {{{values}}}\n")
-
-
-def _c_number(value):
-    """A C initialiser for a float from a gains file (``INFINITY`` for an unlimited wheel speed)."""
-    return "INFINITY" if value == math.inf else f"ASMC_LITERAL({float(value)!r})"
-
-
-def tuned_for_lines(tuned_for, source):
-    """(comment lines, macro lines) of antislip_smc_gains.h describing what the gains were tuned for."""
-    if not tuned_for:
-        return ([f"Tuned for: not recorded in {source} (a gains file from before tuned_for was written);",
-                 "re-run tuning/optimize.py to record the rate, vehicle and scenarios."], [])
-    rates = tuned_for["rates_hz"]
-    vehicles = tuned_for["vehicles"]
-    names = [s["name"] for s in tuned_for["scenarios"]]
-    comment = [f"Tuned for {', '.join(f'{r:g}' for r in rates)} Hz; vehicle"
-               + ("s " if len(vehicles) > 1 else " ")
-               + "; ".join(f"wheel radius {v['wheel_radius']:g} m, track width {v['track_width']:g} m, "
-                           f"wheel surface-speed limit {v['wheel_speed_limit']:g} m/s" for v in vehicles) + ";",
-               f"{len(names)} scenario(s): {', '.join(names)}.",
-               "Gains tuned for one rate and vehicle are not valid for another: re-tune when either changes."]
-    macros = ["#define ASMC_TUNED_RATES_HZ {" + ", ".join(_c_number(r) for r in rates)
-              + "}  /* every controller rate of the tuning set */"]
-    if len(rates) == 1:
-        macros.append(f"#define ASMC_TUNED_RATE_HZ {_c_number(rates[0])}  /* call asmc_control at this rate */")
-    if len(vehicles) == 1:
-        v = vehicles[0]
-        macros.append("#define ASMC_TUNED_VEHICLE {" + ", ".join(
-            f".{k} = {_c_number(v[k])}" for k in ("wheel_radius", "track_width", "wheel_speed_limit")) + "}")
-    macros.append(f"#define ASMC_TUNED_SCENARIOS {json.dumps(', '.join(names))}")
-    return comment, macros
-
-
-def gains_header(gains, source, tuned_for=None, estimator=None):
-    """antislip_smc_gains.h: the ASMC_TUNED_GAINS initializer, what the gains were tuned for and the
-    online estimator's parameters (``estimator``: a `load_estimator_params` pair; default
-    DEFAULT_ESTIMATOR)."""
-    values = ", \\\n    ".join(f".{n} = ASMC_LITERAL({getattr(gains, n)!r})" for n in GAIN_NAMES)
-    comment, macros = tuned_for_lines(tuned_for, source)
-    text = textwrap.fill(" ".join(comment), 88)
-    math_h = "#include <math.h>\n" if any("INFINITY" in m for m in macros) else ""
-    mode, *numbers = recovery_defaults()
-    names = ("kx", "ky", "ktheta", "band_low", "band_high", "radius_low", "radius_high", "heading_low", "heading_high")
-    rec = ", \\\n    ".join([f".mode = {mode}"] + [f".{n} = ASMC_LITERAL({float(x)!r})" for n, x in zip(names, numbers)])
-    return (banner("antislip_smc_gains.h: the tuned gains as an asmc_gains initializer.", gains, source)
-            + "#ifndef ANTISLIP_SMC_GAINS_H\n#define ANTISLIP_SMC_GAINS_H\n" + math_h
-            + "#include \"antislip_smc.h\"\n\n"
-            + "/* " + text.replace("\n", "\n * ") + " */\n"
-            + "".join(m + "\n" for m in macros)
-            + f"#define ASMC_TUNED_GAINS_SHA256 \"{gains_hash(gains)}\"\n"
-            + "/* static const asmc_gains g = ASMC_TUNED_GAINS; */\n"
-            + f"#define ASMC_TUNED_GAINS {{ \\\n    {values}}}\n\n"
-            + "/* Recovery defaults (derivations.recovery.DEFAULT_BANDS, verify.sim.kanayama.DEFAULT_KANAYAMA);\n"
-            + " * headings in rad.  static const asmc_recovery r = ASMC_DEFAULT_RECOVERY; */\n"
-            + f"#define ASMC_DEFAULT_RECOVERY {{ \\\n    {rec}}}\n\n" + estimator_params_macro(*(estimator or ()))
-            + "\n#endif /* ANTISLIP_SMC_GAINS_H */\n")
-
-
 def sources(gains_path=GAINS_JSON):
     """{file name: text} of every file in codegen/generated/."""
-    gains, source, tuned_for = load_gains_record(gains_path)
+    gains_file, source = load_gains_file(gains_path)
+    gains = gains_file.gains
     files = casadi_sources(gains, source)
     for name in ("antislip_smc.h", "antislip_smc.c", "asmc_internal.h"):
         what = {"antislip_smc.h": "public API (hand-written template codegen/api/antislip_smc.h)",
@@ -381,7 +237,8 @@ def sources(gains_path=GAINS_JSON):
     files["antislip_smc.h"] = files["antislip_smc.h"].replace(
         "#ifdef __cplusplus\nextern \"C\" {",
         f"#define ASMC_LAW_SHA256 \"{law_hash()}\"\n\n#ifdef __cplusplus\nextern \"C\" {{", 1)
-    files["antislip_smc_gains.h"] = gains_header(gains, source, tuned_for, load_estimator_params(gains_path))
+    files["antislip_smc_gains.h"] = (banner("antislip_smc_gains.h: the tuned gains as an asmc_gains initializer.",
+                                            gains, source) + gains_header(gains_file, source))
     files["CMakeLists.txt"] = (banner("CMakeLists.txt: the generated tracker as a static library (hand-written "
                                       "template codegen/api/CMakeLists.txt).", gains, source, comment="#")
                                + (API / "CMakeLists.txt").read_text(encoding="utf-8"))
@@ -409,7 +266,8 @@ def _arguments(argv):
                "and no --out, the C goes to FILE's folder, into <stem>_c/ (my_gains.json -> my_gains_c/).")
     p.add_argument("outdir_positional", nargs="?", metavar="OUTDIR", help=argparse.SUPPRESS)
     p.add_argument("--gains", metavar="JSON", type=Path,
-                   help="gains file written by tuning/optimize.py (default tuning/gains.json)")
+                   help="firmware gains file (default tuning/gains.json): one tuning/optimize.py wrote, or your own "
+                        'with "law": "exact", "reaching": "tanh" and the seven "gains"')
     p.add_argument("--out", metavar="DIR", type=Path, help="folder to write the C files into")
     args = parse_args(p, argv)
     if args.outdir_positional is not None:
@@ -435,14 +293,14 @@ def main(argv=None):
     if outdir.exists() and not outdir.is_dir():
         raise UserError(f"{outdir}: exists and is not a folder")
     check_writable(outdir / "antislip_smc.h")
-    gains, source, tuned_for = load_gains_record(gains_path)  # a bad file fails before the generation
+    gains_file, source = load_gains_file(gains_path)  # a bad file fails before the generation
     print(f"generating C from derivations ({VARIANT} law, {REACHING} reaching), gains from {gains_path} ...",
           file=sys.stderr, flush=True)
     try:
         paths = generate(outdir, gains_path)
     except OSError as err:
         raise UserError(f"{outdir}: cannot write: {err.strerror or err}") from None
-    comment, _ = tuned_for_lines(tuned_for, source)
+    comment, _ = tuned_for_lines(gains_file.tuned_for, source)
     print(" ".join(comment))
     print(f"wrote {len(paths)} files to {outdir}: antislip_smc.h, antislip_smc_gains.h, asmc_internal.h, "
           "asmc_casadi.h, asmc_estimator.h, asmc_estimator_casadi.h, the .c files and CMakeLists.txt "

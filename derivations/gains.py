@@ -26,20 +26,19 @@ common.errors.UserError: my.json: gains.alpha: must be > 1, got 0.9
 >>> f.gains == DEFAULT_GAINS, f.estimator_params() == DEFAULT_ESTIMATOR
 (True, True)
 """
-import math
 from pathlib import Path
 from typing import Annotated
 
-from pydantic import BeforeValidator, Field, field_validator, model_validator
+from pydantic import Field, model_validator
 
 from common.files import read_json
-from common.schema import Schema, parse
+from common.schema import Limit, Number, Record, Schema, Text, parse
 
 from .estimator_params import DEFAULT_ESTIMATOR, EstimatorParams
 from .law_hashes import law_names, recorded_law_sha256
 
 
-class Gains(Schema):
+class Gains(Record):
     """Gains of the surfaces (Eq. 15: c) and reaching laws (Eq. 17: xi, k, alpha, beta).
 
     Built from keywords or, in `GAIN_NAMES` order, positionally (a broken bound raises pydantic's
@@ -47,18 +46,13 @@ class Gains(Schema):
     broken bound is a one-line `UserError`.
     """
 
-    xi1: float = Field(gt=0, description="xi_1: power-term gain of the s_1 reaching law (Eq. 17)")
-    xi2: float = Field(gt=0, description="xi_2: power-term gain of the s_2 reaching law (Eq. 17)")
-    k1: float = Field(gt=0, description="k_1: linear-term gain of the s_1 reaching law (Eq. 17)")
-    k2: float = Field(gt=0, description="k_2: linear-term gain of the s_2 reaching law (Eq. 17)")
-    alpha: float = Field(gt=1, description="alpha: exponent of the power term (Eq. 17)")
-    beta: float = Field(gt=0, lt=1, description="beta: exponent of the linear term (Eq. 17)")
-    c: float = Field(gt=0, description="c: heading weight of the surface s_2 (Eq. 15)")
-
-    def __init__(self, *values, **named):
-        if len(values) > len(GAIN_NAMES):
-            raise TypeError(f"Gains takes at most {len(GAIN_NAMES)} values, got {len(values)}")
-        super().__init__(**dict(zip(GAIN_NAMES, values)), **named)
+    xi1: Number = Field(gt=0, description="xi_1: power-term gain of the s_1 reaching law (Eq. 17)")
+    xi2: Number = Field(gt=0, description="xi_2: power-term gain of the s_2 reaching law (Eq. 17)")
+    k1: Number = Field(gt=0, description="k_1: linear-term gain of the s_1 reaching law (Eq. 17)")
+    k2: Number = Field(gt=0, description="k_2: linear-term gain of the s_2 reaching law (Eq. 17)")
+    alpha: Number = Field(gt=1, description="alpha: exponent of the power term (Eq. 17)")
+    beta: Number = Field(gt=0, lt=1, description="beta: exponent of the linear term (Eq. 17)")
+    c: Number = Field(gt=0, description="c: heading weight of the surface s_2 (Eq. 15)")
 
     @classmethod
     def from_mapping(cls, values, where="gains"):
@@ -83,32 +77,27 @@ GAIN_NAMES = tuple(Gains.model_fields)
 DEFAULT_GAINS = Gains(xi1=1.5, xi2=1.5, k1=3.0, k2=3.0, alpha=1.5, beta=0.5, c=2.0)
 
 
-def _inf(value):
-    return math.inf if value == "inf" else value  # how tuning.gains_file.dumps writes an unlimited speed
-
-
 class TunedVehicle(Schema):
     """A vehicle of the tuning set."""
 
-    track_width: float = Field(gt=0, description="geometric track b_w (m)")
-    wheel_radius: float = Field(gt=0, description="wheel radius R_c (m)")
-    wheel_speed_limit: Annotated[float, Field(gt=0, allow_inf_nan=True), BeforeValidator(_inf)] = Field(
-        description='wheel surface-speed limit (m/s); "inf": none')
+    track_width: Number = Field(gt=0, description="geometric track b_w (m)")
+    wheel_radius: Number = Field(gt=0, description="wheel radius R_c (m)")
+    wheel_speed_limit: Limit = Field(gt=0, description='wheel surface-speed limit (m/s); "inf": none')
 
 
 class TunedScenario(Schema):
     """A scenario of the tuning set."""
 
-    name: str = Field(description="the scenario's name")
-    file: str | None = Field(None, description="its file, as the tuner was given it")
-    rate_hz: float | None = Field(None, gt=0, description="its controller rate (Hz)")
+    name: Text = Field(description="the scenario's name")
+    file: Text | None = Field(None, description="its file, as the tuner was given it")
+    rate_hz: Number | None = Field(None, gt=0, description="its controller rate (Hz)")
     vehicle: TunedVehicle | None = Field(None, description="its vehicle")
 
 
 class TunedFor(Schema):
     """What the gains were tuned for; codegen writes it into the gains header."""
 
-    rates_hz: list[Annotated[float, Field(gt=0)]] = Field(min_length=1, description="every controller rate (Hz)")
+    rates_hz: list[Annotated[Number, Field(gt=0)]] = Field(min_length=1, description="every controller rate (Hz)")
     vehicles: list[TunedVehicle] = Field(min_length=1, description="every distinct vehicle")
     scenarios: list[TunedScenario] = Field(min_length=1, description="every tuning scenario")
 
@@ -116,22 +105,15 @@ class TunedFor(Schema):
 class GainsFile(Schema):
     """The firmware gains file: the seven gains, the law they are for, and optionally the estimator's settings."""
 
-    law: str = Field(description="law variant the gains are for (derivations.control_law.VARIANTS)")
-    reaching: str = Field(description="reaching law (derivations.reaching_law.REACHING_LAWS)")
+    law: Text = Field(description="law variant the gains are for (derivations.control_law.VARIANTS)")
+    reaching: Text = Field(description="reaching law (derivations.reaching_law.REACHING_LAWS)")
     gains: Gains = Field(description="the seven gains (ASMC_TUNED_GAINS)")
-    law_sha256: str | None = Field(None, description="SHA-256 of the law's expressions the gains were tuned for; "
+    law_sha256: Text | None = Field(None, description="SHA-256 of the law's expressions the gains were tuned for; "
                                                      "must equal derivations/generated/law_hashes.json")
     estimator: EstimatorParams | None = Field(
         None, description="online estimator parameters (ASMC_TUNED_ESTIMATOR_PARAMS); default DEFAULT_ESTIMATOR")
     tuned_for: TunedFor | None = Field(None, description="rates, vehicles and scenarios of the tuning set")
-    tuning_record: str | None = Field(None, description="the tuner's report, a path relative to this file")
-
-    @field_validator("estimator", mode="before")
-    @classmethod
-    def _estimator(cls, value):
-        if value is None or isinstance(value, EstimatorParams):
-            return value
-        return EstimatorParams.from_mapping(value, "estimator")
+    tuning_record: Text | None = Field(None, description="the tuner's report, a path relative to this file")
 
     @model_validator(mode="after")
     def _law_is_derived(self):
@@ -155,20 +137,12 @@ class GainsFile(Schema):
 
     def as_json(self):
         """The file's content as a dict for `json.dumps` (absent optional keys left out)."""
-        out = self.model_dump(exclude_none=True)
-        if self.estimator is not None:
-            out["estimator"] = self.estimator.as_dict()
-        return out
+        return self.model_dump(exclude_none=True)
 
 
 def load_gains(path):
     """The `GainsFile` at ``path``; `UserError` ``<path>: <field>: <problem>`` on the first problem.
 
-    Reads JSON and the recorded law hashes only (no SymPy). The estimator's parameters are
-    checked by `EstimatorParams.from_mapping` (the scenario files' rules).
+    Reads JSON and the recorded law hashes only (no SymPy).
     """
-    data = read_json(path)
-    where = f"{path}:"
-    if isinstance(data, dict) and isinstance(data.get("estimator"), dict):
-        data = {**data, "estimator": EstimatorParams.from_mapping(data["estimator"], f"{path}: estimator")}
-    return parse(GainsFile, data, where)
+    return parse(GainsFile, read_json(path), f"{path}:")

@@ -48,7 +48,7 @@ int main(void)
 
 def _reference_command():
     """(v, omega) of the Python reference at the input MAIN uses, with the committed gains."""
-    from codegen.generate import load_tuned_gains
+    from codegen.gains_header import load_tuned_gains
     from derivations.numeric import control_function
 
     gains, _ = load_tuned_gains()

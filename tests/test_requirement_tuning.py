@@ -10,6 +10,7 @@ import pytest
 
 from tuning import optimize, search
 from tuning import requirements as R
+from tuning.gains_file import record_path
 from tuning.objective import z_from_gains
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -41,7 +42,7 @@ def _run(tmp_path, *extra):
             "--requirements", str(req), "--start-gains", str(start), "--population", "64", "--polish", "1",
             "--max-iter", "30", "--audit", "0", "--no-physical-limit", "--no-figures", "--out", str(out), *extra]
     assert optimize.main(argv) == 0
-    return json.loads(out.read_text())
+    return {**json.loads(record_path(out).read_text()), "gains": json.loads(out.read_text())["gains"]}
 
 
 @pytest.fixture(scope="module")
@@ -82,7 +83,7 @@ def test_pick_outside_the_pareto_front_is_a_one_line_error(tmp_path):
 
     with pytest.raises(UserError, match=r"--pick 5: the Pareto front has 0 rows"):
         _run(tmp_path, "--polish", "0", "--population", "8", "--pick", "5")
-    assert not (tmp_path / "gains.json").exists()
+    assert not (tmp_path / "gains.json").exists() and not (tmp_path / "tuning_record.json").exists()
 
 
 SWEEP_REQUIREMENTS = REQUIREMENTS + """
@@ -110,7 +111,7 @@ def test_epsilon_front_trades_settle_time_for_the_command_bound(tmp_path):
             "--no-physical-limit", "--out", str(out), "--figures", str(tmp_path / "fig"),
             "--sweep", "peak_command=30,2.5"]
     assert optimize.main(argv) == 0
-    front = json.loads(out.read_text())["epsilon_front"]
+    front = json.loads(record_path(out).read_text())["epsilon_front"]
     assert front["constrained"] == "peak_command all" and front["objective"].startswith("settle_time")
     rows = front["rows"]
     assert [q["bound"] for q in rows] == [2.5, 30.0]  # taken in increasing order

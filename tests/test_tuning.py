@@ -1,5 +1,5 @@
 """Gain tuning (tuning/): the smoothed CasADi loop against the exact NumPy loop, the optimiser on a
-small problem, the gains file, and bad input leaving a previous gains.json untouched."""
+small problem, the gains file and its tuning record, and bad input leaving a previous gains.json untouched."""
 import json
 import math
 import subprocess
@@ -11,11 +11,10 @@ import pytest
 
 from common.errors import UserError
 from derivations import numeric
-from derivations.gains import Gains
-from derivations.numeric import law_sha256
+from derivations.gains import Gains, load_gains
 from tuning import optimize
 from tuning.closed_loop import Smoothing, law_function
-from tuning.gains_file import dumps, load_gains, validate_gains
+from tuning.gains_file import SHIPPED_GAINS, dumps, load_record, record_path, split, validate_record
 from tuning.objective import Weights, build_objective, exact_costs, scenario_data, z_from_gains
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -81,7 +80,7 @@ def _run_small(tmp_path, *extra):
             "--heldout", "--targets", "--horizon", "2.5", "--starts", "1", "--max-iter", "25", "--no-figures",
             "--objective", "weights", "--out", str(out), *extra]
     assert optimize.main(argv) == 0
-    return json.loads(out.read_text()), out
+    return load_record(record_path(out)), out
 
 
 @pytest.mark.slow  # long: `make verify` runs it, `make test` keeps a faster sample of the same check
@@ -92,8 +91,8 @@ def test_optimiser_improves_a_poor_start_and_respects_the_constraints(tmp_path):
     weights.write_text("[weights]\nposition = 2.0\nsteady = 100.0\n")
     data, out = _run_small(tmp_path, "--start-gains", str(start), "--c-max", "8", "--alpha-max", "2.6",
                            "--weights", str(weights), "--w-heading", "0.1")
-    gains = validate_gains(data)
-    assert data["start_gains"] == pytest.approx(POOR)
+    gains = load_gains(out).gains
+    assert data["start_gains"] == pytest.approx(POOR) and data["gains_file"] == out.name
     assert data["weights"] == {**Weights().as_dict(), "position": 2.0, "steady": 100.0, "heading": 0.1}
     # Improvement on the smoothed model and, independently, on the exact unsmoothed law.
     assert data["solver"]["model_cost"] < 0.5 * data["solver"]["model_cost_start"]
@@ -101,35 +100,40 @@ def test_optimiser_improves_a_poor_start_and_respects_the_constraints(tmp_path):
     for name, entry in data["scenarios"].items():
         assert entry["after"]["cost"] < entry["before"]["cost"], name
         assert entry["after"]["singular_steps"] == 0
-    # The paper's constraints and the user's bounds hold.
-    gains.check()
+    # The paper's constraints (checked by load_gains) and the user's bounds hold.
     assert 1 + optimize.EXPONENT_EPS - 1e-12 <= gains.alpha <= 2.6 + 1e-9
     assert optimize.EXPONENT_EPS - 1e-12 <= gains.beta <= 1 - optimize.EXPONENT_EPS + 1e-12
     box = optimize.parse_args([])  # the default bounds, except those the run set
     assert box.c_min * (1 - 1e-9) <= gains.c <= 8 + 1e-9
     for name in ("xi1", "xi2", "k1", "k2"):
         assert box.gain_min * (1 - 1e-9) <= getattr(gains, name) <= box.gain_max * (1 + 1e-9)
-    assert dumps(data) == out.read_text()  # the file is in its canonical, deterministic form
+    for path in (out, record_path(out)):  # both files in their canonical, deterministic form
+        assert dumps(json.loads(path.read_text())) == path.read_text()
 
 
-def test_gains_validator_rejects_what_codegen_could_not_use():
-    good = {"law": "exact", "reaching": "tanh", "law_sha256": law_sha256("exact", "tanh"), "gains": dict(POOR),
-            "solver": {"status": "Solve_Succeeded"},
-            "scenario_set": ["a"], "heldout_set": [], "weights": {}, "settings": {},
-            "scenarios": {"a": {"before": {}, "after": {}}}, "heldout": {},
+def test_record_validator_rejects_a_record_without_what_the_tuner_records():
+    good = {"solver": {"status": "Solve_Succeeded"}, "scenario_set": ["a"], "heldout_set": [], "weights": {},
+            "settings": {}, "scenarios": {"a": {"before": {}, "after": {}}}, "heldout": {},
             "wheel_speed_limit_handling": "x", "singular_set_handling": "y"}
-    assert validate_gains(good).k1 == 0.1
-    bad_cases = [
-        ({"gains": {**POOR, "alpha": 1.0}}, "alpha"),
-        ({"gains": {k: v for k, v in POOR.items() if k != "c"}}, "gains"),
-        ({"gains": {**POOR, "k3": 1.0}}, "gains"),
-        ({"law": "nonsense"}, "law"),
-        ({"solver": {}}, "solver"),
-        ({"law_sha256": law_sha256("exact", "sgn")}, "law_sha256"),
-    ]
-    for change, word in bad_cases:
+    assert validate_record(good) is good
+    for change, word in [({"solver": {}}, "solver.status"), ({"scenario_set": []}, "scenario_set: empty"),
+                         ({"scenarios": {}}, "scenarios.a"), ({"heldout_set": [1]}, "heldout_set")]:
         with pytest.raises(UserError, match=word):
-            validate_gains({**good, **change})
+            validate_record({**good, **change})
+    with pytest.raises(UserError, match=r"missing keys \['weights'\]"):
+        validate_record({k: v for k, v in good.items() if k != "weights"})
+
+
+def test_the_tuners_result_splits_into_the_gains_file_and_its_record():
+    """What the tuner writes: the firmware keys (and the estimator's parameters) in the gains file,
+    everything else in the record, nothing in both but the names that link them."""
+    result = {"law": "exact", "reaching": "tanh", "law_sha256": "h", "gains": dict(POOR), "tuned_for": {"x": 1},
+              "estimator": {"params": {"lambda_p": 0.99}, "tuned": ["lambda_p"], "bounds": {}}, "solver": {"s": 1}}
+    firmware, record = split(result, Path("robot/my_gains.json"))
+    assert firmware == {"law": "exact", "reaching": "tanh", "law_sha256": "h", "gains": POOR, "tuned_for": {"x": 1},
+                        "estimator": {"lambda_p": 0.99}, "tuning_record": "my_gains_tuning_record.json"}
+    assert record == {"solver": {"s": 1}, "estimator": {"tuned": ["lambda_p"], "bounds": {}},
+                      "gains_file": "my_gains.json"}
 
 
 def test_committed_gains_file_validates():
@@ -137,9 +141,10 @@ def test_committed_gains_file_validates():
     a full run of the shipped law with no singular step in any tuning scenario; tuned on
     requirements, every hard requirement met on the exact law and no random gain set of the
     audit better on every requirement; tuned on weights, every scenario's cost improved."""
-    data, gains = load_gains(ROOT / "tuning" / "gains.json")
-    assert data["law"] == "exact" and data["reaching"] == "tanh" and data["settings"]["quick"] is False
-    assert math.isfinite(gains.k1)
+    gains_file = load_gains(SHIPPED_GAINS)
+    data = load_record(gains_file.record_path(SHIPPED_GAINS))
+    assert (gains_file.law, gains_file.reaching) == ("exact", "tanh") and data["settings"]["quick"] is False
+    assert math.isfinite(gains_file.gains.k1) and data["gains_file"] == "gains.json"
     for name in data["scenario_set"]:
         assert data["scenarios"][name]["after"]["singular_steps"] == 0, name
     if "requirements" in data:

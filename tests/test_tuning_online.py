@@ -106,10 +106,17 @@ kind = "soft"
 """
 
 
-def test_codegen_writes_the_gains_files_estimator_record(tmp_path):
-    """ASMC_TUNED_ESTIMATOR_PARAMS comes from gains.json's estimator record; a bad record is a one-line
+def _estimator_macro(gains_file, source):
+    from codegen.gains_header import gains_header
+
+    return next(x for x in gains_header(gains_file, source).splitlines()
+                if x.startswith("#define ASMC_TUNED_ESTIMATOR_PARAMS"))
+
+
+def test_codegen_writes_the_gains_files_estimator(tmp_path):
+    """ASMC_TUNED_ESTIMATOR_PARAMS comes from the gains file's ``estimator``; a bad one is a one-line
     error; a file without one falls back to DEFAULT_ESTIMATOR and says so."""
-    from codegen.generate import gains_header, load_estimator_params, load_gains_record
+    from codegen.gains_header import estimator_source, load_gains_file
     from common.errors import UserError
     from derivations.estimator_numeric import DEFAULT_ESTIMATOR
 
@@ -117,23 +124,26 @@ def test_codegen_writes_the_gains_files_estimator_record(tmp_path):
     data.pop("estimator", None)
     path = tmp_path / "gains.json"
     path.write_text(json.dumps(data))
-    assert load_estimator_params(path) == (DEFAULT_ESTIMATOR, "derivations.estimator_numeric.DEFAULT_ESTIMATOR")
+    gains_file, source = load_gains_file(path)
+    assert gains_file.estimator_params() == DEFAULT_ESTIMATOR
+    assert estimator_source(gains_file, source) == "derivations.estimator_numeric.DEFAULT_ESTIMATOR"
     params = {**DEFAULT_ESTIMATOR.as_dict(), "lambda_sigma": 0.9731, "P0_sigma": 0.1}
-    path.write_text(json.dumps({**data, "estimator": {"params": params, "tuned": ["lambda_sigma"]}}))
-    est, source = load_estimator_params(path)
-    assert (est.lambda_sigma, est.P0_sigma) == (0.9731, 0.1) and "lambda_sigma tuned with the gains" in source
-    gains, src, tuned_for = load_gains_record(path)
-    line = next(x for x in gains_header(gains, src, tuned_for, (est, source)).splitlines()
-                if x.startswith("#define ASMC_TUNED_ESTIMATOR_PARAMS"))
+    path.write_text(json.dumps({**data, "estimator": params}))
+    gains_file, source = load_gains_file(path)
+    est = gains_file.estimator_params()
+    assert (est.lambda_sigma, est.P0_sigma) == (0.9731, 0.1)
+    assert estimator_source(gains_file, source) == 'gains.json "estimator"; how they were chosen: tuning_record.json'
+    line = _estimator_macro(gains_file, source)
     assert line.startswith("#define ASMC_TUNED_ESTIMATOR_PARAMS {ASMC_LITERAL(0.9731), ASMC_LITERAL(0.998),")
-    path.write_text(json.dumps({**data, "estimator": {"params": {**params, "lambda_p": 1.2}, "tuned": []}}))
-    with pytest.raises(UserError, match=r"estimator.params.lambda_p: must be <= 1, got 1.2"):
-        load_estimator_params(path)
+    path.write_text(json.dumps({**data, "estimator": {**params, "lambda_p": 1.2}}))
+    with pytest.raises(UserError, match=r"gains.json: estimator.lambda_p: must be <= 1, got 1.2"):
+        load_gains_file(path)
 
 
 @pytest.mark.slow  # a small tuner run (~10 s): `make verify`
 def test_tuner_searches_the_estimator_with_the_gains_and_codegen_writes_it(tmp_path):
-    from codegen.generate import gains_header, load_estimator_params, load_gains_record
+    from codegen.gains_header import load_gains_file
+    from tuning.gains_file import load_record, record_path
 
     req = tmp_path / "req.toml"
     req.write_text(REQUIREMENTS)
@@ -142,20 +152,17 @@ def test_tuner_searches_the_estimator_with_the_gains_and_codegen_writes_it(tmp_p
             "--horizon", "4", "--requirements", str(req), "--population", "24", "--polish", "1", "--max-iter", "8",
             "--audit", "0", "--no-physical-limit", "--no-figures", "--out", str(out)]
     assert optimize.main(argv) == 0
-    data = json.loads(out.read_text())
-    est = data["estimator"]
+    data = load_record(record_path(out))
+    gains_file, source = load_gains_file(out)
+    est = {**data["estimator"], "params": gains_file.estimator.as_dict()}
     assert est["tuned"] == list(ESTIMATOR_TUNABLE)
     assert 0.8 <= est["params"]["lambda_sigma"] <= 0.9995 and 0.95 <= est["params"]["lambda_p"] <= 0.9999
     assert data["requirement_score"]["after"] <= data["requirement_score"]["before"]
     # the recorded values are those of the exact law with the recorded gains *and* estimator
     s = optimize.load_set([TUNE / "circle_sigma5deg_noisy_online.toml"], horizon=4.0)
     reqs = R.load_requirements(req)
-    g = np.array([[data["gains"][k] for k in ("xi1", "xi2", "k1", "k2", "alpha", "beta", "c")]])
+    g = np.array([gains_file.gains.as_tuple()])
     again = R.evaluate(reqs, s, g, estimator=[{k: est["params"][k] for k in est["tuned"]}])[0]
     np.testing.assert_allclose(again, [q["after"] for q in data["requirements"]], rtol=1e-6)
-    params, source = load_estimator_params(out)
-    assert params.lambda_sigma == est["params"]["lambda_sigma"] and "tuned with the gains" in source
-    gains, src, tuned_for = load_gains_record(out)
-    header = gains_header(gains, src, tuned_for, (params, source))
-    line = next(x for x in header.splitlines() if x.startswith("#define ASMC_TUNED_ESTIMATOR_PARAMS"))
+    line = _estimator_macro(gains_file, source)
     assert f"ASMC_LITERAL({est['params']['lambda_sigma']!r})" in line

@@ -224,12 +224,14 @@ def test_codegen_refuses_a_missing_gains_file_and_an_output_that_is_a_file(tmp_p
 def test_committed_gains_record_what_they_were_tuned_for():
     """Checked by what the record must say, not by which scenario names it holds: every tuning
     file it lists exists and has the rate and vehicle recorded, and the header repeats them."""
-    from tuning.gains_file import load_gains
+    from derivations.gains import load_gains
+    from tuning.gains_file import load_record
     from verify.sim.scenario import load_scenario
 
-    data, _ = load_gains(generate.GAINS_JSON)
-    record = data["tuned_for"]
-    assert [s["name"] for s in record["scenarios"]] == data["scenario_set"]
+    gains_file = load_gains(generate.GAINS_JSON)
+    record = gains_file.tuned_for.model_dump()
+    tuning = load_record(gains_file.record_path(generate.GAINS_JSON))
+    assert [s["name"] for s in record["scenarios"]] == tuning["scenario_set"]
     for entry in record["scenarios"]:
         s = load_scenario(ROOT / entry["file"])
         assert s.name == entry["name"] and s.controller.rate_hz == entry["rate_hz"] in record["rates_hz"]
@@ -333,14 +335,15 @@ def test_readme_walkthrough_on_another_robot_from_a_scratch_folder(tmp_path):
     assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
     robot = tmp_path / "my_robot"
     gains = json.loads((robot / "my_gains.json").read_text())
+    record = json.loads((robot / "my_gains_tuning_record.json").read_text())
     assert gains["tuned_for"]["rates_hz"] == [50.0]
     assert gains["tuned_for"]["vehicles"] == [{"track_width": 0.4, "wheel_radius": 0.1, "wheel_speed_limit": 1.0}]
-    assert gains["heldout_set"] == [] and gains["targets"] == {}  # only what the user named
+    assert record["heldout_set"] == [] and record["targets"] == {}  # only what the user named
     header = (robot / "c" / "antislip_smc_gains.h").read_text()
     assert "ASMC_LITERAL(50.0)" in header and ".wheel_radius = ASMC_LITERAL(0.1)" in header
     assert list((robot / "c" / "build-lib").glob("libantislip_smc.a"))
     assert "closed loop: pass" in proc.stdout
-    after = gains["scenarios"][gains["scenario_set"][0]]["after"]
+    after = record["scenarios"][record["scenario_set"][0]]["after"]
     assert after["peak_wheel_speed"] <= 1.0 + 1e-9  # the robot's limit, not the project's 2.5 m/s
     assert _git_status() == before
 

@@ -38,8 +38,9 @@ from common.cli import run
 from common.errors import UserError
 from common.files import check_writable, write_atomic
 from common.validate import option
+from derivations.gains import load_gains
 from derivations.slip_model import CHI_MAX, CHI_MIN
-from tuning.gains_file import load_gains
+from tuning.gains_file import SHIPPED_GAINS
 from tuning.log_path import fit_path
 from tuning.slip_identification import HEADING_NAMES, SIGMA_MODELS, identify_slip
 from verify.sim.run_log import read_log, write_log
@@ -49,7 +50,7 @@ from verify.sim.slip_profiles import HeadingSlip, Profile
 
 ROOT = Path(__file__).resolve().parent.parent
 DEFAULT_TEMPLATE = ROOT / "tuning" / "scenarios" / "targets" / "paper_circle_noslip.toml"
-DEFAULT_GAINS = ROOT / "tuning" / "gains.json"
+DEFAULT_GAINS = SHIPPED_GAINS
 EXAMPLE_DIR = ROOT / "build" / "identify_example"
 
 
@@ -107,7 +108,7 @@ def scenario_text(identification, template, name, log=None, gains_path=DEFAULT_G
     duration = float(t[-1])
     if getattr(trajectory, "closed", True) is False:
         duration = min(duration, trajectory.period)
-    _, gains = load_gains(gains_path)
+    gains = load_gains(gains_path).gains
     rate = float(f"{1.0 / float(np.median(np.diff(t))):.6g}")  # 100.00000000000213 -> 100.0
     changes.update(trajectory=trajectory, duration=duration,
                    initial_pose=(float(log["x"][0]), float(log["y"][0]), float(log["theta"][0])),

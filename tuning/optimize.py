@@ -37,7 +37,7 @@ import numpy as np
 from common import cli
 from common.cli import run
 from common.errors import UserError
-from common.files import check_writable, read_json, write_atomic
+from common.files import check_writable, write_atomic
 from common.schema import parse
 from common.validate import option
 from derivations.control_law import VARIANTS, check_variant
@@ -47,7 +47,7 @@ from derivations.numeric import law_sha256
 from derivations.reaching_law import REACHING_LAWS, check_reaching
 from derivations.symbols import GAIN_NAMES
 from tuning.closed_loop import Smoothing
-from tuning.gains_file import dumps, tuned_for_record, validate_gains
+from tuning.gains_file import start_estimator, start_gains, tuned_for_record, tuning_files, write_tuning_files
 from tuning.objective import (
     ESTIMATOR_TUNABLE,
     Weights,
@@ -230,24 +230,6 @@ def start_points(first, count, seed, lower, upper):
     for _ in range(count - 1):
         points.append(np.clip(lo + rng.random(7) * (hi - lo), lower, upper))
     return points
-
-
-def _load_start(path):
-    """Starting gains: a full gains.json, or a bare table of the seven gains."""
-
-    data = read_json(path)
-    if isinstance(data, dict) and "law" in data:
-        return validate_gains(data, where=str(path))
-    return Gains.from_mapping(data, where=str(path)).check(str(path))
-
-
-def _start_estimator(path, base):
-    """Starting estimator parameters: a gains.json's ``estimator`` record, else ``base``."""
-    if path:
-        data = read_json(path)
-        if isinstance(data, dict) and isinstance(data.get("estimator"), dict) and "params" in data["estimator"]:
-            return EstimatorParams.from_mapping(data["estimator"]["params"], f"{path}: estimator.params")
-    return base
 
 
 def load_set(paths, horizon=None):
@@ -470,7 +452,7 @@ def main(argv=None):
     if not args.no_figures:
         check_writable(figures / "cost_convergence.png")
     weights = _weights(args)
-    first = _load_start(args.start_gains) if args.start_gains else DEFAULT_GAINS
+    first = start_gains(args.start_gains) if args.start_gains else DEFAULT_GAINS
 
     sets = _sets()
     tune_paths = args.scenarios if args.scenarios else sets["tune"]
@@ -489,7 +471,7 @@ def main(argv=None):
     # The online estimator: its forgetting factors are tuned with the gains when a tuning scenario runs it.
     online = [s for s in tune_full if s.estimate.mode == "online"]
     est_base = online[0].estimate.online if online else DEFAULT_ESTIMATOR
-    est_start = _start_estimator(args.start_gains, est_base)
+    est_start = start_estimator(args.start_gains, est_base)
     est_names = ESTIMATOR_TUNABLE if online and not args.fixed_estimator and args.objective == "requirements" else ()
     args.estimator_names, args.estimator_start = est_names, est_start
     est_before = {n: getattr(est_start, n) for n in est_names} or None
@@ -600,15 +582,14 @@ def main(argv=None):
         result["solver"]["hessian"] = "limited-memory"
         table_text = _requirement_markdown(result)
 
-    validate_gains(result, where=str(out))
-    text = dumps(result)
+    files = tuning_files(result, out)  # the gains file and its tuning record, validated
     if not args.no_figures:
         plot_convergence(results, figures / "cost_convergence.png")
         # The target runs when there are any, else your own tuning scenarios.
         plot_tracking(*((tr_before, tr_after) if tr_after else (runs_before, runs_after)), figures / "tracking.png")
     if table_text is not None:
         write_or_fail(_table_path(args, out), table_text)
-    write_or_fail(out, text)  # last: nothing before this touched the previous file
+    write_tuning_files(files)  # last: nothing before this touched the previous files
 
     print(_summary(result, results, t_build, t_solve, t_total, out))
     if table_text is not None:

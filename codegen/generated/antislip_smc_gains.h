@@ -37,8 +37,9 @@
     .beta = ASMC_LITERAL(0.00099999), \
     .c = ASMC_LITERAL(5.43319)}
 
-/* Recovery defaults (derivations.recovery.DEFAULT_BANDS, verify.sim.kanayama.DEFAULT_KANAYAMA);
- * headings in rad.  static const asmc_recovery r = ASMC_DEFAULT_RECOVERY; */
+/* Recovery defaults (derivations.recovery.DEFAULT_BANDS,
+ * derivations.kanayama.DEFAULT_KANAYAMA_GAINS); headings in rad.
+ * static const asmc_recovery r = ASMC_DEFAULT_RECOVERY; */
 #define ASMC_DEFAULT_RECOVERY { \
     .mode = ASMC_RECOVERY_BLEND, \
     .kx = ASMC_LITERAL(10.0), \
@@ -51,7 +52,7 @@
     .heading_low = ASMC_LITERAL(1.0471975511965976), \
     .heading_high = ASMC_LITERAL(1.5707963267948966)}
 
-/* Online estimator parameters (tuning/gains.json "estimator": lambda_sigma, lambda_p tuned with the gains), asmc_estimator.h
+/* Online estimator parameters (tuning/gains.json "estimator"; how they were chosen: tuning_record.json), asmc_estimator.h
  * order: lambda_sigma, lambda_p, v_min, gate_position, gate_heading, cov_max, sigma_max, i_min, i_max, sigma0, i_left0, i_right0, P0_sigma, P0_p.
  * static const asmc_estimator_params p = ASMC_TUNED_ESTIMATOR_PARAMS; */
 #define ASMC_TUNED_ESTIMATOR_PARAMS {ASMC_LITERAL(0.95514331), ASMC_LITERAL(0.99916348), ASMC_LITERAL(0.05), ASMC_LITERAL(0.05), ASMC_LITERAL(0.2), ASMC_LITERAL(100.0), ASMC_LITERAL(0.57735027), ASMC_LITERAL(-0.5), ASMC_LITERAL(0.899), ASMC_LITERAL(0.0), ASMC_LITERAL(0.0), ASMC_LITERAL(0.0), ASMC_LITERAL(0.1), ASMC_LITERAL(0.1)}

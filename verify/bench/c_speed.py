@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 
 from codegen.cbuild import compile_c, generated_sources, write_law_row_header
-from codegen.generate import load_tuned_gains
+from codegen.gains_header import load_tuned_gains
 from common.cli import run
 from common.errors import UserError
 

@@ -26,6 +26,7 @@ from codegen.generate import mark_unused_parameters
 from common.cli import run
 from common.errors import UserError
 from common.files import write_atomic
+from derivations.gains import load_gains
 from derivations.to_casadi import plant_casadi
 from verify.sim.plant import rk4
 from verify.sim.sampler import StepSampler
@@ -207,9 +208,7 @@ def main(argv=None):
         if s.estimate.mode == "online":
             raise UserError(f"{s.name}: estimate.mode online: use python -m verify.c.estimator_sil for the estimator")
     if args.gains is not None:
-        from tuning.gains_file import load_gains
-
-        _, gains = load_gains(args.gains)
+        gains = load_gains(args.gains).gains
         scenarios = [s.with_(controller={"gains": gains}) for s in scenarios]
     ok = report(build_dir, scenarios, c_dir=args.c_dir)
     return 0 if ok in (True, None) else 1

@@ -20,7 +20,7 @@ from pathlib import Path
 
 import numpy as np
 
-from codegen.generate import load_estimator_params
+from codegen.gains_header import load_gains_file
 from common.cli import run
 from common.errors import UserError
 from common.files import write_atomic
@@ -58,8 +58,8 @@ def inputs(steps=120):
 
 def reference(rows, params=None):
     """(codes, estimates (n, 3)) of the Python reference along the rows, from init, with the
-    parameters the firmware is built with (``ASMC_TUNED_ESTIMATOR_PARAMS``: gains.json's record)."""
-    params = params or load_estimator_params()[0]
+    parameters the firmware is built with (``ASMC_TUNED_ESTIMATOR_PARAMS``: gains.json's ``estimator``)."""
+    params = params or load_gains_file()[0].estimator_params()
     _, state = estimator_init(params, VEHICLE)
     codes, est = [], []
     for r in rows:

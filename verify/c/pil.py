@@ -35,7 +35,8 @@ from pathlib import Path
 import numpy as np
 
 from codegen.cbuild import write_law_row_header
-from codegen.generate import REACHING, VARIANT, load_tuned_gains
+from codegen.gains_header import load_tuned_gains
+from codegen.generate import REACHING, VARIANT
 from common.cli import run
 from common.errors import UserError
 from common.files import write_atomic

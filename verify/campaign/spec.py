@@ -21,6 +21,8 @@ import numpy as np
 from common.errors import UserError
 from common.files import read_toml
 from common.schema import parse
+from derivations.gains import load_gains
+from tuning.gains_file import SHIPPED_GAINS
 from verify.sim.plant import traction_accel_limit
 from verify.sim.scenario import parse_scenario
 from verify.sim.trajectories import make_trajectory
@@ -31,7 +33,6 @@ __all__ = ["ALL_METRICS", "DISTRIBUTIONS", "EXTRA_METRICS", "KINDS", "PARAMETERS
            "Spec", "apply_parameters", "load_spec"]
 
 SPEC_DIR = Path(__file__).resolve().parent / "specs"
-SHIPPED_GAINS = Path(__file__).resolve().parents[2] / "tuning" / "gains.json"
 DEFAULT_FRICTION = 0.8
 BASE_DEFAULTS = {"duration": 20.0, "trajectory": {"kind": "circle", "radius": 3.0, "omega": 0.4},
                  "initial_pose": {"x": 0.0, "y": 3.0, "theta_deg": 0.0}, "controller": {"variant": "exact"}}
@@ -241,12 +242,10 @@ def _parse(data, path):
 
 def _gains(value, path):
     """Gains named by the spec: "shipped" (tuning/gains.json, what codegen ships) or a gains file."""
-    from tuning.gains_file import load_gains
-
     if not isinstance(value, str):
         raise UserError("gains: expected \"shipped\" or the path of a gains JSON file")
     file = SHIPPED_GAINS if value == "shipped" else (path.parent / value)
-    return load_gains(file)[1].as_dict()
+    return load_gains(file).gains.as_dict()
 
 
 def _product(axes):

@@ -17,7 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
-from codegen.generate import load_estimator_params, load_tuned_gains
+from codegen.gains_header import load_gains_file
 from common.cli import run
 from common.errors import UserError
 from common.files import write_atomic
@@ -73,9 +73,10 @@ def _recovery(t, e, t0, tol=0.005):
 
 def shipped(scenario):
     """``scenario`` with the shipped gains and (online runs) the shipped estimator settings."""
-    change = {"controller": {"gains": load_tuned_gains()[0]}}
+    gains_file, _ = load_gains_file()
+    change = {"controller": {"gains": gains_file.gains}}
     if scenario.estimate.mode == "online":
-        change["estimate"] = {"online": load_estimator_params()[0]}
+        change["estimate"] = {"online": gains_file.estimator_params()}
     return scenario.with_(**change)
 
 

@@ -21,10 +21,10 @@ from common.cli import run
 from common.errors import UserError
 from common.files import write_atomic
 from derivations.error_dynamics import tracking_error
-from derivations.gains import Gains
+from derivations.gains import Gains, load_gains
 from derivations.symbols import X_d, X_p, Y_d, Y_p, theta_d, theta_p
 from derivations.symbols import sigma as s_sym
-from tuning.gains_file import load_gains
+from tuning.gains_file import SHIPPED_GAINS
 from tuning.physical_limit import scenario_minimum_time
 from verify.paper import online_estimation
 from verify.sim.kanayama import KanayamaGains
@@ -418,7 +418,7 @@ def physical_limit_section(scenario, vres):
     _log("[reproduce] minimum-time intercept (CasADi + IPOPT) ...")
     pose = scenario_minimum_time(scenario, "pose").time
     position = scenario_minimum_time(scenario, "position").time
-    _, tuned = load_gains(ROOT / "tuning" / "gains.json")
+    tuned = load_gains(SHIPPED_GAINS).gains
     run = scenario.with_(controller={"variant": "exact", "reaching": "tanh", "gains": tuned}, duration=5.0)
     tuned_settle = float(batch_metrics(simulate_batch([run]))["settle_2mm"][0])
     rows = [("exact law, committed tuned gains (tuning/gains.json)", tuned_settle)]

@@ -39,8 +39,9 @@ from pathlib import Path
 
 import numpy as np
 
-from codegen.generate import load_tuned_gains
+from codegen.gains_header import load_tuned_gains
 from common.files import write_atomic
+from derivations.gains import load_gains
 from tuning.slip_identification import identify_slip
 from verify.sim.scenario import load_scenario
 from verify.sim.simulate import simulate
@@ -59,9 +60,8 @@ CASES = ("contour_10deg", "contour_15deg", "circle5m_slope10deg", "circle5m_flat
 TIMESTEP_CHECK = ("contour_10deg", "circle5m_slope10deg")
 """Cases also run uncompensated at a 0.5 ms MuJoCo step."""
 ESTIMATES = ("uncompensated", "identified", "known", "online", "online, b = 1 m", "online, hard stop")
-PREVIOUS_GAINS = {"xi1": 99.996865, "xi2": 0.010085432, "k1": 19.222261, "k2": 11.574023, "alpha": 1.0010248,
-                  "beta": 0.0010014822, "c": 2.9361891}
-"""The gains shipped before the requirement-based re-tuning (``tuning/gains.json`` before commit
+PREVIOUS_GAINS = HERE / "previous_gains.json"
+"""A firmware gains file: the gains shipped before the requirement-based re-tuning (``tuning/gains.json`` before commit
 2ec4288): gentler (xi1 100 against 1000), run beside the shipped ones as a diagnostic."""
 ONLINE_CASES = ("contour_10deg", "contour_15deg", "circle5m_slope10deg", "circle5m_flat", "figure_eight_slope10deg")
 """Cases with an ``*_online.toml`` file (the skid-steer robot)."""
@@ -75,7 +75,7 @@ def _log(msg):
 
 
 def shipped_gains():
-    """The gains the committed C was generated with (`codegen.generate.load_tuned_gains`)."""
+    """The gains the committed C was generated with (`codegen.gains_header.load_tuned_gains`)."""
     return load_tuned_gains()[0]
 
 
@@ -86,10 +86,8 @@ def base_scenario(case, gains=None, variant="uncompensated"):
 
 
 def previous_gains():
-    """`PREVIOUS_GAINS` as `derivations.gains.Gains`."""
-    from derivations.gains import Gains
-
-    return Gains(**PREVIOUS_GAINS)
+    """The gains of `PREVIOUS_GAINS` (`derivations.gains.load_gains`)."""
+    return load_gains(PREVIOUS_GAINS).gains
 
 
 def off_path(result, j=0):
@@ -705,7 +703,7 @@ estimator -> `asmc_control_recover` -> `asmc_turn_limit` -> `asmc_wheel_speeds` 
 ### Diagnostic: the previous gains
 
 The shipped gains ({g}) against the gains shipped before them
-({", ".join(f"{k} = {v:.4g}" for k, v in PREVIOUS_GAINS.items())}), uncompensated and with the online
+({", ".join(f"{k} = {v:.4g}" for k, v in previous_gains().as_dict().items())}), uncompensated and with the online
 estimate: steady peak off-path, mm (RMS position error, mm); the law's peak command and zero-command
 steps of the online runs; and the online runs with a ten times stiffer tyre (compliance {STIFF_TYRE:g} s), to
 tell the tyre-compliance assumption apart from the plant's friction limit.

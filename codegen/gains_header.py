@@ -1,0 +1,147 @@
+"""``antislip_smc_gains.h``: the gains of a firmware gains file, what they were tuned for, the defaults.
+
+`load_gains_file` reads the gains file the C is generated from (`derivations.gains.load_gains`,
+the one reader) and refuses gains tuned for another law than the C implements; `gains_header`
+turns it into ``ASMC_TUNED_GAINS``, ``ASMC_TUNED_RATE(S)_HZ``, ``ASMC_TUNED_VEHICLE``,
+``ASMC_TUNED_SCENARIOS``, ``ASMC_DEFAULT_RECOVERY`` and ``ASMC_TUNED_ESTIMATOR_PARAMS``.
+
+Examples
+--------
+>>> gains_file, source = load_gains_file()
+>>> source, (gains_file.law, gains_file.reaching)
+('tuning/gains.json', ('exact', 'tanh'))
+"""
+import hashlib
+import json
+import math
+import textwrap
+from pathlib import Path
+
+from common.errors import UserError
+from derivations.gains import DEFAULT_GAINS, GAIN_NAMES, GainsFile, load_gains
+from derivations.kanayama import DEFAULT_KANAYAMA_GAINS
+from derivations.law_hashes import FIRMWARE_LAW
+from derivations.recovery import DEFAULT_BANDS
+from tuning.gains_file import SHIPPED_GAINS
+
+GAINS_JSON = SHIPPED_GAINS
+"""The gains file ``python -m codegen`` reads without ``--gains`` (``tuning/gains.json``)."""
+DEFAULT_ESTIMATOR_SOURCE = "derivations.estimator_numeric.DEFAULT_ESTIMATOR"
+
+
+def load_gains_file(path=GAINS_JSON):
+    """(`derivations.gains.GainsFile`, provenance text) of the gains file the C is generated from.
+
+    Refused (`UserError`) unless its law is the one the C implements (`FIRMWARE_LAW`). An
+    absent file gives `DEFAULT_GAINS`, and the text says so (a fresh checkout before any
+    tuning); ``python -m codegen --gains FILE`` refuses a missing FILE instead.
+    """
+    path = Path(path)
+    if not path.exists():
+        return GainsFile(law=FIRMWARE_LAW[0], reaching=FIRMWARE_LAW[1], gains=DEFAULT_GAINS), (
+            "derivations.gains.DEFAULT_GAINS: tuning/gains.json does not exist yet (run `make tune`, then "
+            "`make codegen`)")
+    gains_file = load_gains(path)
+    if (gains_file.law, gains_file.reaching) != FIRMWARE_LAW:
+        variant, reaching = FIRMWARE_LAW
+        raise UserError(f"{path}: tuned for the {gains_file.law}/{gains_file.reaching} law, but this code implements "
+                        f"{variant}/{reaching}: re-tune with `python tuning/optimize.py --variant {variant} "
+                        f"--reaching {reaching}`")
+    return gains_file, "tuning/gains.json" if path.resolve() == GAINS_JSON.resolve() else path.name
+
+
+def load_tuned_gains(path=GAINS_JSON):
+    """(Gains, provenance text) of `load_gains_file`: the gains ``ASMC_TUNED_GAINS`` holds."""
+    gains_file, source = load_gains_file(path)
+    return gains_file.gains, source
+
+
+def gains_hash(gains):
+    """SHA-256 of the gains as canonical JSON (shortest round-trip floats, GAIN_NAMES order)."""
+    return hashlib.sha256(json.dumps([[n, getattr(gains, n)] for n in GAIN_NAMES]).encode()).hexdigest()
+
+
+def recovery_defaults():
+    """ASMC_DEFAULT_RECOVERY's values in asmc_recovery order (blend; headings in rad)."""
+    bands, k = DEFAULT_BANDS, DEFAULT_KANAYAMA_GAINS
+    return ("ASMC_RECOVERY_BLEND", k["kx"], k["ky"], k["ktheta"],
+            bands["band_low"], bands["band_high"], bands["radius_low"], bands["radius_high"],
+            math.radians(bands["heading_low_deg"]), math.radians(bands["heading_high_deg"]))
+
+
+def estimator_source(gains_file, source):
+    """Where ``ASMC_TUNED_ESTIMATOR_PARAMS`` come from: the gains file's ``estimator``, or the defaults."""
+    if gains_file.estimator is None:
+        return DEFAULT_ESTIMATOR_SOURCE
+    record = f"; how they were chosen: {gains_file.tuning_record}" if gains_file.tuning_record else ""
+    return f"{source} \"estimator\"{record}"
+
+
+def estimator_params_macro(params, source=DEFAULT_ESTIMATOR_SOURCE):
+    """``#define ASMC_TUNED_ESTIMATOR_PARAMS {...}`` of ``params`` (an `EstimatorParams`)."""
+    d = params.as_dict()
+    values = ", ".join(f"ASMC_LITERAL({float(v)!r})" for v in d.values())
+    return (f"/* Online estimator parameters ({source}), asmc_estimator.h\n"
+            f" * order: {', '.join(d)}.\n"
+            " * static const asmc_estimator_params p = ASMC_TUNED_ESTIMATOR_PARAMS; */\n"
+            f"#define ASMC_TUNED_ESTIMATOR_PARAMS {{{values}}}\n")
+
+
+def _c_number(value):
+    """A C initialiser for a float from a gains file (``INFINITY`` for an unlimited wheel speed)."""
+    return "INFINITY" if value == math.inf else f"ASMC_LITERAL({float(value)!r})"
+
+
+def tuned_for_lines(tuned_for, source):
+    """(comment lines, macro lines) of antislip_smc_gains.h describing what the gains were tuned for.
+
+    ``tuned_for``: a `derivations.gains.TunedFor`, or None when the file records none.
+    """
+    if tuned_for is None:
+        return ([f"Tuned for: not recorded in {source} (no tuned_for: a hand-written gains file, or one from "
+                 "before tuned_for was written);",
+                 "re-run tuning/optimize.py to record the rate, vehicle and scenarios."], [])
+    rates, vehicles = tuned_for.rates_hz, tuned_for.vehicles
+    names = [s.name for s in tuned_for.scenarios]
+    comment = [f"Tuned for {', '.join(f'{r:g}' for r in rates)} Hz; vehicle"
+               + ("s " if len(vehicles) > 1 else " ")
+               + "; ".join(f"wheel radius {v.wheel_radius:g} m, track width {v.track_width:g} m, "
+                           f"wheel surface-speed limit {v.wheel_speed_limit:g} m/s" for v in vehicles) + ";",
+               f"{len(names)} scenario(s): {', '.join(names)}.",
+               "Gains tuned for one rate and vehicle are not valid for another: re-tune when either changes."]
+    macros = ["#define ASMC_TUNED_RATES_HZ {" + ", ".join(_c_number(r) for r in rates)
+              + "}  /* every controller rate of the tuning set */"]
+    if len(rates) == 1:
+        macros.append(f"#define ASMC_TUNED_RATE_HZ {_c_number(rates[0])}  /* call asmc_control at this rate */")
+    if len(vehicles) == 1:
+        v = vehicles[0]
+        macros.append("#define ASMC_TUNED_VEHICLE {" + ", ".join(
+            f".{k} = {_c_number(getattr(v, k))}" for k in ("wheel_radius", "track_width", "wheel_speed_limit")) + "}")
+    macros.append(f"#define ASMC_TUNED_SCENARIOS {json.dumps(', '.join(names))}")
+    return comment, macros
+
+
+def gains_header(gains_file, source):
+    """The body of antislip_smc_gains.h (after its banner) for a `load_gains_file` pair."""
+    gains = gains_file.gains
+    values = ", \\\n    ".join(f".{n} = ASMC_LITERAL({getattr(gains, n)!r})" for n in GAIN_NAMES)
+    comment, macros = tuned_for_lines(gains_file.tuned_for, source)
+    text = textwrap.fill(" ".join(comment), 88)
+    math_h = "#include <math.h>\n" if any("INFINITY" in m for m in macros) else ""
+    mode, *numbers = recovery_defaults()
+    names = ("kx", "ky", "ktheta", "band_low", "band_high", "radius_low", "radius_high", "heading_low", "heading_high")
+    rec = ", \\\n    ".join([f".mode = {mode}"]
+                             + [f".{n} = ASMC_LITERAL({float(x)!r})" for n, x in zip(names, numbers)])
+    return ("#ifndef ANTISLIP_SMC_GAINS_H\n#define ANTISLIP_SMC_GAINS_H\n" + math_h
+            + "#include \"antislip_smc.h\"\n\n"
+            + "/* " + text.replace("\n", "\n * ") + " */\n"
+            + "".join(m + "\n" for m in macros)
+            + f"#define ASMC_TUNED_GAINS_SHA256 \"{gains_hash(gains)}\"\n"
+            + "/* static const asmc_gains g = ASMC_TUNED_GAINS; */\n"
+            + f"#define ASMC_TUNED_GAINS {{ \\\n    {values}}}\n\n"
+            + "/* Recovery defaults (derivations.recovery.DEFAULT_BANDS,\n"
+            + " * derivations.kanayama.DEFAULT_KANAYAMA_GAINS); headings in rad.\n"
+            + " * static const asmc_recovery r = ASMC_DEFAULT_RECOVERY; */\n"
+            + f"#define ASMC_DEFAULT_RECOVERY {{ \\\n    {rec}}}\n\n"
+            + estimator_params_macro(gains_file.estimator_params(), estimator_source(gains_file, source))
+            + "\n#endif /* ANTISLIP_SMC_GAINS_H */\n")
