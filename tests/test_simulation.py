@@ -140,3 +140,31 @@ def test_position_error_decreases_on_the_field_path():
     res = simulate_batch([s])
     e = position_error(res)[0]
     assert np.max(e[res.t >= 10]) < 0.05
+
+
+def test_cli_runs_the_scenarios_with_a_gains_files_gains(tmp_path):
+    """``--gains FILE``: the scenarios run with that file's gains (read by derivations.gains.load_gains)."""
+    import json
+
+    from common.errors import UserError
+    from verify.sim import simulate as sim
+    from verify.sim.scenario import SCENARIO_DIR, dump_scenario, load_scenario
+
+    path = tmp_path / "short.toml"
+    path.write_text(dump_scenario(load_scenario(SCENARIO_DIR / "paper_slip_exact.toml").with_(duration=3.0)))
+    mine = {"xi1": 3.0, "xi2": 3.0, "k1": 8.0, "k2": 8.0, "alpha": 1.5, "beta": 0.5, "c": 2.0}
+    gains_file = tmp_path / "mine.json"
+    gains_file.write_text(json.dumps({"law": "exact", "reaching": "tanh", "gains": mine}))
+    out = {}
+    for name, extra in (("file", []), ("mine", ["--gains", str(gains_file)])):
+        out[name] = tmp_path / f"{name}.json"
+        assert sim.main([str(path), "--json", str(out[name]), *extra]) == 0
+    ran = load_scenario(path).with_(controller={"gains": Gains(**mine)})
+    [(batch, j)] = simulate([ran])
+    expected = float(batch_metrics(batch)["ss_peak"][j])
+    scenario = load_scenario(path).name
+    with_gains, without = (json.loads(out[k].read_text())[scenario]["ss_peak"] for k in ("mine", "file"))
+    assert with_gains == pytest.approx(expected, rel=1e-12) and with_gains != without
+    gains_file.write_text(json.dumps({"law": "exact", "reaching": "tanh", "gains": {**mine, "alpha": 0.5}}))
+    with pytest.raises(UserError, match=r"mine.json: gains.alpha: must be > 1"):
+        sim.main([str(path), "--gains", str(gains_file)])

@@ -165,7 +165,7 @@ def test_simulate_prints_a_table_with_units_and_writes_plot_log_and_json(tmp_pat
     header, units, row = capsys.readouterr().out.splitlines()[:3]
     assert "ss peak" in header and "mm" in units.split() and "m/s" in units.split() and "TV omega" in header
     metrics = json.loads(js.read_text())["paper_slip_exact"]
-    from verify.sim.simulate import SUMMARY
+    from verify.sim.summary import SUMMARY
 
     column = 1 + [key for key, *_ in SUMMARY].index("ss_peak")
     assert float(row.split()[column]) == pytest.approx(metrics["ss_peak"] * 1000, rel=2e-3)

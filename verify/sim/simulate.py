@@ -27,21 +27,21 @@ at the true heading and the body speed the applied wheels give.
 
 ``python -m verify.sim.simulate FILE.toml ...`` prints a table of each scenario's metrics with
 units; ``--json OUT`` writes every metric, ``--plot OUT.png`` draws the runs, ``--log OUT.csv``
-writes the log a robot would record (input for ``tuning/identify.py``).
+writes the log a robot would record (input for ``tuning/identify.py``), ``--gains FILE`` runs
+them with a gains file's gains (`derivations.gains.load_gains`).
 """
 import argparse
-import math
 import sys
 from dataclasses import dataclass
 
 import numpy as np
 
-from common import cli
-from common.cli import run
+from common.cli import parse_args, run
 from common.errors import UserError
 from common.files import check_writable, json_text, write_atomic
 from derivations import numeric
 from derivations.estimator_numeric import estimator_init, estimator_update
+from derivations.gains import load_gains
 from derivations.numeric import SINGULAR_EPS, outside_domain
 from verify.sim.metrics import METRICS, batch_metrics
 from verify.sim.scenario import load_scenario
@@ -51,6 +51,7 @@ from .plant import body_speed, integrate_period, ramp, saturate, traction_step, 
 from .plots import plot_runs
 from .run_log import write_log
 from .sampler import StepSampler, node_offsets
+from .summary import summary_table
 
 SINGULAR_TOL = SINGULAR_EPS
 """omega's denominator below this (signed) counts as a singular command (held at zero)."""
@@ -318,39 +319,6 @@ def simulate(scenarios, gains=None, progress=None):
     return out
 
 
-SUMMARY = (  # (metric, column label, unit, scale from the metric's unit)
-    ("pos_err_0.6", "err@0.6s", "mm", 1000.0), ("pos_err_1.0", "err@1s", "mm", 1000.0),
-    ("settle_2mm", "settle 2mm", "s", 1.0), ("ss_peak", "ss peak", "mm", 1000.0),
-    ("ss_rms", "ss rms", "mm", 1000.0), ("ss_head_peak", "ss heading", "deg", 1.0),
-    ("peak_wheel_speed", "peak wheel", "m/s", 1.0), ("tv_v", "TV v", "m/s", 1.0),
-    ("tv_w", "TV omega", "rad/s", 1.0), ("saturated_steps", "saturated", "steps", 1.0),
-    ("singular_steps", "singular", "steps", 1.0),
-)
-"""Columns of the printed table: errors in mm, chattering as total variation of the command."""
-
-
-def summary_table(table):
-    """The printed table: one row per scenario, labels over units (see `SUMMARY`).
-
-    Examples
-    --------
-    >>> row = {k: 0.0 for k, *_ in SUMMARY}
-    >>> print(summary_table({"run": {**row, "ss_peak": 0.0123}}).splitlines()[2].split()[4])
-    12.3
-    """
-    def fmt(value):
-        if value == math.inf:
-            return "never"
-        return f"{value:.3g}" if value == value else "nan"
-
-    header = ["scenario"] + [label for _, label, _, _ in SUMMARY]
-    units = [""] + [unit for _, _, unit, _ in SUMMARY]
-    rows = [[name] + [fmt(m[key] * scale) for key, _, _, scale in SUMMARY] for name, m in table.items()]
-    widths = [max(len(r[i]) for r in [header, units] + rows) for i in range(len(header))]
-    line = lambda r: "  ".join(c.ljust(w) if i == 0 else c.rjust(w) for i, (c, w) in enumerate(zip(r, widths)))
-    return "\n".join([line(header), line(units)] + [line(r) for r in rows])
-
-
 def main(argv=None):
     """CLI: simulate scenario files, print a table of their metrics; optionally JSON, PNG, CSV log."""
     parser = argparse.ArgumentParser(
@@ -364,15 +332,18 @@ def main(argv=None):
     parser.add_argument("--plot", metavar="OUT.png", help="draw the runs: path, position and heading error, "
                                                           "wheel speeds")
     parser.add_argument("--log", metavar="OUT.csv", help="write the run's log as a robot would record it (t, "
-                                                         "measured x, y, theta, applied omega_L, omega_R): input "
-                                                         "for tuning/identify.py; one scenario only")
-    args = cli.parse_args(parser, argv)
+                        "measured x, y, theta, applied omega_L, omega_R): input for tuning/identify.py; one scenario")
+    parser.add_argument("--gains", metavar="GAINS.json", help="run every scenario with the seven gains of this gains "
+                        "file (the scenarios' laws and everything else unchanged)")
+    args = parse_args(parser, argv)
     if args.log and len(args.scenarios) != 1:
         raise UserError(f"--log writes one run; got {len(args.scenarios)} scenario files")
     for out in (args.json_out, args.plot, args.log):
         if out:
             check_writable(out)  # before the run, not after it
+    gains = load_gains(args.gains).gains if args.gains else None
     scenarios = [load_scenario(p) for p in args.scenarios]  # all validated before anything runs
+    scenarios = [s.with_(controller={"gains": gains}) for s in scenarios] if gains else scenarios
     results = simulate(scenarios, progress=lambda f: print(f"[simulate] {100 * f:3.0f} %", file=sys.stderr))
     table = {}
     for s, (batch, j) in zip(scenarios, results):
