@@ -7,7 +7,7 @@ from common.cli import parse_args, run
 from common.errors import UserError
 
 # Each module has main(argv) and prints its own table; order: cheapest first.
-BENCHMARKS = {"c_speed": "verify.bench.c_speed", "m4": "verify.bench.m4",
+BENCHMARKS = {"gains_load": "verify.bench.gains_load", "c_speed": "verify.bench.c_speed", "m4": "verify.bench.m4",
               "simulation": "verify.bench.simulation", "tuning": "verify.bench.tuning",
               "requirement_tuning": "verify.bench.requirement_tuning", "campaign": "verify.bench.campaign"}
 
