@@ -101,10 +101,10 @@ def test_cli_rejects_bad_arguments_with_one_line():
 
 
 def test_double_singular_threshold_is_the_simulations():
-    from verify.c import sil
+    from codegen.binding import SINGULAR_EPS
     from verify.sim import simulate
 
-    assert sil.SINGULAR_EPS["double"] == simulate.SINGULAR_TOL
+    assert SINGULAR_EPS["double"] == simulate.SINGULAR_TOL
 
 
 @pytest.mark.parametrize("precision", cbuild.PRECISIONS)
@@ -128,9 +128,9 @@ def test_compiles_strictly_with_no_mutable_globals_and_pure_single_precision(tmp
 def test_error_codes_in_c(tmp_path, precision):
     """verify/c/sil_src/error_codes.c: every error path in C, plain build (sanitized one: test_sil)."""
     require_tool("gcc")
-    from verify.c.sil import HARNESS
+    from verify.c.sil import SIL_SRC
 
-    exe = cbuild.compile_c([*cbuild.generated_sources(), HARNESS / "error_codes.c"], tmp_path / "codes", precision,
+    exe = cbuild.compile_c([*cbuild.generated_sources(), SIL_SRC / "error_codes.c"], tmp_path / "codes", precision,
                            include=[cbuild.write_law_row_header(tmp_path)])
     proc = subprocess.run([str(exe)], capture_output=True, text=True)
     assert proc.returncode == 0, proc.stdout

@@ -8,7 +8,7 @@ import pytest
 
 from tests.conftest import require_tool
 from verify.bench import c_speed as bench_c
-from verify.c.sil import edge_rows
+from verify.c.sil_inputs import edge_rows
 
 
 @pytest.mark.parametrize("precision, tol", [("double", 1e-12), ("single", 1e-4)])

@@ -1,13 +1,14 @@
 """The generated online estimator (C) against its Python reference: rows, error codes, closed loop."""
 import pytest
 
+from codegen import binding
 from verify.c import estimator_sil
 
 
 @pytest.fixture(scope="module")
 def libraries(tmp_path_factory):
     build = tmp_path_factory.mktemp("estimator_sil")
-    return {p: estimator_sil.Library(estimator_sil.build_library(build, p)) for p in ("double", "single")}
+    return {p: binding.Library(binding.build(build, p)) for p in ("double", "single")}
 
 
 @pytest.mark.parametrize("precision", ["double", "single"])
@@ -21,7 +22,7 @@ def test_rows_agree_and_errors_leave_state_unchanged(libraries, precision):
 
 @pytest.mark.parametrize("precision", ["double", "single"])
 def test_null_arguments(libraries, precision):
-    assert libraries[precision].null_checks() == 0
+    assert libraries[precision].estimator_null_checks() == 0
 
 
 def test_closed_loop_run_agrees(libraries):

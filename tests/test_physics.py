@@ -140,7 +140,7 @@ def test_online_c_estimator_in_the_loop_follows_the_measured_sigma(build_dir):
     its sigma moves from its prior 0 to the sigma the plant shows, and it is exactly the estimator fed
     the pose measured at each tick and the wheel speeds applied over the period before it."""
     from derivations.estimator_numeric import DEFAULT_ESTIMATOR
-    from verify.c.estimator_sil import OnlineEstimator
+    from codegen.binding import OnlineEstimator
     from verify.physics.closed_loop import controller_library
 
     s = base_scenario("contour_10deg", variant="online").with_(duration=8.0)
@@ -155,7 +155,7 @@ def test_online_c_estimator_in_the_loop_follows_the_measured_sigma(build_dir):
     assert np.all(np.abs(log["i_est"]) < 1e-3)  # the file holds the i prior
     # The contract: replayed offline through the same C, the estimate is identical.
     veh = s.vehicle
-    est = OnlineEstimator(controller_library(build_dir).estimator, s.estimate.online,
+    est = OnlineEstimator(controller_library(build_dir), s.estimate.online,
                           (veh.wheel_radius, veh.track_width * s.estimate.icr_expansion))
     replay = [est.update((r.x[0, k], r.y[0, k], r.theta[0, k]),
                          (r.wl[0, k - 1], r.wr[0, k - 1]) if k else (0.0, 0.0), 0.01)[1][0] for k in range(len(r.t))]

@@ -1,12 +1,11 @@
 """Recovery near and outside the law's domain: derivation, simulation, generated C (SIL), start-pose grid."""
-import ctypes
 import math
 
 import numpy as np
 import pytest
 import sympy as sp
 
-from codegen.cbuild import compile_c, generated_sources
+from codegen import binding
 from common.errors import UserError
 from derivations import numeric
 from derivations.kanayama import lyapunov_rate
@@ -17,7 +16,6 @@ from verify.sim.scenario import Controller, Scenario, dump_scenario, parse_scena
 from verify.sim.simulate import simulate_batch
 from verify.sim.trajectories import Circle
 
-HARNESS = __import__("pathlib").Path(__file__).resolve().parents[1] / "verify" / "c" / "sil_src" / "recover_harness.c"
 TUNED = dict(xi1=99.996865, xi2=0.010085432, k1=19.222261, k2=11.574023, alpha=1.0010248, beta=0.0010014822,
              c=2.9361891)
 
@@ -97,22 +95,11 @@ def test_recovery_command_is_continuous_across_the_singular_set():
 
 @pytest.fixture(scope="module")
 def recover_lib(tmp_path_factory):
-    out = tmp_path_factory.mktemp("recover") / "librecover.so"
-    lib = ctypes.CDLL(str(compile_c([*generated_sources(), HARNESS], out, "double", shared=True)))
-    dp, ip = ctypes.POINTER(ctypes.c_double), ctypes.POINTER(ctypes.c_int)
-    lib.asmc_sil_recover_batch.argtypes = [ctypes.c_int, dp, dp, ip]
-    lib.asmc_sil_default_recovery.argtypes = [dp]
-    return lib
+    return binding.Library(binding.build(tmp_path_factory.mktemp("recover"), "double"))
 
 
 def _c_recover(lib, rows, mode=1):
-    full = np.concatenate([rows[:, :16], np.full((len(rows), 1), float(mode)), rows[:, 16:]], axis=1)
-    full = np.ascontiguousarray(full)
-    out = np.empty((len(rows), 2))
-    codes = np.empty(len(rows), dtype=np.intc)
-    dp, ip = ctypes.POINTER(ctypes.c_double), ctypes.POINTER(ctypes.c_int)
-    lib.asmc_sil_recover_batch(len(rows), full.ctypes.data_as(dp), out.ctypes.data_as(dp), codes.ctypes.data_as(ip))
-    return out, codes
+    return lib.recover(np.concatenate([rows[:, :16], np.full((len(rows), 1), float(mode)), rows[:, 16:]], axis=1))
 
 
 def test_generated_c_recovery_matches_python(recover_lib):
@@ -146,8 +133,7 @@ def test_generated_c_recovery_rejects_bad_parameters(recover_lib):
 
 
 def test_generated_default_recovery_matches_python(recover_lib):
-    out = np.empty(10)
-    recover_lib.asmc_sil_default_recovery(out.ctypes.data_as(ctypes.POINTER(ctypes.c_double)))
+    out = recover_lib.default_recovery()
     assert out[0] == 1
     np.testing.assert_allclose(out[1:], _params(), rtol=1e-15)
 

@@ -1,8 +1,8 @@
 """Software-in-the-loop check of the generated online slip estimator against its Python reference.
 
 ``python -m verify.c.estimator_sil [--n N] [--seed S]`` compiles ``codegen/generated/*.c`` with
-the harness ``verify/c/sil_src/estimator_harness.c`` (strict flags, double and float with
-``-DASMC_SINGLE -Wdouble-promotion``), loads it through ctypes and compares
+the harnesses of `codegen.binding` (strict flags, double and float with
+``-DASMC_SINGLE -Wdouble-promotion``), loads it through that ctypes binding and compares
 ``asmc_estimator_update`` with `derivations.estimator_numeric.estimator_update`:
 
 * ``rows``: N independent updates from drawn states (estimates, PD covariances, previous pose)
@@ -18,13 +18,12 @@ reference because a gated quantity sits within rounding of its threshold is coun
 code-checked only; in double none may differ.
 """
 import argparse
-import ctypes
 import sys
 from pathlib import Path
 
 import numpy as np
 
-from codegen.cbuild import compile_c, generated_sources
+from codegen.binding import ESTIMATOR_IN, Library, build
 from common.cli import run
 from common.errors import UserError
 from derivations.estimator_numeric import DEFAULT_ESTIMATOR, estimator_init, estimator_update
@@ -32,110 +31,17 @@ from verify.sim.sampler import StepSampler
 from verify.sim.scenario import SCENARIO_DIR, load_scenario
 from verify.sim.simulate import simulate_batch
 
-HARNESS = Path(__file__).resolve().parent / "sil_src" / "estimator_harness.c"
 ROOT = Path(__file__).resolve().parents[2]
 DEFAULT_BUILD = ROOT / "build" / "estimator_sil"
 TOLERANCE = {"double": 1e-12, "single": 1e-4}
 DTYPE = {"double": np.float64, "single": np.float32}
-IN_ROW, OUT_ROW, SEQ_IN = 17, 15, 6
 VEHICLE = (0.3, 1.0)
 
 
-def build_library(build_dir=DEFAULT_BUILD, precision="double"):
-    """The generated C plus the estimator harness as a shared library."""
-    out = Path(build_dir) / f"libasmc_est_sil_{precision}.so"
-    return compile_c([*generated_sources(), HARNESS], out, precision, shared=True)
-
-
-class Library:
-    """ctypes view of the harness."""
-
-    def __init__(self, path):
-        self.lib = ctypes.CDLL(str(path))
-        dp = ctypes.POINTER(ctypes.c_double)
-        for name in ("asmc_est_sil_rows", "asmc_est_sil_sequence"):
-            f = getattr(self.lib, name)
-            f.argtypes = [dp, dp, ctypes.c_int, dp, dp]
-            f.restype = ctypes.c_int
-        self.lib.asmc_est_sil_null_checks.restype = ctypes.c_int
-        self.lib.asmc_est_sil_init.argtypes = [dp, dp, dp]
-        self.lib.asmc_est_sil_init.restype = ctypes.c_int
-
-    @staticmethod
-    def _ptr(a):
-        return a.ctypes.data_as(ctypes.POINTER(ctypes.c_double))
-
-    def _call(self, name, params, vehicle, rows, width):
-        params = np.ascontiguousarray(params, dtype=np.float64)
-        vehicle = np.ascontiguousarray(vehicle, dtype=np.float64)
-        rows = np.ascontiguousarray(rows, dtype=np.float64)
-        out = np.zeros((len(rows), OUT_ROW))
-        code = getattr(self.lib, name)(self._ptr(params), self._ptr(vehicle), len(rows), self._ptr(rows),
-                                       self._ptr(out))
-        return code, out
-
-    def rows(self, params, vehicle, rows):
-        return self._call("asmc_est_sil_rows", params, vehicle, rows, IN_ROW)
-
-    def sequence(self, params, vehicle, rows):
-        return self._call("asmc_est_sil_sequence", params, vehicle, rows, SEQ_IN)
-
-    def null_checks(self):
-        return self.lib.asmc_est_sil_null_checks()
-
-
-    def init(self, params, vehicle):
-        """(code, state (11,)) of ``asmc_estimator_init`` (state layout of `IN_ROW`'s first 11 columns)."""
-        state = np.zeros(IN_ROW - SEQ_IN)
-        code = self.lib.asmc_est_sil_init(self._ptr(np.ascontiguousarray(params, dtype=np.float64)),
-                                          self._ptr(np.ascontiguousarray(vehicle, dtype=np.float64)),
-                                          self._ptr(state))
-        return int(code), state
-
-
-class OnlineEstimator:
-    """The generated C estimator stepped one control period at a time, its state kept here.
-
-    Each `update` is one ``asmc_estimator_update`` call on the state the previous call left
-    (through the harness's row entry point): the pose measured now, the wheel angular speeds
-    applied over the period that just ended, the period length.
-
-    Parameters
-    ----------
-    lib : Library
-        The harness (or `verify.c.sil.Library.estimator`, the same entry points).
-    params : derivations.estimator_numeric.EstimatorParams
-    vehicle : (wheel_radius, track_width)
-
-    Examples
-    --------
-    >>> from derivations.estimator_numeric import DEFAULT_ESTIMATOR
-    >>> est = OnlineEstimator(Library(build_library()), DEFAULT_ESTIMATOR, (0.3, 1.0))
-    >>> est.update((0.0, 0.0, 0.0), (0.0, 0.0), 0.01)   # the first call stores the pose
-    (0, (0.0, 0.0, 0.0))
-    """
-
-    def __init__(self, lib, params, vehicle):
-        self.lib = lib
-        self.params = np.array(params.as_tuple(), dtype=float)
-        self.vehicle = np.array(vehicle, dtype=float)
-        code, self.state = lib.init(self.params, self.vehicle)
-        if code != 0:
-            raise UserError(f"estimate.online: asmc_estimator_init returned {code} (invalid parameters or vehicle)")
-
-    def update(self, pose, applied, dt):
-        """(code, (sigma, i_left, i_right)); on an error code the state is unchanged (C contract)."""
-        row = np.concatenate([self.state, pose, applied, [dt]])[None, :]
-        _, out = self.lib.rows(self.params, self.vehicle, row)
-        code = int(out[0, 0])
-        self.state = out[0, 4:].copy()
-        return code, tuple(float(x) for x in out[0, 1:4])
-
-
 def draw_rows(n, seed=0):
-    """(n, IN_ROW) inputs: state, previous pose, has_prev, pose now, wheels, dt."""
+    """(n, ESTIMATOR_IN) inputs: state, previous pose, has_prev, pose now, wheels, dt."""
     rng = np.random.default_rng(seed)
-    r = np.empty((n, IN_ROW))
+    r = np.empty((n, ESTIMATOR_IN))
     r[:, 0] = rng.uniform(-0.55, 0.55, n)                       # sigma
     r[:, 1] = 10 ** rng.uniform(-4, 2, n)                        # P_sigma
     r[:, 2:4] = rng.uniform(0.12, 1.45, (n, 2))                  # p_L, p_R
@@ -169,7 +75,7 @@ def draw_rows(n, seed=0):
 
 
 def reference_rows(rows, params=DEFAULT_ESTIMATOR, vehicle=VEHICLE):
-    """The Python reference on the same rows: (OUT_ROW) columns like the harness, and the flags."""
+    """The Python reference on the same rows: `ESTIMATOR_OUT` columns like the C, and the flags."""
     state = np.concatenate([rows[:, :11]], axis=1)
     code, new, est, flags = estimator_update(state, rows[:, 11:14], rows[:, 14:16], rows[:, 16], params, vehicle)
     out = np.column_stack([code, *est, new])
@@ -186,7 +92,7 @@ def compare_rows(lib, precision, n, seed=0, params=DEFAULT_ESTIMATOR):
     rows = draw_rows(n, seed)
     rounded = rows.astype(DTYPE[precision]).astype(np.float64)
     ref, flags = reference_rows(rounded, params)
-    init_code, out = lib.rows(np.array(params.as_tuple()), np.array(VEHICLE), rows)
+    init_code, out = lib.estimator_rows(np.array(params.as_tuple()), np.array(VEHICLE), rows)
     codes_equal = np.array_equal(out[:, 0], ref[:, 0])
     # Branch decisions of the C build, recovered from what it did to the state.
     ok = ref[:, 0] == 0
@@ -206,7 +112,8 @@ def compare_rows(lib, precision, n, seed=0, params=DEFAULT_ESTIMATOR):
     last = np.column_stack([rounded[:, 0], 1 - rounded[:, 2], 1 - rounded[:, 3]])
     unchanged = bool(np.array_equal(out[bad, 4:], rounded[bad, :11].astype(DTYPE[precision]).astype(np.float64))
                      and np.allclose(out[bad, 1:4], last[bad], rtol=0, atol=4 * np.finfo(DTYPE[precision]).eps))
-    return {"unchanged_on_error": unchanged,"precision": precision, "rows": n, "init_code": int(init_code), "codes_equal": bool(codes_equal),
+    return {"unchanged_on_error": unchanged, "precision": precision, "rows": n, "init_code": int(init_code),
+            "codes_equal": bool(codes_equal),
             "compared": int(compared.sum()), "code_only": int(flipped_allowed.sum()),
             "worst": float(row_err[compared].max(initial=0.0)), "tolerance": tol,
             "errors": int((ref[:, 0] != 0).sum()), "outliers": int(flags["outlier"].sum()),
@@ -227,7 +134,7 @@ def _near_threshold(rows, params, vehicle, rel=1e-4):
 
 
 def closed_loop_runs(quick=True):
-    """(name, rows (n, SEQ_IN), Python estimates (n, 3)) of shipped online scenarios, simulated."""
+    """(name, rows (n, `codegen.binding.ESTIMATOR_SEQUENCE_IN`), Python estimates (n, 3)) of online scenarios."""
     names = ["online_circle_sigma5deg", "online_circle_longitudinal"] + \
         ([] if quick else ["online_figure_eight_sinusoid", "online_circle_sigma_step", "online_circle_outlier",
                            "online_circle_sigma5deg_noisy", "online_slope_circle_skid"])
@@ -254,7 +161,7 @@ def compare_closed_loop(lib, precision, runs):
     out = []
     for name, rows, est, s in runs:
         params = s.estimate.online
-        code, c = lib.sequence(np.array(params.as_tuple()), np.array(
+        code, c = lib.estimator_sequence(np.array(params.as_tuple()), np.array(
             [s.vehicle.wheel_radius, s.vehicle.track_width]), rows.astype(DTYPE[precision]).astype(np.float64))
         # Python sequence at the same (rounded) inputs: what the C build received.
         _, state = estimator_init(params, (s.vehicle.wheel_radius, s.vehicle.track_width))
@@ -286,14 +193,15 @@ def main(argv=None):
     runs = closed_loop_runs(quick=not args.full)
     failed = False
     for precision in ("double", "single"):
-        lib = Library(build_library(args.build, precision))
-        if lib.null_checks() != 0:
+        lib = Library(build(args.build, precision))
+        if lib.estimator_null_checks() != 0:
             print(f"{precision}: NULL-argument checks failed")
             failed = True
         r = compare_rows(lib, precision, n, args.seed)
         print(f"{precision}: {r['rows']} rows, {r['compared']} compared, {r['code_only']} code-only "
               f"(gate within rounding), {r['errors']} error codes, {r['outliers']} outliers; codes equal "
-              f"{r['codes_equal']}, state unchanged on errors {r['unchanged_on_error']}; worst {r['worst']:.2e} (tol {r['tolerance']:g}) "
+              f"{r['codes_equal']}, state unchanged on errors {r['unchanged_on_error']}; "
+              f"worst {r['worst']:.2e} (tol {r['tolerance']:g}) "
               f"{'PASS' if r['passed'] else 'FAIL'}")
         failed |= not r["passed"]
         for c in compare_closed_loop(lib, precision, runs):

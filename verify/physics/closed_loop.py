@@ -10,13 +10,13 @@ controller period T = 1 / rate:
    simulator's per-step sampler (`verify.sim.sampler.StepSampler`);
 2. the reference at t_k from the scenario's trajectory; the controller's slip estimate (below);
 3. with ``estimate.mode = "online"``, ``asmc_estimator_update`` of the **generated C**
-   (`verify.c.estimator_sil.OnlineEstimator`, parameters ``[estimate.online]``): the pose measured
+   (`codegen.binding.OnlineEstimator`, parameters ``[estimate.online]``): the pose measured
    now and the wheel angular speeds applied over the period that just ended; its sigma goes to the
    law, its i_L, i_R to the wheel helper;
 4. ``asmc_control`` (``controller.recovery.mode = "stop"``) or ``asmc_control_recover``
    (``"blend"``, the recovery of `derivations.recovery` as the kinematic simulator runs it: return
    code ``ASMC_RECOVERING`` is a valid command, counted as recovering) and ``asmc_wheel_speeds``
-   of the **generated C** (double build, loaded through `verify.c.sil`'s ctypes harness), with the
+   of the **generated C** (double build, loaded through `codegen.binding`, the ctypes binding), with the
    scenario's gains and vehicle (track width times ``estimate.icr_expansion``, the believed ICR
    expansion, as in the simulator); an error code gives a zero command (counted as singular),
    ``scale < 1`` counts as saturated;
@@ -35,9 +35,10 @@ moving at the reference's initial speed and turn rate.
 
 The C code implements the ``exact`` law with the ``tanh`` reaching law; ``variant = "kanayama"``
 runs the baseline of `verify.sim.kanayama` (Python: it is not firmware) through the same C wheel
-helper, so a miss can be told apart from the law; other controllers are refused. The slip estimate: ``estimate.mode`` none / exact / scaled / biased builds it from the
-scenario's [slip] profiles (e.g. a constant identified by ``tuning/identify.py``), exactly as
-the kinematic simulator builds it from the true slip. ``oracle`` gives the sigma measured on
+helper, so a miss can be told apart from the law; other controllers are refused. The slip
+estimate: ``estimate.mode`` none / exact / scaled / biased builds it from the scenario's [slip]
+profiles (e.g. a constant identified by ``tuning/identify.py``), exactly as the kinematic
+simulator builds it from the true slip. ``oracle`` gives the sigma measured on
 the plant over the previous period (see `measured_slip`), low-pass filtered over `ORACLE_TAU`,
 and i_L, i_R from the profiles as before: on a skid-steer robot the longitudinal slip is not a
 property of the ground but of the wheel commands (soft tyres absorb any speed mismatch), so a
@@ -49,15 +50,13 @@ sliding-mode law alone gave the command and 0 where the C returned ``ASMC_RECOVE
 does not return the blend weight); ``BatchResult.recovering`` and ``ramped`` count the steps.
 """
 import math
-import os
-import tempfile
 from pathlib import Path
 
 import numpy as np
 
+from codegen import binding
+from codegen.binding import CODES, LAW_WIDTH, RECOVER_WIDTH, OnlineEstimator
 from common.errors import UserError
-from verify.c.estimator_sil import OnlineEstimator
-from verify.c.sil import CODES, LAW_WIDTH, RECOVER_WIDTH, Library, build_library
 from verify.sim.kanayama import control as kanayama_control
 from verify.sim.sampler import StepSampler
 from verify.sim.simulate import SIGNALS, BatchResult
@@ -73,26 +72,9 @@ MIN_SPEED = 0.05
 SLIP_CLIP = 0.5
 """Measured slip ratios are clipped to +-this before they reach the controller."""
 
-_LIBRARIES = {}
-
-
 def controller_library(build_dir=None):
-    """The generated C (double) with the SIL batch harness, compiled once per process.
-
-    Compiled in a private temporary folder and moved into ``build_dir`` in one rename, so
-    processes building at the same time (campaign workers, tests) never load a half-written
-    library.
-    """
-    build_dir = Path(build_dir or DEFAULT_BUILD)
-    key = str(build_dir)
-    if key not in _LIBRARIES:
-        build_dir.mkdir(parents=True, exist_ok=True)
-        with tempfile.TemporaryDirectory(dir=build_dir) as tmp:
-            built = build_library(tmp, "double")
-            final = build_dir / built.name
-            os.replace(built, final)
-        _LIBRARIES[key] = Library(final)
-    return _LIBRARIES[key]
+    """The generated C (double) of `codegen.binding.load`, compiled once per process (default ``build/physics``)."""
+    return binding.load(build_dir or DEFAULT_BUILD, "double")
 
 
 def measured_slip(start, end, period, w_left, w_right, wheel_radius, track_width):
@@ -141,8 +123,9 @@ def run(scenario, progress=None, build_dir=None, log=None):
         If given, filled with per-period arrays ``wheel_actual`` (N, 2: turning speeds, rad/s),
         ``body`` (N, 3: forward, left m/s and yaw rate rad/s at the period start) and
         ``codes`` (the C return codes of the law or recovery and wheel helper), ``ramp_codes``
-        (of ``asmc_ramp``; 0 without a ramp), ``turn_limited`` (bool: ``asmc_turn_limit`` was active), ``estimator_codes`` (of ``asmc_estimator_update``;
-        0 without the online estimate), ``i_est`` (N, 2: the i_L, i_R handed to the controller)
+        (of ``asmc_ramp``; 0 without a ramp), ``turn_limited`` (bool: ``asmc_turn_limit`` was active),
+        ``estimator_codes`` (of ``asmc_estimator_update``; 0 without the online estimate), ``i_est``
+        (N, 2: the i_L, i_R handed to the controller)
         ``i_measured`` (N, 2: measured over the previous period) and ``friction_usage`` (N: the
         largest tangential-to-limit force ratio of a tyre contact, `Robot.friction_usage`).
 
@@ -172,7 +155,7 @@ def run(scenario, progress=None, build_dir=None, log=None):
     # The track width the controller believes: b chi_est (estimate.icr_expansion), as the simulator's
     # wheel-speed inverse and estimator use it; the plant's own track is what the physics makes of it.
     track = veh.track_width * float(sampler.icr_expansion_est[0])
-    estimator = (OnlineEstimator(lib.estimator, scenario.estimate.online, (veh.wheel_radius, track))
+    estimator = (OnlineEstimator(lib, scenario.estimate.online, (veh.wheel_radius, track))
                  if scenario.estimate.mode == "online" else None)
     noise = sampler.noise_table(0)
     robot = Robot(veh, scenario.ground, scenario.physics)

@@ -1,0 +1,230 @@
+"""The one ctypes binding of the generated C: a shared library of ``codegen/generated/`` and typed batch calls.
+
+`build` compiles the generated C with the batch harnesses of ``codegen/harness/`` (strict flags,
+double or float with ``-DASMC_SINGLE``) into a shared library; `Library` calls it on batches of
+rows of doubles (a float build converts at the boundary, as firmware would receive them);
+`load` builds once per process and folder. The SIL check (`verify.c.sil`), the estimator SIL,
+the physics plant's controller (`verify.physics`) and the campaigns on it use this, nothing else.
+
+Row layouts (one row per call; ``out`` and the return codes per row):
+
+``control``   `LAW_WIDTH`: `derivations.numeric.LAW_ARGS` (pose 3, reference 5, sigma, gains 7)
+              -> (v, omega), ``asmc_control``
+``recover``   `RECOVER_WIDTH`: the law row, the recovery mode (0 stop, 1 blend) and its 9
+              parameters (`derivations.recovery.RECOVERY_PARAMS`) -> (v, omega), ``asmc_control_recover``
+``wheels``    `WHEEL_WIDTH`: v, omega, i_L, i_R, wheel_radius, track_width, wheel_speed_limit
+              -> (left, right, scale), ``asmc_wheel_speeds``
+``turn_limit`` `TURN_WIDTH`: v, omega, omega_ref, v_applied, rate, per_speed -> (v, omega), ``asmc_turn_limit``
+``ramp``      `RAMP_WIDTH`: command left, right, scale, previous left, right, accel_limit,
+              wheel_radius, dt -> (left, right, scale), ``asmc_ramp``
+estimator     ``asmc_estimator_init`` / ``asmc_estimator_update`` (`estimator_rows`,
+              `estimator_sequence`, `estimator_init`; `OnlineEstimator` steps it period by period)
+
+Examples
+--------
+>>> lib = load()
+>>> out, codes = lib.wheels([[1.0, 0.0, 0.0, 0.0, 0.5, 1.0, 10.0]])   # 1 m/s straight on 0.5 m wheels
+>>> out.tolist(), codes.tolist()
+([[2.0, 2.0, 1.0]], [0])
+"""
+import ctypes
+import os
+import re
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+from common.errors import UserError
+from derivations.numeric import LAW_ARGS
+from derivations.recovery import RECOVERY_PARAMS
+
+from .cbuild import GENERATED, compile_c, generated_sources, write_law_row_header
+
+ROOT = Path(__file__).resolve().parents[1]
+HARNESS_DIR = Path(__file__).resolve().parent / "harness"
+"""Batch entry points of the library: ``harness.c`` (law, wheels, ramp, turn limit; with
+``-DASMC_SIL_MAIN`` a stdin/stdout program for sanitizer builds), ``recover_harness.c``,
+``estimator_harness.c``."""
+HARNESSES = ("harness.c", "recover_harness.c", "estimator_harness.c")
+DEFAULT_BUILD = ROOT / "build" / "binding"
+LAW_WIDTH, WHEEL_WIDTH, RAMP_WIDTH, TURN_WIDTH = len(LAW_ARGS), 7, 8, 6
+RECOVER_WIDTH = LAW_WIDTH + 1 + len(RECOVERY_PARAMS)
+ESTIMATOR_IN, ESTIMATOR_OUT, ESTIMATOR_SEQUENCE_IN = 17, 15, 6
+"""Estimator rows: in = state (11, `derivations.estimator_numeric.STATE_FIELDS`), pose now (3),
+wheels (2), dt; out = code, sigma, i_left, i_right, new state (11); a sequence row = pose,
+wheels, dt (from init, the state carried in C)."""
+_DP, _IP = ctypes.POINTER(ctypes.c_double), ctypes.POINTER(ctypes.c_int)
+
+
+def header_constants(generated=GENERATED):
+    """({return-code name: value}, {precision: ASMC_SINGULAR_EPS}) read from the generated header."""
+    text = (Path(generated) / "antislip_smc.h").read_text(encoding="utf-8")
+    codes = {m[1]: int(m[2]) for m in
+             re.finditer(r"#define (ASMC_(?:OK|ERR_\w+|RECOVERING|RAMPED|TURN_LIMITED))\s+\(?(-?\d+)\)?", text)}
+    block = re.search(r"#ifdef ASMC_SINGLE\n#define ASMC_SINGULAR_EPS (\S+)f\n#else\n#define ASMC_SINGULAR_EPS (\S+)\n",
+                      text)
+    return codes, {"single": float(block[1]), "double": float(block[2])}
+
+
+CODES, SINGULAR_EPS = header_constants()
+"""The C API's return codes (``ASMC_OK``, ``ASMC_ERR_*``, ...) and its singular-set threshold per precision."""
+
+
+def build(build_dir=DEFAULT_BUILD, precision="double", generated=GENERATED):
+    """The generated C (of ``generated``) plus `HARNESSES` as a shared library; returns its path."""
+    build_dir = Path(build_dir)
+    out = build_dir / f"libasmc_binding_{precision}.so"
+    return compile_c([*generated_sources(generated), *(HARNESS_DIR / h for h in HARNESSES)], out, precision,
+                     shared=True, include=[write_law_row_header(build_dir)], generated=generated)
+
+
+_LOADED = {}
+
+
+def load(build_dir=None, precision="double"):
+    """`Library` of `build`, compiled once per process and folder (default ``build/binding``).
+
+    Compiled in a private temporary folder and moved into ``build_dir`` in one rename, so
+    processes building at the same time (campaign workers, tests) never load a half-written
+    library.
+    """
+    build_dir = Path(build_dir or DEFAULT_BUILD)
+    key = (str(build_dir), precision)
+    if key not in _LOADED:
+        build_dir.mkdir(parents=True, exist_ok=True)
+        with tempfile.TemporaryDirectory(dir=build_dir) as tmp:
+            built = build(tmp, precision)
+            final = build_dir / built.name
+            os.replace(built, final)
+        _LOADED[key] = Library(final)
+    return _LOADED[key]
+
+
+def _doubles(a):
+    return np.ascontiguousarray(a, dtype=np.float64)
+
+
+def _rows(rows, width):
+    """``rows`` as a C-contiguous (N, width) double array; ValueError on another width."""
+    rows = np.atleast_2d(_doubles(rows))
+    if rows.ndim != 2 or rows.shape[1] != width:
+        raise ValueError(f"expected rows of {width} numbers, got shape {rows.shape}")
+    return rows
+
+
+class Library:
+    """Typed calls of a library `build` made; every batch call takes rows (N, width) of numbers."""
+
+    def __init__(self, path):
+        self.path = Path(path)
+        self.lib = ctypes.CDLL(str(path))
+        for name in ("asmc_sil_control_batch", "asmc_sil_wheels_batch", "asmc_sil_ramp_batch",
+                     "asmc_sil_turn_batch", "asmc_sil_recover_batch"):
+            getattr(self.lib, name).argtypes = [ctypes.c_int, _DP, _DP, _IP]
+            getattr(self.lib, name).restype = None
+        for name in ("asmc_est_sil_rows", "asmc_est_sil_sequence"):
+            getattr(self.lib, name).argtypes = [_DP, _DP, ctypes.c_int, _DP, _DP]
+            getattr(self.lib, name).restype = ctypes.c_int
+        self.lib.asmc_est_sil_init.argtypes = [_DP, _DP, _DP]
+        self.lib.asmc_est_sil_init.restype = ctypes.c_int
+        self.lib.asmc_est_sil_null_checks.restype = ctypes.c_int
+        self.lib.asmc_sil_default_recovery.argtypes = [_DP]
+        self.lib.asmc_sil_default_recovery.restype = None
+
+    def _batch(self, fn, rows, width_in, width_out):
+        rows = _rows(rows, width_in)
+        out = np.empty((len(rows), width_out))
+        codes = np.empty(len(rows), dtype=np.intc)
+        fn(len(rows), rows.ctypes.data_as(_DP), out.ctypes.data_as(_DP), codes.ctypes.data_as(_IP))
+        return out, codes.astype(int)
+
+    def control(self, rows):
+        """(out[N, 2] = (v, omega), codes[N]) of ``asmc_control`` on rows of `LAW_WIDTH`."""
+        return self._batch(self.lib.asmc_sil_control_batch, rows, LAW_WIDTH, 2)
+
+    def recover(self, rows):
+        """(out[N, 2] = (v, omega), codes[N]) of ``asmc_control_recover`` on rows of `RECOVER_WIDTH`."""
+        return self._batch(self.lib.asmc_sil_recover_batch, rows, RECOVER_WIDTH, 2)
+
+    def wheels(self, rows):
+        """(out[N, 3] = (left, right, scale), codes[N]) of ``asmc_wheel_speeds`` on rows of `WHEEL_WIDTH`."""
+        return self._batch(self.lib.asmc_sil_wheels_batch, rows, WHEEL_WIDTH, 3)
+
+    def turn_limit(self, rows):
+        """(out[N, 2] = (v, omega), codes[N]) of ``asmc_turn_limit`` on rows of `TURN_WIDTH`."""
+        return self._batch(self.lib.asmc_sil_turn_batch, rows, TURN_WIDTH, 2)
+
+    def ramp(self, rows):
+        """(out[N, 3] = (left, right, scale), codes[N]) of ``asmc_ramp`` on rows of `RAMP_WIDTH`."""
+        return self._batch(self.lib.asmc_sil_ramp_batch, rows, RAMP_WIDTH, 3)
+
+    def default_recovery(self):
+        """``ASMC_DEFAULT_RECOVERY`` of the generated gains header: mode, then its 9 parameters."""
+        out = np.empty(1 + len(RECOVERY_PARAMS))
+        self.lib.asmc_sil_default_recovery(out.ctypes.data_as(_DP))
+        return out
+
+    def _estimator(self, name, params, vehicle, rows, width):
+        params, vehicle, rows = _doubles(params), _doubles(vehicle), _rows(rows, width)
+        out = np.zeros((len(rows), ESTIMATOR_OUT))
+        code = getattr(self.lib, name)(params.ctypes.data_as(_DP), vehicle.ctypes.data_as(_DP), len(rows),
+                                       rows.ctypes.data_as(_DP), out.ctypes.data_as(_DP))
+        return int(code), out
+
+    def estimator_rows(self, params, vehicle, rows):
+        """(init code, out[N, ESTIMATOR_OUT]): one ``asmc_estimator_update`` per row, from the row's state."""
+        return self._estimator("asmc_est_sil_rows", params, vehicle, rows, ESTIMATOR_IN)
+
+    def estimator_sequence(self, params, vehicle, rows):
+        """(init code, out[N, ESTIMATOR_OUT]): ``asmc_estimator_init``, then one update per row, state kept in C."""
+        return self._estimator("asmc_est_sil_sequence", params, vehicle, rows, ESTIMATOR_SEQUENCE_IN)
+
+    def estimator_init(self, params, vehicle):
+        """(code, state (11,)) of ``asmc_estimator_init`` (the state layout of `ESTIMATOR_IN`'s first 11 columns)."""
+        state = np.zeros(ESTIMATOR_IN - ESTIMATOR_SEQUENCE_IN)
+        code = self.lib.asmc_est_sil_init(_doubles(params).ctypes.data_as(_DP),
+                                          _doubles(vehicle).ctypes.data_as(_DP), state.ctypes.data_as(_DP))
+        return int(code), state
+
+    def estimator_null_checks(self):
+        """0 when every estimator entry point refuses NULL arguments with its error code."""
+        return int(self.lib.asmc_est_sil_null_checks())
+
+
+class OnlineEstimator:
+    """The generated C estimator stepped one control period at a time, its state kept here.
+
+    Each `update` is one ``asmc_estimator_update`` call on the state the previous call left: the
+    pose measured now, the wheel angular speeds applied over the period that just ended, the
+    period length.
+
+    Parameters
+    ----------
+    lib : Library
+    params : derivations.estimator_numeric.EstimatorParams
+    vehicle : (wheel_radius, track_width)
+
+    Examples
+    --------
+    >>> from derivations.estimator_numeric import DEFAULT_ESTIMATOR
+    >>> est = OnlineEstimator(load(), DEFAULT_ESTIMATOR, (0.3, 1.0))
+    >>> est.update((0.0, 0.0, 0.0), (0.0, 0.0), 0.01)   # the first call stores the pose
+    (0, (0.0, 0.0, 0.0))
+    """
+
+    def __init__(self, lib, params, vehicle):
+        self.lib = lib
+        self.params = np.array(params.as_tuple(), dtype=float)
+        self.vehicle = np.array(vehicle, dtype=float)
+        code, self.state = lib.estimator_init(self.params, self.vehicle)
+        if code != 0:
+            raise UserError(f"estimate.online: asmc_estimator_init returned {code} (invalid parameters or vehicle)")
+
+    def update(self, pose, applied, dt):
+        """(code, (sigma, i_left, i_right)); on an error code the state is unchanged (C contract)."""
+        row = np.concatenate([self.state, pose, applied, [dt]])[None, :]
+        _, out = self.lib.estimator_rows(self.params, self.vehicle, row)
+        code = int(out[0, 0])
+        self.state = out[0, 4:].copy()
+        return code, tuple(float(x) for x in out[0, 1:4])
