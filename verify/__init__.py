@@ -1,9 +1,13 @@
-"""Checks of every hop: Lyapunov proofs, closed-loop simulation, paper reproduction, C vs Python.
+"""Checks of every hop: simulation, the generated C against the Python reference, paper reproduction.
 
-The simulation (plant, trajectories, scenarios, metrics) is the numeric reference that tuning
-and the C checks are held against; `python -m verify.paper.reproduce` writes generated/.
-`python -m verify.c.pil` runs the generated C on a Cortex-M4F under QEMU (harness in pil/,
-stack and cycle models in m4_stack, m4_cycles; benchmark bench_m4).
+`verify.sim` is the kinematic simulator (plant, trajectories, scenarios, metrics), the numeric
+reference that tuning and the C checks are held against; `verify.c` holds the SIL (through the
+ctypes binding `codegen.binding`), the C closed loop and the PIL; `verify.paper`, `verify.bench`,
+`verify.physics` and `verify.campaign` the reproduction, benchmarks, physics plant and campaigns.
+`python -m verify.paper.reproduce` writes ``verify/paper/generated/``; `python -m verify.c.pil`
+runs the generated C on a Cortex-M4F under QEMU (harness in ``verify/c/pil_src/``, stack and cycle
+models in `verify.c.m4_stack`, `verify.c.m4_cycles`; benchmark `verify.bench.m4`). The Lyapunov
+proofs are the derivation's (`derivations.lyapunov`).
 """
 from common.environment import require_environment as _require_environment
 
