@@ -8,7 +8,8 @@ through `derivations.law_hashes` in milliseconds instead of deriving the law aga
 
 Examples
 --------
->>> firmware_sha256()["law_and_wheels"] == firmware_sha256()["law_and_wheels"]
+>>> from derivations.law_hashes import recorded_law_sha256
+>>> recorded_law_sha256("exact", "tanh") == law_sha256("exact", "tanh")   # the committed file is current
 True
 """
 import hashlib
