@@ -9,7 +9,7 @@ Examples
 --------
 >>> pages = reference_pages()
 >>> sorted(pages)
-['campaign.md', 'requirements.md', 'scenario.md']
+['campaign.md', 'gains.md', 'requirements.md', 'scenario.md']
 >>> "| `track_width` | number | `1.0` | > 0 |" in pages["scenario.md"]
 True
 """
@@ -19,6 +19,7 @@ from pathlib import Path
 from common.cli import run
 from common.files import write_atomic
 from common.schema import field_table
+from derivations.gains import GainsFile
 from tuning.requirements import RequirementsFile
 from verify.campaign.spec import CampaignSpec
 from verify.sim.scenario import Scenario
@@ -33,6 +34,13 @@ PAGES = {
 a bad value is one line `error: FILE: table.key: problem, got value`. TOML tables `[controller]`,
 `[controller.gains]`, ... hold the nested tables below; the trajectory table's `kind` chooses its keys,
 and a slip profile's `kind` chooses its own (a bare number is a constant)."""),
+    "gains.md": ("Firmware gains file", GainsFile, """The firmware gains file (JSON) holds the seven gains the
+generated C is built with and the law they are for: `tuning/gains.json` (written by `python tuning/optimize.py`,
+with the tuning record `tuning_record.json` beside it: how the gains were found), or your own, read by
+`python -m codegen --gains FILE` and `python -m verify.sim.simulate --gains FILE` (`derivations.gains.load_gains`,
+no SymPy). Unknown keys are refused; a bad value is one line `error: FILE: key: problem, got value`. The
+smallest valid file is `{"law": "exact", "reaching": "tanh", "gains": {"xi1": ..., "xi2": ..., "k1": ...,
+"k2": ..., "alpha": ..., "beta": ..., "c": ...}}`."""),
     "requirements.md": ("Requirements file", RequirementsFile, """A requirements file (TOML) says what the tuned
 law must (hard) or should (soft) achieve: e.g. `tuning/requirements/default.toml`, read by
 `python tuning/optimize.py --requirements FILE`. Each `[[requirement]]` becomes value / bound (met when

@@ -72,8 +72,10 @@ def test_a_hand_written_file_holds_the_gains_and_the_law_alone(tmp_path):
     ({"gain": HAND_WRITTEN["gains"]}, "gain: unknown key"),
     ({"law": "nonsense"}, "law/reaching: nonsense/tanh is not a derived law"),
     ({"law_sha256": "0" * 64}, "law_sha256: the gains were tuned for other expressions of exact/tanh"),
-    ({"estimator": {"lambda_sigma": 1.5}}, "estimator: lambda_sigma=1.5 must be in (0, 1]"),
-    ({"estimator": {"lambda_x": 0.9}}, "estimator.lambda_x: unknown estimator parameter"),
+    ({"estimator": {"lambda_sigma": 1.5}}, "estimator.lambda_sigma: must be <= 1, got 1.5"),
+    ({"estimator": {"lambda_x": 0.9}}, "estimator.lambda_x: unknown key"),
+    ({"estimator": {"i_min": 0.5, "i_max": 0.2}}, "estimator: need i_min < i_max < 1, got 0.5, 0.2"),
+    ({"gains": {**HAND_WRITTEN["gains"], "xi1": "3"}}, "gains.xi1: expected a number, got '3'"),
     ({"tuned_for": {"rates_hz": [], "vehicles": [], "scenarios": []}}, "tuned_for.rates_hz: expected at least 1"),
 ])
 def test_bad_file_is_one_line_naming_the_field(tmp_path, change, message):

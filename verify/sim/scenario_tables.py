@@ -6,11 +6,10 @@ are its only definition (the loader's checks and ``docs/reference/scenario.md`` 
 vehicle in `verify.sim.plant`, the estimator's tuning in `derivations.estimator_numeric`.
 """
 import math
-from typing import Annotated, Literal
+from typing import Literal
 
-from pydantic import BeforeValidator, Field, field_validator, model_validator
+from pydantic import Field, field_validator, model_validator
 
-from common.errors import UserError
 from common.schema import Flag, Integer, Limit, Number, Record
 from derivations.control_law import VARIANTS
 from derivations.estimator_numeric import DEFAULT_ESTIMATOR, EstimatorParams
@@ -85,16 +84,6 @@ class Recovery(Record):
                 math.radians(self.heading_low_deg), math.radians(self.heading_high_deg))
 
 
-def _gains(value):
-    """A table of the seven gains, checked against the paper's constraints (`derivations.gains.Gains`)."""
-    if isinstance(value, Gains):
-        return value
-    try:
-        return Gains.from_mapping(value, "gains").check("gains")
-    except UserError as err:
-        raise ValueError(str(err).removeprefix("gains: ")) from None
-
-
 class Controller(Record):
     """Law, rate, gains, recovery, the wheel-command ramp and the turn limit
     |omega - omega_d| <= turn_limit + turn_limit_per_speed |v_applied| (`verify.sim.plant.turn_limit`)."""
@@ -104,7 +93,7 @@ class Controller(Record):
     reaching: Literal[tuple(REACHING_LAWS)] = Field("tanh", description="reaching law (Eq. 17): "
                                                     + ", ".join(REACHING_LAWS))
     rate_hz: Number = Field(100.0, **_POSITIVE, description="controller rate (Hz)")
-    gains: Annotated[Gains, BeforeValidator(_gains)] = Field(
+    gains: Gains = Field(
         DEFAULT_GAINS, description="table of the seven gains xi1, xi2, k1, k2, alpha, beta, c: xi, k, c > 0, "
         "alpha > 1, 0 < beta < 1 (Eqs. 15, 17)")
     kanayama: KanayamaGains = DEFAULT_KANAYAMA
