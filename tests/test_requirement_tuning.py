@@ -12,6 +12,7 @@ import pytest
 
 from tuning import audit, optimize, polish
 from tuning import requirements as R
+from tuning.gains_file import record_path
 from tuning.ipopt import status_line
 from tuning.objective import z_from_gains
 from tuning.problem import bounds, load_set
@@ -53,7 +54,8 @@ def _run_printed(tmp_path, *extra):
     printed = io.StringIO()
     with contextlib.redirect_stdout(printed):
         assert optimize.main(argv) == 0
-    return json.loads(out.read_text()), printed.getvalue()
+    record = {**json.loads(record_path(out).read_text()), "gains": json.loads(out.read_text())["gains"]}
+    return record, printed.getvalue()
 
 
 @pytest.fixture(scope="module")
@@ -122,7 +124,7 @@ def test_pick_outside_the_pareto_front_is_a_one_line_error(tmp_path):
 
     with pytest.raises(UserError, match=r"--pick 5: the Pareto front has 0 rows"):
         _run(tmp_path, "--polish", "0", "--population", "8", "--pick", "5")
-    assert not (tmp_path / "gains.json").exists()
+    assert not (tmp_path / "gains.json").exists() and not (tmp_path / "tuning_record.json").exists()
 
 
 SWEEP_REQUIREMENTS = REQUIREMENTS + """
@@ -150,7 +152,7 @@ def test_epsilon_front_trades_settle_time_for_the_command_bound(tmp_path):
             "--no-physical-limit", "--out", str(out), "--figures", str(tmp_path / "fig"),
             "--sweep", "peak_command=30,2.5"]
     assert optimize.main(argv) == 0
-    front = json.loads(out.read_text())["epsilon_front"]
+    front = json.loads(record_path(out).read_text())["epsilon_front"]
     assert front["constrained"] == "peak_command all" and front["objective"].startswith("settle_time")
     rows = front["rows"]
     assert [q["bound"] for q in rows] == [2.5, 30.0]  # taken in increasing order

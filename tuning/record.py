@@ -15,7 +15,7 @@ from common.schema import parse
 from derivations.estimator_numeric import DEFAULT_ESTIMATOR, EstimatorParams
 from derivations.numeric import law_sha256
 from derivations.symbols import GAIN_NAMES
-from tuning.gains_file import dumps, tuned_for_record, validate_gains
+from tuning.gains_file import tuned_for_record, tuning_files, write_tuning_files
 from tuning.objective import gains_from_z
 from tuning.problem import EXPONENT_EPS, SMOOTHING
 from tuning.reevaluation import targets
@@ -115,12 +115,12 @@ def write_or_fail(path, data):
 
 def write_outputs(settings, result, results, evaluation, table_text=None):
     """Validate the record, draw the figures, write the requirement table (``table_text``) and, last,
-    gains.json; `UserError` (the previous gains file untouched) if the record is not a valid one."""
+    the gains file and its tuning record; `UserError` (the previous files untouched) if the record is not a
+    valid one."""
     from tuning.plots import plot_convergence, plot_tracking
 
     out = settings.out_path()
-    validate_gains(result, where=str(out))
-    text = dumps(result)
+    files = tuning_files(result, out)  # the gains file and its tuning record, validated
     if not settings.no_figures:
         figures = settings.figures_path()
         plot_convergence(results, figures / "cost_convergence.png")
@@ -129,4 +129,4 @@ def write_outputs(settings, result, results, evaluation, table_text=None):
                         (ev.runs_before, ev.runs_after)), figures / "tracking.png")
     if table_text is not None:
         write_or_fail(settings.table_path(), table_text)
-    write_or_fail(out, text)  # last: nothing before this touched the previous file
+    write_tuning_files(files)  # last: nothing before this touched the previous files

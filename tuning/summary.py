@@ -1,16 +1,16 @@
 """What the tuner prints: its summary tables (every column with its unit) and the full requirement table.
 
 The metric columns take their names and units from the simulator's table
-(`verify.sim.simulate.SUMMARY`), so "TV omega [rad/s]" means the same here and there; "chattering" is
+(`verify.sim.summary.SUMMARY`), so "TV omega [rad/s]" means the same here and there; "chattering" is
 only the requirement metric (wheel surface-speed total variation per second, m/s per s). How the IPOPT
 runs ended is one line (`tuning.ipopt.status_line`), not a status per run.
 """
 from derivations.symbols import GAIN_NAMES
-from verify.sim.simulate import SUMMARY
+from verify.sim.summary import SUMMARY
 
 REQ_HEADER = ["requirement", "kind", "unit", "bound", "before (start gains)", "after (tuned)", "margin", "result"]
 RE_EVALUATION = ("ss_peak", "pos_err_0.6", "peak_wheel_speed", "tv_w", "saturated_steps")
-"""Metrics of the exact re-evaluation table, in `verify.sim.simulate.SUMMARY`'s names and units."""
+"""Metrics of the exact re-evaluation table, in `verify.sim.summary.SUMMARY`'s names and units."""
 DIMENSIONLESS = "[-]"
 
 
