@@ -172,3 +172,50 @@ class BranchPrinting:
 class _WherePrinter(BranchPrinting, NumPyPrinter):
     """``numpy.where`` for Piecewise: ``select`` costs ~50 us a call on the simulator's small
     arrays, and the command limits run once per run and step."""
+
+
+SCALAR_RUNS_MAX = 32
+"""Up to this many runs a staged program is evaluated run by run in plain Python floats (about 50x
+faster than NumPy on one run); above, vectorised over the runs."""
+
+
+def staged_functions(args, stages, outputs):
+    """(vectorised, scalar) Python functions of a staged program ``[(symbol, expr), ...]`` -> outputs.
+
+    Both print the same assignments in order (lambdify with the stages as its common
+    subexpressions): the first with NumPy (``numpy.where`` for Piecewise, every branch evaluated),
+    the second with ``math`` (Python conditional expressions, one branch evaluated).
+
+    Examples
+    --------
+    >>> x, y = sp.symbols("x y", real=True)
+    >>> vec, one = staged_functions((x,), [(y, sp.Piecewise((x, x > 0), (0, True)))], [y + 1])
+    >>> [float(v) for v in vec(np.array([-2.0, 3.0]))[0]], one(3.0)[0]
+    ([1.0, 4.0], 4.0)
+    """
+    program = lambda _: (stages, list(outputs))
+    return (sp.lambdify(args, list(outputs), "numpy", printer=_WherePrinter, cse=program),
+            sp.lambdify(args, list(outputs), "math", cse=program))
+
+
+def evaluate_staged(functions, columns, run_ok, n_out):
+    """Evaluate a staged program with ``n_out`` outputs on ``n`` runs: (outputs (n, n_out), ok (n,)).
+
+    ``columns`` are the argument arrays of shape (n,) in argument order; only rows where ``run_ok``
+    are evaluated (the others give NaN). A row whose evaluation raises an arithmetic error (the
+    scalar path) or gives a non-finite output is not ok.
+    """
+    vectorised, scalar = functions
+    n = len(run_ok)
+    if n > SCALAR_RUNS_MAX:
+        with np.errstate(all="ignore"):
+            out = vectorised(*columns)
+        rows = np.stack([np.broadcast_to(np.asarray(o, dtype=float), (n,)) for o in out], axis=1)
+    else:
+        rows = np.full((n, n_out), np.nan)
+        for r in np.flatnonzero(run_ok):
+            try:
+                rows[r] = scalar(*(float(c[r]) for c in columns))
+            except (ArithmeticError, ValueError):
+                continue
+    return rows, run_ok & np.all(np.isfinite(rows), axis=1)
