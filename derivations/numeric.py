@@ -213,9 +213,10 @@ def evaluate_staged(functions, columns, run_ok, n_out):
         rows = np.stack([np.broadcast_to(np.asarray(o, dtype=float), (n,)) for o in out], axis=1)
     else:
         rows = np.full((n, n_out), np.nan)
+        table = np.stack([np.broadcast_to(np.asarray(c, dtype=float), (n,)) for c in columns], axis=1)
         for r in np.flatnonzero(run_ok):
             try:
-                rows[r] = scalar(*(float(c[r]) for c in columns))
+                rows[r] = scalar(*table[r].tolist())
             except (ArithmeticError, ValueError):
                 continue
     return rows, run_ok & np.all(np.isfinite(rows), axis=1)

@@ -11,7 +11,7 @@ import sympy as sp
 
 from common.files import write_atomic
 
-from . import slip_estimator, slip_model
+from . import slip_estimator, slip_model, slope_report
 from .control_law import VARIANTS, control_law, opaque_law
 from .equation_checks import check_all
 from .error_dynamics import tracking_error
@@ -89,6 +89,7 @@ def build(lyapunov_results=None):
         "reaching_laws": dict(REACHING_LAWS),
         "slip_model": slip_model.report_entries(),
         "slip_estimator": slip_estimator.report_entries(),
+        "slope_model": slope_report.report_entries(),
     }
     return data, render_markdown(checks, proofs, manifold, (offset_frame, offset_metres), reaching, singular)
 
@@ -206,15 +207,18 @@ def render_markdown(checks, proofs, manifold, offsets, reaching, singular):
     add("")
     add("## Convergence class of the reaching law\n")
     add("For the printed constraints $\\alpha > 1$, $0 < \\beta < 1$, both terms of Eq. 17 have exponents "
-        "above 1: $\\xi|s|^\\alpha$ and $k|s|^{1+\\beta}$ (since $s|s|^\\beta = \\operatorname{sgn}(s)|s|^{1+\\beta}$). "
+        "above 1: $\\xi|s|^\\alpha$ and $k|s|^{1+\\beta}$ "
+        "(since $s|s|^\\beta = \\operatorname{sgn}(s)|s|^{1+\\beta}$). "
         "Near $s = 0$, $|\\dot s| \\le (\\xi + k)|s|^m$ with "
         f"$m = {_tex(reaching['near_zero_exponent'])} > 1$, so the time to reach $s = 0$ is at least "
-        f"$\\frac{{1}}{{\\xi + k}}\\int_\\epsilon^1 p^{{-1-\\mu}}\\,dp = \\frac{{1}}{{\\xi + k}}\\left({_tex(reaching['lower_bound_integral'])}\\right)$ "
+        f"$\\frac{{1}}{{\\xi + k}}\\int_\\epsilon^1 p^{{-1-\\mu}}\\,dp = "
+        f"\\frac{{1}}{{\\xi + k}}\\left({_tex(reaching['lower_bound_integral'])}\\right)$ "
         f"($m = 1 + \\mu$), which tends to ${_tex(reaching['lower_bound_limit'])}$ as $\\epsilon \\to 0$: "
         "**the printed law is only asymptotic near the surface, not finite-time** (Bhat & Bernstein 2000 need an "
         "exponent below 1), and near $s = 0$ it is slower than exponential. The paper's description of "
         "$-ks|s|^\\beta$ as approaching the origin rapidly holds only for $|s| > 1$.\n")
-    add(f"- Time from $|s| = s_0 \\le 1$ to $|s| \\le \\epsilon$: at most ${_tex(reaching['time_to_epsilon_upper_bound'])}$.")
+    add(f"- Time from $|s| = s_0 \\le 1$ to $|s| \\le \\epsilon$: at most "
+        f"${_tex(reaching['time_to_epsilon_upper_bound'])}$.")
     add(f"- Time from any $|s|$ to $|s| \\le 1$: at most ${_tex(reaching['time_from_infinity_to_one_upper_bound'])}$ "
         "(uniform in the initial value: the $\\alpha > 1$ term dominates far from the surface).")
     add("- Soft switching (Eq. 19/26): $|s|^\\alpha \\tanh s \\approx |s|^{\\alpha+1}$ near 0, one power more; still "
@@ -222,11 +226,13 @@ def render_markdown(checks, proofs, manifold, offsets, reaching, singular):
     add(f"- The double-power law $-\\xi|s|^\\alpha\\operatorname{{sgn}} s - k|s|^\\beta\\operatorname{{sgn}} s$ "
         f"(offered as `double_power`) is fixed-time: $T \\le {_tex(reaching['double_power_fixed_time_bound'])}$.\n")
     add("## Singular set and domain\n")
-    add(f"The derived laws divide by $1 + cX_e$: singular on ${_tex(singular['set'])}$, i.e. $X_e = {_tex(singular['X_e'])}$. "
+    add(f"The derived laws divide by $1 + cX_e$: singular on ${_tex(singular['set'])}$, "
+        f"i.e. $X_e = {_tex(singular['X_e'])}$. "
         "Along the exact closed loop $\\dot s_1 = R_1(s_1)$ with $s_1 R_1 < 0$, so $|X_e|$ never grows: from "
         f"${_tex(singular['domain'])}$ the loop stays there ($1 + cX_e(t) \\ge \\min(1, 1 + cX_e(0)) > 0$). "
         "This is a continuous-time statement; a sampled controller can overshoot, which is why the C code "
-        "checks $1 + cX_e < \\epsilon$ (signed: see below) and returns `ASMC_ERR_SINGULAR`. The printed Eq. 25 divides by $1 + \\sigma^2$ "
+        "checks $1 + cX_e < \\epsilon$ (signed: see below) and returns `ASMC_ERR_SINGULAR`. "
+        "The printed Eq. 25 divides by $1 + \\sigma^2$ "
         "instead and is never singular, because it is not the solution of Eq. 23.\n")
     xe0 = float(tracking_error(sigma)[0].subs(PAPER_START).subs(sigma, sp.Rational(1, 5)))
     add("**Starting beyond the singular set.** If $X_e(0) < -1/c$, $|X_e|$ still shrinks, so $X_e$ must cross "
@@ -241,6 +247,7 @@ def render_markdown(checks, proofs, manifold, offsets, reaching, singular):
         "continuous but the robot may turn whole extra revolutions to unwind its heading.\n")
     L.extend(slip_model.report_lines())
     L.extend(slip_estimator.report_lines())
+    L.extend(slope_report.report_lines())
     return "\n".join(L).rstrip() + "\n"
 
 

@@ -25,7 +25,8 @@ Per period (no ring buffer; every window quantity is a running sum)
    rejections in the last unfit_memory windows or on wheelspin; fit again after refit_windows
    accepted), the covariance's Ornstein-Uhlenbeck reversion P <- rho^2 P + (1 - rho^2) P0,
    rho = exp(-T_w/tau_revert), and on an accepted window outside the unfit state the IV update
-   K = P Z/(J'P Z + R), theta += K r, P -= sym(K J'P), theta within bound_std prior std of the prior.
+   K = P Z/(J'P Z + R), theta += K r, P -= sym(K J'P), theta within bound_std prior std of the prior
+   (no update of a block whose J'P Z <= 0: its instrument does not correlate with the regressor).
 4. Output: blend b -> 0 (time constant tau_fallback) while unfit, -> 1 (tau_return) otherwise; the
    coefficients prior + b (theta - prior) evaluated at this period's gravity and (v_d, omega_d):
    sigma, i_left = i_right = i, chi, x_eff, clamped.
@@ -81,7 +82,7 @@ STATE_NAMES = (COEF_FIELDS + COV_FIELDS
                + ("flag",) + _vec("rej", HISTORY) + ("run_ok", "blend", "time")
                + ("out_sigma", "out_i_left", "out_i_right", "out_chi", "out_x_eff", "ready"))
 """The estimator state (the future C struct's fields, in order). c_*: coefficient means; P_*: upper
-triangles of the block covariances; wf: low-passed wheels; wz: the previous period's (instrument);
+triangles of the block covariances; wf: low-passed wheels; wz: the previous record's (instrument 1);
 *_prev: the previous call's pose, gravity, reference; window sums; monitor (flag 0 fit, 1 unfit,
 2 frozen; rej_j: window j back was rejected); the last good output; ready (a successful init)."""
 OUTPUT_NAMES = ("sigma", "i_left", "i_right", "chi", "x_eff")
@@ -103,7 +104,6 @@ UPDATE_ARGS = STATE + MEASUREMENT + VEHICLE + PARAMS
 """Argument order of the staged update."""
 S_ = dict(zip(STATE_NAMES, STATE))
 P_ = dict(zip(PARAM_NAMES, PARAMS))
-DEN_MIN = sp.Float(1e-18)  # a block whose J'PZ + R is below this is not updated
 DIST_MIN = sp.Float(1e-6)  # m: wheel distance floor of the wheelspin ratio
 
 
@@ -178,21 +178,28 @@ def estimator_update():
     i_p = let("i_pred", clamp(dot(longitudinal_regressor(gx0), c_lon), -p["i_max"], p["i_max"]))
     phi_k = [let(f"phik_{j}", e) for j, e in enumerate(track_regressor(gy0, s["wd_prev"]))]
     kap = let("kappa_pred", clamp(dot(phi_k, c_trk), 1 / p["chi_max"], 1 / p["chi_min"]))
-    iv = p["instrumental"] > 0.5
+    mode = p["instrumental"]
 
-    def predict(tag, wl, wr):
-        sp_ = let(f"s_{tag}", R_c * (wl + wr) / 2)
-        d = let(f"d_{tag}", R_c * (wr - wl) / b_w)
+    def predict(tag, surface, yaw):
+        """s, d (wheel surface speed, geometric yaw rate) -> s, d, v, omega, phi_lat."""
+        sp_, d = let(f"s_{tag}", surface), let(f"d_{tag}", yaw)
         v = let(f"v_{tag}", sp_ * (1 - i_p))
         w = let(f"w_{tag}", (1 - i_p) * kap * d)
         phi = [let(f"phil_{tag}_{j}", e) for j, e in enumerate(lateral_regressor(gx0, gy0, v, w, p["creep_v0"]))]
         return sp_, d, v, w, phi
 
-    s_a, d_a, v_a, w_a, phil_a = predict("a", *used)
-    s_z, d_z, _, _, phil_z = predict("z", s["wz_left"], s["wz_right"])
+    wheel_sd = lambda wl, wr: (R_c * (wl + wr) / 2, R_c * (wr - wl) / b_w)
+    s_a, d_a, v_a, w_a, phil_a = predict("a", *wheel_sd(*used))
+    s_1, d_1, _, _, phil_1 = predict("z", *wheel_sd(s["wz_left"], s["wz_right"]))
+    # instrument 2: the wheels that would give the reference's motion under the current model
+    s_2, d_2, _, _, phil_2 = predict("r", s["vd_prev"] / (1 - i_p), s["wd_prev"] / ((1 - i_p) * kap))
     vy_a = let("vy_a", dot(phil_a, c_lat))
-    phil_z = [let(f"philz_{j}", pw(iv, phil_z[j], phil_a[j])) for j in range(NL)]
-    s_z, d_z = let("s_iv", pw(iv, s_z, s_a)), let("d_iv", pw(iv, d_z, d_a))
+
+    def instrument(name, plain, one, two):
+        return let(name, sp.Piecewise((one, sp.And(mode > 0.5, mode < 1.5)), (two, mode > 1.5), (plain, True)))
+
+    phil_z = [instrument(f"philz_{j}", phil_a[j], phil_1[j], phil_2[j]) for j in range(NL)]
+    s_z, d_z = instrument("s_iv", s_a, s_1, s_2), instrument("d_iv", d_a, d_1, d_2)
     phi_i = longitudinal_regressor(gx0)
 
     dpx, dpy = rotated_increment(S, T, mu, v_a, vy_a)
@@ -263,8 +270,9 @@ def estimator_update():
         Pr = [[Pr[min(i, j)][max(i, j)] for j in range(n)] for i in range(n)]
         PZ = [let(f"PZ_{b}_{i}", dot(Pr[i], Z[b])) for i in range(n)]
         JP = [let(f"JP_{b}_{j}", dot(J[b], [Pr[i][j] for i in range(n)])) for j in range(n)]
-        den = let(f"den_{b}", dot(J[b], PZ) + noise[b])
-        upd = sp.And(update, sp.Abs(den) >= DEN_MIN)
+        jpz = let(f"JPZ_{b}", dot(J[b], PZ))
+        den = let(f"den_{b}", jpz + noise[b])
+        upd = sp.And(update, jpz > 0)  # the instrument correlates with the regressor: den > R > 0
         K = [let(f"K_{b}_{i}", PZ[i] / den) for i in range(n)]
         for i, k in enumerate(names_b):
             lo, hi = p["prior_" + k] - p["bound_std"] * std[i], p["prior_" + k] + p["bound_std"] * std[i]

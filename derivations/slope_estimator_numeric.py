@@ -83,7 +83,10 @@ class SlopeEstimatorParams:
     v_floor, creep_v0 : float
         The model's speed floor and creep speed (m/s).
     instrumental : float
-        1: instruments from the previous period's wheels (IV); 0: plain Kalman step.
+        Instruments of the IV update: 0 none (a plain Kalman step); 1 every record's regressor rebuilt
+        from the previous period's wheels (R17's prototype); 2 the regressors of the wheels that give
+        the reference's motion (v_d, omega_d) under the current model (the default: the reference is
+        independent of the measurement noise, the previous period's wheels are not).
     gravity_tolerance : float
         A gravity vector whose length is off 1 by more than this is an error.
     """
@@ -114,7 +117,7 @@ class SlopeEstimatorParams:
     i_max: float = I_BOUND
     v_floor: float = V_FLOOR
     creep_v0: float = CREEP_V0
-    instrumental: float = 1.0
+    instrumental: float = 2.0
     gravity_tolerance: float = 0.1
 
     def as_tuple(self):
@@ -146,7 +149,7 @@ class SlopeEstimatorParams:
         out += [f"{k}={values[k]:g} must be >= 0" for k in ("tau_body", "start_hold", "pos_std", "head_std")
                 if values[k] < 0]
         integers = {"window": (2, None), "unfit_windows": (1, None), "unfit_memory": (1, se.HISTORY),
-                    "refit_windows": (1, None), "instrumental": (0, 1)}
+                    "refit_windows": (1, None), "instrumental": (0, 2)}
         for k, (low, high) in integers.items():
             v = values[k]
             if v != round(v) or v < low or (high is not None and v > high):
@@ -328,5 +331,6 @@ def estimator_update(state, pose, gravity, wheels, reference, dt, params=DEFAULT
     good = code == OK
     new = state.copy()
     new[good] = rows[good, :ns]
-    flags = {k: np.where(good, rows[:, ns + len(se.OUTPUT_NAMES) + j], 0.0) for j, k in enumerate(se.FLAG_NAMES)}
+    flag_rows = np.where(good[:, None], rows[:, ns + len(se.OUTPUT_NAMES):], 0.0)
+    flags = dict(zip(se.FLAG_NAMES, flag_rows.T))
     return code, new, estimate_of(new), flags

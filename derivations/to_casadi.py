@@ -83,7 +83,8 @@ def recovery_casadi(variant="exact", reaching="tanh", name="asmc_recover"):
     v, omega, den, lam = f(*ca.vertsplit(pose), *ca.vertsplit(reference), slip, *ca.vertsplit(gains),
                            *ca.vertsplit(params))
     return ca.Function(name, [pose, reference, slip, gains, params], [v, omega, den, lam],
-                       ["pose", "reference", "sigma", "gains", "recovery"], ["v", "omega", "omega_denominator", "blend"])
+                       ["pose", "reference", "sigma", "gains", "recovery"],
+                       ["v", "omega", "omega_denominator", "blend"])
 
 
 @cache
@@ -192,3 +193,42 @@ def command_limit_casadi(limit, name=None):
     out = lambdify_casadi(args, outputs)(*ca.vertsplit(x))
     return ca.Function(name or f"asmc_limit_{limit}", [x], [ca.vertcat(*out)], ["in"], ["out"])
 
+
+
+def staged_casadi(args, stages, outputs, name):
+    """``casadi.Function`` in[len(args)] -> out[len(outputs)] of a staged program ``[(symbol, expr), ...]``.
+
+    The stages are printed in order as the function's body (lambdify with the stages as its common
+    subexpressions), as `derivations.numeric.staged_functions` prints them for NumPy.
+
+    Examples
+    --------
+    >>> x, y = sp.symbols("x y", real=True)
+    >>> f = staged_casadi((x,), [(y, sp.Piecewise((x, x > 0), (0, True)))], [y + 1], "demo")
+    >>> [float(f(v)) for v in (-2.0, 3.0)]
+    [1.0, 4.0]
+    """
+    printer = _CasadiPrinter({"fully_qualified_modules": False, "allow_unknown_functions": True})
+    f = sp.lambdify(args, list(outputs), modules=[CASADI_NAMESPACE], printer=printer,
+                    cse=lambda _: (stages, list(outputs)))
+    x = ca.SX.sym("in", len(args))
+    return ca.Function(name, [x], [ca.vertcat(*f(*ca.vertsplit(x)))], ["in"], ["out"])
+
+
+@cache
+def slope_estimator_casadi(name="asmc_slope_estimator_step"):
+    """``casadi.Function`` in -> out of one period of `derivations.slope_estimator.estimator_update`:
+    in = `UPDATE_ARGS` (state, measurement, vehicle, parameters), out = new state, output, flags."""
+    from . import slope_estimator as se
+
+    stages, outputs = se.estimator_update()
+    return staged_casadi(se.UPDATE_ARGS, stages, outputs, name)
+
+
+@cache
+def aid_rule_casadi(name="asmc_aid_rule_step"):
+    """``casadi.Function`` in -> out of one period of `derivations.field_loop.aid_rule_update`."""
+    from . import field_loop
+
+    stages, outputs = field_loop.aid_rule_update()
+    return staged_casadi(field_loop.AID_ARGS, stages, outputs, name)
