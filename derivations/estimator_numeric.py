@@ -19,6 +19,7 @@ from common.errors import UserError
 from common.validate import number
 
 from . import slip_estimator
+from .parameters import ParameterSet
 from .slip_estimator import PARAM_NAMES, STATE_NAMES, UPDATE_ARGS
 from .slip_model import I_MAX, I_MIN, SIGMA_MAX
 
@@ -28,7 +29,7 @@ STATE_FIELDS = STATE_NAMES + ("x_prev", "y_prev", "theta_prev", "has_prev")
 
 
 @dataclass(frozen=True)
-class EstimatorParams:
+class EstimatorParams(ParameterSet):
     """Tuning of the estimator (the C struct ``asmc_estimator_params``, same names and order).
 
     Attributes
@@ -66,8 +67,7 @@ class EstimatorParams:
     P0_sigma: float = 10.0
     P0_p: float = 10.0
 
-    def as_tuple(self):
-        return tuple(getattr(self, f.name) for f in fields(self))
+    WHERE = "estimator"
 
     def as_dict(self):
         return asdict(self)
@@ -107,12 +107,6 @@ class EstimatorParams:
                 out.append(f"{name}={getattr(self, name):g} outside [i_min, i_max]")
         return out
 
-    def check(self, where="estimator"):
-        """Raise `UserError` listing every problem; returns ``self``."""
-        problems = self.problems()
-        if problems:
-            raise UserError(f"{where}: " + "; ".join(problems))
-        return self
 
 
 DEFAULT_ESTIMATOR = EstimatorParams()

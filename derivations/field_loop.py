@@ -32,15 +32,14 @@ ref_margin a_ref), a_ref the reference's own wheel-surface acceleration |dv_d| +
 per dt, so the ramp never out-runs a reference that itself starts from rest.
 """
 import math
-from dataclasses import dataclass, fields
+from dataclasses import dataclass
 from functools import cache
 
 import numpy as np
 import sympy as sp
 
-from common.errors import UserError
-
 from .numeric import evaluate_staged, staged_functions
+from .parameters import ParameterSet
 from .symbols import R_c, X_d, X_p, Y_d, Y_p, omega_d, omega_L, omega_R, v_d
 
 x_eff, c_0 = sp.symbols("x_eff c_0", real=True)
@@ -121,7 +120,7 @@ def aid_rule_update():
 
 
 @dataclass(frozen=True)
-class AidRuleParams:
+class AidRuleParams(ParameterSet):
     """Parameters of the aid rule (`AID_PARAM_NAMES` order).
 
     Attributes
@@ -138,6 +137,8 @@ class AidRuleParams:
         ... held for t_hold (s) with neither aid clipping the command.
     """
 
+    WHERE = "aid rule"
+
     turn_rate: float = 0.0
     turn_per_speed: float = 0.05
     accel: float = 0.5
@@ -146,9 +147,6 @@ class AidRuleParams:
     e_lost: float = 0.3
     e_track: float = 0.05
     t_hold: float = 2.0
-
-    def as_tuple(self):
-        return tuple(getattr(self, f.name) for f in fields(self))
 
     def problems(self):
         """List of what is invalid (empty when usable)."""
@@ -163,11 +161,6 @@ class AidRuleParams:
             out.append(f"need e_track < e_lost, got {self.e_track:g}, {self.e_lost:g}")
         return out
 
-    def check(self, where="aid rule"):
-        """Raise `UserError` listing every problem; returns ``self``."""
-        if self.problems():
-            raise UserError(f"{where}: " + "; ".join(self.problems()))
-        return self
 
 
 DEFAULT_AIDS = AidRuleParams()

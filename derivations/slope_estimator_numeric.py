@@ -25,6 +25,7 @@ from common.errors import UserError
 
 from . import slope_estimator as se
 from .numeric import evaluate_staged, staged_functions
+from .parameters import ParameterSet
 from .slip_model import CHI_MAX, CHI_MIN, CREEP_V0, SIGMA_MAX
 from .slope_model import COEFFICIENT_NAMES, I_BOUND, V_FLOOR, evaluate_numeric
 
@@ -50,7 +51,7 @@ def _ordered(mapping, where):
 
 
 @dataclass(frozen=True)
-class SlopeEstimatorParams:
+class SlopeEstimatorParams(ParameterSet):
     """Parameters of the estimator (the future C struct; `derivations.slope_estimator.PARAM_NAMES` order).
 
     Attributes
@@ -90,6 +91,8 @@ class SlopeEstimatorParams:
     gravity_tolerance : float
         A gravity vector whose length is off 1 by more than this is an error.
     """
+
+    WHERE = "slope estimator"
 
     prior: tuple = _ordered(PHYSICS_PRIOR, "prior")
     prior_std: tuple = _ordered(PHYSICS_PRIOR_STD, "prior_std")
@@ -162,12 +165,6 @@ class SlopeEstimatorParams:
             out.append("unfit_windows must not exceed unfit_memory")
         return out
 
-    def check(self, where="slope estimator"):
-        """Raise `UserError` listing every problem; returns ``self``."""
-        problems = self.problems()
-        if problems:
-            raise UserError(f"{where}: " + "; ".join(problems))
-        return self
 
 
 DEFAULT_PARAMS = SlopeEstimatorParams()
@@ -273,25 +270,18 @@ def estimator_update(state, pose, gravity, wheels, reference, dt, params=DEFAULT
 
     Parameters
     ----------
-    state : ndarray, shape (n, len(STATE_NAMES))
-        From `estimator_init` or a previous update (not modified).
-    pose : array_like, shape (n, 3)
-        Pose measured now (x, y, theta).
+    state, pose, wheels, dt, params, vehicle
+        As `derivations.estimator_numeric.estimator_update` (pose measured now, wheels applied over
+        the period that just ended), with `SlopeEstimatorParams`.
     gravity : array_like, shape (n, 3)
         Unit gravity in the body frame now (x forward, y left, z up; (0, 0, -1) level).
-    wheels : array_like, shape (n, 2)
-        Wheel angular speeds (left, right, rad/s) applied over the period that just ended.
     reference : array_like, shape (n, 2)
         This period's reference (v_d, omega_d): where the model is evaluated for the law.
-    dt : float or array_like, shape (n,)
-    params : SlopeEstimatorParams or sequence of them
-    vehicle : (wheel_radius, track_width)
 
     Returns
     -------
-    code : ndarray of int, shape (n,)
-    state : ndarray
-        The new state (rows with an error: the old one).
+    code, state : ndarray
+        The codes, and the new state (an error's row: the old one).
     estimate : tuple of ndarray
         (sigma, i_left, i_right, chi, x_eff) after the update (the last good one on an error).
     flags : dict of ndarray
