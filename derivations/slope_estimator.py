@@ -25,8 +25,10 @@ Per period (no ring buffer; every window quantity is a running sum)
    rejections in the last unfit_memory windows or on wheelspin; fit again after refit_windows
    accepted), the covariance's Ornstein-Uhlenbeck reversion P <- rho^2 P + (1 - rho^2) P0,
    rho = exp(-T_w/tau_revert), and on an accepted window outside the unfit state the IV update
-   K = P Z/(J'P Z + R), theta += K r, P -= sym(K J'P), theta within bound_std prior std of the prior
-   (no update of a block whose J'P Z <= 0: its instrument does not correlate with the regressor).
+   K = P Z/(J'P Z + R), theta += K r, theta within bound_std prior std of the prior (no update of a
+   block whose J'P Z <= 0: its instrument does not correlate with the regressor). The covariance takes
+   the regressor's Kalman step P -= P J J'P/(J'PJ + R) (positive semi-definite, so the NIS stays a
+   variance ratio); with R17's instruments (instrumental = 1) R17's step P -= sym(K J'P).
 4. Output: blend b -> 0 (time constant tau_fallback) while unfit, -> 1 (tau_return) otherwise; the
    coefficients prior + b (theta - prior) evaluated at this period's gravity and (v_d, omega_d):
    sigma, i_left = i_right = i, chi, x_eff, clamped.
@@ -272,6 +274,7 @@ def estimator_update():
         JP = [let(f"JP_{b}_{j}", dot(J[b], [Pr[i][j] for i in range(n)])) for j in range(n)]
         jpz = let(f"JPZ_{b}", dot(J[b], PZ))
         den = let(f"den_{b}", jpz + noise[b])
+        den_j = let(f"denJ_{b}", dot(J[b], JP) + noise[b])
         upd = sp.And(update, jpz > 0)  # the instrument correlates with the regressor: den > R > 0
         K = [let(f"K_{b}_{i}", PZ[i] / den) for i in range(n)]
         for i, k in enumerate(names_b):
@@ -279,8 +282,8 @@ def estimator_update():
             let(f"c_{k}_new", pw(upd, clamp(s["c_" + k] + K[i] * resid[b], lo, hi), s["c_" + k]))
         for i in range(n):
             for j in range(i, n):
-                let(f"P_{b}_{i}{j}_new", pw(upd, Pr[i][j] - (K[i] * JP[j] + K[j] * JP[i]) / 2,
-                                            pw(active, Pr[i][j], s[f"P_{b}_{i}{j}"])))
+                step = pw(mode > 1.5, JP[i] * JP[j] / den_j, (K[i] * JP[j] + K[j] * JP[i]) / 2)
+                let(f"P_{b}_{i}{j}_new", pw(upd, Pr[i][j] - step, pw(active, Pr[i][j], s[f"P_{b}_{i}{j}"])))
 
     # window reset, previous-period values, time
     reset = sp.Or(first, end)

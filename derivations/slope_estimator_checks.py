@@ -113,9 +113,12 @@ def estimator_checks():
                             "that give the reference's motion, independent of the noise; R17's instruments (each "
                             "record rebuilt from the previous period's wheels, instrumental = 1) contain the "
                             "start wheels again and do not remove the bias (tests/test_slope_estimator.py)",
-        "instrument_guard": "a block whose J'PZ <= 0 in a window is not updated; the IV covariance step "
-                            "P - sym(K J'P) is not guaranteed positive definite, the reversion and the clamps "
-                            "bound what it can do",
+        "instrument_guard": "a block whose J'PZ <= 0 in a window is not updated. The covariance takes the "
+                            "regressor's Kalman step (positive semi-definite); the mean the instrument's gain "
+                            "P Z / (J'PZ + R), whose fixed point is E[Z r] = 0 (stochastic approximation with "
+                            "a positive-definite gain, stable while E[Z J'] is near E[J J'], i.e. while the "
+                            "robot tracks). R17's symmetrised IV step P - sym(K J'P) (instrumental = 1) is not "
+                            "positive semi-definite when Z differs from J",
         "bandwidth": "one update per window (0.2 s); excited directions converge in seconds noise-free and tens "
                      "of seconds with 2 mm pose noise, against the law's k2 ~ 5 rad/s",
         "monitor": "the NIS gate is relative to the prior's covariance: a prior from another robot with a narrow "

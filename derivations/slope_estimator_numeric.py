@@ -85,9 +85,10 @@ class SlopeEstimatorParams(ParameterSet):
         The model's speed floor and creep speed (m/s).
     instrumental : float
         Instruments of the IV update: 0 none (a plain Kalman step); 1 every record's regressor rebuilt
-        from the previous period's wheels (R17's prototype); 2 the regressors of the wheels that give
-        the reference's motion (v_d, omega_d) under the current model (the default: the reference is
-        independent of the measurement noise, the previous period's wheels are not).
+        from the previous period's wheels, covariance step sym(K J'P) (R17's prototype); 2 the
+        regressors of the wheels that give the reference's motion (v_d, omega_d) under the current
+        model, covariance step the regressor's Kalman step (the default: the reference is independent
+        of the measurement noise, the previous period's wheels are not).
     gravity_tolerance : float
         A gravity vector whose length is off 1 by more than this is an error.
     """

@@ -123,7 +123,7 @@ def estimator_lines(checks):
          f"wheelspin; fit again after {p.refit_windows:g} accepted), the reversion $P \\leftarrow \\rho^2P + (1 - "
          f"\\rho^2)P_0$, $\\rho = e^{{-T_w/\\tau}}$, $\\tau$ = {p.tau_revert:g} s, and on an accepted window outside "
          "the unfit state $K = PZ/(J^TPZ + R)$, $\\theta \\mathrel{+}= Kr$, "
-         "$P \\mathrel{-}= \\operatorname{sym}(KJ^TP)$, "
+         "$P \\mathrel{-}= PJJ^TP/(J^TPJ + R)$ (the regressor's Kalman step: positive semi-definite), "
          f"$\\theta$ within {p.bound_std:g} prior std of the prior (no update where $J^TPZ \\le 0$);",
          f"4. the output: the blend $b \\to 0$ (τ {p.tau_fallback:g} s) while unfit, $\\to 1$ (τ {p.tau_return:g} s) "
          "otherwise, the coefficients prior $+\\, b(\\theta -$ prior$)$ evaluated at this period's gravity and "
@@ -132,7 +132,9 @@ def estimator_lines(checks):
          "motion under the current model: independent of the pose noise, so the closed-loop bias of a plain Kalman "
          "step (the law's wheels react to the noisy start pose of the window) goes. R17's instruments (1: each "
          "record rebuilt from the previous period's wheels) contain the window's start wheels again and keep the "
-         "bias; 0 is a plain Kalman step.\n",
+         "bias (and take R17's covariance step $P \\mathrel{-}= \\operatorname{sym}(KJ^TP)$, which is not "
+         "positive semi-definite when $Z$ differs from $J$); 0 is a plain Kalman step. With the instrument gain "
+         "and the regressor's covariance the update's fixed point is still $E[Zr] = 0$, the IV solution.\n",
          "Errors (NumPy reference, as the no-IMU estimator): `ERR_NONFINITE` (-1) for NaN/Inf input or result, "
          "`ERR_ARGUMENT` (-4) for a missing input, $dt \\le 0$, invalid parameters or vehicle, or no successful "
          f"init, `ERR_GRAVITY` (-5) for $||g| - 1| >$ {p.gravity_tolerance:g}; on an error the state is unchanged "

@@ -61,6 +61,10 @@ def test_reference_instruments_remove_the_closed_loop_bias():
     assert none[k0] > 0.2 and none[kw] < -0.2  # a plain Kalman step: the track is biased
     assert r17[k0] > 0.15  # the previous period's wheels as instruments do not remove it in a window
     assert abs(reference[k0]) < 0.08 and abs(reference[kw]) < 0.08
+    for row in state[6:]:  # the reference instruments' runs: every block covariance stays positive semi-definite
+        for b, n in (("lat", 7), ("trk", 4), ("lon", 2)):
+            P = [[row[sn.IDX[f"P_{b}_{min(i, j)}{max(i, j)}"]] for j in range(n)] for i in range(n)]
+            assert np.linalg.eigvalsh(P).min() > 0
 
 
 def test_monitor_falls_back_to_the_prior_on_wheelspin_and_returns():
