@@ -13,7 +13,11 @@ Priors: `PHYSICS_PRIOR` / `PHYSICS_PRIOR_STD` are the project physics robot's, f
 open-loop calibration drives only (issue 17 research, prior.json); sigma_0 and a_s are held at 0
 there (std 0: that robot's soft contact creeps, it has no cornering stiffness or built-in drift).
 `NAIVE_PRIOR` is what a user knows without a log: no slip, a skid-steer track of 1.5 b
-(a Clearpath-like multiplier), with `NAIVE_PRIOR_STD`, which lets sigma_0 and a_s adapt too.
+(a Clearpath-like multiplier), with `NAIVE_PRIOR_STD`, which lets a_s (cornering stiffness) adapt too
+but holds sigma_0: on a circle -sigma_0 v and the yaw share's a_c v omega are one direction, so a free
+sigma_0 moves x_eff, which the look-ahead schedule uses (physics plant, 10 deg circle: 69 mm a lap
+with sigma_0 free, 6 mm held). Free it only for a robot known to drift on level ground, with paths
+that change speed and turn rate.
 """
 import math
 from dataclasses import dataclass, replace
@@ -38,7 +42,7 @@ PHYSICS_PRIOR = {"sigma_0": 0.0, "a_s": 0.0, "a_g": 0.14515588838000826, "a_c": 
 PHYSICS_PRIOR_STD = {"sigma_0": 0.0, "a_s": 0.0, "a_g": 0.05, "a_c": 0.05, "a_x": 0.3, "a_w": 1.0, "a_cc": 0.1,
                      "k_0": 0.1, "k_y": 0.2, "k_w": 0.1, "k_yw": 0.3, "i_0": 0.02, "i_x": 0.1}
 NAIVE_PRIOR = {k: 0.0 for k in COEFFICIENT_NAMES} | {"k_0": 1 / 1.5}
-NAIVE_PRIOR_STD = PHYSICS_PRIOR_STD | {"sigma_0": 0.01, "a_s": 0.05}
+NAIVE_PRIOR_STD = PHYSICS_PRIOR_STD | {"a_s": 0.05}
 
 
 def _ordered(mapping, where):

@@ -63,7 +63,9 @@ def model_lines(model_checks):
     L += ["", "The physics robot's prior is fitted on its open-loop calibration drives only (issue-17 research); its "
           "soft contact creeps at a speed ($a_g$) and shows no cornering stiffness or built-in drift, so $\\sigma_0$ "
           "and $a_s$ are held at 0 there (std 0). The naive prior is what a user knows without a log: no slip, a "
-          "track of $1.5 b_w$.\n",
+          "track of $1.5 b_w$; it lets $a_s$ adapt but holds $\\sigma_0$, which on a circle is one direction with "
+          "the yaw share's $a_c v\\omega$: free, it moves $x_{eff}$ and with it the look-ahead schedule (physics "
+          "plant, 10° circle: 69 mm a lap with $\\sigma_0$ free, 6 mm held).\n",
           "**The heading model of `derivations/slip_model.py`** ($\\sigma_0 + \\sigma_c\\cos\\theta + "
           "\\sigma_s\\sin\\theta$ + creep terms) is this model's $g_y$ terms on a known plane: $(\\sigma_c, \\sigma_s) "
           "= a_s\\sin\\phi(-\\sin\\psi, \\cos\\psi)$, $(u_c, u_s) = a_g\\sin\\phi(-\\sin\\psi, \\cos\\psi)$ "
@@ -91,9 +93,9 @@ def excitation_lines():
          "(eigenvectors, prior-scaled) whose std fell below a tenth of the prior's: collinear terms share one. "
          "Physics robot prior ($\\sigma_0$, $a_s$ held):\n"]
     L += slope_excitation.excitation_table(DEFAULT_PARAMS.prior, DEFAULT_PARAMS.prior_std)
-    L += ["", "Naive prior std (all 13 free):\n"]
+    L += ["", "All 13 free (the naive prior's std, and 0.01 for $\\sigma_0$):\n"]
     L += slope_excitation.excitation_table(DEFAULT_PARAMS.prior, SlopeEstimatorParams().with_prior(
-        prior_std=NAIVE_PRIOR_STD).prior_std)
+        prior_std=NAIVE_PRIOR_STD | {"sigma_0": 0.01}).prior_std)
     L += ["", "A contour line sees one constant lateral velocity ($-\\sigma_0 v + a_s g_y v + a_g g_y c(v)$ at one "
           "speed and $g_y$) and $i_0$; a circle at one $|\\omega|$ cannot separate $k_0$ from $k_w$, nor $k_y$ from "
           "$k_{yw}$; a sloped circle separates $a_x$ ($g_x\\omega$ changes sign each lap) and $i_x$; the figure-eight "

@@ -16,7 +16,7 @@ from tests.slope_synthetic import simulate
 
 NAMES = sn.COEFFICIENT_NAMES
 PRIOR = np.array(sn.DEFAULT_PARAMS.prior)
-STD = np.array(sn.NAIVE_PARAMS.prior_std)  # every coefficient free
+STD = np.array(sn.NAIVE_PARAMS.with_prior(prior_std=sn.NAIVE_PRIOR_STD | {"sigma_0": 0.01}).prior_std)  # all free
 SIGNS = np.array([1, -1, 1, -1, 1, -1, 1, -1, 1, -1, 1, -1, 1])
 TRUTH = PRIOR + 1.5 * STD * SIGNS
 BASE = replace(sn.DEFAULT_PARAMS.with_prior(dict(zip(NAMES, PRIOR)), dict(zip(NAMES, STD))), tau_body=0.0)
