@@ -15,8 +15,10 @@ Per period (no ring buffer; every window quantity is a running sum)
    v_y; the measured heading change (wrapped), the mid heading mu relative to the window's start
    heading, S = sinc(dtheta/2). Added to the sums: the predicted displacement S T R(mu)(v, v_y),
    the predicted heading change omega T, the regressors times S T cos(mu), S T sin(mu) (so they can
-   be rotated into the window frame at its end), and the same regressors rebuilt from the previous
-   period's wheels (the instruments).
+   be rotated into the window frame at its end), and the instruments' regressors: by default
+   (instrumental = 2) those of the wheels that give the reference's motion (v_d, omega_d) under the
+   current model, independent of the pose noise the law's wheels react to; R17's (1) rebuilt from the
+   previous period's wheels; none (0).
 3. At the window's end, in the frame of the window's mid heading: residuals r_lat, r_fwd [m],
    r_head [rad]; Jacobians J and instruments Z; NIS = r^2 / (J'PJ + R) per block; wheelspin when
    |r_fwd| exceeds spin_gate times the wheels' distance. A window is skipped (no update, no
