@@ -1,4 +1,4 @@
-"""Two pieces of the per-period field loop (issue 17, FINDINGS (c)): the look-ahead gain schedule and
+"""Two pieces of the per-period field loop: the look-ahead gain schedule and
 the start-up aid rule, as SymPy expressions with their NumPy reference.
 
 Look-ahead schedule (step 2 of the loop)
@@ -15,7 +15,7 @@ non-minimum-phase lateral response; the 0.6 Hz bursts on the sloped circle). Eac
 so 1/c_k + x_eff >= 1/c0 and 0 < c_k <= c0 (`check_lookahead`: proved). What is *not* proved: the
 Lyapunov results of the derivation report assume a constant c; with c_k varying the surface
 changes each period (s_2 gains (c_k - c_{k-1}) Y_e), and no Lyapunov statement covers that. It
-is a measured fix (issue 17 research: the oscillation is gone at the shipped k2).
+is a measured fix (on the physics plant the oscillation is gone at the shipped k2).
 
 Aid rule (step 5)
 -----------------
@@ -255,6 +255,6 @@ def lookahead_lines():
     L += [f"| {k} | ${sp.latex(v)}$ |" for k, v in check_lookahead().items()]
     L += ["", "**Not proved:** the Lyapunov results above assume a constant $c$. With $c_k$ varying, $s_2$ changes "
           "by $(c_k - c_{k-1})Y_e$ each period, which no statement here covers; the schedule is a measured fix "
-          "(issue-17 research: it removes the 0.6 Hz oscillation on the sloped circle at the shipped $k_2$).\n"]
+          "(on the physics plant it removes the 0.6 Hz oscillation on the sloped circle at the shipped $k_2$).\n"]
     return L
 

@@ -1,8 +1,8 @@
 """Slip model for skid-steered robots on slopes: lateral slip that depends on heading and speed,
 signed longitudinal slip and an effective track width. The paper's Eqs. 6-11 are its special case.
 
-Superseded by `derivations.slope_model` (issue 17: slip driven by the IMU's body gravity, the speed
-and the turn rate), kept until verify.sim, tuning/slip_identification.py and codegen switch over. On a
+Superseded by `derivations.slope_model` (slip driven by the IMU's body gravity, the speed and the
+turn rate), kept until verify.sim, tuning/slip_identification.py and codegen switch over. On a
 plane of slope phi falling towards psi this heading model is the new model's g_y terms, since
 g_y = -sin(phi) sin(theta - psi): sigma_0 is its sigma_0, (sigma_c, sigma_s) = a_s sin(phi)
 (-sin psi, cos psi) and (u_c, u_s) = a_g sin(phi) (-sin psi, cos psi), with chi and i_L = i_R = i_0

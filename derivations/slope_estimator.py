@@ -1,4 +1,4 @@
-"""Online estimator of the coefficients of `derivations.slope_model` (issue 17, FINDINGS (b)).
+"""Online estimator of the coefficients of `derivations.slope_model`.
 
 Three independent linear-Gaussian blocks (lateral: sigma_0, a_s, a_g, a_c, a_x, a_w, a_cc; track:
 k_0, k_y, k_w, k_yw; longitudinal: i_0, i_x), each a mean and a covariance, updated once per window
@@ -17,7 +17,7 @@ Per period (no ring buffer; every window quantity is a running sum)
    the predicted heading change omega T, the regressors times S T cos(mu), S T sin(mu) (so they can
    be rotated into the window frame at its end), and the instruments' regressors: by default
    (instrumental = 2) those of the wheels that give the reference's motion (v_d, omega_d) under the
-   current model, independent of the pose noise the law's wheels react to; R17's (1) rebuilt from the
+   current model, independent of the pose noise the law's wheels react to; (1) rebuilt from the
    previous period's wheels; none (0).
 3. At the window's end, in the frame of the window's mid heading: residuals r_lat, r_fwd [m],
    r_head [rad]; Jacobians J and instruments Z; NIS = r^2 / (J'PJ + R) per block; wheelspin when
@@ -30,7 +30,8 @@ Per period (no ring buffer; every window quantity is a running sum)
    K = P Z/(J'P Z + R), theta += K r, theta within bound_std prior std of the prior (no update of a
    block whose J'P Z <= 0: its instrument does not correlate with the regressor). The covariance takes
    the regressor's Kalman step P -= P J J'P/(J'PJ + R) (positive semi-definite, so the NIS stays a
-   variance ratio); with R17's instruments (instrumental = 1) R17's step P -= sym(K J'P).
+   variance ratio); with the previous-period instruments (instrumental = 1) the symmetrised IV step
+   P -= sym(K J'P).
 4. Output: blend b -> 0 (time constant tau_fallback) while unfit, -> 1 (tau_return) otherwise; the
    coefficients prior + b (theta - prior) evaluated at this period's gravity and (v_d, omega_d):
    sigma, i_left = i_right = i, chi, x_eff, clamped.

@@ -110,22 +110,23 @@ def estimator_checks():
         "closed_loop_bias": "the residual's noise is the pose noise at the window's ends; the wheels the law "
                             "computed from the start pose are in the regressor, so a plain Kalman step is biased "
                             "in closed loop. The instruments (instrumental = 2) are the regressors of the wheels "
-                            "that give the reference's motion, independent of the noise; R17's instruments (each "
-                            "record rebuilt from the previous period's wheels, instrumental = 1) contain the "
+                            "that give the reference's motion, independent of the noise; the previous-period "
+                            "instruments (each record rebuilt from the previous period's wheels, instrumental = 1) "
+                            "contain the "
                             "start wheels again and do not remove the bias (tests/test_slope_estimator.py)",
         "instrument_guard": "a block whose J'PZ <= 0 in a window is not updated. The covariance takes the "
                             "regressor's Kalman step (positive semi-definite); the mean the instrument's gain "
                             "P Z / (J'PZ + R), whose fixed point is E[Z r] = 0 (stochastic approximation with "
                             "a positive-definite gain, stable while E[Z J'] is near E[J J'], i.e. while the "
-                            "robot tracks). R17's symmetrised IV step P - sym(K J'P) (instrumental = 1) is not "
+                            "robot tracks). The symmetrised IV step P - sym(K J'P) (instrumental = 1) is not "
                             "positive semi-definite when Z differs from J",
         "bandwidth": "one update per window (0.2 s); excited directions converge in seconds noise-free and tens "
                      "of seconds with 2 mm pose noise, against the law's k2 ~ 5 rad/s",
         "monitor": "the NIS gate is relative to the prior's covariance: a prior from another robot with a narrow "
-                   "std is rejected until the monitor's unfit state blends the output back to that prior (issue-17 "
-                   "research: the differential robot with the skid-steer prior stays 99 % unfit)",
+                   "std is rejected until the monitor's unfit state blends the output back to that prior (physics "
+                   "plant: the differential robot with the skid-steer prior stays 99 % unfit)",
         "evaluation_point": "the output is the model at the reference's (v_d, omega_d); evaluated at the applied "
-                            "wheels' motion it closes a positive feedback through sigma(omega) (issue-17 research: "
+                            "wheels' motion it closes a positive feedback through sigma(omega) (measured: "
                             "unstable on the physics plant)",
     }
     out.update({k: {"status": "stated", "claim": v, "residual": []} for k, v in stated.items()})

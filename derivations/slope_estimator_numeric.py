@@ -10,7 +10,8 @@ gravity vector whose length is more than ``gravity_tolerance`` from 1. On an err
 unchanged and the estimate returned is the last good one (the prior model before any).
 
 Priors: `PHYSICS_PRIOR` / `PHYSICS_PRIOR_STD` are the project physics robot's, fitted on its
-open-loop calibration drives only (issue 17 research, prior.json); sigma_0 and a_s are held at 0
+open-loop calibration drives only (constant wheel speeds from rest, 0/10/15 deg, 0.5-1.5 m/s,
+0-0.75 rad/s, by least squares on the per-period motion); sigma_0 and a_s are held at 0
 there (std 0: that robot's soft contact creeps, it has no cornering stiffness or built-in drift).
 `NAIVE_PRIOR` is what a user knows without a log: no slip, a skid-steer track of 1.5 b
 (a Clearpath-like multiplier), with `NAIVE_PRIOR_STD`, which lets a_s (cornering stiffness) adapt too
@@ -89,7 +90,7 @@ class SlopeEstimatorParams(ParameterSet):
         The model's speed floor and creep speed (m/s).
     instrumental : float
         Instruments of the IV update: 0 none (a plain Kalman step); 1 every record's regressor rebuilt
-        from the previous period's wheels, covariance step sym(K J'P) (R17's prototype); 2 the
+        from the previous period's wheels, covariance step sym(K J'P); 2 the
         regressors of the wheels that give the reference's motion (v_d, omega_d) under the current
         model, covariance step the regressor's Kalman step (the default: the reference is independent
         of the measurement noise, the previous period's wheels are not).

@@ -1,7 +1,7 @@
 """The slip model with inputs: a skid-steer's lateral slip, effective track and longitudinal slip as
 functions of the IMU's body-frame gravity, the speed and the turn rate, with constant coefficients.
 
-This is the toolkit's one slip model (issue 17); `derivations.slope_estimator` estimates its
+This is the toolkit's one slip model; `derivations.slope_estimator` estimates its
 coefficients online, `derivations.slope_excitation` says which paths excite which of them.
 
 Inputs, per period

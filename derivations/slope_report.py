@@ -39,7 +39,7 @@ def _checks():
 
 def model_lines(model_checks):
     L = ["## Slip model with inputs (`derivations/slope_model.py`)\n",
-         "Issue 17: the slip of a skid-steer on a slope is driven by measured inputs, the body-frame unit gravity "
+         "The slip of a skid-steer on a slope is driven by measured inputs, the body-frame unit gravity "
          "$(g_x, g_y)$ from the IMU (x forward, **y left**, z up; $(0, 0, -1)$ level, $g_y < 0$ when the left side "
          "is uphill, $g_x > 0$ nose downhill), the speed $v$ and the turn rate $\\omega$, with constant coefficients. "
          "$v_y$ is the pose point's lateral velocity (positive to the left):\n",
@@ -60,7 +60,7 @@ def model_lines(model_checks):
         unit, what = UNITS[k]
         L.append(f"| ${_tex(sp.Symbol(k))}$ | {unit} | {what} | {PHYSICS_PRIOR[k]:+.4g} ({PHYSICS_PRIOR_STD[k]:g}) | "
                  f"{NAIVE_PRIOR[k]:+.4g} ({NAIVE_PRIOR_STD[k]:g}) |")
-    L += ["", "The physics robot's prior is fitted on its open-loop calibration drives only (issue-17 research); its "
+    L += ["", "The physics robot's prior is fitted on its open-loop calibration drives only; its "
           "soft contact creeps at a speed ($a_g$) and shows no cornering stiffness or built-in drift, so $\\sigma_0$ "
           "and $a_s$ are held at 0 there (std 0). The naive prior is what a user knows without a log: no slip, a "
           "track of $1.5 b_w$; it lets $a_s$ adapt but holds $\\sigma_0$, which on a circle is one direction with "
@@ -132,9 +132,10 @@ def estimator_lines(checks):
          "$(v_d, \\omega_d)$: $\\sigma$, $i_L = i_R$, $\\chi$, $x_{eff}$.\n",
          "**Instruments.** The default (`instrumental` = 2) are the regressors of the wheels that give the reference's "
          "motion under the current model: independent of the pose noise, so the closed-loop bias of a plain Kalman "
-         "step (the law's wheels react to the noisy start pose of the window) goes. R17's instruments (1: each "
-         "record rebuilt from the previous period's wheels) contain the window's start wheels again and keep the "
-         "bias (and take R17's covariance step $P \\mathrel{-}= \\operatorname{sym}(KJ^TP)$, which is not "
+         "step (the law's wheels react to the noisy start pose of the window) goes. The previous-period "
+         "instruments (1: each record rebuilt from the previous period's wheels) contain the window's start wheels "
+         "again and keep the "
+         "bias (and take the symmetrised IV covariance step $P \\mathrel{-}= \\operatorname{sym}(KJ^TP)$, which is not "
          "positive semi-definite when $Z$ differs from $J$); 0 is a plain Kalman step. With the instrument gain "
          "and the regressor's covariance the update's fixed point is still $E[Zr] = 0$, the IV solution.\n",
          "Errors (NumPy reference, as the no-IMU estimator): `ERR_NONFINITE` (-1) for NaN/Inf input or result, "
@@ -159,7 +160,7 @@ def aid_lines():
             f"({a.turn_rate:g} rad/s + {a.turn_per_speed:g} rad/m) and ramp max({a.accel:g} m/s², {a.ref_margin:g} × "
             "the reference's own wheel-surface acceleration), so a reference that starts from rest is never out-run. "
             "Release waits for the aids to stop binding: a release at a lucky crossing of the path during the "
-            "turn-limited approach lost the robot (issue-17 research).\n"]
+            "turn-limited approach lost the robot on the physics plant.\n"]
 
 
 def report_lines():

@@ -57,9 +57,9 @@ def test_reference_instruments_remove_the_closed_loop_bias():
                         speed_gain=10.0, seed=2, n=9)
     bias = ((sn.coefficients_of(state) - PRIOR) / STD).reshape(3, 3, -1).mean(axis=1)
     k0, kw = NAMES.index("k_0"), NAMES.index("k_w")
-    none, r17, reference = bias
+    none, previous, reference = bias
     assert none[k0] > 0.2 and none[kw] < -0.2  # a plain Kalman step: the track is biased
-    assert r17[k0] > 0.15  # the previous period's wheels as instruments do not remove it in a window
+    assert previous[k0] > 0.15  # the previous period's wheels as instruments do not remove it in a window
     assert abs(reference[k0]) < 0.08 and abs(reference[kw]) < 0.08
     for row in state[6:]:  # the reference instruments' runs: every block covariance stays positive semi-definite
         for b, n in (("lat", 7), ("trk", 4), ("lon", 2)):
