@@ -11,7 +11,7 @@ import sympy as sp
 
 from common.files import write_atomic
 
-from . import slip_estimator, slip_model
+from . import slip_estimator, slip_model, slope_report
 from .control_law import VARIANTS, control_law, opaque_law
 from .equation_checks import check_all
 from .error_dynamics import tracking_error
@@ -90,6 +90,7 @@ def build(lyapunov_results=None):
         "reaching_laws": dict(REACHING_LAWS),
         "slip_model": slip_model.report_entries(),
         "slip_estimator": slip_estimator.report_entries(),
+        "slope_model": slope_report.report_entries(),
     }
     return data, render_markdown(checks, proofs, manifold, (offset_frame, offset_metres), reaching, singular)
 
@@ -247,6 +248,7 @@ def render_markdown(checks, proofs, manifold, offsets, reaching, singular):
         "continuous but the robot may turn whole extra revolutions to unwind its heading.\n")
     L.extend(slip_model.report_lines())
     L.extend(slip_estimator.report_lines())
+    L.extend(slope_report.report_lines())
     return "\n".join(L).rstrip() + "\n"
 
 
