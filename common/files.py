@@ -1,4 +1,4 @@
-"""Reading and writing the toolkit's files: the one JSON and TOML reader (every problem one
+"""Reading and writing the toolkit's files: the one JSON, TOML and CSV reader (every problem one
 `UserError` line) and the one atomic writer (readers see the old content or the new, never half).
 
 Written files get the mode a plain ``open(path, "w")`` would give them (``0o666`` less the umask):
@@ -12,6 +12,7 @@ Traceback (most recent call last):
 ...
 common.errors.UserError: no/such/file.toml: cannot read: No such file or directory
 """
+import csv
 import json
 import math
 import os
@@ -50,6 +51,98 @@ def read_toml(path):
         return tomllib.loads(text)
     except tomllib.TOMLDecodeError as err:
         raise UserError(f"{path}: syntax: malformed TOML: {err}") from None
+
+
+CSV_DELIMITERS = (",", "\t", ";")
+"""Field separators `read_csv_columns` recognises (from the header line: the one it holds most of)."""
+
+
+class CsvColumns(dict):
+    """The columns `read_csv_columns` read (name -> list of floats), with where each row came from.
+
+    ``lines`` holds the file line number of every row read (1 = the first line of the file);
+    ``delimiter`` the separator found in the header line.
+    """
+
+    def __init__(self, data, lines, delimiter):
+        super().__init__(data)
+        self.lines = lines
+        self.delimiter = delimiter
+
+
+def _delimiter(header_line):
+    counts = [header_line.count(d) for d in CSV_DELIMITERS]
+    return CSV_DELIMITERS[counts.index(max(counts))] if max(counts) else ","
+
+
+def read_csv_columns(path, columns, what="table", finite=True):
+    r"""Named columns of a CSV file (header row first) as lists of floats.
+
+    ``columns`` maps each name to the header spellings accepted for it (the first one found is
+    read; other columns are ignored). The separator is the one of `CSV_DELIMITERS` (comma, tab,
+    semicolon) the header line holds most of. Blank lines and lines starting with ``#`` are
+    skipped; line numbers in messages are the file's own. ``finite=False`` keeps NaN and +-inf
+    values (for a reader that drops or refuses them itself); by default they are refused. Every
+    problem is one `UserError` naming the file, line or column.
+
+    Returns
+    -------
+    CsvColumns
+        A dict of lists, with the file line number of each row (``.lines``) and the separator.
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> p = pathlib.Path(tempfile.mkdtemp()) / "t.csv"
+    >>> _ = p.write_text("t\tv\n0\t1\n# a note\n1\tnan\n")
+    >>> read_csv_columns(p, {"t": ("t",), "v": ("v",)})  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    common.errors.UserError: .../t.csv: line 4, column v: nan is not a finite number
+    >>> table = read_csv_columns(p, {"t": ("t",), "v": ("v",)}, finite=False)
+    >>> table["v"], table.lines, table.delimiter
+    ([1.0, nan], [2, 4], '\t')
+    """
+    text = read_text(path).removeprefix("\ufeff")
+    numbered = [(n, line) for n, line in enumerate(text.splitlines(), start=1)
+                if line.strip() and not line.startswith("#")]
+    if not numbered:
+        raise UserError(f"{path}: empty {what}")
+    delimiter = _delimiter(numbered[0][1])
+    rows = list(csv.reader((line for _, line in numbered), delimiter=delimiter))
+    header = [h.strip() for h in rows[0]]
+    index = {}
+    for name, aliases in columns.items():
+        found = [i for i, h in enumerate(header) if h in aliases]
+        if not found:
+            raise UserError(f"{path}: column {name!r} missing (header: {', '.join(header)})")
+        index[name] = found[0]
+    data = {name: [] for name in columns}
+    lines = [n for n, _ in numbered[1:]]
+    for r, row in zip(lines, rows[1:]):
+        if len(row) != len(header):
+            raise UserError(f"{path}: line {r}: {len(row)} fields, header has {len(header)}")
+        for name, i in index.items():
+            try:
+                value = float(row[i])
+            except ValueError:
+                raise UserError(f"{path}: line {r}, column {name}: not a number: {row[i]!r}") from None
+            if finite and not math.isfinite(value):
+                raise UserError(f"{path}: line {r}, column {name}: {row[i].strip()} is not a finite number")
+            data[name].append(value)
+    return CsvColumns(data, lines, delimiter)
+
+
+def write_csv(path, names, columns):
+    """Write equal-length ``columns`` under the header ``names`` atomically (repr floats: lossless).
+
+    `UserError` ``<path>: cannot write: ...`` if the file cannot be written.
+    """
+    lines = [",".join(names)] + [",".join(repr(float(v)) for v in row) for row in zip(*columns)]
+    try:
+        write_atomic(path, "\n".join(lines) + "\n")
+    except OSError as err:
+        raise UserError(f"{path}: cannot write: {err.strerror or err}") from None
 
 
 _UMASK_LOCK = threading.Lock()

@@ -11,6 +11,8 @@ from tuning.slip_identification import identify_slip
 from verify.sim.scenario import load_scenario
 
 ROOT = Path(__file__).resolve().parents[1]
+VEHICLE = ["--wheel-radius", "0.3", "--track-width", "1.0"]
+"""The vehicle of the simulated logs (the scenario defaults), for the command line."""
 CONSTANT = {"sigma": {"kind": "constant", "value": 0.0875}, "i_L": {"kind": "constant", "value": 0.10},
             "i_R": {"kind": "constant", "value": 0.04}}
 
@@ -48,7 +50,7 @@ def test_piecewise_windows_and_scenario_output(tmp_path):
     out = tmp_path / "identified.toml"
     simulate_example_log(log, seed=2)
     proc = subprocess.run([sys.executable, "-m", "tuning.identify", str(log), "--windows", "2",
-                           "--bootstrap", "10", "--out", str(out)], capture_output=True, text=True, cwd=ROOT)
+                           "--bootstrap", "10", "--out", str(out), *VEHICLE], capture_output=True, text=True, cwd=ROOT)
     assert proc.returncode == 0, proc.stderr
     s = load_scenario(out)
     sig = s.slip["sigma"]
@@ -75,7 +77,7 @@ def test_bad_log_is_one_line_error_exit_2(tmp_path, content, message):
     if content is not None:
         log.write_text(content)
     out = tmp_path / "out.toml"
-    proc = subprocess.run([sys.executable, "-m", "tuning.identify", str(log), "--out", str(out)],
+    proc = subprocess.run([sys.executable, "-m", "tuning.identify", str(log), "--out", str(out), *VEHICLE],
                           capture_output=True, text=True, cwd=ROOT)
     assert proc.returncode == 2
     assert proc.stderr.startswith("error: ") and proc.stderr.count("\n") == 1 and message in proc.stderr, proc.stderr

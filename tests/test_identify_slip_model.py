@@ -84,7 +84,8 @@ def test_cli_skips_the_start_and_writes_the_logs_circle_and_vehicle(tmp_path):
     simulate_example_log(log, slip=slip, duration=25.0, seed=6, vehicle={"icr_expansion": 2.0},
                          estimate={"mode": "exact", "icr_expansion": 2.0}, **start)
     proc = subprocess.run([sys.executable, "-m", "tuning.identify", str(log), "--skip", "5", "--icr-expansion", "2.0",
-                           "--bootstrap", "5", "--out", str(out)], capture_output=True, text=True, cwd=ROOT)
+                           "--bootstrap", "5", "--out", str(out), "--wheel-radius", "0.3", "--track-width", "1"],
+                          capture_output=True, text=True, cwd=ROOT)
     assert proc.returncode == 0, proc.stderr
     s = load_scenario(out)
     d = skip_start(read_log(log), 5.0)
@@ -110,7 +111,8 @@ def test_bad_options_are_one_line_errors(tmp_path, args, message):
     log = tmp_path / "log.csv"
     log.write_text("t,x,y,theta,omega_L,omega_R\n" + "".join(f"{0.01 * k},{0.01 * k},0,0,3.3,3.3\n" for k in range(50)))
     out = tmp_path / "out.toml"
-    proc = subprocess.run([sys.executable, "-m", "tuning.identify", str(log), "--out", str(out), *args],
+    proc = subprocess.run([sys.executable, "-m", "tuning.identify", str(log), "--out", str(out), "--wheel-radius",
+                           "0.3", "--track-width", "1", *args],
                           capture_output=True, text=True, cwd=ROOT)
     assert proc.returncode == 2 and proc.stderr.count("\n") == 1 and message in proc.stderr, proc.stderr
     assert not out.exists()

@@ -1,17 +1,21 @@
 """Estimate the slip of a logged run (the slip model of `derivations.slip_model`) and write a
 scenario file of that run the tuner can use.
 
-``python tuning/identify.py LOG.csv [--out scenario.toml] [--skip SECONDS] [--windows N]
-[--sigma-model auto|constant|heading|creep|full] [--icr-expansion auto|fit|VALUE]``: LOG.csv has
-a header row with the columns t, x, y, theta, omega_L, omega_R (s, m, m, rad, rad/s, rad/s; "θ",
-"ω_L", "ω_R" are accepted too). The estimate is the bounded nonlinear least-squares fit of
+``python tuning/identify.py LOG.csv --template ROBOT.toml [--out scenario.toml] [--skip SECONDS]
+[--windows N] [--sigma-model auto|constant|heading|creep|full] [--icr-expansion auto|fit|VALUE]``:
+LOG.csv has a header row with the columns t, x, y, theta, omega_L, omega_R (s, m, m, rad, rad/s,
+rad/s; "θ", "ω_L", "ω_R" are accepted too). The estimate is the bounded nonlinear least-squares fit of
 `tuning.slip_identification` (signed i_L, i_R; the ICR expansion chi; sigma as a mean plus
 heading cos/sin terms and creep terms), with bootstrap standard errors; ``auto`` fits what the
 log excites (heading terms when the heading swept, creep terms when the speed varied, chi when
 the wheel-speed ratio varied). The scenario written drives the log's own path (a line, circle or
 waypoints fitted to it) from its first pose on the identified vehicle, with the identified slip
-as its true slip, known to the controller, and the gains of ``--gains`` (default
-tuning/gains.json); ``--keep-template-path`` keeps the template's path and gains instead.
+as its true slip, known to the controller, and the template's gains (``--gains FILE``: a gains
+file's); ``--keep-template-path`` keeps the template's path instead. The vehicle comes from
+``--template`` (a scenario file of your robot) or ``--wheel-radius`` and ``--track-width``; without
+either it refuses to guess. A log as a robot writes it (comma, tab or semicolon separated) is read
+whole or refused with one line; ``--drop-nonfinite`` drops rows holding NaN, ``--sort`` sorts rows
+by time (dropping repeated times), each saying how many rows it dropped or moved.
 
 ``python tuning/identify.py --example`` simulates a noisy log with known slip
 (`verify.sim.simulate`), writes it to build/identify_example/, identifies it and prints the truth
@@ -40,7 +44,6 @@ from common.files import check_writable, write_atomic
 from common.validate import option
 from derivations.gains import load_gains
 from derivations.slip_model import CHI_MAX, CHI_MIN
-from tuning.gains_file import SHIPPED_GAINS
 from tuning.log_path import fit_path
 from tuning.slip_identification import HEADING_NAMES, SIGMA_MODELS, identify_slip
 from verify.sim.run_log import read_log, write_log
@@ -50,7 +53,6 @@ from verify.sim.slip_profiles import HeadingSlip, Profile
 
 ROOT = Path(__file__).resolve().parent.parent
 DEFAULT_TEMPLATE = ROOT / "tuning" / "scenarios" / "targets" / "paper_circle_noslip.toml"
-DEFAULT_GAINS = SHIPPED_GAINS
 EXAMPLE_DIR = ROOT / "build" / "identify_example"
 
 
@@ -61,15 +63,17 @@ def _write(path, text):
         raise UserError(f"{path}: cannot write: {err.strerror or err}") from None
 
 
-def scenario_text(identification, template, name, log=None, gains_path=DEFAULT_GAINS):
+def scenario_text(identification, template, name, log=None, gains_path=None):
     """A scenario of the logged run with the identified slip as its (known) true slip, as TOML text.
 
     With ``log`` (the dict of `read_log` after any skipped start) the scenario drives the log's
     own path (`tuning.log_path.fit_path`: line, circle or waypoints) from the log's first pose,
     for the log's duration, at the log's sample rate, on the identified vehicle (wheel radius,
-    track width, identified chi as the true and the believed effective track) with the gains of
-    ``gains_path``; the template supplies only what a log cannot tell (law variant, reaching law,
-    wheel-speed limit, simulation settings). Without ``log``: the template's path and gains.
+    track width, identified chi as the true and the believed effective track) with the template's
+    gains (the ones the logged run was driven with) or those of the gains file ``gains_path``;
+    the template supplies only what a log cannot tell (law variant, reaching law, wheel-speed
+    limit, simulation settings). Without ``log``: the template's path and gains. Keys at their
+    defaults are left out of the text (`verify.sim.scenario.dump_scenario`).
 
     sigma_0 and i: one window gives constant profiles, two windows a step at the window boundary;
     more windows give the time-weighted mean (every window is listed in the description). chi and
@@ -102,20 +106,20 @@ def scenario_text(identification, template, name, log=None, gains_path=DEFAULT_G
                            "icr_expansion": chi}}
     if log is None:
         changes["description"] = f"slip identified from a log ({windows}); trajectory from {Path(template).name}"
-        return dump_scenario(base.with_(**changes))
+        return dump_scenario(base.with_(**changes), defaults=False)
     t = log["t"] - log["t"][0]
     trajectory, path_text = fit_path(t, log["x"], log["y"], log["theta"])
     duration = float(t[-1])
     if getattr(trajectory, "closed", True) is False:
         duration = min(duration, trajectory.period)
-    gains = load_gains(gains_path).gains
+    gains = base.controller.gains if gains_path is None else load_gains(gains_path).gains
     rate = float(f"{1.0 / float(np.median(np.diff(t))):.6g}")  # 100.00000000000213 -> 100.0
     changes.update(trajectory=trajectory, duration=duration,
                    initial_pose=(float(log["x"][0]), float(log["y"][0]), float(log["theta"][0])),
                    controller={"rate_hz": rate, "gains": gains},
                    description=f"slip identified from a log ({windows}); path of the log, {path_text}; gains from "
-                               f"{Path(gains_path).name}")
-    return dump_scenario(base.with_(**changes))
+                               f"{Path(gains_path or template).name}")
+    return dump_scenario(base.with_(**changes), defaults=False)
 
 
 def _window_text(win, identification):
@@ -224,8 +228,8 @@ def parse_args(argv):
     p.add_argument("log", nargs="?", help="log CSV (t, x, y, theta, omega_L, omega_R)")
     p.add_argument("--example", action="store_true", help="simulate a noisy log with known slip and identify it")
     p.add_argument("--out", help="scenario TOML to write (default: beside the log, <log>_slip.toml)")
-    p.add_argument("--template", default=str(DEFAULT_TEMPLATE),
-                   help="scenario whose law, wheel-speed limit and simulation settings are kept")
+    p.add_argument("--template", help="scenario of your robot: its vehicle (wheel radius, track width, wheel-speed "
+                   "limit), law and simulation settings are kept (or give --wheel-radius and --track-width)")
     p.add_argument("--name", help="scenario name (default: from the log file name)")
     p.add_argument("--windows", type=option(integer=True, low=1),
                    help="piecewise-constant windows (default 1; example 2)")
@@ -233,15 +237,21 @@ def parse_args(argv):
                    help="samples per difference equation (default ~0.1 s)")
     p.add_argument("--wheel-radius", type=option(low=0, low_open=True),
                    help="R_c (m; default: the template's vehicle.wheel_radius)")
-    p.add_argument("--track-width", type=option(low=0, low_open=True),
+    p.add_argument("--track-width", "--track", type=option(low=0, low_open=True),
                    help="geometric b_w (m; default: the template's vehicle.track_width)")
+    p.add_argument("--drop-nonfinite", action="store_true",
+                   help="drop log rows holding NaN or inf (default: refuse the log), and say how many")
+    p.add_argument("--sort", action="store_true", help="sort the log's rows by time and drop a row repeating an "
+                   "earlier time, the first kept (default: refuse a log whose time does not increase), and say "
+                   "how many")
     p.add_argument("--skip", type=float, default=0.0, metavar="SECONDS",
                    help="ignore the first SECONDS of the log (e.g. the approach to the path)")
     p.add_argument("--sigma-model", default="auto", help="sigma terms to fit: auto (from what the log excites), "
                    "constant, heading (mean + cos/sin of heading), creep (mean + creep velocity cos/sin), full")
     p.add_argument("--icr-expansion", default="auto", help="chi = effective / geometric track: auto (fit when the "
                    "wheel-speed ratio varies, else 1), fit, or a number to hold it at")
-    p.add_argument("--gains", default=str(DEFAULT_GAINS), help="gains file for the written scenario's controller")
+    p.add_argument("--gains", help="gains file for the written scenario's controller (default: the template's "
+                   "gains, those the logged run was driven with)")
     p.add_argument("--keep-template-path", action="store_true",
                    help="write the template's trajectory, start and gains instead of the log's own")
     p.add_argument("--bootstrap", type=option(integer=True, low=0), default=100,
@@ -273,6 +283,22 @@ def skip_start(data, seconds):
     return {k: v[keep] for k, v in data.items()}
 
 
+def _vehicle(args, template):
+    """(wheel radius, track width, what was assumed or None); `UserError` without a template or both sizes."""
+    if args.template is None and not args.example and None in (args.wheel_radius, args.track_width):
+        raise UserError("no vehicle: give --template my_robot.toml (a scenario file of your robot) or "
+                        "--wheel-radius R --track-width B (m); the slip is identified relative to them")
+    radius = args.wheel_radius if args.wheel_radius is not None else template.vehicle.wheel_radius
+    track = args.track_width if args.track_width is not None else template.vehicle.track_width
+    assumed = None
+    if args.template is None and not args.example:
+        c = template.controller
+        assumed = (f"assumed (no --template): the {c.variant}/{c.reaching} law, its gains, a "
+                   f"{template.vehicle.wheel_speed_limit:g} m/s wheel-speed limit and the simulation settings of "
+                   f"{DEFAULT_TEMPLATE.relative_to(ROOT)}")
+    return radius, track, assumed
+
+
 def main(argv=None):
     args = parse_args(argv)
     if args.example and args.log is not None:
@@ -283,13 +309,12 @@ def main(argv=None):
     if args.sigma_model != "auto" and args.sigma_model not in SIGMA_MODELS:
         raise UserError(f"--sigma-model {args.sigma_model!r}: choose auto, {', '.join(SIGMA_MODELS)}")
     chi_choice = _chi_option(args.icr_expansion)
-    if not Path(args.template).is_file():
-        raise UserError(f"{args.template}: no such template scenario")
-    template = load_scenario(args.template)  # a bad template fails before the fit
-    if not args.keep_template_path:
+    template_path = Path(args.template) if args.template is not None else DEFAULT_TEMPLATE
+    if not template_path.is_file():
+        raise UserError(f"{template_path}: no such template scenario")
+    template = load_scenario(template_path)  # a bad template fails before the fit
+    if args.gains is not None and not args.keep_template_path:
         load_gains(args.gains)  # so does a bad gains file
-    radius = args.wheel_radius if args.wheel_radius is not None else template.vehicle.wheel_radius
-    track = args.track_width if args.track_width is not None else template.vehicle.track_width
     if args.out is not None:
         check_writable(args.out)
     scenario = None
@@ -298,10 +323,16 @@ def main(argv=None):
         print(f"simulating a noisy log with known slip -> {log_path}", file=sys.stderr)
         scenario = simulate_example_log(log_path)
         windows = args.windows if args.windows is not None else 2
+        template = template.with_(vehicle={"wheel_radius": scenario.vehicle.wheel_radius,
+                                           "track_width": scenario.vehicle.track_width})
     else:
         log_path = Path(args.log)
         windows = args.windows if args.windows is not None else 1
-    data = skip_start(read_log(log_path), args.skip)
+    radius, track, assumed = _vehicle(args, template)
+    log = read_log(log_path, args.drop_nonfinite, args.sort, report=lambda line: print(line, file=sys.stderr))
+    data = skip_start(log, args.skip)
+    if assumed:
+        print(assumed, file=sys.stderr)
     auto_model, fit_chi = choose_sigma_model(data, radius)
     sigma_model = auto_model if args.sigma_model == "auto" else args.sigma_model
     chi = (None if fit_chi else 1.0) if chi_choice == "auto" else None if chi_choice == "fit" else chi_choice
@@ -312,7 +343,7 @@ def main(argv=None):
                           bootstrap=args.bootstrap, seed=args.seed)
     name = args.name or f"{log_path.stem}_identified"
     out = Path(args.out) if args.out else log_path.with_name(f"{log_path.stem}_slip.toml")
-    text = scenario_text(ident, args.template, name, None if args.keep_template_path else data, args.gains)
+    text = scenario_text(ident, template_path, name, None if args.keep_template_path else data, args.gains)
     _write(out, text)
     print(_report(ident, _truth(scenario, ident) if scenario is not None else None))
     print(f"wrote {out}")

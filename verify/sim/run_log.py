@@ -1,26 +1,85 @@
 """Run logs as CSV: what a robot records (time, measured pose, applied wheel speeds).
 
 Columns ``t, x, y, theta, omega_L, omega_R`` (s, m, m, rad, rad/s, rad/s; "θ", "ω_L", "ω_R" are
-accepted too). `write_log` writes one, `read_log` reads and checks one: ``tuning/identify.py``
-estimates the slip from such a log, and ``python -m verify.sim.simulate FILE.toml --log run.csv``
-writes the log a simulated run would give (pose with the scenario's measurement noise).
-"""
-import csv
-import math
-from pathlib import Path
+accepted too), separated by commas, tabs or semicolons (`common.files.read_csv_columns`).
+`write_log` writes one, `read_log` reads and checks one: ``tuning/identify.py`` estimates the slip
+from such a log, and ``python -m verify.sim.simulate FILE.toml --log run.csv`` (or ``python -m
+verify.physics run FILE.toml --log run.csv``) writes the log a run would give (pose with the
+scenario's measurement noise).
 
+A log as a robot writes it may hold a row with a NaN (a dropped GNSS fix) or rows out of time
+order (two threads writing): by default `read_log` refuses it with one line naming the row and
+the option that accepts it; ``drop_nonfinite`` drops such rows, ``sort`` sorts the rows by time
+and drops a row whose time repeats an earlier one (the first of equal times is kept).
+"""
 import numpy as np
 
 from common.errors import UserError
-from common.files import write_atomic
+from common.files import read_csv_columns, write_csv
 
 COLUMNS = {"t": ("t", "time"), "x": ("x",), "y": ("y",), "theta": ("theta", "θ", "th"),
            "omega_L": ("omega_L", "ω_L", "w_L", "wl"), "omega_R": ("omega_R", "ω_R", "w_R", "wr")}
 MIN_SAMPLES = 20
+DELIMITER_NAMES = {",": "comma", "\t": "tab", ";": "semicolon"}
 
 
-def read_log(path):
-    """Columns of a log CSV as float arrays; `UserError` naming the file, row or column.
+def _rows(count):
+    return f"{count} row{'' if count == 1 else 's'}"
+
+
+def _drop_nonfinite(path, data, lines, drop, report):
+    """``data`` without its rows holding a NaN or inf (``drop``), or `UserError` at the first one."""
+    bad = ~np.all([np.isfinite(v) for v in data.values()], axis=0)
+    if not bad.any():
+        return data, lines
+    if not drop:
+        row = int(np.flatnonzero(bad)[0])
+        name = next(k for k, v in data.items() if not np.isfinite(v[row]))
+        raise UserError(f"{path}: line {lines[row]}, column {name}: {data[name][row]} is not a finite number "
+                        f"({int(bad.sum())} such rows; --drop-nonfinite drops them)")
+    if report is not None:
+        report(f"{path}: --drop-nonfinite: dropped {_rows(int(bad.sum()))} holding NaN or inf "
+               f"(first at line {lines[int(np.flatnonzero(bad)[0])]})")
+    return {k: v[~bad] for k, v in data.items()}, lines[~bad]
+
+
+def _sort_by_time(path, data, lines, sort, report):
+    """``data`` in time order without repeated times (``sort``), or `UserError` at the first disorder."""
+    t = data["t"]
+    step = np.diff(t)
+    if np.all(step > 0):
+        return data, lines
+    if not sort:
+        k = int(np.flatnonzero(step <= 0)[0])
+        what = "repeats the time of" if step[k] == 0 else "is earlier than"
+        raise UserError(f"{path}: line {lines[k + 1]}, column t: time not strictly increasing ({t[k + 1]:g} s "
+                        f"{what} line {lines[k]}; --sort sorts the rows by time and drops repeated times)")
+    out_of_order = int(np.count_nonzero(t[1:] < np.maximum.accumulate(t)[:-1]))
+    order = np.argsort(t, kind="stable")
+    keep = np.concatenate([[True], np.diff(t[order]) > 0])  # the first row of equal times
+    order = order[keep]
+    if report is not None:
+        report(f"{path}: --sort: moved {_rows(out_of_order)} out of time order into place, dropped "
+               f"{_rows(int((~keep).sum()))} repeating an earlier time (the first row of each time kept)")
+    return {k: v[order] for k, v in data.items()}, lines[order]
+
+
+def read_log(path, drop_nonfinite=False, sort=False, report=None):
+    """Columns of a log CSV as float arrays; `UserError` naming the file, line or column.
+
+    Parameters
+    ----------
+    path : path
+        The log (comma, tab or semicolon separated; see `COLUMNS`).
+    drop_nonfinite : bool
+        Drop rows holding NaN or inf (default: refuse the log at the first such row).
+    sort : bool
+        Sort the rows by time and drop a row whose time repeats an earlier one (default: refuse
+        a log whose time does not strictly increase).
+    report : callable, optional
+        ``report(line)`` is called with one line for each change ``drop_nonfinite`` or ``sort``
+        made (how many rows dropped or moved) and one naming a separator other than the comma;
+        nothing for a clean comma-separated log.
 
     Examples
     --------
@@ -29,49 +88,27 @@ def read_log(path):
     >>> write_log(p, *[np.arange(25.0)] * 6)
     >>> read_log(p)["omega_R"][:3]
     array([0., 1., 2.])
+    >>> _ = p.write_text(p.read_text().replace("\\n3.0,", "\\n1.0,", 1))  # line 5 repeats t = 1
+    >>> read_log(p)  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    common.errors.UserError: .../run.csv: line 5, column t: time not strictly increasing (1 s is ...
+    >>> len(read_log(p, sort=True, report=print)["t"])  # doctest: +ELLIPSIS
+    /.../run.csv: --sort: moved 1 row out of time order into place, dropped 1 row repeating an earlier time ...
+    24
     """
-    path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8-sig")
-    except OSError as err:
-        raise UserError(f"{path}: cannot read: {err.strerror or err}") from None
-    except UnicodeDecodeError:
-        raise UserError(f"{path}: not UTF-8 text") from None
-    rows = list(csv.reader(line for line in text.splitlines() if line.strip() and not line.startswith("#")))
-    if not rows:
-        raise UserError(f"{path}: empty log")
-    header = [h.strip() for h in rows[0]]
-    index = {}
-    for name, aliases in COLUMNS.items():
-        found = [i for i, h in enumerate(header) if h in aliases]
-        if not found:
-            raise UserError(f"{path}: column {name!r} missing (header: {', '.join(header)})")
-        index[name] = found[0]
-    data = {name: np.empty(len(rows) - 1) for name in COLUMNS}
-    for r, row in enumerate(rows[1:], start=2):
-        if len(row) != len(header):
-            raise UserError(f"{path}: line {r}: {len(row)} fields, header has {len(header)}")
-        for name, i in index.items():
-            try:
-                value = float(row[i])
-            except ValueError:
-                raise UserError(f"{path}: line {r}, column {name}: not a number: {row[i]!r}") from None
-            if not math.isfinite(value):
-                raise UserError(f"{path}: line {r}, column {name}: {row[i].strip()} is not a finite number")
-            data[name][r - 2] = value
-    if len(rows) - 1 < MIN_SAMPLES:
-        raise UserError(f"{path}: only {len(rows) - 1} samples; need at least {MIN_SAMPLES}")
-    bad = np.flatnonzero(np.diff(data["t"]) <= 0)
-    if bad.size:
-        raise UserError(f"{path}: line {bad[0] + 3}, column t: time not strictly increasing")
+    table = read_csv_columns(path, COLUMNS, "log", finite=False)
+    data = {k: np.array(v) for k, v in table.items()}
+    lines = np.array(table.lines, dtype=int)
+    if table.delimiter != "," and report is not None:
+        report(f"{path}: read as {DELIMITER_NAMES[table.delimiter]}-separated")
+    data, lines = _drop_nonfinite(path, data, lines, drop_nonfinite, report)
+    data, lines = _sort_by_time(path, data, lines, sort, report)
+    if len(data["t"]) < MIN_SAMPLES:
+        raise UserError(f"{path}: only {len(data['t'])} samples; need at least {MIN_SAMPLES}")
     return data
 
 
 def write_log(path, t, x, y, theta, w_left, w_right):
     """A log CSV in the format `read_log` reads (repr floats: lossless); `UserError` if unwritable."""
-    lines = ["t,x,y,theta,omega_L,omega_R"]
-    lines += [",".join(repr(float(v)) for v in row) for row in zip(t, x, y, theta, w_left, w_right)]
-    try:
-        write_atomic(path, "\n".join(lines) + "\n")
-    except OSError as err:
-        raise UserError(f"{path}: cannot write: {err.strerror or err}") from None
+    write_csv(path, tuple(COLUMNS), (t, x, y, theta, w_left, w_right))

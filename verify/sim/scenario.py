@@ -205,12 +205,47 @@ def _toml_value(value):
     raise TypeError(f"cannot write {type(value).__name__} to TOML")
 
 
-def dump_scenario(scenario):
-    """TOML text that `load_scenario` reads back into an equal scenario."""
+def _changed(table, default, atomic):
+    """The keys of ``table`` whose values differ from ``default``: nested tables key by key, those
+    named in ``atomic`` whole."""
+    out = {}
+    for key, value in table.items():
+        base = default.get(key) if isinstance(default, dict) else None
+        if isinstance(value, dict) and isinstance(base, dict) and key not in atomic:
+            value = _changed(value, base, atomic)
+            if value:
+                out[key] = value
+        elif value != base:
+            out[key] = value
+    return out
+
+
+def dump_scenario(scenario, defaults=True):
+    """TOML text that `load_scenario` reads back into an equal scenario.
+
+    ``defaults=False`` leaves out every key at its default (the required tables stay), so the
+    text says only what this run sets.
+
+    Examples
+    --------
+    >>> import tomllib
+    >>> s = load_scenario(SCENARIO_DIR / "paper_slip_exact.toml")
+    >>> short = dump_scenario(s, defaults=False)
+    >>> "[physics]" in short, "[physics]" in dump_scenario(s)
+    (False, True)
+    >>> parse_scenario(tomllib.loads(short)) == s
+    True
+    """
     table = scenario.table()
+    if not defaults:
+        whole = ("trajectory", "initial_pose", "gains", "heading") + SLIP_CHANNELS
+        short = _changed(table, Scenario(scenario.name, scenario.duration).table(), whole)
+        short["controller"] = {"variant": table["controller"]["variant"], **short.get("controller", {})}
+        table = {**short, **{k: table[k] for k in ("name", "duration", "trajectory", "initial_pose")}}
     lines = []
     for key in ("name", "description", "duration", "plant"):
-        lines.append(f"{key} = {_toml_value(table[key])}")
+        if key in table:
+            lines.append(f"{key} = {_toml_value(table[key])}")
 
     def section(name, body, inline=()):
         lines.append("")
@@ -225,7 +260,9 @@ def dump_scenario(scenario):
 
     for name in ("trajectory", "initial_pose", "controller"):
         section(name, table[name])
-    section("slip", table["slip"], inline=SLIP_CHANNELS + ("heading",))
+    if "slip" in table:
+        section("slip", table["slip"], inline=SLIP_CHANNELS + ("heading",))
     for name in ("estimate", "vehicle", "simulation", "ground", "physics"):
-        section(name, table[name])
+        if name in table:
+            section(name, table[name])
     return "\n".join(lines) + "\n"
