@@ -5,7 +5,7 @@ VENV   := .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed-stamp
 
-.PHONY: all demo test verify derive reproduce tune tune-quick identify codegen sil bench \
+.PHONY: demo test verify derive reproduce tune tune-quick identify codegen sil bench \
         test-update system-deps clean help setup
 
 # `make` alone: create .venv (pinned packages, first time only) and say how to enter it.
@@ -14,16 +14,23 @@ setup: $(STAMP)
 	@$(MAKE) --no-print-directory help
 
 help:
-	@echo "make           - create .venv (the pinned Python packages); then: source .venv/bin/activate"
-	@echo "make demo      - the main job end to end (derive, reproduce, tune --quick, identify, codegen, SIL)"
-	@echo "make test      - the test suite (fast sample of the long checks)"
-	@echo "make verify    - the full verification (all long checks, sanitizers, QEMU)"
-	@echo "make derive    - regenerate derivations/generated/ (report.md, checks.json, law_hashes.json)"
-	@echo "make reproduce - closed-loop reproduction of the paper's Figs. 3-15"
-	@echo "make tune      - tune gains (python tuning/optimize.py)"
-	@echo "make codegen   - regenerate codegen/generated/ (C code)"
-	@echo "make bench     - benchmarks, printed beside their baselines"
+	@echo "make / make setup - create .venv (the pinned Python packages); then: source .venv/bin/activate"
+	@echo "make help        - this list"
+	@echo "make demo        - the main job end to end (derive, reproduce, tune --quick, identify, codegen, SIL)"
+	@echo "make test        - the test suite (fast sample of the long checks)"
+	@echo "make verify      - the full verification (all long checks, sanitizers, QEMU)"
+	@echo "make derive      - regenerate derivations/generated/ (report.md, checks.json, law_hashes.json)"
+	@echo "make reproduce   - closed-loop reproduction of the paper's Figs. 3-15"
+	@echo "make tune        - tune gains and the trade-off sweep (python tuning/optimize.py): tuning/gains.json"
+	@echo "make tune-quick  - a short tuning (python tuning/optimize.py --quick): build/gains_quick.json"
+	@echo "make identify    - identify the slip of a simulated log with known slip (tuning/identify.py --example)"
+	@echo "make codegen     - regenerate codegen/generated/ (C code)"
+	@echo "make sil         - the generated C against the Python reference (python -m verify.c.sil)"
+	@echo "make bench       - benchmarks, printed beside their baselines"
 	@echo "make test-update - regenerate every committed generated file"
+	@echo "make system-deps - install the ARM cross compiler, QEMU and CMake (tools/install-system-deps.sh)"
+	@echo "make clean       - remove build/ and the pytest cache"
+	@echo "every command also as: asmc COMMAND (asmc --help lists them)"
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)

@@ -69,3 +69,63 @@ def test_scripts_import_the_checkout_they_sit_in(tmp_path, script):
                           cwd=tmp_path.parent, timeout=120)
     assert proc.returncode == 0, proc.stderr
     assert marker in proc.stderr
+
+
+# ------------------------------------------------------------------------- asmc, the one command
+def test_asmc_console_script_lists_every_command_with_one_line():
+    """The installed ``asmc`` (``[project.scripts]``; `make` installs it) answers --help with every command."""
+    from asmc.cli import COMMANDS
+
+    script = Path(sys.executable).parent / "asmc"
+    assert script.is_file(), f"{script}: not installed; run `make` (pyproject.toml changed)"
+    proc = subprocess.run([str(script), "--help"], capture_output=True, text=True, cwd=ROOT, timeout=120)
+    assert proc.returncode == 0 and proc.stdout.startswith("usage: asmc"), proc.stderr
+    assert SENTENCE_END.search(help_description(proc.stdout))
+    listed = re.findall(r"^  (\S+)  +\S.*$", proc.stdout.split("commands:\n")[1], flags=re.M)
+    assert listed == list(COMMANDS)
+
+
+PHYSICS_SUBCOMMANDS = ["physics checks", "physics run", "physics report"]
+
+
+def _asmc_commands():
+    from asmc.cli import COMMANDS
+
+    return sorted(COMMANDS) + PHYSICS_SUBCOMMANDS
+
+
+@pytest.mark.parametrize("command", _asmc_commands())
+def test_every_asmc_command_answers_help_with_a_whole_description(command, capsys):
+    """``asmc COMMAND --help`` is the module's own help: usage, then a description that is a whole sentence."""
+    from asmc import cli
+
+    with pytest.raises(SystemExit) as done:
+        cli.main([*command.split(), "--help"])
+    out = capsys.readouterr().out
+    assert done.value.code == 0 and out.startswith("usage: "), out[:200]
+    text = help_description(out)
+    assert text is not None and SENTENCE_END.search(text), f"asmc {command} --help: {text!r}"
+
+
+def test_asmc_refuses_an_unknown_or_missing_command_in_one_line(capsys):
+    from asmc import cli
+
+    assert cli.main(["tuen"]) == 2
+    assert capsys.readouterr().err == ("error: unknown command 'tuen' (did you mean tune?); the commands: "
+                                       + ", ".join(cli.COMMANDS) + " (see asmc --help)\n")
+    assert cli.main([]) == 2
+    assert capsys.readouterr().err.startswith("error: no command given")
+
+
+def test_make_help_lists_every_make_target():
+    """Every target the Makefile defines (a rule line ``name:``) has its line in ``make help``."""
+    text = (ROOT / "Makefile").read_text()
+    targets = set(re.findall(r"^([a-z][\w-]*):", text, flags=re.M))
+    phony = set(" ".join(re.findall(r"^\.PHONY:((?:.*\\\n)*.*)$", text, flags=re.M)).replace("\\", " ").split())
+    proc = subprocess.run(["make", "--no-print-directory", "help"], cwd=ROOT, capture_output=True, text=True,
+                          timeout=60)
+    listed = set(re.findall(r"^make (?:/ make )?([a-z][\w-]*)", proc.stdout, flags=re.M))
+    assert proc.returncode == 0 and targets, proc.stderr
+    assert targets == listed, f"targets not in make help: {sorted(targets - listed)}; listed, no target: " \
+                              f"{sorted(listed - targets)}"
+    assert phony == targets, f"phony without a rule: {sorted(phony - targets)}; not phony: {sorted(targets - phony)}"

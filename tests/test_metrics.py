@@ -74,3 +74,12 @@ def test_batch_metrics_on_a_synthetic_result():
 
 def test_wrap():
     assert metrics.wrap(np.array([3 * math.pi / 2]))[0] == pytest.approx(-math.pi / 2)
+
+
+def test_a_run_passing_through_the_band_at_its_end_never_settles():
+    """66 mm off over the steady window, within 2 mm for its last 0.1 s (a physics run once reported 19.89 s)."""
+    t = np.linspace(0, 20, 401)
+    e = np.where(t < 19.9, 0.066 * np.abs(np.sin(t)) + 0.003, 0.0005)
+    assert metrics.settling_time(t, e) == math.inf
+    assert metrics.settling_time(t, e, hold=0.0) == pytest.approx(19.9, abs=0.05)  # what the old rule said
+    assert metrics.settling_time(t, np.where(t < 17.9, 0.066, 0.0005)) == pytest.approx(17.9, abs=0.05)

@@ -2,9 +2,12 @@
 
 * ``checks [--out FILE]``: the model checks (`verify.physics.checks`) as a table, printed and
   written to FILE (default ``build/physics/checks.md``);
-* ``run FILE.toml ... [--json OUT]``: simulate scenario files, each on the plant it names
-  (``plant = "kinematic"`` through `verify.sim.simulate`, ``"physics"`` through
-  `verify.physics.run`), and print their metrics (`verify.sim.metrics`);
+* ``run FILE.toml ... [--gains G.json] [--json OUT] [--plot OUT.png] [--log OUT.csv]``: simulate
+  scenario files, each on the plant it names (``plant = "kinematic"`` through `verify.sim.simulate`,
+  ``"physics"`` through `verify.physics.run`), and print their metrics in the table of ``python -m
+  verify.sim.simulate`` (same labels and units, `verify.sim.summary`); the options are simulate's
+  (`verify.sim.run_outputs`): the log is the one a robot would record, so ``tuning/identify.py``
+  identifies the slip of a physics run from it;
 * ``report [--out DIR]``: regenerate ``verify/physics/generated/`` (about 6 min on 2 cores).
 """
 import argparse
@@ -13,10 +16,11 @@ from pathlib import Path
 
 from common.cli import parse_args, run
 from common.errors import UserError
-from common.files import json_text, write_atomic
-from verify.sim.metrics import METRICS, batch_metrics
+from common.files import write_atomic
+from verify.sim import run_outputs
 from verify.sim.scenario import load_scenario
 from verify.sim.simulate import simulate
+from verify.sim.summary import COLUMNS_HELP
 
 from . import run as run_physics
 from .checks import checks_table, model_checks
@@ -38,27 +42,24 @@ def _progress(tag):
                            file=sys.stderr, flush=True)
 
 
-def run_files(paths, json_out=None):
-    """Simulate scenario files on their own plants; {name: {metric: value}} (also printed)."""
-    scenarios = [load_scenario(p) for p in paths]  # all validated before anything runs
-    if json_out:
-        Path(json_out).parent.mkdir(parents=True, exist_ok=True)
+def run_files(paths, args=None):
+    """Simulate scenario files on their own plants: print the metric table, write ``args``' outputs.
+
+    ``args`` holds the `verify.sim.run_outputs` options (``gains``, ``json_out``, ``plot``, ``log``;
+    None: none of them). Returns {name: {"plant": ..., metric: value}}.
+    """
+    args = args or argparse.Namespace(gains=None, json_out=None, plot=None, log=None)
+    run_outputs.check_outputs(args, len(paths))  # before the run, not after it
+    scenarios = run_outputs.with_gains([load_scenario(p) for p in paths], args.gains)  # all validated first
     kinematic = [j for j, s in enumerate(scenarios) if s.plant == "kinematic"]
     results = dict(zip(kinematic, simulate([scenarios[j] for j in kinematic], progress=_progress("simulate"))))
     for j, s in enumerate(scenarios):
         if s.plant == "physics":
             results[j] = (run_physics(s, progress=_progress(f"physics {s.name}")), 0)
-    table = {}
-    for i, s in enumerate(scenarios):
-        batch, j = results[i]
-        m = batch_metrics(batch)
-        table[s.name] = {"plant": s.plant, **{name: float(m[name][j]) for name in METRICS}}
-    width = max(len(s.name) for s in scenarios)
-    for name, values in table.items():
-        print(f"{name:<{width}}  " + "  ".join(f"{k}={v:.4g}" if isinstance(v, float) else f"{k}={v}"
-                                              for k, v in values.items()))
-    if json_out:
-        _write(json_out, json_text(table))
+    results = [results[j] for j in range(len(scenarios))]
+    table = {s.name: {"plant": s.plant, **row}
+             for s, row in zip(scenarios, run_outputs.metric_table(scenarios, results).values())}
+    run_outputs.write_outputs(args, scenarios, results, table)
     return table
 
 
@@ -66,12 +67,19 @@ def main(argv=None):
     parser = argparse.ArgumentParser(prog="python -m verify.physics",
                                      description="Model checks, scenario runs on either plant, the physics report.")
     sub = parser.add_subparsers(dest="command", required=True)
-    p = sub.add_parser("checks", help="model checks: straight slip, effective track, slope creep")
-    p.add_argument("--out", type=Path, default=ROOT / "build" / "physics" / "checks.md")
-    p = sub.add_parser("run", help="simulate scenario files (kinematic or physics plant)")
-    p.add_argument("scenarios", nargs="+", help="scenario TOML files")
-    p.add_argument("--json", dest="json_out", help="also write the metrics to this JSON file")
-    p = sub.add_parser("report", help="regenerate verify/physics/generated/")
+    p = sub.add_parser("checks", help="model checks: straight slip, effective track, slope creep",
+                       description="Run the physics plant's model checks (straight slip, effective track, slope "
+                                   "creep, ...) and print them as a table.")
+    p.add_argument("--out", type=Path, default=ROOT / "build" / "physics" / "checks.md",
+                   help="the table's file (default build/physics/checks.md)")
+    p = sub.add_parser("run", help="simulate scenario files (kinematic or physics plant)", epilog=COLUMNS_HELP,
+                       description="Simulate scenario files, each on the plant it names, and print their metrics "
+                                   "with units (the table of python -m verify.sim.simulate).")
+    p.add_argument("scenarios", nargs="+", metavar="FILE.toml", help="scenario TOML files")
+    run_outputs.add_options(p)
+    p = sub.add_parser("report", help="regenerate verify/physics/generated/",
+                       description="Regenerate the physics report, verify/physics/generated/ (about 6 min on 2 "
+                                   "cores).")
     p.add_argument("--out", type=Path, default=None, help="folder (default verify/physics/generated)")
     args = parse_args(parser, argv)
     require_mujoco()
@@ -85,7 +93,7 @@ def main(argv=None):
         _write(args.out, text + "\n")
         print(f"wrote {args.out}", file=sys.stderr)
     elif args.command == "run":
-        run_files(args.scenarios, args.json_out)
+        run_files(args.scenarios, args)
     else:
         out = args.out or GENERATED
         try:

@@ -3,7 +3,9 @@
 * position error |p_d - p| and heading error |wrap(theta_d - theta)| at 0.6 s and 1 s
   (linear interpolation between samples);
 * time to reach and stay within 2 mm: the last down-crossing of the tolerance (linearly
-  interpolated), 0 if the error never exceeds it, inf if it ends outside;
+  interpolated), 0 if the error never exceeds it, inf ("never") if it ends outside or enters
+  the band only in the last `SETTLE_HOLD` of the run (a run that ends just after passing through
+  the band has not shown that it stays: a 20 s run 66 mm off in steady state reported 19.89 s);
 * steady-state peak and RMS position error over the last two thirds of the run
   (t >= t_0 + (t_end - t_0) / 3), and the peak of each axis error (|X_d - X|, |Y_d - Y|: the
   "periodic amplitude" of the paper's Figs. 12, 15);
@@ -18,6 +20,8 @@ import numpy as np
 
 TOLERANCE = 0.002
 """Position tolerance of the settling time (m): the paper's 0.002 m."""
+SETTLE_HOLD = 0.1
+"""Fraction of the run the error must stay within the tolerance, at the end, for a finite settling time."""
 
 METRICS = {
     "pos_err_0.6": ("m", "position error at 0.6 s"),
@@ -54,8 +58,20 @@ def value_at(t, signal, at):
     return (1 - f) * signal[..., i] + f * signal[..., i + 1]
 
 
-def settling_time(t, error, tol=TOLERANCE):
-    """First time after which ``error`` stays <= ``tol``, crossing interpolated linearly."""
+def settling_time(t, error, tol=TOLERANCE, hold=SETTLE_HOLD):
+    """First time after which ``error`` stays <= ``tol``, crossing interpolated linearly; inf if never.
+
+    Never: the error ends above ``tol``, or stays within it for less than the last ``hold`` of the
+    run (a fraction of its length).
+
+    Examples
+    --------
+    >>> t = np.linspace(0.0, 20.0, 401)
+    >>> round(float(settling_time(t, np.where(t < 5.0, 0.01, 0.001))), 2)  # in the band from about 5 s on
+    4.99
+    >>> float(settling_time(t, np.where(t < 19.9, 0.066, 0.001)))  # passes through the band at the end
+    inf
+    """
     t = np.asarray(t, dtype=float)
     e = np.asarray(error, dtype=float)
     outside = ~(e <= tol)  # nan counts as outside
@@ -68,7 +84,8 @@ def settling_time(t, error, tol=TOLERANCE):
     with np.errstate(invalid="ignore", divide="ignore"):
         frac = np.where(np.isfinite(e0) & (e0 > e1), (e0 - tol) / (e0 - e1), 1.0)
     crossing = t[last] + frac * (t[nxt] - t[last])
-    return np.where(~any_out, t[0], np.where(ends_outside, np.inf, crossing))
+    too_late = t[-1] - crossing < hold * (t[-1] - t[0])
+    return np.where(~any_out, t[0], np.where(ends_outside | too_late, np.inf, crossing))
 
 
 def steady_mask(t):

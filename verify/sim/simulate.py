@@ -38,20 +38,15 @@ import numpy as np
 
 from common.cli import parse_args, run
 from common.errors import UserError
-from common.files import check_writable, json_text, write_atomic
 from derivations import numeric
 from derivations.estimator_numeric import estimator_init, estimator_update
-from derivations.gains import load_gains
 from derivations.numeric import SINGULAR_EPS, outside_domain
-from verify.sim.metrics import METRICS, batch_metrics
 from verify.sim.scenario import load_scenario
 
-from . import kanayama
+from . import kanayama, run_outputs
 from .plant import body_speed, integrate_period, ramp, saturate, traction_step, turn_limit, wheel_commands
-from .plots import plot_runs
-from .run_log import write_log
 from .sampler import StepSampler, node_offsets
-from .summary import summary_table
+from .summary import COLUMNS_HELP
 
 SINGULAR_TOL = SINGULAR_EPS
 """omega's denominator below this (signed) counts as a singular command (held at zero)."""
@@ -322,54 +317,15 @@ def simulate(scenarios, gains=None, progress=None):
 def main(argv=None):
     """CLI: simulate scenario files, print a table of their metrics; optionally JSON, PNG, CSV log."""
     parser = argparse.ArgumentParser(
-        prog="python -m verify.sim.simulate", description=__doc__.splitlines()[0],
-        epilog="Columns: position error at 0.6 s and 1 s; time to reach and stay within 2 mm; steady-state "
-               "(last 2/3 of the run) peak and RMS position error and peak heading error; peak wheel surface "
-               "speed; TV v and TV omega, the total variation sum |u[k+1] - u[k]| of the commands v and omega over "
-               "the run (the tuner's chattering is another metric: wheel surface-speed total variation per "
-               "second over the last two thirds, m/s per s); saturated and "
-               "singular (zeroed) controller steps.")
+        prog="python -m verify.sim.simulate", description=__doc__.splitlines()[0], epilog=COLUMNS_HELP)
     parser.add_argument("scenarios", nargs="+", metavar="FILE.toml", help="scenario TOML files")
-    parser.add_argument("--json", dest="json_out", metavar="OUT.json", help="also write every metric to this JSON file")
-    parser.add_argument("--plot", metavar="OUT.png", help="draw the runs: path, position and heading error, "
-                                                          "wheel speeds")
-    parser.add_argument("--log", metavar="OUT.csv", help="write the run's log as a robot would record it (t, "
-                        "measured x, y, theta, applied omega_L, omega_R): input for tuning/identify.py; one scenario")
-    parser.add_argument("--gains", metavar="GAINS.json", help="run every scenario with the seven gains of this gains "
-                        "file (the scenarios' laws and everything else unchanged)")
+    run_outputs.add_options(parser)
     args = parse_args(parser, argv)
-    if args.log and len(args.scenarios) != 1:
-        raise UserError(f"--log writes one run; got {len(args.scenarios)} scenario files")
-    for out in (args.json_out, args.plot, args.log):
-        if out:
-            check_writable(out)  # before the run, not after it
-    gains = load_gains(args.gains).gains if args.gains else None
+    run_outputs.check_outputs(args, len(args.scenarios))  # before the run, not after it
     scenarios = [load_scenario(p) for p in args.scenarios]  # all validated before anything runs
-    scenarios = [s.with_(controller={"gains": gains}) for s in scenarios] if gains else scenarios
+    scenarios = run_outputs.with_gains(scenarios, args.gains)
     results = simulate(scenarios, progress=lambda f: print(f"[simulate] {100 * f:3.0f} %", file=sys.stderr))
-    table = {}
-    for s, (batch, j) in zip(scenarios, results):
-        m = batch_metrics(batch)
-        table[s.name] = {name: float(m[name][j]) for name in METRICS}
-    print(summary_table(table))
-    written = []
-    if args.json_out:
-        try:
-            write_atomic(args.json_out, json_text(table))
-        except OSError as err:
-            raise UserError(f"{args.json_out}: cannot write: {err.strerror or err}") from None
-        written.append(args.json_out)
-    if args.plot:
-        plot_runs(results, args.plot)
-        written.append(args.plot)
-    if args.log:
-        (batch, j), s = results[0], scenarios[0]
-        noise = StepSampler([s]).noise_table(0)  # the same seeded draw the controller saw
-        write_log(args.log, batch.t, batch.x[j] + noise[:, 0], batch.y[j] + noise[:, 1], batch.theta[j] + noise[:, 2],
-                  batch.wl[j], batch.wr[j])
-        written.append(args.log)
-    if written:
-        print("wrote " + ", ".join(written))
+    run_outputs.write_outputs(args, scenarios, results, run_outputs.metric_table(scenarios, results))
     return 0
 
 

@@ -1,4 +1,5 @@
-"""The metric table ``python -m verify.sim.simulate`` prints: one row per scenario, labels over units."""
+"""The metric table ``python -m verify.sim.simulate`` and ``python -m verify.physics run`` print: one row per
+scenario, labels over units."""
 import math
 
 SUMMARY = (  # (metric, column label, unit, scale from the metric's unit)
@@ -11,6 +12,13 @@ SUMMARY = (  # (metric, column label, unit, scale from the metric's unit)
 )
 """Columns of the printed table: errors in mm, the commands' total variation (TV v, TV omega); the tuner
 prints these metrics under the same labels and units (`tuning.summary`)."""
+COLUMNS_HELP = ("Columns: position error at 0.6 s and 1 s; time to reach and stay within 2 mm (never: a run still "
+                "outside the band over the steady-state window); steady-state (last 2/3 of the run) peak and RMS "
+                "position error and peak heading error; peak wheel surface speed; TV v and TV omega, the total "
+                "variation sum |u[k+1] - u[k]| of the commands v and omega over the run (the tuner's chattering is "
+                "another metric: wheel surface-speed total variation per second over the last two thirds, m/s per "
+                "s); saturated and singular (zeroed) controller steps.")
+"""The ``--help`` epilog of every command that prints the table (what each column is)."""
 
 
 def summary_table(table):
