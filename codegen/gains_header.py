@@ -2,7 +2,8 @@
 
 `load_gains_file` reads the gains file the C is generated from (`derivations.gains.load_gains`,
 the one reader) and refuses gains tuned for another law than the C implements; `gains_header`
-turns it into ``ASMC_TUNED_GAINS``, ``ASMC_TUNED_RATE(S)_HZ``, ``ASMC_TUNED_VEHICLE``,
+turns it into ``ASMC_TUNED_GAINS``, ``ASMC_TUNED_RATES_HZ``, ``ASMC_TUNED_RATE_HZ`` (the one tuned rate,
+or the fastest of several, which ``-DASMC_TUNED_RATE_HZ=...`` may replace), ``ASMC_TUNED_VEHICLE``,
 ``ASMC_TUNED_SCENARIOS``, ``ASMC_DEFAULT_RECOVERY`` and ``ASMC_TUNED_ESTIMATOR_PARAMS``.
 
 Examples
@@ -113,6 +114,13 @@ def tuned_for_lines(tuned_for, source):
               + "}  /* every controller rate of the tuning set */"]
     if len(rates) == 1:
         macros.append(f"#define ASMC_TUNED_RATE_HZ {_c_number(rates[0])}  /* call asmc_control at this rate */")
+    else:  # the fastest tuned rate, unless the firmware names another of ASMC_TUNED_RATES_HZ
+        others = ", ".join(f"{r:g}" for r in rates if r != max(rates))
+        macros += [f"/* The control rate: the fastest of the tuning set; -DASMC_TUNED_RATE_HZ={others} for the "
+                   f"other{'s' if len(rates) > 2 else ''}. */",
+                   "#ifndef ASMC_TUNED_RATE_HZ",
+                   f"#define ASMC_TUNED_RATE_HZ {_c_number(max(rates))}  /* call asmc_control at this rate */",
+                   "#endif"]
     if len(vehicles) == 1:
         v = vehicles[0]
         macros.append("#define ASMC_TUNED_VEHICLE {" + ", ".join(

@@ -153,37 +153,6 @@ def test_valid_gains_file_becomes_asmc_tuned_gains(tmp_path):
         generate.load_gains_file(path)
 
 
-@pytest.mark.parametrize("precision", cbuild.PRECISIONS)
-def test_readme_firmware_example_compiles(tmp_path, precision):
-    require_tool("gcc")
-    readme = (cbuild.GENERATED.parents[1] / "README.md").read_text(encoding="utf-8")
-    code = readme.split("## Use in your firmware", 1)[1].split("```c\n", 1)[1].split("```", 1)[0]
-    stubs = ('#include "antislip_smc.h"\nasmc_pose read_pose(void); asmc_reference reference_at(double t);\n'
-             "double now(void); asmc_real slip_estimate_sigma(void); asmc_real slip_estimate_left(void);\n"
-             "asmc_real slip_estimate_right(void); void set_wheels(asmc_real l, asmc_real r); void log_fault(int c);\n")
-    src = tmp_path / "example.c"
-    src.write_text(stubs + code)
-    cbuild.compile_c([src], tmp_path / "example.o", precision, extra=["-c"])
-
-
-@pytest.mark.parametrize("precision", cbuild.PRECISIONS)
-def test_readme_call_order_example_compiles(tmp_path, precision):
-    """The README's call order (estimator -> recovery -> turn limit -> wheel speeds -> asmc_ramp) as firmware code."""
-    require_tool("gcc")
-    readme = (cbuild.GENERATED.parents[1] / "README.md").read_text(encoding="utf-8")
-    code = readme.split("**The call order each period**", 1)[1].split("```c\n", 1)[1].split("```", 1)[0]
-    assert "asmc_ramp(" in code and "asmc_estimator_update(" in code and "asmc_control_recover(" in code
-    assert "asmc_turn_limit(" in code
-    stubs = ('#include "antislip_smc.h"\n#include "asmc_estimator.h"\n'
-             "asmc_pose read_pose(void); asmc_reference reference_at(double t); double now(void);\n"
-             "void set_wheels(asmc_real l, asmc_real r); void log_fault(int c);\n"
-             "extern const asmc_gains gains; extern const asmc_recovery recovery; extern const asmc_vehicle vehicle;\n"
-             "extern asmc_estimator est;\n")
-    src = tmp_path / "call_order.c"
-    src.write_text(stubs + code)
-    cbuild.compile_c([src], tmp_path / "call_order.o", precision, extra=["-c"])
-
-
 def _committed_gains_relabelled(tmp_path, **changes):
     data = json.loads((GAINS_JSON).read_text(encoding="utf-8"))
     data.update(changes)

@@ -24,6 +24,10 @@
  * figure8_sigma_sine, figure8_sigma_sine_online, figure8_sigma_step. Gains tuned for one
  * rate and vehicle are not valid for another: re-tune when either changes. */
 #define ASMC_TUNED_RATES_HZ {ASMC_LITERAL(50.0), ASMC_LITERAL(100.0)}  /* every controller rate of the tuning set */
+/* The control rate: the fastest of the tuning set; -DASMC_TUNED_RATE_HZ=50 for the other. */
+#ifndef ASMC_TUNED_RATE_HZ
+#define ASMC_TUNED_RATE_HZ ASMC_LITERAL(100.0)  /* call asmc_control at this rate */
+#endif
 #define ASMC_TUNED_VEHICLE {.wheel_radius = ASMC_LITERAL(0.3), .track_width = ASMC_LITERAL(1.0), .wheel_speed_limit = ASMC_LITERAL(2.5)}
 #define ASMC_TUNED_SCENARIOS "circle_longitudinal, circle_noslip, circle_sigma5deg, circle_sigma5deg_est70, circle_sigma5deg_noisy, circle_sigma5deg_noisy_online, circle_sigma5deg_online, circle_sigma_sine, figure8_50hz_sigma8deg_est80, figure8_sigma_sine, figure8_sigma_sine_online, figure8_sigma_step"
 #define ASMC_TUNED_GAINS_SHA256 "45d0ad75005f8290cbc7a677d8f5056b038430314be4a520013e086d55178833"
