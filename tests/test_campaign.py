@@ -188,3 +188,24 @@ def test_turn_limit_parameter_sets_the_controller_fields():
     from verify.campaign.spec import _check_value
     with pytest.raises(UserError, match="turn_limit_per_speed must be >= 0"):
         _check_value("turn_limit_per_speed", -0.1, "parameters.turn_limit_per_speed")
+
+
+def test_gains_file_replaces_the_specs_gains_and_the_table_names_units(tmp_path, capsys):
+    """``--gains FILE``: every run uses its gains (and its tasks hash apart); the printed table is in the
+    simulator's labels and units (ss peak in mm)."""
+    from derivations.gains import DEFAULT_GAINS
+
+    gains = {"law": "exact", "reaching": "tanh", "gains": {**DEFAULT_GAINS.as_dict(), "k2": 3.25}}
+    gains_file = tmp_path / "mine.json"
+    gains_file.write_text(json.dumps(gains))
+    spec_path = _spec(tmp_path, SMALL.replace("runs = 8", "runs = 2"))
+    plain, mine = load_spec(spec_path), load_spec(spec_path, gains=gains_file)
+    assert {r.scenario.controller.gains.k2 for r in mine.runs} == {3.25} != \
+        {r.scenario.controller.gains.k2 for r in plain.runs}
+    assert {t.hash for t in make_tasks(mine)}.isdisjoint(t.hash for t in make_tasks(plain))
+    assert run(main, [str(spec_path), "--gains", str(gains_file), "--local", "--out", str(tmp_path / "o")]) == 0
+    out = capsys.readouterr().out
+    assert "  ss peak [mm]" in out and "  final_err [m]" in out
+    assert "| ss peak [mm] | `ss_peak` |" in (tmp_path / "o" / "summary.md").read_text()
+    assert run(main, [str(spec_path), "--gains", str(tmp_path / "none.json"), "--local"]) == 2
+    assert "none.json" in capsys.readouterr().err

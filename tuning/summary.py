@@ -6,7 +6,7 @@ only the requirement metric (wheel surface-speed total variation per second, m/s
 runs ended is one line (`tuning.ipopt.status_line`), not a status per run.
 """
 from derivations.symbols import GAIN_NAMES
-from verify.sim.summary import SUMMARY
+from verify.sim.summary import metric_column
 
 REQ_HEADER = ["requirement", "kind", "unit", "bound", "before (start gains)", "after (tuned)", "margin", "result"]
 RE_EVALUATION = ("ss_peak", "pos_err_0.6", "peak_wheel_speed", "tv_w", "saturated_steps")
@@ -29,19 +29,6 @@ def table(rows, header):
     lines.append("  ".join("-" * w for w in widths))
     lines += ["  ".join(str(c).ljust(w) for c, w in zip(r, widths)) for r in rows]
     return "\n".join(lines)
-
-
-def metric_column(name):
-    """(header "label [unit]", scale from the metric's own unit) of a `verify.sim.metrics` metric, as
-    the simulator prints it.
-
-    Examples
-    --------
-    >>> metric_column("ss_peak"), metric_column("tv_w")
-    (('ss peak [mm]', 1000.0), ('TV omega [rad/s]', 1.0))
-    """
-    label, unit, scale = next((label, unit, scale) for key, label, unit, scale in SUMMARY if key == name)
-    return f"{label} [{unit}]", scale
 
 
 def run_summary(result, results, seconds, out, ipopt_line):

@@ -26,9 +26,9 @@ from codegen.generate import mark_unused_parameters
 from common.cli import run
 from common.errors import UserError
 from common.files import write_atomic
-from derivations.gains import load_gains
 from derivations.to_casadi import plant_casadi
 from verify.sim.plant import rk4
+from verify.sim.run_outputs import with_gains
 from verify.sim.sampler import StepSampler
 from verify.sim.scenario import load_scenario
 from verify.sim.simulate import simulate_batch
@@ -194,7 +194,7 @@ def main(argv=None):
                         help="seconds to run each (default 30)")
     parser.add_argument("--c-dir", type=Path, metavar="DIR",
                         help="C folder written by `python -m codegen --out DIR` (default codegen/generated)")
-    parser.add_argument("--gains", type=Path, metavar="JSON",
+    parser.add_argument("--gains", type=Path, metavar="GAINS.json",
                         help="run the scenarios with the gains of this gains file (default: each file's own)")
     parser.add_argument("--build-dir", type=Path, default=None,
                         help="where to compile (default build/sil, or DIR/build with --c-dir)")
@@ -207,9 +207,7 @@ def main(argv=None):
     for s in scenarios:  # the C driver has no estimator; verify.c.estimator_sil checks it in closed loop
         if s.estimate.mode == "online":
             raise UserError(f"{s.name}: estimate.mode online: use python -m verify.c.estimator_sil for the estimator")
-    if args.gains is not None:
-        gains = load_gains(args.gains).gains
-        scenarios = [s.with_(controller={"gains": gains}) for s in scenarios]
+    scenarios = with_gains(scenarios, args.gains)  # derivations.gains.load_gains; None: each file's own
     ok = report(build_dir, scenarios, c_dir=args.c_dir)
     return 0 if ok in (True, None) else 1
 

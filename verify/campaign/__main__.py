@@ -12,27 +12,30 @@ from pathlib import Path
 
 from common.cli import parse_args, run
 from common.errors import UserError
+from verify.sim.summary import metric_column
 
 from .report import write_outputs
 from .runner import ResultStore, check_plant, connect, execute, make_tasks
-from .spec import Spec, load_spec
+from .spec import ALL_METRICS, Spec, load_spec
 
 ROOT = Path(__file__).resolve().parents[2]
 SHOWN = 4
 """Metrics printed on stdout (the rest are in summary.md)."""
 
 
-def run_campaign(spec_path, out=None, scheduler=None, workers=None, max_tasks=None, local=False, log=None):
+def run_campaign(spec_path, out=None, scheduler=None, workers=None, max_tasks=None, local=False, log=None,
+                 gains=None):
     """Run (or resume) a campaign and write its outputs; returns (spec, summary, stats).
 
     ``spec_path`` is a spec file or a loaded `Spec`; ``summary`` is None while runs are missing
-    (``max_tasks`` stopped early); ``local`` runs without Dask, in this process.
+    (``max_tasks`` stopped early); ``local`` runs without Dask, in this process; ``gains`` a gains
+    file every run uses instead of the spec's gains.
 
     Examples
     --------
     >>> spec, summary, stats = run_campaign("spec.toml", out="build/x", workers=2)  # doctest: +SKIP
     """
-    spec = spec_path if isinstance(spec_path, Spec) else load_spec(spec_path)
+    spec = spec_path if isinstance(spec_path, Spec) else load_spec(spec_path, gains)
     check_plant(spec.plant)
     out = Path(out) if out is not None else ROOT / "build" / "campaign" / spec.name
     try:
@@ -66,6 +69,8 @@ def main(argv=None):
     parser.add_argument("--out", type=Path, help="output folder (default build/campaign/<name>)")
     parser.add_argument("--max-tasks", type=int, help="run at most this many new tasks now (resume later)")
     parser.add_argument("--local", action="store_true", help="no Dask: run the tasks in this process")
+    parser.add_argument("--gains", metavar="GAINS.json", help="run every run with the seven gains of this gains file "
+                        "(instead of the spec's gains; a run is reused from the store only with the same gains)")
     args = parse_args(parser, argv)
     if args.workers is not None and args.workers < 1:
         raise UserError(f"--workers: must be >= 1, got {args.workers}")
@@ -73,7 +78,8 @@ def main(argv=None):
         raise UserError(f"--max-tasks: must be >= 0, got {args.max_tasks}")
     if args.scheduler and (args.workers or args.local):
         raise UserError("--scheduler: the scheduler's workers run the tasks; drop --workers / --local")
-    spec, summary, stats = run_campaign(args.spec, args.out, args.scheduler, args.workers, args.max_tasks, args.local)
+    spec, summary, stats = run_campaign(args.spec, args.out, args.scheduler, args.workers, args.max_tasks, args.local,
+                                        gains=args.gains)
     out = args.out or ROOT / "build" / "campaign" / spec.name
     if summary is None:
         print(f"{spec.name}: {stats['submitted']} tasks run now, {stats['reused']} reused; "
@@ -82,7 +88,8 @@ def main(argv=None):
     print(f"{spec.name}: {summary['runs']} runs, {summary['failed']} failed "
           f"({stats['submitted']} tasks run, {stats['reused']} reused, {stats['seconds']:.1f} s)")
     for m, e in list(summary["table"].items())[:SHOWN]:
-        print(f"  {m:<18} p50 {e['p50']:.4g}  p95 {e['p95']:.4g}  max {e['max']:.4g}"
+        label, scale = metric_column(m, ALL_METRICS[m][0])
+        print(f"  {label:<22} p50 {e['p50'] * scale:.4g}  p95 {e['p95'] * scale:.4g}  max {e['max'] * scale:.4g}"
               + (f"  non-finite {e['nonfinite']}" if e["nonfinite"] else ""))
     print(f"tables, worst cases and plots in {out} (summary.md)")
     return 0

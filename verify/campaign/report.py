@@ -7,6 +7,7 @@ import numpy as np
 
 from common.files import json_text, write_atomic
 from verify.sim.scenario import dump_scenario
+from verify.sim.summary import metric_column
 
 from .spec import ALL_METRICS, PARAMETERS
 
@@ -42,10 +43,14 @@ def _fmt(x):
 
 
 def markdown_table(table):
-    cols = [f"p{p}" for p in PERCENTILES] + ["max", "nonfinite"]
-    lines = ["| metric | unit | " + " | ".join(cols) + " |", "|---|---|" + "---|" * len(cols)]
+    """summary.md's percentile table: each metric under the simulator's label and unit (`metric_column`),
+    its key beside it (the spec's name, in percentiles.json in its own unit)."""
+    cols = [f"p{p}" for p in PERCENTILES] + ["max"]
+    lines = ["| metric | key | " + " | ".join(cols) + " | non-finite |", "|---|---|" + "---|" * (len(cols) + 1)]
     for m, entry in table.items():
-        lines.append(f"| {m} | {ALL_METRICS[m][0]} | " + " | ".join(_fmt(entry[c]) for c in cols) + " |")
+        label, scale = metric_column(m, ALL_METRICS[m][0])
+        lines.append(f"| {label} | `{m}` | " + " | ".join(_fmt(entry[c] * scale) for c in cols)
+                     + f" | {entry['nonfinite']} |")
     return "\n".join(lines)
 
 

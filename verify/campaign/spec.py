@@ -161,8 +161,11 @@ def _run_seed(seed, index):
     return int(np.random.SeedSequence([seed, index]).generate_state(1)[0])
 
 
-def load_spec(path):
+def load_spec(path, gains=None):
     """Read, validate and expand a campaign spec file into a `Spec`.
+
+    ``gains``: a gains file whose gains every run uses instead of the spec's (``python -m
+    verify.campaign --gains FILE``; read by `derivations.gains.load_gains`).
 
     Examples
     --------
@@ -172,13 +175,14 @@ def load_spec(path):
     """
     path = Path(path)
     data = read_toml(path)
+    gains = None if gains is None else load_gains(gains).gains.as_dict()
     try:
-        return _parse(data, path)
+        return _parse(data, path, gains)
     except UserError as err:
         raise UserError(f"{path}: {err}") from None
 
 
-def _parse(data, path):
+def _parse(data, path, gains=None):
     spec = parse(CampaignSpec, data)
     name, kind, seed = spec.name, spec.kind, spec.seed
     base = spec.base
@@ -191,8 +195,8 @@ def _parse(data, path):
     table.setdefault("name", name)
     for key, value in BASE_DEFAULTS.items():
         table.setdefault(key, copy.deepcopy(value))
-    if spec.gains is not None:
-        table["controller"]["gains"] = _gains(spec.gains, path)
+    if gains is not None or spec.gains is not None:
+        table["controller"]["gains"] = gains if gains is not None else _gains(spec.gains, path)
     try:
         parse_scenario(table)
     except UserError as err:

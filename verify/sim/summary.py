@@ -21,6 +21,22 @@ COLUMNS_HELP = ("Columns: position error at 0.6 s and 1 s; time to reach and sta
 """The ``--help`` epilog of every command that prints the table (what each column is)."""
 
 
+def metric_column(name, unit=""):
+    """(header "label [unit]", scale from the metric's own unit) of a `verify.sim.metrics` metric, as the
+    simulator's table prints it (the tuner's and the campaign's tables too); a metric the table does not
+    show keeps its key and its own ``unit``.
+
+    Examples
+    --------
+    >>> metric_column("ss_peak"), metric_column("tv_w"), metric_column("max_off_path", "m")
+    (('ss peak [mm]', 1000.0), ('TV omega [rad/s]', 1.0), ('max_off_path [m]', 1.0))
+    """
+    for key, label, shown, scale in SUMMARY:
+        if key == name:
+            return f"{label} [{shown}]", scale
+    return f"{name} [{unit or '-'}]", 1.0
+
+
 def summary_table(table):
     """The printed table: one row per scenario, labels over units (see `SUMMARY`).
 
