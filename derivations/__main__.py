@@ -4,7 +4,7 @@ import sys
 import time
 from pathlib import Path
 
-from common.cli import run
+from common.cli import parse_args, run
 from common.errors import UserError
 
 GENERATED = Path(__file__).resolve().parent / "generated"
@@ -13,7 +13,7 @@ GENERATED = Path(__file__).resolve().parent / "generated"
 def main(argv=None):
     parser = argparse.ArgumentParser(prog="python -m derivations", description=__doc__)
     parser.add_argument("--out", type=Path, default=GENERATED, help="output folder (default: %(default)s)")
-    args = parser.parse_args(argv)
+    args = parse_args(parser, argv)
     try:  # fail before ten seconds of derivation, not after
         args.out.mkdir(parents=True, exist_ok=True)
     except OSError as err:

@@ -31,6 +31,7 @@ from typing import Annotated
 
 from pydantic import Field, model_validator
 
+from common.errors import UserError
 from common.files import read_json
 from common.schema import Limit, Number, Record, Schema, Text, parse
 
@@ -143,6 +144,12 @@ class GainsFile(Schema):
 def load_gains(path):
     """The `GainsFile` at ``path``; `UserError` ``<path>: <field>: <problem>`` on the first problem.
 
-    Reads JSON and the recorded law hashes only (no SymPy).
+    Reads JSON and the recorded law hashes only (no SymPy). A file holding only the seven gains (a
+    hand-written one) is refused with the smallest valid file spelled out.
     """
-    return parse(GainsFile, read_json(path), f"{path}:")
+    data = read_json(path)
+    if isinstance(data, dict) and data and set(data) <= set(GAIN_NAMES):
+        gains = ", ".join(f'"{n}": ...' for n in GAIN_NAMES)
+        raise UserError(f'{path}: the gains need the law they are for: write {{"law": "exact", "reaching": "tanh", '
+                        f'"gains": {{{gains}}}}}')
+    return parse(GainsFile, data, f"{path}:")

@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 import sympy as sp
 
-from common.cli import run
+from common.cli import parse_args, run
 from common.errors import UserError
 from common.files import write_atomic
 from derivations.error_dynamics import tracking_error
@@ -654,7 +654,7 @@ def _report(fit, gains, kan, n_kan, sigma, res, vfit, vres, vkan, sres, batch, f
 def main(argv=None):
     parser = argparse.ArgumentParser(prog="python -m verify.paper.reproduce", description=__doc__.splitlines()[0])
     parser.add_argument("--outdir", default=str(OUTDIR), help="where to write (default verify/paper/generated)")
-    args = parser.parse_args(argv)
+    args = parse_args(parser, argv)
     try:
         generate(Path(args.outdir))
     except OSError as err:
