@@ -30,7 +30,7 @@ def test_physics_run_prints_simulates_table_and_writes_valid_json_plot_and_log(t
     assert asmc(["physics", "run", str(scenario), "--json", str(js), "--plot", str(png), "--log", str(log)]) == 0
     header, units, row, wrote = capsys.readouterr().out.splitlines()
     assert header.split("  ")[0] == "scenario" and units.split() == [u for _, _, u, _ in SUMMARY]
-    metrics = json.loads(js.read_text())["contour_10deg_uncompensated"]  # strict JSON: no Infinity
+    metrics = json.loads(js.read_text(), parse_constant=pytest.fail)["contour_10deg_uncompensated"]  # no Infinity
     assert metrics["plant"] == "physics"
     assert metrics["ss_peak"] > 0.005 and metrics["settle_2mm"] is None  # 10 deg, uncompensated: never settles
     cells = row.split()
