@@ -36,7 +36,7 @@ COMMANDS = {  # command: (module with main(argv), what it does: one line of `asm
     "physics": ("verify.physics.__main__", "the MuJoCo plant: model checks, scenario runs (run), the physics report"),
     "campaign": ("verify.campaign.__main__", "a robustness campaign: a spec's grid or draws of runs, on Dask"),
     "reproduce": ("verify.paper.reproduce", "the paper's closed-loop figures re-drawn (verify/paper/generated/)"),
-    # "plan": ("tuning.speed_plan", ...) once the speed planner is on main
+    "plan": ("tuning.speed_plan", "plan the minimum-time speed along a scenario's path under the robot's limits"),
 }
 
 
