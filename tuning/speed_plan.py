@@ -49,7 +49,7 @@ from dataclasses import dataclass, field, replace
 import cvxpy as cp
 import numpy as np
 
-from common.cli import parse_args, run
+from common.cli import description, parse_args, run
 from common.errors import UserError
 from common.files import check_writable, write_csv
 from common.validate import number, option
@@ -301,7 +301,7 @@ def write_plan(plan, path):
 
 
 def main(argv=None):
-    p = argparse.ArgumentParser(prog="python -m tuning.speed_plan", description=__doc__.splitlines()[0])
+    p = argparse.ArgumentParser(prog="python -m tuning.speed_plan", description=description(__doc__))
     p.add_argument("scenario", help="scenario TOML (trajectory, vehicle, ground)")
     p.add_argument("--out", required=True, help="plan CSV to write (t, s, x, y, theta, v, omega)")
     p.add_argument("--plot", help="PNG of the speed profile, its limits and the path")

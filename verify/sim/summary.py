@@ -1,4 +1,5 @@
-"""The metric table ``python -m verify.sim.simulate`` prints: one row per scenario, labels over units."""
+"""The metric table ``python -m verify.sim.simulate`` and ``python -m verify.physics run`` print: one row per
+scenario, labels over units."""
 import math
 
 SUMMARY = (  # (metric, column label, unit, scale from the metric's unit)
@@ -11,6 +12,29 @@ SUMMARY = (  # (metric, column label, unit, scale from the metric's unit)
 )
 """Columns of the printed table: errors in mm, the commands' total variation (TV v, TV omega); the tuner
 prints these metrics under the same labels and units (`tuning.summary`)."""
+COLUMNS_HELP = ("Columns: position error at 0.6 s and 1 s; time to reach and stay within 2 mm (never: a run still "
+                "outside the band over the steady-state window); steady-state (last 2/3 of the run) peak and RMS "
+                "position error and peak heading error; peak wheel surface speed; TV v and TV omega, the total "
+                "variation sum |u[k+1] - u[k]| of the commands v and omega over the run (the tuner's chattering is "
+                "another metric: wheel surface-speed total variation per second over the last two thirds, m/s per "
+                "s); saturated and singular (zeroed) controller steps.")
+"""The ``--help`` epilog of every command that prints the table (what each column is)."""
+
+
+def metric_column(name, unit=""):
+    """(header "label [unit]", scale from the metric's own unit) of a `verify.sim.metrics` metric, as the
+    simulator's table prints it (the tuner's and the campaign's tables too); a metric the table does not
+    show keeps its key and its own ``unit``.
+
+    Examples
+    --------
+    >>> metric_column("ss_peak"), metric_column("tv_w"), metric_column("max_off_path", "m")
+    (('ss peak [mm]', 1000.0), ('TV omega [rad/s]', 1.0), ('max_off_path [m]', 1.0))
+    """
+    for key, label, shown, scale in SUMMARY:
+        if key == name:
+            return f"{label} [{shown}]", scale
+    return f"{name} [{unit or '-'}]", 1.0
 
 
 def summary_table(table):
