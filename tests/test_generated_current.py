@@ -27,7 +27,7 @@ def _tree(folder):
 
 
 # The reproduction re-runs every paper simulation (~50 s): `make verify` regenerates it, `make test`
-# checks the committed report's structure (tests/test_simulation_reproduce.py).
+# checks the committed report's structure (tests/test_reproduce.py).
 SLOW_FOLDERS = {"verify/paper/generated"}
 
 

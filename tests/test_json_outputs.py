@@ -6,7 +6,7 @@ import sys
 from pathlib import Path
 
 import pytest
-from test_scenarios import GOOD
+from test_scenario import GOOD
 
 ROOT = Path(__file__).resolve().parents[1]
 NEVER_SETTLES = GOOD.replace('name = "t"', 'name = "never"').replace("duration = 5.0", "duration = 0.5")
