@@ -213,3 +213,38 @@ def test_committed_gains_carry_the_hash_of_the_law_they_were_tuned_for():
     data = json.loads(GAINS_JSON.read_text(encoding="utf-8"))
     assert (data["law"], data["reaching"]) == (generate.VARIANT, generate.REACHING)
     assert data["law_sha256"] == law_sha256(data["law"], data["reaching"])  # as derivations/ records it
+
+
+def _estimator_macro(gains_file, source):
+    from codegen.gains_header import gains_header
+
+    return next(x for x in gains_header(gains_file, source).splitlines()
+                if x.startswith("#define ASMC_TUNED_ESTIMATOR_PARAMS"))
+
+
+def test_codegen_writes_the_gains_files_estimator(tmp_path):
+    """ASMC_TUNED_ESTIMATOR_PARAMS comes from the gains file's ``estimator``; a bad one is a one-line
+    error; a file without one falls back to DEFAULT_ESTIMATOR and says so."""
+    from codegen.gains_header import estimator_source, load_gains_file
+    from common.errors import UserError
+    from derivations.estimator_numeric import DEFAULT_ESTIMATOR
+    from tuning.gains_file import SHIPPED_GAINS
+
+    data = json.loads(SHIPPED_GAINS.read_text())
+    data.pop("estimator", None)
+    path = tmp_path / "gains.json"
+    path.write_text(json.dumps(data))
+    gains_file, source = load_gains_file(path)
+    assert gains_file.estimator_params() == DEFAULT_ESTIMATOR
+    assert estimator_source(gains_file, source) == "derivations.estimator_numeric.DEFAULT_ESTIMATOR"
+    params = {**DEFAULT_ESTIMATOR.as_dict(), "lambda_sigma": 0.9731, "P0_sigma": 0.1}
+    path.write_text(json.dumps({**data, "estimator": params}))
+    gains_file, source = load_gains_file(path)
+    est = gains_file.estimator_params()
+    assert (est.lambda_sigma, est.P0_sigma) == (0.9731, 0.1)
+    assert estimator_source(gains_file, source) == 'gains.json "estimator"; how they were chosen: tuning_record.json'
+    line = _estimator_macro(gains_file, source)
+    assert line.startswith("#define ASMC_TUNED_ESTIMATOR_PARAMS {ASMC_LITERAL(0.9731), ASMC_LITERAL(0.998),")
+    path.write_text(json.dumps({**data, "estimator": {**params, "lambda_p": 1.2}}))
+    with pytest.raises(UserError, match=r"gains.json: estimator.lambda_p: must be <= 1, got 1.2"):
+        load_gains_file(path)

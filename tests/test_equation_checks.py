@@ -1,13 +1,10 @@
-"""The derivation's conclusions: which printed equations hold, and what the residuals are."""
+"""derivations/equation_checks.py: which printed equations hold (Eq. 10 a reflection), and what the residuals are."""
 import pytest
 import sympy as sp
 
-from common.errors import UserError
-from derivations.control_law import control_law
 from derivations.equation_checks import check_all
 from derivations.kinematics import body_to_global_printed
-from derivations.manifold import manifold_cases, reaching_time, slip_offset
-from derivations.symbols import X_e, Y_e, c, sigma, theta_e, theta_p, v_d
+from derivations.symbols import X_e, c, sigma, theta_e, theta_p, v_d
 
 
 @pytest.fixture(scope="module")
@@ -51,37 +48,3 @@ def test_eq10_is_a_reflection_with_rightward_slip():
     # body (1, sigma) at heading 0 with sigma > 0 goes to global -Y: to the right of +X
     vel = M.subs(theta_p, 0) * sp.Matrix([1, sp.Rational(1, 10), 0])
     assert vel[1] < 0
-
-
-def test_exact_law_reduces_to_corrected_eq18_without_slip():
-    exact = control_law("exact", "sgn")
-    fixed = control_law("paper_fixed", "sgn")
-    assert sp.simplify(exact.omega.subs(sigma, 0) - fixed.omega.subs(sigma, 0)) == 0
-    assert sp.simplify(exact.v.subs(sigma, 0) - fixed.v.subs(sigma, 0)) == 0
-    assert sp.simplify(exact.omega_denominator - (1 + c * X_e)) == 0
-
-
-def test_manifold_equilibria_and_slip_offset():
-    cases = manifold_cases()
-    assert cases["no_slip"]["equilibrium"] == 0
-    assert sp.simplify(cases["paper_surface_under_slip"]["equilibrium"] - sp.atan(sigma) / c) == 0
-    assert cases["exact_surface_under_slip"]["equilibrium"] == 0
-    for case in cases.values():  # stable for a forward-moving reference
-        assert case["slope"].subs({v_d: 1, c: 2, sigma: sp.Rational(1, 10)}) < 0
-    frame, metres = slip_offset()
-    assert sp.simplify(metres - sp.atan(sigma) / (c * sp.sqrt(1 + sigma ** 2))) == 0
-    rate = cases["paper_surface_under_slip"]["rate"]
-    assert sp.simplify(rate.subs(Y_e, 0) - v_d * sigma) == 0  # starts drifting at v_d sigma
-
-
-def test_printed_reaching_law_is_only_asymptotic():
-    r = reaching_time()
-    assert r["lower_bound_limit"] == sp.oo
-    assert r["time_from_infinity_to_one_upper_bound"].is_finite is not False
-
-
-def test_unknown_names_are_user_errors():
-    with pytest.raises(UserError, match="unknown law variant 'papr'"):
-        control_law("papr", "sgn")
-    with pytest.raises(UserError, match="unknown reaching law 'sign'"):
-        control_law("exact", "sign")

@@ -1,9 +1,5 @@
-"""Gain tuning (tuning/): the smoothed CasADi loop against the exact NumPy loop, the optimiser on a
-small problem, the gains file and its tuning record, and bad input leaving a previous gains.json untouched."""
-import json
-import math
-import subprocess
-import sys
+"""tuning/closed_loop.py: the smoothed CasADi loop is the symbolic law and reproduces the exact NumPy
+simulation, and a scenario with a limit the loop does not model is refused."""
 from pathlib import Path
 
 import numpy as np
@@ -11,17 +7,13 @@ import pytest
 
 from common.errors import UserError
 from derivations import numeric
-from derivations.gains import Gains, load_gains
-from tuning import optimize
-from tuning.problem import EXPONENT_EPS, load_set
-from tuning.settings import TuningSettings
+from derivations.gains import Gains
 from tuning.closed_loop import Smoothing, law_function
-from tuning.gains_file import SHIPPED_GAINS, dumps, load_record, record_path, split, validate_record
 from tuning.objective import Weights, build_objective, exact_costs, scenario_data, z_from_gains
+from tuning.problem import load_set
 
 ROOT = Path(__file__).resolve().parents[1]
 TUNE = ROOT / "tuning" / "scenarios" / "tune"
-POOR = {"xi1": 0.05, "xi2": 0.05, "k1": 0.1, "k2": 0.1, "alpha": 2.5, "beta": 0.9, "c": 0.2}
 
 
 def test_smoothed_law_is_the_symbolic_law_away_from_its_kinks():
@@ -74,126 +66,3 @@ def test_casadi_loop_matches_the_exact_simulation(path):
     exact = exact_costs(batch, j, s)
     for idx, name in enumerate(("position", "heading", "effort", "chattering", "excess", "steady")):
         assert model[idx] == pytest.approx(exact[name], rel=1e-6, abs=1e-12), name
-
-
-def _run_small(tmp_path, *extra):
-    out = tmp_path / "gains.json"
-    argv = ["--quiet", "--scenarios", str(TUNE / "circle_sigma5deg_est70.toml"), str(TUNE / "circle_noslip.toml"),
-            "--heldout", "--targets", "--horizon", "2.5", "--starts", "1", "--max-iter", "25", "--no-figures",
-            "--objective", "weights", "--out", str(out), *extra]
-    assert optimize.main(argv) == 0
-    return load_record(record_path(out)), out
-
-
-@pytest.mark.slow  # long: `make verify` runs it, `make test` keeps a faster sample of the same check
-def test_optimiser_improves_a_poor_start_and_respects_the_constraints(tmp_path):
-    start = tmp_path / "poor.json"
-    start.write_text(json.dumps(POOR))
-    weights = tmp_path / "weights.toml"
-    weights.write_text("[weights]\nposition = 2.0\nsteady = 100.0\n")
-    data, out = _run_small(tmp_path, "--start-gains", str(start), "--c-max", "8", "--alpha-max", "2.6",
-                           "--weights", str(weights), "--w-heading", "0.1")
-    gains = load_gains(out).gains
-    assert data["start_gains"] == pytest.approx(POOR) and data["gains_file"] == out.name
-    assert data["weights"] == {**Weights().as_dict(), "position": 2.0, "steady": 100.0, "heading": 0.1}
-    # Improvement on the smoothed model and, independently, on the exact unsmoothed law.
-    assert data["solver"]["model_cost"] < 0.5 * data["solver"]["model_cost_start"]
-    assert data["cost_exact"]["after"] < 0.5 * data["cost_exact"]["before"]
-    for name, entry in data["scenarios"].items():
-        assert entry["after"]["cost"] < entry["before"]["cost"], name
-        assert entry["after"]["singular_steps"] == 0
-    # The paper's constraints (checked by load_gains) and the user's bounds hold.
-    assert 1 + EXPONENT_EPS - 1e-12 <= gains.alpha <= 2.6 + 1e-9
-    assert EXPONENT_EPS - 1e-12 <= gains.beta <= 1 - EXPONENT_EPS + 1e-12
-    box = TuningSettings()  # the default bounds, except those the run set
-    assert box.c_min * (1 - 1e-9) <= gains.c <= 8 + 1e-9
-    for name in ("xi1", "xi2", "k1", "k2"):
-        assert box.gain_min * (1 - 1e-9) <= getattr(gains, name) <= box.gain_max * (1 + 1e-9)
-    for path in (out, record_path(out)):  # both files in their canonical, deterministic form
-        assert dumps(json.loads(path.read_text())) == path.read_text()
-
-
-def test_record_validator_rejects_a_record_without_what_the_tuner_records():
-    good = {"solver": {"status": "Solve_Succeeded"}, "scenario_set": ["a"], "heldout_set": [], "weights": {},
-            "settings": {}, "scenarios": {"a": {"before": {}, "after": {}}}, "heldout": {},
-            "wheel_speed_limit_handling": "x", "singular_set_handling": "y"}
-    assert validate_record(good) is good
-    for change, word in [({"solver": {}}, "solver.status"), ({"scenario_set": []}, "scenario_set: empty"),
-                         ({"scenarios": {}}, "scenarios.a"), ({"heldout_set": [1]}, "heldout_set")]:
-        with pytest.raises(UserError, match=word):
-            validate_record({**good, **change})
-    with pytest.raises(UserError, match=r"missing keys \['weights'\]"):
-        validate_record({k: v for k, v in good.items() if k != "weights"})
-
-
-def test_the_tuners_result_splits_into_the_gains_file_and_its_record():
-    """What the tuner writes: the firmware keys (and the estimator's parameters) in the gains file,
-    everything else in the record, nothing in both but the names that link them."""
-    result = {"law": "exact", "reaching": "tanh", "law_sha256": "h", "gains": dict(POOR), "tuned_for": {"x": 1},
-              "estimator": {"params": {"lambda_p": 0.99}, "tuned": ["lambda_p"], "bounds": {}}, "solver": {"s": 1}}
-    firmware, record = split(result, Path("robot/my_gains.json"))
-    assert firmware == {"law": "exact", "reaching": "tanh", "law_sha256": "h", "gains": POOR, "tuned_for": {"x": 1},
-                        "estimator": {"lambda_p": 0.99}, "tuning_record": "my_gains_tuning_record.json"}
-    assert record == {"solver": {"s": 1}, "estimator": {"tuned": ["lambda_p"], "bounds": {}},
-                      "gains_file": "my_gains.json"}
-
-
-def test_committed_gains_file_validates():
-    """By what the committed gains must satisfy, not by which scenario names they were tuned on:
-    a full run of the shipped law with no singular step in any tuning scenario; tuned on
-    requirements, every hard requirement met on the exact law and no random gain set of the
-    audit better on every requirement; tuned on weights, every scenario's cost improved."""
-    gains_file = load_gains(SHIPPED_GAINS)
-    data = load_record(gains_file.record_path(SHIPPED_GAINS))
-    assert (gains_file.law, gains_file.reaching) == ("exact", "tanh") and data["settings"]["quick"] is False
-    assert math.isfinite(gains_file.gains.k1) and data["gains_file"] == "gains.json"
-    for name in data["scenario_set"]:
-        assert data["scenarios"][name]["after"]["singular_steps"] == 0, name
-    if "requirements" in data:
-        hard = [r for r in data["requirements"] if r["kind"] == "hard"]
-        assert hard and all(r["met"] for r in hard), [r["requirement"] for r in hard if not r["met"]]
-        assert data["audit"]["dominated"] is False
-    else:
-        for name in data["scenario_set"]:
-            entry = data["scenarios"][name]
-            assert entry["after"]["cost"] <= entry["before"]["cost"], name
-
-
-def _cli(*args):
-    return subprocess.run([sys.executable, str(ROOT / "tuning" / "optimize.py"), "--quiet", *args],
-                          capture_output=True, text=True, cwd=ROOT, timeout=600)
-
-
-@pytest.mark.parametrize("args, message", [
-    (["--scenarios", "no/such/file.toml"], "no such scenario file"),
-    pytest.param(["--alpha-max", "0.9"], "argument --alpha-max: must be > 1", marks=pytest.mark.slow),
-    # each case is an interpreter start (~1.5 s): make test samples three, make verify runs all
-    pytest.param(["--gain-min", "5", "--gain-max", "1"], "infeasible bounds --gain-min", marks=pytest.mark.slow),
-    pytest.param(["--variant", "nonsense"], "unknown law variant", marks=pytest.mark.slow),
-    pytest.param(["--weights", "no/such/weights.toml"], "cannot read", marks=pytest.mark.slow),
-    pytest.param(["--w-effort", "-1"], "argument --w-effort: must be >= 0", marks=pytest.mark.slow),
-    pytest.param(["--lambda-sigma", "0.99", "0.9"], "infeasible bounds --lambda-sigma", marks=pytest.mark.slow),
-    pytest.param(["--lambda-p", "0.9", "1.5"], "argument --lambda-p: must be > 0 and < 1", marks=pytest.mark.slow),
-    (["--figures", "{tmp}/gains.json/figures"], "cannot write there"),  # parent is a file
-])
-def test_bad_input_is_one_line_and_leaves_gains_untouched(tmp_path, args, message):
-    out = tmp_path / "gains.json"
-    out.write_bytes(b'{"previous": "run"}\n')
-    proc = _cli(*[a.replace("{tmp}", str(tmp_path)) for a in args], "--out", str(out))
-    assert proc.returncode == 2
-    assert proc.stderr.count("\n") == 1 and proc.stderr.startswith("error: ") and message in proc.stderr
-    assert "Traceback" not in proc.stderr
-    assert out.read_bytes() == b'{"previous": "run"}\n'
-
-
-@pytest.mark.slow  # long: `make verify` runs it, `make test` keeps a faster sample of the same check
-def test_solver_failure_leaves_gains_untouched(tmp_path):
-    out = tmp_path / "gains.json"
-    out.write_bytes(b'{"previous": "run"}\n')
-    proc = _cli("--scenarios", str(TUNE / "circle_noslip.toml"), "--heldout", "--targets", "--horizon", "1",
-                "--starts", "2", "--max-seconds", "1e-6", "--no-figures", "--no-jit", "--objective", "weights",
-                "--out", str(out))
-    assert proc.returncode == 2, proc.stderr
-    assert proc.stderr.startswith("error: IPOPT failed from every start") and proc.stderr.count("\n") == 1
-    assert out.read_bytes() == b'{"previous": "run"}\n'
-    assert not list(tmp_path.glob(".gains.json.*"))  # no temporary left behind

@@ -1,18 +1,12 @@
-"""The tuner with the online slip estimator: its CasADi loop runs the estimator the generated C is
-made from and reproduces verify.sim.simulate; the estimator's forgetting factors are searched with
-the gains, recorded in gains.json and written by codegen as ASMC_TUNED_ESTIMATOR_PARAMS."""
-import json
+"""tuning/closed_loop.py with the online slip estimator: the CasADi loop runs the estimator the generated
+C is made from, reproduces verify.sim.simulate step by step, and its forgetting factors reach the loop
+and the exact evaluation (the search of them with the gains: test_optimize.py)."""
 from pathlib import Path
 
 import numpy as np
 import pytest
 
 from derivations.gains import Gains
-from tuning import optimize
-from tuning.audit import bound_flags
-from tuning.decisions import decisions
-from tuning.problem import bounds, estimator_bounds, load_set
-from tuning.settings import TuningSettings
 from tuning import requirements as R
 from tuning.closed_loop import ONLINE_STAGE_NAMES, STAGE_NAMES, Smoothing, signals_function
 from tuning.objective import (
@@ -83,90 +77,3 @@ def test_forgetting_factors_change_the_loop_and_only_the_online_runs():
     g = np.tile(GAINS.as_tuple(), (2, 1))
     v = R.evaluate(reqs, [s, known], g, estimator=[{"lambda_sigma": 0.8}, {"lambda_sigma": 0.999}])
     assert v[0, 0] != v[1, 0] and v[0, 1] == v[1, 1]
-
-
-def test_estimator_bound_flags_and_decisions():
-    settings = TuningSettings()
-    lo, hi = (np.r_[a, b] for a, b in zip(bounds(settings), estimator_bounds(settings)))
-    z = np.r_[z_from_gains([2, 2, 2, 2, 2.0, 0.5, 2]), z_from_estimator({"lambda_sigma": 0.9995, "lambda_p": 0.99})]
-    flags = bound_flags(z, lo, hi, names=ESTIMATOR_TUNABLE)
-    assert [(f["gain"], f["side"]) for f in flags] == [("lambda_sigma", "upper")]
-    gains, est = decisions(z, ESTIMATOR_TUNABLE)
-    assert est[0]["lambda_p"] == pytest.approx(0.99, abs=1e-12) and gains[0][4] == 2.0
-
-
-REQUIREMENTS = """
-[[requirement]]
-metric = "steady_peak"
-scenario = "circle_sigma5deg_noisy_online"
-bound = 0.004
-kind = "soft"
-
-[[requirement]]
-metric = "chattering"
-scenario = "circle_sigma5deg_noisy_online"
-bound = 13.8
-kind = "soft"
-"""
-
-
-def _estimator_macro(gains_file, source):
-    from codegen.gains_header import gains_header
-
-    return next(x for x in gains_header(gains_file, source).splitlines()
-                if x.startswith("#define ASMC_TUNED_ESTIMATOR_PARAMS"))
-
-
-def test_codegen_writes_the_gains_files_estimator(tmp_path):
-    """ASMC_TUNED_ESTIMATOR_PARAMS comes from the gains file's ``estimator``; a bad one is a one-line
-    error; a file without one falls back to DEFAULT_ESTIMATOR and says so."""
-    from codegen.gains_header import estimator_source, load_gains_file
-    from common.errors import UserError
-    from derivations.estimator_numeric import DEFAULT_ESTIMATOR
-
-    data = json.loads((ROOT / "tuning" / "gains.json").read_text())
-    data.pop("estimator", None)
-    path = tmp_path / "gains.json"
-    path.write_text(json.dumps(data))
-    gains_file, source = load_gains_file(path)
-    assert gains_file.estimator_params() == DEFAULT_ESTIMATOR
-    assert estimator_source(gains_file, source) == "derivations.estimator_numeric.DEFAULT_ESTIMATOR"
-    params = {**DEFAULT_ESTIMATOR.as_dict(), "lambda_sigma": 0.9731, "P0_sigma": 0.1}
-    path.write_text(json.dumps({**data, "estimator": params}))
-    gains_file, source = load_gains_file(path)
-    est = gains_file.estimator_params()
-    assert (est.lambda_sigma, est.P0_sigma) == (0.9731, 0.1)
-    assert estimator_source(gains_file, source) == 'gains.json "estimator"; how they were chosen: tuning_record.json'
-    line = _estimator_macro(gains_file, source)
-    assert line.startswith("#define ASMC_TUNED_ESTIMATOR_PARAMS {ASMC_LITERAL(0.9731), ASMC_LITERAL(0.998),")
-    path.write_text(json.dumps({**data, "estimator": {**params, "lambda_p": 1.2}}))
-    with pytest.raises(UserError, match=r"gains.json: estimator.lambda_p: must be <= 1, got 1.2"):
-        load_gains_file(path)
-
-
-@pytest.mark.slow  # a small tuner run (~10 s): `make verify`
-def test_tuner_searches_the_estimator_with_the_gains_and_codegen_writes_it(tmp_path):
-    from codegen.gains_header import load_gains_file
-    from tuning.gains_file import load_record, record_path
-
-    req = tmp_path / "req.toml"
-    req.write_text(REQUIREMENTS)
-    out = tmp_path / "gains.json"
-    argv = ["--quiet", "--scenarios", str(TUNE / "circle_sigma5deg_noisy_online.toml"), "--heldout", "--targets",
-            "--horizon", "4", "--requirements", str(req), "--population", "24", "--polish", "1", "--max-iter", "8",
-            "--audit", "0", "--no-physical-limit", "--no-figures", "--out", str(out)]
-    assert optimize.main(argv) == 0
-    data = load_record(record_path(out))
-    gains_file, source = load_gains_file(out)
-    est = {**data["estimator"], "params": gains_file.estimator.as_dict()}
-    assert est["tuned"] == list(ESTIMATOR_TUNABLE)
-    assert 0.8 <= est["params"]["lambda_sigma"] <= 0.9995 and 0.95 <= est["params"]["lambda_p"] <= 0.9999
-    assert data["requirement_score"]["after"] <= data["requirement_score"]["before"]
-    # the recorded values are those of the exact law with the recorded gains *and* estimator
-    s = load_set([TUNE / "circle_sigma5deg_noisy_online.toml"], horizon=4.0)
-    reqs = R.load_requirements(req)
-    g = np.array([gains_file.gains.as_tuple()])
-    again = R.evaluate(reqs, s, g, estimator=[{k: est["params"][k] for k in est["tuned"]}])[0]
-    np.testing.assert_allclose(again, [q["after"] for q in data["requirements"]], rtol=1e-6)
-    line = _estimator_macro(gains_file, source)
-    assert f"ASMC_LITERAL({est['params']['lambda_sigma']!r})" in line
