@@ -38,7 +38,7 @@ def test_settling_time_exponential():
 
 
 def test_steady_peak_and_rms_of_a_sine():
-    """Last two thirds of 0..30 s hold 10 whole periods of 2 s: RMS = A / sqrt(2)."""
+    """The last third of 0..30 s holds 5 whole periods of 2 s: RMS = A / sqrt(2)."""
     t = np.linspace(0, 30, 30001)
     e = 0.05 * np.sin(math.pi * t) + np.where(t < 10, 1.0, 0.0)  # transient before t = 10 excluded
     assert metrics.steady_peak(t, e) == pytest.approx(0.05, rel=1e-6)

@@ -3,12 +3,12 @@
 J = mean over scenarios of (1 / duration) * [ w_position * int |p_d - p|^2 dt
     + w_heading * int wrap(theta_d - theta)^2 dt + w_effort * int (u_L^2 + u_R^2) dt
     + w_chattering * sum_k |u_k - u_{k-1}|^2 + w_excess * int max(0, peak_k - limit)^2 dt ]
-    + w_steady * mean over the last two thirds of the run of |p_d - p|^2
+    + w_steady * mean over the steady state (the last third of the run) of |p_d - p|^2
 
 with u the applied wheel surface speeds R_c omega (after saturation) and peak_k the larger
 commanded surface speed before saturation. The integrals are rectangle sums over the controller
 samples (the pose the controller measures). The steady term uses the steady-state window of
-`verify.sim.metrics` (t >= duration / 3): the integral alone is dominated by the initial transient
+`verify.sim.metrics` (`steady_mask`, t >= 2 duration / 3): the integral alone is dominated by the initial transient
 and would not care about a centimetre of steady-state error. `exact_costs` evaluates the same terms on the
 unsmoothed law simulated by `verify.sim.simulate`.
 """

@@ -33,9 +33,9 @@ ANY_ROBOT_FILE = Path(__file__).resolve().parent / "requirements" / "any_robot.t
 METRICS = {
     "settle_time": ("s", "time to reach and stay within the band (position error)"),
     "error_at": ("m", "position error at time 'at'"),
-    "steady_peak": ("m", "peak position error over the last two thirds"),
-    "steady_rms": ("m", "RMS position error over the last two thirds"),
-    "chattering": ("m/s per s", "wheel surface-speed total variation per second, last two thirds"),
+    "steady_peak": ("m", "peak position error over the last third of the run"),
+    "steady_rms": ("m", "RMS position error over the last third of the run"),
+    "chattering": ("m/s per s", "wheel surface-speed total variation per second, last third"),
     "peak_wheel_speed": ("m/s", "peak wheel surface speed"),
     "peak_command": ("m/s", "peak wheel surface speed the law commands before saturation"),
     "time_saturated": ("s", "time with the wheel commands saturated"),

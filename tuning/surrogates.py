@@ -6,11 +6,11 @@ of `tuning.requirements` (which is what every report uses):
 * settle_time(band): time spent outside the band, sum_k T sigmoid((e_k - band) / w), w = band / 5
   (equal to the settling time when the error leaves the band once; never larger);
 * error_at(at): the error interpolated at ``at``;
-* steady_peak: a log-sum-exp soft maximum of e / bound over the last two thirds, width 0.01
+* steady_peak: a log-sum-exp soft maximum of e / bound over the steady state, width 0.01
   (never below the peak, at most 0.01 log N above it: conservative for a hard bound);
-* steady_rms: sqrt(mean e^2) over the last two thirds;
-* chattering: sum of sqrt(du^2 + eps^2) of both applied wheel surface speeds over the last two
-  thirds, per second (eps = 1e-4 m/s);
+* steady_rms: sqrt(mean e^2) over the steady state;
+* chattering: sum of sqrt(du^2 + eps^2) of both applied wheel surface speeds over the steady
+  state, per second (eps = 1e-4 m/s);
 * peak_wheel_speed: a log-sum-exp soft maximum of the applied |u| (width 1 % of the bound);
 * peak_command: 1 + log of the soft maximum of the commanded (pre-saturation) peak |u| over the
   bound (the same met/unmet boundary at 1; the log keeps the runaway commands of poor gain sets,

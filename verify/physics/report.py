@@ -43,6 +43,7 @@ from codegen.gains_header import load_tuned_gains
 from common.files import write_atomic
 from derivations.gains import load_gains
 from tuning.slip_identification import identify_slip
+from verify.sim.metrics import steady_mask
 from verify.sim.scenario import load_scenario
 from verify.sim.simulate import simulate
 from verify.sim.slip_profiles import Profile
@@ -97,8 +98,8 @@ def off_path(result, j=0):
 
 
 def steady(result):
-    """Mask of the last third of the run."""
-    return result.t >= result.t[-1] * 2 / 3
+    """Mask of the steady state (`verify.sim.metrics.steady_mask`: the last third of the run)."""
+    return steady_mask(result.t)
 
 
 def summary(result, log=None):

@@ -4,14 +4,14 @@
   (linear interpolation between samples);
 * time to reach and stay within 2 mm: the last down-crossing of the tolerance (linearly
   interpolated), 0 if the error never exceeds it, inf if it ends outside;
-* steady-state peak and RMS position error over the last two thirds of the run
-  (t >= t_0 + (t_end - t_0) / 3), and the peak of each axis error (|X_d - X|, |Y_d - Y|: the
-  "periodic amplitude" of the paper's Figs. 12, 15);
+* steady-state peak and RMS position error over the steady state, the last third of the run
+  (`steady_mask`, the project's one definition), and the peak of each axis error (|X_d - X|,
+  |Y_d - Y|: the "periodic amplitude" of the paper's Figs. 12, 15);
 * peak wheel surface speed R_c max(|omega_L|, |omega_R|);
 * control total variation sum |u_{k+1} - u_k| of v and of omega over the whole run ("TV v", "TV
   omega", in m/s and rad/s);
 * chattering (`wheel_chattering`, the tuner's requirement metric): the wheel surface-speed total
-  variation per second over the last two thirds (m/s per s); the only metric called chattering;
+  variation per second over the steady state (m/s per s); the only metric called chattering;
 * number of singular and of saturated controller steps.
 """
 import numpy as np
@@ -25,11 +25,11 @@ METRICS = {
     "head_err_0.6": ("deg", "heading error at 0.6 s"),
     "head_err_1.0": ("deg", "heading error at 1 s"),
     "settle_2mm": ("s", "time to reach and stay within 2 mm"),
-    "ss_peak": ("m", "steady-state peak position error (last 2/3)"),
-    "ss_rms": ("m", "steady-state RMS position error (last 2/3)"),
-    "ss_peak_x": ("m", "steady-state peak |X_d - X| (last 2/3)"),
-    "ss_peak_y": ("m", "steady-state peak |Y_d - Y| (last 2/3)"),
-    "ss_head_peak": ("deg", "steady-state peak heading error (last 2/3)"),
+    "ss_peak": ("m", "steady-state peak position error (last third)"),
+    "ss_rms": ("m", "steady-state RMS position error (last third)"),
+    "ss_peak_x": ("m", "steady-state peak |X_d - X| (last third)"),
+    "ss_peak_y": ("m", "steady-state peak |Y_d - Y| (last third)"),
+    "ss_head_peak": ("deg", "steady-state peak heading error (last third)"),
     "peak_wheel_speed": ("m/s", "peak wheel surface speed"),
     "tv_v": ("m/s", "total variation of v over the run"),
     "tv_w": ("rad/s", "total variation of omega over the run"),
@@ -71,17 +71,35 @@ def settling_time(t, error, tol=TOLERANCE):
     return np.where(~any_out, t[0], np.where(ends_outside, np.inf, crossing))
 
 
+STEADY_STATE = "the last third of the run"
+"""What "steady state" means everywhere in the project (`steady_mask`), in words for reports."""
+
+
 def steady_mask(t):
-    """Samples in the last two thirds of the run."""
+    """The steady state: the samples in the last third of the run, t >= t_0 + 2 (t_end - t_0) / 3.
+
+    The project's one definition: the ``ss_*`` metrics and `wheel_chattering` here, the tuner's
+    steady term and requirements (`tuning.objective`, `tuning.requirements`), the physics plant's
+    report (`verify.physics`), the paper reproduction (`verify.paper`) and the campaigns
+    (`verify.campaign`) all take their window from it: a window that starts late keeps the
+    transient out of the steady-state numbers.
+
+    Examples
+    --------
+    >>> steady_mask(np.arange(7.0)).tolist()
+    [False, False, False, False, True, True, True]
+    """
     t = np.asarray(t, dtype=float)
-    return t >= t[0] + (t[-1] - t[0]) / 3
+    return t >= t[0] + 2 * (t[-1] - t[0]) / 3
 
 
 def steady_peak(t, error):
+    """Peak |error| over the steady state (`steady_mask`), along the last axis."""
     return np.max(np.abs(np.asarray(error)[..., steady_mask(t)]), axis=-1)
 
 
 def steady_rms(t, error):
+    """RMS of ``error`` over the steady state (`steady_mask`), along the last axis."""
     e = np.asarray(error)[..., steady_mask(t)]
     with np.errstate(over="ignore"):  # a diverged run's RMS is inf, not a warning
         return np.sqrt(np.mean(e * e, axis=-1))
@@ -128,7 +146,7 @@ def batch_metrics(result):
 
 
 def wheel_chattering(t, u_left, u_right):
-    """Wheel surface-speed total variation per second over the last two thirds of the run.
+    """Wheel surface-speed total variation per second over the steady state (`steady_mask`).
 
     sum_k (|u_L,k+1 - u_L,k| + |u_R,k+1 - u_R,k|) over consecutive samples inside `steady_mask`,
     divided by the window's length (m/s per s). ``u_*`` are applied surface speeds R_c omega.

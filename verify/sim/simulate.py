@@ -324,10 +324,10 @@ def main(argv=None):
     parser = argparse.ArgumentParser(
         prog="python -m verify.sim.simulate", description=__doc__.splitlines()[0],
         epilog="Columns: position error at 0.6 s and 1 s; time to reach and stay within 2 mm; steady-state "
-               "(last 2/3 of the run) peak and RMS position error and peak heading error; peak wheel surface "
+               "(last third of the run) peak and RMS position error and peak heading error; peak wheel surface "
                "speed; TV v and TV omega, the total variation sum |u[k+1] - u[k]| of the commands v and omega over "
                "the run (the tuner's chattering is another metric: wheel surface-speed total variation per "
-               "second over the last two thirds, m/s per s); saturated and "
+               "second over the last third, m/s per s); saturated and "
                "singular (zeroed) controller steps.")
     parser.add_argument("scenarios", nargs="+", metavar="FILE.toml", help="scenario TOML files")
     parser.add_argument("--json", dest="json_out", metavar="OUT.json", help="also write every metric to this JSON file")
