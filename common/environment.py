@@ -14,7 +14,7 @@ import os
 import sys
 
 MIN_PYTHON = (3, 11)
-REQUIRED_MODULES = ("numpy", "sympy", "casadi", "scipy", "cvxpy", "matplotlib", "pydantic")
+REQUIRED_MODULES = ("numpy", "sympy", "casadi", "scipy", "cvxpy", "matplotlib", "pydantic", "jinja2")
 """Import names of the ``dependencies`` of pyproject.toml (a test keeps the two in step)."""
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))

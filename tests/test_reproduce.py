@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from derivations.gains import Gains
-from verify.paper.reproduce import FIT_DURATION, PAPER_CLAIMS, base_scenarios
+from verify.paper.fits import FIT_DURATION, PAPER_CLAIMS, base_scenarios
 from verify.sim.metrics import batch_metrics
 from verify.sim.simulate import simulate_batch
 

@@ -8,10 +8,11 @@ with sigma = 0.1 sin(0.3 t), each with five controllers: no compensation (Eq. 18
 printed compensation (Eq. 25/26) told the true sigma, `exact` told the true sigma, `exact` told
 a sigma 30 % low, and `exact` fed by the online estimator (`derivations.slip_estimator`, starting
 from sigma = 0). Then every shipped ``online_*`` scenario beside its target. Writes
-``online_estimation.md`` and ``figures/online_*.png``. Steady state = the last two thirds.
+``online_estimation.md`` (from ``templates/online_estimation.md.j2``, `context` its numbers) and
+``figures/online_*.png`` (`verify.paper.figures`). Steady state = the last third of the run
+(`verify.sim.metrics.steady_mask`).
 """
 import argparse
-import io
 import sys
 from pathlib import Path
 
@@ -21,11 +22,16 @@ from codegen.gains_header import load_gains_file
 from common.cli import run
 from common.errors import UserError
 from common.files import write_atomic
-from verify.sim.metrics import batch_metrics
+from common.templates import render
+from verify.sim.metrics import STEADY_STATE, batch_metrics, position_error
 from verify.sim.scenario import SCENARIO_DIR, load_scenario
 from verify.sim.simulate import simulate
 
+from .figures import online_figures
+from .fits import progress
+
 OUTDIR = Path(__file__).resolve().parent / "generated"
+TEMPLATES = Path(__file__).resolve().parent / "templates"
 
 CASES = {
     "uncompensated": ("no compensation (Eq. 18 law)", {"controller": {"variant": "paper_noslip"},
@@ -52,16 +58,15 @@ TARGETS = [
 ]
 
 
-def _log(msg):
-    print(msg, file=sys.stderr, flush=True)
-
-
-def _error(batch, j):
-    return np.hypot(batch.x[j] - batch.xd[j], batch.y[j] - batch.yd[j])
-
-
 def _recovery(t, e, t0, tol=0.005):
-    """Seconds after t0 until the error stays below tol (inf if it ends above)."""
+    """Seconds after t0 until the error stays below tol (inf if it ends above).
+
+    Examples
+    --------
+    >>> t = np.arange(6.0)
+    >>> _recovery(t, np.array([0, 0.01, 0.01, 0.001, 0.001, 0.001]), 1.0)
+    2.0
+    """
     after = t >= t0
     bad = np.flatnonzero(after & ~(e < tol))
     if bad.size == 0:
@@ -100,131 +105,60 @@ def target_runs():
     return out
 
 
-def _fmt_mm(x):
-    return "∞" if not np.isfinite(x) else f"{1000 * x:.2f} mm"
+def _target(name, what, limit_text, how, limit, res, scenario):
+    """One row of the targets table: what was measured (s or m), beside the run told the true slip."""
+    b, j, m = res[name]
+    bx, jx, mx = res[name + "/exact"]
+    row = {"scenario": name, "what": what, "limit_text": limit_text, "how": how}
+    if how == "recover":
+        t0 = scenario.simulation.outlier.time if np.isfinite(scenario.simulation.outlier.time) else \
+            scenario.slip["sigma"].params["time"]
+        value = _recovery(b.t, position_error(b)[j], t0)
+        known = _recovery(bx.t, position_error(bx)[jx], t0)
+        met = value <= limit
+        row["peak_after"] = float(np.max(position_error(b)[j][b.t >= t0]))
+        row["sigma_est_end"] = float(b.sigma_est[j][-1])
+    else:  # "ss_peak": the steady peak itself; "added": what the estimator adds to the known-slip run's
+        value, known = float(m["ss_peak"][j]), float(mx["ss_peak"][jx])
+        met = (value if how == "ss_peak" else value - known) <= limit
+    return {**row, "value": value, "known": known, "met": bool(met)}
+
+
+def context(res, targets):
+    """The template's context: the comparison table, the targets and the final estimates, as plain data.
+
+    ``res`` maps a run key (``(path, case)``, a target name, ``name + "/exact"``) to ``(batch, index,
+    metrics)``; ``targets`` maps a target name to its scenario.
+    """
+    def steady(key):
+        b, j, m = res[key]
+        return {"ss_peak": float(m["ss_peak"][j]), "ss_rms": float(m["ss_rms"][j])}
+
+    comparison = [{"label": label, "circle": steady(("circle", case)), "figure_eight": steady(("figure_eight", case))}
+                  for case, (label, _) in CASES.items()]
+    rows = [_target(*target, res, targets[target[0]]) for target in TARGETS]
+    estimates = []
+    for name, *_ in TARGETS:
+        b, j, _ = res[name]
+        estimates.append({"scenario": name, **{k: float(getattr(b, k)[j][-1])
+                                               for k in ("sigma_est", "sigma", "i_L_est", "i_L", "i_R_est", "i_R")}})
+    return {"steady_state": STEADY_STATE, "comparison": comparison, "targets": rows, "estimates": estimates}
 
 
 def generate(outdir=OUTDIR):
-    """Simulate everything and write ``online_estimation.md`` and the figures; returns the table rows."""
+    """Simulate everything and write ``online_estimation.md`` and the figures; returns the targets' rows."""
     outdir = Path(outdir)
     comp = comparison_runs()
     targets = target_runs()
     scenarios = list(comp.values()) + list(targets.values())
-    _log(f"[online] simulating {len(scenarios)} runs ...")
-    results = simulate(scenarios, progress=lambda f: _log(f"[online] {100 * f:3.0f} %"))
-    res = {}
-    for key, (batch, j) in zip(list(comp) + list(targets), results):
-        res[key] = (batch, j, batch_metrics(batch))
-
-    lines = ["# Online slip estimation on the default vehicle\n",
-             "Generated by `python -m verify.paper.online_estimation` (also `python -m verify.paper`); do not "
-             "edit. Default vehicle (0.3 m wheels, 1 m track, 2.5 m/s wheel surface-speed limit), 100 Hz, the "
-             "gains of `tuning/gains.json`, RK4 with 10 substeps; the online estimator "
-             "(`derivations/slip_estimator.py`, parameters `DEFAULT_ESTIMATOR`) starts from σ̂ = 0, î = 0. "
-             "Steady state = the last two thirds of the run; errors are position errors |p_d − p|.\n",
-             "## Five controllers on the paper's circle (5° slip) and the figure-eight (σ = 0.1 sin 0.3t)\n",
-             "| controller | circle: steady peak | circle: steady RMS | figure-eight: steady peak | "
-             "figure-eight: steady RMS |", "|---|---|---|---|---|"]
-    for case, (label, _) in CASES.items():
-        mc = res[("circle", case)][2]
-        mf = res[("figure_eight", case)][2]
-        bc, jc = res[("circle", case)][:2]
-        bf, jf = res[("figure_eight", case)][:2]
-        lines.append(f"| {label} | {_fmt_mm(mc['ss_peak'][jc])} | {_fmt_mm(mc['ss_rms'][jc])} | "
-                     f"{_fmt_mm(mf['ss_peak'][jf])} | {_fmt_mm(mf['ss_rms'][jf])} |")
-    lines += ["", "## Targets\n", "| run (scenario file) | target | measured | with the true slip known |",
-              "|---|---|---|---|"]
-    rows = []
-    for name, what, limit_text, how, limit in TARGETS:
-        b, j, m = res[name]
-        bx, jx, mx = res[name + "/exact"]
-        s = targets[name]
-        if how == "ss_peak":
-            value, known = m["ss_peak"][j], mx["ss_peak"][jx]
-            shown, shown_known, met = _fmt_mm(value), _fmt_mm(known), value <= limit
-        elif how == "added":
-            value, known = m["ss_peak"][j], mx["ss_peak"][jx]
-            shown = f"{_fmt_mm(value - known)} added ({_fmt_mm(value)} peak)"
-            shown_known, met = _fmt_mm(known), value - known <= limit
-        else:
-            t0 = s.simulation.outlier.time if np.isfinite(s.simulation.outlier.time) else \
-                s.slip["sigma"].params["time"]
-            value = _recovery(b.t, _error(b, j), t0)
-            known = _recovery(bx.t, _error(bx, jx), t0)
-            peak = float(np.max(_error(b, j)[b.t >= t0]))
-            shown = f"{value:.2f} s (peak after {_fmt_mm(peak)}; σ̂ at end {b.sigma_est[j][-1]:.4f})"
-            shown_known, met = f"{known:.2f} s", value <= limit
-        rows.append({"scenario": name, "measured": float(value), "met": bool(met)})
-        lines.append(f"| {what} (`{name}`) | {limit_text} | {shown} {'(met)' if met else '(**missed**)'} | "
-                     f"{shown_known} |")
-    lines += ["", "Estimates at the end of each run (truth in brackets):\n",
-              "| run | σ̂ | î_L | î_R |", "|---|---|---|---|"]
-    for name, *_ in TARGETS:
-        b, j, _ = res[name]
-        lines.append(f"| `{name}` | {b.sigma_est[j][-1]:.5f} ({b.sigma[j][-1]:.5f}) | "
-                     f"{b.i_L_est[j][-1]:.4f} ({b.i_L[j][-1]:.4f}) | {b.i_R_est[j][-1]:.4f} ({b.i_R[j][-1]:.4f}) |")
-    lines += ["", "On the slope run the true σ and i are those of the plant's slip model; with the effective track "
-              "2 m while the estimator assumes 1 m, î_L and î_R absorb the track mismatch on this constant-curvature "
-              "path (they are not the plant's i), which is why the online run beats `exact` told the true σ with "
-              "the geometric track.\n",
-              "![estimate against truth](figures/online_estimate.png)\n",
-              "![tracking error of the five controllers](figures/online_error.png)\n"]
-    write_atomic(outdir / "online_estimation.md", "\n".join(lines) + "\n")
-    _figures(outdir, res)
-    _log(f"[online] wrote {outdir / 'online_estimation.md'}")
-    return rows
-
-
-def _figures(outdir, res):
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    figdir = outdir / "figures"
-    figdir.mkdir(parents=True, exist_ok=True)
-
-    def save(fig, name):
-        buf = io.BytesIO()
-        fig.savefig(buf, format="png", dpi=80, metadata={"Software": None})
-        plt.close(fig)
-        write_atomic(figdir / name, buf.getvalue())
-
-    fig, axes = plt.subplots(2, 2, figsize=(11, 6.5))
-    panels = [("online_circle_sigma5deg", "sigma", "circle, 5° slip"),
-              ("online_figure_eight_sinusoid", "sigma", "figure-eight, σ = 0.1 sin 0.3t"),
-              ("online_circle_sigma_step", "sigma", "σ step 0 → 0.14 at 5 s"),
-              ("online_circle_longitudinal", "i", "i_L = 0.1, i_R = 0.05, σ = 0.05")]
-    for ax, (name, what, title) in zip(axes.flat, panels):
-        b, j, _ = res[name]
-        if what == "sigma":
-            ax.plot(b.t, b.sigma[j], "k-", lw=1.2, label="true σ")
-            ax.plot(b.t, b.sigma_est[j], "C1--", lw=1.2, label="online σ̂")
-            ax.set_ylabel("σ (tan of the slip angle)")
-        else:
-            for sig, est, c, lab in (("i_L", "i_L_est", "C0", "L"), ("i_R", "i_R_est", "C3", "R")):
-                ax.plot(b.t, getattr(b, sig)[j], c + "-", lw=1.2, label=f"true i_{lab}")
-                ax.plot(b.t, getattr(b, est)[j], c + "--", lw=1.2, label=f"online î_{lab}")
-            ax.plot(b.t, b.sigma_est[j], "C1:", lw=1.2, label="online σ̂")
-            ax.set_ylabel("slip ratio")
-        ax.set_title(title)
-        ax.set_xlabel("t (s)")
-        ax.grid(alpha=0.3)
-        ax.legend(fontsize=8)
-    fig.tight_layout()
-    save(fig, "online_estimate.png")
-
-    fig, axes = plt.subplots(1, 2, figsize=(11, 3.8))
-    for ax, path, title in zip(axes, PATHS, ("paper's circle, 5° slip", "figure-eight, σ = 0.1 sin 0.3t")):
-        for k, (case, (label, _)) in enumerate(CASES.items()):
-            b, j, _ = res[(path, case)]
-            ax.semilogy(b.t, np.maximum(_error(b, j), 1e-7), color=f"C{k}", lw=1.0, label=label.replace("`", ""))
-        ax.set_title(title)
-        ax.set_xlabel("t (s)")
-        ax.set_ylabel("position error (m)")
-        ax.grid(alpha=0.3, which="both")
-        ax.legend(fontsize=7)
-    fig.tight_layout()
-    save(fig, "online_error.png")
+    progress(f"[online] simulating {len(scenarios)} runs ...")
+    results = simulate(scenarios, progress=lambda f: progress(f"[online] {100 * f:3.0f} %"))
+    res = {key: (batch, j, batch_metrics(batch)) for key, (batch, j) in zip(list(comp) + list(targets), results)}
+    ctx = context(res, targets)
+    write_atomic(outdir / "online_estimation.md", render(TEMPLATES, "online_estimation.md.j2", ctx))
+    online_figures(outdir, res, PATHS, CASES)
+    progress(f"[online] wrote {outdir / 'online_estimation.md'}")
+    return [{"scenario": r["scenario"], "measured": r["value"], "met": r["met"]} for r in ctx["targets"]]
 
 
 def main(argv=None):
