@@ -5,7 +5,7 @@ VENV   := .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed-stamp
 
-.PHONY: all demo test verify derive reproduce tune tune-quick identify codegen sil bench \
+.PHONY: all demo lint test verify derive reproduce tune tune-quick identify codegen sil bench \
         test-update system-deps clean help setup
 
 # `make` alone: create .venv (pinned packages, first time only) and say how to enter it.
@@ -16,7 +16,7 @@ setup: $(STAMP)
 help:
 	@echo "make           - create .venv (the pinned Python packages); then: source .venv/bin/activate"
 	@echo "make demo      - the main job end to end (derive, reproduce, tune --quick, identify, codegen, SIL)"
-	@echo "make test      - the test suite (fast sample of the long checks)"
+	@echo "make test      - ruff, then the test suite (fast sample of the long checks)"
 	@echo "make verify    - the full verification (all long checks, sanitizers, QEMU)"
 	@echo "make derive    - regenerate derivations/generated/ (report.md, checks.json, law_hashes.json)"
 	@echo "make reproduce - closed-loop reproduction of the paper's Figs. 3-15"
@@ -42,8 +42,12 @@ demo: $(STAMP)
 	$(PY) -m codegen
 	$(PY) -m verify.c.sil
 
-# the fast tests, spread over the machine's cores (pytest-xdist)
-test: $(STAMP)
+# ruff over the tree (configuration in pyproject.toml): any finding fails `make test`
+lint: $(STAMP)
+	$(VENV)/bin/ruff check --quiet .
+
+# the lint, then the fast tests spread over the machine's cores (pytest-xdist)
+test: lint
 	$(PY) -m pytest -q -m "not slow" -n auto
 
 verify: $(STAMP)

@@ -50,7 +50,8 @@ def setup_hint(root=ROOT):
 def problem():
     """None when this interpreter can run the project, else the one-line reason and fix."""
     if sys.version_info[:2] < MIN_PYTHON:
-        return (f"{sys.executable} is Python {sys.version_info[0]}.{sys.version_info[1]}; the project needs {MIN_PYTHON[0]}.{MIN_PYTHON[1]}+ and its packages: run `{setup_hint()}`, then the same "
+        return (f"{sys.executable} is Python {sys.version_info[0]}.{sys.version_info[1]}; the project needs "
+                f"{MIN_PYTHON[0]}.{MIN_PYTHON[1]}+ and its packages: run `{setup_hint()}`, then the same "
                 "command again")
     missing = missing_modules()
     if missing:

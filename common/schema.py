@@ -306,7 +306,8 @@ def _type_name(annotation):
         return "table"
     if isinstance(annotation, type) and issubclass(annotation, BaseModel):
         return f"table `{annotation.__name__}`"
-    return {float: "number", int: "integer", bool: "boolean", str: "string", dict: "table"}.get(annotation, str(annotation))
+    names = {float: "number", int: "integer", bool: "boolean", str: "string", dict: "table"}
+    return names.get(annotation, str(annotation))
 
 
 def _bounds(field):

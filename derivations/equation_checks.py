@@ -67,7 +67,8 @@ def check_kinematics():
     checks = []
     A = nonholonomic_constraint()
     q_dot = global_velocity_noslip()
-    checks.append(_compare("eq5", "Eq. 5: kinematics without slip (printed: A(q) times Eq. 5)", "Eqs. 3-4 (q' in the null space of A)",
+    checks.append(_compare("eq5", "Eq. 5: kinematics without slip (printed: A(q) times Eq. 5)",
+                           "Eqs. 3-4 (q' in the null space of A)",
                            sp.MatMul(A, q_dot, evaluate=False), sp.zeros(1, 1),
                            note="A(q) S(q) = 0 and S has rank 2, so Eq. 5 spans the admissible velocities."))
     checks.append(_compare("eq8", "Eq. 8: body speed from slipping wheels", "Eqs. 2, 6",

@@ -303,7 +303,8 @@ def report_lines(checks=None):
          "held in between (ZOH). Integrating Eq. 11 with Eq. 8 over the period ($v$, $\\omega$, $\\sigma$ "
          "constant) gives the exact discretisation, with $\\theta_m = \\theta_0 + \\omega T/2$ and "
          "$S = \\sin(\\omega T/2)/(\\omega T/2)$:\n",
-         f"$$\n\\Delta X = {sp.latex(dX)}, \\quad \\Delta Y = {sp.latex(dY)}, \\quad \\Delta\\theta = {sp.latex(dth)}\n$$\n",
+         f"$$\n\\Delta X = {sp.latex(dX)}, \\quad \\Delta Y = {sp.latex(dY)}, "
+         f"\\quad \\Delta\\theta = {sp.latex(dth)}\n$$\n",
          "From the measured poses: $\\Delta\\theta$ wrapped to $(-\\pi, \\pi]$, $\\theta_m = \\theta_0 + "
          "\\Delta\\theta/2$, $S = \\operatorname{sinc}(\\Delta\\theta/2)$ and the displacement rotated by "
          f"$\\theta_m$: $d_f = {sp.latex(d_f)}$, $d_l = {sp.latex(d_l)}$. With $p = 1 - i$ the three rows "

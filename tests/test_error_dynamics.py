@@ -39,7 +39,8 @@ def test_error_dynamics_match_finite_differences(case):
         sig = rng.uniform(-0.3, 0.3)
         v, w, vd, wd = rng.uniform(0.2, 2), rng.uniform(0.1, 1.5), rng.uniform(0.2, 2), rng.uniform(0.1, 1.5)
         robot = (*rng.uniform(-2, 2, 2), rng.uniform(-np.pi, np.pi), v, w, 0.0 if case == "no_slip" else sig)
-        reference = (*rng.uniform(-2, 2, 2), rng.uniform(-np.pi, np.pi), vd, wd, sig if case == "slipping_reference" else 0.0)
+        reference = (*rng.uniform(-2, 2, 2), rng.uniform(-np.pi, np.pi), vd, wd,
+                     sig if case == "slipping_reference" else 0.0)
         frame = 0.0 if case == "no_slip" else sig
         t0 = rng.uniform(0, 3)
         e = lambda t: error(t, robot, reference, frame)

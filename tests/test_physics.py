@@ -139,8 +139,8 @@ def test_online_c_estimator_in_the_loop_follows_the_measured_sigma(build_dir):
     """8 s on the 10 deg contour line with sigma not given: the generated C estimator runs each period,
     its sigma moves from its prior 0 to the sigma the plant shows, and it is exactly the estimator fed
     the pose measured at each tick and the wheel speeds applied over the period before it."""
-    from derivations.estimator_numeric import DEFAULT_ESTIMATOR
     from codegen.binding import OnlineEstimator
+    from derivations.estimator_numeric import DEFAULT_ESTIMATOR
     from verify.physics.closed_loop import controller_library
 
     s = base_scenario("contour_10deg", variant="online").with_(duration=8.0)
@@ -265,7 +265,8 @@ def test_cli_errors_are_one_line(tmp_path, capsys):
         err = capsys.readouterr().err
         assert err.count("\n") == 1 and err.startswith("error: "), err
     # The kinematic simulator's own CLI refuses a physics scenario in one line (a real process).
-    proc = subprocess.run([sys.executable, "-m", "verify.sim.simulate", str(SCENARIOS / "contour_10deg_uncompensated.toml")],
+    proc = subprocess.run([sys.executable, "-m", "verify.sim.simulate",
+                           str(SCENARIOS / "contour_10deg_uncompensated.toml")],
                           capture_output=True, text=True, cwd=ROOT)
     assert proc.returncode == 2
     assert proc.stderr.count("\n") == 1 and "python -m verify.physics run" in proc.stderr, proc.stderr

@@ -47,7 +47,8 @@ from derivations.to_casadi import (
 from verify.sim.plant import rk4
 
 # Per-step data column: reference (5), estimated sigma, i_L, i_R (3), chattering mask and
-# steady-state mask (2), measurement noise added to the pose the law sees (3), then the true (sigma, i_L, i_R) at the 2*substeps + 1 RK4 stage times t_k + j h / 2.
+# steady-state mask (2), measurement noise added to the pose the law sees (3), then the true
+# (sigma, i_L, i_R) at the 2*substeps + 1 RK4 stage times t_k + j h / 2.
 N_REFERENCE, N_ESTIMATE, N_MASK, N_NOISE = 5, 3, 2, 3
 VEHICLE_FIELDS = ("wheel_radius", "track_width", "wheel_speed_limit", "icr_expansion", "icr_expansion_est",
                   "sigma_cos", "sigma_sin", "creep_cos", "creep_sin", "creep_v0", "sigma_scale")

@@ -125,7 +125,8 @@ def main(argv=None):
                   flush=True)
     one = results["1 local worker"][1]
     ref_rows = results["2 local workers"][0]
-    print("| configuration | tasks wall time (s) | runs/s | speed-up vs 1 worker | start-up (s) | results equal 2 local |")
+    print("| configuration | tasks wall time (s) | runs/s | speed-up vs 1 worker | start-up (s) "
+          "| results equal 2 local |")
     print("|---|---|---|---|---|---|")
     for name, (rows, seconds, startup) in results.items():
         same = "yes" if rows == ref_rows else "NO"

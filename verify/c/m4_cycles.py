@@ -124,7 +124,8 @@ def cycles(instruction, taken, profile):
     mnemonic = instruction.mnemonic.lower()
     head = _base(mnemonic.split(".")[0])
     ops = instruction.operands.lower()
-    writes_pc = bool(re.match(r"pc\b", ops)) or ("pc" in ops and "{" in ops and head in ("pop", "ldm", "ldmia", "ldmfd"))
+    writes_pc = bool(re.match(r"pc\b", ops)) or ("pc" in ops and "{" in ops
+                                                  and head in ("pop", "ldm", "ldmia", "ldmfd"))
     if head in _BRANCHES or head in ("cbz", "cbnz"):
         return 1 + (p["P"] if taken else 0)
     if head in ("tbb", "tbh"):

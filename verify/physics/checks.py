@@ -140,7 +140,8 @@ def model_checks(progress=None):
         tr = each(lambda dt, veh=veh: effective_track(dt, veh))
         rows.append((f"turn 1 m/s, 0.2 rad/s, {drive}: effective track (m), actual wheel speeds", expect,
                      {dt: f"{v[0]:.3f}" for dt, v in tr.items()}))
-        rows.append((f"turn, {drive}: effective track (m), commanded wheel speeds", "the same (PI drive: no steady speed error)",
+        rows.append((f"turn, {drive}: effective track (m), commanded wheel speeds",
+                     "the same (PI drive: no steady speed error)",
                      {dt: f"{v[1]:.3f}" for dt, v in tr.items()}))
     expected = {0.5: "about 0.057", 1.0: "about 0.028", 1.5: "about 0.019"}
     for v in CREEP_SPEEDS:

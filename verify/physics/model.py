@@ -163,15 +163,18 @@ def mjcf(vehicle, ground, physics):
                 f'        <body name="wheel_{name}">',
                 f'          <joint name="spin_{name}" type="hinge" axis="0 1 0" armature="{_f(ARMATURE)}" '
                 f'actuatorfrcrange="{_f(-MOTOR_TORQUE)} {_f(MOTOR_TORQUE)}"/>',
-                f'          <inertial pos="0 0 0" mass="{_f(WHEEL_MASS)}" diaginertia="{" ".join(_f(v) for v in iw)}"/>',
-                f'          <geom name="tyre_{name}" type="sphere" size="{_f(R)}" contype="0" conaffinity="0" mass="0"/>',
+                f'          <inertial pos="0 0 0" mass="{_f(WHEEL_MASS)}" '
+                f'diaginertia="{" ".join(_f(v) for v in iw)}"/>',
+                f'          <geom name="tyre_{name}" type="sphere" size="{_f(R)}" '
+                'contype="0" conaffinity="0" mass="0"/>',
                 '        </body>',
                 '      </body>']
     if differential:
         out += [f'      <body name="caster" pos="{_f(-vehicle.wheelbase)} 0 {_f(CASTER_RADIUS - R)}">',
                 f'        <joint name="susp_caster" {susp}/>',
                 f'        <inertial pos="0 0 0" mass="{_f(CASTER_MASS)}" diaginertia="0.01 0.01 0.01"/>',
-                f'        <geom name="caster" type="sphere" size="{_f(CASTER_RADIUS)}" contype="0" conaffinity="0" mass="0"/>',
+                f'        <geom name="caster" type="sphere" size="{_f(CASTER_RADIUS)}" '
+                'contype="0" conaffinity="0" mass="0"/>',
                 '      </body>']
     out += ['    </body>', '  </worldbody>', '  <contact>']
     for name, *_ in wheels:  # explicit pairs: the tyre's friction softness apart from the normal contact

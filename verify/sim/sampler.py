@@ -9,9 +9,10 @@ sample the same reference, estimate, noise and true slip at the same instants:
 * the controller's slip estimate at ``t_k``: ``a * true + b`` per the scenario's estimate mode
   (`estimate_coefficients`; zero for ``mode = "online"``, whose estimate comes from the online
   estimator run on the measured poses: `derivations.estimator_numeric` in the simulator,
-  `derivations.to_casadi.estimator_casadi` in the tuner's loop); with heading/speed terms of sigma (`derivations.slip_model`) the
-  controller's sigma adds ``a`` times those terms at the *measured* heading and the reference
-  speed (`StepSampler.heading_belief`, which needs the measurement, so it is not a table);
+  `derivations.to_casadi.estimator_casadi` in the tuner's loop); with heading/speed terms of sigma
+  (`derivations.slip_model`) the controller's sigma adds ``a`` times those terms at the *measured*
+  heading and the reference speed (`StepSampler.heading_belief`, which needs the measurement, so it
+  is not a table);
 * the pose noise added to the measurement at ``t_k`` (seeded per run, one standard-normal
   (x, y, theta) triple per tick, in order, scaled by ``noise_std`` for x, y and
   ``heading_noise_std`` for theta), plus the optional one-tick pose outlier;
