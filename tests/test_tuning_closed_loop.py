@@ -53,9 +53,13 @@ def test_casadi_loop_matches_the_exact_simulation(path):
     """The CasADi closed loop (same substeps, tiny smoothing) reproduces verify.sim.simulate's run,
     with longitudinal slip, a slip step with saturation, and pose noise: every objective term
     agrees to 1e-6 relative, so the tuner optimises the plant it reports on."""
+    assert_loop_matches_simulation(load_set([path], horizon=5.0)[0])
+
+
+def assert_loop_matches_simulation(s):
+    """Every objective term of the CasADi loop (tiny smoothing) within 1e-6 of verify.sim.simulate's run of ``s``."""
     from verify.sim.simulate import simulate
 
-    s = load_set([path], horizon=5.0)[0]
     data = scenario_data(s, s.simulation.substeps)
     sm = Smoothing(abs_eps=1e-9, den_eps=1e-9, sat_eps=1e-9)
     f = build_objective([data], Weights(), substeps=s.simulation.substeps, smoothing=sm, parallel=False, jit=False)
