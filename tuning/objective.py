@@ -169,7 +169,7 @@ def exact_costs(batch, index, scenario):
         "effort": float(np.sum(u * u) * period / duration),
         "chattering": float(np.sum(np.diff(u, axis=1) ** 2) / duration),
         "excess": float(np.sum(excess * excess) * period / duration),
-        "steady": float(np.mean((e * e)[steady_mask(t[:n])])),
+        "steady": float(np.mean((e * e)[steady_mask(t)[:n]])),  # the run's window, as scenario_data's mask
     }
 
 
