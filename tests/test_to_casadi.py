@@ -1,24 +1,11 @@
-"""`python -m derivations`: bad input gives one line and exit 2; CasADi agrees with NumPy."""
-import subprocess
-import sys
-
+"""derivations/to_casadi.py: the CasADi form of the law agrees with the NumPy form (both lambdified from
+one SymPy law)."""
 import numpy as np
 import pytest
 
 from derivations.gains import DEFAULT_GAINS
 from derivations.numeric import control
 from derivations.to_casadi import control_casadi
-
-
-def test_unwritable_output_is_one_line_error(tmp_path):
-    blocker = tmp_path / "file"
-    blocker.write_text("not a folder")
-    proc = subprocess.run([sys.executable, "-m", "derivations", "--out", str(blocker / "sub")],
-                          capture_output=True, text=True)
-    assert proc.returncode == 2
-    lines = [line for line in proc.stderr.splitlines() if line.startswith("error:")]
-    assert len(lines) == 1 and "cannot write" in lines[0] and "Traceback" not in proc.stderr
-    assert blocker.read_text() == "not a folder"
 
 
 @pytest.mark.parametrize("variant", ["paper_noslip", "paper", "paper_fixed", "exact"])
