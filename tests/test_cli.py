@@ -1,9 +1,13 @@
 """Every command-line entry point answers --help with a complete description, and the tuning scripts
 run their own checkout."""
+import contextlib
+import io
 import re
+import runpy
 import shutil
 import subprocess
 import sys
+import warnings
 from pathlib import Path
 
 import pytest
@@ -41,15 +45,37 @@ def help_description(text):
     return " ".join(paragraphs[1].split())
 
 
+def _help(cli):
+    """(exit code, stdout, stderr) of ``python CLI --help``, run in this process as ``python`` would run it
+    (`runpy`, as ``__main__``): the same argparse text, without an interpreter start per entry point."""
+    out, err, argv = io.StringIO(), io.StringIO(), sys.argv
+    sys.argv = [cli[-1], "--help"]
+    try:
+        with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err), warnings.catch_warnings():
+            # runpy's note that a module it runs as __main__ was imported before (by an earlier entry point)
+            warnings.filterwarnings("ignore", message=".*found in sys.modules", category=RuntimeWarning)
+            if cli[0] == "-m":
+                runpy.run_module(cli[1], run_name="__main__", alter_sys=True)
+            else:
+                runpy.run_path(str(ROOT / cli[0]), run_name="__main__")
+        code = None  # --help returned instead of exiting
+    except SystemExit as exit_:
+        code = exit_.code or 0
+    finally:
+        sys.argv = argv
+    return code, out.getvalue(), err.getvalue()
+
+
 def test_help_works_everywhere():
-    """All at once (each is an interpreter start that imports CasADi): the same check, a fraction of the time."""
-    procs = {" ".join(cli): subprocess.Popen([sys.executable, *cli, "--help"], stdout=subprocess.PIPE,
-                                             stderr=subprocess.PIPE, text=True, cwd=ROOT) for cli in CLIS}
+    """Every entry point's --help exits 0 with a usage line and a description that is a whole sentence
+    (a fresh interpreter per entry point is `test_scripts_import_the_checkout_they_sit_in`'s and the
+    README commands' check in test_user_workflow.py)."""
     problems = []
-    for name, proc in procs.items():
-        out, err = proc.communicate(timeout=300)
-        if proc.returncode != 0 or not out.startswith("usage: ") or err:
-            problems.append(f"{name} --help: exit {proc.returncode}: {err.strip()[:200]}")
+    for cli in CLIS:
+        name = " ".join(cli)
+        code, out, err = _help(cli)
+        if code != 0 or not out.startswith("usage: ") or err:
+            problems.append(f"{name} --help: exit {code}: {err.strip()[:200]}")
             continue
         text = help_description(out)
         if text is None or not SENTENCE_END.search(text):

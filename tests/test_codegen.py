@@ -11,7 +11,7 @@ from codegen import cbuild, generate
 from common.errors import UserError
 from derivations.gains import DEFAULT_GAINS
 from derivations.law_hashes import recorded_law_sha256 as law_sha256
-from tests.conftest import require_tool
+from tests.conftest import require_tool, run_main
 
 GEN = cbuild.GENERATED
 GAINS_JSON = generate.GAINS_JSON
@@ -95,9 +95,9 @@ def test_regeneration_is_identical_under_different_hash_seeds(tmp_path):
     assert outs[0] == outs[1] and len(outs[0]) == len(list(GEN.iterdir()))
 
 
-def test_cli_rejects_bad_arguments_with_one_line():
-    proc = subprocess.run([sys.executable, "-m", "codegen", "--nope"], capture_output=True, text=True)
-    assert proc.returncode == 2 and proc.stderr.startswith("error: ") and proc.stderr.count("\n") == 1
+def test_cli_rejects_bad_arguments_with_one_line(capsys):
+    code, _, err = run_main(generate.main, ["--nope"], capsys)
+    assert code == 2 and err.startswith("error: ") and err.count("\n") == 1
 
 
 def test_double_singular_threshold_is_the_simulations():

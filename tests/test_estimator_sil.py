@@ -1,14 +1,12 @@
 """The generated online estimator (C) against its Python reference: rows, error codes, closed loop."""
 import pytest
 
-from codegen import binding
 from verify.c import estimator_sil
 
 
 @pytest.fixture(scope="module")
-def libraries(tmp_path_factory):
-    build = tmp_path_factory.mktemp("estimator_sil")
-    return {p: binding.Library(binding.build(build, p)) for p in ("double", "single")}
+def libraries(binding_library):
+    return {p: binding_library(p) for p in ("double", "single")}
 
 
 @pytest.mark.parametrize("precision", ["double", "single"])

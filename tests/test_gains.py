@@ -12,6 +12,7 @@ from common.errors import UserError
 from derivations.estimator_numeric import DEFAULT_ESTIMATOR
 from derivations.gains import GAIN_NAMES, Gains, GainsFile, load_gains
 from derivations.law_hashes import recorded_law_sha256
+from tests.conftest import run_main
 
 ROOT = Path(__file__).resolve().parents[1]
 SHIPPED = ROOT / "tuning" / "gains.json"
@@ -93,12 +94,14 @@ def test_nan_and_a_missing_key_are_one_line_errors(tmp_path):
         load_gains(_write(tmp_path, {"law": "exact", "gains": HAND_WRITTEN["gains"]}))
 
 
-def test_codegen_turns_a_hand_written_seven_gain_file_into_c(tmp_path):
+def test_codegen_turns_a_hand_written_seven_gain_file_into_c(tmp_path, capsys):
+    """``python -m codegen --gains my_gains.json`` (its main, in this process)."""
+    from codegen.generate import main
+
     path = _write(tmp_path, HAND_WRITTEN)
     out = tmp_path / "c"
-    proc = subprocess.run([sys.executable, "-m", "codegen", "--gains", str(path), "--out", str(out)],
-                          capture_output=True, text=True, cwd=ROOT)
-    assert proc.returncode == 0, proc.stderr
+    code, _, err = run_main(main, ["--gains", str(path), "--out", str(out)], capsys)
+    assert code == 0, err
     header = (out / "antislip_smc_gains.h").read_text()
     initializer = header.split("#define ASMC_TUNED_GAINS {")[1].split("}")[0]
     assert [float(v) for v in initializer.split("ASMC_LITERAL(")[1:] for v in [v.split(")")[0]]] == \

@@ -1,16 +1,14 @@
 """Slip identification (tuning/identify.py, tuning/slip_identification.py) on simulated logs."""
-import subprocess
-import sys
-from pathlib import Path
 
 import numpy as np
 import pytest
 
+from tests.conftest import run_main
+from tuning import identify
 from tuning.identify import read_log, simulate_example_log
 from tuning.slip_identification import identify_slip
 from verify.sim.scenario import load_scenario
 
-ROOT = Path(__file__).resolve().parents[1]
 CONSTANT = {"sigma": {"kind": "constant", "value": 0.0875}, "i_L": {"kind": "constant", "value": 0.10},
             "i_R": {"kind": "constant", "value": 0.04}}
 
@@ -41,15 +39,14 @@ def test_noisy_log_recovers_known_slip_to_stated_accuracy(tmp_path):
 
 
 @pytest.mark.slow  # long: `make verify` runs it, `make test` keeps a faster sample of the same check
-def test_piecewise_windows_and_scenario_output(tmp_path):
+def test_piecewise_windows_and_scenario_output(tmp_path, capsys):
     """The example (sigma steps 0.05 -> 0.10 at 15 s) with two windows; the scenario it writes
     loads with a step profile at the window boundary."""
     log = tmp_path / "run.csv"
     out = tmp_path / "identified.toml"
     simulate_example_log(log, seed=2)
-    proc = subprocess.run([sys.executable, "-m", "tuning.identify", str(log), "--windows", "2",
-                           "--bootstrap", "10", "--out", str(out)], capture_output=True, text=True, cwd=ROOT)
-    assert proc.returncode == 0, proc.stderr
+    code, _, err = run_main(identify.main, [str(log), "--windows", "2", "--bootstrap", "10", "--out", str(out)], capsys)
+    assert code == 0, err
     s = load_scenario(out)
     sig = s.slip["sigma"]
     assert sig.kind == "step" and sig.params["time"] == pytest.approx(15.0)
@@ -70,15 +67,14 @@ GOOD = "t,x,y,theta,omega_L,omega_R\n" + "".join(f"{0.01 * k},{0.01 * k},0,0,3,3
     pytest.param(GOOD.replace("0.1,0.1,0", "0.1,abc,0", 1), "not a number", marks=pytest.mark.slow),
     pytest.param("t,x,y,theta,omega_L,omega_R\n0,0,0,0,1,1\n", "need at least 20", marks=pytest.mark.slow),
 ])
-def test_bad_log_is_one_line_error_exit_2(tmp_path, content, message):
+def test_bad_log_is_one_line_error_exit_2(tmp_path, content, message, capsys):
     log = tmp_path / "log.csv"
     if content is not None:
         log.write_text(content)
     out = tmp_path / "out.toml"
-    proc = subprocess.run([sys.executable, "-m", "tuning.identify", str(log), "--out", str(out)],
-                          capture_output=True, text=True, cwd=ROOT)
-    assert proc.returncode == 2
-    assert proc.stderr.startswith("error: ") and proc.stderr.count("\n") == 1 and message in proc.stderr, proc.stderr
+    code, _, err = run_main(identify.main, [str(log), "--out", str(out)], capsys)
+    assert code == 2
+    assert err.startswith("error: ") and err.count("\n") == 1 and message in err, err
     assert not out.exists()
 
 

@@ -1,18 +1,16 @@
 """Identification of the slip model (signed i, chi, heading terms of sigma) and the scenario it writes."""
 import math
-import subprocess
-import sys
-from pathlib import Path
 
 import numpy as np
 import pytest
 
+from tests.conftest import run_main
+from tuning import identify
 from tuning.identify import read_log, simulate_example_log, skip_start
 from tuning.log_path import fit_path
 from tuning.slip_identification import identify_slip
 from verify.sim.scenario import load_scenario
 
-ROOT = Path(__file__).resolve().parents[1]
 SLOPE = {"sigma": {"kind": "constant", "value": 0.03}, "i_L": {"kind": "constant", "value": 0.06},
          "i_R": {"kind": "constant", "value": -0.12}, "heading": {"sigma_cos": 0.05, "sigma_sin": -0.08}}
 CIRCLE = {"trajectory": {"kind": "circle", "radius": 5.0, "omega": 0.2},
@@ -75,7 +73,7 @@ def test_negative_inner_wheel_slip_is_not_a_false_zero(tmp_path):
 
 
 @pytest.mark.slow  # long: `make verify` runs it, `make test` keeps a faster sample of the same check
-def test_cli_skips_the_start_and_writes_the_logs_circle_and_vehicle(tmp_path):
+def test_cli_skips_the_start_and_writes_the_logs_circle_and_vehicle(tmp_path, capsys):
     log = tmp_path / "circle.csv"
     out = tmp_path / "identified.toml"
     slip = {"sigma": {"kind": "constant", "value": 0.03}, "i_R": {"kind": "constant", "value": -0.1},
@@ -83,9 +81,9 @@ def test_cli_skips_the_start_and_writes_the_logs_circle_and_vehicle(tmp_path):
     start = dict(CIRCLE, initial_pose={"x": 0.3, "y": 4.6, "theta_deg": 20.0})  # approach first
     simulate_example_log(log, slip=slip, duration=25.0, seed=6, vehicle={"icr_expansion": 2.0},
                          estimate={"mode": "exact", "icr_expansion": 2.0}, **start)
-    proc = subprocess.run([sys.executable, "-m", "tuning.identify", str(log), "--skip", "5", "--icr-expansion", "2.0",
-                           "--bootstrap", "5", "--out", str(out)], capture_output=True, text=True, cwd=ROOT)
-    assert proc.returncode == 0, proc.stderr
+    code, _, err = run_main(identify.main, [str(log), "--skip", "5", "--icr-expansion", "2.0", "--bootstrap", "5",
+                                            "--out", str(out)], capsys)
+    assert code == 0, err
     s = load_scenario(out)
     d = skip_start(read_log(log), 5.0)
     assert s.initial_pose == pytest.approx((d["x"][0], d["y"][0], d["theta"][0]))
@@ -106,13 +104,12 @@ def test_cli_skips_the_start_and_writes_the_logs_circle_and_vehicle(tmp_path):
     (["--icr-expansion", "9"], "--icr-expansion 9: must lie in"),
     (["--icr-expansion", "wide"], "--icr-expansion 'wide'"),
 ])
-def test_bad_options_are_one_line_errors(tmp_path, args, message):
+def test_bad_options_are_one_line_errors(tmp_path, args, message, capsys):
     log = tmp_path / "log.csv"
     log.write_text("t,x,y,theta,omega_L,omega_R\n" + "".join(f"{0.01 * k},{0.01 * k},0,0,3.3,3.3\n" for k in range(50)))
     out = tmp_path / "out.toml"
-    proc = subprocess.run([sys.executable, "-m", "tuning.identify", str(log), "--out", str(out), *args],
-                          capture_output=True, text=True, cwd=ROOT)
-    assert proc.returncode == 2 and proc.stderr.count("\n") == 1 and message in proc.stderr, proc.stderr
+    code, _, err = run_main(identify.main, [str(log), "--out", str(out), *args], capsys)
+    assert code == 2 and err.count("\n") == 1 and message in err, err
     assert not out.exists()
 
 

@@ -1,32 +1,34 @@
-"""Every ``--json`` output is valid JSON (`python -m json.tool` reads it): "never" and other
-non-finite values are ``null``, written by the one writer `common.files.json_text`."""
+"""Every ``--json`` output is strict JSON (no ``Infinity`` or ``NaN``, which `python -m json.tool` would let
+through): "never" and other non-finite values are ``null``, written by the one writer `common.files.json_text`.
+The commands run in this process (their ``main``), as ``python -m`` would run them."""
 import json
-import subprocess
-import sys
-from pathlib import Path
 
 import pytest
 from test_scenario import GOOD
 
-ROOT = Path(__file__).resolve().parents[1]
+from common.cli import run
+
 NEVER_SETTLES = GOOD.replace('name = "t"', 'name = "never"').replace("duration = 5.0", "duration = 0.5")
 
 
+def _strict(constant):
+    raise AssertionError(f"not JSON: {constant}")
+
+
 def _valid_json(path):
-    proc = subprocess.run([sys.executable, "-m", "json.tool", str(path)], capture_output=True, text=True)
-    assert proc.returncode == 0, proc.stderr
-    return json.loads(path.read_text())
+    return json.loads(path.read_text(), parse_constant=_strict)
 
 
-def _run(args, tmp_path):
-    proc = subprocess.run([sys.executable, "-m", *args], capture_output=True, text=True, cwd=ROOT)
-    assert proc.returncode == 0, proc.stderr
+def _run(main, args):
+    assert run(main, args) == 0
 
 
 def test_simulate_json_writes_null_for_never(tmp_path):
     scenario, out = tmp_path / "never.toml", tmp_path / "m.json"
     scenario.write_text(NEVER_SETTLES)
-    _run(["verify.sim.simulate", str(scenario), "--json", str(out)], tmp_path)
+    from verify.sim.simulate import main
+
+    _run(main, [str(scenario), "--json", str(out)])
     data = _valid_json(out)
     assert data["never"]["settle_2mm"] is None   # 0.5 s is too short to settle: "never", not Infinity
     assert data["never"]["ss_peak"] > 0
@@ -36,7 +38,9 @@ def test_physics_run_json_is_valid(tmp_path):
     pytest.importorskip("mujoco")
     scenario, out = tmp_path / "never.toml", tmp_path / "m.json"
     scenario.write_text(NEVER_SETTLES)
-    _run(["verify.physics", "run", str(scenario), "--json", str(out)], tmp_path)
+    from verify.physics.__main__ import main
+
+    _run(main, ["run", str(scenario), "--json", str(out)])
     assert _valid_json(out)["never"]["settle_2mm"] is None
 
 

@@ -2,8 +2,6 @@
 factors searched with the gains (and written by codegen), and bad input or a failed solve leaving a
 previous gains.json untouched."""
 import json
-import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -11,6 +9,7 @@ import pytest
 from test_codegen import _estimator_macro
 
 from derivations.gains import load_gains
+from tests.conftest import run_main
 from tuning import optimize
 from tuning import requirements as R
 from tuning.gains_file import dumps, load_record, record_path
@@ -60,42 +59,42 @@ def test_optimiser_improves_a_poor_start_and_respects_the_constraints(tmp_path):
         assert dumps(json.loads(path.read_text())) == path.read_text()
 
 
-def _cli(*args):
-    return subprocess.run([sys.executable, str(ROOT / "tuning" / "optimize.py"), "--quiet", *args],
-                          capture_output=True, text=True, cwd=ROOT, timeout=600)
+def _cli(capsys, *args):
+    """(exit code, stderr) of ``python tuning/optimize.py --quiet ARGS``, run in this process (`run_main`)."""
+    code, _, err = run_main(optimize.main, ["--quiet", *args], capsys)
+    return code, err
 
 
 @pytest.mark.parametrize("args, message", [
     (["--scenarios", "no/such/file.toml"], "no such scenario file"),
-    pytest.param(["--alpha-max", "0.9"], "argument --alpha-max: must be > 1", marks=pytest.mark.slow),
-    # each case is an interpreter start (~1.5 s): make test samples three, make verify runs all
-    pytest.param(["--gain-min", "5", "--gain-max", "1"], "infeasible bounds --gain-min", marks=pytest.mark.slow),
-    pytest.param(["--variant", "nonsense"], "unknown law variant", marks=pytest.mark.slow),
-    pytest.param(["--weights", "no/such/weights.toml"], "cannot read", marks=pytest.mark.slow),
-    pytest.param(["--w-effort", "-1"], "argument --w-effort: must be >= 0", marks=pytest.mark.slow),
-    pytest.param(["--lambda-sigma", "0.99", "0.9"], "infeasible bounds --lambda-sigma", marks=pytest.mark.slow),
-    pytest.param(["--lambda-p", "0.9", "1.5"], "argument --lambda-p: must be > 0 and < 1", marks=pytest.mark.slow),
+    (["--alpha-max", "0.9"], "argument --alpha-max: must be > 1"),
+    (["--gain-min", "5", "--gain-max", "1"], "infeasible bounds --gain-min"),
+    (["--variant", "nonsense"], "unknown law variant"),
+    (["--weights", "no/such/weights.toml"], "cannot read"),
+    (["--w-effort", "-1"], "argument --w-effort: must be >= 0"),
+    (["--lambda-sigma", "0.99", "0.9"], "infeasible bounds --lambda-sigma"),
+    (["--lambda-p", "0.9", "1.5"], "argument --lambda-p: must be > 0 and < 1"),
     (["--figures", "{tmp}/gains.json/figures"], "cannot write there"),  # parent is a file
 ])
-def test_bad_input_is_one_line_and_leaves_gains_untouched(tmp_path, args, message):
+def test_bad_input_is_one_line_and_leaves_gains_untouched(tmp_path, args, message, capsys):
+    """In this process each case costs milliseconds (the script as a real process: test_user_workflow.py)."""
     out = tmp_path / "gains.json"
     out.write_bytes(b'{"previous": "run"}\n')
-    proc = _cli(*[a.replace("{tmp}", str(tmp_path)) for a in args], "--out", str(out))
-    assert proc.returncode == 2
-    assert proc.stderr.count("\n") == 1 and proc.stderr.startswith("error: ") and message in proc.stderr
-    assert "Traceback" not in proc.stderr
+    code, err = _cli(capsys, *[a.replace("{tmp}", str(tmp_path)) for a in args], "--out", str(out))
+    assert code == 2
+    assert err.count("\n") == 1 and err.startswith("error: ") and message in err
     assert out.read_bytes() == b'{"previous": "run"}\n'
 
 
 @pytest.mark.slow  # long: `make verify` runs it, `make test` keeps a faster sample of the same check
-def test_solver_failure_leaves_gains_untouched(tmp_path):
+def test_solver_failure_leaves_gains_untouched(tmp_path, capsys):
     out = tmp_path / "gains.json"
     out.write_bytes(b'{"previous": "run"}\n')
-    proc = _cli("--scenarios", str(TUNE / "circle_noslip.toml"), "--heldout", "--targets", "--horizon", "1",
-                "--starts", "2", "--max-seconds", "1e-6", "--no-figures", "--no-jit", "--objective", "weights",
-                "--out", str(out))
-    assert proc.returncode == 2, proc.stderr
-    assert proc.stderr.startswith("error: IPOPT failed from every start") and proc.stderr.count("\n") == 1
+    code, err = _cli(capsys, "--scenarios", str(TUNE / "circle_noslip.toml"), "--heldout", "--targets", "--horizon",
+                     "1", "--starts", "2", "--max-seconds", "1e-6", "--no-figures", "--no-jit", "--objective",
+                     "weights", "--out", str(out))
+    assert code == 2, err
+    assert err.startswith("error: IPOPT failed from every start") and err.count("\n") == 1
     assert out.read_bytes() == b'{"previous": "run"}\n'
     assert not list(tmp_path.glob(".gains.json.*"))  # no temporary left behind
 

@@ -5,7 +5,6 @@ import numpy as np
 import pytest
 import sympy as sp
 
-from codegen import binding
 from common.errors import UserError
 from derivations import numeric
 from derivations.kanayama import lyapunov_rate
@@ -94,8 +93,8 @@ def test_recovery_command_is_continuous_across_the_singular_set():
 
 
 @pytest.fixture(scope="module")
-def recover_lib(tmp_path_factory):
-    return binding.Library(binding.build(tmp_path_factory.mktemp("recover"), "double"))
+def recover_lib(binding_library):
+    return binding_library("double")
 
 
 def _c_recover(lib, rows, mode=1):

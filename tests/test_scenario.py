@@ -1,13 +1,12 @@
 """Scenario files: every shipped file loads, round trip, and one-line errors naming file and field."""
 import math
-import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
 
 from common.errors import UserError
+from tests.conftest import run_main
 from verify.sim.scenario import dump_scenario, load_scenario, parse_scenario, shipped_scenarios
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -109,16 +108,16 @@ def test_load_scenario_errors_name_file_and_field(name, text, field, tmp_path):
 
 
 @pytest.mark.parametrize("name, text, field", [BAD[0], BAD[2], BAD[3], BAD[4], BAD[5]], ids=lambda x: str(x)[:20])
-def test_cli_errors_are_one_line_exit_2_nothing_written(name, text, field, tmp_path):
+def test_cli_errors_are_one_line_exit_2_nothing_written(name, text, field, tmp_path, capsys):
     path = tmp_path / f"{name}.toml"
     path.write_text(text)
     out = tmp_path / "metrics.json"
-    proc = subprocess.run([sys.executable, "-m", "verify.sim.simulate", str(path), "--json", str(out)],
-                          capture_output=True, text=True, cwd=ROOT)
-    assert proc.returncode == 2
-    lines = proc.stderr.strip().splitlines()
-    assert len(lines) == 1 and lines[0].startswith(f"error: {path}: {field}"), proc.stderr
-    assert "Traceback" not in proc.stderr
+    from verify.sim.simulate import main
+
+    code, _, err = run_main(main, [str(path), "--json", str(out)], capsys)
+    assert code == 2
+    lines = err.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith(f"error: {path}: {field}"), err
     assert not out.exists()
     assert list(tmp_path.iterdir()) == [path]
 

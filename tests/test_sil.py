@@ -6,11 +6,10 @@ import numpy as np
 import pytest
 import sympy as sp
 
-from codegen import binding
 from codegen.binding import CODES
 from derivations.control_law import control_law, in_pose_coordinates
 from derivations.numeric import LAW_ARGS
-from tests.conftest import require_tool
+from tests.conftest import require_tool, run_main
 from verify.c import sil, sil_compare, sil_inputs, sil_reference
 
 
@@ -114,26 +113,24 @@ def test_closed_loop_rejects_other_laws():
         scenario_tables(s.with_(controller={"variant": "paper"}))
 
 
-@pytest.mark.parametrize("argv, message", [(["-m", "verify.c.sil", "--n", "0"], "--n"),
-                                           (["-m", "verify.c.closed_loop", "--duration", "-1"], "--duration"),
-                                           (["-m", "verify.c.closed_loop", "/nonexistent.toml"], "nonexistent"),
-                                           (["-m", "verify.bench.c_speed", "--reps", "0"], "--reps")])
-def test_cli_bad_input_is_one_line(argv, message):
-    import subprocess
-    import sys
+@pytest.mark.parametrize("argv, message", [(["verify.c.sil", "--n", "0"], "--n"),
+                                           (["verify.c.closed_loop", "--duration", "-1"], "--duration"),
+                                           (["verify.c.closed_loop", "/nonexistent.toml"], "nonexistent"),
+                                           (["verify.bench.c_speed", "--reps", "0"], "--reps")])
+def test_cli_bad_input_is_one_line(argv, message, capsys):
+    import importlib
 
-    proc = subprocess.run([sys.executable, *argv], capture_output=True, text=True)
-    assert proc.returncode == 2 and proc.stderr.startswith("error: ") and message in proc.stderr
-    assert proc.stderr.count("\n") == 1
+    code, _, err = run_main(importlib.import_module(argv[0]).main, argv[1:], capsys)
+    assert code == 2 and err.startswith("error: ") and message in err
+    assert err.count("\n") == 1
 
 
-def _limit_builds(tmp_path, sets, name, compare, prefix, invalid):
+def _limit_builds(library, sets, name, compare, prefix, invalid):
     """For the double and the float build: every set of ``sets`` matches Python, NaN/Inf gives
     ASMC_ERR_NONFINITE and the ``invalid`` set ASMC_ERR_ARGUMENT with a zeroed output; yields
     (precision, the library's ``name`` call) for the limit's own checks."""
-    require_tool("gcc")
     for precision in ("double", "single"):
-        call = getattr(binding.Library(binding.build(tmp_path, precision)), name)
+        call = getattr(library(precision), name)
         for label, rows in sets.items():
             r = compare(label, rows, *call(rows), precision)
             assert r.ok, r.failures
@@ -144,12 +141,12 @@ def _limit_builds(tmp_path, sets, name, compare, prefix, invalid):
         yield precision, call
 
 
-def test_turn_limit_c_matches_the_python_turn_limit(tmp_path):
+def test_turn_limit_c_matches_the_python_turn_limit(binding_library):
     """asmc_turn_limit against verify.sim.plant.turn_limit: 1,000 draws and the edges, double 1e-12 and
     float 1e-4; NaN/Inf -> ASMC_ERR_NONFINITE, a negative rate or per_speed, or an infinite per_speed
     -> ASMC_ERR_ARGUMENT (zeroed); at rest with no rate no correction is left."""
     sets = sil_inputs.input_sets(sil_inputs.TURN, 1000)
-    for precision, turn in _limit_builds(tmp_path, sets, "turn_limit", sil_compare.compare_turn, "turn limit",
+    for precision, turn in _limit_builds(binding_library, sets, "turn_limit", sil_compare.compare_turn, "turn limit",
                                          "invalid rate, per_speed"):
         rows = sets["turn limit: standing start"]
         out, codes = turn(rows)
@@ -160,11 +157,11 @@ def test_turn_limit_c_matches_the_python_turn_limit(tmp_path):
         assert 100 < np.sum(codes == CODES["ASMC_TURN_LIMITED"]) < 900  # both sides of the bound drawn
 
 
-def test_ramp_c_matches_the_python_ramp(tmp_path):
+def test_ramp_c_matches_the_python_ramp(binding_library):
     """asmc_ramp against verify.sim.plant.ramp: 1,000 draws and the edges, double 1e-12 and float 1e-4;
     NaN/Inf -> ASMC_ERR_NONFINITE, a non-positive accel_limit, radius or dt -> ASMC_ERR_ARGUMENT (zeroed)."""
     sets = sil_inputs.input_sets(sil_inputs.RAMP, 1000)
-    for precision, ramp in _limit_builds(tmp_path, sets, "ramp", sil_compare.compare_ramp, "ramp",
+    for precision, ramp in _limit_builds(binding_library, sets, "ramp", sil_compare.compare_ramp, "ramp",
                                          "invalid accel, radius, dt"):
         start = sets["ramp: standing start"]
         out, codes = ramp(start)
