@@ -9,6 +9,7 @@ import numpy as np
 import sympy as sp
 from sympy.printing.numpy import NumPyPrinter
 
+from . import actuator
 from .command_limits import LIMITS
 from .control_law import control_law, in_pose_coordinates
 from .gains import Gains
@@ -138,6 +139,20 @@ def command_limit_function(name):
     """
     args, outputs = LIMITS[name]()
     return sp.lambdify(args, outputs, modules="numpy", printer=_WherePrinter, cse=True)
+
+
+@cache
+def drive_function():
+    """Vectorised f(*`derivations.actuator.ARGS`) -> the wheel speed of the drive (`actuator.drive_response`).
+
+    Examples
+    --------
+    >>> f = drive_function()   # command, speed, accel, lag, offset
+    >>> float(f(1.0, 0.0, 2.0, 0.1, 0.3))   # rate limited: 2 /s for 0.3 s
+    0.6
+    """
+    args, speed = actuator.drive_response()
+    return sp.lambdify(args, speed, modules="numpy", printer=_WherePrinter, cse=True)
 
 
 class BranchPrinting:

@@ -13,6 +13,7 @@ import casadi as ca
 import sympy as sp
 from sympy.printing.lambdarepr import LambdaPrinter
 
+from . import actuator
 from .command_limits import LIMITS
 from .kinematics import body_to_wheel, global_velocity_slip, wheel_to_body
 from .numeric import LAW_ARGS, RECOVERY_ARGS, BranchPrinting, pose_law_expressions
@@ -192,3 +193,18 @@ def command_limit_casadi(limit, name=None):
     out = lambdify_casadi(args, outputs)(*ca.vertsplit(x))
     return ca.Function(name or f"asmc_limit_{limit}", [x], [ca.vertcat(*out)], ["in"], ["out"])
 
+
+
+@cache
+def drive_casadi(name="drive"):
+    """``casadi.Function`` (command, speed, accel, lag, offset) -> the drive's wheel speed
+    (`derivations.actuator.drive_response`, exact; lag and accel as `actuator.drive_parameters` gives them).
+
+    Examples
+    --------
+    >>> float(drive_casadi()(1.0, 0.0, 2.0, 0.1, 0.3))
+    0.6
+    """
+    args, speed = actuator.drive_response()
+    x = [ca.SX.sym(str(a)) for a in args]
+    return ca.Function(name, x, [lambdify_casadi(args, speed)(*x)], [str(a) for a in args], ["speed"])

@@ -14,11 +14,12 @@ from derivations import numeric
 from derivations.gains import Gains
 from derivations.numeric import law_sha256
 from tuning import optimize
-from tuning.problem import EXPONENT_EPS, load_set
-from tuning.settings import TuningSettings
-from tuning.closed_loop import Smoothing, law_function
+from tuning.closed_loop import law_function
 from tuning.gains_file import dumps, load_gains, validate_gains
 from tuning.objective import Weights, build_objective, exact_costs, scenario_data, z_from_gains
+from tuning.problem import EXPONENT_EPS, load_set
+from tuning.settings import TuningSettings
+from tuning.smoothing import Smoothing
 
 ROOT = Path(__file__).resolve().parents[1]
 TUNE = ROOT / "tuning" / "scenarios" / "tune"
@@ -44,16 +45,18 @@ def test_smoothed_law_is_the_symbolic_law_away_from_its_kinks():
         np.testing.assert_allclose(out[ok, 1], w_ref[ok], rtol=1e-8, atol=1e-9)
 
 
-@pytest.mark.parametrize("change, field", [({"controller": {"accel_limit": 2.0}}, "controller.accel_limit"),
-                                           ({"controller": {"turn_limit": 0.0}}, "controller.turn_limit"),
-                                           ({"vehicle": {"traction_accel": 2.8}}, "vehicle.traction_accel")])
-def test_tuning_scenario_with_a_limit_the_casadi_loop_lacks_is_a_one_line_error(change, field):
-    """The tuner's CasADi loop has no ramp, turn limit or traction limit: such a scenario is refused
-    (naming the field) instead of being tuned as another loop than the one it would be checked on."""
-    s = load_set([TUNE / "circle_longitudinal.toml"], horizon=1.0)[0].with_(**change)
-    with pytest.raises(UserError, match=f"{field} = .*the tuner's loop does not model it"):
-        scenario_data(s, 1)
-    scenario_data(load_set([TUNE / "circle_longitudinal.toml"], horizon=1.0)[0], 1)  # the file itself is fine
+def test_tuning_scenario_with_the_traction_limit_is_a_one_line_error_and_the_other_limits_are_tuned():
+    """The tuner's CasADi loop has the ramp, the turn limit and the drive (tests/test_actuator.py) but no
+    traction limit: such a scenario is refused, naming the field and the stand-in (actuator.accel), instead
+    of being tuned as another loop than the one it would be checked on."""
+    base = load_set([TUNE / "circle_longitudinal.toml"], horizon=1.0)[0]
+    with pytest.raises(UserError, match="vehicle.traction_accel = 2.8: the tuner's loop does not model it; give "
+                                        "the limit as actuator.accel"):
+        scenario_data(base.with_(vehicle={"traction_accel": 2.8}), 1)
+    assert not scenario_data(base, 1).actuated
+    for change in ({"controller": {"accel_limit": 2.0}}, {"controller": {"turn_limit": 0.0}},
+                   {"actuator": {"delay": 1}}):
+        assert scenario_data(base.with_(**change), 1).actuated
 
 
 @pytest.mark.parametrize("path", [TUNE / "circle_longitudinal.toml", TUNE / "figure8_sigma_step.toml",

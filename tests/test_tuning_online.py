@@ -9,12 +9,10 @@ import pytest
 
 from derivations.gains import Gains
 from tuning import optimize
-from tuning.audit import bound_flags
-from tuning.decisions import decisions
-from tuning.problem import bounds, estimator_bounds, load_set
-from tuning.settings import TuningSettings
 from tuning import requirements as R
-from tuning.closed_loop import ONLINE_STAGE_NAMES, STAGE_NAMES, Smoothing, signals_function
+from tuning.audit import bound_flags
+from tuning.closed_loop import ONLINE_STAGE_NAMES, STAGE_NAMES, signals_function
+from tuning.decisions import decisions
 from tuning.objective import (
     ESTIMATOR_TUNABLE,
     estimator_vector,
@@ -23,6 +21,9 @@ from tuning.objective import (
     z_from_estimator,
     z_from_gains,
 )
+from tuning.problem import bounds, estimator_bounds, load_set
+from tuning.settings import TuningSettings
+from tuning.smoothing import Smoothing
 from verify.sim.scenario import SCENARIO_DIR, load_scenario
 
 ROOT = Path(__file__).resolve().parents[1]

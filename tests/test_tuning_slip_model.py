@@ -3,8 +3,8 @@ import numpy as np
 import pytest
 
 from derivations.gains import Gains
-from tuning.closed_loop import Smoothing
 from tuning.objective import Weights, build_objective, exact_costs, scenario_data, z_from_gains
+from tuning.smoothing import Smoothing
 from verify.sim.scenario import SCENARIO_DIR, load_scenario
 from verify.sim.slip_profiles import Profile
 

@@ -26,12 +26,15 @@ period that just ended -- the CasADi function `derivations.to_casadi.estimator_c
 the generated C is made from -- then the law uses its sigma and the wheel inverse its i_L, i_R,
 as `verify.sim.simulate` does. The estimator's parameters (`ESTIMATOR_PARAMS`, the C struct's
 first nine fields) are an input, so the tuner can search them together with the gains.
+
+Scenarios with a turn limit, a ramp or an ``[actuator]`` table use the actuated step
+(``actuated=True``): ``asmc_turn_limit`` on omega, ``asmc_ramp`` after the saturation and the wheel
+drive of `derivations.actuator` (delay, rate-limited lag) between the applied command and the plant,
+evaluated at every RK4 node; the carry adds the queued command and the drive's wheel speeds.
 """
-from dataclasses import dataclass
 from functools import cache
 
 import casadi as ca
-import sympy as sp
 
 from derivations.control_law import control_law, in_pose_coordinates
 from derivations.numeric import LAW_ARGS
@@ -46,18 +49,35 @@ from derivations.to_casadi import (
 )
 from verify.sim.plant import rk4
 
+from .actuation import drive_function, ramp_function, turn_limit_function
+from .smoothing import DEFAULT_SMOOTHING, smooth_expression
+
 # Per-step data column: reference (5), estimated sigma, i_L, i_R (3), chattering mask and
-# steady-state mask (2), measurement noise added to the pose the law sees (3), then the true (sigma, i_L, i_R) at the 2*substeps + 1 RK4 stage times t_k + j h / 2.
+# steady-state mask (2), measurement noise added to the pose the law sees (3), then the true
+# (sigma, i_L, i_R) at the 2*substeps + 1 RK4 stage times t_k + j h / 2.
 N_REFERENCE, N_ESTIMATE, N_MASK, N_NOISE = 5, 3, 2, 3
 VEHICLE_FIELDS = ("wheel_radius", "track_width", "wheel_speed_limit", "icr_expansion", "icr_expansion_est",
-                  "sigma_cos", "sigma_sin", "creep_cos", "creep_sin", "creep_v0", "sigma_scale")
-"""Per-scenario constants of the loop, in order (the ``vehicle`` input)."""
+                  "sigma_cos", "sigma_sin", "creep_cos", "creep_sin", "creep_v0", "sigma_scale",
+                  "turn_rate", "turn_per_speed", "ramp_accel", "drive_lag", "drive_accel", "drive_delay",
+                  "drive_dynamic")
+"""Per-scenario constants of the loop, in order (the ``vehicle`` input). The last seven act in the
+actuated step only (``actuated=True``): the turn limit (rad/s, rad/m), the ramp (m/s^2), the drive's lag
+(s) and rate limit (m/s^2) as `derivations.actuator.drive_parameters` gives them, its delay (0 or 1
+period) and 1 where it lags or limits (0: the received command acts at once)."""
+TURN, DRIVE = VEHICLE_FIELDS.index("turn_rate"), VEHICLE_FIELDS.index("drive_lag")
 N_VEHICLE = len(VEHICLE_FIELDS)
 N_ESTIMATOR = len(ESTIMATOR_PARAMS)
 """Length of the ``estimator`` input: the update parameters of `derivations.slip_estimator` (PARAM_NAMES)."""
 N_ESTIMATOR_STATE = len(ESTIMATOR_STATE)
 N_CARRY, N_CARRY_ONLINE = 5, 5 + N_ESTIMATOR_STATE + 3
 """Carry of a period: (X, Y, theta, u_L, u_R); online, then the estimator state and the last measured pose."""
+N_DRIVE = 4
+"""What the actuated carry appends: the command queued for the delay and the drive's wheel speeds (rad/s)."""
+
+
+def carry_length(online=False, actuated=False):
+    """Length of a period's carry (`N_CARRY`, `N_CARRY_ONLINE`, plus `N_DRIVE` when actuated)."""
+    return (N_CARRY_ONLINE if online else N_CARRY) + (N_DRIVE if actuated else 0)
 ONLINE_STAGE_NAMES = ("sigma_est", "i_L_est", "i_R_est")
 """Rows the online step appends to `STAGE_NAMES`: the estimate the law and the wheel inverse used."""
 STAGE_NAMES = ("position", "heading", "effort", "chattering", "excess", "steady", "denominator",
@@ -75,37 +95,6 @@ def data_rows(substeps):
     return N_REFERENCE + N_ESTIMATE + N_MASK + N_NOISE + 3 * (2 * substeps + 1)
 
 
-@dataclass(frozen=True)
-class Smoothing:
-    """Widths of the smoothing in the tuning copy (the exact law is used for every report).
-
-    Attributes
-    ----------
-    abs_eps : float
-        |s| -> sqrt(s^2 + eps^2) and sgn(s) -> s / sqrt(s^2 + eps^2): |s|^beta with beta < 1 has
-        an infinite second derivative at s = 0, which IPOPT's exact Hessian would meet.
-    den_eps : float
-        1 / D -> D / (D^2 + eps^2) for D = 1 + c X_e: finite at trial points IPOPT may try inside
-        the singular set; the constraint D >= den_min keeps accepted iterates well away from it.
-    sat_eps : float
-        Width (m/s) of the smooth max/abs in the wheel-speed saturation.
-    """
-
-    abs_eps: float = 1e-2
-    den_eps: float = 1e-2
-    sat_eps: float = 1e-2
-
-
-def smooth_expression(expr, denominator, smoothing):
-    """``expr`` with sgn, |.| and 1/denominator replaced by their smooth versions (see `Smoothing`)."""
-    eps = sp.Float(smoothing.abs_eps)
-    deps = sp.Float(smoothing.den_eps)
-    expr = expr.replace(sp.sign, lambda a: a / sp.sqrt(a ** 2 + eps ** 2))
-    expr = expr.replace(sp.Abs, lambda a: sp.sqrt(a ** 2 + eps ** 2))
-    return expr.replace(lambda e: e.is_Pow and e.base == denominator and e.exp == -1,
-                        lambda e: denominator / (denominator ** 2 + deps ** 2))
-
-
 def tuning_law_expressions(variant, reaching, smoothing):
     """(v, omega, omega_denominator) in pose coordinates (`LAW_ARGS`), smoothed for the tuner.
 
@@ -119,7 +108,7 @@ def tuning_law_expressions(variant, reaching, smoothing):
 
 
 @cache
-def law_function(variant="exact", reaching="tanh", smoothing=Smoothing()):
+def law_function(variant="exact", reaching="tanh", smoothing=DEFAULT_SMOOTHING):
     """``casadi.Function`` (pose[3], reference[5], sigma, gains[7]) -> (v, omega, omega_denominator)."""
     pose, reference = ca.SX.sym("pose", 3), ca.SX.sym("reference", 5)
     slip, gains = ca.SX.sym("sigma"), ca.SX.sym("gains", 7)
@@ -137,21 +126,45 @@ def _smooth_max(a, b, eps):
     return (a + b + ca.sqrt((a - b) ** 2 + eps ** 2)) / 2
 
 
+def _drive_nodes(drive_carry, command, vehicle, T, substeps, smoothing):
+    """The wheel drive over one period (`derivations.actuator`, as `verify.sim.actuator.Drive`).
+
+    ``drive_carry`` = (queued command, wheel speeds) in rad/s, ``command`` the period's applied wheel
+    commands (rad/s). Returns (wheel speeds at the 2 substeps + 1 RK4 nodes, 2 x J; the next drive carry).
+    """
+    drive = drive_function(smoothing)
+    delay, dynamic = vehicle[DRIVE + 2], vehicle[DRIVE + 3]
+    received = delay * drive_carry[:2] + (1 - delay) * command  # exact for a delay of 0 or 1
+    lag = ca.fmax(vehicle[DRIVE], smoothing.drive_lag)
+    accel = vehicle[DRIVE + 1] / vehicle[0]  # the surface-speed limit in wheel angular speed
+    h = T / substeps
+    nodes = ca.horzcat(*[ca.vertcat(*[dynamic * drive(received[i], drive_carry[2 + i], accel, lag, j * h / 2)
+                                      + (1 - dynamic) * received[i] for i in (0, 1)])
+                         for j in range(2 * substeps + 1)])
+    return nodes, ca.vertcat(command, nodes[:, -1])
+
+
 @cache
-def step_function(variant="exact", reaching="tanh", substeps=10, smoothing=Smoothing(), online=False):
+def step_function(variant="exact", reaching="tanh", substeps=10, smoothing=DEFAULT_SMOOTHING, online=False,
+                  actuated=False):
     """One controller period as a ``casadi.Function``.
 
     Inputs: carry = (X, Y, theta, u_L, u_R) with u the previous applied wheel surface speeds
     (online: then the estimator state, `derivations.slip_estimator.STATE`, and the pose measured
-    the period before; `N_CARRY_ONLINE`); data[`data_rows`]; gains[7]; vehicle[`N_VEHICLE`]
-    (`VEHICLE_FIELDS`: R_c, b_w, wheel surface-speed limit, true and believed chi, heading/speed
-    coefficients of sigma, the estimate's scale on them); T (the period); estimator[`N_ESTIMATOR`]
-    (the online estimator's parameters; unused unless ``online``). Outputs: the next carry and
-    stage (`STAGE_NAMES`, online followed by `ONLINE_STAGE_NAMES`).
+    the period before; `N_CARRY_ONLINE`; actuated: then `N_DRIVE`); data[`data_rows`]; gains[7];
+    vehicle[`N_VEHICLE`] (`VEHICLE_FIELDS`: R_c, b_w, wheel surface-speed limit, true and believed
+    chi, heading/speed coefficients of sigma, the estimate's scale on them, the limits and the drive);
+    T (the period); estimator[`N_ESTIMATOR`] (the online estimator's parameters; unused unless
+    ``online``). Outputs: the next carry and stage (`STAGE_NAMES`, online followed by
+    `ONLINE_STAGE_NAMES`).
+
+    ``actuated``: the turn limit on omega before the wheel inverse, the ramp after the saturation
+    (both with the command applied the period before), then the wheel drive between the applied
+    command and the plant (`tuning.actuation`, smoothed), in `verify.sim.simulate`'s order.
     """
     law, plant, inverse = law_function(variant, reaching, smoothing), slip_model_plant_casadi(), wheel_inverse_casadi()
     heading_slip = heading_slip_casadi()
-    carry = ca.SX.sym("carry", N_CARRY_ONLINE if online else N_CARRY)
+    carry = ca.SX.sym("carry", carry_length(online, actuated))
     data = ca.SX.sym("data", data_rows(substeps))
     gains, vehicle, T = ca.SX.sym("gains", 7), ca.SX.sym("vehicle", N_VEHICLE), ca.SX.sym("T")
     est_params = ca.SX.sym("estimator", N_ESTIMATOR)
@@ -173,7 +186,7 @@ def step_function(variant="exact", reaching="tanh", substeps=10, smoothing=Smoot
         # The estimator first (verify.sim.simulate's order): the pose measured now, the one measured
         # the period before and the wheel speeds applied in between (rad/s; none before the first
         # period, where the update changes nothing: nothing moved), with the believed track.
-        state, measured_prev = carry[5:5 + N_ESTIMATOR_STATE], carry[5 + N_ESTIMATOR_STATE:]
+        state, measured_prev = carry[5:5 + N_ESTIMATOR_STATE], carry[5 + N_ESTIMATOR_STATE:N_CARRY_ONLINE]
         applied_prev = u_prev / vehicle[0]
         update = estimator_casadi()(state, ca.vertcat(measured_prev, measured, applied_prev, T), believed, est_params)
         state_next = update[:N_ESTIMATOR_STATE]
@@ -182,19 +195,31 @@ def step_function(variant="exact", reaching="tanh", substeps=10, smoothing=Smoot
         sigma_est = est[0] + vehicle[10] * heading_slip(measured[2], reference[3], coefficients)
         slip_est = est[1:3]
     v, omega, den = law(measured, reference, sigma_est, gains)
+    if actuated:  # the turn correction bounded by the speed of the command applied over the last period
+        omega = turn_limit_function(smoothing)(omega, reference[4], (u_prev[0] + u_prev[1]) / 2, vehicle[TURN],
+                                               vehicle[TURN + 1])
     wheels = inverse(ca.vertcat(v, omega), slip_est, believed)
     u = vehicle[0] * wheels  # commanded surface speeds
     eps = smoothing.sat_eps
     peak = _smooth_max(_smooth_abs(u[0], eps), _smooth_abs(u[1], eps), eps)
     scale = limit / _smooth_max(limit, peak, eps)  # min(1, limit / peak): one factor keeps curvature
     applied = scale * wheels
-
-    x = rk4(lambda state, slip: plant(state, applied, slip, geometry, model), pose, lambda j: nodes[:, j], T / substeps,
-            substeps)
+    if actuated:
+        prev = u_prev / vehicle[0]
+        applied = ca.vertcat(*ramp_function(smoothing)(applied[0], applied[1], prev[0], prev[1], vehicle[0],
+                                                       vehicle[TURN + 2], T))
+        u_applied = vehicle[0] * applied
+        tail = carry[carry_length(online):]
+        turning, drive_next = _drive_nodes(tail, applied, vehicle, T, substeps, smoothing)
+        x = rk4(lambda state, node: plant(state, node[3:], node[:3], geometry, model), pose,
+                lambda j: ca.vertcat(nodes[:, j], turning[:, j]), T / substeps, substeps)
+    else:
+        u_applied = scale * u
+        x = rk4(lambda state, slip: plant(state, applied, slip, geometry, model), pose, lambda j: nodes[:, j],
+                T / substeps, substeps)
 
     dtheta = reference[2] - pose[2]
     heading = ca.atan2(ca.sin(dtheta), ca.cos(dtheta))
-    u_applied = scale * u
     excess = _smooth_max(peak - limit, 0, eps)
     e2 = (reference[0] - pose[0]) ** 2 + (reference[1] - pose[1]) ** 2
     stage = ca.vertcat(
@@ -212,6 +237,8 @@ def step_function(variant="exact", reaching="tanh", substeps=10, smoothing=Smoot
     if online:
         stage = ca.vertcat(stage, sigma_est, slip_est)
         carry_next = ca.vertcat(carry_next, state_next, measured)
+    if actuated:
+        carry_next = ca.vertcat(carry_next, drive_next)
     return ca.Function("step", [carry, data, gains, vehicle, T, est_params], [carry_next, stage],
                        ["carry", "data", "gains", "vehicle", "T", "estimator"], ["carry_next", "stage"])
 
@@ -223,12 +250,13 @@ with the same evaluation speed (measured on this 2-core machine)."""
 
 
 @cache
-def compiled_step(variant="exact", reaching="tanh", substeps=10, smoothing=Smoothing(), online=False):
+def compiled_step(variant="exact", reaching="tanh", substeps=10, smoothing=DEFAULT_SMOOTHING, online=False,
+                  actuated=False):
     """`step_function` JIT-compiled to C (derivatives too), or None if no C compiler works.
 
     The Hessian through a 1000-step loop is about 5x faster compiled than interpreted.
     """
-    step = step_function(variant, reaching, substeps, smoothing, online)
+    step = step_function(variant, reaching, substeps, smoothing, online, actuated)
     args = step.sx_in()
     opts = {"jit": True, **JIT_OPTIONS, "der_options": {"jit": True, **JIT_OPTIONS}}
     try:
@@ -245,16 +273,18 @@ def initial_length(online=False):
     return N_CARRY_ONLINE - 2 if online else 3
 
 
-def _loop(steps, variant, reaching, substeps, smoothing, jit, online):
+def _loop(steps, variant, reaching, substeps, smoothing, jit, online, actuated=False):
     """(mapaccum'd loop, inputs, its result) of one scenario over ``steps`` periods."""
-    step = (jit and compiled_step(variant, reaching, substeps, smoothing, online)) or \
-        step_function(variant, reaching, substeps, smoothing, online)
+    step = (jit and compiled_step(variant, reaching, substeps, smoothing, online, actuated)) or \
+        step_function(variant, reaching, substeps, smoothing, online, actuated)
     loop = step.mapaccum("loop", steps, ["carry"], ["carry_next"])
     gains, x0 = ca.MX.sym("gains", 7), ca.MX.sym("x0", initial_length(online))
     data = ca.MX.sym("data", data_rows(substeps), steps)
     vehicle, T = ca.MX.sym("vehicle", N_VEHICLE), ca.MX.sym("T")
     estimator = ca.MX.sym("estimator", N_ESTIMATOR)
     carry0 = ca.vertcat(x0[:3], 0, 0, x0[3:])  # no wheel speed before the first period
+    if actuated:  # the drive starts at rest, nothing queued
+        carry0 = ca.vertcat(carry0, ca.DM.zeros(N_DRIVE))
     res = loop(carry=carry0, data=data, gains=gains, vehicle=vehicle, T=T, estimator=estimator)
     return [gains, x0, data, vehicle, T, estimator], res
 
@@ -263,8 +293,8 @@ IN_NAMES = ["gains", "x0", "data", "vehicle", "T", "estimator"]
 
 
 @cache
-def scenario_function(steps, variant="exact", reaching="tanh", substeps=10, smoothing=Smoothing(),
-                      softmin_width=0.02, jit=False, online=False):
+def scenario_function(steps, variant="exact", reaching="tanh", substeps=10, smoothing=DEFAULT_SMOOTHING,
+                      softmin_width=0.02, jit=False, online=False, actuated=False):
     """One scenario's closed loop over ``steps`` periods, unrolled with ``Function.mapaccum``.
 
     Inputs: gains[7], x0[`initial_length`], data[rows x steps], vehicle[N_VEHICLE], T,
@@ -272,7 +302,7 @@ def scenario_function(steps, variant="exact", reaching="tanh", substeps=10, smoo
     steps) and den_min, a smooth lower bound ``-w log sum exp(-D_k / w)`` of min_k (1 + c X_e)
     used as the singular-set constraint.
     """
-    inputs, res = _loop(steps, variant, reaching, substeps, smoothing, jit, online)
+    inputs, res = _loop(steps, variant, reaching, substeps, smoothing, jit, online, actuated)
     stage = res["stage"]
     totals = ca.sum2(stage[:6, :])
     den = stage[6, :].T
@@ -280,25 +310,25 @@ def scenario_function(steps, variant="exact", reaching="tanh", substeps=10, smoo
     return ca.Function("scenario", inputs, [totals, den_min], IN_NAMES, ["totals", "den_min"])
 
 
-def group_function(steps, count, variant="exact", reaching="tanh", substeps=10, smoothing=Smoothing(),
-                   parallel=False, jit=False, online=False):
+def group_function(steps, count, variant="exact", reaching="tanh", substeps=10, smoothing=DEFAULT_SMOOTHING,
+                   parallel=False, jit=False, online=False, actuated=False):
     """``count`` scenarios of equal length mapped in one call (``Function.map``).
 
     Inputs as `scenario_function`, scenarios side by side: x0[initial_length x count],
     data[rows x steps*count], vehicle[N_VEHICLE x count], T[1 x count], estimator[N_ESTIMATOR x count];
     gains broadcast.
     """
-    f = scenario_function(steps, variant, reaching, substeps, smoothing, jit=jit, online=online)
+    f = scenario_function(steps, variant, reaching, substeps, smoothing, jit=jit, online=online, actuated=actuated)
     return f.map(count, "thread", 2) if parallel else f.map(count)
 
 
 @cache
-def signals_function(steps, variant="exact", reaching="tanh", substeps=1, smoothing=Smoothing(), jit=False,
-                     online=False):
+def signals_function(steps, variant="exact", reaching="tanh", substeps=1, smoothing=DEFAULT_SMOOTHING, jit=False,
+                     online=False, actuated=False):
     """One scenario's per-step stage outputs (`STAGE_NAMES` x ``steps``; online also
     `ONLINE_STAGE_NAMES`), unrolled with ``mapaccum``.
 
     Inputs as `scenario_function`; output ``stage``.
     """
-    inputs, res = _loop(steps, variant, reaching, substeps, smoothing, jit, online)
+    inputs, res = _loop(steps, variant, reaching, substeps, smoothing, jit, online, actuated)
     return ca.Function("signals", inputs, [res["stage"]], IN_NAMES, ["stage"])

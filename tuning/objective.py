@@ -22,9 +22,11 @@ import numpy as np
 from common.errors import UserError
 from common.files import read_toml
 from common.validate import table_number
+from derivations.actuator import drive_parameters, has_dynamics
 from derivations.estimator_numeric import estimator_init
 from derivations.slip_estimator import PARAM_NAMES as ESTIMATOR_PARAMS
-from tuning.closed_loop import Smoothing, group_function
+from tuning.closed_loop import group_function
+from tuning.smoothing import Smoothing
 from verify.sim.metrics import heading_error, position_error, steady_mask
 from verify.sim.plant import wheel_commands
 from verify.sim.sampler import StepSampler
@@ -33,7 +35,7 @@ from .closed_loop import N_ESTIMATE, N_ESTIMATOR_STATE, N_REFERENCE, N_VEHICLE, 
 
 COMPONENTS = ("position", "heading", "effort", "chattering", "excess", "steady")
 LARGE_LIMIT = 1e6
-"""Stand-in for an infinite wheel-speed limit inside the CasADi loop (m/s)."""
+"""Stand-in for an infinite wheel-speed limit, turn limit or ramp inside the CasADi loop (m/s, rad/s, m/s^2)."""
 ESTIMATOR_TUNABLE = ("lambda_sigma", "lambda_p")
 """Online-estimator parameters the tuner searches together with the gains when a tuning scenario
 runs the online estimator. The forgetting factors are the estimator's one continuous trade-off
@@ -98,6 +100,8 @@ class ScenarioData:
     estimator: np.ndarray = None
     """The online estimator's update parameters (`ESTIMATOR_PARAMS` order); ``x0`` of an online
     scenario is (pose, the estimator's initial state, the pose measured at t = 0)."""
+    actuated: bool = False
+    """A turn limit, a ramp or an ``[actuator]`` drive: the loop's actuated step."""
 
 
 def scenario_data(scenario, substeps):
@@ -110,11 +114,11 @@ def scenario_data(scenario, substeps):
     if scenario.controller.variant == "kanayama":
         raise UserError(f"scenario {scenario.name}: controller.variant = kanayama has no gains to tune")
     c = scenario.controller
-    for field, value in (("controller.accel_limit", c.accel_limit), ("controller.turn_limit", c.turn_limit),
-                         ("vehicle.traction_accel", scenario.vehicle.traction_accel)):
-        if math.isfinite(value):  # the CasADi loop has none of them: it would tune another loop than it reports
-            raise UserError(f"scenario {scenario.name}: {field} = {value:g}: the tuner's loop does not model it; "
-                            "tune without it and check it with python -m verify.sim.simulate")
+    if math.isfinite(scenario.vehicle.traction_accel):  # the CasADi loop would tune another loop than it reports
+        raise UserError(f"scenario {scenario.name}: vehicle.traction_accel = {scenario.vehicle.traction_accel:g}: "
+                        "the tuner's loop does not model it; give the limit as actuator.accel (the same rate limit "
+                        "on each side's speed, without the wheelspin) and check the traction limit with "
+                        "python -m verify.sim.simulate")
     sampler = StepSampler([scenario], substeps)
     steps, period = sampler.n_steps, sampler.period
     mask = np.ones((steps, 2))
@@ -125,8 +129,13 @@ def scenario_data(scenario, substeps):
     assert data.shape[0] == data_rows(substeps)
     v = scenario.vehicle
     limit = v.wheel_speed_limit if math.isfinite(v.wheel_speed_limit) else LARGE_LIMIT
+    a = scenario.actuator
+    lag, accel = drive_parameters(a.lag, a.accel)
+    actuated = a.active or math.isfinite(c.accel_limit) or math.isfinite(c.turn_limit)
     vehicle = np.array([v.wheel_radius, v.track_width, limit, v.icr_expansion, scenario.estimate.icr_expansion,
-                        *scenario.slip_heading.coefficients(), sampler.sigma_scale[0]])  # closed_loop.VEHICLE_FIELDS
+                        *scenario.slip_heading.coefficients(), sampler.sigma_scale[0],  # closed_loop.VEHICLE_FIELDS
+                        min(c.turn_limit, LARGE_LIMIT), c.turn_limit_per_speed, min(c.accel_limit, LARGE_LIMIT),
+                        lag, accel, a.delay, float(has_dynamics(a.lag, a.accel))])
     assert vehicle.shape == (N_VEHICLE,)
     x0 = np.array(scenario.initial_pose, dtype=float)
     online = scenario.estimate.mode == "online"
@@ -137,7 +146,7 @@ def scenario_data(scenario, substeps):
             raise UserError(f"scenario {scenario.name}: estimate.online: invalid estimator parameters or vehicle")
         x0 = np.concatenate([x0, state[0, :N_ESTIMATOR_STATE], x0 + sampler.noise_table(0)[0]])
     estimator = np.array([getattr(params, name) for name in ESTIMATOR_PARAMS])
-    return ScenarioData(scenario.name, steps, period, x0, data, vehicle, steps * period, online, estimator)
+    return ScenarioData(scenario.name, steps, period, x0, data, vehicle, steps * period, online, estimator, actuated)
 
 
 def exact_costs(batch, index, scenario):
@@ -235,11 +244,11 @@ def build_objective(datas, weights, variant="exact", reaching="tanh", substeps=1
     gains = gains_from_z(z)
     groups = {}
     for j, d in enumerate(datas):
-        groups.setdefault((d.steps, d.online), []).append(j)
+        groups.setdefault((d.steps, d.online, d.actuated), []).append(j)
     comps, dens = [None] * len(datas), [None] * len(datas)
-    for (steps, online), ix in groups.items():
+    for (steps, online, actuated), ix in groups.items():
         f = group_function(steps, len(ix), variant, reaching, substeps, smoothing, parallel and len(ix) > 1, jit,
-                           online)
+                           online, actuated)
         x0 = np.stack([datas[j].x0 for j in ix], axis=1)
         data = np.hstack([datas[j].data for j in ix])
         vehicle = np.stack([datas[j].vehicle for j in ix], axis=1)

@@ -22,7 +22,6 @@ from derivations.control_law import check_variant
 from derivations.estimator_numeric import DEFAULT_ESTIMATOR, EstimatorParams
 from derivations.gains import DEFAULT_GAINS, Gains
 from derivations.reaching_law import check_reaching
-from tuning.closed_loop import Smoothing
 from tuning.gains_file import validate_gains
 from tuning.objective import (
     ESTIMATOR_TUNABLE,
@@ -34,6 +33,7 @@ from tuning.objective import (
     z_from_gains,
 )
 from tuning.settings import ROOT
+from tuning.smoothing import Smoothing
 from verify.sim.scenario import load_scenario
 
 SCENARIO_DIR = ROOT / "tuning" / "scenarios"

@@ -111,8 +111,9 @@ def build_goals(datas, requirements, variant="exact", reaching="tanh", substeps=
     """
     import casadi as ca
 
-    from .closed_loop import Smoothing, signals_function
+    from .closed_loop import signals_function
     from .objective import estimator_vector, gains_from_z
+    from .smoothing import Smoothing
 
     smoothing = smoothing or Smoothing()
     z = ca.MX.sym("z", 7 + len(estimator_names))
@@ -120,7 +121,7 @@ def build_goals(datas, requirements, variant="exact", reaching="tanh", substeps=
     stages = {}
     dens = []
     for d in datas:
-        f = signals_function(d.steps, variant, reaching, substeps, smoothing, jit, d.online)
+        f = signals_function(d.steps, variant, reaching, substeps, smoothing, jit, d.online, d.actuated)
         stage = f(gains, d.x0, d.data, d.vehicle, d.period, estimator_vector(d, z, estimator_names))
         stages[d.name] = (stage, d)
         dens.append(-softmin_width * ca.logsumexp(-stage[6, :].T / softmin_width))

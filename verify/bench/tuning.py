@@ -19,10 +19,10 @@ from scipy.optimize import differential_evolution
 from common.cli import description, run
 from derivations.gains import DEFAULT_GAINS
 from tuning import ipopt
-from tuning.closed_loop import Smoothing
 from tuning.objective import Weights, build_objective, scenario_data
 from tuning.problem import bounds, default_scenario_files, load_set, start_points
 from tuning.settings import TuningSettings
+from tuning.smoothing import Smoothing
 
 
 def main(argv=None):

@@ -82,6 +82,9 @@ def scenario_tables(scenario):
             scenario.estimate.icr_expansion != 1.0:
         raise UserError(f"{scenario.name}: slip: the C closed-loop example has the paper's plant (constant-in-heading "
                         "sigma, icr_expansion = 1); drop slip.heading/slope and icr_expansion")
+    if scenario.actuator.active:
+        raise UserError(f"{scenario.name}: actuator: the C closed-loop example's wheels follow each command at once "
+                        "(no lag, rate limit or delay); drop the [actuator] table")
     sampler = StepSampler([scenario])
     n = sampler.n_steps
     v = scenario.vehicle

@@ -110,6 +110,10 @@ def traction_accel_limit(friction, slope_deg):
     return GRAVITY * np.sqrt(np.maximum(left, 0.0))
 
 
+SPIN_MIN_SPEED = 0.05
+"""Wheel surface speeds (m/s) below which the spin ratio is not computed (reported as 0)."""
+
+
 def traction_step(ground, target, accel, dt):
     """Ground speed after ``dt`` when it follows ``target`` at most ``accel`` fast (rate limit).
 
@@ -227,7 +231,7 @@ def rk4(rate, state, node, h, substeps):
 
 
 def integrate_period(pose, w_left, w_right, period, substeps, node_slip, wheel_radius, track_width,
-                     icr_expansion=1.0, heading=None):
+                     icr_expansion=1.0, heading=None, node_wheels=None):
     """Advance ``pose`` = (X, Y, theta) arrays over one controller period with ZOH wheel speeds.
 
     Parameters
@@ -235,7 +239,7 @@ def integrate_period(pose, w_left, w_right, period, substeps, node_slip, wheel_r
     pose : tuple of ndarray
         (X, Y, theta), each of shape (N,).
     w_left, w_right : ndarray
-        Held wheel angular speeds (rad/s).
+        Held wheel angular speeds (rad/s); unused with ``node_wheels``.
     period : float
         Period length (s).
     substeps : int
@@ -249,6 +253,9 @@ def integrate_period(pose, w_left, w_right, period, substeps, node_slip, wheel_r
     heading : callable, optional
         ``heading(theta, v) -> sigma share`` (`verify.sim.slip_profiles.HeadingBatch`): the
         heading and speed terms of sigma, evaluated at each RK4 stage's heading.
+    node_wheels : callable, optional
+        ``node_wheels(j) -> (omega_L, omega_R)``: the wheel speeds at node j when they change within
+        the period (the drive of `verify.sim.actuator`) instead of the held ``w_left``, ``w_right``.
 
     Returns
     -------
@@ -261,9 +268,10 @@ def integrate_period(pose, w_left, w_right, period, substeps, node_slip, wheel_r
     def body(j):
         # Eq. 8 does not depend on the pose: one evaluation per distinct node value.
         slip = node_slip(j)
-        key = id(slip)  # the cached entry keeps ``slip`` alive, so its id cannot be reused meanwhile
+        key = id(slip) if node_wheels is None else j  # the cached entry keeps ``slip`` alive: its id is not reused
         if key not in speeds:
-            speeds[key] = (slip, (slip[0], *body_speed(w_left, w_right, slip[1], slip[2], wheel_radius, track_width,
+            wl, wr = (w_left, w_right) if node_wheels is None else node_wheels(j)
+            speeds[key] = (slip, (slip[0], *body_speed(wl, wr, slip[1], slip[2], wheel_radius, track_width,
                                                        icr_expansion)))
         return speeds[key][1]
 
@@ -273,3 +281,52 @@ def integrate_period(pose, w_left, w_right, period, substeps, node_slip, wheel_r
 
     state = rk4(rate, np.stack(np.broadcast_arrays(*pose)).astype(float), body, period / substeps, substeps)
     return state[0], state[1], state[2]
+
+
+def traction_period(ground, wl, wr, offsets, node_slip, radius, traction):
+    """Slip over one period under the traction limit, as an effective longitudinal slip.
+
+    The ground speed under each side moves toward the wheel surface speed R omega (1 - i)
+    at most ``traction`` m/s^2 (`plant.traction_step`); the plant of Eq. 8 then sees
+    i_eff = 1 - ground / (R omega) at every RK4 node (``offsets`` from the period start), so
+    the integrator is unchanged.
+
+    Returns
+    -------
+    slip : callable
+        ``slip(j) -> (sigma, i_L_eff, i_R_eff)`` at node j, for `integrate_period`.
+    spin : ndarray
+        Largest wheelspin ratio |1 - ground / (R omega (1 - i))| of both sides at the period's
+        end, capped at 1 (the ground moving against the wheel).
+    ground : ndarray, shape (2, N)
+        Ground speeds at the end of the period.
+    """
+    surface = (radius * wl, radius * wr)
+
+    def ground_at(j):
+        s = node_slip(j)
+        out = []
+        for side in (0, 1):
+            target = surface[side] * (1 - np.asarray(s[1 + side], dtype=float))
+            out.append(traction_step(ground[side], target, traction, offsets[j]))
+        return s, out
+
+    def slip(j):
+        s, g = ground_at(j)
+        eff = []
+        for side in (0, 1):
+            with np.errstate(divide="ignore", invalid="ignore"):
+                i_eff = 1 - g[side] / surface[side]
+            eff.append(np.where(np.abs(surface[side]) > 0, i_eff, s[1 + side]))
+        return s[0], eff[0], eff[1]
+
+    s_end, g_end = ground_at(len(offsets) - 1)
+    spin = np.zeros_like(np.asarray(wl, dtype=float))
+    for side in (0, 1):
+        # at the period's end: the wheel speed is held over the period (ZOH) and the ground
+        # catches up within it when the command changes no faster than the traction limit
+        target = surface[side] * (1 - np.asarray(s_end[1 + side], dtype=float))
+        with np.errstate(divide="ignore", invalid="ignore"):
+            ratio = np.where(np.abs(target) > SPIN_MIN_SPEED, np.abs(1 - g_end[side] / target), 0.0)
+        spin = np.maximum(spin, np.minimum(ratio, 1.0))
+    return slip, spin, np.stack(g_end)

@@ -1,5 +1,5 @@
 """Scenario files (TOML): trajectory, start pose, controller, true slip, the controller's estimate of
-it, vehicle, integration and physics-plant settings.
+it, vehicle, wheel drive, integration and physics-plant settings.
 
 `Scenario` is the file's model (`common.schema.Record`): its fields, and the tables of
 `verify.sim.scenario_tables`, are the one definition of every key, bound and default, from which
@@ -26,6 +26,7 @@ from .scenario_tables import (
     CONTROLLERS,
     ESTIMATE_MODES,
     RECOVERY_MODES,
+    Actuator,
     Controller,
     Estimate,
     Ground,
@@ -39,8 +40,8 @@ from .scenario_tables import (
 from .slip_profiles import SLIP_CHANNELS
 from .trajectories import AnyTrajectory, Circle, Trajectory
 
-__all__ = ["CONTROLLERS", "ESTIMATE_MODES", "PLANTS", "RECOVERY_MODES", "Controller", "Estimate", "Ground",
-           "Outlier", "PhysicsSettings", "Recovery", "Scenario", "Simulation", "Trajectory", "dump_scenario",
+__all__ = ["CONTROLLERS", "ESTIMATE_MODES", "PLANTS", "RECOVERY_MODES", "Actuator", "Controller", "Estimate",
+           "Ground", "Outlier", "PhysicsSettings", "Recovery", "Scenario", "Simulation", "Trajectory", "dump_scenario",
            "load_scenario", "parse_scenario", "shipped_scenarios"]
 
 SCENARIO_DIR = Path(__file__).resolve().parent / "scenarios"
@@ -66,6 +67,7 @@ class Scenario(Record):
     slip: SlipTable = SlipTable()
     estimate: Estimate = Estimate()
     vehicle: Vehicle = DEFAULT_VEHICLE
+    actuator: Actuator = Actuator()
     simulation: Simulation = Simulation()
     description: Text = Field("", description="what the run shows")
     plant: Literal[tuple(PLANTS)] = Field("kinematic", description="; ".join(f'"{k}": {v}' for k, v in PLANTS.items()))
@@ -116,7 +118,7 @@ class Scenario(Record):
         """The scenario as the nested dict a TOML file holds."""
         out = {"name": self.name, "description": self.description, "duration": self.duration, "plant": self.plant,
                "trajectory": self.trajectory.params(), "initial_pose": self.initial_pose.table()}
-        for part in ("controller", "slip", "estimate", "vehicle", "simulation", "ground", "physics"):
+        for part in ("controller", "slip", "estimate", "vehicle", "actuator", "simulation", "ground", "physics"):
             out[part] = _table(getattr(self, part))
         return out
 
@@ -226,6 +228,6 @@ def dump_scenario(scenario):
     for name in ("trajectory", "initial_pose", "controller"):
         section(name, table[name])
     section("slip", table["slip"], inline=SLIP_CHANNELS + ("heading",))
-    for name in ("estimate", "vehicle", "simulation", "ground", "physics"):
+    for name in ("estimate", "vehicle", "actuator", "simulation", "ground", "physics"):
         section(name, table[name])
     return "\n".join(lines) + "\n"

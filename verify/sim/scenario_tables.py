@@ -114,6 +114,26 @@ class Controller(Record):
     turn_limit_per_speed: Number = Field(0.0, **_NONNEG, description="turn limit per unit speed (rad/m)")
 
 
+class Actuator(Record):
+    """The wheel drive of the kinematic plant, per side between the applied wheel command and the wheel
+    (`derivations.actuator`): optionally one period of delay, then a first-order lag whose rate is
+    limited, d(R_c omega)/dt = clip((R_c omega_cmd - R_c omega) / lag, -accel, accel). The drive starts
+    at rest. The defaults are no drive: the wheels turn at each command at once (the paper's model). The
+    physics plant has its own drive and ignores this table."""
+
+    lag: Number = Field(0.0, **_NONNEG, description="time constant (s) of each side's lag between the wheel "
+                        "command and the wheel speed (0: none; the physics plant's body follows in about 0.04)")
+    accel: Limit = Field(math.inf, **_POSITIVE, description="largest rate of each side's wheel surface speed "
+                         "|d(R_c omega)/dt| (m/s^2; inf: none)")
+    delay: Integer = Field(0, ge=0, le=1, description="whole controller periods between the command and the "
+                           "drive (0 or 1): with 1 the drive receives each command one period late")
+
+    @property
+    def active(self):
+        """True when the drive changes anything (a lag, a rate limit or a delay)."""
+        return self.lag > 0 or math.isfinite(self.accel) or self.delay > 0
+
+
 class Estimate(Record):
     """What the controller believes about the slip. In the known modes (exact, scaled, biased) its sigma
     includes the heading and speed terms, evaluated at the measured heading and the reference speed."""

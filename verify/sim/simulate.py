@@ -17,9 +17,12 @@ Each controller period T = 1 / rate (see `verify.sim.plant` for the contract):
    non-finite or outside the domain (hard stop) -> zero (counted as singular), saturation
    (counted), then the optional ramp ``controller.accel_limit`` on the change of the wheel
    commands (counted);
-5. RK4 over the period with the true slip and the vehicle's true chi; with a finite
+5. with an ``[actuator]`` table, the wheel drive between those commands and the wheels: an
+   optional one-period delay, then a rate-limited lag per side (`verify.sim.actuator`, exact at
+   every RK4 node; the recorded wl, wr stay the commands);
+6. RK4 over the period with the true slip and the vehicle's true chi; with a finite
    ``vehicle.traction_accel`` the ground under each side follows the wheel surface speed only
-   that fast (`plant.traction_step`), the difference is wheelspin (signal ``spin``: 1 - ground
+   that fast (`plant.traction_period`), the difference is wheelspin (signal ``spin``: 1 - ground
    speed / wheel surface speed).
 
 The recorded ``sigma`` is the true sigma at t_k: the time profile plus the heading and speed terms
@@ -47,7 +50,8 @@ from verify.sim.metrics import METRICS, batch_metrics
 from verify.sim.scenario import load_scenario
 
 from . import kanayama
-from .plant import body_speed, integrate_period, ramp, saturate, traction_step, turn_limit, wheel_commands
+from .actuator import Drive
+from .plant import body_speed, integrate_period, ramp, saturate, traction_period, turn_limit, wheel_commands
 from .plots import plot_runs
 from .run_log import write_log
 from .sampler import StepSampler, node_offsets
@@ -57,8 +61,6 @@ SINGULAR_TOL = SINGULAR_EPS
 
 SIGNALS = ("x", "y", "theta", "xd", "yd", "thetad", "vd", "wd", "v", "w", "wl", "wr", "sigma", "sigma_est",
            "blend", "spin", "i_L", "i_R", "i_L_est", "i_R_est", "peak_command")
-SPIN_MIN_SPEED = 0.05
-"""Wheel surface speeds (m/s) below which the spin ratio is not computed (reported as 0)."""
 
 
 @dataclass
@@ -149,6 +151,11 @@ def simulate_batch(scenarios, gains=None, progress=None):
     any_turn = bool(np.isfinite(turn_rate).any())
     traction = np.array([s.vehicle.traction_accel for s in scenarios])
     any_traction = bool(np.isfinite(traction).any())
+    drive = Drive(scenarios, period, substeps)
+    both = [s.name for s in scenarios if s.actuator.active and np.isfinite(s.vehicle.traction_accel)]
+    if both:
+        raise UserError(f"{both[0]}: [actuator] with vehicle.traction_accel: the kinematic plant models one of them; "
+                        "give the rate limit as actuator.accel (the same limit on each side's speed)")
     ground = np.zeros((2, n))  # ground speed under each side: the robot starts at rest
     prev_wl, prev_wr = np.zeros(n), np.zeros(n)
     offsets = node_offsets(period, substeps)
@@ -221,13 +228,15 @@ def simulate_batch(scenarios, gains=None, progress=None):
         prev_wl, prev_wr = wl, wr
         if online.size:
             applied = np.stack([wl[online], wr[online]], axis=1)
+        node_wheels = drive.period_nodes(wl, wr, radius) if drive.active else None
         if heading is not None:  # the true sigma during the coming period's first stage
-            v_body = body_speed(wl, wr, il_true, ir_true, radius, track, chi_true)[0]
+            turning = (wl, wr) if node_wheels is None else node_wheels(0)
+            v_body = body_speed(*turning, il_true, ir_true, radius, track, chi_true)[0]
             s_true = s_true + heading(pose[2], v_body)
         spin = np.zeros(n)
         node_slip = sampler.node_slip(tk)
         if any_traction:
-            node_slip, spin, ground_next = _traction_period(ground, wl, wr, offsets, node_slip, radius, traction)
+            node_slip, spin, ground_next = traction_period(ground, wl, wr, offsets, node_slip, radius, traction)
         for name, value in (("x", pose[0]), ("y", pose[1]), ("theta", pose[2]), ("xd", ref[0]), ("yd", ref[1]),
                             ("thetad", ref[2]), ("vd", ref[3]), ("wd", ref[4]), ("v", v), ("w", w),
                             ("wl", wl), ("wr", wr), ("sigma", s_true), ("sigma_est", s_est),
@@ -237,7 +246,8 @@ def simulate_batch(scenarios, gains=None, progress=None):
             rec[name][k] = value
         singular[k], saturated[k], recovering[k] = bad, sat, lam < 1
         if k < n_steps:
-            pose = integrate_period(pose, wl, wr, period, substeps, node_slip, radius, track, chi_true, heading)
+            pose = integrate_period(pose, wl, wr, period, substeps, node_slip, radius, track, chi_true, heading,
+                                    node_wheels)
             if any_traction:
                 ground = ground_next
         if progress is not None and k >= next_report * n_steps:
@@ -245,56 +255,6 @@ def simulate_batch(scenarios, gains=None, progress=None):
             next_report += 0.1
     return BatchResult(scenarios, t, {name: a.T for name, a in rec.items()}, singular.T, saturated.T, radius,
                        recovering.T, ramped.T)
-
-
-def _traction_period(ground, wl, wr, offsets, node_slip, radius, traction):
-    """Slip over one period under the traction limit, as an effective longitudinal slip.
-
-    The ground speed under each side moves toward the wheel surface speed R omega (1 - i)
-    at most ``traction`` m/s^2 (`plant.traction_step`); the plant of Eq. 8 then sees
-    i_eff = 1 - ground / (R omega) at every RK4 node (``offsets`` from the period start), so
-    the integrator is unchanged.
-
-    Returns
-    -------
-    slip : callable
-        ``slip(j) -> (sigma, i_L_eff, i_R_eff)`` at node j, for `integrate_period`.
-    spin : ndarray
-        Largest wheelspin ratio |1 - ground / (R omega (1 - i))| of both sides at the period's
-        end, capped at 1 (the ground moving against the wheel).
-    ground : ndarray, shape (2, N)
-        Ground speeds at the end of the period.
-    """
-    surface = (radius * wl, radius * wr)
-
-    def ground_at(j):
-        s = node_slip(j)
-        out = []
-        for side in (0, 1):
-            target = surface[side] * (1 - np.asarray(s[1 + side], dtype=float))
-            out.append(traction_step(ground[side], target, traction, offsets[j]))
-        return s, out
-
-    def slip(j):
-        s, g = ground_at(j)
-        eff = []
-        for side in (0, 1):
-            with np.errstate(divide="ignore", invalid="ignore"):
-                i_eff = 1 - g[side] / surface[side]
-            eff.append(np.where(np.abs(surface[side]) > 0, i_eff, s[1 + side]))
-        return s[0], eff[0], eff[1]
-
-    s_end, g_end = ground_at(len(offsets) - 1)
-    spin = np.zeros_like(np.asarray(wl, dtype=float))
-    for side in (0, 1):
-        # at the period's end: the wheel speed is held over the period (ZOH) and the ground
-        # catches up within it when the command changes no faster than the traction limit
-        target = surface[side] * (1 - np.asarray(s_end[1 + side], dtype=float))
-        with np.errstate(divide="ignore", invalid="ignore"):
-            ratio = np.where(np.abs(target) > SPIN_MIN_SPEED, np.abs(1 - g_end[side] / target), 0.0)
-        spin = np.maximum(spin, np.minimum(ratio, 1.0))
-    return slip, spin, np.stack(g_end)
-
 
 
 def simulate(scenarios, gains=None, progress=None):
