@@ -18,13 +18,12 @@ limit" to stand-ins (`LAG_FLOOR`, `ACCEL_CAP`) with which it is exact to 1e-12 o
 without nan or overflow. No dynamics at all (lag 0 and accel inf) is not a drive: the plant then
 applies each command at once, as before (the formula would hold the old speed at offset 0).
 
-Why a first-order lag and not the two-path body model of the physics study (issue 18, r18): the
-physics plant's body follows a step of the wheel command with a single first-order time constant
-of about 40 ms in both the forward speed and the yaw rate (r17 (e), r18 section 2: 36-57 ms and
-35-45 ms), which a per-side lag of one time constant gives to both; the two-path model's extra
-parameters (fast share, 1.45 Hz pitch mode, 0.1 s yaw tail) changed no kinematic prediction by
-more than a few mm (r18 section 3), and a first-order lag has one state per side, exact closed
-form and a derivative everywhere for the tuner.
+Why a first-order lag and not a two-path body model: on the MuJoCo plant (`verify.physics`) the
+wheel follows a step of its command in 2-5 ms, the body in about 40 ms, in the forward speed
+(36-57 ms) and the yaw rate (35-45 ms) alike, which a per-side lag of one time constant gives to
+both. A two-path fit (a fast share, a 1.45 Hz suspension pitch mode in v, a 0.1 s tail in omega)
+changed no kinematic prediction by more than a few mm, and a first-order lag has one state per
+side, an exact closed form and a derivative everywhere for the tuner.
 
 Examples
 --------

@@ -16,9 +16,26 @@ from derivations.symbols import GAIN_NAMES
 from tuning import requirements as R
 from tuning import search
 from tuning.audit import bound_flags
+from tuning.decisions import decisions
 from tuning.front import pareto_front
 from tuning.objective import z_from_estimator, z_from_gains
 from tuning.settings import rel
+
+
+def problem_requirements(problem, scenarios, log=None):
+    """(requirements, file) of a run on ``scenarios``: `tuning.requirements.requirements_for`, each relative
+    bound made absolute on the start gains (the search's first point, `tuning.requirements.resolve_relative`)."""
+    s = problem.settings
+    reqs, used = R.requirements_for(s.requirements, [x.name for x in scenarios])
+    relative = [r.relative for r in reqs]
+    if any(relative):
+        lower, upper = problem.full_box()
+        gains, est = decisions(np.clip(problem.start_z(), lower, upper), problem.est_names)
+        reqs = R.resolve_relative(reqs, scenarios, gains[0], est[0] if est else None)
+        if log:
+            log("  bounds relative to the start gains: " + "; ".join(
+                f"{r.label} = {r.bound:.4g} {r.unit}" for r, was in zip(reqs, relative) if was))
+    return reqs, used
 
 
 def compare_reaching(problem, log, statuses=None):
@@ -26,7 +43,7 @@ def compare_reaching(problem, log, statuses=None):
 
     Returns (requirements, {law: {score, gains, estimator (if tuned), values {label: value}}})."""
     s = problem.settings
-    reqs, _ = R.requirements_for(s.requirements, [x.name for x in problem.tune_full])
+    reqs, _ = problem_requirements(problem, problem.tune_full)
     lower, upper = problem.full_box()
     out = {}
     for fam in REACHING_LAWS:
@@ -64,7 +81,7 @@ def requirement_search(problem, log, pareto_png=None, statuses=None):
     """
     s = problem.settings
     tune = problem.tune
-    reqs, used = R.requirements_for(s.requirements, [x.name for x in tune])
+    reqs, used = problem_requirements(problem, tune)
     log(f"requirements: {rel(used)}")
     names = problem.est_names
     lower, upper = problem.full_box()

@@ -25,7 +25,7 @@ import numpy as np
 from pydantic import Field, model_validator
 
 from common.errors import UserError
-from common.schema import Number, Record, Schema, Text, parse
+from common.schema import Flag, Number, Record, Schema, Text, parse
 
 DEFAULT_FILE = Path(__file__).resolve().parent / "requirements" / "default.toml"
 ANY_ROBOT_FILE = Path(__file__).resolve().parent / "requirements" / "any_robot.toml"
@@ -40,6 +40,8 @@ METRICS = {
     "peak_command": ("m/s", "peak wheel surface speed the law commands before saturation"),
     "time_saturated": ("s", "time with the wheel commands saturated"),
     "singular_time": ("s", "time with the law's command zeroed at the singular set 1 + c X_e <= eps"),
+    "domain_use": ("-", "largest c |X_e| over the run: the along-track error as a share of the law's domain "
+                   "radius 1/c (1: an error that size behind the robot is on the singular set)"),
 }
 KINDS = ("hard", "soft")
 DEFAULT_BAND = 0.002
@@ -59,6 +61,9 @@ class Requirement(Record):
     band: Number = Field(DEFAULT_BAND, gt=0, description="settle_time only: the position band (m)")
     at: Number | None = Field(None, gt=0, description="error_at only, and required there: the time (s)")
     name: Text = Field("", description="a label; absent: metric, detail and scenario")
+    relative: Flag = Field(False, description="true: ``bound`` is a factor on the value the tuner's start gains "
+                           "reach (--start-gains, else the paper's gains): with 1 the tuned gains may not be worse "
+                           "than the start on it")
 
     @model_validator(mode="before")
     @classmethod
@@ -83,7 +88,8 @@ class Requirement(Record):
             detail = f"({self.band * 1000:g} mm)"
         elif self.metric == "error_at":
             detail = f"({self.at:g} s)"
-        return f"{self.metric}{detail} {self.scenario or 'all'}"
+        relative = f" (<= {self.bound:g} x start)" if self.relative else ""
+        return f"{self.metric}{detail} {self.scenario or 'all'}{relative}"
 
     @property
     def unit(self):
@@ -157,6 +163,37 @@ def check_scenarios(requirements, names, where="requirements"):
                             f"the tuning set ({', '.join(names)})")
 
 
+def resolve_relative(requirements, scenarios, gains, estimator=None):
+    """``requirements`` with each relative bound made absolute: its factor times the value the start
+    ``gains`` (and online ``estimator`` parameters, a dict) reach on ``scenarios`` (`evaluate`).
+
+    `UserError` when a start value is not finite and positive (nothing to be no worse than).
+
+    Examples
+    --------
+    >>> from verify.sim.scenario import load_scenario
+    >>> s = load_scenario("tuning/scenarios/tune/circle_noslip.toml").with_(duration=2.0)
+    >>> r = resolve_relative([Requirement("peak_wheel_speed", 1.0, relative=True)], [s], (1.5, 1.5, 3, 3, 1.5, 0.5, 2))
+    >>> r[0].label, r[0].relative, round(r[0].bound, 3)
+    ('peak_wheel_speed all (<= 1 x start)', False, 1.479)
+    """
+    relative = [r for r in requirements if r.relative]
+    if not relative:
+        return list(requirements)
+    start = evaluate(relative, scenarios, gains, estimator=None if estimator is None else [estimator])[0]
+    values = dict(zip(map(id, relative), start))
+    out = []
+    for r in requirements:
+        if r.relative:
+            value = float(values[id(r)])
+            if not (np.isfinite(value) and value > 0):
+                raise UserError(f"requirement {r.label!r}: the start gains give {value:g} {r.unit}: a bound relative "
+                                "to them needs a finite, positive value; give an absolute bound or other --start-gains")
+            r = r.model_copy(update={"bound": r.bound * value, "relative": False, "name": r.label})
+        out.append(r)
+    return out
+
+
 def metric_value(requirement, batch, index=slice(None)):
     """The exact value of ``requirement``'s metric on runs ``index`` of a `verify.sim.simulate.BatchResult`.
 
@@ -184,6 +221,8 @@ def metric_value(requirement, batch, index=slice(None)):
         return m.flagged_time(t, batch.saturated[index])
     if requirement.metric == "singular_time":
         return m.flagged_time(t, batch.singular[index])
+    if requirement.metric == "domain_use":
+        return m.domain_use(batch, index)
     e = np.hypot(batch.xd[index] - batch.x[index], batch.yd[index] - batch.y[index])
     if requirement.metric == "settle_time":
         return m.settling_time(t, e, requirement.band)

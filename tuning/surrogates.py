@@ -17,7 +17,9 @@ of `tuning.requirements` (which is what every report uses):
   1e10 m/s and more, finite and their gradient usable);
 * time_saturated: sum_k T sigmoid((peak_k - limit) / w) of the commanded peak, w = 1 % of the limit;
 * singular_time: sum_k T sigmoid((eps - D_k) / 0.01) of the law's denominator D = 1 + c X_e
-  (eps: `derivations.numeric.SINGULAR_EPS`, below which the exact loop zeroes the command).
+  (eps: `derivations.numeric.SINGULAR_EPS`, below which the exact loop zeroes the command);
+* domain_use: a log-sum-exp soft maximum of |D_k - 1| = c |X_e| (at the measured pose the law sees;
+  the exact metric takes the true pose).
 
 Every value is divided by the requirement's bound (met when <= 1).
 """
@@ -71,6 +73,8 @@ def goal_expression(req, stage, d):
     if req.metric == "peak_command":
         log_ratio = ca.log(ca.fmin(stage[9, :].T, 1e30) / b + 1e-12)
         return 1 + SOFTMAX_WIDTH * ca.logsumexp(log_ratio / SOFTMAX_WIDTH)
+    if req.metric == "domain_use":
+        return SOFTMAX_WIDTH * ca.logsumexp(ca.sqrt((stage[6, :].T - 1) ** 2 + CHATTER_EPS ** 2) / b / SOFTMAX_WIDTH)
     if req.metric == "singular_time":
         from derivations.numeric import SINGULAR_EPS
 

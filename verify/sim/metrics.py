@@ -12,9 +12,16 @@
   omega", in m/s and rad/s);
 * chattering (`wheel_chattering`, the tuner's requirement metric): the wheel surface-speed total
   variation per second over the last two thirds (m/s per s); the only metric called chattering;
-* number of singular and of saturated controller steps.
+* number of singular and of saturated controller steps;
+* domain use (`domain_use`): c max |X_e| over the run, the largest along-track error (Eq. 20, in the
+  frame of the controller's sigma) as a share of the law's domain radius 1/c (unitless; at 1 an
+  error that size behind the robot lies on the singular set 1 + c X_e = 0).
 """
 import numpy as np
+import sympy as sp
+
+from derivations.error_dynamics import tracking_error
+from derivations.symbols import X_d, X_p, Y_d, Y_p, sigma, theta_p
 
 TOLERANCE = 0.002
 """Position tolerance of the settling time (m): the paper's 0.002 m."""
@@ -35,7 +42,9 @@ METRICS = {
     "tv_w": ("rad/s", "total variation of omega over the run"),
     "singular_steps": ("", "singular (zeroed) controller steps"),
     "saturated_steps": ("", "saturated controller steps"),
+    "domain_use": ("", "largest c |X_e| over the run: the along-track error as a share of the domain radius 1/c"),
 }
+_ALONG_TRACK = sp.lambdify((X_p, Y_p, theta_p, X_d, Y_d, sigma), tracking_error()[0], "numpy")
 
 
 def wrap(angle):
@@ -124,7 +133,27 @@ def batch_metrics(result):
         "tv_w": total_variation(result.w),
         "singular_steps": np.sum(result.singular, axis=-1).astype(float),
         "saturated_steps": np.sum(result.saturated, axis=-1).astype(float),
+        "domain_use": domain_use(result),
     }
+
+
+def run_gains(result):
+    """The gains (N, 7) each run of a `BatchResult` ran with: its ``gains`` when given, else its scenarios'."""
+    if getattr(result, "gains", None) is not None:
+        return np.asarray(result.gains, dtype=float)
+    return np.array([s.controller.gains.as_tuple() for s in result.scenarios], dtype=float)
+
+
+def domain_use(result, index=slice(None)):
+    """c max_k |X_e,k| of runs ``index``: the along-track error X_e (Eq. 20 at the true pose, in the frame of
+    the controller's sigma) as a share of the law's domain radius 1/c, largest over the run (unitless).
+
+    The law divides by 1 + c X_e: at 1 an error that size behind the robot lies on the singular set.
+    Lower is better; a large c shrinks the domain, and the errors the runs start from and meet fill it.
+    """
+    along = _ALONG_TRACK(result.x[index], result.y[index], result.theta[index], result.xd[index],
+                         result.yd[index], result.sigma_est[index])
+    return run_gains(result)[index, 6] * np.max(np.abs(along), axis=-1)
 
 
 def wheel_chattering(t, u_left, u_right):

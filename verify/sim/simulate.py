@@ -85,6 +85,8 @@ class BatchResult:
     wheel_radius: np.ndarray
     recovering: np.ndarray = None
     ramped: np.ndarray = None
+    gains: np.ndarray = None
+    """The gains (N, 7) each run ran with (`verify.sim.metrics.run_gains`)."""
 
     def __getattr__(self, name):
         signals = self.__dict__.get("signals", {})
@@ -254,7 +256,7 @@ def simulate_batch(scenarios, gains=None, progress=None):
             progress(k / max(n_steps, 1))
             next_report += 0.1
     return BatchResult(scenarios, t, {name: a.T for name, a in rec.items()}, singular.T, saturated.T, radius,
-                       recovering.T, ramped.T)
+                       recovering.T, ramped.T, np.array(g, dtype=float))
 
 
 def simulate(scenarios, gains=None, progress=None):
