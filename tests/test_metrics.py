@@ -52,14 +52,15 @@ def test_total_variation():
 
 
 def test_batch_metrics_on_a_synthetic_result():
-    """A hand-made result: robot 0.01 m right of a circle for all time, heading 2 deg off."""
+    """A hand-made result: robot 0.01 m right of a circle for all time, heading 2 deg off, c = 2."""
     t = np.linspace(0, 3, 301)
     xd, yd = np.sin(t), np.cos(t)
     res = SimpleNamespace(
         t=t, xd=xd[None], yd=yd[None], x=(xd + 0.01)[None], y=yd[None], thetad=(-t)[None],
         theta=(-t + math.radians(2))[None], v=np.ones((1, 301)), w=np.where(t > 1.5, -1.0, 0.0)[None],
         wl=np.full((1, 301), 2.0), wr=np.full((1, 301), -3.0), wheel_radius=np.array([0.3]),
-        singular=np.zeros((1, 301), bool), saturated=(t < 0.1)[None])
+        singular=np.zeros((1, 301), bool), saturated=(t < 0.1)[None], sigma_est=np.zeros((1, 301)),
+        gains=np.array([[1.5, 1.5, 3.0, 3.0, 1.5, 0.5, 2.0]]))
     m = metrics.batch_metrics(res)
     assert m["pos_err_0.6"][0] == pytest.approx(0.01)
     assert m["head_err_1.0"][0] == pytest.approx(2.0)
@@ -69,6 +70,7 @@ def test_batch_metrics_on_a_synthetic_result():
     assert m["peak_wheel_speed"][0] == pytest.approx(0.9)
     assert m["tv_v"][0] == 0.0 and m["tv_w"][0] == pytest.approx(1.0)
     assert m["saturated_steps"][0] == 10 and m["singular_steps"][0] == 0
+    assert m["domain_use"][0] == pytest.approx(2.0 * 0.01, rel=1e-4)  # c |X_e|, the 1 cm error along the heading
     assert set(m) == set(metrics.METRICS)
 
 
