@@ -17,12 +17,11 @@ from pathlib import Path
 import numpy as np
 
 from common.errors import UserError
-from common.files import read_json
 from derivations.control_law import check_variant
 from derivations.estimator_numeric import DEFAULT_ESTIMATOR, EstimatorParams
 from derivations.gains import DEFAULT_GAINS, Gains
 from derivations.reaching_law import check_reaching
-from tuning.gains_file import validate_gains
+from tuning.gains_file import start_estimator, start_gains
 from tuning.objective import (
     ESTIMATOR_TUNABLE,
     Weights,
@@ -145,23 +144,6 @@ def start_points(first, count, seed, lower, upper):
     return points
 
 
-def load_start(path):
-    """Starting gains: a full gains.json, or a bare table of the seven gains."""
-    data = read_json(path)
-    if isinstance(data, dict) and "law" in data:
-        return validate_gains(data, where=str(path))
-    return Gains.from_mapping(data, where=str(path)).check(str(path))
-
-
-def start_estimator(path, base):
-    """Starting estimator parameters: a gains.json's ``estimator`` record, else ``base``."""
-    if path:
-        data = read_json(path)
-        if isinstance(data, dict) and isinstance(data.get("estimator"), dict) and "params" in data["estimator"]:
-            return EstimatorParams.from_mapping(data["estimator"]["params"], f"{path}: estimator.params")
-    return base
-
-
 def weights(settings):
     """The weighted objective's weights: ``--weights`` (or the defaults), then each ``--w-*`` given."""
     w = load_weights(settings.weights) if settings.weights else Weights()
@@ -255,7 +237,7 @@ def load_problem(settings):
     """Weights, starting point and scenario sets of ``settings`` (resolved, checked), all validated."""
     lower, upper = bounds(settings)
     w = weights(settings)
-    first = load_start(settings.start_gains) if settings.start_gains else DEFAULT_GAINS
+    first = start_gains(settings.start_gains) if settings.start_gains else DEFAULT_GAINS
     files = scenario_files(settings)
     tune_full, heldout, targets = (load_set(paths) for paths in files)
     for s in tune_full:
