@@ -84,7 +84,8 @@ def recovery_casadi(variant="exact", reaching="tanh", name="asmc_recover"):
     v, omega, den, lam = f(*ca.vertsplit(pose), *ca.vertsplit(reference), slip, *ca.vertsplit(gains),
                            *ca.vertsplit(params))
     return ca.Function(name, [pose, reference, slip, gains, params], [v, omega, den, lam],
-                       ["pose", "reference", "sigma", "gains", "recovery"], ["v", "omega", "omega_denominator", "blend"])
+                       ["pose", "reference", "sigma", "gains", "recovery"],
+                       ["v", "omega", "omega_denominator", "blend"])
 
 
 @cache
