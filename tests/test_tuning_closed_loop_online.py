@@ -8,7 +8,7 @@ import pytest
 
 from derivations.gains import Gains
 from tuning import requirements as R
-from tuning.closed_loop import ONLINE_STAGE_NAMES, STAGE_NAMES, Smoothing, signals_function
+from tuning.closed_loop import ONLINE_STAGE_NAMES, STAGE_NAMES, signals_function
 from tuning.objective import (
     ESTIMATOR_TUNABLE,
     estimator_vector,
@@ -17,6 +17,7 @@ from tuning.objective import (
     z_from_estimator,
     z_from_gains,
 )
+from tuning.smoothing import Smoothing
 from verify.sim.scenario import SCENARIO_DIR, load_scenario
 
 ROOT = Path(__file__).resolve().parents[1]
