@@ -1,5 +1,5 @@
 """The classic forward-backward integration of the speed plan's point-mass limits, written from
-the model as `tuning.speed_plan`'s docstring states it and never imported from it: the independent
+the model as `verify.sim.speed_plan`'s docstring states it and never imported from it: the independent
 check of its optimality (tests/test_speed_plan.py) and the baseline of its benchmark
 (verify/bench/speed_plan.py).
 

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from common.errors import UserError
-from tuning import speed_plan
+from verify.sim import speed_plan
 from verify.sim.metrics import position_error
 from verify.sim.planned_reference import PLAN_COLUMNS, PlannedReference
 from verify.sim.scenario import parse_scenario
@@ -54,7 +54,10 @@ def test_kinematic_simulator_tracks_the_planned_reference(kind):
     sc = fast_scenario(kind)
     plan, ref = planned(sc)
     start = tuple(sc.trajectory.reference(np.array(0.0))[:3])
-    on_plan = sc.with_(duration=plan.time, initial_pose=start).model_copy(update={"trajectory": ref})  # not wired yet
+    # the same plan, on load: the stretch of path of the nominal 30 s, run for the plan's whole traversal
+    on_plan = sc.with_(duration=plan.time, initial_pose=start,
+                       trajectory=sc.trajectory.replaced(plan={"wheel_use": 0.9, "path_duration": sc.duration}))
+    assert np.array_equal(on_plan.reference.table["v"], ref.table["v"])
     runs = [sc.with_(initial_pose=start), on_plan]
     (nominal, i), (tracked, j) = simulate(runs)
     e_nominal, e_planned = position_error(nominal)[i], position_error(tracked)[j]
@@ -94,12 +97,13 @@ def _file(tmp_path, rows):
 
 
 def test_cli_plan_reads_back_as_a_reference(tmp_path):
+    from tuning.speed_plan import main as plan_cli
     from verify.sim.scenario import dump_scenario
 
     sc = fast_scenario("circle")
     (tmp_path / "sc.toml").write_text(dump_scenario(sc))
     out = tmp_path / "plan.csv"
-    assert speed_plan.main([str(tmp_path / "sc.toml"), "--out", str(out), "--points", "50"]) == 0
+    assert plan_cli([str(tmp_path / "sc.toml"), "--out", str(out), "--points", "50"]) == 0
     ref = PlannedReference.from_csv(out, sc.trajectory.params())
     assert ref.params() == {**sc.trajectory.params(), "speed_plan": str(out)}
     assert ref.reference(np.array([0.0]))[0, 3] == pytest.approx(2.0)  # the wheel limit's speed on R = 2 m

@@ -1,6 +1,6 @@
-"""The convex speed plan (tuning.speed_plan) against an independent forward-backward integration
-(tests/forward_backward.py, on its own dense path), and every row of the CSV its CLI writes
-against every limit of the model, recomputed here from the model as the module docstring states it.
+"""The convex speed plan (verify.sim.speed_plan) against an independent forward-backward integration
+(tests/forward_backward.py, on its own dense path), and every row of the CSV its CLI (tuning.speed_plan)
+writes against every limit of the model, recomputed here from the model as the module docstring states it.
 """
 import ast
 import csv
@@ -12,9 +12,10 @@ import pytest
 
 from common.errors import UserError
 from tests.forward_backward import dense_path, forward_backward_time
-from tuning import speed_plan
-from tuning.speed_path import PlanPath
+from tuning.speed_plan import main as plan_cli
+from verify.sim import speed_plan
 from verify.sim.scenario import load_scenario, parse_scenario
+from verify.sim.speed_path import PlanPath
 
 ROOT = Path(__file__).resolve().parents[1]
 G = 9.81
@@ -90,11 +91,11 @@ def test_every_row_of_the_csv_meets_every_limit(tmp_path, case, options, capsys)
 
     path.write_text(dump_scenario(sc))
     out = tmp_path / "plan.csv"
-    assert speed_plan.main([str(path), "--out", str(out), "--start-speed", "0", *options]) == 0
+    assert plan_cli([str(path), "--out", str(out), "--start-speed", "0", *options]) == 0
     printed = capsys.readouterr().out
     assert "traversal" in printed and "rollover" in printed
     table = read_rows(out)
-    assert len(table) == speed_plan.PlanSettings.n_points
+    assert len(table) == speed_plan.PlanSettings().n_points
     kw = {"accel": 0.3, "chi": 2.0, "eta": 0.5, "wheel_use": 0.9} if options else {}
     check_rows(table, sc, start=0.0, **kw)
     if case == "rollover":  # the nominal 1.5 m/s overturns downhill; the plan is slower there
@@ -128,14 +129,14 @@ def test_cli_errors_are_one_line(tmp_path, capsys):
     for argv, expected in ((["--out", str(tmp_path / "p.csv")], "cannot hold the slope"),
                            (["--out", str(tmp_path / "p.csv"), "--eta", "1.5"], "argument --eta: must be"),
                            (["--out", str(tmp_path / "p.csv"), "--points", "2"], "argument --points: must be")):
-        assert run(speed_plan.main, [str(path), *argv]) == 2
+        assert run(plan_cli, [str(path), *argv]) == 2
         err = capsys.readouterr().err
         assert err.startswith("error: ") and expected in err and err.count("\n") == 1
     assert not (tmp_path / "p.csv").exists()
 
 
 def test_both_cvxpy_jobs_import_cvxpy():
-    for module in ("speed_plan", "slip_identification"):
-        tree = ast.parse((ROOT / "tuning" / f"{module}.py").read_text())
+    for module in ("verify/sim/speed_plan.py", "tuning/slip_identification.py"):
+        tree = ast.parse((ROOT / module).read_text())
         names = {a.name for n in ast.walk(tree) if isinstance(n, ast.Import) for a in n.names}
         assert "cvxpy" in names, module

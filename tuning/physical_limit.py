@@ -200,7 +200,7 @@ def scenario_minimum_time(scenario, mode="pose", with_slip=False, **options):
     v = scenario.vehicle
     slip = scenario_slip(scenario) if with_slip else (0.0, 0.0, 0.0)
     options.setdefault("horizon", min(scenario.duration, 10.0))
-    return minimum_time(scenario.initial_pose, scenario.trajectory, v.wheel_radius, v.track_width,
+    return minimum_time(scenario.initial_pose, scenario.reference, v.wheel_radius, v.track_width,
                         v.wheel_speed_limit, slip, mode, **options)
 
 

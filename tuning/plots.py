@@ -120,8 +120,8 @@ def plot_epsilon_front(front, path):
 
 
 def plot_speed_plan(plan, vehicle, ground, path):
-    """A speed plan (`tuning.speed_plan`): v(s) under each limit's pointwise cap, and the path coloured by v."""
-    from .speed_plan import pointwise_caps
+    """A speed plan (`verify.sim.speed_plan`): v(s) under each limit's pointwise cap, and the path coloured by v."""
+    from verify.sim.speed_plan import pointwise_caps
 
     p = plan.path
     fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(11, 4.3))

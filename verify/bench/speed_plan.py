@@ -1,4 +1,4 @@
-"""Benchmark: the convex speed plan (cvxpy + Clarabel, `tuning.speed_plan`) on 2,000 path points
+"""Benchmark: the convex speed plan (cvxpy + Clarabel, `verify.sim.speed_plan`) on 2,000 path points
 beside the classic forward-backward pass on the same points (the independent check of
 ``tests/forward_backward.py``, loaded from the checkout: the baseline is never the module itself).
 
@@ -16,7 +16,7 @@ from pathlib import Path
 from common.cli import parse_args, run
 from common.errors import UserError
 from common.validate import option
-from tuning import speed_plan
+from verify.sim import speed_plan
 from verify.sim.scenario import parse_scenario
 
 BASELINE = Path(__file__).resolve().parents[2] / "tests" / "forward_backward.py"

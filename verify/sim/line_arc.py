@@ -29,7 +29,7 @@ from pydantic import Field, model_validator
 
 from common.schema import Number, Record
 
-from .trajectory_base import StartAccel, Trajectory
+from .trajectory_base import PlanTable, SpeedPlanFile, StartAccel, Trajectory
 
 CLOSURE_TOLERANCE = 1e-6
 """A path is closed when its end is within this fraction of its length of its start (and heading)."""
@@ -76,6 +76,8 @@ class LineArc(Trajectory):
     segments: tuple[Segment, ...] = Field(min_length=1, description="the pieces in order, e.g. "
                                           "[{ line = 10.0 }, { arc = 3.0, angle_deg = 180 }]")
     start_accel: StartAccel = None
+    speed_plan: SpeedPlanFile = None
+    plan: PlanTable = None
     keyword_only: ClassVar[tuple] = ("kind", "start_accel")
 
     @property

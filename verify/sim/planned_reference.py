@@ -73,7 +73,7 @@ class PlannedReference:
             raise UserError(f"{where}: line 2, column t: the table must start at t = 0, got {t[0]:g}")
         _refuse(where, np.concatenate([[False], np.diff(t) <= 0]), "t", "time not strictly increasing")
         _refuse(where, v < 0, "v", "negative speed")
-        self.source, self.path_params = source, path_params
+        self.source, self.path_params, self.table = source, path_params, cols
         self.end_time = float(t[-1])
         dt = np.diff(t)
         ds = (v[:-1] + v[1:]) / 2 * dt

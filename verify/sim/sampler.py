@@ -5,13 +5,15 @@ C closed-loop check (`verify.c.closed_loop`) all take their time tables from her
 sample the same reference, estimate, noise and true slip at the same instants:
 
 * controller ticks ``t_k = k T`` (T = 1 / rate), k = 0 .. n_steps;
-* the reference ``(x_d, y_d, theta_d, v_d, omega_d)`` at ``t_k``;
+* the reference ``(x_d, y_d, theta_d, v_d, omega_d)`` at ``t_k`` (`Scenario.reference`: a planned one
+  where the trajectory has ``speed_plan`` or ``[trajectory.plan]``);
 * the controller's slip estimate at ``t_k``: ``a * true + b`` per the scenario's estimate mode
   (`estimate_coefficients`; zero for ``mode = "online"``, whose estimate comes from the online
   estimator run on the measured poses: `derivations.estimator_numeric` in the simulator,
-  `derivations.to_casadi.estimator_casadi` in the tuner's loop); with heading/speed terms of sigma (`derivations.slip_model`) the
-  controller's sigma adds ``a`` times those terms at the *measured* heading and the reference
-  speed (`StepSampler.heading_belief`, which needs the measurement, so it is not a table);
+  `derivations.to_casadi.estimator_casadi` in the tuner's loop); with heading/speed terms of sigma
+  (`derivations.slip_model`) the controller's sigma adds ``a`` times those terms at the *measured*
+  heading and the reference speed (`StepSampler.heading_belief`, which needs the measurement, so it
+  is not a table);
 * the pose noise added to the measurement at ``t_k`` (seeded per run, one standard-normal
   (x, y, theta) triple per tick, in order, scaled by ``noise_std`` for x, y and
   ``heading_noise_std`` for theta), plus the optional one-tick pose outlier;
@@ -107,10 +109,11 @@ class StepSampler:
         keys, tables = {}, []
         self._ref_index = np.empty(self.n, dtype=int)
         for j, s in enumerate(self.scenarios):
-            key = json.dumps(s.trajectory.params(), sort_keys=True)
+            reference = s.reference  # the trajectory, or its planned reference (trajectory.speed_plan / plan)
+            key = json.dumps(reference.params(), sort_keys=True)
             if key not in keys:
                 keys[key] = len(tables)
-                tables.append(s.trajectory.reference(self.t))
+                tables.append(reference.reference(self.t))
             self._ref_index[j] = keys[key]
         self._tables = np.stack(tables)  # (U, n_t, 5)
 

@@ -22,6 +22,7 @@ from common.files import read_toml
 from common.schema import Number, Record, Text, parse
 
 from .plant import DEFAULT_VEHICLE, Vehicle
+from .scenario_reference import planned_reference
 from .scenario_tables import (
     CONTROLLERS,
     ESTIMATE_MODES,
@@ -86,13 +87,29 @@ class Scenario(Record):
     @model_validator(mode="after")
     def _consistent(self):
         traj = self.trajectory
-        if getattr(traj, "closed", True) is False and self.duration > traj.period:
-            raise ValueError(f"duration: {self.duration:g} s runs past the end of the open path "
-                             f"({traj.period:.6g} s); close it or shorten the run")
+        planned = traj.plan is not None and traj.plan.path_duration is not None
+        covered = traj.plan.path_duration if planned else self.duration  # the stretch of path the run asks for
+        if getattr(traj, "closed", True) is False and traj.speed_plan is None and covered > traj.period:
+            raise ValueError(f"{'trajectory.plan.path_duration' if planned else 'duration'}: {covered:g} s runs "
+                             f"past the end of the open path ({traj.period:.6g} s); close it or shorten the run")
         if self.plant == "physics" and self.physics.timestep * 2 > 1.0 / self.controller.rate_hz:
             raise ValueError(f"physics.timestep: {self.physics.timestep:g} s leaves fewer than 2 steps per "
                              f"controller period ({1.0 / self.controller.rate_hz:g} s)")
+        if traj.speed_plan is not None or traj.plan is not None:  # read or planned now: errors at load
+            try:
+                planned_reference(self)
+            except UserError as err:
+                raise ValueError(f"trajectory.{'plan' if traj.plan else 'speed_plan'}: {err}") from None
         return self
+
+    @property
+    def reference(self):
+        """What the run follows: the trajectory, or with ``trajectory.speed_plan`` / ``[trajectory.plan]``
+        the planned reference on its path (`verify.sim.scenario_reference`); the sampler reads this."""
+        traj = self.trajectory
+        if traj.speed_plan is None and traj.plan is None:
+            return traj
+        return planned_reference(self)
 
     @property
     def slip_heading(self):
@@ -179,7 +196,12 @@ def load_scenario(path):
         ``<file>: <field>: <what>`` for unreadable, malformed or invalid files.
     """
     path = Path(path)
-    return parse_scenario(read_toml(path), f"{path}:")
+    data = read_toml(path)
+    traj = data.get("trajectory")
+    if isinstance(traj, dict) and isinstance(traj.get("speed_plan"), str) and traj["speed_plan"]:
+        # a plan table relative to the scenario file (kept absolute: the scenario may be written elsewhere)
+        data = {**data, "trajectory": {**traj, "speed_plan": str((path.parent / traj["speed_plan"]).resolve())}}
+    return parse_scenario(data, f"{path}:")
 
 
 def shipped_scenarios():

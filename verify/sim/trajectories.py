@@ -16,7 +16,7 @@ from common.errors import UserError
 from common.schema import Flag, Number, Record, parse
 
 from .line_arc import LineArc
-from .trajectory_base import Point, StartAccel, Trajectory
+from .trajectory_base import PlanTable, Point, SpeedPlanFile, StartAccel, Trajectory
 
 __all__ = ["Circle", "FigureEight", "Line", "LineArc", "Trajectory", "Waypoints", "make_trajectory"]
 
@@ -35,6 +35,8 @@ class Circle(Trajectory):
     center: Point = Field((0.0, 0.0), description="[c_x, c_y] (m)")
     phase_deg: Number = Field(0.0, description="phi (deg): where on the circle the reference starts")
     start_accel: StartAccel = None
+    speed_plan: SpeedPlanFile = None
+    plan: PlanTable = None
     omit_default: ClassVar[tuple] = ("center", "phase_deg")
 
     @model_validator(mode="after")
@@ -65,6 +67,8 @@ class Line(Trajectory):
     heading_deg: Number = Field(0.0, description="psi: azimuth of the line (deg from +X)")
     speed: Number = Field(1.0, gt=0, description="v (m/s)")
     start_accel: StartAccel = None
+    speed_plan: SpeedPlanFile = None
+    plan: PlanTable = None
 
     def derivatives(self, t):
         t = np.asarray(t, dtype=float)
@@ -85,6 +89,8 @@ class FigureEight(Trajectory):
     size: Number = Field(2.0, gt=0, description="A (m): half the width")
     omega: Number = Field(0.5, description="w (rad/s), not 0")
     start_accel: StartAccel = None
+    speed_plan: SpeedPlanFile = None
+    plan: PlanTable = None
 
     @model_validator(mode="after")
     def _turns(self):
@@ -111,6 +117,8 @@ class Waypoints(Trajectory):
     speed: Number = Field(1.0, gt=0, description="nominal speed (m/s): the chord length per second")
     closed: Flag = Field(True, description="true: the path returns to the first point and repeats")
     start_accel: StartAccel = None
+    speed_plan: SpeedPlanFile = None
+    plan: PlanTable = None
 
     @model_validator(mode="after")
     def _distinct(self):

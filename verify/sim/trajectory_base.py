@@ -6,9 +6,11 @@
 from typing import Annotated, ClassVar
 
 import numpy as np
-from pydantic import Field
+from pydantic import Field, model_validator
 
-from common.schema import Number, Record
+from common.schema import Number, Record, Text
+
+from .plan_settings import PlanSettings
 
 Point = tuple[Number, Number]
 """A finite [x, y] pair in m."""
@@ -16,6 +18,14 @@ StartAccel = Annotated[Number | None, Field(
     None, gt=0, description="m/s^2: the reference starts from rest and speeds up at this rate, along the same "
     "path (time warped: tau = t^2 / (2 T) before T = v_0 / start_accel, then t - T / 2); absent: it starts at "
     "full speed")]
+SpeedPlanFile = Annotated[Text | None, Field(
+    None, min_length=1, description="a speed-plan table (CSV t, s, x, y, theta, v, omega, written by python -m "
+    "tuning.speed_plan) of this path, relative to the scenario file: the reference follows its timing "
+    "(verify.sim.planned_reference), the path kind's own keys stay and its rows must lie on that path; absent: "
+    "the kind's own timing")]
+PlanTable = Annotated[PlanSettings | None, Field(
+    None, description="plan the speed on load (verify.sim.speed_plan) with these settings, not together with "
+    "speed_plan; absent: no plan")]
 
 
 class Trajectory(Record):
@@ -33,9 +43,15 @@ class Trajectory(Record):
     [0.0, 0.6, 1.2, 1.2]
     """
 
-    keyword_only: ClassVar[tuple] = ("kind", "start_accel")
+    keyword_only: ClassVar[tuple] = ("kind", "start_accel", "speed_plan", "plan")
     omit_default: ClassVar[tuple] = ()
     """Fields `params` leaves out when they hold their default (files written as before)."""
+
+    @model_validator(mode="after")
+    def _one_plan(self):
+        if getattr(self, "speed_plan", None) is not None and getattr(self, "plan", None) is not None:
+            raise ValueError("plan: give speed_plan (a plan table) or plan (plan on load), not both")
+        return self
 
     def derivatives(self, t):
         """(X, Y, X', Y', X'', Y'') at times ``t`` (any shape)."""

@@ -60,19 +60,58 @@ def path_from_trajectory(trajectory, duration, n_points):
     """The path a trajectory's nominal reference covers over ``duration`` s, at ``n_points`` points.
 
     A curvature that is not finite (the nominal speed is zero inside the path: a turn on the
-    spot) is kept as it is; `tuning.speed_plan.plan_speed` names it.
+    spot) is kept as it is; `verify.sim.speed_plan.plan_speed` names it.
     """
     if getattr(trajectory, "start_accel", None) is not None:  # the stretch of path the ramped run covers
         duration = float(trajectory.warp(np.array(duration))[0])
         trajectory = trajectory.inner
-    t = np.linspace(0.0, duration, SAMPLES_PER_POINT * (n_points - 1) + 1)
-    v = trajectory.reference(t)[:, 3]
-    s = np.concatenate([[0.0], np.cumsum((v[1:] + v[:-1]) / 2 * np.diff(t))])
+    t, s = _arc_length(trajectory, duration, SAMPLES_PER_POINT * (n_points - 1) + 1)
     if not s[-1] > 0:
         raise UserError("speed plan: the trajectory does not move over the scenario's duration")
     grid = np.linspace(0.0, s[-1], n_points)
-    moving = np.concatenate([[True], np.diff(s) > 0])  # np.interp needs increasing abscissae
-    ref = trajectory.reference(np.interp(grid, s[moving], t[moving]))
+    ref = trajectory.reference(_time_at(grid, t, s))
     with np.errstate(divide="ignore", invalid="ignore"):
         kappa = ref[:, 4] / ref[:, 3]
     return PlanPath(grid, ref[:, 0], ref[:, 1], np.unwrap(ref[:, 2]), kappa, ref[:, 3])
+
+
+def _arc_length(trajectory, duration, samples):
+    """(t, s): ``samples`` times over [0, ``duration``] and the nominal arc length there (trapezoidal)."""
+    t = np.linspace(0.0, duration, samples)
+    v = trajectory.reference(t)[:, 3]
+    return t, np.concatenate([[0.0], np.cumsum((v[1:] + v[:-1]) / 2 * np.diff(t))])
+
+
+def _time_at(s_values, t, s):
+    """The nominal time at which the arc length reaches each of ``s_values``."""
+    moving = np.concatenate([[True], np.diff(s) > 0])  # np.interp needs increasing abscissae
+    return np.interp(s_values, s[moving], t[moving])
+
+
+def path_points(trajectory, s_values):
+    """(x, y) of the trajectory's path at arc lengths ``s_values`` (m, increasing from 0), or None where
+    the path (an open one: ``closed`` False) ends before them. The speed profile does not matter: a start
+    ramp is left out.
+
+    Examples
+    --------
+    >>> from verify.sim.trajectories import Circle
+    >>> x, y = path_points(Circle(2.0, 0.5), np.array([0.0, np.pi]))   # a quarter of the 2 m circle
+    >>> np.round(x, 6).tolist(), np.round(y, 6).tolist()
+    ([0.0, 2.0], [2.0, 0.0])
+    """
+    if getattr(trajectory, "start_accel", None) is not None:
+        trajectory = trajectory.inner
+    s_max, samples = float(s_values[-1]), SAMPLES_PER_POINT * max(len(s_values), 50)
+    v0 = float(trajectory.reference(np.array([0.0]))[0, 3])
+    horizon = max(s_max / v0 if v0 > 0 else 1.0, 1e-3)
+    end = trajectory.period if getattr(trajectory, "closed", True) is False else np.inf
+    for _ in range(40):  # lengthen the stretch until it covers s_max
+        t, s = _arc_length(trajectory, min(horizon, end), samples)
+        if s[-1] >= s_max * (1 - 1e-9) or horizon >= end:
+            break
+        horizon *= 2
+    if s[-1] < s_max * (1 - 1e-6):
+        return None
+    ref = trajectory.reference(_time_at(s_values, t, s))
+    return ref[:, 0], ref[:, 1]
