@@ -126,8 +126,10 @@ def run(scenario, progress=None, build_dir=None, log=None):
         (of ``asmc_ramp``; 0 without a ramp), ``turn_limited`` (bool: ``asmc_turn_limit`` was active),
         ``estimator_codes`` (of ``asmc_estimator_update``; 0 without the online estimate), ``i_est``
         (N, 2: the i_L, i_R handed to the controller)
-        ``i_measured`` (N, 2: measured over the previous period) and ``friction_usage`` (N: the
-        largest tangential-to-limit force ratio of a tyre contact, `Robot.friction_usage`).
+        ``i_measured`` (N, 2: measured over the previous period), ``friction_usage`` (N: the
+        largest tangential-to-limit force ratio of a tyre contact, `Robot.friction_usage`) and ``ltr``
+        (N: the load-transfer ratio (N_right - N_left) / (N_right + N_left) of the tyres' normal
+        forces, `Robot.load_transfer_ratio`).
 
     Returns
     -------
@@ -183,7 +185,8 @@ def run(scenario, progress=None, build_dir=None, log=None):
              "codes": np.zeros(n_steps + 1, dtype=int), "ramp_codes": np.zeros(n_steps + 1, dtype=int),
              "estimator_codes": np.zeros(n_steps + 1, dtype=int),
              "turn_limited": np.zeros(n_steps + 1, dtype=bool), "i_est": np.zeros((n_steps + 1, 2)),
-             "i_measured": np.zeros((n_steps + 1, 2)), "friction_usage": np.zeros(n_steps + 1)}
+             "i_measured": np.zeros((n_steps + 1, 2)), "friction_usage": np.zeros(n_steps + 1),
+             "ltr": np.zeros(n_steps + 1)}
     measured = [0.0, 0.0, 0.0]  # last measured (sigma, i_L, i_R)
     filtered = [0.0, 0.0, 0.0]  # only filtered[0] (sigma) reaches the controller
     alpha = 1.0 - math.exp(-period / ORACLE_TAU)
@@ -254,6 +257,7 @@ def run(scenario, progress=None, build_dir=None, log=None):
         extra["i_est"][k] = il_est, ir_est
         extra["i_measured"][k] = measured[1:]
         extra["friction_usage"][k] = robot.friction_usage()
+        extra["ltr"][k] = robot.load_transfer_ratio()
         if k == n_steps:
             break
         robot.command(wl, wr)
