@@ -28,8 +28,9 @@ def dense_path(scenario, samples=50_001):
 
 
 def forward_backward(ds, theta, kappa, v_nom, vehicle, ground, start_speed, eta=0.7, ltr_max=0.6, accel=math.inf,
-                     chi=1.0, wheel_use=1.0):
-    """Speeds (m/s) at the points of the forward-backward pass (``start_speed`` None: free)."""
+                     chi=1.0, wheel_use=1.0, accel_per_speed=0.0):
+    """Speeds (m/s) at the points of the forward-backward pass (``start_speed`` None: free); the drive
+    limit accel + accel_per_speed v at the slower end of each step."""
     phi, psi = math.radians(ground.slope_deg), math.radians(ground.downhill_deg)
     gx, gy = G * math.sin(phi) * math.cos(psi), G * math.sin(phi) * math.sin(psi)
     g_t = gx * np.cos(theta) + gy * np.sin(theta)  # gravity along the tangent
@@ -48,10 +49,10 @@ def forward_backward(ds, theta, kappa, v_nom, vehicle, ground, start_speed, eta=
     b = cap.copy()
     b[0] = cap[0] if start_speed is None else start_speed ** 2
     for i in range(len(ds)):  # forward: the largest acceleration
-        up = min(g_t[i] + room(i, b[i]), accel)
+        up = min(g_t[i] + room(i, b[i]), accel + accel_per_speed * math.sqrt(b[i]))
         b[i + 1] = min(cap[i + 1], b[i] + 2 * ds[i] * up)
     for i in range(len(ds) - 1, -1, -1):  # backward: the largest deceleration
-        down = min(room(i + 1, b[i + 1]) - g_t[i + 1], accel)
+        down = min(room(i + 1, b[i + 1]) - g_t[i + 1], accel + accel_per_speed * math.sqrt(b[i + 1]))
         b[i] = min(b[i], b[i + 1] + 2 * ds[i] * down)
     return np.sqrt(np.maximum(b, 0.0))
 

@@ -36,17 +36,22 @@ FIGURE_EIGHT = scenario({"kind": "figure_eight", "size": 4.0, "omega": 0.45}, 30
 ROLLOVER = scenario({"kind": "circle", "radius": 1.0, "omega": 1.5}, 10.0, friction=0.9, vehicle={"com_height": 0.9})
 
 
-@pytest.mark.parametrize("case, start", [("circle", None), ("figure_eight", None), ("standing_start", 0.0)])
+@pytest.mark.parametrize("case, start", [("circle", None), ("figure_eight", None), ("standing_start", 0.0),
+                                         ("traction_start", 0.0)])
 def test_plan_is_within_one_percent_of_forward_backward(case, start):
-    sc = {"circle": CIRCLE, "figure_eight": FIGURE_EIGHT, "standing_start": load_scenario(STANDING_START)}[case]
-    plan = speed_plan.plan_scenario(sc)
-    reference = forward_backward_time(*dense_path(sc), sc.vehicle, sc.ground, start)
+    sc = {"circle": CIRCLE, "figure_eight": FIGURE_EIGHT}.get(case) or load_scenario(STANDING_START)
+    # a drive limit growing with speed, at the slower end of each segment: 2,000 points (20 mm) to be within 1 %
+    drive = {"accel_limit": 0.15, "accel_per_speed": 2.5, "n_points": 2000} if case == "traction_start" else {}
+    plan = speed_plan.plan_scenario(sc, speed_plan.PlanSettings(**drive))
+    reference = forward_backward_time(*dense_path(sc), sc.vehicle, sc.ground, start,
+                                      accel=drive.get("accel_limit", math.inf),
+                                      accel_per_speed=drive.get("accel_per_speed", 0.0))
     assert plan.settings.start_speed == start
     assert abs(plan.time - reference) <= 0.01 * reference, (plan.time, reference)
     assert plan.time > sc.duration * (1.005 if case != "standing_start" else 1.0)  # a limit slowed it down
     active = {k for k in speed_plan.LIMITS if plan.active[k].any()}
     assert {"circle": {"wheel", "friction"}, "figure_eight": {"wheel", "friction", "speed"},
-            "standing_start": {"friction", "speed"}}[case] <= active
+            "standing_start": {"friction", "speed"}, "traction_start": {"drive", "friction", "speed"}}[case] <= active
 
 
 def read_rows(path):
@@ -56,7 +61,8 @@ def read_rows(path):
     return np.array(rows[1:], dtype=float)
 
 
-def check_rows(table, sc, eta=0.7, ltr_max=0.6, accel=math.inf, chi=1.0, wheel_use=1.0, start=None, tol=1e-6):
+def check_rows(table, sc, eta=0.7, ltr_max=0.6, accel=math.inf, chi=1.0, wheel_use=1.0, start=None, tol=1e-6,
+               accel_per_speed=0.0):
     """Every limit of the model at every row of the table, from the table's own columns."""
     t, s, x, y, theta, v, omega = table.T
     veh, gr = sc.vehicle, sc.ground
@@ -69,7 +75,7 @@ def check_rows(table, sc, eta=0.7, ltr_max=0.6, accel=math.inf, chi=1.0, wheel_u
     for a in (np.append(a_seg, a_seg[-1]), np.insert(a_seg, 0, a_seg[0])):  # the segment after, before
         force = a[:, None] * T + centripetal - g_par
         assert np.max(np.linalg.norm(force, axis=1) - eta * gr.friction * G * math.cos(phi)) <= tol
-        assert np.max(np.abs(a) - accel) <= tol
+    assert np.max(np.abs(a_seg) - accel - accel_per_speed * np.minimum(v[:-1], v[1:])) <= tol  # at the slower end
     lateral = np.einsum("ij,ij->i", centripetal - g_par, N)
     assert np.max(np.abs(lateral) - ltr_max * veh.track_width / (2 * veh.com_height) * G * math.cos(phi)) <= tol
     half = omega * chi * veh.track_width / 2
@@ -83,7 +89,9 @@ def check_rows(table, sc, eta=0.7, ltr_max=0.6, accel=math.inf, chi=1.0, wheel_u
 
 
 @pytest.mark.parametrize("case, options", [
-    ("rollover", []), ("figure_eight", ["--accel-limit", "0.3", "--chi", "2", "--eta", "0.5", "--wheel-use", "0.9"])])
+    ("rollover", []), ("figure_eight", ["--accel-limit", "0.3", "--chi", "2", "--eta", "0.5", "--wheel-use", "0.9"]),
+    ("figure_eight", ["--accel-limit", "0.3", "--chi", "2", "--eta", "0.5", "--wheel-use", "0.9",
+                      "--accel-per-speed", "1.5"])])
 def test_every_row_of_the_csv_meets_every_limit(tmp_path, case, options, capsys):
     sc = {"rollover": ROLLOVER, "figure_eight": FIGURE_EIGHT}[case]
     path = tmp_path / "sc.toml"
@@ -97,6 +105,9 @@ def test_every_row_of_the_csv_meets_every_limit(tmp_path, case, options, capsys)
     table = read_rows(out)
     assert len(table) == speed_plan.PlanSettings().n_points
     kw = {"accel": 0.3, "chi": 2.0, "eta": 0.5, "wheel_use": 0.9} if options else {}
+    if "--accel-per-speed" in options:
+        kw["accel_per_speed"] = 1.5
+        assert "drive     active: s" in printed
     check_rows(table, sc, start=0.0, **kw)
     if case == "rollover":  # the nominal 1.5 m/s overturns downhill; the plan is slower there
         assert "rollover  active: s" in printed

@@ -1,8 +1,8 @@
 """``python -m tuning.speed_plan SCENARIO.toml --out plan.csv``: the minimum-time speed profile along the
 scenario's path, written as the table a scenario's ``trajectory.speed_plan`` reads.
 
-``[--plot plan.png] [--eta 0.7] [--ltr-max 0.6] [--accel-limit A] [--chi X] [--wheel-use 1]
-[--start-speed V] [--points N] [--path-duration T]`` plans the path the scenario's trajectory covers
+``[--plot plan.png] [--eta 0.7] [--ltr-max 0.6] [--accel-limit A] [--accel-per-speed K] [--chi X]
+[--wheel-use 1] [--start-speed V] [--points N] [--path-duration T]`` plans the path the scenario's trajectory covers
 over its duration on the scenario's vehicle and ground (the planner and its model:
 `verify.sim.speed_plan`), prints the traversal time and where each limit is active, and writes the
 table ``t, s, x, y, theta, v, omega`` (s, m, m, m, rad, m/s, rad/s), one row per path point. The
@@ -25,6 +25,8 @@ OPTIONS = {  # option: (PlanSettings field, argparse type, help)
     "--ltr-max": ("ltr_max", option(low=0, low_open=True, high=1), "largest load-transfer ratio (default 0.6)"),
     "--accel-limit": ("accel_limit", option(low=0, low_open=True, finite=False),
                       "drive acceleration limit A, m/s^2 (default: controller.accel_limit, else none)"),
+    "--accel-per-speed": ("accel_per_speed", option(low=0),
+                          "growth k of the drive limit with speed, A + k v, 1/s (default 0)"),
     "--chi": ("chi", option(low=CHI_MIN, high=CHI_MAX),
               "effective-track scale (default: the scenario's estimate.icr_expansion)"),
     "--wheel-use": ("wheel_use", option(low=0, low_open=True, high=1),

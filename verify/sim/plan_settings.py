@@ -28,6 +28,9 @@ class PlanSettings(Record):
                             "(N_right - N_left) / (N_right + N_left) the plan may ask for (-)")
     accel_limit: Limit | None = Field(None, gt=0, description="A: the drive's acceleration limit (m/s^2; "
                                       "absent: controller.accel_limit if finite, else none)")
+    accel_per_speed: Number = Field(0.0, ge=0, description="k: the drive limit's growth with speed, A + k v "
+                                    "(1/s; a low-speed traction limit: the slip ratio of a tyre that creeps in "
+                                    "proportion to its force grows as a / v; needs a finite A)")
     chi: Number | None = Field(None, ge=CHI_MIN, le=CHI_MAX, description="the effective-track scale in the "
                                "wheel limit (-; absent: the controller's estimate.icr_expansion)")
     start_speed: Number | None = Field(None, ge=0, description="v_0 (m/s; absent: 0 for a physics run that "

@@ -19,8 +19,9 @@ Int. J. Control 2014). Symbols, per path point i = 0 .. N-1 at arc length s_i:
 * b_w = ``vehicle.track_width`` (t in the rollover bound), h = ``vehicle.com_height``,
   V_max = ``vehicle.wheel_speed_limit``; chi the effective-track scale, rho the share of V_max
   the plan may use (1: all of it; below 1 leaves the feedback law headroom), eta the
-  friction-use fraction, LTR_max, A the drive's acceleration limit, v_nom,i the path's nominal
-  speed and v_0 the start speed (`PlanSettings`).
+  friction-use fraction, LTR_max, A the drive's acceleration limit at rest and k its growth with
+  speed (``accel_per_speed``, 1/s; 0 by default), v_nom,i the path's nominal speed and v_0 the start
+  speed (`PlanSettings`).
 
 Constraints, at every point i (the acceleration terms for both segments that meet there):
 
@@ -28,15 +29,27 @@ Constraints, at every point i (the acceleration terms for both segments that mee
 2. friction: || a T_i + b_i kappa_i N_i - g_par || <= eta mu g cos(phi),  a = a_i-1 and a_i (SOC)
 3. rollover: |(b_i kappa_i N_i - g_par) . N_i| = |b_i kappa_i - g_par . N_i|
              <= LTR_max (b_w / 2 h) g cos(phi)                           (linear)
-4. drive:    |a_i| <= A                                                   (linear)
+4. drive:    |a_i| <= A + k min(v_i, v_i+1)                 (linear in a_i and c_i, c_i+1; below)
 5. speed:    v_i <= v_nom,i;  v_0 = the start speed (free if none is given)
 
 Objective: the traversal time sum_i 2 ds_i / (sqrt(b_i) + sqrt(b_i+1)) (exact for constant
 acceleration on a segment), convex with c_i <= sqrt(b_i) (c_i^2 <= b_i, a second-order cone) and
-2 ds_i inv_pos(c_i + c_i+1). The table's t is that sum, omega_i = kappa_i v_i.
+2 ds_i inv_pos(c_i + c_i+1). The table's t is that sum, omega_i = kappa_i v_i. Limit 4 with k > 0 is
+a_i <= A + k c_j and -a_i <= A + k c_j for j = i, i+1 (convex; c_j = v_j at the optimum, which wants
+every c_j as large as b_j allows).
 
-Not in the model: the longitudinal slip i (a wheel's rim turns faster than its ground speed) and
-the rate of change of curvature (the wheels' own acceleration).
+The drive limit's growth with speed is a low-speed traction limit: a tyre that creeps at a speed
+proportional to its force (MuJoCo's soft contacts in `verify.physics`: about 0.031 s x a, in m/s,
+on the 15 deg standing start, `verify.physics.speed_plan_study`) has a longitudinal slip ratio
+creep / v, which a fixed acceleration drives up as v falls; a <= A + k v keeps it near
+0.031 (A / v + k). A real tyre's slip ratio grows with its force rather than with force / v: k = 0
+and A = the drive's limit.
+
+Not in the model: the longitudinal slip i itself (a wheel's rim turns faster than its ground speed),
+load transfer between the sides beyond the rollover bound (a per-side friction circle
+mu N_side, N_side = m g cos(phi) (1/2 -+ h tan(phi) / b_w), is the point-mass circle when the sides
+share the force in proportion to their loads) and the rate of change of curvature (the wheels' own
+acceleration).
 """
 import math
 import time
@@ -164,10 +177,18 @@ def margins(path, vehicle, ground, settings, v, a):
     lateral = v * v * path.kappa - g_n
     before, after = np.concatenate([[a[0]], a]), np.concatenate([a, [a[-1]]])  # the segments meeting at a point
     force = np.maximum(np.hypot(before - g_t, lateral), np.hypot(after - g_t, lateral))
-    limit = math.inf if settings.accel_limit is None else settings.accel_limit
+    drive = _drive_limit(settings, np.minimum(v[:-1], v[1:])) - np.abs(a)  # per segment
     return {"wheel": settings.wheel_use * vehicle.wheel_speed_limit - v * wheel, "friction": friction - force,
-            "rollover": rollover - np.abs(lateral), "drive": limit - np.maximum(np.abs(before), np.abs(after)),
+            "rollover": rollover - np.abs(lateral),
+            "drive": np.minimum(np.concatenate([[drive[0]], drive]), np.concatenate([drive, [drive[-1]]])),
             "speed": path.v_nom - v}
+
+
+def _drive_limit(settings, v):
+    """Limit 4's bound A + k v (m/s^2) at speeds ``v`` (inf without a finite A)."""
+    if settings.accel_limit is None or not math.isfinite(settings.accel_limit):
+        return np.full_like(v, math.inf)
+    return settings.accel_limit + settings.accel_per_speed * v
 
 
 def plan_speed(path, vehicle=DEFAULT_VEHICLE, ground=FLAT, settings=DEFAULTS):
@@ -211,7 +232,9 @@ def plan_speed(path, vehicle=DEFAULT_VEHICLE, ground=FLAT, settings=DEFAULTS):
     for end in (slice(0, n - 1), slice(1, n)):  # each segment's acceleration at both of its points
         cons.append(cp.SOC(np.full(n - 1, friction), cp.vstack([a - g_t[end], lateral[end]]), axis=0))
     if settings.accel_limit is not None and math.isfinite(settings.accel_limit):
-        cons += [a <= settings.accel_limit, a >= -settings.accel_limit]
+        for end in (c[:-1], c[1:]):  # at the slower end of each segment
+            bound = settings.accel_limit + settings.accel_per_speed * end
+            cons += [a <= bound, a >= -bound]
     problem = cp.Problem(cp.Minimize(2 * ds @ cp.inv_pos(c[:-1] + c[1:])), cons)
     try:
         with warnings.catch_warnings():  # an inaccurate solution is checked below, not warned about
