@@ -47,8 +47,8 @@ def test_piecewise_windows_and_scenario_output(tmp_path, capsys):
     log = tmp_path / "run.csv"
     out = tmp_path / "identified.toml"
     simulate_example_log(log, seed=2)
-    code, _, err = run_main(identify.main, [str(log), "--windows", "2", "--bootstrap", "10", "--out", str(out), *VEHICLE],
-                            capsys)
+    argv = [str(log), "--windows", "2", "--bootstrap", "10", "--out", str(out), *VEHICLE]
+    code, _, err = run_main(identify.main, argv, capsys)
     assert code == 0, err
     s = load_scenario(out)
     sig = s.slip["sigma"]

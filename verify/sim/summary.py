@@ -12,12 +12,12 @@ SUMMARY = (  # (metric, column label, unit, scale from the metric's unit)
 )
 """Columns of the printed table: errors in mm, the commands' total variation (TV v, TV omega); the tuner
 prints these metrics under the same labels and units (`tuning.summary`)."""
-COLUMNS_HELP = ("Columns: position error at 0.6 s and 1 s; time to reach and stay within 2 mm (never: a run that "
-                "ends outside the band or enters it only in its last tenth); steady-state (last third of the run) peak and RMS "
-                "position error and peak heading error; peak wheel surface speed; TV v and TV omega, the total "
-                "variation sum |u[k+1] - u[k]| of the commands v and omega over the run (the tuner's chattering is "
-                "another metric: wheel surface-speed total variation per second over the last third, m/s per "
-                "s); saturated and singular (zeroed) controller steps.")
+COLUMNS_HELP = ("Columns: position error at 0.6 s and 1 s; time to reach and stay within 2 mm (never: a run that ends"
+                " outside the band or enters it only in its last tenth); steady-state (last third of the run) peak "
+                "and RMS position error and peak heading error; peak wheel surface speed; TV v and TV omega, the "
+                "total variation sum |u[k+1] - u[k]| of the commands v and omega over the run (the tuner's chattering"
+                " is another metric: wheel surface-speed total variation per second over the last third, m/s per s); "
+                "saturated and singular (zeroed) controller steps.")
 """The ``--help`` epilog of every command that prints the table (what each column is)."""
 
 
