@@ -5,7 +5,7 @@ VENV   := .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed-stamp
 
-.PHONY: all demo lint test verify derive reproduce tune tune-quick identify codegen sil bench \
+.PHONY: demo lint test verify derive reproduce tune tune-quick identify codegen sil bench \
         test-update system-deps clean help setup
 
 # `make` alone: create .venv (pinned packages, first time only) and say how to enter it.
@@ -17,6 +17,7 @@ help:
 	@echo "make / make setup - create .venv (the pinned Python packages); then: source .venv/bin/activate"
 	@echo "make help        - this list"
 	@echo "make demo        - the main job end to end (derive, reproduce, tune --quick, identify, codegen, SIL)"
+	@echo "make lint        - ruff over the tree (configuration in pyproject.toml)"
 	@echo "make test        - ruff, then the test suite (fast sample of the long checks)"
 	@echo "make verify      - the full verification (all long checks, sanitizers, QEMU)"
 	@echo "make derive      - regenerate derivations/generated/ (report.md, checks.json, law_hashes.json)"

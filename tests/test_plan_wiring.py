@@ -117,8 +117,8 @@ def test_the_tuners_loop_runs_a_planned_reference():
     """The CasADi closed loop reads the reference through the sampler's tables: on a planned scenario
     it reproduces the simulator's run of the plan (every objective term to 1e-6)."""
     from derivations.gains import Gains
-    from tuning.closed_loop import Smoothing
     from tuning.objective import Weights, build_objective, exact_costs, scenario_data, z_from_gains
+    from tuning.smoothing import Smoothing
 
     s = parse_scenario(table({**FIGURE_EIGHT, "plan": {"wheel_use": 0.9, "n_points": 100}}, duration=3.0,
                              initial_pose={"x": 0.1, "y": -0.1, "theta_deg": 40.0}))

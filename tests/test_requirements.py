@@ -43,16 +43,16 @@ def test_default_requirements_name_scenarios_of_the_default_tuning_set():
         R.check_scenarios(reqs, names[:1])
 
 
-def test_chattering_is_total_variation_per_second_of_the_last_two_thirds():
-    t = np.arange(31) * 0.1  # 0..3 s; window t >= 1 s
+def test_chattering_is_total_variation_per_second_of_the_last_third():
+    t = np.arange(31) * 0.1  # 0..3 s; window t >= 2 s
     rng = np.random.default_rng(0)
     ul, ur = rng.normal(size=31), rng.normal(size=31)
-    w = t >= 1.0 - 1e-12
+    w = t >= 2.0 - 1e-12
     expect = 0.0
     for k in range(30):
         if w[k] and w[k + 1]:
             expect += abs(ul[k + 1] - ul[k]) + abs(ur[k + 1] - ur[k])
-    assert metrics.wheel_chattering(t, ul, ur) == pytest.approx(expect / 2.0)
+    assert metrics.wheel_chattering(t, ul, ur) == pytest.approx(expect / 1.0)
     assert metrics.flagged_time(t, t > 2.45) == pytest.approx(0.6)
 
 

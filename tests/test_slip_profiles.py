@@ -106,7 +106,8 @@ def test_line_and_offset_circle_references():
 
 
 def test_shipped_slope_scenarios_measure_the_compensation():
-    """Short runs of the two shipped slope scenarios: knowing sigma beats believing zero."""
+    """Short runs of the two shipped slope scenarios: knowing sigma beats believing zero (steady-state peak:
+    the uncompensated error swings with heading, so an RMS over a few seconds depends on the phase)."""
     from verify.sim.metrics import batch_metrics
     from verify.sim.scenario import SCENARIO_DIR
     runs = []
@@ -114,7 +115,7 @@ def test_shipped_slope_scenarios_measure_the_compensation():
         s = load_scenario(SCENARIO_DIR / f"{name}.toml").with_(duration=12.0)
         runs += [s, s.with_(estimate={"mode": "none"})]
     res = simulate(runs)
-    ss = [float(batch_metrics(b)["ss_rms"][j]) for b, j in res]
+    ss = [float(batch_metrics(b)["ss_peak"][j]) for b, j in res]
     assert ss[0] < ss[1] / 2 and ss[2] < ss[3] / 10, ss
 
 

@@ -23,8 +23,10 @@ def campaign_metrics(scenarios, build_dir=None):
     --------
     >>> from verify.sim.scenario import load_scenario
     >>> s = load_scenario("verify/physics/scenarios/contour_10deg_uncompensated.toml").with_(duration=1.0)
-    >>> sorted(campaign_metrics([s])[0])[:2]
-    ['final_err', 'head_err_0.6']
+    >>> from verify.sim.metrics import METRICS
+    >>> row = campaign_metrics([s])[0]
+    >>> sorted(set(row) - set(METRICS))
+    ['final_err', 'max_off_path']
     """
     out = []
     for s in scenarios:

@@ -236,6 +236,7 @@ class Robot:
         self.ctrl_p = np.array([self.model.actuator(f"drive_{n}").id for n, *_ in layout])
         self.ctrl_i = np.array([self.model.actuator(f"drive_int_{n}").id for n, *_ in layout])
         self.act_i = np.array([self.model.actuator_actadr[j] for j in self.ctrl_i])
+        self.tyre_geoms = np.array([self.model.geom(f"tyre_{n}").id for n, *_ in layout])
         self._yaw = 0.0
 
     @property
@@ -306,6 +307,24 @@ class Robot:
             if f6[0] > 1e-9 and contact.dim >= 3:
                 worst = max(worst, math.hypot(f6[1], f6[2]) / (contact.friction[0] * f6[0]))
         return worst
+
+    def tyre_forces(self):
+        """Per driven wheel (`wheel_layout` order): the contact's normal force and |tangential| force (N),
+        both 0 for a wheel off the ground."""
+        f6, out = np.zeros(6), np.zeros((len(self.tyre_geoms), 2))
+        for i in range(self.data.ncon):
+            contact = self.data.contact[i]
+            wheel = np.flatnonzero((self.tyre_geoms == contact.geom1) | (self.tyre_geoms == contact.geom2))
+            if wheel.size:
+                self.mujoco.mj_contactForce(self.model, self.data, i, f6)
+                out[wheel[0]] += f6[0], math.hypot(f6[1], f6[2])
+        return out
+
+    def load_transfer_ratio(self):
+        """LTR = (N_right - N_left) / (N_right + N_left) of the tyres' normal forces (0 with no load)."""
+        normal = self.tyre_forces()[:, 0]
+        left, right = float(np.sum(normal[self.left])), float(np.sum(normal[~self.left]))
+        return (right - left) / (right + left) if right + left > 0 else 0.0
 
     def wheel_speeds(self):
         """Mean (left, right) wheel angular speed actually turning (rad/s)."""
