@@ -18,7 +18,7 @@ CLIS = [
     ["-m", "derivations"], ["-m", "codegen"], ["-m", "verify.sim.simulate"], ["-m", "verify.paper"],
     ["-m", "verify.c.sil"], ["-m", "verify.c.pil"], ["-m", "verify.c.closed_loop"], ["-m", "verify.bench"],
     ["-m", "verify.bench.c_speed"], ["-m", "verify.bench.gains_load"], ["-m", "verify.bench.m4"],
-    ["-m", "verify.bench.simulation"],
+    ["-m", "verify.bench.simulation"], ["-m", "verify.bench.physics"],
     ["-m", "verify.bench.tuning"], ["tuning/optimize.py"], ["tuning/identify.py"], ["-m", "tuning.optimize"],
     ["-m", "tuning.identify"], ["-m", "tuning.reachability"], ["-m", "tuning.physical_limit"],
     ["-m", "verify.physics"], ["-m", "verify.campaign"], ["-m", "verify.paper.reproduce"],

@@ -8,7 +8,7 @@ from common.errors import UserError
 
 # Each module has main(argv) and prints its own table; order: cheapest first.
 BENCHMARKS = {"gains_load": "verify.bench.gains_load", "c_speed": "verify.bench.c_speed", "m4": "verify.bench.m4",
-              "speed_plan": "verify.bench.speed_plan",
+              "speed_plan": "verify.bench.speed_plan", "physics": "verify.bench.physics",
               "simulation": "verify.bench.simulation", "tuning": "verify.bench.tuning",
               "requirement_tuning": "verify.bench.requirement_tuning", "campaign": "verify.bench.campaign"}
 
