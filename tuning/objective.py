@@ -132,8 +132,8 @@ def scenario_data(scenario, substeps):
     a = scenario.actuator
     lag, accel = drive_parameters(a.lag, a.accel)
     actuated = a.active or math.isfinite(c.accel_limit) or math.isfinite(c.turn_limit)
-    vehicle = np.array([v.wheel_radius, v.track_width, limit, v.icr_expansion, scenario.estimate.icr_expansion,
-                        *scenario.slip_heading.coefficients(), sampler.sigma_scale[0],  # closed_loop.VEHICLE_FIELDS
+    vehicle = np.array([v.wheel_radius, v.track_width, limit, scenario.true_icr_expansion,  # VEHICLE_FIELDS
+                        scenario.believed_icr_expansion, *scenario.slip_heading.coefficients(), sampler.sigma_scale[0],
                         min(c.turn_limit, LARGE_LIMIT), c.turn_limit_per_speed, min(c.accel_limit, LARGE_LIMIT),
                         lag, accel, a.delay, float(has_dynamics(a.lag, a.accel))])
     assert vehicle.shape == (N_VEHICLE,)
@@ -169,7 +169,7 @@ def exact_costs(batch, index, scenario):
     # Eq. 8 solved with the controller's estimated i_L, i_R, as verify.sim.simulate does.
     estimate = StepSampler([scenario]).estimate_table(0)[:n]
     wl, wr = wheel_commands(batch.v[index, :n], batch.w[index, :n], estimate[:, 1], estimate[:, 2], r,
-                            scenario.vehicle.track_width, scenario.estimate.icr_expansion)
+                            scenario.vehicle.track_width, scenario.believed_icr_expansion)
     peak = r * np.maximum(np.abs(wl), np.abs(wr))
     excess = np.maximum(peak - scenario.vehicle.wheel_speed_limit, 0.0)
     return {

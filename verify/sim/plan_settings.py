@@ -32,7 +32,8 @@ class PlanSettings(Record):
                                     "(1/s; a low-speed traction limit: the slip ratio of a tyre that creeps in "
                                     "proportion to its force grows as a / v; needs a finite A)")
     chi: Number | None = Field(None, ge=CHI_MIN, le=CHI_MAX, description="the effective-track scale in the "
-                               "wheel limit (-; absent: the controller's estimate.icr_expansion)")
+                               "wheel limit (-; absent: the chi the controller believes, "
+                               "Scenario.believed_icr_expansion)")
     start_speed: Number | None = Field(None, ge=0, description="v_0 (m/s; absent: 0 for a physics run that "
                                        "starts at rest, else free)")
     n_points: Integer = Field(500, ge=3, le=100000, description="path points N")

@@ -17,6 +17,8 @@ sample the same reference, estimate, noise and true slip at the same instants:
 * the pose noise added to the measurement at ``t_k`` (seeded per run, one standard-normal
   (x, y, theta) triple per tick, in order, scaled by ``noise_std`` for x, y and
   ``heading_noise_std`` for theta), plus the optional one-tick pose outlier;
+* on a sloped ground (`verify.sim.ground_slip`) the true slip adds the slip model's sigma_0, i_0 and
+  heading terms, and chi is the model's;
 * the true slip at the RK4 *nodes* of the period starting at ``t_k``: ``t_k + j h / 2``,
   j = 0 .. 2 substeps, h = T / substeps (substep i uses nodes 2i, 2i + 1, 2i + 2; see
   `verify.sim.plant.rk4`).
@@ -96,13 +98,14 @@ class StepSampler:
         self.t = np.arange(self.n_steps + 1) * self.period
         self._reference_tables()
         self._true = [ProfileBatch([s.slip[c] for s in self.scenarios], self.duration) for c in SLIP_CHANNELS]
+        self._offset = np.array([s.slip_offsets for s in self.scenarios]).T  # a ground's slip model: sigma_0, i_0
         self.constant_slip = all(b.constant for b in self._true)
         self._coef = np.array([estimate_coefficients(s.estimate) for s in self.scenarios]).T
         self.noise = self._noise()
         # The slip model: heading/speed terms of sigma (None without), true and believed chi.
         self.heading = HeadingBatch.of(s.slip_heading for s in self.scenarios)
-        self.icr_expansion = np.array([s.vehicle.icr_expansion for s in self.scenarios])
-        self.icr_expansion_est = np.array([s.estimate.icr_expansion for s in self.scenarios])
+        self.icr_expansion = np.array([s.true_icr_expansion for s in self.scenarios])
+        self.icr_expansion_est = np.array([s.believed_icr_expansion for s in self.scenarios])
 
     def _reference_tables(self):
         # One table per distinct trajectory, gathered per step.
@@ -144,8 +147,8 @@ class StepSampler:
         return self._tables[self._ref_index[run]]
 
     def true_slip(self, t):
-        """True (sigma, i_L, i_R) at time t, each of shape (N,)."""
-        return tuple(b(t) for b in self._true)
+        """True (sigma, i_L, i_R) at time t, each of shape (N,): the profiles plus a ground's sigma_0, i_0."""
+        return tuple(b(t) + off for b, off in zip(self._true, self._offset))
 
     def estimate(self, k):
         """The controller's (sigma, i_L, i_R) at tick k, each of shape (N,)."""

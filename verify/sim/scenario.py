@@ -21,6 +21,7 @@ from common.errors import UserError
 from common.files import read_toml
 from common.schema import Number, Record, Text, parse
 
+from .ground_slip import ground_slip, plane_problem
 from .plant import DEFAULT_VEHICLE, Vehicle
 from .scenario_reference import planned_reference
 from .scenario_tables import (
@@ -97,6 +98,16 @@ class Scenario(Record):
         if self.plant == "physics" and self.physics.timestep * 2 > 1.0 / self.controller.rate_hz:
             raise ValueError(f"physics.timestep: {self.physics.timestep:g} s leaves fewer than 2 steps per "
                              f"controller period ({1.0 / self.controller.rate_hz:g} s)")
+        model = self.ground_model
+        if model is not None:
+            if plane_problem(model):
+                raise ValueError(f"slip.model: {plane_problem(model)}")
+            if self.vehicle.icr_expansion != 1.0:
+                raise ValueError(f"vehicle.icr_expansion: {self.vehicle.icr_expansion:g}: on a slip model the "
+                                 "effective track is 1 / slip.model.k_0; leave icr_expansion out")
+            if self.slip.heading is not None:
+                raise ValueError("slip.heading: a sloped ground gives sigma's heading terms (slip.model); leave "
+                                 "slip.heading and slip.slope out")
         if traj.speed_plan is not None or traj.plan is not None:  # read or planned now: errors at load
             try:
                 planned_reference(self)
@@ -114,9 +125,44 @@ class Scenario(Record):
         return planned_reference(self)
 
     @property
+    def ground_model(self):
+        """The `SlopeModel` driving the kinematic plant on the ground's plane: ``[slip.model]`` (an empty
+        table: the prior); None without it (the ground then only shapes the speed plan) and on the physics
+        plant (it makes its own slip)."""
+        return self.slip.model if self.plant == "kinematic" else None
+
+    @property
+    def ground_slip(self):
+        """The kinematic plant's slip from the ground (`verify.sim.ground_slip.GroundSlip`), or None."""
+        model = self.ground_model
+        return None if model is None else ground_slip(self.ground, model)
+
+    @property
     def slip_heading(self):
-        """The heading and speed terms of the true sigma (`verify.sim.slip_profiles.HeadingSlip`)."""
-        return self.slip.terms
+        """The heading and speed terms of the true sigma (`verify.sim.slip_profiles.HeadingSlip`): the
+        ground's on a slip model, else ``slip.heading``."""
+        g = self.ground_slip
+        return self.slip.terms if g is None else g.heading
+
+    @property
+    def slip_offsets(self):
+        """(sigma, i_L, i_R) added to the ``[slip]`` profiles: the slip model's sigma_0, i_0, i_0 (else 0)."""
+        g = self.ground_slip
+        return (0.0, 0.0, 0.0) if g is None else (g.sigma_offset, g.i_offset, g.i_offset)
+
+    @property
+    def true_icr_expansion(self):
+        """The plant's chi: 1 / k_0 on a slip model, else ``vehicle.icr_expansion``."""
+        g = self.ground_slip
+        return self.vehicle.icr_expansion if g is None else g.chi
+
+    @property
+    def believed_icr_expansion(self):
+        """The chi of the controller's wheel-speed inverse: on a slip model the model's in the modes that know
+        the slip (exact, scaled, biased, oracle), else ``estimate.icr_expansion``."""
+        g = self.ground_slip
+        known = self.estimate.mode in ("exact", "scaled", "biased", "oracle")
+        return g.chi if g is not None and known else self.estimate.icr_expansion
 
     def with_(self, **changes):
         """Copy with top-level fields changed, or sub-fields of a table given as a dict (validated).

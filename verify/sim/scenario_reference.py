@@ -45,7 +45,7 @@ def plan_inputs(scenario):
     """Everything `verify.sim.speed_plan.plan_scenario` reads from a scenario (the plan's cache key)."""
     return {"trajectory": scenario.trajectory.params(), "duration": scenario.duration,
             "vehicle": scenario.vehicle.model_dump(), "ground": scenario.ground.model_dump(),
-            "chi": scenario.estimate.icr_expansion, "accel_limit": repr(scenario.controller.accel_limit),
+            "chi": scenario.believed_icr_expansion, "accel_limit": repr(scenario.controller.accel_limit),
             "plant": scenario.plant, "rolling_start": scenario.physics.rolling_start}
 
 

@@ -18,6 +18,7 @@ from derivations.reaching_law import REACHING_LAWS
 from derivations.recovery import BAND_NAMES, DEFAULT_BANDS
 from derivations.slip_model import CHI_MAX, CHI_MIN
 
+from .ground_slip import SlopeModel
 from .kanayama import DEFAULT_KANAYAMA, KanayamaGains
 from .slip_profiles import (
     NO_HEADING,
@@ -172,8 +173,10 @@ class Simulation(Record):
 
 
 class Ground(Record):
-    """The ground of the physics plant: a plane tilted by slope_deg, falling towards the global direction
-    downhill_deg, with Coulomb friction."""
+    """The ground: a plane tilted by slope_deg, falling towards the global direction downhill_deg (the fall
+    line), with Coulomb friction. The physics plant and the speed planner use all three; on the kinematic
+    plant a slope drives the slip model of ``[slip.model]`` (`verify.sim.ground_slip`; without that table
+    the slope shapes only the speed plan)."""
 
     slope_deg: Number = Field(0.0, ge=-60, le=60, description="tilt of the plane (deg)")
     downhill_deg: Number = Field(-90.0, description="direction it falls towards (deg from +X; -90: towards -Y)")
@@ -240,6 +243,9 @@ class SlipTable(Record):
     i_R: AnyProfile = Field(ZERO, description="right longitudinal slip i_R (Eq. 6), signed, in [-0.5, 0.9)")
     heading: HeadingSlip | None = Field(None, description="heading and speed terms of sigma")
     slope: SideSlope | None = Field(None, description="the same terms from a side slope; not together with heading")
+    model: SlopeModel | None = Field(None, description="coefficients of the slip model with inputs on the "
+                                     "[ground] plane, driving the kinematic plant (`verify.sim.ground_slip`); "
+                                     "an empty table is the documented prior; absent: no such slip")
 
     @field_validator("sigma")
     @classmethod
@@ -263,6 +269,9 @@ class SlipTable(Record):
     def _one_form(self):
         if self.heading is not None and self.slope is not None:
             raise ValueError("slope: give slip.heading (coefficients) or slip.slope (a slope), not both")
+        if self.model is not None and (self.heading is not None or self.slope is not None):
+            raise ValueError("model: the slip model on the ground gives sigma's heading terms; leave out "
+                             "slip.heading and slip.slope")
         if self.slope is not None:
             object.__setattr__(self, "heading", self.slope.heading())
             object.__setattr__(self, "slope", None)
@@ -282,4 +291,6 @@ class SlipTable(Record):
         out = {k: self[k].table() for k in ("sigma", "i_L", "i_R")}
         if self.heading is not None:
             out["heading"] = self.heading.table()
+        if self.model is not None:
+            out["model"] = self.model.table()
         return out

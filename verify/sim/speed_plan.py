@@ -272,7 +272,7 @@ def scenario_settings(scenario, settings=DEFAULTS):
     ramp as the drive limit, v_0 = 0 for a physics run that starts at rest (otherwise free)."""
     changes = {}
     if settings.chi is None:
-        changes["chi"] = scenario.estimate.icr_expansion
+        changes["chi"] = scenario.believed_icr_expansion
     if settings.accel_limit is None and math.isfinite(scenario.controller.accel_limit):
         changes["accel_limit"] = scenario.controller.accel_limit
     if settings.start_speed is None and scenario.plant == "physics" and not scenario.physics.rolling_start:
