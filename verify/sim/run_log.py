@@ -1,7 +1,8 @@
 """Run logs as CSV: what a robot records (time, measured pose, applied wheel speeds).
 
 Columns ``t, x, y, theta, omega_L, omega_R`` (s, m, m, rad, rad/s, rad/s; "θ", "ω_L", "ω_R" are
-accepted too), separated by commas, tabs or semicolons (`common.files.read_csv_columns`).
+accepted too), optionally an IMU's body gravity ``g_x, g_y, g_z`` (`GRAVITY_COLUMNS`), separated by commas,
+tabs or semicolons (`common.files.read_csv_columns`).
 `write_log` writes one, `read_log` reads and checks one: ``tuning/identify.py`` estimates the slip
 from such a log, and ``python -m verify.sim.simulate FILE.toml --log run.csv`` (or ``python -m
 verify.physics run FILE.toml --log run.csv``) writes the log a run would give (pose with the
@@ -12,13 +13,18 @@ order (two threads writing): by default `read_log` refuses it with one line nami
 the option that accepts it; ``drop_nonfinite`` drops such rows, ``sort`` sorts the rows by time
 and drops a row whose time repeats an earlier one (the first of equal times is kept).
 """
+import re
+
 import numpy as np
 
 from common.errors import UserError
-from common.files import read_csv_columns, write_csv
+from common.files import read_csv_columns, read_text, write_csv
 
 COLUMNS = {"t": ("t", "time"), "x": ("x",), "y": ("y",), "theta": ("theta", "θ", "th"),
            "omega_L": ("omega_L", "ω_L", "w_L", "wl"), "omega_R": ("omega_R", "ω_R", "w_R", "wr")}
+GRAVITY_COLUMNS = {"g_x": ("g_x",), "g_y": ("g_y",), "g_z": ("g_z",)}
+"""Optional IMU columns: the unit gravity vector in the body frame (x forward, y left, z up; level ground
+(0, 0, -1)), all three or none."""
 MIN_SAMPLES = 20
 DELIMITER_NAMES = {",": "comma", "\t": "tab", ";": "semicolon"}
 
@@ -97,7 +103,10 @@ def read_log(path, drop_nonfinite=False, sort=False, report=None):
     /.../run.csv: --sort: moved 1 row out of time order into place, dropped 1 row repeating an earlier time ...
     24
     """
-    table = read_csv_columns(path, COLUMNS, "log", finite=False)
+    header = next((line for line in read_text(path).removeprefix("\ufeff").splitlines()
+                   if line.strip() and not line.startswith("#")), "")
+    imu = any(name.strip() in GRAVITY_COLUMNS for name in re.split(r"[,\t;]", header))
+    table = read_csv_columns(path, COLUMNS | (GRAVITY_COLUMNS if imu else {}), "log", finite=False)
     data = {k: np.array(v) for k, v in table.items()}
     lines = np.array(table.lines, dtype=int)
     if table.delimiter != "," and report is not None:
@@ -109,6 +118,10 @@ def read_log(path, drop_nonfinite=False, sort=False, report=None):
     return data
 
 
-def write_log(path, t, x, y, theta, w_left, w_right):
-    """A log CSV in the format `read_log` reads (repr floats: lossless); `UserError` if unwritable."""
-    write_csv(path, tuple(COLUMNS), (t, x, y, theta, w_left, w_right))
+def write_log(path, t, x, y, theta, w_left, w_right, gravity=None):
+    """A log CSV in the format `read_log` reads (repr floats: lossless); `UserError` if unwritable.
+
+    ``gravity``: the IMU's (g_x, g_y, g_z) per row, written as the `GRAVITY_COLUMNS`."""
+    extra = () if gravity is None else tuple(gravity)
+    write_csv(path, tuple(COLUMNS) + (tuple(GRAVITY_COLUMNS) if extra else ()), (t, x, y, theta, w_left, w_right)
+              + extra)

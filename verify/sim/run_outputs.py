@@ -7,11 +7,17 @@ puts a gains file's gains into the scenarios (`derivations.gains.load_gains`), `
 holds every metric of `verify.sim.metrics.METRICS` per run, and `write_outputs` prints the table
 (`verify.sim.summary`, labels over units) and writes the JSON (`common.files.json_text`: null for
 never), the PNG (`verify.sim.plots`) and the log a robot would record (`verify.sim.run_log`: the
-pose the controller measured, the wheel speeds applied).
+pose the controller measured, the wheel speeds applied; on a sloped ground also the IMU's body gravity at the
+true heading, `derivations.slope_model.plane_gravity`).
 """
+import math
+
+import numpy as np
+
 from common.errors import UserError
 from common.files import check_writable, json_text, write_atomic
 from derivations.gains import load_gains
+from derivations.slope_model import plane_gravity_numeric
 
 from .metrics import METRICS, batch_metrics
 from .plots import plot_runs
@@ -27,7 +33,8 @@ def add_options(parser):
     parser.add_argument("--plot", metavar="OUT.png", help="draw the runs: path, position and heading error, "
                                                           "wheel speeds")
     parser.add_argument("--log", metavar="OUT.csv", help="write the run's log as a robot would record it (t, "
-                        "measured x, y, theta, applied omega_L, omega_R): input for tuning/identify.py; one scenario")
+                        "measured x, y, theta, applied omega_L, omega_R; on a sloped ground the IMU's g_x, g_y, "
+                        "g_z): input for tuning/identify.py; one scenario")
     parser.add_argument("--gains", metavar="GAINS.json", help="run every scenario with the seven gains of this gains "
                         "file (the scenarios' laws and everything else unchanged)")
 
@@ -74,8 +81,12 @@ def write_outputs(args, scenarios, results, table):
     if args.log:
         (batch, j), s = results[0], scenarios[0]
         noise = StepSampler([s]).noise_table(0)  # the same seeded draw the controller saw
+        gravity = None
+        if s.ground.slope_deg != 0:  # an IMU on the plane: gravity at the true heading
+            slope, down = math.radians(s.ground.slope_deg), math.radians(s.ground.downhill_deg)
+            gravity = [np.broadcast_to(g, batch.t.shape) for g in plane_gravity_numeric()(slope, down, batch.theta[j])]
         write_log(args.log, batch.t, batch.x[j] + noise[:, 0], batch.y[j] + noise[:, 1], batch.theta[j] + noise[:, 2],
-                  batch.wl[j], batch.wr[j])
+                  batch.wl[j], batch.wr[j], gravity)
         written.append(args.log)
     if written:
         print("wrote " + ", ".join(written))
