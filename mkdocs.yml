@@ -29,4 +29,5 @@ plugins:
             heading_level: 2
 nav:
   - Home: index.md
+  - "Walk-through: a skid-steer on a slope": walkthrough-slope.md
   - API reference: api.md

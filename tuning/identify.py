@@ -19,6 +19,11 @@ writes it (comma, tab or semicolon separated) is read whole or refused with one 
 ``--drop-nonfinite`` drops rows holding NaN, ``--sort`` sorts rows by time (dropping repeated
 times), each saying how many rows it dropped or moved.
 
+On a sloped ground (a log with the IMU's g_x, g_y, g_z columns, ``--slope-deg``, or a template with
+``[slip.model]``) it fits the slip model with inputs instead (`tuning.slope_identification`: the
+coefficients of ``--coefficients`` the log separates, gravity from the IMU or the ground's plane) and
+writes them as the scenario's ``[slip.model]`` on its ``[ground]``.
+
 ``python tuning/identify.py --example`` simulates a noisy log with known slip
 (`verify.sim.simulate`), writes it to build/identify_example/, identifies it and prints the truth
 beside the estimate.
@@ -48,6 +53,8 @@ from derivations.gains import load_gains
 from derivations.slip_model import CHI_MAX, CHI_MIN
 from tuning.log_path import fit_path
 from tuning.slip_identification import FITS, HEADING_NAMES, SIGMA_MODELS, identify_slip
+from tuning.slope_identification import SlopeIdentification, fit_log, slope_report
+from verify.sim.ground_slip import PLANE_TERMS
 from verify.sim.run_log import read_log, write_log
 from verify.sim.scenario import dump_scenario, load_scenario, parse_scenario
 from verify.sim.simulate import simulate
@@ -83,6 +90,15 @@ def scenario_text(identification, template, name, log=None, gains_path=None):
     """
 
     base = load_scenario(template)
+    if isinstance(identification, SlopeIdentification):  # the slip model on the ground's plane
+        fit = identification
+        text = ", ".join(f"{k} {fit.values[k]:.4g} +- {fit.se[k]:.2g}" for k in fit.fitted)
+        zero = dict.fromkeys(("sigma", "i_L", "i_R"), Profile("constant", {"value": 0.0}))
+        changes = {"name": name, "slip": {"model": fit.values, "heading": None, "slope": None, **zero},
+                   "ground": fit.ground, "estimate": {"mode": "exact", "scale": 1.0, "bias": 0.0, "i_bias": 0.0},
+                   "vehicle": {"wheel_radius": fit.wheel_radius, "track_width": fit.track_width, "icr_expansion": 1.0}}
+        return _path_changes(base, changes, f"slip model on the ground, {text}; the others at the prior", template,
+                             log, gains_path)
     w = identification.windows
     span = np.array([win.t_end - win.t_start for win in w])
 
@@ -106,6 +122,14 @@ def scenario_text(identification, template, name, log=None, gains_path=None):
                "estimate": {"mode": "exact", "scale": 1.0, "bias": 0.0, "i_bias": 0.0, "icr_expansion": chi},
                "vehicle": {"wheel_radius": identification.wheel_radius, "track_width": identification.track_width,
                            "icr_expansion": chi}}
+    if base.slip.model is not None:
+        changes["slip"] = {**slip, "model": None}
+    return _path_changes(base, changes, windows, template, log, gains_path)
+
+
+def _path_changes(base, changes, windows, template, log, gains_path):
+    """The scenario text of ``base`` with ``changes`` and the log's path, start, rate and duration (or the
+    template's, without ``log``)."""
     if log is None:
         changes["description"] = f"slip identified from a log ({windows}); trajectory from {Path(template).name}"
         return dump_scenario(base.with_(**changes), defaults=False)
@@ -262,6 +286,13 @@ def parse_args(argv):
     p.add_argument("--seed", type=option(integer=True, low=0), default=0, help="bootstrap seed")
     p.add_argument("--fit", choices=tuple(FITS), default="robust",
                    help="robust (default: Huber regression in cvxpy, GNSS outliers do not move it) or least_squares")
+    p.add_argument("--slope-deg", type=option(low=-60, high=60), help="the ground's slope (deg; default: the "
+                   "template's [ground]): fit the slip model with inputs (tuning/slope_identification.py), as does "
+                   "a log with IMU columns g_x, g_y, g_z or a template with [slip.model]")
+    p.add_argument("--downhill-deg", type=option(), help="the direction the ground falls towards (deg from +X; "
+                   "default: the template's [ground])")
+    p.add_argument("--coefficients", default=",".join(PLANE_TERMS), help="slip-model coefficients that may be "
+                   "fitted, comma-separated (default: those the kinematic plant steps); the rest stay at the prior")
     return cli.parse_args(p, argv)
 
 
@@ -338,6 +369,16 @@ def main(argv=None):
     data = skip_start(log, args.skip)
     if assumed:
         print(assumed, file=sys.stderr)
+    name = args.name or f"{log_path.stem}_identified"
+    out = Path(args.out) if args.out else log_path.with_name(f"{log_path.stem}_slip.toml")
+    if not args.example and ("g_x" in data or args.slope_deg is not None or template.slip.model is not None):
+        ident = fit_log(data, template, radius, track, args.slope_deg, args.downhill_deg,
+                        [c.strip() for c in args.coefficients.split(",")], lambda line: print(line, file=sys.stderr),
+                        stride=args.stride, bootstrap=args.bootstrap, seed=args.seed, fit=args.fit)
+        _write(out, scenario_text(ident, template_path, name, None if args.keep_template_path else data, args.gains))
+        print(slope_report(ident))
+        print(f"wrote {out}")
+        return 0
     auto_model, fit_chi = choose_sigma_model(data, radius)
     sigma_model = auto_model if args.sigma_model == "auto" else args.sigma_model
     chi = (None if fit_chi else 1.0) if chi_choice == "auto" else None if chi_choice == "fit" else chi_choice
@@ -347,8 +388,6 @@ def main(argv=None):
     ident = identify_slip(data["t"], data["x"], data["y"], data["theta"], data["omega_L"], data["omega_R"],
                           radius, track, args.stride, windows, sigma_model=sigma_model, icr_expansion=chi,
                           bootstrap=args.bootstrap, seed=args.seed, fit=args.fit)
-    name = args.name or f"{log_path.stem}_identified"
-    out = Path(args.out) if args.out else log_path.with_name(f"{log_path.stem}_slip.toml")
     text = scenario_text(ident, template_path, name, None if args.keep_template_path else data, args.gains)
     _write(out, text)
     print(_report(ident, _truth(scenario, ident) if scenario is not None else None))

@@ -36,7 +36,8 @@ Examples
 >>> fit.fitted, fit.held, round(fit.values["k_0"], 6), round(fit.values["i_0"], 6)   # level: no a_g, a_s
 (('k_0', 'i_0', 'sigma_0'), ('a_s', 'a_g'), 0.6, 0.02)
 """
-from dataclasses import dataclass
+import math
+from dataclasses import dataclass, replace
 
 import numpy as np
 from scipy.optimize import least_squares
@@ -78,6 +79,9 @@ class SlopeIdentification:
     strides, stride, bootstrap : int
     gravity : str
         "imu" (the log's g_x, g_y) or "plane" (the ground's plane at the logged heading).
+    wheel_radius, track_width : float
+    ground : dict, optional
+        The ``[ground]`` table the scenario written from the fit gets (``tuning/identify.py`` sets it).
     """
 
     values: dict
@@ -90,6 +94,9 @@ class SlopeIdentification:
     stride: int
     bootstrap: int
     gravity: str
+    wheel_radius: float = 0.0
+    track_width: float = 0.0
+    ground: dict = None
 
 
 class _Model:
@@ -224,4 +231,72 @@ def identify_slope(t, x, y, theta, w_left, w_right, wheel_radius, track_width, g
     values = {k: float(v) for k, v in model.full(xf).items()}
     rms = float(np.sqrt(np.mean(model.residuals(xf, s, b) ** 2)))
     return SlopeIdentification(values, se, tuple(free), tuple(held), at_bound, rms, len(b), stride, bootstrap,
-                               "plane" if gravity is None else "imu")
+                               "plane" if gravity is None else "imu", float(wheel_radius), float(track_width))
+
+
+def plane_from_gravity(theta, gravity):
+    """(slope_deg, downhill_deg) of the plane an IMU's body gravity rows (n, 3) say the robot drove on.
+
+    On a plane g = (sin phi cos(theta - psi), sin phi sin(psi - theta), -cos phi)
+    (`derivations.slope_model.plane_gravity`): phi from the mean g_z, psi = theta - atan2(-g_y, g_x)
+    averaged on the circle.
+
+    Examples
+    --------
+    >>> th = np.linspace(0, 6, 50)
+    >>> g = np.stack(np.broadcast_arrays(*plane_gravity_numeric()(np.radians(12.0), np.radians(-90.0), th)), axis=1)
+    >>> [round(float(a), 6) for a in plane_from_gravity(th, g)]
+    [12.0, -90.0]
+    """
+    g = np.asarray(gravity, dtype=float)
+    slope = float(np.degrees(np.arccos(np.clip(-np.mean(g[:, 2]), -1.0, 1.0))))
+    psi = np.asarray(theta, dtype=float) - np.arctan2(-g[:, 1], g[:, 0])
+    return slope, float(np.degrees(np.arctan2(np.mean(np.sin(psi)), np.mean(np.cos(psi)))))
+
+
+def slope_report(fit, truth=None):
+    """The printed table of a fit: every candidate (fitted or held), its estimate and standard error, the
+    start value; with ``truth`` (a dict) the truth and the error in standard errors."""
+    header = ["coefficient", "estimate", "std err", "prior"] + (["truth", "error (SE)"] if truth else [])
+    rows = []
+    for k in fit.fitted + fit.held:
+        fitted = k in fit.fitted
+        row = [k, f"{fit.values[k]:.5f}", (f"{fit.se[k]:.5f}" + (" at bound" if k in fit.at_bound else ""))
+               if fitted else "held", f"{KINEMATIC_PRIOR[k]:.5f}"]
+        if truth:
+            err = (fit.values[k] - truth[k]) / fit.se[k] if fitted and fit.se[k] > 0 else float("nan")
+            row += [f"{truth[k]:.5f}", f"{err:+.2f}"]
+        rows.append(row)
+    widths = [max(len(r[i]) for r in [header] + rows) for i in range(len(header))]
+    lines = ["  ".join(c.ljust(w) for c, w in zip(r, widths)) for r in [header, ["-" * w for w in widths]] + rows]
+    lines.append(f"slip model, gravity from the {'IMU columns' if fit.gravity == 'imu' else 'ground plane'}; "
+                 f"stride {fit.stride} samples, {fit.strides} strides, {fit.bootstrap} bootstrap resamples, "
+                 f"residual RMS {fit.residual_rms:.3g}")
+    return "\n".join(lines)
+
+
+def fit_log(log, template, wheel_radius, track_width, slope_deg=None, downhill_deg=None, candidates=PLANE_TERMS,
+            report=print, **options):
+    """`identify_slope` of a log (the dict of `verify.sim.run_log.read_log`) for ``tuning/identify.py``.
+
+    The gravity is the log's IMU columns when it has them, else the ground's plane at the logged heading;
+    the ground written with the fit is ``slope_deg``/``downhill_deg`` where given, else the template's
+    ``[ground]``, else (an IMU log on a template without a slope) the plane its gravity says
+    (`plane_from_gravity`). ``report(line)`` says which; ``options`` go to `identify_slope`.
+    """
+    ground = template.ground.model_dump()
+    imu = np.stack([log["g_x"], log["g_y"], log["g_z"]], axis=1) if "g_x" in log else None
+    if slope_deg is not None:
+        ground["slope_deg"] = slope_deg
+    if downhill_deg is not None:
+        ground["downhill_deg"] = downhill_deg
+    if imu is not None and slope_deg is None and template.ground.slope_deg == 0:
+        ground["slope_deg"], ground["downhill_deg"] = plane_from_gravity(np.unwrap(log["theta"]), imu)
+        report(f"ground from the log's IMU columns: slope_deg {ground['slope_deg']:.4g}, downhill_deg "
+               f"{ground['downhill_deg']:.4g}")
+    report(f"identifying the slip model ({options.get('fit', 'least_squares')}), gravity from the "
+           f"{'IMU columns' if imu is not None else 'ground plane'}; candidates {', '.join(candidates)}")
+    fit = identify_slope(log["t"], log["x"], log["y"], log["theta"], log["omega_L"], log["omega_R"], wheel_radius,
+                         track_width, imu, math.radians(ground["slope_deg"]), math.radians(ground["downhill_deg"]),
+                         tuple(candidates), **options)
+    return replace(fit, ground=ground)

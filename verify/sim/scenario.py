@@ -48,7 +48,8 @@ __all__ = ["CONTROLLERS", "ESTIMATE_MODES", "PLANTS", "RECOVERY_MODES", "Actuato
 
 SCENARIO_DIR = Path(__file__).resolve().parent / "scenarios"
 PLANTS = {
-    "kinematic": "the paper's slip model (Eqs. 8, 11) with the [slip] profiles as the true slip",
+    "kinematic": "the paper's slip model (Eqs. 8, 11) with the [slip] profiles, and [slip.model] on the [ground] "
+                 "plane, as the true slip",
     "physics": "the MuJoCo plant of verify.physics (python -m verify.physics run); [ground] and [physics] set "
                "it up, [slip] is only what the estimate is built from",
 }

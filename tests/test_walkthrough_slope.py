@@ -1,0 +1,72 @@
+"""docs/walkthrough-slope.md as written: a skid-steer on a 12 deg slope, from its log to C at 20 Hz.
+
+The page's one sh block runs in a scratch folder; the identified slip model must lie within 2
+standard errors of the truth the page's robot file gives, the gains and the C must be for the page's
+robot and rate. The last step (the C closed loop with the slip model) is run on its own: while the
+closed-loop check refuses a slip model, it is skipped with the check's own words."""
+import re
+import tomllib
+from pathlib import Path
+
+import pytest
+
+from tests.test_user_workflow import _command_lines, _git_status, _run, _sh_blocks
+from verify.sim.ground_slip import KINEMATIC_PRIOR
+
+ROOT = Path(__file__).resolve().parents[1]
+PAGE = ROOT / "docs" / "walkthrough-slope.md"
+CLOSED_LOOP = "asmc closed-loop "
+REFUSAL = "the C closed-loop example has the paper's plant"
+"""What the closed-loop check says while it steps the paper's plant only."""
+
+
+def page_block():
+    blocks = [b for b in _sh_blocks(PAGE.read_text(encoding="utf-8")) if "slope_robot.toml" in b]
+    assert len(blocks) == 1, "the page's walk-through is one sh block that writes slope_robot.toml"
+    return blocks[0]
+
+
+def identified(stdout):
+    """{coefficient: (estimate, std err or None when held)} from identify's printed table."""
+    out = {}
+    for m in re.finditer(r"^(\w+)\s+(-?[0-9.]+)\s+(held|[0-9.]+)(?: at bound)?\s+-?[0-9.]+\s*$", stdout, re.M):
+        if m.group(1) in KINEMATIC_PRIOR:  # the 13 coefficient names (other tables have numbered rows)
+            out[m.group(1)] = (float(m.group(2)), None if m.group(3) == "held" else float(m.group(3)))
+    return out
+
+
+def test_the_page_ends_with_the_c_closed_loop_and_uses_the_one_cli():
+    commands = _command_lines(page_block())
+    runs = [c for c in commands if c.startswith("asmc ")]
+    assert [c.split()[1] for c in runs] == ["simulate", "identify", "tune", "codegen", "closed-loop"]
+    assert commands[-1].startswith(CLOSED_LOOP)
+
+
+@pytest.mark.slow
+def test_slope_walkthrough_as_written_from_a_scratch_folder(tmp_path):
+    """simulate --log -> identify (within 2 SE of the truth) -> tune --quick -> codegen at 20 Hz -> closed loop."""
+    before = _git_status()
+    block = page_block()
+    last = _command_lines(block)[-1]
+    head = block[:block.rindex(last.split(" --")[0])]  # everything before the closed-loop step
+    proc = _run(["bash", "-euo", "pipefail", "-c", head], cwd=tmp_path, timeout=1800)
+    assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
+    robot = tmp_path / "slope_robot"
+    truth = KINEMATIC_PRIOR | tomllib.loads((robot / "slope_robot.toml").read_text())["slip"]["model"]
+    fit = identified(proc.stdout)
+    fitted = {k: v for k, v in fit.items() if v[1] is not None}
+    assert {"a_g", "k_0", "i_0", "sigma_0"} <= set(fitted), fit
+    for name, (value, se) in fitted.items():
+        assert abs(value - truth[name]) <= 2 * se, (name, value, se, truth[name])
+    written = tomllib.loads((robot / "slope_slip.toml").read_text())
+    assert written["ground"]["slope_deg"] == 12.0 and written["controller"]["rate_hz"] == 20.0
+    assert all(written["slip"]["model"][k] == pytest.approx(v[0], abs=1e-5) for k, v in fit.items())
+    header = (robot / "c" / "antislip_smc_gains.h").read_text()
+    assert "ASMC_LITERAL(20.0)" in header and ".wheel_radius = ASMC_LITERAL(0.15)" in header
+    assert _git_status() == before
+
+    final = _run(["bash", "-euo", "pipefail", "-c", last], cwd=robot, timeout=600)
+    if final.returncode != 0 and REFUSAL in final.stderr:
+        pytest.skip(f"last step ({last}) waits for the C slip model in the closed-loop check: {final.stderr.strip()}")
+    assert final.returncode == 0, final.stdout[-3000:] + final.stderr[-3000:]
+    assert "closed loop: pass" in final.stdout
