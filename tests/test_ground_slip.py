@@ -73,15 +73,39 @@ def test_what_the_kinematic_plant_cannot_step_is_one_line(changes, words):
     assert "\n" not in str(err.value) and all(w in str(err.value) for w in words), str(err.value)
 
 
-def test_identify_fits_the_model_back_from_a_log_with_or_without_the_imu(tmp_path):
-    s = racetrack(duration=20.0, **TRUTH).with_(simulation={"noise_std": 0.002, "seed": 3})
+@pytest.fixture(scope="module")
+def logs(tmp_path_factory):
+    """A 20 s noisy log of the racetrack on the slope, with and without the IMU columns; the scenario."""
+    s = racetrack(duration=20.0, **TRUTH)
     [(batch, j)] = simulate([s])
     rng = np.random.default_rng(0)
     pose = [p[j] + 0.002 * rng.standard_normal(len(batch.t)) for p in (batch.x, batch.y, batch.theta)]
     gravity = plane_gravity_numeric()(math.radians(12.0), math.radians(-60.0), batch.theta[j])
-    write_log(tmp_path / "run.csv", batch.t, *pose, batch.wl[j], batch.wr[j],
+    folder = tmp_path_factory.mktemp("logs")
+    write_log(folder / "imu.csv", batch.t, *pose, batch.wl[j], batch.wr[j],
               [np.broadcast_to(g, batch.t.shape) for g in gravity])
-    log = read_log(tmp_path / "run.csv")
+    write_log(folder / "plain.csv", batch.t, *pose, batch.wl[j], batch.wr[j])
+    (folder / "robot.toml").write_text(dump_scenario(s.with_(slip={"model": None})))
+    return folder
+
+
+def test_identify_writes_the_model_on_the_ground_it_was_told(logs, tmp_path, capsys):
+    from tuning.identify import main
+
+    out = tmp_path / "slip.toml"
+    main([str(logs / "plain.csv"), "--template", str(logs / "robot.toml"), "--slope-deg", "12", "--downhill-deg",
+          "-60", "--keep-template-path", "--bootstrap", "5", "--out", str(out)])
+    written = load_scenario(out)
+    assert (written.ground.slope_deg, written.ground.downhill_deg) == (12.0, -60.0)
+    assert written.ground_model.k_0 == pytest.approx(TRUTH["k_0"], abs=0.01) and written.ground_model.a_s == 0.0
+    assert "gravity from the ground plane" in capsys.readouterr().out
+    with pytest.raises(UserError, match="a_q: not in the slip model"):
+        main([str(logs / "plain.csv"), "--template", str(logs / "robot.toml"), "--slope-deg", "12",
+              "--coefficients", "a_g,a_q", "--out", str(out)])
+
+
+def test_identify_fits_the_model_back_from_a_log_with_or_without_the_imu(logs):
+    log = read_log(logs / "imu.csv")
     imu = np.stack([log["g_x"], log["g_y"], log["g_z"]], axis=1)
     args = (log["t"], log["x"], log["y"], log["theta"], log["omega_L"], log["omega_R"], 0.15, 0.55)
     fit = identify_slope(*args, gravity=imu, bootstrap=30, seed=1)
