@@ -133,7 +133,8 @@ class Estimate(Record):
     bias: Number = Field(0.0, description="biased: added to sigma (-)")
     i_bias: Number = Field(0.0, description="biased: added to i_L and i_R (-)")
     icr_expansion: Number = Field(1.0, ge=CHI_MIN, le=CHI_MAX, description="the chi the controller's "
-                                  "wheel-speed inverse believes (1: the geometric track)")
+                                  "wheel-speed inverse believes (1: the geometric track); with [slip.model] the "
+                                  "modes that know the slip believe the model's chi instead")
     heading_terms: Flag = Field(True, description="false: the controller's sigma leaves the heading and speed "
                                 "terms out (it believes the sigma profile only)")
     online: EstimatorParams = Field(DEFAULT_ESTIMATOR, description="tuning of the online estimator (mode "
