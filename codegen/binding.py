@@ -19,6 +19,10 @@ Row layouts (one row per call; ``out`` and the return codes per row):
               wheel_radius, dt -> (left, right, scale), ``asmc_ramp``
 estimator     ``asmc_estimator_init`` / ``asmc_estimator_update`` (`estimator_rows`,
               `estimator_sequence`, `estimator_init`; `OnlineEstimator` steps it period by period)
+``aid``       `AID_WIDTH`: `derivations.field_loop.AID_ARGS` (state, inputs, parameters; binding 0/1)
+              -> (engaged, turn_rate, turn_per_speed, accel_limit, new state 5), ``asmc_aid_rule_update``
+IMU estimator ``asmc_estimator_init_imu`` / ``_set_reference`` / ``_update_imu`` (`slope_rows`,
+              `slope_sequence`, `slope_init`; `OnlineSlopeEstimator` steps it period by period)
 
 Examples
 --------
@@ -36,8 +40,11 @@ from pathlib import Path
 import numpy as np
 
 from common.errors import UserError
+from derivations.field_loop import AID_ARGS
 from derivations.numeric import LAW_ARGS
 from derivations.recovery import RECOVERY_PARAMS
+from derivations.slope_estimator import PARAM_NAMES as SLOPE_PARAMS
+from derivations.slope_estimator import STATE_NAMES
 
 from .cbuild import GENERATED, compile_c, generated_sources, write_law_row_header
 
@@ -45,8 +52,9 @@ ROOT = Path(__file__).resolve().parents[1]
 HARNESS_DIR = Path(__file__).resolve().parent / "harness"
 """Batch entry points of the library: ``harness.c`` (law, wheels, ramp, turn limit; with
 ``-DASMC_SIL_MAIN`` a stdin/stdout program for sanitizer builds), ``recover_harness.c``,
-``estimator_harness.c``."""
-HARNESSES = ("harness.c", "recover_harness.c", "estimator_harness.c")
+``estimator_harness.c``, ``slope_estimator_harness.c``, ``aid_rule_harness.c``."""
+HARNESSES = ("harness.c", "recover_harness.c", "estimator_harness.c", "slope_estimator_harness.c",
+             "aid_rule_harness.c")
 DEFAULT_BUILD = ROOT / "build" / "binding"
 LAW_WIDTH, WHEEL_WIDTH, RAMP_WIDTH, TURN_WIDTH = len(LAW_ARGS), 7, 8, 6
 RECOVER_WIDTH = LAW_WIDTH + 1 + len(RECOVERY_PARAMS)
@@ -54,6 +62,13 @@ ESTIMATOR_IN, ESTIMATOR_OUT, ESTIMATOR_SEQUENCE_IN = 17, 15, 6
 """Estimator rows: in = state (11, `derivations.estimator_numeric.STATE_FIELDS`), pose now (3),
 wheels (2), dt; out = code, sigma, i_left, i_right, new state (11); a sequence row = pose,
 wheels, dt (from init, the state carried in C)."""
+AID_WIDTH = len(AID_ARGS)
+SLOPE_STATE = len(STATE_NAMES)
+SLOPE_SEQUENCE_IN = 11
+SLOPE_IN, SLOPE_OUT = SLOPE_STATE + SLOPE_SEQUENCE_IN, 6 + SLOPE_STATE
+"""IMU estimator rows: a sequence row = pose now (3), gravity now (3), wheels held (2), dt, reference
+(v_d, omega_d); a row = state (`derivations.slope_estimator.STATE_NAMES`), then a sequence row; out =
+code, sigma, i_left, i_right, track_scale, x_eff, new state."""
 _DP, _IP = ctypes.POINTER(ctypes.c_double), ctypes.POINTER(ctypes.c_int)
 
 
@@ -120,12 +135,23 @@ class Library:
         self.path = Path(path)
         self.lib = ctypes.CDLL(str(path))
         for name in ("asmc_sil_control_batch", "asmc_sil_wheels_batch", "asmc_sil_ramp_batch",
-                     "asmc_sil_turn_batch", "asmc_sil_recover_batch"):
+                     "asmc_sil_turn_batch", "asmc_sil_recover_batch", "asmc_aid_sil_rows"):
             getattr(self.lib, name).argtypes = [ctypes.c_int, _DP, _DP, _IP]
             getattr(self.lib, name).restype = None
         for name in ("asmc_est_sil_rows", "asmc_est_sil_sequence"):
             getattr(self.lib, name).argtypes = [_DP, _DP, ctypes.c_int, _DP, _DP]
             getattr(self.lib, name).restype = ctypes.c_int
+        for name in ("asmc_slope_sil_rows", "asmc_slope_sil_sequence"):
+            getattr(self.lib, name).argtypes = [_DP, _DP, ctypes.c_int, _DP, _DP]
+            getattr(self.lib, name).restype = ctypes.c_int
+        self.lib.asmc_aid_sil_null_checks.restype = ctypes.c_int
+        self.lib.asmc_aid_sil_default_params.argtypes = [_DP]
+        self.lib.asmc_aid_sil_default_params.restype = None
+        self.lib.asmc_slope_sil_init.argtypes = [_DP, _DP, _DP]
+        self.lib.asmc_slope_sil_init.restype = ctypes.c_int
+        self.lib.asmc_slope_sil_null_checks.restype = ctypes.c_int
+        self.lib.asmc_slope_sil_header_params.argtypes = [_DP]
+        self.lib.asmc_slope_sil_header_params.restype = None
         self.lib.asmc_est_sil_init.argtypes = [_DP, _DP, _DP]
         self.lib.asmc_est_sil_init.restype = ctypes.c_int
         self.lib.asmc_est_sil_null_checks.restype = ctypes.c_int
@@ -159,6 +185,22 @@ class Library:
         """(out[N, 3] = (left, right, scale), codes[N]) of ``asmc_ramp`` on rows of `RAMP_WIDTH`."""
         return self._batch(self.lib.asmc_sil_ramp_batch, rows, RAMP_WIDTH, 3)
 
+    def aid(self, rows):
+        """(out[N, 9] = (engaged, turn_rate, turn_per_speed, accel_limit, new state 5), codes[N]) of
+        ``asmc_aid_rule_update`` on rows of `AID_WIDTH`."""
+        out, codes = self._batch(self.lib.asmc_aid_sil_rows, rows, AID_WIDTH, 10)
+        return out[:, 1:], codes
+
+    def aid_default_params(self):
+        """``ASMC_DEFAULT_AID_RULE`` of the generated gains header (8 numbers, `AID_PARAM_NAMES` order)."""
+        out = np.empty(8)
+        self.lib.asmc_aid_sil_default_params(out.ctypes.data_as(_DP))
+        return out
+
+    def aid_null_checks(self):
+        """0 when ``asmc_aid_rule_update`` refuses every NULL argument and a standing start engages the aids."""
+        return int(self.lib.asmc_aid_sil_null_checks())
+
     def default_recovery(self):
         """``ASMC_DEFAULT_RECOVERY`` of the generated gains header: mode, then its 9 parameters."""
         out = np.empty(1 + len(RECOVERY_PARAMS))
@@ -186,6 +228,38 @@ class Library:
         code = self.lib.asmc_est_sil_init(_doubles(params).ctypes.data_as(_DP),
                                           _doubles(vehicle).ctypes.data_as(_DP), state.ctypes.data_as(_DP))
         return int(code), state
+
+    def _slope(self, name, params, vehicle, rows, width):
+        params, vehicle, rows = _doubles(params), _doubles(vehicle), _rows(rows, width)
+        out = np.zeros((len(rows), SLOPE_OUT))
+        code = getattr(self.lib, name)(params.ctypes.data_as(_DP), vehicle.ctypes.data_as(_DP), len(rows),
+                                       rows.ctypes.data_as(_DP), out.ctypes.data_as(_DP))
+        return int(code), out
+
+    def slope_rows(self, params, vehicle, rows):
+        """(init code, out[N, SLOPE_OUT]): one IMU-estimator period per row, from the row's state."""
+        return self._slope("asmc_slope_sil_rows", params, vehicle, rows, SLOPE_IN)
+
+    def slope_sequence(self, params, vehicle, rows):
+        """(init code, out[N, SLOPE_OUT]): ``asmc_estimator_init_imu``, then one period per row, state kept in C."""
+        return self._slope("asmc_slope_sil_sequence", params, vehicle, rows, SLOPE_SEQUENCE_IN)
+
+    def slope_init(self, params, vehicle):
+        """(code, state (SLOPE_STATE,)) of ``asmc_estimator_init_imu``."""
+        state = np.zeros(SLOPE_STATE)
+        code = self.lib.asmc_slope_sil_init(_doubles(params).ctypes.data_as(_DP),
+                                            _doubles(vehicle).ctypes.data_as(_DP), state.ctypes.data_as(_DP))
+        return int(code), state
+
+    def slope_null_checks(self):
+        """0 when every IMU-estimator call refuses NULL arguments and a missing init or reference."""
+        return int(self.lib.asmc_slope_sil_null_checks())
+
+    def slope_header_params(self):
+        """(tuned, naive): ``ASMC_TUNED_SLOPE_ESTIMATOR_PARAMS`` and ``ASMC_NAIVE_...`` of the gains header."""
+        out = np.empty(2 * len(SLOPE_PARAMS))
+        self.lib.asmc_slope_sil_header_params(out.ctypes.data_as(_DP))
+        return out[:len(SLOPE_PARAMS)], out[len(SLOPE_PARAMS):]
 
     def estimator_null_checks(self):
         """0 when every estimator entry point refuses NULL arguments with its error code."""
@@ -228,3 +302,40 @@ class OnlineEstimator:
         code = int(out[0, 0])
         self.state = out[0, 4:].copy()
         return code, tuple(float(x) for x in out[0, 1:4])
+
+
+class OnlineSlopeEstimator:
+    """The generated C IMU estimator stepped one control period at a time, its state kept here.
+
+    Each `update` is ``asmc_estimator_set_reference`` then ``asmc_estimator_update_imu`` on the
+    state the previous call left.
+
+    Parameters
+    ----------
+    lib : Library
+    params : derivations.slope_estimator_numeric.SlopeEstimatorParams
+    vehicle : (wheel_radius, track_width)
+
+    Examples
+    --------
+    >>> from derivations.slope_estimator_numeric import DEFAULT_PARAMS
+    >>> est = OnlineSlopeEstimator(load(), DEFAULT_PARAMS, (0.3, 1.0))
+    >>> code, (sigma, i_left, i_right, chi, x_eff) = est.update((0, 0, 0), (0, 0, -1), (0, 0), (0, 0), 0.01)
+    >>> code, round(chi, 4)   # the prior's track scale 1 / k_0
+    (0, 1.793)
+    """
+
+    def __init__(self, lib, params, vehicle):
+        self.lib = lib
+        self.params = np.array(params.as_tuple(), dtype=float)
+        self.vehicle = np.array(vehicle, dtype=float)
+        code, self.state = lib.slope_init(self.params, self.vehicle)
+        if code != 0:
+            raise UserError(f"slope estimator: asmc_estimator_init_imu returned {code} (invalid parameters or vehicle)")
+
+    def update(self, pose, gravity, applied, reference, dt):
+        """(code, (sigma, i_left, i_right, track_scale, x_eff)); on an error code the state is unchanged."""
+        row = np.concatenate([self.state, pose, gravity, applied, [dt], reference])[None, :]
+        _, out = self.lib.slope_rows(self.params, self.vehicle, row)
+        self.state = out[0, 6:].copy()
+        return int(out[0, 0]), tuple(float(x) for x in out[0, 1:6])

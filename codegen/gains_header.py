@@ -4,7 +4,8 @@
 the one reader) and refuses gains tuned for another law than the C implements; `gains_header`
 turns it into ``ASMC_TUNED_GAINS``, ``ASMC_TUNED_RATES_HZ``, ``ASMC_TUNED_RATE_HZ`` (the one tuned rate,
 or the fastest of several, which ``-DASMC_TUNED_RATE_HZ=...`` may replace), ``ASMC_TUNED_VEHICLE``,
-``ASMC_TUNED_SCENARIOS``, ``ASMC_DEFAULT_RECOVERY`` and ``ASMC_TUNED_ESTIMATOR_PARAMS``.
+``ASMC_TUNED_SCENARIOS``, ``ASMC_DEFAULT_RECOVERY``, ``ASMC_TUNED_ESTIMATOR_PARAMS`` and the IMU
+estimator's ``ASMC_TUNED_SLOPE_ESTIMATOR_PARAMS`` / ``ASMC_NAIVE_SLOPE_ESTIMATOR_PARAMS``.
 
 Examples
 --------
@@ -88,6 +89,44 @@ def estimator_params_macro(params, source=DEFAULT_ESTIMATOR_SOURCE):
             f"#define ASMC_TUNED_ESTIMATOR_PARAMS {{{values}}}\n")
 
 
+def slope_estimator_params_macros():
+    """``ASMC_TUNED_SLOPE_ESTIMATOR_PARAMS`` (`derivations.slope_estimator_numeric.DEFAULT_PARAMS`, the project
+    physics robot's calibrated prior) and ``ASMC_NAIVE_SLOPE_ESTIMATOR_PARAMS`` (``NAIVE_PARAMS``: no log of the
+    robot) as ``asmc_slope_estimator_params`` initializers."""
+    from derivations.slope_estimator import SCALAR_PARAMS
+    from derivations.slope_estimator_numeric import DEFAULT_PARAMS, NAIVE_PARAMS
+
+    def block(xs, brace):
+        text = ", ".join(f"ASMC_LITERAL({float(x)!r})" for x in xs)
+        text = "{" + text + "}" if brace else text
+        return textwrap.fill(text, 100, initial_indent="    ", subsequent_indent="     " if brace else "    ")
+
+    names = "prior means, prior std (sigma_0, a_s, a_g, a_c, a_x, a_w, a_cc, k_0, k_y, k_w, k_yw, i_0, i_x), then " \
+        + ", ".join(SCALAR_PARAMS) + "."
+    out = [textwrap.fill("/* IMU estimator parameters (asmc_estimator.h): " + names, 96, subsequent_indent=" * ")
+           + "\n * static const asmc_slope_estimator_params q = ASMC_TUNED_SLOPE_ESTIMATOR_PARAMS; */\n"]
+    for name, params, what in (("TUNED", DEFAULT_PARAMS, "derivations.slope_estimator_numeric.DEFAULT_PARAMS: the "
+                                "project physics robot's calibrated prior"),
+                               ("NAIVE", NAIVE_PARAMS, "derivations.slope_estimator_numeric.NAIVE_PARAMS: no slip, "
+                                "a track of 1.5 b, for a robot without a log")):
+        groups = (block(params.prior, True), block(params.prior_std, True),
+                  block(params.as_tuple()[2 * len(params.prior):], False))
+        body = ",\n".join(groups).replace("\n", " \\\n")
+        out.append(f"/* {what} */\n#define ASMC_{name}_SLOPE_ESTIMATOR_PARAMS {{ \\\n{body}}}\n")
+    return "".join(out)
+
+
+def aid_rule_macro():
+    """``ASMC_DEFAULT_AID_RULE``: `derivations.field_loop.DEFAULT_AIDS` as an ``asmc_aid_params`` initializer."""
+    from derivations.field_loop import AID_PARAM_NAMES, DEFAULT_AIDS
+
+    items = [f".{k} = ASMC_LITERAL({float(v)!r})" for k, v in zip(AID_PARAM_NAMES, DEFAULT_AIDS.as_tuple())]
+    lines = ["    " + ", ".join(items[j:j + 3]) for j in range(0, len(items), 3)]
+    return ("/* Start-up aid rule defaults (derivations.field_loop.DEFAULT_AIDS), asmc_estimator.h.\n"
+            " * static const asmc_aid_params a = ASMC_DEFAULT_AID_RULE; */\n"
+            "#define ASMC_DEFAULT_AID_RULE { \\\n" + ", \\\n".join(lines) + "}\n")
+
+
 def _c_number(value):
     """A C initialiser for a float from a gains file (``INFINITY`` for an unlimited wheel speed)."""
     return "INFINITY" if value == math.inf else f"ASMC_LITERAL({float(value)!r})"
@@ -152,4 +191,5 @@ def gains_header(gains_file, source):
             + " * static const asmc_recovery r = ASMC_DEFAULT_RECOVERY; */\n"
             + f"#define ASMC_DEFAULT_RECOVERY {{ \\\n    {rec}}}\n\n"
             + estimator_params_macro(gains_file.estimator_params(), estimator_source(gains_file, source))
+            + "\n" + slope_estimator_params_macros() + "\n" + aid_rule_macro()
             + "\n#endif /* ANTISLIP_SMC_GAINS_H */\n")

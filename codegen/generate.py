@@ -43,13 +43,16 @@ from derivations.law_hashes import FIRMWARE_LAW, firmware_hashes
 from derivations.reaching_law import REACHING_LAWS
 from derivations.symbols import R_c, b_w, i_L, i_R, omega_p, v_p
 from derivations.to_casadi import (
+    aid_rule_casadi,
     command_limit_casadi,
     control_casadi,
     estimator_casadi,
     recovery_casadi,
+    slope_estimator_casadi,
     wheel_inverse_casadi,
 )
 
+from .estimator_layout import check_params_struct, layout_macros, slope_start_casadi
 from .gains_header import GAINS_JSON, gains_hash, gains_header, load_gains_file, tuned_for_lines
 
 API = Path(__file__).resolve().parent / "api"
@@ -189,9 +192,13 @@ def casadi_sources(gains, source):
 
 
 def estimator_sources(gains, source):
-    """{name: text} of the online estimator: generated asmc_estimator_casadi.c/.h, wrapper asmc_estimator.c/.h.
+    """{name: text} of the online estimators: generated asmc_estimator_casadi.c/.h, wrapper asmc_estimator.c/.h.
 
-    A code generator of its own (prefix asmc_est_cg_), so the law's files do not change with it.
+    A code generator of its own (prefix asmc_est_cg_), so the law's files do not change with it:
+    the no-IMU period (``asmc_estimator_step``), the IMU estimator's period
+    (``asmc_slope_estimator_step``, `derivations.to_casadi.slope_estimator_casadi`) and its start
+    (``asmc_slope_estimator_start``, `codegen.estimator_layout`); and the field loop's start-up aid
+    rule (``asmc_aid_rule_step``, `derivations.to_casadi.aid_rule_casadi`).
     """
     options = {"with_header": True, "casadi_real": "asmc_real", "casadi_int": "int", "with_export": False,
                "static_aux": True, "prefix": "asmc_est_cg_", "verbose": False}
@@ -199,15 +206,20 @@ def estimator_sources(gains, source):
     with tempfile.TemporaryDirectory() as tmp:
         cg = ca.CodeGenerator(names[0], options)
         cg.add(estimator_casadi("asmc_estimator_step"))
+        cg.add(slope_estimator_casadi("asmc_slope_estimator_step"))
+        cg.add(slope_start_casadi("asmc_slope_estimator_start"))
+        cg.add(aid_rule_casadi("asmc_aid_rule_step"))
         cg.generate(tmp + "/")
         raw = {name: (Path(tmp) / name).read_text(encoding="utf-8") for name in names}
-    stamp = f"Estimator expressions sha256: {firmware_hashes()['estimator']} (derivations/slip_estimator.py)"
+    stamp = (f"Estimator expressions sha256: {firmware_hashes()['estimator']} (derivations/slip_estimator.py); "
+             "the IMU estimator: derivations/slope_estimator.py")
     out = {}
     for name, text in raw.items():
         if not _CASADI_BANNER.search(text):
             raise AssertionError(f"CasADi's banner in {name} changed form; update codegen/generate.py")
-        what = ("CasADi-generated period of the online slip estimator (derivations.to_casadi.estimator_casadi), "
-                "routed through asmc_internal.h so -DASMC_SINGLE is single precision. " + stamp)
+        what = ("CasADi-generated periods of the online slip estimators (derivations.to_casadi.estimator_casadi, "
+                "slope_estimator_casadi), routed through asmc_internal.h so -DASMC_SINGLE is single precision. "
+                + stamp)
         head = banner(f"{name}: {what}", gains, source)
         head += "/* CasADi runtime content: not copyrighted; CasADi template code: MIT-0. */\n"
         body = _CASADI_BANNER.sub("", text)
@@ -221,6 +233,11 @@ def estimator_sources(gains, source):
     for name, what in (("asmc_estimator.h", "online slip estimator API (hand-written template codegen/api/)"),
                        ("asmc_estimator.c", "online slip estimator wrapper (hand-written template codegen/api/)")):
         out[name] = banner(f"{name}: {what}. {stamp}", gains, source) + (API / name).read_text(encoding="utf-8")
+    check_params_struct(out["asmc_estimator.h"])
+    marker = "/* @SLOPE_LAYOUT@ */\n"
+    if marker not in out["asmc_estimator.h"]:
+        raise AssertionError("the layout marker of codegen/api/asmc_estimator.h is gone")
+    out["asmc_estimator.h"] = out["asmc_estimator.h"].replace(marker, layout_macros())
     return out
 
 

@@ -39,8 +39,9 @@ def simulate(truth, params, seconds, dt=0.01, pose_noise=0.0, heading_noise=0.0,
 
     ``truth``: (n, 13) or (13,) true coefficients; ``pose_noise``, ``heading_noise``: std (m, rad),
     one or one per run; ``spin(t) -> share`` of the wheel speed the body loses (wheelspin) at time t.
-    Returns (state, log): log holds per period the estimator's flags, its estimate (5, n), the gravity
-    (n, 3) and the reference (n, 2) it was given.
+    Returns (state, log): log holds per period the estimator's flags, its estimate (5, n), and the
+    inputs it was given: the measured pose (n, 3), the gravity (n, 3), the wheels held (n, 2) and the
+    reference (n, 2).
     """
     truth = np.broadcast_to(np.asarray(truth, dtype=float), (n, 13))
     rng = np.random.default_rng(seed)
@@ -53,7 +54,7 @@ def simulate(truth, params, seconds, dt=0.01, pose_noise=0.0, heading_noise=0.0,
     ref_pose = np.zeros((n, 3))
     wheels = np.zeros((n, 2))
     lat, trk, lon = truth[:, :7], truth[:, 7:11], truth[:, 11:]
-    log = {"flags": [], "estimate": [], "gravity": [], "reference": []}
+    log = {"flags": [], "estimate": [], "pose": [], "gravity": [], "wheels": [], "reference": []}
     for k in range(int(seconds / dt)):
         t = k * dt
         v_d, w_d = (np.full(n, x) for x in reference(t))
@@ -64,7 +65,9 @@ def simulate(truth, params, seconds, dt=0.01, pose_noise=0.0, heading_noise=0.0,
         assert np.all(code == 0)
         log["flags"].append(flags)
         log["estimate"].append(np.array(est))
+        log["pose"].append(meas)
         log["gravity"].append(g)
+        log["wheels"].append(wheels)
         log["reference"].append(np.stack([v_d, w_d], axis=1))
         # wheels: the true model inverted at the reference, plus feedback on the measured pose
         i = lon[:, 0] + lon[:, 1] * g[:, 0]

@@ -55,6 +55,7 @@ typedef struct { asmc_real left, right, scale; } asmc_wheel_command;
 #define ASMC_ERR_GAINS     (-2)   /* xi, k < 0, c <= 0, alpha <= 0 or beta < 0 */
 #define ASMC_ERR_SINGULAR  (-3)   /* 1 + c*X_e (or |1 - i|) below ASMC_SINGULAR_EPS */
 #define ASMC_ERR_ARGUMENT  (-4)   /* a NULL pointer, or vehicle parameters not > 0 */
+#define ASMC_ERR_GRAVITY   (-5)   /* a gravity vector whose length is far from 1 (asmc_estimator_update_imu) */
 /* Not an error: asmc_control_recover's command is valid and must be applied, but it comes
  * (partly) from the recovery tracker, not from the sliding-mode law alone. */
 #define ASMC_RECOVERING    1

@@ -2,7 +2,7 @@
  * asmc_estimator.c: online slip estimator wrapper (hand-written template codegen/api/).
  *     Estimator expressions sha256:
  *     b6c01f2d5d3677d5054061bacd840590ff38e57bc5813ba33aa3d87d7f51de0e
- *     (derivations/slip_estimator.py)
+ *     (derivations/slip_estimator.py); the IMU estimator: derivations/slope_estimator.py
  *
  * Generated from derivations/ by `python -m codegen` (codegen/generate.py): do not edit.
  * Law: exact -- robot slips (Eq. 11), reference does not (Eq. 13); surface shifted by
@@ -66,11 +66,13 @@ static void write_estimate(const asmc_estimator *est, asmc_slip_estimate *out)
         out->sigma = ASMC_R(0.0);
         out->i_left = ASMC_R(0.0);
         out->i_right = ASMC_R(0.0);
+        out->track_scale = ASMC_R(1.0);
         return;
     }
     out->sigma = est->sigma;
     out->i_left = ASMC_R(1.0) - est->p_left;
     out->i_right = ASMC_R(1.0) - est->p_right;
+    out->track_scale = ASMC_R(1.0);
 }
 
 int asmc_estimator_init(asmc_estimator *est, const asmc_estimator_params *params,
@@ -153,5 +155,274 @@ int asmc_estimator_update(asmc_estimator *est, const asmc_pose *measured,
     est->y_prev = measured->y;
     est->theta_prev = measured->theta;
     write_estimate(est, out);
+    return ASMC_OK;
+}
+
+/* ---- The IMU estimator ------------------------------------------------------------------ */
+
+#ifdef ASMC_SINGLE
+#define ASMC_EST_FLOOR(x) floorf(x)
+#else
+#define ASMC_EST_FLOOR(x) floor(x)
+#endif
+
+/* The parameter struct is copied as one array: no padding (a compile-time check). */
+typedef char asmc_slope_params_are_one_array[
+    sizeof(asmc_slope_estimator_params) == ASMC_SLOPE_PARAMS_LEN * sizeof(asmc_real) ? 1 : -1];
+
+static int is_integer_in(asmc_real v, asmc_real low, asmc_real high)
+{
+    return v >= low && v <= high && ASMC_EST_FLOOR(v) == v;
+}
+
+/* The checks of SlopeEstimatorParams.problems (derivations/slope_estimator_numeric.py). */
+static int slope_params_valid(const asmc_slope_estimator_params *q)
+{
+    int i;
+    if (!est_all_finite((const asmc_real *)(const void *)q, ASMC_SLOPE_PARAMS_LEN)) {
+        return 0;
+    }
+    for (i = 0; i < ASMC_SLOPE_COEFFICIENTS; ++i) {
+        if (q->prior_std[i] < 0) {
+            return 0;
+        }
+    }
+    if (!(q->tau_revert > 0) || !(q->nis_gate > 0) || !(q->spin_gate > 0) || !(q->tau_fallback > 0)
+        || !(q->tau_return > 0) || !(q->v_min > 0) || !(q->lat_floor > 0) || !(q->fwd_floor > 0)
+        || !(q->head_floor > 0) || !(q->bound_std > 0) || !(q->sigma_max > 0) || !(q->chi_min > 0)
+        || !(q->i_max > 0) || !(q->v_floor > 0) || !(q->creep_v0 > 0) || !(q->gravity_tolerance > 0)) {
+        return 0;
+    }
+    if (q->tau_body < 0 || q->start_hold < 0 || q->pos_std < 0 || q->head_std < 0) {
+        return 0;
+    }
+    if (!is_integer_in(q->window, ASMC_R(2.0), q->window) || !is_integer_in(q->unfit_windows, ASMC_R(1.0), q->unfit_windows)
+        || !is_integer_in(q->unfit_memory, ASMC_R(1.0), (asmc_real)ASMC_SLOPE_HISTORY)
+        || !is_integer_in(q->refit_windows, ASMC_R(1.0), q->refit_windows)
+        || !is_integer_in(q->instrumental, ASMC_R(0.0), ASMC_R(2.0))) {
+        return 0;
+    }
+    return q->chi_min < q->chi_max && q->i_max < 1 && q->unfit_windows <= q->unfit_memory;
+}
+
+static int slope_ready(const asmc_estimator *est)
+{
+    return est != NULL && est->slope.args[ASMC_SLOPE_READY] > ASMC_R(0.5);
+}
+
+static void slope_write_estimate(const asmc_estimator *est, asmc_slip_estimate *out)
+{
+    if (!slope_ready(est)) {
+        out->sigma = ASMC_R(0.0);
+        out->i_left = ASMC_R(0.0);
+        out->i_right = ASMC_R(0.0);
+        out->track_scale = ASMC_R(1.0);
+        return;
+    }
+    out->sigma = est->slope.args[ASMC_SLOPE_OUT_SIGMA];
+    out->i_left = est->slope.args[ASMC_SLOPE_OUT_I_LEFT];
+    out->i_right = est->slope.args[ASMC_SLOPE_OUT_I_RIGHT];
+    out->track_scale = est->slope.args[ASMC_SLOPE_OUT_CHI];
+}
+
+int asmc_estimator_init_imu(asmc_estimator *est, const asmc_slope_estimator_params *params,
+                            const asmc_vehicle *vehicle)
+{
+    asmc_real *a;
+    const asmc_real *q;
+    const asmc_real *arg[ASMC_EST_ATLEAST1(asmc_slope_estimator_start_SZ_ARG)];
+    asmc_real *res[ASMC_EST_ATLEAST1(asmc_slope_estimator_start_SZ_RES)];
+    int iw[ASMC_EST_ATLEAST1(asmc_slope_estimator_start_SZ_IW)];
+    asmc_real w[ASMC_EST_ATLEAST1(asmc_slope_estimator_start_SZ_W)];
+    int i;
+
+    if (est == NULL) {
+        return ASMC_ERR_ARGUMENT;
+    }
+    a = est->slope.args;
+    for (i = 0; i < ASMC_SLOPE_ARGS_LEN; ++i) {
+        a[i] = ASMC_R(0.0); /* ready = 0 */
+    }
+    est->slope.has_reference = 0;
+    if (params == NULL || vehicle == NULL || !slope_params_valid(params) || !isfinite(vehicle->wheel_radius)
+        || !isfinite(vehicle->track_width) || !(vehicle->wheel_radius > 0) || !(vehicle->track_width > 0)) {
+        return ASMC_ERR_ARGUMENT;
+    }
+    q = (const asmc_real *)(const void *)params; /* one array in PARAM_NAMES order (checked at generation) */
+    for (i = 0; i < ASMC_SLOPE_PARAMS_LEN; ++i) {
+        a[ASMC_SLOPE_PARAMS + i] = q[i];
+    }
+    a[ASMC_SLOPE_VEHICLE] = vehicle->wheel_radius;
+    a[ASMC_SLOPE_VEHICLE + 1] = vehicle->track_width;
+    arg[0] = a + ASMC_SLOPE_PARAMS;
+    res[0] = a; /* the state: the start of args */
+    (void)asmc_slope_estimator_start(arg, res, iw, w, 0);
+    if (!est_all_finite(a, ASMC_SLOPE_STATE_LEN)) {
+        a[ASMC_SLOPE_READY] = ASMC_R(0.0);
+        return ASMC_ERR_NONFINITE;
+    }
+    return ASMC_OK;
+}
+
+int asmc_estimator_set_reference(asmc_estimator *est, asmc_real v_d, asmc_real omega_d)
+{
+    if (est == NULL) {
+        return ASMC_ERR_ARGUMENT;
+    }
+    if (!isfinite(v_d) || !isfinite(omega_d)) {
+        return ASMC_ERR_NONFINITE;
+    }
+    est->slope.args[ASMC_SLOPE_MEASUREMENT + 9] = v_d;
+    est->slope.args[ASMC_SLOPE_MEASUREMENT + 10] = omega_d;
+    est->slope.has_reference = 1;
+    return ASMC_OK;
+}
+
+int asmc_estimator_update_imu(asmc_estimator *est, const asmc_pose *measured,
+                              const asmc_real gravity_body[3], const asmc_wheel_command *applied,
+                              asmc_real dt, asmc_slip_estimate *out)
+{
+    asmc_real m[9], norm, res_out[ASMC_SLOPE_OUT_LEN];
+    const asmc_real *arg[ASMC_EST_ATLEAST1(asmc_slope_estimator_step_SZ_ARG)];
+    asmc_real *res[ASMC_EST_ATLEAST1(asmc_slope_estimator_step_SZ_RES)];
+    int iw[ASMC_EST_ATLEAST1(asmc_slope_estimator_step_SZ_IW)];
+    asmc_real w[ASMC_EST_ATLEAST1(asmc_slope_estimator_step_SZ_W)];
+    asmc_real *a;
+    int i;
+
+    if (out == NULL) {
+        return ASMC_ERR_ARGUMENT;
+    }
+    slope_write_estimate(est, out); /* the last good estimate, whatever happens below */
+    if (est == NULL || measured == NULL || gravity_body == NULL || applied == NULL || !est->slope.has_reference) {
+        return ASMC_ERR_ARGUMENT;
+    }
+    a = est->slope.args;
+    /* The measurement part of derivations.slope_estimator.MEASUREMENT (v_d, omega_d follow: set_reference). */
+    m[0] = measured->x; m[1] = measured->y; m[2] = measured->theta;
+    m[3] = gravity_body[0]; m[4] = gravity_body[1]; m[5] = gravity_body[2];
+    m[6] = applied->left; m[7] = applied->right; m[8] = dt;
+    if (!est_all_finite(m, 9)) {
+        return ASMC_ERR_NONFINITE;
+    }
+    if (!slope_ready(est) || !(dt > 0)) {
+        return ASMC_ERR_ARGUMENT;
+    }
+    norm = ASMC_SQRT(m[3] * m[3] + m[4] * m[4] + m[5] * m[5]);
+    if (!(ASMC_FABS(norm - ASMC_R(1.0)) <= a[ASMC_SLOPE_GRAVITY_TOLERANCE])) {
+        return ASMC_ERR_GRAVITY;
+    }
+    for (i = 0; i < 9; ++i) {
+        a[ASMC_SLOPE_MEASUREMENT + i] = m[i]; /* an input slot, not state */
+    }
+    arg[0] = a;
+    res[0] = res_out;
+    (void)asmc_slope_estimator_step(arg, res, iw, w, 0);
+    if (!est_all_finite(res_out, ASMC_SLOPE_OUT_LEN)) {
+        return ASMC_ERR_NONFINITE;
+    }
+    for (i = 0; i < ASMC_SLOPE_STATE_LEN; ++i) {
+        a[i] = res_out[i]; /* the new state comes first in the output */
+    }
+    slope_write_estimate(est, out);
+    return ASMC_OK;
+}
+
+int asmc_estimator_yaw_share(const asmc_estimator *est, asmc_real *x_eff)
+{
+    if (est == NULL || x_eff == NULL) {
+        return ASMC_ERR_ARGUMENT;
+    }
+    *x_eff = slope_ready(est) ? est->slope.args[ASMC_SLOPE_OUT_X_EFF] : ASMC_R(0.0);
+    return ASMC_OK;
+}
+
+/* ---- The start-up aid rule ------------------------------------------------------------------ */
+
+/* The checks of AidRuleParams.problems (derivations/field_loop.py). */
+static int aid_params_valid(const asmc_aid_params *q)
+{
+    if (!est_all_finite((const asmc_real *)(const void *)q, (int)(sizeof(*q) / sizeof(asmc_real)))) {
+        return 0;
+    }
+    if (q->turn_rate < 0 || q->turn_per_speed < 0 || q->t_hold < 0) {
+        return 0;
+    }
+    if (!(q->accel > 0) || !(q->ref_margin > 0) || !(q->v_rest > 0) || !(q->e_lost > 0) || !(q->e_track > 0)) {
+        return 0;
+    }
+    return q->e_track < q->e_lost;
+}
+
+int asmc_aid_rule_init(asmc_aid_state *state)
+{
+    if (state == NULL) {
+        return ASMC_ERR_ARGUMENT;
+    }
+    state->started = ASMC_R(0.0);
+    state->engaged = ASMC_R(0.0);
+    state->held = ASMC_R(0.0);
+    state->vd_prev = ASMC_R(0.0);
+    state->wd_prev = ASMC_R(0.0);
+    return ASMC_OK;
+}
+
+int asmc_aid_rule_update(asmc_aid_state *state, const asmc_aid_params *params, const asmc_pose *measured,
+                         const asmc_reference *ref, const asmc_wheel_command *applied, asmc_real wheel_radius,
+                         asmc_real track_eff, int binding, asmc_real dt, asmc_aid_output *out)
+{
+    asmc_real in[25], res_out[9];
+    const asmc_real *arg[ASMC_EST_ATLEAST1(asmc_aid_rule_step_SZ_ARG)];
+    asmc_real *res[ASMC_EST_ATLEAST1(asmc_aid_rule_step_SZ_RES)];
+    int iw[ASMC_EST_ATLEAST1(asmc_aid_rule_step_SZ_IW)];
+    asmc_real w[ASMC_EST_ATLEAST1(asmc_aid_rule_step_SZ_W)];
+    const asmc_real *q;
+    int i;
+
+    if (out == NULL) {
+        return ASMC_ERR_ARGUMENT;
+    }
+    out->engaged = 0;
+    out->turn_rate = ASMC_R(0.0);
+    out->turn_per_speed = ASMC_R(0.0);
+    out->accel_limit = ASMC_R(0.0);
+    if (state == NULL || params == NULL) {
+        return ASMC_ERR_ARGUMENT;
+    }
+    out->engaged = state->engaged > ASMC_R(0.5); /* the last decision, whatever happens below */
+    out->turn_rate = params->turn_rate;
+    out->turn_per_speed = params->turn_per_speed;
+    out->accel_limit = params->accel;
+    if (measured == NULL || ref == NULL || applied == NULL) {
+        return ASMC_ERR_ARGUMENT;
+    }
+    /* Argument order of derivations.field_loop.AID_ARGS: state, inputs, parameters. */
+    in[0] = state->started; in[1] = state->engaged; in[2] = state->held; in[3] = state->vd_prev;
+    in[4] = state->wd_prev;
+    in[5] = measured->x; in[6] = measured->y; in[7] = ref->x; in[8] = ref->y; in[9] = ref->v; in[10] = ref->omega;
+    in[11] = applied->left; in[12] = applied->right; in[13] = wheel_radius; in[14] = track_eff;
+    in[15] = binding ? ASMC_R(1.0) : ASMC_R(0.0); in[16] = dt;
+    q = (const asmc_real *)(const void *)params;
+    for (i = 0; i < 8; ++i) {
+        in[17 + i] = q[i];
+    }
+    if (!est_all_finite(in + 5, 12)) {
+        return ASMC_ERR_NONFINITE;
+    }
+    if (!(dt > 0) || !(wheel_radius > 0) || !aid_params_valid(params)) {
+        return ASMC_ERR_ARGUMENT;
+    }
+    arg[0] = in;
+    res[0] = res_out;
+    (void)asmc_aid_rule_step(arg, res, iw, w, 0);
+    if (!est_all_finite(res_out, 9)) {
+        return ASMC_ERR_NONFINITE;
+    }
+    state->started = res_out[0]; state->engaged = res_out[1]; state->held = res_out[2];
+    state->vd_prev = res_out[3]; state->wd_prev = res_out[4];
+    out->engaged = res_out[5] > ASMC_R(0.5);
+    out->turn_rate = res_out[6];
+    out->turn_per_speed = res_out[7];
+    out->accel_limit = res_out[8];
     return ASMC_OK;
 }

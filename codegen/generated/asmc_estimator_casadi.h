@@ -1,9 +1,9 @@
 /*
- * asmc_estimator_casadi.h: CasADi-generated period of the online slip estimator
- *     (derivations.to_casadi.estimator_casadi), routed through asmc_internal.h so
- *     -DASMC_SINGLE is single precision. Estimator expressions sha256:
+ * asmc_estimator_casadi.h: CasADi-generated periods of the online slip estimators
+ *     (derivations.to_casadi.estimator_casadi, slope_estimator_casadi), routed through
+ *     asmc_internal.h so -DASMC_SINGLE is single precision. Estimator expressions sha256:
  *     b6c01f2d5d3677d5054061bacd840590ff38e57bc5813ba33aa3d87d7f51de0e
- *     (derivations/slip_estimator.py)
+ *     (derivations/slip_estimator.py); the IMU estimator: derivations/slope_estimator.py
  *
  * Generated from derivations/ by `python -m codegen` (codegen/generate.py): do not edit.
  * Law: exact -- robot slips (Eq. 11), reference does not (Eq. 13); surface shifted by
@@ -51,6 +51,60 @@ int asmc_estimator_step_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casad
 #define asmc_estimator_step_SZ_RES 1
 #define asmc_estimator_step_SZ_IW 0
 #define asmc_estimator_step_SZ_W 0
+int asmc_slope_estimator_step(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int asmc_slope_estimator_step_checkout(void);
+void asmc_slope_estimator_step_release(int mem);
+void asmc_slope_estimator_step_incref(void);
+void asmc_slope_estimator_step_decref(void);
+casadi_int asmc_slope_estimator_step_n_in(void);
+casadi_int asmc_slope_estimator_step_n_out(void);
+casadi_real asmc_slope_estimator_step_default_in(casadi_int i);
+const char* asmc_slope_estimator_step_name_in(casadi_int i);
+const char* asmc_slope_estimator_step_name_out(casadi_int i);
+const casadi_int* asmc_slope_estimator_step_sparsity_in(casadi_int i);
+const casadi_int* asmc_slope_estimator_step_sparsity_out(casadi_int i);
+int asmc_slope_estimator_step_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int asmc_slope_estimator_step_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define asmc_slope_estimator_step_SZ_ARG 1
+#define asmc_slope_estimator_step_SZ_RES 1
+#define asmc_slope_estimator_step_SZ_IW 0
+#define asmc_slope_estimator_step_SZ_W 0
+int asmc_slope_estimator_start(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int asmc_slope_estimator_start_checkout(void);
+void asmc_slope_estimator_start_release(int mem);
+void asmc_slope_estimator_start_incref(void);
+void asmc_slope_estimator_start_decref(void);
+casadi_int asmc_slope_estimator_start_n_in(void);
+casadi_int asmc_slope_estimator_start_n_out(void);
+casadi_real asmc_slope_estimator_start_default_in(casadi_int i);
+const char* asmc_slope_estimator_start_name_in(casadi_int i);
+const char* asmc_slope_estimator_start_name_out(casadi_int i);
+const casadi_int* asmc_slope_estimator_start_sparsity_in(casadi_int i);
+const casadi_int* asmc_slope_estimator_start_sparsity_out(casadi_int i);
+int asmc_slope_estimator_start_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int asmc_slope_estimator_start_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define asmc_slope_estimator_start_SZ_ARG 1
+#define asmc_slope_estimator_start_SZ_RES 1
+#define asmc_slope_estimator_start_SZ_IW 0
+#define asmc_slope_estimator_start_SZ_W 0
+int asmc_aid_rule_step(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int asmc_aid_rule_step_checkout(void);
+void asmc_aid_rule_step_release(int mem);
+void asmc_aid_rule_step_incref(void);
+void asmc_aid_rule_step_decref(void);
+casadi_int asmc_aid_rule_step_n_in(void);
+casadi_int asmc_aid_rule_step_n_out(void);
+casadi_real asmc_aid_rule_step_default_in(casadi_int i);
+const char* asmc_aid_rule_step_name_in(casadi_int i);
+const char* asmc_aid_rule_step_name_out(casadi_int i);
+const casadi_int* asmc_aid_rule_step_sparsity_in(casadi_int i);
+const casadi_int* asmc_aid_rule_step_sparsity_out(casadi_int i);
+int asmc_aid_rule_step_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int asmc_aid_rule_step_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define asmc_aid_rule_step_SZ_ARG 1
+#define asmc_aid_rule_step_SZ_RES 1
+#define asmc_aid_rule_step_SZ_IW 0
+#define asmc_aid_rule_step_SZ_W 0
 void asmc_est_cg__casadi_version(int* major, int* minor, int* patch);
 int asmc_est_cg__casadi_int_size(void);
 int asmc_est_cg__casadi_real_size(void);
