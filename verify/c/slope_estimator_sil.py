@@ -1,7 +1,8 @@
 """Software-in-the-loop check of the generated IMU estimator against its NumPy reference.
 
-The C calls (``asmc_estimator_init_imu``, ``asmc_estimator_set_reference``,
-``asmc_estimator_update_imu``, through `codegen.binding`) against
+``python -m verify.c.slope_estimator_sil [--seconds S] [--rows N]`` runs the checks below on a drive
+on a 10 deg plane (`drive_rows`), double and float. The C calls (``asmc_estimator_init_imu``,
+``asmc_estimator_set_reference``, ``asmc_estimator_update_imu``, through `codegen.binding`) against
 `derivations.slope_estimator_numeric` on the same inputs:
 
 * `compare_start`: the state ``asmc_estimator_init_imu`` leaves against ``estimator_init``;
@@ -23,15 +24,23 @@ Examples
 >>> int(codes[0]), round(float(estimates[0, 3]), 4)   # chi of the prior
 (0, 1.793)
 """
+import argparse
 import math
+import sys
+from pathlib import Path
 
 import numpy as np
 
+from codegen.binding import Library, build
+from common.cli import run
+from common.errors import UserError
 from derivations import slope_estimator as se
 from derivations import slope_estimator_numeric as sn
 from derivations.slip_model import CREEP_V0
 from derivations.slope_model import plane_gravity_numeric, plant_rates_numeric
 
+ROOT = Path(__file__).resolve().parents[2]
+DEFAULT_BUILD = ROOT / "build" / "slope_estimator_sil"
 TOLERANCE = {"double": 1e-12}
 FLOAT_BOUND = 1e-3
 DTYPE = {"double": np.float64, "single": np.float32}
@@ -156,3 +165,35 @@ def compare_rows(lib, precision, rows, params=sn.DEFAULT_PARAMS, vehicle=VEHICLE
     return {"precision": precision, "rows": len(rows), "codes_equal": bool(np.array_equal(out[:, 0], code)),
             "codes": codes, "unchanged_on_error": unchanged, "worst": float(err[ok].max(initial=0.0)),
             "rows_over": {t: int((err[ok] > t).sum()) for t in (1e-12, 1e-6, FLOAT_BOUND)}}
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(prog="python -m verify.c.slope_estimator_sil", description=__doc__.splitlines()[0])
+    parser.add_argument("--seconds", type=float, default=20.0, help="length of the drive (default 20 s, 100 Hz)")
+    parser.add_argument("--rows", type=int, default=2000, help="independent periods per precision (default 2000)")
+    parser.add_argument("--build", type=Path, default=DEFAULT_BUILD)
+    args = parser.parse_args(argv)
+    if not args.seconds >= 0.1 or args.rows < 1:
+        raise UserError(f"--seconds must be >= 0.1 and --rows >= 1, got {args.seconds:g}, {args.rows}")
+    rows = drive_rows(args.seconds)
+    _, _, states, _ = reference_sequence(rows)
+    periods = perturbed_rows(states, rows, args.rows, seed=1)
+    failed = False
+    for precision in ("double", "single"):
+        lib = Library(build(args.build, precision))
+        bound = TOLERANCE.get(precision, FLOAT_BOUND)
+        start, seq, one = (compare_start(lib, precision), compare_sequence(lib, precision, rows),
+                           compare_rows(lib, precision, periods))
+        ok = (start["code"] == 0 and start["worst"] <= bound and seq["codes_equal"] and seq["worst"] <= bound
+              and one["codes_equal"] and one["unchanged_on_error"] and one["worst"] <= bound
+              and lib.slope_null_checks() == 0)
+        failed |= not ok
+        print(f"{precision}: start {start['worst']:.2e}; {seq['steps']} periods from init: worst {seq['worst']:.2e} "
+              f"(estimate {seq['worst_estimate']:.2e}), windows {seq['windows']}; {one['rows']} periods: worst "
+              f"{one['worst']:.2e}, codes {one['codes']} equal {one['codes_equal']}, state unchanged on errors "
+              f"{one['unchanged_on_error']} (bound {bound:g}) {'PASS' if ok else 'FAIL'}")
+    return 1 if failed else 0
+
+
+if __name__ == "__main__":
+    sys.exit(run(main))
