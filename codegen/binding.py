@@ -17,6 +17,9 @@ Row layouts (one row per call; ``out`` and the return codes per row):
 ``turn_limit`` `TURN_WIDTH`: v, omega, omega_ref, v_applied, rate, per_speed -> (v, omega), ``asmc_turn_limit``
 ``ramp``      `RAMP_WIDTH`: command left, right, scale, previous left, right, accel_limit,
               wheel_radius, dt -> (left, right, scale), ``asmc_ramp``
+``slip_model`` `SLIP_MODEL_WIDTH`: gravity_body[3], v, omega, the 13 coefficients
+              (`derivations.slope_model.COEFFICIENT_NAMES`) -> (sigma, i_left, i_right, track_scale,
+              x_eff), ``asmc_slip_model_evaluate`` (on error the row keeps 42, what *out held before)
 estimator     ``asmc_estimator_init`` / ``asmc_estimator_update`` (`estimator_rows`,
               `estimator_sequence`, `estimator_init`; `OnlineEstimator` steps it period by period)
 
@@ -45,11 +48,12 @@ ROOT = Path(__file__).resolve().parents[1]
 HARNESS_DIR = Path(__file__).resolve().parent / "harness"
 """Batch entry points of the library: ``harness.c`` (law, wheels, ramp, turn limit; with
 ``-DASMC_SIL_MAIN`` a stdin/stdout program for sanitizer builds), ``recover_harness.c``,
-``estimator_harness.c``."""
-HARNESSES = ("harness.c", "recover_harness.c", "estimator_harness.c")
+``estimator_harness.c``, ``slip_model_harness.c``."""
+HARNESSES = ("harness.c", "recover_harness.c", "estimator_harness.c", "slip_model_harness.c")
 DEFAULT_BUILD = ROOT / "build" / "binding"
 LAW_WIDTH, WHEEL_WIDTH, RAMP_WIDTH, TURN_WIDTH = len(LAW_ARGS), 7, 8, 6
 RECOVER_WIDTH = LAW_WIDTH + 1 + len(RECOVERY_PARAMS)
+SLIP_MODEL_WIDTH, SLIP_MODEL_OUT = 5 + 13, 5
 ESTIMATOR_IN, ESTIMATOR_OUT, ESTIMATOR_SEQUENCE_IN = 17, 15, 6
 """Estimator rows: in = state (11, `derivations.estimator_numeric.STATE_FIELDS`), pose now (3),
 wheels (2), dt; out = code, sigma, i_left, i_right, new state (11); a sequence row = pose,
@@ -120,7 +124,7 @@ class Library:
         self.path = Path(path)
         self.lib = ctypes.CDLL(str(path))
         for name in ("asmc_sil_control_batch", "asmc_sil_wheels_batch", "asmc_sil_ramp_batch",
-                     "asmc_sil_turn_batch", "asmc_sil_recover_batch"):
+                     "asmc_sil_turn_batch", "asmc_sil_recover_batch", "asmc_slip_sil_evaluate_batch"):
             getattr(self.lib, name).argtypes = [ctypes.c_int, _DP, _DP, _IP]
             getattr(self.lib, name).restype = None
         for name in ("asmc_est_sil_rows", "asmc_est_sil_sequence"):
@@ -129,6 +133,7 @@ class Library:
         self.lib.asmc_est_sil_init.argtypes = [_DP, _DP, _DP]
         self.lib.asmc_est_sil_init.restype = ctypes.c_int
         self.lib.asmc_est_sil_null_checks.restype = ctypes.c_int
+        self.lib.asmc_slip_sil_null_checks.restype = ctypes.c_int
         self.lib.asmc_sil_default_recovery.argtypes = [_DP]
         self.lib.asmc_sil_default_recovery.restype = None
 
@@ -158,6 +163,14 @@ class Library:
     def ramp(self, rows):
         """(out[N, 3] = (left, right, scale), codes[N]) of ``asmc_ramp`` on rows of `RAMP_WIDTH`."""
         return self._batch(self.lib.asmc_sil_ramp_batch, rows, RAMP_WIDTH, 3)
+
+    def slip_model(self, rows):
+        """(out[N, 5] = (sigma, i_left, i_right, track_scale, x_eff), codes[N]) of ``asmc_slip_model_evaluate``."""
+        return self._batch(self.lib.asmc_slip_sil_evaluate_batch, rows, SLIP_MODEL_WIDTH, SLIP_MODEL_OUT)
+
+    def slip_model_null_checks(self):
+        """0 when ``asmc_slip_model_evaluate`` refuses each NULL argument with ASMC_ERR_ARGUMENT, *out untouched."""
+        return int(self.lib.asmc_slip_sil_null_checks())
 
     def default_recovery(self):
         """``ASMC_DEFAULT_RECOVERY`` of the generated gains header: mode, then its 9 parameters."""

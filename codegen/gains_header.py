@@ -4,7 +4,8 @@
 the one reader) and refuses gains tuned for another law than the C implements; `gains_header`
 turns it into ``ASMC_TUNED_GAINS``, ``ASMC_TUNED_RATES_HZ``, ``ASMC_TUNED_RATE_HZ`` (the one tuned rate,
 or the fastest of several, which ``-DASMC_TUNED_RATE_HZ=...`` may replace), ``ASMC_TUNED_VEHICLE``,
-``ASMC_TUNED_SCENARIOS``, ``ASMC_DEFAULT_RECOVERY`` and ``ASMC_TUNED_ESTIMATOR_PARAMS``.
+``ASMC_TUNED_SCENARIOS``, ``ASMC_DEFAULT_RECOVERY``, ``ASMC_TUNED_ESTIMATOR_PARAMS`` and
+``ASMC_TUNED_SLIP_MODEL`` (the gains file's ``slip_model``, or the paper's model: `slip_model_macro`).
 
 Examples
 --------
@@ -23,11 +24,13 @@ from derivations.gains import DEFAULT_GAINS, GAIN_NAMES, GainsFile, load_gains
 from derivations.kanayama import DEFAULT_KANAYAMA_GAINS
 from derivations.law_hashes import FIRMWARE_LAW
 from derivations.recovery import DEFAULT_BANDS
+from derivations.slope_model_coefficients import PAPER_MODEL, SLOPE_MODEL_NAMES
 from tuning.gains_file import SHIPPED_GAINS
 
 GAINS_JSON = SHIPPED_GAINS
 """The gains file ``python -m codegen`` reads without ``--gains`` (``tuning/gains.json``)."""
 DEFAULT_ESTIMATOR_SOURCE = "derivations.estimator_numeric.DEFAULT_ESTIMATOR"
+DEFAULT_SLIP_MODEL_SOURCE = "derivations.slope_model_coefficients.PAPER_MODEL: sigma_0 alone, chi = 1, i = 0, Eqs. 8-11"
 
 
 def load_gains_file(path=GAINS_JSON):
@@ -86,6 +89,29 @@ def estimator_params_macro(params, source=DEFAULT_ESTIMATOR_SOURCE):
             f" * order: {', '.join(d)}.\n"
             " * static const asmc_estimator_params p = ASMC_TUNED_ESTIMATOR_PARAMS; */\n"
             f"#define ASMC_TUNED_ESTIMATOR_PARAMS {{{values}}}\n")
+
+
+def slip_model_macro(model=None, source=DEFAULT_SLIP_MODEL_SOURCE):
+    """``#define ASMC_TUNED_SLIP_MODEL {{...}}``: an ``asmc_slip_model`` initialiser of ``model``.
+
+    ``model``: a `derivations.slope_model_coefficients.SlopeModelCoefficients` (None: `PAPER_MODEL`).
+
+    Examples
+    --------
+    >>> print(slip_model_macro().splitlines()[5])
+        ASMC_LITERAL(0.0) /* sigma_0 */, \\
+    """
+    model = PAPER_MODEL if model is None else model
+    values = ", \\\n    ".join(f"ASMC_LITERAL({v!r}) /* {n} */" for n, v in zip(SLOPE_MODEL_NAMES, model.as_tuple()))
+    return (f"/* The fixed slip model (asmc_slip_model.h) from\n * {source};\n"
+            " * coefficients in derivations.slope_model.COEFFICIENT_NAMES order (ASMC_SLIP_<NAME> indices).\n"
+            " * static const asmc_slip_model m = ASMC_TUNED_SLIP_MODEL; */\n"
+            f"#define ASMC_TUNED_SLIP_MODEL {{{{ \\\n    {values}}}}}\n")
+
+
+def slip_model_source(gains_file, source):
+    """Where ``ASMC_TUNED_SLIP_MODEL`` comes from: the gains file's ``slip_model``, or the paper's model."""
+    return DEFAULT_SLIP_MODEL_SOURCE if gains_file.slip_model is None else f"{source} \"slip_model\""
 
 
 def _c_number(value):
@@ -151,5 +177,6 @@ def gains_header(gains_file, source):
             + " * derivations.kanayama.DEFAULT_KANAYAMA_GAINS); headings in rad.\n"
             + " * static const asmc_recovery r = ASMC_DEFAULT_RECOVERY; */\n"
             + f"#define ASMC_DEFAULT_RECOVERY {{ \\\n    {rec}}}\n\n"
-            + estimator_params_macro(gains_file.estimator_params(), estimator_source(gains_file, source))
+            + estimator_params_macro(gains_file.estimator_params(), estimator_source(gains_file, source)) + "\n"
+            + slip_model_macro(gains_file.slip_model, slip_model_source(gains_file, source))
             + "\n#endif /* ANTISLIP_SMC_GAINS_H */\n")

@@ -18,6 +18,8 @@
     any gains file given with ``--gains``, with the rate, vehicle and scenarios it was tuned
     for (``ASMC_TUNED_RATE_HZ``, ``ASMC_TUNED_VEHICLE``, ``ASMC_TUNED_SCENARIOS``):
     `codegen.gains_header`.
+``asmc_slip_model.h``, ``asmc_slip_model.c``, ``asmc_slip_model_casadi.c/.h``
+    the fixed slip model (``asmc_slip_model_evaluate``, `codegen.slip_model`).
 ``CMakeLists.txt``
     a static library target ``antislip_smc`` for ``add_subdirectory`` (from ``codegen/api/``).
 
@@ -50,6 +52,7 @@ from derivations.to_casadi import (
     wheel_inverse_casadi,
 )
 
+from . import slip_model
 from .gains_header import GAINS_JSON, gains_hash, gains_header, load_gains_file, tuned_for_lines
 
 API = Path(__file__).resolve().parent / "api"
@@ -243,6 +246,7 @@ def sources(gains_path=GAINS_JSON):
                                       "template codegen/api/CMakeLists.txt).", gains, source, comment="#")
                                + (API / "CMakeLists.txt").read_text(encoding="utf-8"))
     files.update(estimator_sources(gains, source))
+    files.update(slip_model.sources(lambda name, what: banner(f"{name}: {what}", gains, source)))
     return dict(sorted(files.items()))
 
 
@@ -303,7 +307,8 @@ def main(argv=None):
     comment, _ = tuned_for_lines(gains_file.tuned_for, source)
     print(" ".join(comment))
     print(f"wrote {len(paths)} files to {outdir}: antislip_smc.h, antislip_smc_gains.h, asmc_internal.h, "
-          "asmc_casadi.h, asmc_estimator.h, asmc_estimator_casadi.h, the .c files and CMakeLists.txt "
+          "asmc_casadi.h, asmc_estimator.h, asmc_estimator_casadi.h, asmc_slip_model.h, asmc_slip_model_casadi.h, "
+          "the .c files and CMakeLists.txt "
           "(add_subdirectory); README: 'Use in your firmware'.")
 
 

@@ -8,6 +8,7 @@ xi, k > 0, alpha > 1, 0 < beta < 1; Eq. 15: c > 0): a `Gains` that exists meets 
      "gains": {"xi1": .., "xi2": .., "k1": .., "k2": .., "alpha": .., "beta": .., "c": ..},
      "law_sha256": "..."                      optional; must equal derivations/generated/law_hashes.json
      "estimator": {"lambda_sigma": .., ...}   optional; fields of EstimatorParams, defaults for the rest
+     "slip_model": {"sigma_0": .., ...}       optional; SlopeModelCoefficients (ASMC_TUNED_SLIP_MODEL)
      "tuned_for": {"rates_hz": [..], "vehicles": [..], "scenarios": [..]}        optional
      "tuning_record": "tuning_record.json"}   optional; the tuner's report, relative to this file
 
@@ -37,6 +38,7 @@ from common.schema import Limit, Number, Record, Schema, Text, parse
 
 from .estimator_params import DEFAULT_ESTIMATOR, EstimatorParams
 from .law_hashes import law_names, recorded_law_sha256
+from .slope_model_coefficients import SlopeModelCoefficients
 
 
 class Gains(Record):
@@ -113,6 +115,9 @@ class GainsFile(Schema):
                                                      "must equal derivations/generated/law_hashes.json")
     estimator: EstimatorParams | None = Field(
         None, description="online estimator parameters (ASMC_TUNED_ESTIMATOR_PARAMS); default DEFAULT_ESTIMATOR")
+    slip_model: SlopeModelCoefficients | None = Field(
+        None, description="coefficients of the slip model with inputs (derivations.slope_model) the firmware's fixed "
+        "mode evaluates each period (ASMC_TUNED_SLIP_MODEL); default: sigma_0 alone (Eqs. 8-11)")
     tuned_for: TunedFor | None = Field(None, description="rates, vehicles and scenarios of the tuning set")
     tuning_record: Text | None = Field(None, description="the tuner's report, a path relative to this file")
 

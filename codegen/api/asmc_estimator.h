@@ -14,9 +14,9 @@
 extern "C" {
 #endif
 
-/* sigma: lateral slip ratio for asmc_control; i_left, i_right: longitudinal slip ratios for
- * asmc_wheel_speeds (signed: a skid-steer inner wheel may slip backwards). */
-typedef struct { asmc_real sigma, i_left, i_right; } asmc_slip_estimate;
+/* asmc_slip_estimate (antislip_smc.h): sigma for asmc_control; i_left, i_right, longitudinal slip
+ * ratios for asmc_wheel_speeds (signed: a skid-steer inner wheel may slip backwards); this
+ * estimator leaves track_scale at 1 and x_eff at 0. */
 
 /* Tuning (derivations.estimator_numeric.EstimatorParams, same names and order):
  * forgetting factors in (0, 1]; freeze below v_min [m/s]; a period is an outlier above

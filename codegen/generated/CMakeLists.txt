@@ -33,7 +33,8 @@ project(antislip_smc LANGUAGES C)
 option(ASMC_SINGLE "antislip_smc: single precision (float) build" OFF)
 option(ASMC_GC_SECTIONS "antislip_smc: one section per function and object" ON)
 
-add_library(antislip_smc STATIC antislip_smc.c asmc_casadi.c asmc_estimator.c asmc_estimator_casadi.c)
+add_library(antislip_smc STATIC antislip_smc.c asmc_casadi.c asmc_estimator.c asmc_estimator_casadi.c
+            asmc_slip_model.c asmc_slip_model_casadi.c)
 target_include_directories(antislip_smc PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 set_target_properties(antislip_smc PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF)
 if(ASMC_SINGLE)

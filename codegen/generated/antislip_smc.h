@@ -72,6 +72,7 @@ typedef struct { asmc_real left, right, scale; } asmc_wheel_command;
 #define ASMC_ERR_GAINS     (-2)   /* xi, k < 0, c <= 0, alpha <= 0 or beta < 0 */
 #define ASMC_ERR_SINGULAR  (-3)   /* 1 + c*X_e (or |1 - i|) below ASMC_SINGULAR_EPS */
 #define ASMC_ERR_ARGUMENT  (-4)   /* a NULL pointer, or vehicle parameters not > 0 */
+#define ASMC_ERR_GRAVITY   (-5)   /* a gravity vector far from unit length (asmc_slip_model.h) */
 /* Not an error: asmc_control_recover's command is valid and must be applied, but it comes
  * (partly) from the recovery tracker, not from the sliding-mode law alone. */
 #define ASMC_RECOVERING    1
@@ -79,6 +80,14 @@ typedef struct { asmc_real left, right, scale; } asmc_wheel_command;
 #define ASMC_RAMPED        2
 /* Not an error: asmc_turn_limit limited the turn correction; apply the limited command. */
 #define ASMC_TURN_LIMITED  3
+
+/* This period's slip, for asmc_control (sigma) and asmc_wheel_speeds (i_left, i_right, and the
+ * track vehicle.track_width * track_scale, track_scale = chi, the effective-track scale); x_eff [m]
+ * is the yaw share of the lateral velocity (derivations/slope_model.py). */
+#ifndef ASMC_SLIP_ESTIMATE_DEFINED
+#define ASMC_SLIP_ESTIMATE_DEFINED
+typedef struct { asmc_real sigma, i_left, i_right, track_scale, x_eff; } asmc_slip_estimate;
+#endif
 
 /* Recovery near and outside the law's domain (derivations/recovery.py): Kanayama gains
  * kx [1/s], ky [1/m^2], ktheta [1/m]; the sliding-mode law alone where 1 + c*X_e >= band_high,
@@ -152,5 +161,7 @@ int asmc_turn_limit(asmc_command *cmd, asmc_real omega_ref, asmc_real v_applied,
 #ifdef __cplusplus
 }
 #endif
+
+#include "asmc_slip_model.h"  /* the fixed slip model: asmc_slip_model_evaluate */
 
 #endif /* ANTISLIP_SMC_H */

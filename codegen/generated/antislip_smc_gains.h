@@ -61,4 +61,23 @@
  * static const asmc_estimator_params p = ASMC_TUNED_ESTIMATOR_PARAMS; */
 #define ASMC_TUNED_ESTIMATOR_PARAMS {ASMC_LITERAL(0.95514331), ASMC_LITERAL(0.99916348), ASMC_LITERAL(0.05), ASMC_LITERAL(0.05), ASMC_LITERAL(0.2), ASMC_LITERAL(100.0), ASMC_LITERAL(0.57735027), ASMC_LITERAL(-0.5), ASMC_LITERAL(0.899), ASMC_LITERAL(0.0), ASMC_LITERAL(0.0), ASMC_LITERAL(0.0), ASMC_LITERAL(0.1), ASMC_LITERAL(0.1)}
 
+/* The fixed slip model (asmc_slip_model.h) from
+ * derivations.slope_model_coefficients.PAPER_MODEL: sigma_0 alone, chi = 1, i = 0, Eqs. 8-11;
+ * coefficients in derivations.slope_model.COEFFICIENT_NAMES order (ASMC_SLIP_<NAME> indices).
+ * static const asmc_slip_model m = ASMC_TUNED_SLIP_MODEL; */
+#define ASMC_TUNED_SLIP_MODEL {{ \
+    ASMC_LITERAL(0.0) /* sigma_0 */, \
+    ASMC_LITERAL(0.0) /* a_s */, \
+    ASMC_LITERAL(0.0) /* a_g */, \
+    ASMC_LITERAL(0.0) /* a_c */, \
+    ASMC_LITERAL(0.0) /* a_x */, \
+    ASMC_LITERAL(0.0) /* a_w */, \
+    ASMC_LITERAL(0.0) /* a_cc */, \
+    ASMC_LITERAL(1.0) /* k_0 */, \
+    ASMC_LITERAL(0.0) /* k_y */, \
+    ASMC_LITERAL(0.0) /* k_w */, \
+    ASMC_LITERAL(0.0) /* k_yw */, \
+    ASMC_LITERAL(0.0) /* i_0 */, \
+    ASMC_LITERAL(0.0) /* i_x */}}
+
 #endif /* ANTISLIP_SMC_GAINS_H */

@@ -66,11 +66,15 @@ static void write_estimate(const asmc_estimator *est, asmc_slip_estimate *out)
         out->sigma = ASMC_R(0.0);
         out->i_left = ASMC_R(0.0);
         out->i_right = ASMC_R(0.0);
+        out->track_scale = ASMC_R(1.0);
+        out->x_eff = ASMC_R(0.0);
         return;
     }
     out->sigma = est->sigma;
     out->i_left = ASMC_R(1.0) - est->p_left;
     out->i_right = ASMC_R(1.0) - est->p_right;
+    out->track_scale = ASMC_R(1.0);
+    out->x_eff = ASMC_R(0.0);
 }
 
 int asmc_estimator_init(asmc_estimator *est, const asmc_estimator_params *params,

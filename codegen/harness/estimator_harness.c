@@ -106,7 +106,7 @@ int asmc_est_sil_null_checks(void)
     asmc_vehicle v = {0.3, 1.0, 2.5};
     asmc_pose pose = {0, 0, 0};
     asmc_wheel_command w = {1, 1, 1};
-    asmc_slip_estimate out = {1, 1, 1};
+    asmc_slip_estimate out = {1, 1, 1, 1, 0};
     int bad = 0;
     bad += asmc_estimator_init(NULL, &p, &v) != ASMC_ERR_ARGUMENT;
     bad += asmc_estimator_init(&e, NULL, &v) != ASMC_ERR_ARGUMENT;
