@@ -1,17 +1,25 @@
 """The fixed slip model in C (``asmc_slip_model_evaluate``): SIL against the NumPy form, error codes, the
 gains header's ``ASMC_TUNED_SLIP_MODEL``, and the C closed loop with a heading-dependent sigma and chi."""
 import json
+import subprocess
 
 import numpy as np
 import pytest
 
 from codegen import slip_model_sil
+from codegen.cbuild import compile_c, generated_sources
 from codegen.gains_header import gains_header, load_gains_file, slip_model_macro
 from codegen.slip_model import coefficient_macros
 from common.errors import UserError
 from derivations.gains import DEFAULT_GAINS, load_gains
 from derivations.slope_model import COEFFICIENT_NAMES
 from derivations.slope_model_coefficients import PAPER_MODEL, SLOPE_MODEL_NAMES, SlopeModelCoefficients
+from tests.conftest import require_tool
+from verify.c import closed_loop
+from verify.sim.scenario import load_scenario
+from verify.sim.slip_profiles import SideSlope
+
+ROBOT = "tests/user_robot/circle_slope.toml"
 
 
 @pytest.fixture(scope="module")
@@ -73,3 +81,74 @@ def test_gains_header_writes_the_model(tmp_path):
                                 "slip_model": {"k_0": 0.0}}))
     with pytest.raises(UserError, match=r"g.json: slip_model.k_0: must be > 0"):
         load_gains(path)
+
+
+
+TUNED_MAIN = """#include <stdio.h>
+#include "antislip_smc_gains.h"
+int main(void)
+{
+    static const asmc_slip_model m = ASMC_TUNED_SLIP_MODEL;
+    const asmc_real g[3] = {ASMC_LITERAL(0), ASMC_LITERAL(-0.2079), ASMC_LITERAL(-0.9781)};
+    asmc_slip_estimate s;
+    int code = asmc_slip_model_evaluate(&m, g, ASMC_LITERAL(1), ASMC_LITERAL(0.25), &s);
+    printf("%d %.17g %.17g %.17g\\n", code, (double)s.sigma, (double)s.track_scale, (double)s.i_left);
+    return 0;
+}
+"""
+
+
+@pytest.mark.parametrize("precision", ["double", "single"])
+def test_tuned_slip_model_initialises_the_struct(tmp_path, precision):
+    """A gains file's slip_model reaches the firmware: ASMC_TUNED_SLIP_MODEL compiles (strict flags) and evaluates."""
+    require_tool("gcc")
+    gains = tmp_path / "g.json"
+    gains.write_text(json.dumps({"law": "exact", "reaching": "tanh", "gains": DEFAULT_GAINS.as_dict(),
+                                 "slip_model": {"sigma_0": 0.02, "a_s": 0.4, "k_0": 0.5, "i_0": 0.03}}))
+    # main.c's own folder comes first for a quoted include: this header, with the committed C
+    (tmp_path / "antislip_smc_gains.h").write_text(gains_header(*load_gains_file(gains)))
+    (tmp_path / "main.c").write_text(TUNED_MAIN)
+    exe = compile_c([*generated_sources(), tmp_path / "main.c"], tmp_path / "main", precision)
+    code, sigma, chi, i = subprocess.run([str(exe)], capture_output=True, text=True, check=True).stdout.split()
+    assert int(code) == 0 and float(chi) == pytest.approx(2.0) and float(i) == pytest.approx(0.03)
+    assert float(sigma) == pytest.approx(0.02 + 0.4 * 0.2079, rel=1e-6)  # sigma_0 - a_s g_y
+
+
+def slope_scenario(rate_hz):
+    """The user's robot on a 4 m circle on a 12 deg slope: sigma swings 0.05 sin(theta - psi), creep 0.035 m/s,
+    chi = 1.5 (true and believed)."""
+    heading = SideSlope(downhill_deg=-90.0, sigma_amplitude=0.05, creep_speed=0.035).heading()
+    return load_scenario(ROBOT).with_(name=f"circle_slope12_chi15_{rate_hz:g}hz", duration=30.0,
+                                      ground={"slope_deg": 12.0, "downhill_deg": -90.0}, slip_heading=heading,
+                                      vehicle={"icr_expansion": 1.5}, estimate={"icr_expansion": 1.5},
+                                      controller={"rate_hz": rate_hz})
+
+
+@pytest.fixture(scope="module")
+def closed_loop_program(tmp_path_factory):
+    require_tool("gcc")
+    return closed_loop.build(tmp_path_factory.mktemp("closed_loop"))
+
+
+@pytest.mark.parametrize("rate_hz", [20.0, 100.0])
+def test_closed_loop_on_a_slope_agrees_with_python(closed_loop_program, rate_hz):
+    scenario = slope_scenario(rate_hz)
+    fit = closed_loop.checked_scenario(scenario)[1]
+    assert scenario.vehicle.icr_expansion == 1.5 and scenario.vehicle.wheel_radius == 0.15
+    assert fit.dropped == 0.0 and fit.model.a_s > 0 and fit.model.a_g > 0 and fit.model.k_0 == 1 / 1.5
+    r = closed_loop.compare(closed_loop_program, scenario)
+    assert r["steps"] == int(30 * rate_hz) and r["c_errors"] == r["slip_errors"] == r["py_singular"] == 0
+    assert r["belief"] <= closed_loop.BELIEF_TOLERANCE  # the slope model (NumPy) is the simulator's belief
+    assert r["pose"] <= closed_loop.TOLERANCE, r
+    c_out = closed_loop.run_c(closed_loop_program, scenario)
+    assert np.ptp(c_out[:, 8]) > 0.05 and np.all(c_out[:, 9] == pytest.approx(1.5))  # sigma swings; chi 1.5
+
+
+def test_closed_loop_removes_heading_terms_the_model_cannot_carry():
+    """Terms across the fall line (here sigma_sin on a slope falling towards -Y) are removed and reported."""
+    scenario = slope_scenario(20.0)
+    h = scenario.slip_heading
+    tilted = scenario.with_(slip_heading=type(h)(h.sigma_cos, 0.01, h.creep_cos, h.creep_sin, h.creep_v0))
+    checked, fit = closed_loop.checked_scenario(tilted)
+    assert fit.dropped == pytest.approx(0.01) and abs(checked.slip_heading.sigma_sin) < 1e-15
+    assert checked.slip_heading.sigma_cos == h.sigma_cos

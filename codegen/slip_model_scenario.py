@@ -1,0 +1,119 @@
+"""A scenario's slip (the heading model `tuning/identify.py` writes) as the fixed slip model on a plane.
+
+The heading model of `derivations.slip_model` is the slope model's g_y terms on a known plane
+(`derivations.slope_model.heading_coefficients`): with g = `plane_gravity` (slope phi, downhill
+azimuth psi, heading theta), g_y = -sin(phi) sin(theta - psi) and
+
+    (sigma_cos, sigma_sin) = a_s sin(phi) e,   (creep_cos, creep_sin) = a_g sin(phi) e,   e = (-sin psi, cos psi).
+
+`scenario_slip_model` inverts that for the controller's belief: a_s, a_g from the heading terms
+(times the estimate's weight on them, `verify.sim.sampler.StepSampler.sigma_scale`), k_0 = 1/chi
+from ``estimate.icr_expansion``; every other coefficient 0. The plane is the scenario's ``[ground]``
+(slope_deg, downhill_deg); without a slope it is `NOMINAL_SLOPE_DEG` falling where the heading terms
+say (only the products a sin(phi) are identified, so any slope gives the same sigma). Heading terms
+across the fall line (the part along (cos psi, sin psi)) have no gravity input in the slope model:
+`representable` removes them and says how large they were.
+
+The time parts (the sigma profile sigma_0(t), i_L(t), i_R(t)) stay per period, as an estimator or
+the scenario's tables deliver them: the firmware writes sigma_0 into the model each period.
+
+Examples
+--------
+>>> from verify.sim.scenario import load_scenario, shipped_scenarios
+>>> s = load_scenario(shipped_scenarios()[0])
+>>> fit = scenario_slip_model(s)
+>>> fit.model.k_0, fit.slope, fit.dropped
+(1.0, 0.0, 0.0)
+"""
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from common.errors import UserError
+from derivations.slope_model_coefficients import SlopeModelCoefficients
+from verify.sim.sampler import estimate_coefficients
+from verify.sim.slip_profiles import HeadingSlip
+
+from .slip_model import CONSTANTS
+
+NOMINAL_SLOPE_DEG = 10.0
+"""The plane a heading model is mapped onto when the scenario's ground has no slope (deg)."""
+
+
+@dataclass(frozen=True)
+class PlaneModel:
+    """The controller's fixed slip model and the plane whose gravity the IMU reports.
+
+    Attributes
+    ----------
+    model : SlopeModelCoefficients
+        sigma_0 = 0 (the time part is added per period), a_s, a_g, k_0 = 1/chi.
+    slope, downhill : float
+        phi and psi (rad) of `derivations.slope_model.plane_gravity`.
+    dropped : float
+        Largest |heading term| across the fall line that the model cannot carry (0: exact).
+    note : str
+        One line on where the plane came from ('' for the scenario's own ground).
+    """
+
+    model: SlopeModelCoefficients
+    slope: float
+    downhill: float
+    dropped: float
+    note: str
+
+
+def _plane(scenario, terms):
+    ground = scenario.ground
+    if ground.slope_deg != 0:
+        return math.radians(ground.slope_deg), math.radians(ground.downhill_deg), ""
+    sigma_part, creep_part = np.array(terms[:2]), np.array(terms[2:4])
+    part = sigma_part if np.any(sigma_part) else creep_part
+    if not np.any(part):
+        return 0.0, math.radians(ground.downhill_deg), ""
+    downhill = math.atan2(-part[0], part[1])  # e = (-sin psi, cos psi) along the terms: a > 0
+    return (math.radians(NOMINAL_SLOPE_DEG), downhill,
+            f"no [ground] slope_deg: the heading terms are mapped onto a {NOMINAL_SLOPE_DEG:g} deg plane falling "
+            f"towards {math.degrees(downhill):.4g} deg")
+
+
+def scenario_slip_model(scenario):
+    """`PlaneModel` of the controller's belief in ``scenario`` (its heading terms, chi, ground)."""
+    heading = scenario.slip_heading
+    terms = heading.coefficients()  # sigma_cos, sigma_sin, creep_cos, creep_sin, creep_v0
+    if (terms[2] or terms[3]) and terms[4] != CONSTANTS["creep_v0"]:
+        raise UserError(f"{scenario.name}: slip.heading.creep_v0 = {terms[4]:g}: the C slip model is generated with "
+                        f"creep_v0 = {CONSTANTS['creep_v0']:g} m/s (derivations.slip_model.CREEP_V0)")
+    slope, downhill, note = _plane(scenario, terms)
+    weight = estimate_coefficients(scenario.estimate)[0] * float(scenario.estimate.heading_terms)
+    e = np.array([-math.sin(downhill), math.cos(downhill)])
+    across = np.array([math.cos(downhill), math.sin(downhill)])
+    s = math.sin(slope)
+    a_s = a_g = 0.0
+    if s != 0:
+        a_s = weight * float(np.dot(terms[:2], e)) / s
+        a_g = weight * float(np.dot(terms[2:4], e)) / s
+    dropped = max(abs(float(np.dot(terms[:2], across))), abs(float(np.dot(terms[2:4], across))))
+    if s == 0 and not heading.is_zero:
+        dropped = max(abs(t) for t in terms[:4])
+    model = SlopeModelCoefficients.from_chi(scenario.estimate.icr_expansion, a_s=a_s, a_g=a_g)
+    return PlaneModel(model, slope, downhill, dropped, note)
+
+
+def representable(scenario):
+    """(scenario, `PlaneModel`): ``scenario`` with the heading terms the slope model carries on its plane.
+
+    The part of the heading terms across the fall line is removed (from the true slip, so the
+    controller's belief stays ``a`` times the truth); unchanged when the mapping is exact.
+    """
+    fit = scenario_slip_model(scenario)
+    if fit.dropped == 0.0:
+        return scenario, fit
+    h = scenario.slip_heading
+    e = np.array([-math.sin(fit.downhill), math.cos(fit.downhill)])
+    terms = np.array(h.coefficients()[:4])
+    sigma_part = np.dot(terms[:2], e) * e if fit.slope else np.zeros(2)
+    creep_part = np.dot(terms[2:4], e) * e if fit.slope else np.zeros(2)
+    kept = HeadingSlip(*(float(x) for x in (*sigma_part, *creep_part)), h.creep_v0)
+    return scenario.with_(slip_heading=kept), fit
