@@ -155,8 +155,11 @@ def tuned_for_lines(tuned_for, source):
     return comment, macros
 
 
-def gains_header(gains_file, source):
-    """The body of antislip_smc_gains.h (after its banner) for a `load_gains_file` pair."""
+def gains_header(gains_file, source, slip_source=None):
+    """The body of antislip_smc_gains.h (after its banner) for a `load_gains_file` pair.
+
+    ``slip_source``: where the gains file's ``slip_model`` came from, when not from the file itself.
+    """
     gains = gains_file.gains
     values = ", \\\n    ".join(f".{n} = ASMC_LITERAL({getattr(gains, n)!r})" for n in GAIN_NAMES)
     comment, macros = tuned_for_lines(gains_file.tuned_for, source)
@@ -178,5 +181,5 @@ def gains_header(gains_file, source):
             + " * static const asmc_recovery r = ASMC_DEFAULT_RECOVERY; */\n"
             + f"#define ASMC_DEFAULT_RECOVERY {{ \\\n    {rec}}}\n\n"
             + estimator_params_macro(gains_file.estimator_params(), estimator_source(gains_file, source)) + "\n"
-            + slip_model_macro(gains_file.slip_model, slip_model_source(gains_file, source))
+            + slip_model_macro(gains_file.slip_model, slip_source or slip_model_source(gains_file, source))
             + "\n#endif /* ANTISLIP_SMC_GAINS_H */\n")

@@ -227,9 +227,13 @@ def estimator_sources(gains, source):
     return out
 
 
-def sources(gains_path=GAINS_JSON):
-    """{file name: text} of every file in codegen/generated/."""
+def sources(gains_path=GAINS_JSON, slip_scenario=None):
+    """{file name: text} of every file in codegen/generated/.
+
+    ``slip_scenario``: a scenario file whose slip becomes ``ASMC_TUNED_SLIP_MODEL`` (`codegen.slip_model_scenario`).
+    """
     gains_file, source = load_gains_file(gains_path)
+    gains_file, slip_source, _ = slip_model.with_scenario_model(gains_file, slip_scenario)
     gains = gains_file.gains
     files = casadi_sources(gains, source)
     for name in ("antislip_smc.h", "antislip_smc.c", "asmc_internal.h"):
@@ -241,7 +245,7 @@ def sources(gains_path=GAINS_JSON):
         "#ifdef __cplusplus\nextern \"C\" {",
         f"#define ASMC_LAW_SHA256 \"{law_hash()}\"\n\n#ifdef __cplusplus\nextern \"C\" {{", 1)
     files["antislip_smc_gains.h"] = (banner("antislip_smc_gains.h: the tuned gains as an asmc_gains initializer.",
-                                            gains, source) + gains_header(gains_file, source))
+                                            gains, source) + gains_header(gains_file, source, slip_source))
     files["CMakeLists.txt"] = (banner("CMakeLists.txt: the generated tracker as a static library (hand-written "
                                       "template codegen/api/CMakeLists.txt).", gains, source, comment="#")
                                + (API / "CMakeLists.txt").read_text(encoding="utf-8"))
@@ -250,13 +254,13 @@ def sources(gains_path=GAINS_JSON):
     return dict(sorted(files.items()))
 
 
-def generate(outdir=DEFAULT_OUT, gains_path=GAINS_JSON):
+def generate(outdir=DEFAULT_OUT, gains_path=GAINS_JSON, slip_scenario=None):
     """Write every file of codegen/generated/ into ``outdir``; returns the paths written.
 
     Every file is computed (and the gains validated) before the first one is written.
     """
     outdir = Path(outdir)
-    files = sources(gains_path)
+    files = sources(gains_path, slip_scenario)
     for name, text in files.items():
         write_atomic(outdir / name, text)
     return [outdir / name for name in files]
@@ -273,6 +277,9 @@ def _arguments(argv):
                    help="firmware gains file (default tuning/gains.json): one tuning/optimize.py wrote, or your own "
                         'with "law": "exact", "reaching": "tanh" and the seven "gains"')
     p.add_argument("--out", metavar="DIR", type=Path, help="folder to write the C files into")
+    p.add_argument("--slip-model", metavar="TOML", type=Path,
+                   help="scenario whose slip (e.g. one tuning/identify.py wrote) becomes ASMC_TUNED_SLIP_MODEL, in "
+                        "place of the gains file's slip_model")
     args = parse_args(p, argv)
     if args.outdir_positional is not None:
         if args.out is not None:
@@ -298,10 +305,12 @@ def main(argv=None):
         raise UserError(f"{outdir}: exists and is not a folder")
     check_writable(outdir / "antislip_smc.h")
     gains_file, source = load_gains_file(gains_path)  # a bad file fails before the generation
+    for note in slip_model.with_scenario_model(gains_file, args.slip_model)[2]:  # and a bad scenario
+        print(f"{args.slip_model}: {note}", file=sys.stderr)
     print(f"generating C from derivations ({VARIANT} law, {REACHING} reaching), gains from {gains_path} ...",
           file=sys.stderr, flush=True)
     try:
-        paths = generate(outdir, gains_path)
+        paths = generate(outdir, gains_path, args.slip_model)
     except OSError as err:
         raise UserError(f"{outdir}: cannot write: {err.strerror or err}") from None
     comment, _ = tuned_for_lines(gains_file.tuned_for, source)

@@ -108,3 +108,20 @@ def sources(head):
                                      "codegen/api/)") + (API / "asmc_slip_model.c").read_text(encoding="utf-8"))
     return out
 
+
+
+def with_scenario_model(gains_file, scenario_path=None):
+    """(gains file, ``ASMC_TUNED_SLIP_MODEL``'s source text or None, notes) with the slip of a scenario file.
+
+    ``scenario_path`` None: the gains file as it is. Otherwise its ``slip_model`` is replaced by
+    `codegen.slip_model_scenario.fixed_model` of the scenario (e.g. one ``tuning/identify.py`` wrote).
+    """
+    if scenario_path is None:
+        return gains_file, None, []
+    from verify.sim.scenario import load_scenario
+
+    from .slip_model_scenario import fixed_model
+
+    model, notes = fixed_model(load_scenario(scenario_path))
+    source = f"{Path(scenario_path).name}: its slip as the fixed model, codegen.slip_model_scenario.fixed_model"
+    return gains_file.model_copy(update={"slip_model": model}), source, notes

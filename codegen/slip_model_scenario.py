@@ -14,8 +14,11 @@ say (only the products a sin(phi) are identified, so any slope gives the same si
 across the fall line (the part along (cos psi, sin psi)) have no gravity input in the slope model:
 `representable` removes them and says how large they were.
 
-The time parts (the sigma profile sigma_0(t), i_L(t), i_R(t)) stay per period, as an estimator or
-the scenario's tables deliver them: the firmware writes sigma_0 into the model each period.
+The time parts (the sigma profile sigma_0(t), i_L(t), i_R(t)) stay per period in the C closed
+loop, as an estimator or the scenario's tables deliver them: it writes sigma_0 into the model each
+period. `fixed_model` is what ``python -m codegen --slip-model FILE.toml`` writes into the gains
+header: the same model with sigma_0 and i = i_0 at the end of the scenario (its last identified
+window), i the mean of i_L and i_R (the model has one longitudinal slip for both sides).
 
 Examples
 --------
@@ -117,3 +120,26 @@ def representable(scenario):
     creep_part = np.dot(terms[2:4], e) * e if fit.slope else np.zeros(2)
     kept = HeadingSlip(*(float(x) for x in (*sigma_part, *creep_part)), h.creep_v0)
     return scenario.with_(slip_heading=kept), fit
+
+
+def fixed_model(scenario):
+    """(`SlopeModelCoefficients`, notes): the fixed model of ``scenario``'s slip for ``ASMC_TUNED_SLIP_MODEL``.
+
+    `scenario_slip_model`'s a_s, a_g and k_0, with sigma_0 and i_0 the controller's belief at the
+    scenario's end; ``notes`` says in one line each what the fixed model cannot hold.
+    """
+    fit = scenario_slip_model(scenario)
+    a_s, b_s, a_i, b_i = estimate_coefficients(scenario.estimate)
+    end = scenario.duration
+    sigma_0 = a_s * float(scenario.slip["sigma"](end, end)) + b_s
+    i_left, i_right = (a_i * float(scenario.slip[k](end, end)) + b_i for k in ("i_L", "i_R"))
+    notes = [fit.note] if fit.note else []
+    if fit.dropped > 0:
+        notes.append(f"heading terms across the fall line (up to {fit.dropped:.3g}) have no gravity input; left out")
+    if i_left != i_right:
+        notes.append(f"i_L {i_left:.4g}, i_R {i_right:.4g}: the model has one i for both sides, their mean "
+                     f"{(i_left + i_right) / 2:.4g}")
+    if any(not scenario.slip[k].is_constant for k in ("sigma", "i_L", "i_R")):
+        notes.append(f"time-varying slip profiles: their values at the end ({end:g} s)")
+    model = fit.model.model_copy(update={"sigma_0": sigma_0, "i_0": (i_left + i_right) / 2})
+    return SlopeModelCoefficients.model_validate(model.model_dump()), notes

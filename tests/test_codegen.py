@@ -27,7 +27,8 @@ def test_no_dynamic_memory_or_stdio_in_generated_code():
         assert not re.search(r"\b(malloc|calloc|realloc|free|printf|fprintf|stdio)\b", code), name
         includes = set(re.findall(r"#include\s+[<\"]([^>\"]+)[>\"]", code))
         assert includes <= {"math.h", "stddef.h", "stdint.h", "antislip_smc.h", "asmc_casadi.h",
-                            "asmc_internal.h", "asmc_estimator.h", "asmc_estimator_casadi.h"}, (name, includes)
+                            "asmc_internal.h", "asmc_estimator.h", "asmc_estimator_casadi.h", "asmc_slip_model.h",
+                            "asmc_slip_model_casadi.h"}, (name, includes)
 
 
 def test_banner_says_do_not_edit_and_carries_the_hashes():

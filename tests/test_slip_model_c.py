@@ -152,3 +152,31 @@ def test_closed_loop_removes_heading_terms_the_model_cannot_carry():
     checked, fit = closed_loop.checked_scenario(tilted)
     assert fit.dropped == pytest.approx(0.01) and abs(checked.slip_heading.sigma_sin) < 1e-15
     assert checked.slip_heading.sigma_cos == h.sigma_cos
+
+
+def test_an_identified_scenario_becomes_the_tuned_model(tmp_path):
+    """``python -m codegen --slip-model FILE.toml``: the scenario's slip as ASMC_TUNED_SLIP_MODEL, with notes."""
+    import math
+
+    from codegen.slip_model import with_scenario_model
+    from verify.sim.scenario import dump_scenario
+
+    scenario = slope_scenario(20.0).with_(slip={"sigma": 0.01, "i_L": 0.05, "i_R": 0.03})
+    path = tmp_path / "my_slip.toml"
+    path.write_text(dump_scenario(scenario))
+    gains_file, source = load_gains_file(tmp_path / "absent.json")
+    gains_file, slip_source, notes = with_scenario_model(gains_file, path)
+    model = gains_file.slip_model
+    assert model.sigma_0 == pytest.approx(0.01) and model.i_0 == pytest.approx(0.04) and model.k_0 == 1 / 1.5
+    assert model.a_s == pytest.approx(0.05 / math.sin(math.radians(12.0)))
+    assert model.a_g == pytest.approx(0.035 / math.sin(math.radians(12.0)))
+    assert notes == ["i_L 0.05, i_R 0.03: the model has one i for both sides, their mean 0.04"]
+    assert "my_slip.toml: its slip" in gains_header(gains_file, source, slip_source)
+
+
+def test_codegen_refuses_a_missing_slip_scenario(tmp_path):
+    from codegen.generate import main
+
+    with pytest.raises(UserError, match="nonexistent.toml"):
+        main(["--slip-model", str(tmp_path / "nonexistent.toml"), "--out", str(tmp_path / "c")])
+    assert not (tmp_path / "c" / "antislip_smc.h").exists()
