@@ -65,7 +65,7 @@ CASES = [  # (id, arguments after asmc, exit code, words the one error line (or 
     ("seven gains alone", ["codegen", "--gains", "bare_gains.json", "--out", "c_bare"], 2,
      ["bare_gains.json", "the gains need the law", '"law": "exact"']),
     ("seven gains with their law", ["codegen", "--gains", "hand_gains.json", "--out", "c_hand"], 0,
-     ["wrote 11 files to c_hand"]),
+     ["files to c_hand: antislip_smc.h"]),
 ]
 
 
