@@ -234,7 +234,8 @@ def report(build_dir=DEFAULT_BUILD, scenarios=None, log=print, c_dir=None):
     notes = []
     for s in scenarios:
         r = compare(exe, s)
-        ok &= r["pose"] <= TOLERANCE and r["c_errors"] == r["py_singular"] and r["belief"] <= BELIEF_TOLERANCE
+        ok &= (r["pose"] <= TOLERANCE and r["c_errors"] == r["py_singular"] and r["belief"] <= BELIEF_TOLERANCE
+               and r["slip_errors"] == 0)
         log(f"| {s.name[:34]:<34} | {r['steps']:>5} | {r['pose']:>11.2e} | {r['command']:>10.2e} | "
             f"{r['wheels']:>12.2e} | {r['belief']:>6.0e} | {r['c_errors']:>8} | {r['py_singular']:>11} | "
             f"{r['c_ss_peak'] * 1000:>12.3g} |")
