@@ -119,15 +119,6 @@ def test_shipped_slope_scenarios_measure_the_compensation():
     assert ss[0] < ss[1] / 2 and ss[2] < ss[3] / 10, ss
 
 
-def test_c_closed_loop_example_refuses_slip_model_scenarios():
-    from common.errors import UserError
-    from verify.c.closed_loop import scenario_tables
-    from verify.sim.scenario import SCENARIO_DIR
-    s = load_scenario(SCENARIO_DIR / "field_slope_circle_skid.toml").with_(duration=0.1)
-    with pytest.raises(UserError, match="paper's plant"):
-        scenario_tables(s)
-
-
 def test_believing_the_mean_sigma_only():
     """estimate.heading_terms = false: the controller's sigma is the profile (0.03), the truth swings."""
     import tomllib

@@ -49,12 +49,14 @@ static void write_estimate(const asmc_estimator *est, asmc_slip_estimate *out)
         out->i_left = ASMC_R(0.0);
         out->i_right = ASMC_R(0.0);
         out->track_scale = ASMC_R(1.0);
+        out->x_eff = ASMC_R(0.0);
         return;
     }
     out->sigma = est->sigma;
     out->i_left = ASMC_R(1.0) - est->p_left;
     out->i_right = ASMC_R(1.0) - est->p_right;
     out->track_scale = ASMC_R(1.0);
+    out->x_eff = ASMC_R(0.0);
 }
 
 int asmc_estimator_init(asmc_estimator *est, const asmc_estimator_params *params,
@@ -199,12 +201,14 @@ static void slope_write_estimate(const asmc_estimator *est, asmc_slip_estimate *
         out->i_left = ASMC_R(0.0);
         out->i_right = ASMC_R(0.0);
         out->track_scale = ASMC_R(1.0);
+        out->x_eff = ASMC_R(0.0);
         return;
     }
     out->sigma = est->slope.args[ASMC_SLOPE_OUT_SIGMA];
     out->i_left = est->slope.args[ASMC_SLOPE_OUT_I_LEFT];
     out->i_right = est->slope.args[ASMC_SLOPE_OUT_I_RIGHT];
     out->track_scale = est->slope.args[ASMC_SLOPE_OUT_CHI];
+    out->x_eff = est->slope.args[ASMC_SLOPE_OUT_X_EFF]; /* the look-ahead schedule's input */
 }
 
 int asmc_estimator_init_imu(asmc_estimator *est, const asmc_slope_estimator_params *params,

@@ -15,14 +15,10 @@
 extern "C" {
 #endif
 
-/* sigma: lateral slip ratio for asmc_control; i_left, i_right: longitudinal slip ratios for
- * asmc_wheel_speeds (signed: a skid-steer inner wheel may slip backwards); track_scale: the
- * effective-track factor chi, so asmc_wheel_speeds gets track_width * track_scale (1 from
- * asmc_estimator_update, which assumes the geometric track). */
-#ifndef ASMC_SLIP_ESTIMATE_DEFINED
-#define ASMC_SLIP_ESTIMATE_DEFINED
-typedef struct { asmc_real sigma, i_left, i_right, track_scale; } asmc_slip_estimate;
-#endif
+/* asmc_slip_estimate (antislip_smc.h): sigma for asmc_control; i_left, i_right, longitudinal slip
+ * ratios for asmc_wheel_speeds (signed: a skid-steer inner wheel may slip backwards); track_scale the
+ * effective-track factor chi, so asmc_wheel_speeds gets track_width * track_scale; x_eff [m] the yaw
+ * share. asmc_estimator_update (no IMU) leaves track_scale at 1 and x_eff at 0. */
 
 /* Tuning (derivations.estimator_numeric.EstimatorParams, same names and order):
  * forgetting factors in (0, 1]; freeze below v_min [m/s]; a period is an outlier above

@@ -106,4 +106,23 @@
     .ref_margin = ASMC_LITERAL(2.0), .v_rest = ASMC_LITERAL(0.05), .e_lost = ASMC_LITERAL(0.3), \
     .e_track = ASMC_LITERAL(0.05), .t_hold = ASMC_LITERAL(2.0)}
 
+/* The fixed slip model (asmc_slip_model.h) from
+ * derivations.slope_model_coefficients.PAPER_MODEL: sigma_0 alone, chi = 1, i = 0, Eqs. 8-11;
+ * coefficients in derivations.slope_model.COEFFICIENT_NAMES order (ASMC_SLIP_<NAME> indices).
+ * static const asmc_slip_model m = ASMC_TUNED_SLIP_MODEL; */
+#define ASMC_TUNED_SLIP_MODEL {{ \
+    ASMC_LITERAL(0.0) /* sigma_0 */, \
+    ASMC_LITERAL(0.0) /* a_s */, \
+    ASMC_LITERAL(0.0) /* a_g */, \
+    ASMC_LITERAL(0.0) /* a_c */, \
+    ASMC_LITERAL(0.0) /* a_x */, \
+    ASMC_LITERAL(0.0) /* a_w */, \
+    ASMC_LITERAL(0.0) /* a_cc */, \
+    ASMC_LITERAL(1.0) /* k_0 */, \
+    ASMC_LITERAL(0.0) /* k_y */, \
+    ASMC_LITERAL(0.0) /* k_w */, \
+    ASMC_LITERAL(0.0) /* k_yw */, \
+    ASMC_LITERAL(0.0) /* i_0 */, \
+    ASMC_LITERAL(0.0) /* i_x */}}
+
 #endif /* ANTISLIP_SMC_GAINS_H */

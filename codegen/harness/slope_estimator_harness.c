@@ -116,7 +116,7 @@ int asmc_slope_sil_null_checks(void)
     asmc_pose pose = {0, 0, 0};
     asmc_real g[3] = {0, 0, -1};
     asmc_wheel_command w = {1, 1, 1};
-    asmc_slip_estimate out = {1, 1, 1, 1};
+    asmc_slip_estimate out = {1, 1, 1, 1, 1};
     asmc_real x_eff = 1;
     int bad = 0;
     bad += asmc_estimator_init_imu(NULL, &p, &v) != ASMC_ERR_ARGUMENT;
