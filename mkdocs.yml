@@ -29,4 +29,24 @@ plugins:
             heading_level: 2
 nav:
   - Home: index.md
-  - API reference: api.md
+  - Set-up and commands: setup.md
+  - Trust the law:
+      - What the derivation found: derivation.md
+      - Reproducing the paper: reproduction.md
+  - Tune for your robot:
+      - Tuning guide: tuning.md
+      - "Walk-through: a small robot": walkthrough.md
+  - Firmware:
+      - Use in your firmware: firmware.md
+      - Microcontroller targets: targets.md
+  - Beyond the paper's model:
+      - On a physics engine: physics.md
+      - Recovery, traction, wheel drive: traction.md
+  - Reference:
+      - Timings: timings.md
+      - Project layout: layout.md
+      - Scenario file: reference/scenario.md
+      - Gains file: reference/gains.md
+      - Requirements file: reference/requirements.md
+      - Campaign spec: reference/campaign.md
+      - API reference: api.md

@@ -47,7 +47,7 @@ law must (hard) or should (soft) achieve: e.g. `tuning/requirements/default.toml
 <= 1); the tuner minimises the largest soft one subject to every hard one."""),
     "campaign.md": ("Campaign spec", CampaignSpec, """A campaign spec (TOML) expands a base scenario into
 many runs, by a grid or Monte-Carlo draws of the parameters below, and says when a run fails: e.g.
-`verify/campaign/specs/*.toml`, run by `python -m verify.campaign run FILE`. `[base]` is a scenario
+`verify/campaign/specs/*.toml`, run by `python -m verify.campaign FILE`. `[base]` is a scenario
 table (see [scenario.md](scenario.md)); `[paths]` are trajectory tables."""),
 }
 

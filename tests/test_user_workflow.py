@@ -1,9 +1,8 @@
-"""The user's path through the toolkit: enter the environment, run the README's commands as
-written, tune for another robot, ship its gains as C; bad input stops with one line first."""
+"""The user's path through the toolkit: enter the environment, tune for another robot, ship its gains
+as C; bad input stops with one line first. The README's and docs' commands as written: tests/test_docs.py."""
 import json
 import os
 import re
-import shlex
 import subprocess
 import sys
 import tomllib
@@ -14,10 +13,8 @@ import pytest
 from codegen import generate
 from common import environment
 from common.files import current_umask, write_atomic
-from tests.conftest import require_tool
 
 ROOT = Path(__file__).resolve().parents[1]
-README = ROOT / "README.md"
 VENV_BIN = str(Path(sys.executable).parent)
 ENTRY_POINTS = [["-m", "derivations"], ["-m", "verify.sim.simulate"], ["-m", "verify.paper"], ["-m", "verify.c.sil"],
                 ["-m", "verify.c.closed_loop"], ["-m", "codegen"], ["tuning/optimize.py"], ["tuning/identify.py"]]
@@ -241,111 +238,6 @@ def test_committed_gains_record_what_they_were_tuned_for():
     header = (generate.DEFAULT_OUT / "antislip_smc_gains.h").read_text()
     if len(record["rates_hz"]) == 1:
         assert f"#define ASMC_TUNED_RATE_HZ ASMC_LITERAL({record['rates_hz'][0]!r})" in header
-
-
-# ------------------------------------------------------------------------- the README as written
-def _sh_blocks(text):
-    return re.findall(r"```sh\n(.*?)```", text, flags=re.S)
-
-
-def _command_lines(block):
-    """Shell lines of a README block, comments and heredoc bodies dropped, continuations joined."""
-    lines, out, heredoc = block.replace("\\\n", " ").splitlines(), [], None
-    for line in lines:
-        if heredoc is not None:
-            heredoc = None if line.strip() == heredoc else heredoc
-            continue
-        m = re.search(r"<<'?(\w+)'?", line)
-        if m:
-            heredoc = m.group(1)
-        code = line.split("  #")[0].split(" # ")[0].strip()
-        if code and not code.startswith("#"):
-            out.append(code)
-    return out
-
-
-def readme_commands():
-    """Every ``python ...`` and ``make ...`` command of the README's sh blocks (walk-through included)."""
-    return [c for b in _sh_blocks(README.read_text(encoding="utf-8")) for c in _command_lines(b)
-            if c.startswith(("python ", "make "))]
-
-
-def _cli_prefix(command):
-    words = shlex.split(command.replace('"$ASMC/', '"').replace("$ASMC/", ""))
-    return words[:3] if words[1] == "-m" else words[:2]
-
-
-def test_readme_shows_how_to_enter_the_environment():
-    setup = _sh_blocks(README.read_text(encoding="utf-8"))[0]
-    assert re.search(r"^make\b", setup, re.M) and "source .venv/bin/activate" in setup
-
-
-def test_every_readme_python_command_answers_help():
-    """Every python command of the README, started as written with --help, all at once."""
-    clis = sorted({" ".join(_cli_prefix(c)) for c in readme_commands() if c.startswith("python ")})
-    assert clis
-    procs = {cli: subprocess.Popen([*shlex.split(cli), "--help"], cwd=ROOT, stdout=subprocess.PIPE,
-                                   stderr=subprocess.PIPE, text=True, env=_env()) for cli in clis}
-    problems = []
-    for cli, proc in procs.items():
-        out, err = proc.communicate(timeout=300)
-        if proc.returncode != 0 or not out.startswith("usage: ") or err:
-            problems.append(f"{cli} --help: exit {proc.returncode}: {err.strip()[:200]}")
-    assert not problems, "\n".join(problems)
-
-
-@pytest.mark.parametrize("target", sorted({c.split()[1] for c in readme_commands() if c.startswith("make ")}))
-def test_every_readme_make_target_exists(target):
-    proc = subprocess.run(["make", "-n", target], cwd=ROOT, capture_output=True, text=True, timeout=60)
-    assert proc.returncode == 0, proc.stderr
-
-
-CHEAP = ("python -m verify.sim.simulate ",)
-"""README commands run exactly as written here (seconds each); the walk-through runs in full below."""
-
-
-@pytest.mark.parametrize("command", [c for c in readme_commands() if c.startswith(CHEAP)
-                                     and all((ROOT / w).exists() for w in shlex.split(c)[3:]
-                                             if w.endswith(".toml"))])
-def test_cheap_readme_commands_run_as_written(command, tmp_path):
-    proc = _run(shlex.split(command), timeout=300)
-    assert proc.returncode == 0, proc.stderr
-    assert "Traceback" not in proc.stderr
-
-
-def walkthrough_script():
-    blocks = [b for b in _sh_blocks(README.read_text(encoding="utf-8")) if "my_robot.toml" in b]
-    assert len(blocks) == 1, "the README's walk-through is one sh block that writes my_robot.toml"
-    return blocks[0]
-
-
-def _git_status():
-    return subprocess.run(["git", "status", "--porcelain", "--untracked-files=all"], cwd=ROOT, capture_output=True,
-                          text=True).stdout
-
-
-@pytest.mark.slow
-def test_readme_walkthrough_on_another_robot_from_a_scratch_folder(tmp_path):
-    """identify -> optimize --quick -> codegen --gains --out -> CMake build -> closed loop in C, as
-    the README's walk-through block says, from a folder outside the checkout, which stays clean."""
-    require_tool("cmake")
-    require_tool("gcc")
-    before = _git_status()
-    proc = _run(["bash", "-euo", "pipefail", "-c", walkthrough_script()], cwd=tmp_path, timeout=1200)
-    assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
-    robot = tmp_path / "my_robot"
-    gains = json.loads((robot / "my_gains.json").read_text())
-    record = json.loads((robot / "my_gains_tuning_record.json").read_text())
-    assert gains["tuned_for"]["rates_hz"] == [50.0]
-    assert gains["tuned_for"]["vehicles"] == [{"track_width": 0.4, "wheel_radius": 0.1, "wheel_speed_limit": 1.0}]
-    assert record["heldout_set"] == [] and record["targets"] == {}  # only what the user named
-    header = (robot / "c" / "antislip_smc_gains.h").read_text()
-    assert "ASMC_LITERAL(50.0)" in header and ".wheel_radius = ASMC_LITERAL(0.1)" in header
-    assert list((robot / "c" / "build-lib").glob("libantislip_smc.a"))
-    assert "closed loop: pass" in proc.stdout
-    after = record["scenarios"][record["scenario_set"][0]]["after"]
-    assert after["peak_wheel_speed"] <= 1.0 + 1e-9  # the robot's limit, not the project's 2.5 m/s
-    assert _git_status() == before
 
 
 def test_no_project_internal_wording_in_code_or_docs():
