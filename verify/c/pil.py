@@ -23,10 +23,6 @@ The input header is generated into ``build/pil/`` at build time (never committed
 import argparse
 import json
 import math
-import re
-import shutil
-import struct
-import subprocess
 import sys
 import time
 from dataclasses import dataclass
@@ -34,253 +30,42 @@ from pathlib import Path
 
 import numpy as np
 
-from codegen.cbuild import write_law_row_header
-from codegen.gains_header import load_tuned_gains
-from codegen.generate import REACHING, VARIANT
 from common.cli import run
 from common.errors import UserError
 from common.files import write_atomic
-from derivations.gains import DEFAULT_GAINS
-from derivations.numeric import LAW_ARGS, control_function, outside_domain
 
 from . import m4_cycles, m4_stack
+from .pil_build import (
+    BUILD,
+    GENERATED,
+    HARNESS,
+    HARNESS_SOURCES,
+    TARGET_FLAGS,
+    TIMED,
+    Build,
+    _compile,
+    _link,
+    _tool,
+    build,
+    cycle_costs,
+    run_qemu,
+    text_sizes,
+    trace,
+)
+from .pil_inputs import _float, inputs_header, pil_inputs, reference
+
+__all__ = ["BUILD", "GENERATED", "HARNESS", "HARNESS_SOURCES", "TARGET_FLAGS", "TIMED", "Build", "_compile", "_link",
+           "_tool", "build", "cycle_costs", "run_qemu", "text_sizes", "trace", "inputs_header", "pil_inputs",
+           "reference", "TOLERANCE", "CLOCK_HZ", "BUDGET_S", "CODES", "TargetResult", "parse_output",
+           "relative_errors", "plot_errors", "compare", "summarize_cycles", "main", "print_cycles", "ROOT"]
+"""The PIL check's names, with the build's and the inputs' (other checks and the benchmarks import them here)."""
 
 ROOT = Path(__file__).resolve().parents[2]
-HARNESS = ROOT / "verify" / "c" / "pil_src"
-GENERATED = ROOT / "codegen" / "generated"
-HANDWRITTEN = ROOT / "codegen" / "reference" / "asmc_handwritten.c"
-"""The one hand-written copy of the law (codegen/reference/): run on the target too, as the cycle baseline."""
-BUILD = ROOT / "build" / "pil"
-
-CPU_FLAGS = ["-mcpu=cortex-m4", "-mthumb", "-mfloat-abi=hard", "-mfpu=fpv4-sp-d16"]
-TARGET_FLAGS = CPU_FLAGS + ["-DASMC_SINGLE", "-std=c99", "-Wall", "-Wextra", "-Wpedantic", "-Werror",
-                            "-Wdouble-promotion", "-O2", "-fstack-usage", "-ffunction-sections",
-                            "-fdata-sections"]
-"""The firmware build (section flags only let the linker drop unused functions)."""
-LINK_FLAGS = CPU_FLAGS + ["-nostartfiles", "--specs=nano.specs", "--specs=nosys.specs",
-                          "-T", str(HARNESS / "mps2_an386.ld"), "-Wl,--gc-sections"]
-HARNESS_SOURCES = ("startup.c", "semihost.c", "baseline.c")
-QEMU_ARGS = ["-M", "mps2-an386", "-nographic", "-monitor", "none",
-        "-semihosting-config", "enable=on,target=native"]
-
 TOLERANCE = 1e-4
 """Float build vs the double reference: |a - b| <= TOLERANCE * max(1, |b|)."""
 CLOCK_HZ = 168e6
 BUDGET_S = 2e-6
-FLT_MAX = float(np.finfo(np.float32).max)
 CODES = {0: "ASMC_OK", -1: "ASMC_ERR_NONFINITE", -2: "ASMC_ERR_GAINS", -3: "ASMC_ERR_SINGULAR"}
-FIELDS = ("pose.x", "pose.y", "pose.theta", "ref.x", "ref.y", "ref.theta", "ref.v", "ref.omega", "sigma",
-          "xi1", "xi2", "k1", "k2", "alpha", "beta", "c")
-"""One input row: the 16 arguments in derivations.numeric.LAW_ARGS order."""
-
-
-def _tool(name):
-    if shutil.which(name) is None:
-        raise UserError(f"{name} not found: run tools/install-system-deps.sh")
-    return name
-
-
-@dataclass(frozen=True)
-class Case:
-    """One PIL input: a label (its category) and the 16 arguments as float32."""
-
-    label: str
-    values: tuple
-
-
-def _row(pose, ref, sigma, gains):
-    return tuple(float(np.float32(x)) for x in (*pose, *ref, sigma, *gains))
-
-
-def pil_inputs(seed=5, n_random=96):
-    """The fixed PIL input set (deterministic for a seed), every value exactly a float32."""
-    rng = np.random.default_rng(seed)
-    shipped = load_tuned_gains()[0].as_tuple()
-    default = DEFAULT_GAINS.as_tuple()
-    f = control_function(VARIANT, REACHING)
-    cases = []
-    while len(cases) < n_random:
-        pose = (rng.uniform(-3, 3), rng.uniform(-3, 3), rng.uniform(-math.pi, math.pi))
-        ref = (pose[0] + rng.uniform(-0.6, 0.6), pose[1] + rng.uniform(-0.6, 0.6),
-               pose[2] + rng.uniform(-math.pi, math.pi), rng.uniform(-0.5, 2.0), rng.uniform(-1.5, 1.5))
-        sigma = 0.0 if rng.random() < 0.25 else rng.uniform(-0.25, 0.25)
-        gains = (shipped if len(cases) % 3 == 0 else default if len(cases) % 3 == 1 else
-                 (rng.uniform(0.2, 4), rng.uniform(0.2, 4), rng.uniform(0.2, 5), rng.uniform(0.2, 5),
-                  rng.uniform(1.05, 2.5), rng.uniform(0.1, 0.9), rng.uniform(0.3, 1.2)))
-        row = _row(pose, ref, sigma, gains)
-        if abs(f(*row)[2]) > 0.25:  # well conditioned: the singular set is tested on its own
-            cases.append(Case("sigma=0" if sigma == 0.0 else "normal", row))
-    g = default
-    pi = math.pi
-    for pose, sigma in (((0.0, 0.0, 0.0), 0.0), ((1.5, -2.0, 2.0), 0.0), ((-0.7, 0.3, -3.0), 0.0)):
-        cases.append(Case("s=0", _row(pose, (*pose, 1.0, 0.5), sigma, g)))       # s1 = s2 = 0 exactly
-    cases.append(Case("s1=0", _row((0.0, 0.0, 0.0), (0.0, 0.3, 0.0, 1.0, 0.0), 0.0, g)))
-    cases.append(Case("s1=0", _row((1.0, 1.0, 0.0), (1.0, 1.0, 0.0, 0.8, 0.2), 0.1, g)))
-    for d in (pi - 1e-3, -pi + 1e-3, pi + 1e-3, -pi - 1e-3, float(np.float32(pi)), 3.0, -3.0):
-        cases.append(Case("theta_e~pi", _row((0.2, -0.1, 0.5), (0.3, 0.0, 0.5 + d, 1.0, 0.3), 0.05, g)))
-        cases.append(Case("theta_e~pi", _row((0.0, 0.0, 0.0), (0.1, 0.1, d, 1.0, 0.0), 0.0, g)))
-    for e in (1e-6, -1e-6, 3e-5):
-        cases.append(Case("tiny error", _row((1.0, 2.0, 0.7), (1.0 + e, 2.0 - e, 0.7 + e, 1.0, 0.5), 0.0, g)))
-    for e in (25.0, -40.0):
-        cases.append(Case("large error", _row((0.0, 0.0, 0.3), (e, -e, 2.5, 1.5, 1.0), 0.1, g)))
-    cases.append(Case("large coords", _row((1000.0, -800.0, 1.0), (1000.25, -800.125, 1.1, 1.0, 0.2), 0.05, g)))
-    # unwrapped odometry headings: sinf/cosf take newlib's large-argument reduction (deepest stack)
-    cases.append(Case("large heading", _row((0.5, 0.2, 1000.0), (0.7, 0.1, 1000.5, 1.0, 0.2), 0.05, g)))
-    cases.append(Case("large heading", _row((0.5, 0.2, -25000.0), (0.6, 0.3, -25000.25, 1.0, 0.2), 0.0, g)))
-    cases.append(Case("zero gains ok", _row((0.0, 0.0, 0.0), (0.3, 0.2, 0.1, 1.0, 0.0), 0.0, (0, 0, 0, 0, 1.5, 0, 2))))
-    base = ((0.5, 0.5, 0.8), (0.7, 0.4, 0.6, 1.0, 0.3), 0.05)
-    for i, bad in ((0, math.nan), (2, math.nan), (4, math.nan), (6, math.nan), (7, math.nan), (8, math.nan),
-                   (1, math.inf), (5, -math.inf), (8, math.inf), (11, math.nan), (13, math.inf)):
-        row = list(_row(*base, g))
-        row[i] = float(np.float32(bad))
-        cases.append(Case(f"nonfinite {FIELDS[i]}", tuple(row)))
-    for i, bad in ((9, -1.0), (10, -0.1), (11, -1.0), (12, -2.0), (15, 0.0), (15, -1.0), (13, 0.0), (13, -1.0),
-                   (14, -0.5)):
-        row = list(_row(*base, g))
-        row[i] = float(np.float32(bad))
-        cases.append(Case(f"bad gain {FIELDS[i]}", tuple(row)))
-    c = g[6]
-    cases.append(Case("singular", _row((0.0, 0.0, 0.0), (-1.0 / c, 0.3, 0.2, 1.0, 0.0), 0.0, g)))  # 1 + c X_e = 0
-    gs = (*g[:6], 1.0)
-    cases.append(Case("singular", _row((0.0, 0.0, 0.0), (-0.9996, 0.0, 0.1, 1.0, 0.0), 0.0, gs)))  # ~4e-4
-    th, sg = 0.3, 0.1
-    dx = -1.0 / (c * (math.cos(th) + sg * math.sin(th)))
-    cases.append(Case("singular", _row((2.0, 1.0, th), (2.0 + dx, 1.0, th + 0.2, 1.0, 0.0), sg, g)))
-    cases.append(Case("overflow", _row((0.0, 0.0, 0.0), (40.0, 0.0, 0.0, 1.0, 0.0), 0.0, (*g[:4], 30.0, g[5], g[6]))))
-    return cases
-
-
-def reference(cases, eps):
-    """Expected (code, v, omega) of each case from derivations.numeric, on the float32 inputs.
-
-    The code follows the documented order: non-finite input, invalid gains, then the
-    result (non-finite denominator, 1 + c X_e < eps, non-finite or float-overflowing v, omega).
-    """
-    f = control_function(VARIANT, REACHING)
-    out = []
-    for case in cases:
-        x = np.array(case.values, dtype=float)
-        xi1, xi2, k1, k2, alpha, beta, c = x[9:]
-        if not np.all(np.isfinite(x)):
-            out.append((-1, 0.0, 0.0))
-            continue
-        if min(xi1, xi2, k1, k2, beta) < 0 or not c > 0 or not alpha > 0:
-            out.append((-2, 0.0, 0.0))
-            continue
-        with np.errstate(all="ignore"):
-            v, omega, den = (float(y) for y in f(*x))
-        if not math.isfinite(den):
-            out.append((-1, 0.0, 0.0))
-        elif outside_domain(den, eps):
-            out.append((-3, 0.0, 0.0))
-        elif not all(math.isfinite(y) and abs(y) <= FLT_MAX for y in (v, omega)):
-            out.append((-1, 0.0, 0.0))
-        else:
-            out.append((0, v, omega))
-    return out
-
-
-def _bits(x):
-    return struct.unpack("<I", struct.pack("<f", x))[0]
-
-
-def _float(bits):
-    return struct.unpack("<f", struct.pack("<I", bits))[0]
-
-
-def inputs_header(cases):
-    """C text of build/pil/pil_inputs.h: the inputs as exact IEEE-754 bit patterns."""
-    lines = ["/* Written by verify/c/pil.py at build time: PIL inputs as float32 bit patterns. Do not commit. */",
-             "#ifndef PIL_INPUTS_H", "#define PIL_INPUTS_H", "#include <stdint.h>",
-             f"#define PIL_N {len(cases)}u", "/* order: " + ", ".join(FIELDS) + " */",
-             f"static const uint32_t pil_inputs[{len(cases)}][{len(LAW_ARGS)}] = {{"]
-    for i, case in enumerate(cases):
-        words = ", ".join(f"0x{_bits(v):08x}u" for v in case.values)
-        lines.append(f"    {{{words}}}, /* {i}: {case.label} */")
-    lines += ["};", "#endif", ""]
-    return "\n".join(lines)
-
-
-@dataclass
-class Build:
-    """Paths of one PIL build."""
-
-    folder: Path
-    elf: Path
-    trace_elf: Path
-    generated_objects: list
-    handwritten: bool = False
-
-
-def _compile(source, obj, include, defines=()):
-    cmd = [_tool("arm-none-eabi-gcc"), *TARGET_FLAGS, *defines, *(f"-I{d}" for d in include), "-c", str(source),
-           "-o", str(obj)]
-    res = subprocess.run(cmd, capture_output=True, text=True, cwd=obj.parent)
-    if res.returncode != 0:
-        raise UserError(f"{source}: cross-compile failed ({' '.join(cmd)}):\n{res.stderr.strip()}")
-    return obj
-
-
-def _link(objects, elf):
-    cmd = [_tool("arm-none-eabi-gcc"), *LINK_FLAGS, f"-Wl,-Map={elf.with_suffix('.map')}", *map(str, objects),
-           "-lm", "-o", str(elf)]
-    res = subprocess.run(cmd, capture_output=True, text=True)
-    if res.returncode != 0:
-        raise UserError(f"link of {elf.name} failed:\n{res.stderr.strip()}")
-    return elf
-
-
-def build(cases, folder=BUILD):
-    """Cross-compile the generated code and the harness; link the PIL and the trace firmware."""
-    folder = Path(folder)
-    try:
-        (folder / "obj").mkdir(parents=True, exist_ok=True)
-    except OSError as err:
-        raise UserError(f"build folder {folder}: cannot create it ({err.strerror})") from None
-    write_atomic(folder / "pil_inputs.h", inputs_header(cases))
-    write_law_row_header(folder)
-    sources = sorted(GENERATED.glob("*.c"))
-    if not sources:
-        raise UserError(f"{GENERATED}: no generated C files; run `make codegen`")
-    include = [GENERATED, HARNESS, folder]
-    obj = folder / "obj"
-    generated = [_compile(s, obj / f"{s.stem}.o", include) for s in sources]
-    harness = [_compile(HARNESS / s, obj / f"{Path(s).stem}.o", include) for s in HARNESS_SOURCES]
-    handwritten = HANDWRITTEN.exists()
-    extra = ["-DPIL_HANDWRITTEN"] if handwritten else []
-    if handwritten:
-        harness.append(_compile(HANDWRITTEN, obj / "asmc_handwritten.o", include))
-    main = _compile(HARNESS / "pil_main.c", obj / "pil_main.o", include, extra)
-    main_trace = _compile(HARNESS / "pil_main.c", obj / "pil_main_trace.o", include, extra + ["-DPIL_PAINT_WORDS=0u"])
-    elf = _link(generated + harness + [main], folder / "pil.elf")
-    trace_elf = _link(generated + harness + [main_trace], folder / "pil_trace.elf")
-    return Build(folder, elf, trace_elf, generated, handwritten)
-
-
-def _one_instruction_per_block():
-    """QEMU's option for one instruction per translation block: renamed in QEMU 8.1."""
-    text = subprocess.run([_tool("qemu-system-arm"), "--version"], capture_output=True, text=True).stdout
-    m = re.search(r"version (\d+)\.(\d+)", text)
-    if m and (int(m.group(1)), int(m.group(2))) >= (8, 1):
-        return ["-accel", "tcg,one-insn-per-tb=on"]
-    return ["-singlestep"]
-
-
-def run_qemu(elf, timeout=30.0, trace_log=None):
-    """Run a firmware under QEMU; return its semihosting output (raises UserError on failure)."""
-    cmd = [_tool("qemu-system-arm"), *QEMU_ARGS, "-kernel", str(elf)]
-    if trace_log is not None:
-        cmd += [*_one_instruction_per_block(), "-d", "exec,nochain", "-D", str(trace_log)]
-    try:
-        res = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout, stdin=subprocess.DEVNULL)
-    except subprocess.TimeoutExpired:
-        raise UserError(f"QEMU did not finish {elf.name} within {timeout:g} s (--timeout)") from None
-    # QEMU 7 writes semihosting output to stderr, later versions to stdout: read both.
-    out = res.stdout + res.stderr
-    if res.returncode != 0 or "PIL end" not in out:
-        tail = out.strip().splitlines()[-3:]
-        raise UserError(f"QEMU run of {elf.name} failed (exit {res.returncode}): {' | '.join(tail)}")
-    return out
 
 
 @dataclass
@@ -373,70 +158,6 @@ def compare(cases, expected, results):
             if not err <= TOLERANCE:
                 problems.append(f"{where}: {name} = {a!r} on target, {b!r} in Python (error {err:.2e})")
     return problems, worst
-
-
-def text_sizes(b):
-    """Flash footprint: .text of the generated objects, and of a link that keeps only
-    ``asmc_control`` and what it reaches (newlib's libm included), plus the reached functions.
-
-    Returns
-    -------
-    dict
-        ``objects`` (bytes of .text in the generated .o files, every API function), ``law``
-        (asmc_control + asmc_law in the PIL firmware), ``text``,
-        ``rodata``, ``data`` (sections of the minimal link), ``functions`` (names reachable
-        from asmc_control in the PIL firmware).
-    """
-    res = subprocess.run([_tool("arm-none-eabi-size"), *map(str, b.generated_objects)],
-                         check=True, capture_output=True, text=True).stdout.splitlines()[1:]
-    out = {"objects": sum(int(line.split()[0]) for line in res)}
-    minimal = b.folder / "asmc_control_only.elf"
-    cmd = [_tool("arm-none-eabi-gcc"), *CPU_FLAGS, "-nostartfiles", "--specs=nano.specs", "--specs=nosys.specs",
-           "-Wl,--entry=asmc_control", "-Wl,--gc-sections", *map(str, b.generated_objects), "-lm", "-o", str(minimal)]
-    link = subprocess.run(cmd, capture_output=True, text=True)
-    if link.returncode != 0:
-        raise UserError(f"minimal link of asmc_control failed:\n{link.stderr.strip()}")
-    sections = subprocess.run([_tool("arm-none-eabi-size"), "-A", str(minimal)], check=True, capture_output=True,
-                              text=True).stdout
-    for name in ("text", "rodata", "data"):
-        m = re.search(rf"^\.{name}\s+(\d+)", sections, re.M)
-        out[name] = int(m.group(1)) if m else 0
-    functions = m4_stack.functions_of(b.elf)
-    seen, todo = set(), ["asmc_control"]
-    while todo:
-        name = todo.pop()
-        if name not in seen:
-            seen.add(name)
-            todo += functions[name].calls
-    out["functions"] = sorted(seen)
-    symbols = m4_cycles.symbols(b.elf)
-    out["law"] = sum(symbols[n][1] for n in ("asmc_control", "asmc_law"))
-    return out
-
-
-TIMED = ("asmc_control", "asmc_handwritten", "pil_baseline_sincos", "pil_baseline_transcendentals")
-"""Functions whose calls the cycle estimate measures (the law, the hand-written copy, baseline.c)."""
-
-
-def trace(b, timeout=60.0):
-    """(executed addresses, disassembly, symbols) of one instruction-traced run of the trace build."""
-    log = b.folder / "trace.log"
-    try:
-        run_qemu(b.trace_elf, timeout, trace_log=log)
-        addresses = m4_cycles.trace_addresses(log.read_text())
-    finally:
-        log.unlink(missing_ok=True)
-    program = m4_cycles.disassemble(b.trace_elf)
-    if not addresses or m4_cycles.non_control_jumps(addresses, program):
-        raise UserError("QEMU's trace is not one instruction per block (-singlestep ignored?): "
-                        "cannot count instructions")
-    return addresses, program, m4_cycles.symbols(b.trace_elf)
-
-
-def cycle_costs(b, timeout=60.0):
-    """Per-call costs of asmc_control and the baselines from an instruction trace of the trace build."""
-    addresses, program, functions = trace(b, timeout)
-    return m4_cycles.call_costs(addresses, program, functions, [n for n in TIMED if n in functions])
 
 
 def summarize_cycles(costs, cases, codes):
