@@ -5,7 +5,7 @@ robot), so one constant sigma cannot compensate a turn. This study identifies
 sigma(theta) = sigma_0 + sigma_cos cos(theta) + sigma_sin sin(theta) (and signed i_L, i_R) with
 `tuning.slip_identification.identify_slip` (``sigma_model="heading"``, the effective track
 chi b of the model checks held, `EFFECTIVE_CHI`) from each case's uncompensated run after
-`verify.physics.report.IDENTIFY_FROM` s, hands it to the controller (``estimate.mode = "exact"``,
+`verify.physics.report_runs.IDENTIFY_FROM` s, hands it to the controller (``estimate.mode = "exact"``,
 the scenario's ``[slip] heading`` terms at the measured heading), and runs it twice: with the
 shipped gains and with the lateral gain k2 scaled by `LATERAL_SCALE`. On the sloped circle it also
 sweeps k2 (`K2_SWEEP`, one belief for all), runs the online estimate with the scaled gain, and a
@@ -23,6 +23,7 @@ from tuning.slip_identification import identify_slip
 from verify.sim.slip_profiles import HeadingSlip, Profile
 
 from .closed_loop import run
+from .report_runs import IDENTIFY_FROM, base_scenario, off_path, steady, summary
 
 CASES = ("circle5m_slope10deg", "figure_eight_slope10deg", "circle5m_flat")
 """The turning paths of the report (the contour lines keep one heading: sigma_0 is all there is)."""
@@ -69,15 +70,11 @@ def lap_time(scenario):
 
 def after_first_lap(result, lap):
     """Peak |off-path| (m) over everything after the first lap."""
-    from .report import off_path
-
     return float(np.max(np.abs(off_path(result)[result.t >= lap])))
 
 
 def dominant_frequency(result, window):
     """Hz: the strongest frequency of the off-path error over ``window`` (mean removed), above one per lap."""
-    from .report import off_path
-
     e = off_path(result)[window]
     e = e - e.mean()
     dt = float(result.t[1] - result.t[0])
@@ -89,8 +86,6 @@ def dominant_frequency(result, window):
 
 def run_study(gains, progress=None):
     """Every run of the study: a dict the `section` and `figure` read."""
-    from .report import IDENTIFY_FROM, base_scenario, steady, summary
-
     say = progress or (lambda _: None)
     out = {"cases": {}}
     for case in CASES:
@@ -186,8 +181,6 @@ def figure(study, path, save):
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-
-    from .report import off_path
 
     fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 3.6), gridspec_kw={"width_ratios": [2, 1]})
     for label, style, name in (("shipped", "C0-", "shipped gains"),
