@@ -21,7 +21,7 @@ from verify.physics.report import GENERATED, SCENARIOS, base_scenario, off_path 
 
 ROOT = Path(__file__).resolve().parents[1]
 CREEP_STATED = {0.5: 0.057, 1.0: 0.028, 1.5: 0.019}
-"""sigma on the contour line of a 10 deg slope, as stated in verify/physics/checks.py and the README."""
+"""sigma on the contour line of a 10 deg slope, as stated in verify/physics/checks.py and docs/physics.md."""
 
 
 def test_flat_straight_run_does_not_slip():
