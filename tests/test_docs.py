@@ -70,6 +70,15 @@ def doc_commands():
     return out
 
 
+def inline_commands(kind):
+    """Commands quoted in the prose (a code span starting with ``kind``), placeholders such as FILE.toml kept."""
+    spans = set()
+    for path in doc_files():
+        prose = re.sub(r"^```.*?^```", "", path.read_text(encoding="utf-8"), flags=re.S | re.M)
+        spans |= {" ".join(m.split()) for m in re.findall(r"(?<!`)`([^`]+)`(?!`)", prose)}
+    return sorted(s for s in spans if s.startswith(kind) and "..." not in s and "COMMAND" not in s)
+
+
 KINDS = ("python ", "make", "asmc ", "arm-none-eabi-gcc ", "source ")
 """What a documented command may start with; each kind has its check below."""
 
@@ -109,7 +118,7 @@ def test_every_documented_command_is_of_a_kind_these_tests_check():
 
 def test_every_documented_python_command_answers_help():
     """Every python command, started as written with --help (its module and argument parser), all at once."""
-    clis = sorted({" ".join(_cli_prefix(c)) for c in _commands("python ")})
+    clis = sorted({" ".join(_cli_prefix(c)) for c in _commands("python ") + inline_commands("python ")})
     assert clis
     procs = {cli: subprocess.Popen([*shlex.split(cli), "--help"], cwd=ROOT, stdout=subprocess.PIPE,
                                    stderr=subprocess.PIPE, text=True, env=_env()) for cli in clis}
@@ -121,17 +130,20 @@ def test_every_documented_python_command_answers_help():
     assert not problems, "\n".join(problems)
 
 
-@pytest.mark.parametrize("target", sorted({c.split()[1] if " " in c else "setup" for c in _commands("make")}))
+@pytest.mark.parametrize("target", sorted({c.split()[1] if " " in c else "setup"
+                                           for c in _commands("make") + inline_commands("make ")}))
 def test_every_documented_make_target_exists(target):
     proc = subprocess.run(["make", "-n", target], cwd=ROOT, capture_output=True, text=True, timeout=60)
     assert proc.returncode == 0, proc.stderr
 
 
-@pytest.mark.parametrize("command", _commands("asmc "))
-def test_documented_asmc_commands_run_as_written(command):
+@pytest.mark.parametrize("command", sorted(set(_commands("asmc ") + inline_commands("asmc "))))
+def test_documented_asmc_commands_start(command):
+    """An ``asmc`` line of a block runs as written; one quoted in the prose starts with --help."""
     if shutil.which("asmc", path=VENV_BIN) is None:
         pytest.skip("the asmc console script is not installed (make installs it)")
-    proc = _run(shlex.split(command), timeout=120)
+    words = shlex.split(command)
+    proc = _run(words if command in _commands("asmc ") else [*words[:2], "--help"], timeout=120)
     assert proc.returncode == 0 and proc.stdout.startswith("usage: "), proc.stderr
 
 
@@ -145,11 +157,14 @@ def test_entering_the_environment_as_written_gives_the_projects_python(command):
     assert Path(proc.stdout.strip()).resolve() == Path(sys.executable).resolve()
 
 
-CHEAP = ("python -m verify.sim.simulate ", "python -m tuning.speed_plan ", "python -m tuning.physical_limit ")
+CHEAP = ("python -m verify.sim.simulate ", "python -m tuning.speed_plan ")
 """Commands that run in seconds: these run exactly as written, from the checkout (their outputs go to build/)."""
+LONGER = ("python -m tuning.physical_limit ",)
+"""Commands of tens of seconds: run as written by the slow tests (`make verify`), by `make test` with --help."""
 
 
-@pytest.mark.parametrize("command", [c for c in _commands("python ") if c.startswith(CHEAP)])
+@pytest.mark.parametrize("command", [c if c.startswith(CHEAP) else pytest.param(c, marks=pytest.mark.slow)
+                                     for c in _commands("python ") if c.startswith(CHEAP + LONGER)], ids=str)
 def test_cheap_documented_commands_run_as_written(command):
     proc = _run(shlex.split(command), timeout=300)
     assert proc.returncode == 0, proc.stderr
@@ -157,7 +172,7 @@ def test_cheap_documented_commands_run_as_written(command):
 
 
 @pytest.mark.needs_arm
-@pytest.mark.parametrize("command", _commands("arm-none-eabi-gcc "))
+@pytest.mark.parametrize("command", _commands("arm-none-eabi-gcc "), ids=lambda c: c.split()[1])
 def test_documented_cross_compiles_build_the_generated_c(command, tmp_path):
     """As the pages say, in a copy of the generated folder."""
     require_tool("arm-none-eabi-gcc")
