@@ -59,14 +59,23 @@ def walkthrough_script():
     return blocks[0]
 
 
+def walkthrough_pages():
+    """docs/walkthrough*.md: pages whose script block (the one that writes its files with a heredoc)
+    a slow test runs whole, from a scratch folder."""
+    return sorted((ROOT / "docs").glob("walkthrough*.md"))
+
+
+def _is_script(path, block):
+    return path in walkthrough_pages() and re.search(r"<<'?EOF'?", block) is not None
+
+
 def doc_commands():
-    """(file, command) of every command line of every sh block outside the walk-through (which runs whole)."""
+    """(file, command) of every command line of every sh block outside the walk-throughs' scripts (run whole)."""
     out = []
     for path in doc_files():
         for block in _sh_blocks(path.read_text(encoding="utf-8")):
-            if path == WALKTHROUGH and block == walkthrough_script():
-                continue
-            out += [(path.relative_to(ROOT).as_posix(), c) for c in _command_lines(block)]
+            if not _is_script(path, block):
+                out += [(path.relative_to(ROOT).as_posix(), c) for c in _command_lines(block)]
     return out
 
 
@@ -111,6 +120,15 @@ def test_readme_is_short_and_shows_how_to_enter_the_environment():
 
 
 # ------------------------------------------------------------------------- every command, as written
+def test_every_walkthrough_script_is_run_by_a_test():
+    """A walk-through's script skips the per-command checks because a test runs it whole (a test naming its page)."""
+    tests = "".join(p.read_text(encoding="utf-8") for p in (ROOT / "tests").glob("test_*.py"))
+    for page in walkthrough_pages():
+        scripts = [b for b in _sh_blocks(page.read_text(encoding="utf-8")) if _is_script(page, b)]
+        assert len(scripts) <= 1, f"{page.name}: one script block per walk-through"
+        assert not scripts or page.name in tests, f"{page.name}: no test runs its script"
+
+
 def test_every_documented_command_is_of_a_kind_these_tests_check():
     unchecked = [f"{where}: {c}" for where, c in doc_commands() if not c.startswith(KINDS)]
     assert not unchecked, "\n".join(unchecked)
