@@ -59,7 +59,8 @@ def test_gains_file_reaches_the_physics_controller(tmp_path, capsys):
 
 
 def test_a_physics_runs_log_identifies_the_slip_the_plant_showed(tmp_path, capsys):
-    """Round trip: physics run -> --log -> asmc identify: the identified sigma is the measured one."""
+    """Round trip: physics run -> --log -> asmc identify: the identified slip gives the sigma the plant showed
+    (on a sloped ground identify fits the slip model, whose sigma the kinematic plant evaluates)."""
     scenario = _contour(tmp_path, 15.0)
     log, out = tmp_path / "run.csv", tmp_path / "slip.toml"
     assert asmc(["physics", "run", str(scenario), "--log", str(log)]) == 0
@@ -70,5 +71,8 @@ def test_a_physics_runs_log_identifies_the_slip_the_plant_showed(tmp_path, capsy
     measured = float(np.mean(plant.sigma[0][plant.t >= 5.0]))  # what the plant showed, period by period
     identified = load_scenario(out)
     assert 0.02 < measured < 0.04  # the 10 deg creep at 1 m/s
-    assert identified.slip["sigma"].params["value"] == pytest.approx(measured, abs=1e-3)
+    from verify.sim.simulate import simulate
+
+    [(kin, j)] = simulate([identified.with_(plant="kinematic", duration=3.0)])
+    assert float(np.mean(kin.sigma[j])) == pytest.approx(measured, abs=1e-3)
     assert identified.plant == "physics" and identified.vehicle == load_scenario(scenario).vehicle

@@ -139,10 +139,12 @@ def test_generated_code_cross_compiles_single_precision_for_cortex_m4f(firmware)
     # the law's own code is part of what asmc_control links (with libm), which fits any M4 flash
     assert 0 < size["law"] < size["text"] < 64 * 1024 and size["law"] < size["objects"]
     assert "asmc_control" in names and "asmc_law" in names and "sinf" in names
-    # the generated code must call only float libm and no software-emulated double arithmetic
+    # the generated code must call only float libm (and the C library's memcpy / memset, which the IMU
+    # estimator's state copies use) and no software-emulated double arithmetic
     undefined = subprocess.run(["arm-none-eabi-nm", "-u", *map(str, b.generated_objects)], check=True,
                                capture_output=True, text=True).stdout.split()
-    external = {u for u in undefined if u not in ("U",) and not u.endswith(":") and not u.startswith("asmc_")}
+    external = {u for u in undefined if u not in ("U", "memcpy", "memset") and not u.endswith(":")
+                and not u.startswith("asmc_")}
     assert external and all(u.endswith("f") for u in external), external
     assert not [u for u in undefined if u.startswith("__aeabi_d")]
     su = m4_stack.read_su(b.folder / "obj")

@@ -82,11 +82,6 @@ def reference_rows(rows, params=DEFAULT_ESTIMATOR, vehicle=VEHICLE):
     return out, flags
 
 
-def _gated_flags(rows, dtype, params, vehicle):
-    """Flags of the reference at the rounded inputs, for comparing branch decisions."""
-    return reference_rows(rows.astype(dtype).astype(np.float64), params, vehicle)
-
-
 def compare_rows(lib, precision, n, seed=0, params=DEFAULT_ESTIMATOR):
     """Compare N drawn rows; returns a dict of counts and the worst error (raises nothing)."""
     rows = draw_rows(n, seed)
