@@ -25,7 +25,10 @@ LAYERS = (
     ("verify.bench", 5),
     ("verify.physics", 5),
     ("verify.campaign", 5),
-    ("asmc", 6),  # the user-facing command line and the docs generated from the schemas
+    ("asmc", 6),
+    # the tuner's command line: its --physics stage runs on the physics plant of the checks layer
+    # (verify.physics.tuning_stage); nothing in the tuning layer imports it
+    ("tuning.optimize", 6),  # the user-facing command line and the docs generated from the schemas
 )
 
 

@@ -12,6 +12,10 @@ several starts (`tuning.ipopt`). Every result is re-evaluated on the exact, unsm
 `verify.sim.simulate`, on the tuning set, a held-out set and three target runs scored against the
 paper's goals; ``gains.json`` is written atomically last (`tuning.record`), so a failed run leaves
 the previous file untouched. ``--quick`` writes build/gains_quick.json unless ``--out`` says otherwise.
+
+``--physics FILES...`` runs the physics-in-the-loop stage instead (`verify.physics.tuning_stage`:
+CMA-ES on the MuJoCo plant, seeded by the kinematic stage's gains; ``--physics --help`` lists its
+options). This front imports the checks layer for it, which is why it ranks last in tests/test_layers.py.
 """
 import argparse
 import math
@@ -55,6 +59,9 @@ def parser():
                    help=f"a short tuning (population {population}, {polish} polish, {iters} IPOPT iterations, "
                         f"audit of {audit}; with --objective weights {starts} starts and a {QUICK_HORIZON:g} s "
                         "horizon); writes build/gains_quick.json")
+    p.add_argument("--physics", nargs="+", metavar="FILE",
+                   help="the physics-in-the-loop stage on these physics scenario files (CMA-ES on the MuJoCo plant, "
+                        "seeded by the kinematic stage's gains); its own options: --physics --help")
     p.add_argument("--quiet", action="store_true", help="no live progress (the summary is still printed)")
     p.add_argument("--variant", default=d.variant, help=f"law variant ({', '.join(VARIANTS)})")
     p.add_argument("--reaching", default=d.reaching, help=f"reaching law ({', '.join(REACHING_LAWS)}), or all: "
@@ -151,6 +158,12 @@ def parse_args(argv):
 
 
 def main(argv=None):
+    argv = sys.argv[1:] if argv is None else list(argv)
+    if "--physics" in argv:  # the physics stage parses its own options (the files without the flag)
+        from verify.physics.tuning_stage import main as physics_main
+
+        argv.remove("--physics")
+        return physics_main(argv)
     return run_tuning(parse_args(argv))
 
 

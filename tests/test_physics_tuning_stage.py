@@ -1,0 +1,93 @@
+"""The physics tuning stage (`verify.physics.tuning_stage`, ``tuning/optimize.py --physics``): a tiny search
+on a 2 s physics run, its journal and resume, and its one-line refusals."""
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+pytest.importorskip("mujoco")
+pytest.importorskip("cma")
+
+from common.errors import UserError  # noqa: E402
+from tuning import optimize  # noqa: E402
+from verify.physics import tuning_stage  # noqa: E402
+from verify.physics.variants import HELDOUT, RANGES, sample_variants  # noqa: E402
+from verify.sim.scenario import load_scenario  # noqa: E402
+
+ROOT = Path(__file__).resolve().parents[1]
+FLAT = ROOT / "verify" / "physics" / "scenarios" / "circle5m_flat_uncompensated.toml"
+TINY = ["--duration", "2", "--budget", "2", "--population", "2", "--variants", "0", "--heldout", "1", "--local"]
+
+
+def _stage(tmp_path, *extra):
+    out = tmp_path / "gains.json"
+    assert optimize.main(["--physics", str(FLAT), *TINY, "--out", str(out), *extra]) == 0
+    return out, json.loads(out.with_name("gains_record.json").read_text())
+
+
+def test_a_tiny_stage_writes_gains_a_record_and_a_journal_and_resumes_from_it(tmp_path, capsys):
+    out, record = _stage(tmp_path)
+    assert record["cma"]["candidates"] == record["random"]["candidates"] == 2
+    assert record["runs"] == 1 + 2 + 2 + 3  # start, two searches of two, three gain sets on one held-out run
+    n = len(record["requirements"])
+    for method in ("start", "cma", "random"):
+        assert len(record[method]["normalised"]) == len(record[method]["heldout_worst_normalised"]) == n
+    # the start's relative requirements are its own values: exactly 1
+    relative = [i for i, r in enumerate(record["requirements"]) if "x start" in r["label"]]
+    assert relative and all(record["start"]["normalised"][i] == pytest.approx(1.0) for i in relative)
+    gains = json.loads(out.read_text())
+    written = record[record["written"]]["gains"]
+    assert gains["gains"] == pytest.approx(written) and gains["law"] == "exact"
+    assert record["written"] == "start" or record["cma"]["score"] < record["start"]["score"]
+    journal = json.loads(out.with_name("gains_journal.json").read_text())
+    assert len(journal["runs"]) == record["runs"]
+    assert "| **score** |" in capsys.readouterr().out
+    # resumed: every run is in the journal, the searches ask for the same candidates, nothing runs again
+    _, again = _stage(tmp_path, "--resume")
+    assert again["runs"] == 0 and again["reused_runs"] == record["runs"]
+    for method in ("start", "cma", "random"):
+        assert again[method]["gains"] == record[method]["gains"]
+        assert again[method]["normalised"] == pytest.approx(record[method]["normalised"])
+
+
+def test_variants_stay_in_their_ranges_and_the_held_out_set_differs():
+    base = load_scenario(FLAT)
+    tune = sample_variants([base], 5, seed=3)
+    held = sample_variants([base], 5, seed=3, stream=HELDOUT)
+    for _, s, v in tune + held:
+        assert RANGES["mass"][1] <= s.vehicle.mass / base.vehicle.mass <= RANGES["mass"][2]
+        assert RANGES["com_height"][1] <= s.vehicle.com_height <= RANGES["com_height"][2]
+        assert RANGES["friction"][1] <= s.ground.friction <= RANGES["friction"][2]
+        assert 0.5 <= s.physics.tyre_compliance / base.physics.tyre_compliance <= 2.0
+    assert not {s.vehicle.mass for _, s, _ in tune} & {s.vehicle.mass for _, s, _ in held}
+
+
+@pytest.mark.parametrize("args, message", [
+    ([str(FLAT), "--budget", "-1"], "--budget: must be >= 1"),
+    (["verify/physics/scenarios/no_such_file.toml"], "no_such_file.toml: no such scenario file"),
+    ([str(ROOT / "tuning" / "scenarios" / "tune" / "circle_noslip.toml")], "plant = 'kinematic'"),
+])
+def test_bad_input_is_one_line(args, message):
+    with pytest.raises(UserError, match=message):
+        tuning_stage.main([*args, "--local"])
+
+
+def test_the_command_line_stops_with_one_line_and_writes_nothing(tmp_path):
+    out = tmp_path / "g.json"
+    proc = subprocess.run([sys.executable, "tuning/optimize.py", "--physics", str(FLAT), "--budget", "-1",
+                           "--out", str(out)], cwd=ROOT, capture_output=True, text=True)
+    assert proc.returncode == 2 and proc.stderr.count("\n") == 1 and "--budget" in proc.stderr
+    assert not out.exists()
+
+
+@pytest.mark.slow
+def test_the_stage_on_a_local_dask_cluster_gives_the_in_process_result(tmp_path):
+    _, local = _stage(tmp_path / "local")
+    out = tmp_path / "dask" / "gains.json"
+    argv = ["--physics", str(FLAT), *[a for a in TINY if a != "--local"], "--workers", "2", "--out", str(out)]
+    assert optimize.main(argv) == 0
+    dask = json.loads(out.with_name("gains_record.json").read_text())
+    for method in ("start", "cma", "random"):
+        assert dask[method]["normalised"] == pytest.approx(local[method]["normalised"])

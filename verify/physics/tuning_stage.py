@@ -1,0 +1,377 @@
+"""Physics-in-the-loop tuning: CMA-ES over the seven gains on the MuJoCo plant, beside a random search.
+
+``python tuning/optimize.py --physics FILES... [--quick] [--budget N] [--scheduler ADDRESS] [--resume]
+[--out GAINS.json]`` (every option: ``--physics --help``). Each candidate gain set runs every tuning
+scenario on the physics plant (`verify.physics.run`: the generated C in the loop): the physics
+scenario files and `verify.physics.variants` of them. Its requirement values are those of the
+kinematic stage (`tuning.requirements`: the same TOML, hard or soft, value / bound, the metrics of
+`verify.sim.metrics` on the physics `BatchResult`), a requirement without a scenario taking the worst
+over the set and one naming a base file the worst over it and its variants; relative bounds are
+factors on the start gains' values here. The score is `tuning.requirements.score`.
+
+* CMA-ES (`cma`) searches z = (log xi1, log xi2, log k1, log k2, alpha, beta, log c) inside the
+  tuner's box (`tuning.problem.bounds`), from the start gains (``--gains``, default the shipped
+  tuning/gains.json, the kinematic stage's result), initial spread `SIGMA0` x `SPREAD`.
+* The baseline: a random search with the same budget and seed, log-normal around the start with
+  the same spread (clipped to the box).
+* After the search the start, CMA's best and the random search's best run a held-out set of
+  variants; every requirement's worst normalised value there is reported.
+
+Runs are Dask tasks (one scenario, one gain set each) on a `LocalCluster` (`verify.campaign.runner.connect`)
+or ``--scheduler``; every finished run goes to a journal beside ``--out`` (JSON, written atomically),
+and ``--resume`` reuses it: the seeded searches ask for the same candidates again and find them there.
+``--out`` (a gains file, start file's law and estimator) and a record (``*_record.json``) are written last.
+"""
+import argparse
+import hashlib
+import json
+import math
+import sys
+import time
+import tomllib
+from pathlib import Path
+
+import numpy as np
+
+from common import cli
+from common.errors import UserError
+from common.files import read_json, write_atomic
+from common.validate import option
+from derivations.gains import GAIN_NAMES, Gains, GainsFile, load_gains
+from tuning import requirements as R
+from tuning.gains_file import SHIPPED_GAINS, dumps
+from tuning.objective import gains_from_z, z_from_gains
+from tuning.problem import bounds
+from tuning.settings import ROOT, TuningSettings
+from verify.sim.scenario import dump_scenario, load_scenario, parse_scenario
+
+from .variants import HELDOUT, TUNING, sample_variants
+
+PROFILES = {"full": {"population": 8, "budget": 80, "duration": None, "variants": 2, "heldout": 3},
+            "quick": {"population": 6, "budget": 12, "duration": 10.0, "variants": 1, "heldout": 1}}
+"""Defaults of the options that ``--quick`` changes (duration None: the files' own)."""
+SIGMA0 = 0.5
+SPREAD = np.array([1.0, 1.0, 0.5, 0.5, 0.3, 0.15, 0.3])
+"""Initial spread of each z entry (times `SIGMA0`): a factor e^0.5 on xi1, xi2; e^0.25 on k1, k2; 0.15 on
+alpha, 0.075 on beta, e^0.15 on c (the domain radius 1/c moves least)."""
+FAILED = 1e9
+"""Score CMA-ES is told for a candidate whose score is not finite (a diverged run)."""
+JOURNAL_VERSION = 1
+
+
+def parser():
+    p = argparse.ArgumentParser(prog="python tuning/optimize.py --physics", description=cli.description(__doc__))
+    full, quick = PROFILES["full"], PROFILES["quick"]
+    count = option(integer=True, low=1)
+    p.add_argument("files", nargs="+", metavar="FILE.toml", help='physics scenario files (plant = "physics")')
+    p.add_argument("--quick", action="store_true",
+                   help=f"a short stage: population {quick['population']}, budget {quick['budget']}, "
+                        f"{quick['duration']:g} s runs, {quick['variants']} tuning and {quick['heldout']} held-out "
+                        "variant per file")
+    p.add_argument("--budget", type=count, help=f"candidates per method (default {full['budget']}; quick "
+                                                f"{quick['budget']})")
+    p.add_argument("--population", type=count, help=f"CMA-ES population, also the random search's batch (default "
+                                                    f"{full['population']}; quick {quick['population']})")
+    p.add_argument("--duration", type=option(low=0, low_open=True),
+                   help="run length (s) of every scenario (default the files'; quick 10)")
+    p.add_argument("--variants", type=option(integer=True, low=0),
+                   help=f"robot variants per file in the tuning set, beside the file (default {full['variants']})")
+    p.add_argument("--heldout", type=option(integer=True, low=0),
+                   help=f"held-out variants per file, reported after the search (default {full['heldout']})")
+    p.add_argument("--gains", metavar="JSON", help="start gains: a gains file (default tuning/gains.json)")
+    p.add_argument("--requirements", metavar="TOML",
+                   help="requirements file (default: tuning/requirements/any_robot.toml unless default.toml fits)")
+    p.add_argument("--seed", type=option(integer=True, low=0), default=0, help="seed of both searches and the variants")
+    p.add_argument("--scheduler", metavar="ADDRESS", help="a running Dask scheduler (tcp://HOST:PORT)")
+    p.add_argument("--workers", type=count, default=2, help="local cluster worker processes (default 2)")
+    p.add_argument("--local", action="store_true", help="no Dask: run in this process")
+    p.add_argument("--resume", action="store_true", help="reuse the journal beside --out")
+    p.add_argument("--out", help="gains file written (default build/gains_physics.json; quick "
+                                 "build/gains_physics_quick.json)")
+    return p
+
+
+# ------------------------------------------------------------------------------ on a worker
+def run_values(text, gains, requirements):
+    """Raw values of every requirement on one scenario (TOML text) run with ``gains``; inf where not finite."""
+    from verify import physics
+
+    scenario = parse_scenario(tomllib.loads(text)).with_(controller={"gains": Gains(*gains)})
+    try:
+        with np.errstate(all="ignore"):
+            batch = physics.run(scenario)
+            values = [float(R.metric_value(r, batch)[0]) for r in requirements]
+    except (RuntimeError, ValueError, FloatingPointError):
+        return [math.inf] * len(requirements)  # a run the C refused or the integration lost: failed
+    return [v if math.isfinite(v) else math.inf for v in values]
+
+
+# ------------------------------------------------------------------------------ on the client
+def _key(text, gains, labels):
+    return hashlib.sha256(f"{JOURNAL_VERSION}\n{labels}\n{json.dumps([float(g) for g in gains])}\n{text}"
+                          .encode()).hexdigest()
+
+
+class Journal:
+    """Finished runs, ``{"version", "runs": {key: [values]}}``, in one JSON file written atomically."""
+
+    def __init__(self, path, resume):
+        self.path, self.runs, self._saved = Path(path), {}, 0.0
+        if resume and self.path.is_file():
+            data = read_json(self.path)
+            if not isinstance(data, dict) or data.get("version") != JOURNAL_VERSION or not isinstance(
+                    data.get("runs"), dict):
+                raise UserError(f"{self.path}: not a physics tuning journal (version {JOURNAL_VERSION}); "
+                                "delete it or run without --resume")
+            self.runs = {k: [float(v) for v in vals] for k, vals in data["runs"].items()}
+        self.reused = len(self.runs)
+
+    def save(self, force=True):
+        if not force and time.monotonic() - self._saved < 5.0:
+            return
+        try:
+            write_atomic(self.path, json.dumps({"version": JOURNAL_VERSION, "runs": {
+                k: [v if math.isfinite(v) else "inf" for v in vals] for k, vals in self.runs.items()}}) + "\n")
+        except OSError as err:
+            raise UserError(f"{self.path}: cannot write: {err.strerror or err}") from None
+        self._saved = time.monotonic()
+
+
+class Evaluator:
+    """Requirement values of gain sets on a set of runs ((base name, scenario) pairs), via the journal."""
+
+    def __init__(self, requirements, journal, client=None):
+        self.requirements, self.journal, self.client = requirements, journal, client
+        self.labels = "|".join(r.label for r in requirements)
+        self.runs_done = 0
+
+    def __call__(self, gains_rows, runs):
+        rows = [tuple(float(x) for x in g) for g in gains_rows]
+        texts = [dump_scenario(s) for _, s in runs]
+        keys = {(i, j): _key(t, g, self.labels) for i, g in enumerate(rows) for j, t in enumerate(texts)}
+        todo = {ij: k for ij, k in keys.items() if k not in self.journal.runs}
+        unique = {k: ij for ij, k in todo.items()}  # a candidate asked twice runs once
+        if self.client is None:
+            for k, (i, j) in unique.items():
+                self._finish(k, run_values(texts[j], rows[i], self.requirements))
+        elif unique:
+            from dask.distributed import as_completed
+
+            futures = {self.client.submit(run_values, texts[j], rows[i], self.requirements, key=f"physics-{k}",
+                                          pure=False): k for k, (i, j) in unique.items()}
+            for future in as_completed(futures):
+                self._finish(futures[future], future.result())
+        self.journal.save()
+        out = np.full((len(rows), len(self.requirements)), -math.inf)
+        for (i, j), k in keys.items():
+            for r, (req, v) in enumerate(zip(self.requirements, self.journal.runs[k])):
+                if req.scenario is None or req.scenario == runs[j][0]:
+                    out[i, r] = max(out[i, r], v)
+        return out
+
+    def _finish(self, key, values):
+        self.journal.runs[key] = values
+        self.runs_done += 1
+        self.journal.save(force=False)
+
+
+def load_runs(paths, duration):
+    """(base name, scenario) of each physics scenario file, cut to ``duration`` s when given."""
+    out = []
+    for path in paths:
+        s = load_scenario(path)
+        if s.plant != "physics":
+            raise UserError(f"{path}: plant = {s.plant!r}: the physics stage tunes on physics scenario files "
+                            '(plant = "physics")')
+        out.append((s.name, s if duration is None else s.with_(duration=float(duration))))
+    names = [n for n, _ in out]
+    if len(set(names)) < len(names):
+        raise UserError(f"two files share the scenario name {next(n for n in names if names.count(n) > 1)!r}")
+    return out
+
+
+def resolve_bounds(requirements, start_values):
+    """Relative bounds made absolute with the start gains' values (as `tuning.requirements.resolve_relative`)."""
+    out = []
+    for r, value in zip(requirements, start_values):
+        if r.relative:
+            if not (math.isfinite(value) and value > 0):
+                raise UserError(f"requirement {r.label!r}: the start gains give {value:g} {r.unit} on the physics "
+                                "plant: a bound relative to them needs a finite, positive value")
+            r = r.model_copy(update={"bound": r.bound * float(value), "relative": False, "name": r.label})
+        out.append(r)
+    return out
+
+
+def search(method, evaluate, runs, z0, box, population, generations, seed, log):
+    """Candidates of one method: a list of (gains, raw values) in the order asked, generation by generation."""
+    lower, upper = box
+    if method == "cma":
+        import cma
+
+        es = cma.CMAEvolutionStrategy(z0, SIGMA0, {"bounds": [lower.tolist(), upper.tolist()],
+                                                   "CMA_stds": SPREAD.tolist(), "popsize": population,
+                                                   "seed": seed + 1,  # cma takes seed 0 as "from the clock"
+                                                   "verbose": -9})
+    else:
+        rng = np.random.default_rng(seed)
+    out, best, start = [], math.inf, time.monotonic()
+    for gen in range(generations):
+        if method == "cma":
+            zs = np.array(es.ask())
+        else:
+            zs = np.clip(z0 + SIGMA0 * SPREAD * rng.standard_normal((population, len(z0))), lower, upper)
+        gains = np.array([gains_from_z(z) for z in zs])
+        values = evaluate(gains, runs)
+        scores = evaluate.score(values)
+        if method == "cma":
+            es.tell(list(zs), [float(s) if math.isfinite(s) else FAILED for s in scores])
+        out += list(zip(gains, values))
+        best = min(best, float(np.min(scores)))
+        log(f"[physics tuning] {method} generation {gen + 1}/{generations}: best score {best:.4g} "
+            f"(this generation {np.min(scores):.4g}), {evaluate.runs_done} runs so far, "
+            f"{time.monotonic() - start:.0f} s")
+    return out
+
+
+def _start(path):
+    """(GainsFile of the start gains, its path)."""
+    path = Path(path) if path else SHIPPED_GAINS
+    return load_gains(path), path
+
+
+def _paths(out, quick):
+    out = Path(out) if out else ROOT / "build" / ("gains_physics_quick.json" if quick else "gains_physics.json")
+    return out, out.with_name(out.stem + "_journal.json"), out.with_name(out.stem + "_record.json")
+
+
+def run_stage(args, log=None):
+    """Run the stage for parsed options; returns the record (dict) also written beside ``--out``."""
+    log = log or (lambda line: print(line, file=sys.stderr, flush=True))
+    prof = PROFILES["quick" if args.quick else "full"]
+    pick = lambda name: prof[name] if getattr(args, name) is None else getattr(args, name)
+    population, budget, duration = pick("population"), pick("budget"), pick("duration")
+    if args.scheduler and args.local:
+        raise UserError("--scheduler: the scheduler's workers run the stage; drop --local")
+    if budget < population:
+        population = budget
+    generations = budget // population
+    start_file, start_path = _start(args.gains)
+    base = load_runs(args.files, duration)
+    tuning = base + [(n, s) for n, s, _ in sample_variants([s for _, s in base], pick("variants"), args.seed, TUNING)]
+    heldout = [(n, s) for n, s, _ in sample_variants([s for _, s in base], pick("heldout"), args.seed, HELDOUT)]
+    requirements, req_file = R.requirements_for(args.requirements, [n for n, _ in base])
+    out, journal_path, record_path = _paths(args.out, args.quick)
+    journal = Journal(journal_path, args.resume)
+    lower, upper = bounds(TuningSettings())
+    g0 = np.array(start_file.gains.as_tuple())
+    z0 = np.clip(z_from_gains(g0), lower + 1e-6, upper - 1e-6)  # the shipped gains sit on three bounds
+    client = cluster = None
+    clock = time.monotonic()
+    if not args.local:
+        import importlib.util
+
+        from verify.campaign.runner import connect
+
+        if importlib.util.find_spec("distributed") is None:
+            raise UserError("the physics stage runs on Dask: pip install -e '.[campaign]', or run with --local")
+
+        client, cluster = connect(args.scheduler, args.workers)
+    try:
+        evaluate = Evaluator(requirements, journal, client)
+        log(f"[physics tuning] {len(tuning)} tuning runs, {len(heldout)} held-out, {budget} candidates per method "
+            f"({generations} x {population}); {journal.reused} runs in {journal_path}")
+        start_values = evaluate([g0], tuning)[0]
+        requirements = resolve_bounds(requirements, start_values)
+        evaluate.requirements = requirements  # same metrics, absolute bounds: the journal keys are unchanged
+        evaluate.score = lambda v: R.score(requirements, v)
+        start_score = float(evaluate.score(start_values[None])[0])
+        log(f"[physics tuning] start gains: score {start_score:.4g}")
+        found = {m: search(m, evaluate, tuning, z0, (lower, upper), population, generations, args.seed, log)
+                 for m in ("cma", "random")}
+        best = {"start": (g0, start_values)}
+        for m, cands in found.items():
+            scores = evaluate.score(np.array([v for _, v in cands]))
+            best[m] = cands[int(np.argmin(scores))]
+        held = evaluate(np.array([g for g, _ in best.values()]), heldout) if heldout else None
+    finally:
+        if client is not None:
+            client.close()
+        if cluster is not None:
+            cluster.close()
+    record = _record(requirements, req_file, best, found, held, start_path, args, start_score,
+                     dict(population=population, generations=generations, budget=population * generations,
+                          duration=duration, tuning=[s.name for _, s in tuning], heldout=[s.name for _, s in heldout],
+                          runs=evaluate.runs_done, reused_runs=journal.reused, seconds=time.monotonic() - clock))
+    chosen = "cma" if record["cma"]["score"] < start_score else "start"
+    record["written"] = chosen
+    gains_file = GainsFile.model_validate({**start_file.as_json(), "tuned_for": None,
+                                           "tuning_record": record_path.name,
+                                           "gains": dict(zip(GAIN_NAMES, map(float, best[chosen][0])))})
+    for path, text in ((record_path, dumps(record)), (out, dumps(gains_file.as_json()))):
+        try:
+            write_atomic(path, text)
+        except OSError as err:
+            raise UserError(f"{path}: cannot write: {err.strerror or err}") from None
+    print(report(record))
+    log(f"wrote {out} ({chosen} gains) and {record_path}")
+    return record
+
+
+def _record(requirements, req_file, best, found, held, start_path, args, start_score, stats):
+    norm = lambda v: R.normalised(requirements, v).tolist()
+    rec = {"requirements": [{"label": r.label, "kind": r.kind, "bound": r.bound, "unit": r.unit} for r in requirements],
+           "requirements_file": str(req_file), "start_gains_file": str(start_path), "seed": args.seed,
+           "files": [str(f) for f in args.files], **stats}
+    for i, (name, (g, v)) in enumerate(best.items()):
+        rec[name] = {"gains": dict(zip(GAIN_NAMES, map(float, g))), "values": list(map(float, v)),
+                     "normalised": norm(v), "score": float(R.score(requirements, v[None])[0])}
+        if held is not None:
+            rec[name]["heldout_worst_normalised"] = norm(held[i])
+        if name in found:
+            scores = R.score(requirements, np.array([x for _, x in found[name]]))
+            rec[name]["candidates"] = len(scores)
+            rec[name]["better_than_start"] = int(np.sum(scores < start_score))
+            rec[name]["failed"] = int(np.sum(~np.isfinite(scores)))
+    return rec
+
+
+def report(record):
+    """Markdown tables of a record: normalised values per requirement, held-out worst, gains."""
+    methods = ("start", "cma", "random")
+    held = "heldout_worst_normalised" in record["start"]
+    head = "| requirement | kind | bound | " + " | ".join(methods) + (
+        " | held-out " + " | held-out ".join(methods) + " |" if held else " |")
+    lines = [f"Normalised values (<= 1 met) on {len(record['tuning'])} tuning runs"
+             + (f", worst over {len(record['heldout'])} held-out runs" if held else "") + ":", "", head,
+             "|" + "---|" * (head.count("|") - 1)]
+    for i, r in enumerate(record["requirements"]):
+        cells = [f"{record[m]['normalised'][i]:.3g}" for m in methods]
+        if held:
+            cells += [f"{record[m]['heldout_worst_normalised'][i]:.3g}" for m in methods]
+        lines.append(f"| {r['label']} | {r['kind']} | {r['bound']:.4g} {r['unit']} | " + " | ".join(cells) + " |")
+    lines.append("| **score** | | | " + " | ".join(f"**{record[m]['score']:.4g}**" for m in methods)
+                 + (" | | | |" if held else " |"))
+    lines += ["", "| gain | start | cma | random |", "|---|---|---|---|"]
+    lines += [f"| {n} | " + " | ".join(f"{record[m]['gains'][n]:.4g}" for m in methods) + " |" for n in GAIN_NAMES]
+    lines += ["", "; ".join(f"{m}: {record[m]['candidates']} candidates, {record[m]['better_than_start']} better than "
+                            f"the start, {record[m]['failed']} failed" for m in ("cma", "random"))
+              + f"; {record['runs']} runs in {record['seconds']:.0f} s ({record['reused_runs']} reused)"]
+    return "\n".join(lines)
+
+
+def main(argv=None):
+    """``python tuning/optimize.py --physics ...`` (``argv`` without the ``--physics`` flag itself)."""
+    from verify.physics.model import require_mujoco
+
+    args = cli.parse_args(parser(), argv)
+    for path in args.files:
+        if not Path(path).is_file():
+            raise UserError(f"{path}: no such scenario file")
+    require_mujoco()
+    try:
+        import cma  # noqa: F401
+    except ImportError:
+        raise UserError("the physics stage needs cma: pip install -e '.[physics]'") from None
+    run_stage(args)
+    return 0
