@@ -10,20 +10,48 @@ import pytest
 pytest.importorskip("mujoco")
 pytest.importorskip("cma")
 
-from common.errors import UserError  # noqa: E402
-from tuning import optimize  # noqa: E402
-from verify.physics import tuning_stage  # noqa: E402
-from verify.physics.variants import HELDOUT, RANGES, sample_variants  # noqa: E402
-from verify.sim.scenario import load_scenario  # noqa: E402
+from common.errors import UserError
+from derivations.gains import load_gains
+from tuning import optimize
+from tuning.gains_file import SHIPPED_GAINS
+from tuning.requirements import Requirement
+from tuning.surrogates import goal_expression
+from verify.physics import run, tuning_stage
+from verify.physics.variants import HELDOUT, RANGES, sample_variants
+from verify.sim.metrics import off_path_error, oscillation, position_error, steady_peak
+from verify.sim.scenario import load_scenario
 
 ROOT = Path(__file__).resolve().parents[1]
 FLAT = ROOT / "verify" / "physics" / "scenarios" / "circle5m_flat_uncompensated.toml"
+REQUIREMENTS = """
+[[requirement]]
+metric = "steady_peak"
+bound = 0.01
+
+[[requirement]]
+metric = "oscillation"
+scenario = "circle5m_flat_uncompensated"
+bound = 0.002
+
+[[requirement]]
+metric = "singular_time"
+bound = 0.01
+kind = "hard"
+
+[[requirement]]
+metric = "chattering"
+bound = 1.0
+relative = true
+"""
 TINY = ["--duration", "2", "--budget", "2", "--population", "2", "--variants", "0", "--heldout", "1", "--local"]
 
 
 def _stage(tmp_path, *extra):
     out = tmp_path / "gains.json"
-    assert optimize.main(["--physics", str(FLAT), *TINY, "--out", str(out), *extra]) == 0
+    reqs = tmp_path / "requirements.toml"
+    reqs.parent.mkdir(parents=True, exist_ok=True)
+    reqs.write_text(REQUIREMENTS)
+    assert optimize.main(["--physics", str(FLAT), *TINY, "--requirements", str(reqs), "--out", str(out), *extra]) == 0
     return out, json.loads(out.with_name("gains_record.json").read_text())
 
 
@@ -34,9 +62,10 @@ def test_a_tiny_stage_writes_gains_a_record_and_a_journal_and_resumes_from_it(tm
     n = len(record["requirements"])
     for method in ("start", "cma", "random"):
         assert len(record[method]["normalised"]) == len(record[method]["heldout_worst_normalised"]) == n
-    # the start's relative requirements are its own values: exactly 1
-    relative = [i for i, r in enumerate(record["requirements"]) if "x start" in r["label"]]
-    assert relative and all(record["start"]["normalised"][i] == pytest.approx(1.0) for i in relative)
+    # the start's values are those of a direct physics run of the start gains; its relative bound is its own value
+    start = run(load_scenario(FLAT).with_(duration=2.0, controller={"gains": load_gains(SHIPPED_GAINS).gains}))
+    peak, wobble = steady_peak(start.t, position_error(start))[0], oscillation(start.t, off_path_error(start))[0]
+    assert record["start"]["normalised"] == pytest.approx([peak / 0.01, wobble / 0.002, 0.0, 1.0])
     gains = json.loads(out.read_text())
     written = record[record["written"]]["gains"]
     assert gains["gains"] == pytest.approx(written) and gains["law"] == "exact"
@@ -52,11 +81,16 @@ def test_a_tiny_stage_writes_gains_a_record_and_a_journal_and_resumes_from_it(tm
         assert again[method]["normalised"] == pytest.approx(record[method]["normalised"])
 
 
+def test_the_kinematic_tuner_refuses_the_physics_only_metric():
+    with pytest.raises(UserError, match="oscillation has no smooth stand-in"):
+        goal_expression(Requirement("oscillation", 0.01), None, None)
+
+
 def test_variants_stay_in_their_ranges_and_the_held_out_set_differs():
     base = load_scenario(FLAT)
     tune = sample_variants([base], 5, seed=3)
     held = sample_variants([base], 5, seed=3, stream=HELDOUT)
-    for _, s, v in tune + held:
+    for _, s, _ in tune + held:
         assert RANGES["mass"][1] <= s.vehicle.mass / base.vehicle.mass <= RANGES["mass"][2]
         assert RANGES["com_height"][1] <= s.vehicle.com_height <= RANGES["com_height"][2]
         assert RANGES["friction"][1] <= s.ground.friction <= RANGES["friction"][2]

@@ -40,6 +40,9 @@ METRICS = {
     "peak_command": ("m/s", "peak wheel surface speed the law commands before saturation"),
     "time_saturated": ("s", "time with the wheel commands saturated"),
     "singular_time": ("s", "time with the law's command zeroed at the singular set 1 + c X_e <= eps"),
+    "oscillation": ("m", "amplitude of the largest spectral peak of the off-path error (normal to the reference "
+                    "heading) over the last third of the run; the kinematic tuner has no stand-in for it: use it "
+                    "with --physics"),
     "domain_use": ("-", "largest c |X_e| over the run: the along-track error as a share of the law's domain "
                    "radius 1/c (1: an error that size behind the robot is on the singular set)"),
 }
@@ -223,6 +226,8 @@ def metric_value(requirement, batch, index=slice(None)):
         return m.flagged_time(t, batch.singular[index])
     if requirement.metric == "domain_use":
         return m.domain_use(batch, index)
+    if requirement.metric == "oscillation":
+        return m.oscillation(t, m.off_path_error(batch)[index])
     e = np.hypot(batch.xd[index] - batch.x[index], batch.yd[index] - batch.y[index])
     if requirement.metric == "settle_time":
         return m.settling_time(t, e, requirement.band)

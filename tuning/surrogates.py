@@ -45,6 +45,9 @@ def goal_expression(req, stage, d):
     """Normalised surrogate of requirement ``req`` on one scenario (``stage``: 10 x steps MX)."""
     import casadi as ca
 
+    if req.metric == "oscillation":
+        raise UserError(f"requirement {req.label!r}: oscillation has no smooth stand-in in the kinematic tuner; "
+                        "it is a physics-stage requirement (tuning/optimize.py --physics)")
     T, n = d.period, d.steps
     e = ca.sqrt(stage[0, :] / T + 1e-14)
     steady = d.data[N_REFERENCE + N_ESTIMATE + 1] > 0.5

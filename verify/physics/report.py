@@ -43,7 +43,7 @@ from codegen.gains_header import load_tuned_gains
 from common.files import write_atomic
 from derivations.gains import load_gains
 from tuning.slip_identification import identify_slip
-from verify.sim.metrics import steady_mask
+from verify.sim.metrics import off_path_error, steady_mask
 from verify.sim.scenario import load_scenario
 from verify.sim.simulate import simulate
 from verify.sim.slip_profiles import Profile
@@ -92,9 +92,8 @@ def previous_gains():
 
 
 def off_path(result, j=0):
-    """Signed offset of the robot normal to the reference heading (m; + is left of the path)."""
-    th = result.thetad[j]
-    return -(result.x[j] - result.xd[j]) * np.sin(th) + (result.y[j] - result.yd[j]) * np.cos(th)
+    """Signed offset of run ``j`` normal to the reference heading (m; + is left of the path)."""
+    return off_path_error(result)[j]
 
 
 def steady(result):

@@ -68,8 +68,8 @@ def parser():
                    help=f"a short stage: population {quick['population']}, budget {quick['budget']}, "
                         f"{quick['duration']:g} s runs, {quick['variants']} tuning and {quick['heldout']} held-out "
                         "variant per file")
-    p.add_argument("--budget", type=count, help=f"candidates per method (default {full['budget']}; quick "
-                                                f"{quick['budget']})")
+    p.add_argument("--budget", type=count, help=f"candidates per method, whole generations (default "
+                                                f"{full['budget']}; quick {quick['budget']})")
     p.add_argument("--population", type=count, help=f"CMA-ES population, also the random search's batch (default "
                                                     f"{full['population']}; quick {quick['population']})")
     p.add_argument("--duration", type=option(low=0, low_open=True),
@@ -168,6 +168,10 @@ class Evaluator:
                 if req.scenario is None or req.scenario == runs[j][0]:
                     out[i, r] = max(out[i, r], v)
         return out
+
+    def score(self, values):
+        """`tuning.requirements.score` of rows of raw values."""
+        return R.score(self.requirements, values)
 
     def _finish(self, key, values):
         self.journal.runs[key] = values
@@ -284,7 +288,6 @@ def run_stage(args, log=None):
         start_values = evaluate([g0], tuning)[0]
         requirements = resolve_bounds(requirements, start_values)
         evaluate.requirements = requirements  # same metrics, absolute bounds: the journal keys are unchanged
-        evaluate.score = lambda v: R.score(requirements, v)
         start_score = float(evaluate.score(start_values[None])[0])
         log(f"[physics tuning] start gains: score {start_score:.4g}")
         found = {m: search(m, evaluate, tuning, z0, (lower, upper), population, generations, args.seed, log)

@@ -15,6 +15,8 @@
 * chattering (`wheel_chattering`, the tuner's requirement metric): the wheel surface-speed total
   variation per second over the steady state (m/s per s); the only metric called chattering;
 * number of singular and of saturated controller steps;
+* oscillation (`oscillation`): the amplitude of the largest spectral peak of the off-path error
+  (`off_path_error`, the offset normal to the reference heading) over the steady state (m);
 * domain use (`domain_use`): c max |X_e| over the run, the largest along-track error (Eq. 20, in the
   frame of the controller's sigma) as a share of the law's domain radius 1/c (unitless; at 1 an
   error that size behind the robot lies on the singular set 1 + c X_e = 0).
@@ -139,6 +141,50 @@ def total_variation(u):
 def position_error(result):
     """|p_d - p| of a `verify.sim.simulate.BatchResult`, shape (N, n_t)."""
     return np.hypot(result.xd - result.x, result.yd - result.y)
+
+
+def off_path_error(result):
+    """Signed offset of the robot normal to the reference heading (m, + left of the path), shape (N, n_t).
+
+    The part of the position error that leaves the path: the along-track part is the robot running
+    early or late on it.
+    """
+    th = result.thetad
+    return -(result.x - result.xd) * np.sin(th) + (result.y - result.yd) * np.cos(th)
+
+
+OSCILLATION_PAD = 8
+"""Zero-padding factor of `oscillation`'s spectrum (a peak between two bins loses at most ~1 %, not 15 %)."""
+
+
+def oscillation(t, error):
+    """Amplitude of the largest spectral peak of ``error`` over the steady state (`steady_mask`), along the last axis.
+
+    The mean (the steady offset) and the linear trend are removed, a Hann window applied and the
+    spectrum zero-padded (`OSCILLATION_PAD`); the amplitude is 2 |X_k| / sum(window) at the largest
+    bin above zero frequency: a sine's own amplitude (in the error's unit). A steady offset or a
+    slow drift scores 0; a limit cycle (e.g. a 0.6 Hz oscillation of a loop with too little margin)
+    its amplitude. nan or inf anywhere in the window gives inf.
+
+    Examples
+    --------
+    >>> t = np.arange(0.0, 30.0, 0.01)
+    >>> e = 0.004 + 0.002 * np.sin(2 * np.pi * 0.6 * t)  # a 2 mm, 0.6 Hz oscillation about a 4 mm offset
+    >>> round(float(oscillation(t, e)), 4), float(oscillation(t, np.full_like(t, 0.004)))
+    (0.002, 0.0)
+    """
+    t = np.asarray(t, dtype=float)
+    window = steady_mask(t)
+    e = np.asarray(error, dtype=float)[..., window]
+    s = t[window] - t[window].mean()
+    finite = np.all(np.isfinite(e), axis=-1)
+    e = np.where(np.isfinite(e), e, 0.0)
+    e = e - e.mean(axis=-1, keepdims=True)
+    e = e - (e @ s / (s @ s))[..., None] * s  # the trend: a drift is not an oscillation
+    w = np.hanning(e.shape[-1])
+    spectrum = np.abs(np.fft.rfft(e * w, n=OSCILLATION_PAD * e.shape[-1], axis=-1))[..., 1:]
+    peak = 2 * np.max(spectrum, axis=-1) / np.sum(w)
+    return np.where(finite, np.where(peak < 1e-15, 0.0, peak), np.inf)
 
 
 def heading_error(result):
