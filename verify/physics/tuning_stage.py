@@ -180,7 +180,18 @@ class Evaluator:
 
 
 def load_runs(paths, duration):
-    """(base name, scenario) of each physics scenario file, cut to ``duration`` s when given."""
+    """(base name, scenario) of each physics scenario file, cut to ``duration`` s when given.
+
+    Examples
+    --------
+    >>> [(n, s.duration) for n, s in load_runs(["verify/physics/scenarios/contour_10deg_online.toml"], 5.0)]
+    [('contour_10deg_online', 5.0)]
+    >>> load_runs(["tuning/scenarios/tune/circle_noslip.toml"], None)
+    Traceback (most recent call last):
+    ...
+    common.errors.UserError: tuning/scenarios/tune/circle_noslip.toml: plant = 'kinematic': the physics stage \
+tunes on physics scenario files (plant = "physics")
+    """
     out = []
     for path in paths:
         s = load_scenario(path)
@@ -195,7 +206,15 @@ def load_runs(paths, duration):
 
 
 def resolve_bounds(requirements, start_values):
-    """Relative bounds made absolute with the start gains' values (as `tuning.requirements.resolve_relative`)."""
+    """Relative bounds made absolute with the start gains' values (as `tuning.requirements.resolve_relative`).
+
+    Examples
+    --------
+    >>> from tuning.requirements import Requirement
+    >>> r, = resolve_bounds([Requirement("chattering", 2.0, relative=True)], [0.5])
+    >>> r.bound, r.relative, r.label
+    (1.0, False, 'chattering all (<= 2 x start)')
+    """
     out = []
     for r, value in zip(requirements, start_values):
         if r.relative:
