@@ -20,7 +20,8 @@ factors on the start gains' values here. The score is `tuning.requirements.score
 Runs are Dask tasks (one scenario, one gain set each) on a `LocalCluster` (`verify.campaign.runner.connect`)
 or ``--scheduler``; every finished run goes to a journal beside ``--out`` (JSON, written atomically),
 and ``--resume`` reuses it: the seeded searches ask for the same candidates again and find them there.
-``--out`` (a gains file, start file's law and estimator) and a record (``*_record.json``) are written last.
+``--out`` (a gains file, start file's law and estimator) and a record (``*_record.json``,
+`verify.physics.tuning_report`) are written last.
 """
 import argparse
 import hashlib
@@ -45,6 +46,7 @@ from tuning.problem import bounds
 from tuning.settings import ROOT, TuningSettings
 from verify.sim.scenario import dump_scenario, load_scenario, parse_scenario
 
+from .tuning_report import make_record, report
 from .variants import HELDOUT, TUNING, sample_variants
 
 PROFILES = {"full": {"population": 8, "budget": 80, "duration": None, "variants": 2, "heldout": 3},
@@ -321,10 +323,11 @@ def run_stage(args, log=None):
             client.close()
         if cluster is not None:
             cluster.close()
-    record = _record(requirements, req_file, best, found, held, start_path, args, start_score,
-                     dict(population=population, generations=generations, budget=population * generations,
-                          duration=duration, tuning=[s.name for _, s in tuning], heldout=[s.name for _, s in heldout],
-                          runs=evaluate.runs_done, reused_runs=journal.reused, seconds=time.monotonic() - clock))
+    record = make_record(requirements, req_file, best, found, held, start_path, args, start_score, (lower, upper),
+                         dict(population=population, generations=generations, budget=population * generations,
+                              duration=duration, tuning=[s.name for _, s in tuning],
+                              heldout=[s.name for _, s in heldout], runs=evaluate.runs_done,
+                              reused_runs=journal.reused, seconds=time.monotonic() - clock))
     chosen = "cma" if record["cma"]["score"] < start_score else "start"
     record["written"] = chosen
     gains_file = GainsFile.model_validate({**start_file.as_json(), "tuned_for": None,
@@ -338,48 +341,6 @@ def run_stage(args, log=None):
     print(report(record))
     log(f"wrote {out} ({chosen} gains) and {record_path}")
     return record
-
-
-def _record(requirements, req_file, best, found, held, start_path, args, start_score, stats):
-    norm = lambda v: R.normalised(requirements, v).tolist()
-    rec = {"requirements": [{"label": r.label, "kind": r.kind, "bound": r.bound, "unit": r.unit} for r in requirements],
-           "requirements_file": str(req_file), "start_gains_file": str(start_path), "seed": args.seed,
-           "files": [str(f) for f in args.files], **stats}
-    for i, (name, (g, v)) in enumerate(best.items()):
-        rec[name] = {"gains": dict(zip(GAIN_NAMES, map(float, g))), "values": list(map(float, v)),
-                     "normalised": norm(v), "score": float(R.score(requirements, v[None])[0])}
-        if held is not None:
-            rec[name]["heldout_worst_normalised"] = norm(held[i])
-        if name in found:
-            scores = R.score(requirements, np.array([x for _, x in found[name]]))
-            rec[name]["candidates"] = len(scores)
-            rec[name]["better_than_start"] = int(np.sum(scores < start_score))
-            rec[name]["failed"] = int(np.sum(~np.isfinite(scores)))
-    return rec
-
-
-def report(record):
-    """Markdown tables of a record: normalised values per requirement, held-out worst, gains."""
-    methods = ("start", "cma", "random")
-    held = "heldout_worst_normalised" in record["start"]
-    head = "| requirement | kind | bound | " + " | ".join(methods) + (
-        " | held-out " + " | held-out ".join(methods) + " |" if held else " |")
-    lines = [f"Normalised values (<= 1 met) on {len(record['tuning'])} tuning runs"
-             + (f", worst over {len(record['heldout'])} held-out runs" if held else "") + ":", "", head,
-             "|" + "---|" * (head.count("|") - 1)]
-    for i, r in enumerate(record["requirements"]):
-        cells = [f"{record[m]['normalised'][i]:.3g}" for m in methods]
-        if held:
-            cells += [f"{record[m]['heldout_worst_normalised'][i]:.3g}" for m in methods]
-        lines.append(f"| {r['label']} | {r['kind']} | {r['bound']:.4g} {r['unit']} | " + " | ".join(cells) + " |")
-    lines.append("| **score** | | | " + " | ".join(f"**{record[m]['score']:.4g}**" for m in methods)
-                 + (" | | | |" if held else " |"))
-    lines += ["", "| gain | start | cma | random |", "|---|---|---|---|"]
-    lines += [f"| {n} | " + " | ".join(f"{record[m]['gains'][n]:.4g}" for m in methods) + " |" for n in GAIN_NAMES]
-    lines += ["", "; ".join(f"{m}: {record[m]['candidates']} candidates, {record[m]['better_than_start']} better than "
-                            f"the start, {record[m]['failed']} failed" for m in ("cma", "random"))
-              + f"; {record['runs']} runs in {record['seconds']:.0f} s ({record['reused_runs']} reused)"]
-    return "\n".join(lines)
 
 
 def main(argv=None):
