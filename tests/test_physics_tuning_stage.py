@@ -108,6 +108,13 @@ def test_bad_input_is_one_line(args, message):
         tuning_stage.main([*args, "--local"])
 
 
+def test_a_law_the_generated_c_does_not_implement_is_refused_before_any_run(tmp_path):
+    path = tmp_path / "sgn.toml"
+    path.write_text(FLAT.read_text().replace('reaching = "tanh"', 'reaching = "sgn"'))
+    with pytest.raises(UserError, match="sgn.toml: .*the generated C implements exact/tanh"):
+        tuning_stage.main([str(path), "--local"])
+
+
 def test_the_command_line_stops_with_one_line_and_writes_nothing(tmp_path):
     out = tmp_path / "g.json"
     proc = subprocess.run([sys.executable, "tuning/optimize.py", "--physics", str(FLAT), "--budget", "-1",

@@ -46,6 +46,7 @@ from tuning.problem import bounds
 from tuning.settings import ROOT, TuningSettings
 from verify.sim.scenario import dump_scenario, load_scenario, parse_scenario
 
+from .closed_loop import _check as check_controller
 from .tuning_report import make_record, report
 from .variants import HELDOUT, TUNING, sample_variants
 
@@ -200,6 +201,10 @@ tunes on physics scenario files (plant = "physics")
         if s.plant != "physics":
             raise UserError(f"{path}: plant = {s.plant!r}: the physics stage tunes on physics scenario files "
                             '(plant = "physics")')
+        try:
+            check_controller(s)  # what the generated C runs: refused here, not in a worker
+        except UserError as err:
+            raise UserError(f"{path}: {err}") from None
         out.append((s.name, s if duration is None else s.with_(duration=float(duration))))
     names = [n for n, _ in out]
     if len(set(names)) < len(names):
