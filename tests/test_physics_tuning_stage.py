@@ -127,7 +127,8 @@ def test_the_command_line_stops_with_one_line_and_writes_nothing(tmp_path):
 def test_the_stage_on_a_local_dask_cluster_gives_the_in_process_result(tmp_path):
     _, local = _stage(tmp_path / "local")
     out = tmp_path / "dask" / "gains.json"
-    argv = ["--physics", str(FLAT), *[a for a in TINY if a != "--local"], "--workers", "2", "--out", str(out)]
+    argv = ["--physics", str(FLAT), *[a for a in TINY if a != "--local"], "--workers", "2", "--out", str(out),
+            "--requirements", str(tmp_path / "local" / "requirements.toml")]
     assert optimize.main(argv) == 0
     dask = json.loads(out.with_name("gains_record.json").read_text())
     for method in ("start", "cma", "random"):

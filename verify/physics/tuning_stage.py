@@ -141,12 +141,22 @@ class Journal:
 
 
 class Evaluator:
-    """Requirement values of gain sets on a set of runs ((base name, scenario) pairs), via the journal."""
+    """Requirement values of gain sets on a set of runs ((base name, scenario) pairs), via the journal.
 
-    def __init__(self, requirements, journal, client=None):
-        self.requirements, self.journal, self.client = requirements, journal, client
+    ``connect``: a callable giving a Dask (client, cluster), called when the first run is missing from the
+    journal (a resumed stage with every run there starts no cluster); None runs in this process.
+    """
+
+    def __init__(self, requirements, journal, connect=None):
+        self.requirements, self.journal, self._connect = requirements, journal, connect
+        self.client = self.cluster = None
         self.labels = "|".join(r.label for r in requirements)
         self.runs_done = 0
+
+    def close(self):
+        for part in (self.client, self.cluster):
+            if part is not None:
+                part.close()
 
     def __call__(self, gains_rows, runs):
         rows = [tuple(float(x) for x in g) for g in gains_rows]
@@ -154,6 +164,8 @@ class Evaluator:
         keys = {(i, j): _key(t, g, self.labels) for i, g in enumerate(rows) for j, t in enumerate(texts)}
         todo = {ij: k for ij, k in keys.items() if k not in self.journal.runs}
         unique = {k: ij for ij, k in todo.items()}  # a candidate asked twice runs once
+        if unique and self._connect is not None and self.client is None:
+            self.client, self.cluster = self._connect()
         if self.client is None:
             for k, (i, j) in unique.items():
                 self._finish(k, run_values(texts[j], rows[i], self.requirements))
@@ -296,19 +308,18 @@ def run_stage(args, log=None):
     lower, upper = bounds(TuningSettings())
     g0 = np.array(start_file.gains.as_tuple())
     z0 = np.clip(z_from_gains(g0), lower + 1e-6, upper - 1e-6)  # the shipped gains sit on three bounds
-    client = cluster = None
     clock = time.monotonic()
+    connect = None
     if not args.local:
         import importlib.util
 
-        from verify.campaign.runner import connect
+        from verify.campaign import runner
 
         if importlib.util.find_spec("distributed") is None:
             raise UserError("the physics stage runs on Dask: pip install -e '.[campaign]', or run with --local")
-
-        client, cluster = connect(args.scheduler, args.workers)
+        connect = lambda: runner.connect(args.scheduler, args.workers)
+    evaluate = Evaluator(requirements, journal, connect)
     try:
-        evaluate = Evaluator(requirements, journal, client)
         log(f"[physics tuning] {len(tuning)} tuning runs, {len(heldout)} held-out, {budget} candidates per method "
             f"({generations} x {population}); {journal.reused} runs in {journal_path}")
         start_values = evaluate([g0], tuning)[0]
@@ -324,10 +335,7 @@ def run_stage(args, log=None):
             best[m] = cands[int(np.argmin(scores))]
         held = evaluate(np.array([g for g, _ in best.values()]), heldout) if heldout else None
     finally:
-        if client is not None:
-            client.close()
-        if cluster is not None:
-            cluster.close()
+        evaluate.close()
     record = make_record(requirements, req_file, best, found, held, start_path, args, start_score, (lower, upper),
                          dict(population=population, generations=generations, budget=population * generations,
                               duration=duration, tuning=[s.name for _, s in tuning],
