@@ -85,3 +85,15 @@ def test_a_run_passing_through_the_band_at_its_end_never_settles():
     assert metrics.settling_time(t, e) == math.inf
     assert metrics.settling_time(t, e, hold=0.0) == pytest.approx(19.9, abs=0.05)  # what the old rule said
     assert metrics.settling_time(t, np.where(t < 17.9, 0.066, 0.0005)) == pytest.approx(17.9, abs=0.05)
+
+
+@pytest.mark.parametrize("freq", [0.6, 1.234, 3.3])
+def test_oscillation_is_the_amplitude_of_a_sine_not_of_an_offset_or_a_drift(freq):
+    from verify.sim.metrics import oscillation
+
+    t = np.arange(0.0, 30.0, 0.01)
+    sine = 0.003 * np.sin(2 * np.pi * freq * t + 0.4)
+    values = oscillation(t, np.stack([0.02 + sine, 0.02 + 0.001 * t, 0.02 + 0.001 * t + sine]))
+    assert values[0] == pytest.approx(0.003, rel=0.01) and values[1] == pytest.approx(0.0, abs=1e-9)
+    assert values[2] == pytest.approx(0.003, rel=0.01)
+    assert oscillation(t, np.where(t > 25, np.nan, sine)) == np.inf

@@ -178,6 +178,8 @@ def oscillation(t, error):
     e = np.asarray(error, dtype=float)[..., window]
     s = t[window] - t[window].mean()
     finite = np.all(np.isfinite(e), axis=-1)
+    if e.shape[-1] < 3:  # no spectrum in a window of two samples
+        return np.where(finite, 0.0, np.inf)
     e = np.where(np.isfinite(e), e, 0.0)
     e = e - e.mean(axis=-1, keepdims=True)
     e = e - (e @ s / (s @ s))[..., None] * s  # the trend: a drift is not an oscillation
