@@ -224,7 +224,7 @@ def test_campaign_metrics_are_the_simulators_metrics(build_dir):
 
 def test_shipped_physics_scenarios_load_and_round_trip(tmp_path):
     paths = sorted(SCENARIOS.glob("*.toml"))
-    assert len(paths) == 13  # 7 uncompensated, 5 online, the standing start with aids
+    assert len(paths) == 19  # 7 uncompensated, 5 online, 6 field loop (imu), the standing start with aids
     for p in paths:
         s = load_scenario(p)
         assert s.plant == "physics" and s.name == p.stem

@@ -30,6 +30,12 @@ controller period T = 1 / rate:
 
 The firmware's call order, estimator -> law or recovery -> turn limit -> wheel speeds -> ramp.
 
+With ``estimate.mode = "imu"`` the loop is the firmware's field loop (`verify.physics.imu_loop`): the
+IMU's body-frame gravity, ``asmc_estimator_set_reference`` / ``asmc_estimator_update_imu`` of the
+generated C (prior ``estimate.prior``) giving sigma, i_L, i_R and the track scale chi, the look-ahead
+gain c_k from the estimate's x_eff, the aid rule (``asmc_aid_rule_update``) engaging the turn limit
+and the ramp or releasing them; the wheel helper gets track_width * chi.
+
 The robot starts at the scenario's pose, at rest or (``physics.rolling_start``, the default)
 moving at the reference's initial speed and turn rate.
 
@@ -61,6 +67,7 @@ from verify.sim.kanayama import control as kanayama_control
 from verify.sim.sampler import StepSampler
 from verify.sim.simulate import SIGNALS, BatchResult
 
+from .imu_loop import FieldLoop
 from .model import Robot
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -129,7 +136,9 @@ def run(scenario, progress=None, build_dir=None, log=None):
         ``i_measured`` (N, 2: measured over the previous period), ``friction_usage`` (N: the
         largest tangential-to-limit force ratio of a tyre contact, `Robot.friction_usage`) and ``ltr``
         (N: the load-transfer ratio (N_right - N_left) / (N_right + N_left) of the tyres' normal
-        forces, `Robot.load_transfer_ratio`).
+        forces, `Robot.load_transfer_ratio`); with ``estimate.mode = "imu"`` also ``gravity`` (N, 3: the
+        IMU's, noise included), ``track_scale``, ``x_eff``, ``c`` (the look-ahead gain used) and
+        ``aid_engaged`` (bool).
 
     Returns
     -------
@@ -159,6 +168,7 @@ def run(scenario, progress=None, build_dir=None, log=None):
     track = veh.track_width * float(sampler.icr_expansion_est[0])
     estimator = (OnlineEstimator(lib, scenario.estimate.online, (veh.wheel_radius, track))
                  if scenario.estimate.mode == "online" else None)
+    field = FieldLoop(lib, scenario) if scenario.estimate.mode == "imu" else None
     noise = sampler.noise_table(0)
     robot = Robot(veh, scenario.ground, scenario.physics)
     if scenario.physics.rolling_start:
@@ -187,6 +197,10 @@ def run(scenario, progress=None, build_dir=None, log=None):
              "turn_limited": np.zeros(n_steps + 1, dtype=bool), "i_est": np.zeros((n_steps + 1, 2)),
              "i_measured": np.zeros((n_steps + 1, 2)), "friction_usage": np.zeros(n_steps + 1),
              "ltr": np.zeros(n_steps + 1)}
+    if field is not None:
+        extra.update(gravity=np.zeros((n_steps + 1, 3)), track_scale=np.zeros(n_steps + 1),
+                     x_eff=np.zeros(n_steps + 1), c=np.zeros(n_steps + 1),
+                     aid_engaged=np.zeros(n_steps + 1, dtype=bool))
     measured = [0.0, 0.0, 0.0]  # last measured (sigma, i_L, i_R)
     filtered = [0.0, 0.0, 0.0]  # only filtered[0] (sigma) reaches the controller
     alpha = 1.0 - math.exp(-period / ORACLE_TAU)
@@ -203,11 +217,22 @@ def run(scenario, progress=None, build_dir=None, log=None):
             s_est = filtered[0]
         if estimator is not None:  # the pose measured now, the wheels applied over the last period
             extra["estimator_codes"][k], (s_est, il_est, ir_est) = estimator.update(meas, (wl, wr), period)
+        gains_k, track_k, turn_k, accel_k = gains, track, turn, (accel if ramp else None)
+        if field is not None:  # IMU, estimator, look-ahead, aid rule: the firmware's order
+            gravity = field.gravity(robot)
+            extra["estimator_codes"][k], (s_est, il_est, ir_est) = field.estimate(meas, gravity, (wl, wr), ref[k],
+                                                                                  period)
+            gains_k, track_k = field.lookahead(gains), field.effective_track()
+            binding = k > 0 and (extra["turn_limited"][k - 1] or ramped[k - 1])
+            turn_k, accel_k = field.aids(meas, ref[k], (wl, wr), binding, period)
+            turn_k = turn_k or (math.inf, math.inf)
+            extra["gravity"][k], extra["track_scale"][k], extra["x_eff"][k] = gravity, field.track_scale, field.x_eff
+            extra["c"][k], extra["aid_engaged"][k] = gains_k[6], accel_k is not None
         if kanayama is not None:
             v, w, _ = (float(a) for a in kanayama_control(*meas, *ref[k], *kanayama))
             code_law = 0 if math.isfinite(v) and math.isfinite(w) else -1
         else:
-            row = [*meas, *ref[k], s_est, *gains]  # derivations.numeric.LAW_ARGS order
+            row = [*meas, *ref[k], s_est, *gains_k]  # derivations.numeric.LAW_ARGS order
             if blend:
                 cmd, codes = lib.recover(np.array([row + recovery_row]))
             else:
@@ -216,13 +241,13 @@ def run(scenario, progress=None, build_dir=None, log=None):
             if code_law == CODES["ASMC_RECOVERING"]:
                 recovering[k] = True
                 code_law = CODES["ASMC_OK"]
-        if math.isfinite(turn[0]) and code_law == 0:  # the speed the wheels were held at over the last period
-            cmd, codes = lib.turn_limit(np.array([[v, w, ref[k, 4], veh.wheel_radius * (wl + wr) / 2, *turn]]))
+        if math.isfinite(turn_k[0]) and code_law == 0:  # the speed the wheels were held at over the last period
+            cmd, codes = lib.turn_limit(np.array([[v, w, ref[k, 4], veh.wheel_radius * (wl + wr) / 2, *turn_k]]))
             if codes[0] < 0:
                 raise RuntimeError(f"asmc_turn_limit returned {int(codes[0])} on {v, w, ref[k, 4], wl, wr}")
             v, w = (float(x) for x in cmd[0])
             extra["turn_limited"][k] = codes[0] == CODES["ASMC_TURN_LIMITED"]
-        wheels, codes = lib.wheels(np.array([[v, w, il_est, ir_est, veh.wheel_radius, track,
+        wheels, codes = lib.wheels(np.array([[v, w, il_est, ir_est, veh.wheel_radius, track_k,
                                               veh.wheel_speed_limit]]))
         code = code_law or int(codes[0])
         previous = (wl, wr)
@@ -236,8 +261,8 @@ def run(scenario, progress=None, build_dir=None, log=None):
             saturated[k] = scale < 1.0
             # what the law asked of the wheels before saturation (and ramp), as the simulator records it
             peak_command = veh.wheel_radius * max(abs(wl), abs(wr)) / scale
-        if ramp:
-            out, codes = lib.ramp(np.array([[wl, wr, scale, *previous, accel, veh.wheel_radius, period]]))
+        if accel_k is not None:
+            out, codes = lib.ramp(np.array([[wl, wr, scale, *previous, accel_k, veh.wheel_radius, period]]))
             extra["ramp_codes"][k] = int(codes[0])
             if codes[0] < 0:
                 raise RuntimeError(f"asmc_ramp returned {int(codes[0])} on {wl, wr, previous}")

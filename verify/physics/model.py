@@ -297,6 +297,13 @@ class Robot:
         c, s = math.cos(th), math.sin(th)
         return BodyVelocity(float(c * vx + s * vy), float(-s * vx + c * vy), wz)
 
+    def gravity_body(self):
+        """Unit gravity in the chassis frame (x forward, y left, z up): what an IMU's accelerometer gives at
+        rest; (0, 0, -1) on level ground, y < 0 when the left side is uphill."""
+        rot = self.data.xmat[self.model.body("chassis").id].reshape(3, 3)
+        g = np.asarray(self.model.opt.gravity, dtype=float)
+        return rot.T @ g / np.linalg.norm(g)
+
     def friction_usage(self):
         """Largest |tangential| / (friction x normal) force over the tyre contacts (1: sliding)."""
         f6 = np.zeros(6)

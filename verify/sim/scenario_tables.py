@@ -38,6 +38,13 @@ ESTIMATE_MODES = {
     "none": "it believes there is no slip",
     "online": "it estimates sigma, i_L, i_R while it drives (derivations.slip_estimator; [estimate.online])",
     "oracle": "physics plant: the sigma measured on the plant over the last period, i as exact (kinematic: as exact)",
+    "imu": "physics plant: the firmware's field loop; the generated C IMU slope estimator (estimate.prior) gives "
+           "sigma, i_L, i_R and chi each period, the look-ahead schedule and the start-up aid rule act",
+}
+SLOPE_PRIORS = {
+    "calibrated": "the estimator's default prior, fitted on the physics plant "
+                  "(derivations.slope_estimator_numeric.DEFAULT_PARAMS)",
+    "naive": "no slip, the geometric track, wide uncertainty (NAIVE_PARAMS)",
 }
 RECOVERY_MODES = {
     "stop": "outside the domain (1 + c X_e < eps) the command is zero: the law as derived, a hard stop",
@@ -139,6 +146,8 @@ class Estimate(Record):
                                 "terms out (it believes the sigma profile only)")
     online: EstimatorParams = Field(DEFAULT_ESTIMATOR, description="tuning of the online estimator (mode "
                                     '"online")')
+    prior: Literal[tuple(SLOPE_PRIORS)] = Field("calibrated", description='mode "imu": the slope estimator\'s '
+                                                "prior; " + _choices(SLOPE_PRIORS))
 
 
 class Outlier(Record):
@@ -192,6 +201,8 @@ class PhysicsSettings(Record):
                                     "constraint's softness: how fast the tyres creep under a side load")
     rolling_start: Flag = Field(True, description="the robot starts moving with the reference's speed and turn "
                                 "rate at t = 0 (as the kinematic plant, which has no inertia, does); false: at rest")
+    imu_noise_deg: Number = Field(0.0, **_NONNEG, description="tilt noise of the IMU's gravity direction: a random "
+                                  "rotation, standard deviation per axis (deg), seeded by simulation.seed")
 
 
 def _from_tuple(value):

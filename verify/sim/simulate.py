@@ -129,6 +129,9 @@ def simulate_batch(scenarios, gains=None, progress=None):
     if physics:
         raise UserError(f"{physics[0]}: plant = \"physics\": the kinematic simulator cannot run it; "
                         "use python -m verify.physics run FILE.toml (or verify.physics.run)")
+    imu = [s.name for s in scenarios if s.estimate.mode == "imu"]
+    if imu:
+        raise UserError(f'{imu[0]}: estimate.mode = "imu" runs on the physics plant only (plant = "physics")')
     sampler = StepSampler(scenarios)
     n, t, n_steps, period, substeps = sampler.n, sampler.t, sampler.n_steps, sampler.period, sampler.substeps
 

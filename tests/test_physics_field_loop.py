@@ -1,0 +1,60 @@
+"""The physics plant's field loop (``estimate.mode = "imu"``): the generated C IMU estimator, the
+look-ahead schedule and the aid rule, in the firmware's order (`verify.physics.imu_loop`)."""
+import math
+
+import numpy as np
+import pytest
+
+pytest.importorskip("mujoco")
+
+from common.errors import UserError
+from derivations.slope_model import plane_gravity_numeric
+from verify.physics.closed_loop import run
+from verify.physics.model import Robot
+from verify.physics.report_runs import shipped_gains
+from verify.sim.scenario import load_scenario
+from verify.sim.simulate import simulate_batch
+
+SCENARIOS = "verify/physics/scenarios/"
+
+
+def flat_start(duration):
+    """The flat circle from rest, its reference ramping up at 0.5 m/s^2: the aid rule engages, then releases."""
+    s = load_scenario(SCENARIOS + "circle5m_flat_imu.toml")
+    return s.with_(duration=duration, controller={"gains": shipped_gains()}, physics={"rolling_start": False},
+                   trajectory={"start_accel": 0.5})
+
+
+def test_flat_circle_imu_loop_estimates_releases_and_returns_no_error_codes():
+    log = {}
+    result = run(flat_start(5.0), log=log)
+    for name in ("sigma_est", "i_L_est", "i_R_est"):
+        assert np.all(np.isfinite(getattr(result, name)))
+    chi = log["track_scale"]
+    assert np.all(np.isfinite(chi)) and np.all(np.isfinite(log["x_eff"]))
+    assert abs(chi[-1] - chi[0]) > 0.02  # the track scale adapts away from the prior's
+    engaged = log["aid_engaged"]
+    assert engaged[0] and not engaged[-1]  # a start from rest engages the aids; tracking releases them
+    assert not np.any(log["codes"]) and not np.any(log["estimator_codes"])
+    assert np.all(log["c"] > 0) and np.all(log["c"] <= result.scenarios[0].controller.gains.c)
+
+
+@pytest.mark.parametrize("heading_deg", [0.0, 40.0, 135.0, -100.0])
+def test_imu_gravity_on_a_slope_is_the_plane_gravity_at_the_heading(heading_deg):
+    s = load_scenario(SCENARIOS + "circle5m_slope10deg_imu.toml")
+    robot = Robot(s.vehicle, s.ground, s.physics)
+    robot.reset((0.0, 0.0, math.radians(heading_deg)))  # the chassis lies in the plane
+    plane = lambda: np.array(plane_gravity_numeric()(math.radians(s.ground.slope_deg),
+                                                     math.radians(s.ground.downhill_deg), robot.pose()[2]), dtype=float)
+    assert np.max(np.abs(robot.gravity_body() - plane())) < 1e-3
+    robot.advance(1.0)  # settled on its tyres, the chassis rolls a little on their compliance: not the plane
+    tilt = math.degrees(math.acos(float(np.clip(robot.gravity_body() @ plane(), -1, 1))))
+    assert 0.1 < tilt < 3.0
+
+
+def test_imu_mode_refuses_fixed_aids_and_the_kinematic_simulator():
+    s = flat_start(0.1)
+    with pytest.raises(UserError, match="aid rule"):
+        run(s.with_(controller={"accel_limit": 0.5}))
+    with pytest.raises(UserError, match='estimate.mode = "imu" runs on the physics plant only'):
+        simulate_batch([s.with_(plant="kinematic")])

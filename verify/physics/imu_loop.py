@@ -1,0 +1,119 @@
+"""The firmware's field-loop pieces around the law, for ``estimate.mode = "imu"`` on the physics plant.
+
+`FieldLoop` holds what a firmware keeps between periods besides the law: the generated C IMU slope
+estimator (``asmc_estimator_init_imu``, ``asmc_estimator_set_reference``, ``asmc_estimator_update_imu``
+through `codegen.binding.OnlineSlopeEstimator`) and the start-up aid rule's state
+(``asmc_aid_rule_update`` through `codegen.binding.Library.aid`, parameters ``ASMC_DEFAULT_AID_RULE``).
+`verify.physics.closed_loop.run` calls it each period in the firmware's order:
+
+1. the IMU's gravity direction in body axes (`FieldLoop.gravity`: the chassis orientation, plus a seeded
+   random tilt of ``physics.imu_noise_deg``);
+2. `FieldLoop.estimate`: set the reference (v_d, omega_d), update the estimator with the measured pose,
+   the gravity and the wheels applied over the last period -> sigma, i_L, i_R, chi, x_eff;
+3. `FieldLoop.lookahead`: the surface gain c_k = 1 / max(1/c0 - x_eff, 1/c0) of
+   `derivations.field_loop.lookahead_gain` (the generated C has no call for it: the loop evaluates the
+   derivation's NumPy form, three floating-point operations a firmware writes inline);
+4. `FieldLoop.aids`: the aid rule -> (turn_rate, turn_per_speed) and the ramp's accel limit while engaged,
+   (None, None) once released;
+
+then the law with sigma and c_k, the turn limit, ``asmc_wheel_speeds`` with track_width * chi and
+i_L, i_R, the ramp.
+"""
+import dataclasses
+import math
+
+import numpy as np
+
+from codegen.binding import OnlineSlopeEstimator
+from common.errors import UserError
+from derivations.field_loop import aid_init, lookahead_gain_numeric
+from derivations.slope_estimator_numeric import DEFAULT_PARAMS, NAIVE_PARAMS
+
+PRIORS = {"calibrated": DEFAULT_PARAMS, "naive": NAIVE_PARAMS}
+"""``estimate.prior`` -> the slope estimator's parameters (`derivations.slope_estimator_numeric`)."""
+IMU_STREAM = 1
+"""The IMU noise is drawn from ``default_rng([simulation.seed, IMU_STREAM])``: apart from the pose noise."""
+C_INDEX = 6
+"""Position of the surface gain c in `derivations.gains.Gains.as_tuple`."""
+
+
+def tilt(gravity, std_rad, rng):
+    """``gravity`` turned by a small random rotation (each axis N(0, std_rad)), renormalised.
+
+    Examples
+    --------
+    >>> g = tilt(np.array([0.0, 0.0, -1.0]), 0.01, np.random.default_rng(0))
+    >>> round(float(np.linalg.norm(g)), 12), bool(abs(g[2] + 1) < 1e-3)
+    (1.0, True)
+    """
+    if std_rad <= 0:
+        return gravity
+    turned = gravity + np.cross(rng.normal(0.0, std_rad, 3), gravity)  # first order in the small angles
+    return turned / np.linalg.norm(turned)
+
+
+def estimator_params(scenario):
+    """The slope estimator's parameters of a scenario: its prior, told the pose noise the scenario adds."""
+    sim = scenario.simulation
+    return dataclasses.replace(PRIORS[scenario.estimate.prior], pos_std=sim.noise_std,
+                               head_std=sim.heading_noise_std)
+
+
+class FieldLoop:
+    """Estimator, look-ahead and aid-rule state of one run (see the module doc for the order).
+
+    Parameters
+    ----------
+    lib : codegen.binding.Library
+    scenario : verify.sim.scenario.Scenario
+        With ``estimate.mode = "imu"``; fixed aids (finite ``controller.turn_limit`` or
+        ``accel_limit``) are refused: the aid rule decides them.
+    """
+
+    def __init__(self, lib, scenario):
+        c = scenario.controller
+        if math.isfinite(c.turn_limit) or math.isfinite(c.accel_limit):
+            raise UserError(f'{scenario.name}: controller.turn_limit / accel_limit: estimate.mode = "imu" '
+                            "engages the aids by the aid rule; leave them unset")
+        veh = scenario.vehicle
+        self.lib, self.radius, self.track = lib, veh.wheel_radius, veh.track_width
+        self.estimator = OnlineSlopeEstimator(lib, estimator_params(scenario), (veh.wheel_radius, veh.track_width))
+        self.aid_params = lib.aid_default_params()
+        self.aid_state = aid_init()[0]
+        self.rng = np.random.default_rng([scenario.simulation.seed, IMU_STREAM])
+        self.imu_std = math.radians(scenario.physics.imu_noise_deg)
+        self.gain_of = lookahead_gain_numeric()
+        self.track_scale = self.x_eff = None
+
+    def gravity(self, robot):
+        """The IMU's unit gravity in body axes (with its noise)."""
+        return tilt(robot.gravity_body(), self.imu_std, self.rng)
+
+    def estimate(self, measured, gravity, applied, reference, dt):
+        """(code, (sigma, i_L, i_R)) of this period; keeps track_scale and x_eff for the steps after."""
+        code, (sigma, il, ir, self.track_scale, self.x_eff) = self.estimator.update(
+            measured, gravity, applied, (reference[3], reference[4]), dt)
+        return code, (sigma, il, ir)
+
+    def effective_track(self):
+        """track_width * chi (m): what ``asmc_wheel_speeds`` and the aid rule get."""
+        return self.track * self.track_scale
+
+    def lookahead(self, gains):
+        """The gains tuple with c replaced by this period's c_k."""
+        out = list(gains)
+        out[C_INDEX] = float(self.gain_of(gains[C_INDEX], self.x_eff))
+        return tuple(out)
+
+    def aids(self, measured, reference, applied, binding, dt):
+        """((turn_rate, turn_per_speed), accel_limit) while the aid rule is engaged, else (None, None)."""
+        row = [*self.aid_state, measured[0], measured[1], reference[0], reference[1], reference[3], reference[4],
+               *applied, self.radius, self.effective_track(), float(binding), dt, *self.aid_params]
+        out, codes = self.lib.aid(np.array([row]))
+        if codes[0] < 0:
+            raise RuntimeError(f"asmc_aid_rule_update returned {int(codes[0])} on {row}")
+        engaged, turn_rate, per_speed, accel = out[0, :4]
+        self.aid_state = out[0, 4:].copy()
+        if engaged < 0.5:
+            return None, None
+        return (float(turn_rate), float(per_speed)), float(accel)
