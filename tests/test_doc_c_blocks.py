@@ -19,6 +19,7 @@ FLAGS = ["-std=c99", "-Wall", "-Wextra", "-Wpedantic", "-Werror", "-c"]
 PRELUDE = """#include "antislip_smc.h"
 /* The user's own functions the documented loops call (declared only: each block compiles alone). */
 asmc_pose read_pose(void);
+void read_gravity_body(asmc_real gravity[3]);
 asmc_real now(void);
 asmc_reference reference_at(asmc_real t);
 void set_wheels(asmc_real left, asmc_real right);
@@ -27,7 +28,8 @@ asmc_real slip_estimate_sigma(void);
 asmc_real slip_estimate_left(void);
 asmc_real slip_estimate_right(void);
 """
-PERIOD_ARGUMENT = {"asmc_estimator_update": 3, "asmc_ramp": 4}
+PERIOD_ARGUMENT = {"asmc_estimator_update": 3, "asmc_estimator_update_imu": 4, "asmc_aid_rule_update": 8,
+                   "asmc_ramp": 4}
 """Functions taking the control period, and the index of that argument."""
 
 
@@ -68,9 +70,11 @@ def call_arguments(code, function):
 
 
 def test_the_docs_have_the_firmware_loops():
-    """Among them the whole call order: estimator -> recovery -> turn limit -> wheel speeds -> ramp."""
+    """Among them the field loop's whole call order: reference and IMU estimate -> aid rule -> recovery -> turn
+    limit -> wheel speeds -> ramp (the order verify/physics runs with ``estimate.mode = "imu"``)."""
     blocks = c_blocks()
-    order = ("asmc_estimator_update(", "asmc_control_recover(", "asmc_turn_limit(", "asmc_wheel_speeds(", "asmc_ramp(")
+    order = ("asmc_estimator_set_reference(", "asmc_estimator_update_imu(", "asmc_aid_rule_update(",
+             "asmc_control_recover(", "asmc_turn_limit(", "asmc_wheel_speeds(", "asmc_ramp(")
     assert len(blocks) >= 4
     assert any(all(f in code for f in order) and [code.index(f) for f in order] == sorted(code.index(f) for f in order)
                for _, code in blocks)

@@ -283,7 +283,8 @@ def test_committed_report_has_its_tables_and_figures():
     assert len(figures) == 5
     for name in figures:
         assert (GENERATED / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
-    assert sorted(p.name for p in GENERATED.iterdir()) == sorted(["physics.md", *figures])
+    field_loop = ["field_loop.md", "field_loop.json", "field_loop_circle.png"]  # verify.physics.field_loop_study's
+    assert sorted(p.name for p in GENERATED.iterdir()) == sorted(["physics.md", *figures, *field_loop])
     from verify.physics.report import CASES
 
     for case in CASES[:-1]:  # the last, the standing start, has its own section

@@ -20,7 +20,8 @@ def test_settings_defaults_are_the_command_lines():
     field (and every field one option), so a default cannot be set in two places."""
     assert optimize.parse_args([]) == TuningSettings()
     fields = {f.name: f.default for f in dataclasses.fields(TuningSettings)}
-    dests = {a.dest: a.default for a in _actions()}
+    # --physics is not a setting: it hands the whole command line to the physics stage before parsing
+    dests = {a.dest: a.default for a in _actions() if a.dest != "physics"}
     assert sorted(dests) == sorted(fields)
     for name, default in dests.items():
         assert default == fields[name], name
