@@ -65,6 +65,7 @@ from functools import cache
 
 import sympy as sp
 
+from .slip_bounds import I_BOUND  # noqa: F401 (the default |i| bound of the model's output)
 from .slip_estimator import T, theta_0
 from .slip_model import sigma_0, slope_coefficients, v_0
 from .symbols import R_c, b_w, omega_L, omega_p, omega_R, theta_p, v_p
@@ -87,8 +88,6 @@ BLOCKS = {"lateral": LATERAL, "track": TRACK, "longitudinal": LONGITUDINAL}
 
 V_FLOOR = 0.2
 """Default speed floor v_f (m/s) of sigma's velocity terms."""
-I_BOUND = 0.5
-"""Default |i| bound of the model's output."""
 
 
 def creep_factor(v=v_p, v0=v_0):

@@ -31,7 +31,7 @@ def test_the_kinematic_plant_is_the_slope_model_on_the_plane():
     driven by the wheel speeds the simulator applied."""
     s = racetrack(**(TRUTH | {"a_s": 0.04}))
     [(batch, j)] = simulate([s])
-    coef = s.ground_model.coefficients()
+    coef = s.ground_model.as_tuple()
     slope, down = math.radians(12.0), math.radians(-60.0)
     f, h, n = plant_rates_numeric(), 1 / 20.0 / s.simulation.substeps, s.simulation.substeps
     pose = np.array(s.initial_pose, dtype=float)
@@ -50,7 +50,7 @@ def test_the_kinematic_plant_is_the_slope_model_on_the_plane():
 
 def test_an_empty_model_table_is_the_prior_and_the_file_round_trips():
     s = racetrack()
-    assert s.ground_model.coefficients() == tuple(KINEMATIC_PRIOR[k] for k in COEFFICIENT_NAMES)
+    assert s.ground_model.as_tuple() == tuple(KINEMATIC_PRIOR[k] for k in COEFFICIENT_NAMES)
     assert s.true_icr_expansion == pytest.approx(1 / KINEMATIC_PRIOR["k_0"]) == s.believed_icr_expansion
     assert parse_scenario(tomllib.loads(dump_scenario(s, defaults=False))) == s
     flat = s.with_(slip={"model": None})

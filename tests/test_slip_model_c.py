@@ -79,7 +79,7 @@ def test_gains_header_writes_the_model(tmp_path):
     assert "ASMC_LITERAL(0.4) /* a_s */" in text and 'g.json "slip_model"' in text
     path.write_text(json.dumps({"law": "exact", "reaching": "tanh", "gains": DEFAULT_GAINS.as_dict(),
                                 "slip_model": {"k_0": 0.0}}))
-    with pytest.raises(UserError, match=r"g.json: slip_model.k_0: must be > 0"):
+    with pytest.raises(UserError, match=r"g.json: slip_model.k_0: must be >= 0.2"):
         load_gains(path)
 
 

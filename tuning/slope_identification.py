@@ -43,10 +43,10 @@ import numpy as np
 from scipy.optimize import least_squares
 
 from common.errors import UserError
-from derivations.slip_model import CHI_MAX, CHI_MIN, CREEP_V0, SIGMA_MAX
-from derivations.slope_model import COEFFICIENT_NAMES, I_BOUND, plane_gravity_numeric, plant_rates_numeric
+from derivations.slip_model import CREEP_V0
+from derivations.slope_model import COEFFICIENT_NAMES, plane_gravity_numeric, plant_rates_numeric
+from derivations.slope_model_coefficients import SlopeModelCoefficients
 from verify.sim.ground_slip import KINEMATIC_PRIOR, PLANE_TERMS
-from verify.sim.slip_profiles import CREEP_MAX
 
 from .slip_identification import FITS, _resamples, _samples
 
@@ -57,9 +57,8 @@ SCALE = {"sigma_0": 0.05, "a_s": 0.05, "a_g": 0.05, "a_c": 0.05, "a_x": 0.3, "a_
 """Typical size of each coefficient (the physics prior's std; 0.05 for sigma_0 and a_s, held there)."""
 SEPARATION = 0.1
 PRESENT = 1e-3
-BOUNDS = {"sigma_0": (-SIGMA_MAX, SIGMA_MAX), "a_s": (-SIGMA_MAX, SIGMA_MAX), "a_g": (-CREEP_MAX, CREEP_MAX),
-          "k_0": (1 / CHI_MAX, 1 / CHI_MIN), "i_0": (-I_BOUND, I_BOUND)}
-"""Bounds of the `verify.sim.ground_slip.SlopeModel` schema (the other coefficients are unbounded)."""
+BOUNDS = SlopeModelCoefficients.bounds()
+"""Bounds of the coefficients' schema (`derivations.slope_model_coefficients`; the others are unbounded)."""
 
 
 @dataclass(frozen=True)

@@ -3,7 +3,8 @@
 A scenario gives the ground (``[ground] slope_deg``, ``downhill_deg``), not a creep speed: the
 slip comes from `derivations.slope_model` with the body-frame gravity of that plane at the robot's
 heading (`derivations.slope_model.plane_gravity`), and its coefficients are ``[slip.model]``
-(`SlopeModel`); an empty ``[slip.model]`` table is `KINEMATIC_PRIOR`, a key in it overrides one
+(`SlopeModel`: the fields of `derivations.slope_model_coefficients.SlopeModelCoefficients` with this
+module's prior as defaults); an empty ``[slip.model]`` table is `KINEMATIC_PRIOR`, a key in it overrides one
 coefficient. Without the table the kinematic plant has no slope slip (the ground then shapes only the
 speed plan, as for the runs written before the model).
 
@@ -35,55 +36,22 @@ Examples
 import math
 from dataclasses import dataclass
 
-from pydantic import Field
-
-from common.schema import Number, Record
-from derivations.slip_model import CHI_MAX, CHI_MIN, CREEP_V0, SIGMA_MAX
+from derivations.slip_model import CREEP_V0
 from derivations.slope_estimator_numeric import PHYSICS_PRIOR
-from derivations.slope_model import COEFFICIENT_NAMES, I_BOUND, heading_coefficients
+from derivations.slope_model import COEFFICIENT_NAMES, heading_coefficients
+from derivations.slope_model_coefficients import SlopeModelCoefficients
 
-from .slip_profiles import CREEP_MAX, HeadingSlip
+from .slip_profiles import HeadingSlip
 
 PLANE_TERMS = ("sigma_0", "a_s", "a_g", "k_0", "i_0")
 """Coefficients of `derivations.slope_model` the kinematic plant steps (the heading model on a plane)."""
 KINEMATIC_PRIOR = {k: (PHYSICS_PRIOR[k] if k in PLANE_TERMS else 0.0) for k in COEFFICIENT_NAMES}
 """Default ``[slip.model]``: the physics robot's calibrated prior, its `PLANE_TERMS` (module docstring)."""
 
-_D = KINEMATIC_PRIOR
-_TURN = "; not stepped by the kinematic plant (0 there)"
-
-
-class SlopeModel(Record):
-    """The coefficients of the slip model with inputs (`derivations.slope_model`): v_y = -sigma_0 v + a_s g_y v
-    + a_g g_y c(v) + x_eff omega, x_eff = a_c v + a_x g_x + a_w g_y omega + a_cc v |omega|, 1/chi = k_0 +
-    k_y |g_y| + k_w |omega| + k_yw |g_y| |omega|, i = i_0 + i_x g_x; g the body-frame gravity (unit, x forward,
-    y left). The defaults are the calibrated prior of a 300 kg skid-steer (`verify.sim.ground_slip`)."""
-
-    sigma_0: Number = Field(_D["sigma_0"], ge=-SIGMA_MAX, le=SIGMA_MAX, description="constant lateral slip "
-                            "(the paper's sigma, positive drifts right) (-)")
-    a_s: Number = Field(_D["a_s"], ge=-SIGMA_MAX, le=SIGMA_MAX, description="cornering stiffness: sigma per unit "
-                        "cross-slope gravity, the same at every speed (-)")
-    a_g: Number = Field(_D["a_g"], ge=-CREEP_MAX, le=CREEP_MAX, description="creep velocity down the slope per "
-                        "unit cross-slope gravity, independent of the speed (m/s)")
-    a_c: Number = Field(_D["a_c"], description="ICR shift ahead of the pose point per unit speed (s)" + _TURN)
-    a_x: Number = Field(_D["a_x"], description="its fore-aft gravity share (m s/rad)" + _TURN)
-    a_w: Number = Field(_D["a_w"], description="its cross-slope share in turns (m s^2/rad^2)" + _TURN)
-    a_cc: Number = Field(_D["a_cc"], description="its share in tight turns (s^2/rad^2)" + _TURN)
-    k_0: Number = Field(_D["k_0"], ge=1 / CHI_MAX, le=1 / CHI_MIN, description="1/chi, the inverse effective-track "
-                        "scale on level ground (-)")
-    k_y: Number = Field(_D["k_y"], description="its cross-slope load share (-)" + _TURN)
-    k_w: Number = Field(_D["k_w"], description="its turn-rate share (s/rad)" + _TURN)
-    k_yw: Number = Field(_D["k_yw"], description="its load and turn-rate share (s/rad)" + _TURN)
-    i_0: Number = Field(_D["i_0"], ge=-I_BOUND, le=I_BOUND, description="longitudinal slip of both sides (-)")
-    i_x: Number = Field(_D["i_x"], description="its fore-aft gravity share (-)" + _TURN)
-
-    def coefficients(self):
-        """The 13 values in `derivations.slope_model.COEFFICIENT_NAMES` order."""
-        return tuple(float(getattr(self, k)) for k in COEFFICIENT_NAMES)
-
-    def table(self):
-        """The scenario-file table (``[slip.model]``)."""
-        return self.model_dump()
+SlopeModel = SlopeModelCoefficients.with_defaults("SlopeModel", KINEMATIC_PRIOR, """A scenario's `[slip.model]`: the
+coefficients of the slip model with inputs (`derivations.slope_model_coefficients.SlopeModelCoefficients`, its
+fields, bounds and descriptions); an absent key takes the calibrated prior of a 300 kg skid-steer
+(`verify.sim.ground_slip.KINEMATIC_PRIOR`), not the paper's model.""")
 
 
 def plane_problem(model):
@@ -118,6 +86,6 @@ class GroundSlip:
 def ground_slip(ground, model):
     """`GroundSlip` of ``model`` (`SlopeModel`) on ``ground`` (`verify.sim.scenario_tables.Ground`)."""
     slope, down = math.radians(ground.slope_deg), math.radians(ground.downhill_deg)
-    s0, sc, ss, uc, us = (float(e) for e in heading_coefficients(slope, down, model.coefficients()))
+    s0, sc, ss, uc, us = (float(e) for e in heading_coefficients(slope, down, model.as_tuple()))
     return GroundSlip(HeadingSlip(sigma_cos=sc, sigma_sin=ss, creep_cos=uc, creep_sin=us, creep_v0=CREEP_V0),
                       s0, float(model.i_0), 1.0 / float(model.k_0))

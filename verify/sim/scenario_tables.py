@@ -246,7 +246,9 @@ class SlipTable(Record):
     slope: SideSlope | None = Field(None, description="the same terms from a side slope; not together with heading")
     model: SlopeModel | None = Field(None, description="coefficients of the slip model with inputs on the "
                                      "[ground] plane, driving the kinematic plant (`verify.sim.ground_slip`); "
-                                     "an empty table is the documented prior; absent: no such slip")
+                                     "an absent key takes the calibrated prior (an empty table: the prior), not "
+                                     "the paper's model; the kinematic plant steps sigma_0, a_s, a_g, k_0 and i_0, "
+                                     "the other eight must be 0; absent: no such slip")
 
     @field_validator("sigma")
     @classmethod
@@ -293,5 +295,5 @@ class SlipTable(Record):
         if self.heading is not None:
             out["heading"] = self.heading.table()
         if self.model is not None:
-            out["model"] = self.model.table()
+            out["model"] = self.model.as_dict()
         return out

@@ -23,6 +23,7 @@ import numpy as np
 from pydantic import BeforeValidator, Field, model_validator
 
 from common.schema import Integer, Limit, Number, Record, parse
+from derivations.slip_bounds import CREEP_MAX
 from derivations.slip_model import CREEP_V0, I_MAX, I_MIN, SIGMA_MAX, lateral_slip_numeric, slope_coefficients
 
 SLIP_CHANNELS = ("sigma", "i_L", "i_R")
@@ -268,8 +269,6 @@ def _walk(q, n_knots):
 # ---------------------------------------------------------------------------------------------
 # Heading- and speed-dependent lateral slip and the longitudinal slip range (derivations.slip_model)
 
-CREEP_MAX = 1.0
-"""Largest accepted creep velocity coefficient (m/s)."""
 _SIGMA_TERM = {"ge": -SIGMA_MAX, "le": SIGMA_MAX}
 _CREEP_TERM = {"ge": -CREEP_MAX, "le": CREEP_MAX}
 _CREEP_V0 = Field(CREEP_V0, gt=0, description="v_0 (m/s) of the creep term v / (v^2 + v_0^2)")
