@@ -1,24 +1,30 @@
-"""A scenario's slip (the heading model `tuning/identify.py` writes) as the fixed slip model on a plane.
+"""A scenario's slip (its ``[slip.model]``, or a heading model) as the fixed slip model on a plane.
 
-The heading model of `derivations.slip_model` is the slope model's g_y terms on a known plane
+A scenario with a ``[slip.model]`` on its ``[ground]`` (``scenario.ground_model``, what
+`tuning/identify.py`'s slope fitter writes) gives the model directly: the controller believes its
+a_s and a_g and the chi of ``scenario.believed_icr_expansion``. A scenario with heading terms
+instead (``[slip.heading]``, what the heading fitter writes) is mapped onto a plane: the heading
+model of `derivations.slip_model` is the slope model's g_y terms on a known plane
 (`derivations.slope_model.heading_coefficients`): with g = `plane_gravity` (slope phi, downhill
 azimuth psi, heading theta), g_y = -sin(phi) sin(theta - psi) and
 
     (sigma_cos, sigma_sin) = a_s sin(phi) e,   (creep_cos, creep_sin) = a_g sin(phi) e,   e = (-sin psi, cos psi).
 
 `scenario_slip_model` inverts that for the controller's belief: a_s, a_g from the heading terms
-(times the estimate's weight on them, `verify.sim.sampler.StepSampler.sigma_scale`), k_0 = 1/chi
-from ``estimate.icr_expansion``; every other coefficient 0. The plane is the scenario's ``[ground]``
-(slope_deg, downhill_deg); without a slope it is `NOMINAL_SLOPE_DEG` falling where the heading terms
-say (only the products a sin(phi) are identified, so any slope gives the same sigma). Heading terms
-across the fall line (the part along (cos psi, sin psi)) have no gravity input in the slope model:
+(times the estimate's weight on them, `verify.sim.sampler.StepSampler.sigma_scale`, as for a
+``[slip.model]``), k_0 = 1/chi from ``scenario.believed_icr_expansion``; every other coefficient 0.
+The plane is the scenario's ``[ground]`` (slope_deg, downhill_deg); without a slope it is
+`NOMINAL_SLOPE_DEG` falling where the heading terms say (only the products a sin(phi) are
+identified, so any slope gives the same sigma). Heading terms across the fall line (the part along
+(cos psi, sin psi)) have no gravity input in the slope model:
 `representable` removes them and says how large they were.
 
 The time parts (the sigma profile sigma_0(t), i_L(t), i_R(t)) stay per period in the C closed
 loop, as an estimator or the scenario's tables deliver them: it writes sigma_0 into the model each
 period. `fixed_model` is what ``python -m codegen --slip-model FILE.toml`` writes into the gains
-header: the same model with sigma_0 and i = i_0 at the end of the scenario (its last identified
-window), i the mean of i_L and i_R (the model has one longitudinal slip for both sides).
+header: the same model with sigma_0 and i = i_0 the controller's belief at the scenario's last
+tick (the sampler's, so a ``[slip.model]``'s sigma_0 and i_0 are in it), i the mean of i_L and
+i_R (the model has one longitudinal slip for both sides).
 
 Examples
 --------
@@ -35,7 +41,7 @@ import numpy as np
 
 from common.errors import UserError
 from derivations.slope_model_coefficients import SlopeModelCoefficients
-from verify.sim.sampler import estimate_coefficients
+from verify.sim.sampler import StepSampler
 from verify.sim.slip_profiles import HeadingSlip
 
 from .slip_model import CONSTANTS
@@ -82,14 +88,26 @@ def _plane(scenario, terms):
 
 
 def scenario_slip_model(scenario):
-    """`PlaneModel` of the controller's belief in ``scenario`` (its heading terms, chi, ground)."""
+    """`PlaneModel` of the controller's belief in ``scenario`` (its slip model or heading terms, chi, ground).
+
+    With a ``[slip.model]`` on the ground (``scenario.ground_model``) a_s and a_g are the model's own;
+    otherwise they are inverted from the heading terms. Both are weighted as the sampler weighs the
+    heading terms in the controller's sigma (`verify.sim.sampler.StepSampler.sigma_scale`), and k_0 is
+    1 / the chi the controller believes (``scenario.believed_icr_expansion``).
+    """
+    sampler = StepSampler([scenario])
+    weight, chi = float(sampler.sigma_scale[0]), float(sampler.icr_expansion_est[0])
+    ground = scenario.ground_model
+    if ground is not None:
+        model = SlopeModelCoefficients.from_chi(chi, a_s=weight * ground.a_s, a_g=weight * ground.a_g)
+        return PlaneModel(model, math.radians(scenario.ground.slope_deg), math.radians(scenario.ground.downhill_deg),
+                          0.0, "")
     heading = scenario.slip_heading
     terms = heading.coefficients()  # sigma_cos, sigma_sin, creep_cos, creep_sin, creep_v0
     if (terms[2] or terms[3]) and terms[4] != CONSTANTS["creep_v0"]:
         raise UserError(f"{scenario.name}: slip.heading.creep_v0 = {terms[4]:g}: the C slip model is generated with "
                         f"creep_v0 = {CONSTANTS['creep_v0']:g} m/s (derivations.slip_model.CREEP_V0)")
     slope, downhill, note = _plane(scenario, terms)
-    weight = estimate_coefficients(scenario.estimate)[0] * float(scenario.estimate.heading_terms)
     e = np.array([-math.sin(downhill), math.cos(downhill)])
     across = np.array([math.cos(downhill), math.sin(downhill)])
     s = math.sin(slope)
@@ -100,7 +118,7 @@ def scenario_slip_model(scenario):
     dropped = max(abs(float(np.dot(terms[:2], across))), abs(float(np.dot(terms[2:4], across))))
     if s == 0 and not heading.is_zero:
         dropped = max(abs(t) for t in terms[:4])
-    model = SlopeModelCoefficients.from_chi(scenario.estimate.icr_expansion, a_s=a_s, a_g=a_g)
+    model = SlopeModelCoefficients.from_chi(chi, a_s=a_s, a_g=a_g)
     return PlaneModel(model, slope, downhill, dropped, note)
 
 
@@ -126,13 +144,14 @@ def fixed_model(scenario):
     """(`SlopeModelCoefficients`, notes): the fixed model of ``scenario``'s slip for ``ASMC_TUNED_SLIP_MODEL``.
 
     `scenario_slip_model`'s a_s, a_g and k_0, with sigma_0 and i_0 the controller's belief at the
-    scenario's end; ``notes`` says in one line each what the fixed model cannot hold.
+    scenario's last tick (`verify.sim.sampler.StepSampler.estimate`: the slip profiles plus a slip
+    model's sigma_0 and i_0, as the controller sees them); ``notes`` says in one line each what the
+    fixed model cannot hold.
     """
     fit = scenario_slip_model(scenario)
-    a_s, b_s, a_i, b_i = estimate_coefficients(scenario.estimate)
-    end = scenario.duration
-    sigma_0 = a_s * float(scenario.slip["sigma"](end, end)) + b_s
-    i_left, i_right = (a_i * float(scenario.slip[k](end, end)) + b_i for k in ("i_L", "i_R"))
+    sampler = StepSampler([scenario])
+    end = float(sampler.t[-1])
+    sigma_0, i_left, i_right = (float(c[0]) for c in sampler.estimate(sampler.n_steps))
     notes = [fit.note] if fit.note else []
     if fit.dropped > 0:
         notes.append(f"heading terms across the fall line (up to {fit.dropped:.3g}) have no gravity input; left out")

@@ -144,6 +144,41 @@ def test_closed_loop_on_a_slope_agrees_with_python(closed_loop_program, rate_hz)
     assert np.ptp(c_out[:, 8]) > 0.05 and np.all(c_out[:, 9] == pytest.approx(1.5))  # sigma swings; chi 1.5
 
 
+MODEL = {"sigma_0": 0.01, "a_g": 0.12, "k_0": 0.6, "i_0": 0.02}
+"""A ``[slip.model]`` as the slope fitter writes it (the other nine keys: the prior)."""
+
+
+def model_scenario():
+    """The robot on a 12 deg slope whose slip is ``[slip.model]`` `MODEL`: true and believed chi 1 / 0.6."""
+    robot = load_scenario(ROBOT)
+    return robot.with_(name="circle_slope12_model", duration=10.0, controller={"rate_hz": 20.0},
+                       ground={"slope_deg": 12.0, "downhill_deg": -90.0},
+                       slip=type(robot.slip)(model=MODEL))  # the model's sigma_0 in place of the profile's
+
+
+def test_closed_loop_runs_a_scenarios_slip_model(closed_loop_program):
+    """The C believes the model's a_g and chi and its plant steps the true chi and sigma_0, i_0 (the sampler's)."""
+    scenario = model_scenario()
+    fit = closed_loop.checked_scenario(scenario)[1]
+    assert fit.model.a_g == MODEL["a_g"] and fit.model.k_0 == pytest.approx(MODEL["k_0"], rel=1e-15)
+    assert scenario.true_icr_expansion == scenario.believed_icr_expansion == pytest.approx(1 / 0.6)
+    r = closed_loop.compare(closed_loop_program, scenario)
+    assert r["c_errors"] == r["slip_errors"] == r["py_singular"] == 0 and r["belief"] <= closed_loop.BELIEF_TOLERANCE
+    assert r["pose"] <= closed_loop.TOLERANCE and r["wheels"] <= closed_loop.TOLERANCE, r
+    c_out = closed_loop.run_c(closed_loop_program, scenario)
+    assert np.all(c_out[:, 9] == pytest.approx(1 / 0.6))  # the model's track scale, not the vehicle's 1
+
+
+def test_a_scenarios_slip_model_becomes_the_tuned_model():
+    from codegen.slip_model_scenario import fixed_model
+
+    model, notes = fixed_model(model_scenario())
+    assert notes == []
+    for name, value in MODEL.items():
+        assert getattr(model, name) == pytest.approx(value, rel=1e-15), name
+    assert model.a_s == 0.0 and model.a_c == model.k_y == model.i_x == 0.0
+
+
 def test_closed_loop_removes_heading_terms_the_model_cannot_carry():
     """Terms across the fall line (here sigma_sin on a slope falling towards -Y) are removed and reported."""
     scenario = slope_scenario(20.0)

@@ -2,22 +2,24 @@
 
 The page's one sh block runs in a scratch folder; the identified slip model must lie within 2
 standard errors of the truth the page's robot file gives, the gains and the C must be for the page's
-robot and rate. The last step (the C closed loop with the slip model) is run on its own: while the
-closed-loop check refuses a slip model, it is skipped with the check's own words."""
+robot and rate, and the C's fixed slip model (``ASMC_TUNED_SLIP_MODEL``) the identified one. The
+last step, the generated C in closed loop with that model against the Python simulation, is run
+on its own so that its table can be read: the pose must agree to `TOLERANCE`."""
 import re
 import tomllib
 from pathlib import Path
 
 import pytest
 
-from tests.test_user_workflow import _command_lines, _git_status, _run, _sh_blocks
+from tests.test_docs import _command_lines, _git_status, _sh_blocks
+from tests.test_user_workflow import _run
 from verify.sim.ground_slip import KINEMATIC_PRIOR
 
 ROOT = Path(__file__).resolve().parents[1]
 PAGE = ROOT / "docs" / "walkthrough-slope.md"
 CLOSED_LOOP = "asmc closed-loop "
-REFUSAL = "the C closed-loop example has the paper's plant"
-"""What the closed-loop check says while it steps the paper's plant only."""
+TOLERANCE = 1e-9
+"""Largest |C - Python| of the pose (m, rad) over the page's 30 s run at 20 Hz."""
 
 
 def page_block():
@@ -63,10 +65,16 @@ def test_slope_walkthrough_as_written_from_a_scratch_folder(tmp_path):
     assert all(written["slip"]["model"][k] == pytest.approx(v[0], abs=1e-5) for k, v in fit.items())
     header = (robot / "c" / "antislip_smc_gains.h").read_text()
     assert "ASMC_LITERAL(20.0)" in header and ".wheel_radius = ASMC_LITERAL(0.15)" in header
+    in_c = {m.group(2): float(m.group(1)) for m in re.finditer(r"ASMC_LITERAL\(([-+0-9.e]+)\) /\* (\w+) \*/", header)}
+    for name in ("sigma_0", "a_g", "k_0", "i_0"):  # the firmware's fixed model is the identified one
+        assert in_c[name] == pytest.approx(written["slip"]["model"][name], rel=1e-12), (name, in_c)
     assert _git_status() == before
 
     final = _run(["bash", "-euo", "pipefail", "-c", last], cwd=robot, timeout=600)
-    if final.returncode != 0 and REFUSAL in final.stderr:
-        pytest.skip(f"last step ({last}) waits for the C slip model in the closed-loop check: {final.stderr.strip()}")
     assert final.returncode == 0, final.stdout[-3000:] + final.stderr[-3000:]
     assert "closed loop: pass" in final.stdout
+    row = re.search(r"^\| \w+\s+\|\s+(\d+) \|\s+(\S+) \|\s+(\S+) \|\s+(\S+) \|", final.stdout, re.M)
+    assert row, final.stdout
+    steps, pose, _, wheels = int(row.group(1)), float(row.group(2)), float(row.group(3)), float(row.group(4))
+    assert steps == 600 and pose <= TOLERANCE and wheels <= TOLERANCE, row.group(0)
+    assert _git_status() == before

@@ -8,8 +8,11 @@ the plane are generated here by CasADi from the same builders and integrator the
 tuner use (`derivations.to_casadi.slip_model_plant_casadi`, `derivations.slope_model.plane_gravity`,
 `verify.sim.plant.rk4`), so neither model nor integrator is retyped in C.
 
-The controller's slip is the fixed slip model (`codegen.slip_model_scenario`): each period the C
-side evaluates it at the gravity of the scenario's plane at the measured heading and at the
+The controller's slip is the fixed slip model (`codegen.slip_model_scenario`: a scenario's
+``[slip.model]`` on its ground, or its heading terms mapped onto a plane), with the chi the
+controller believes (``scenario.believed_icr_expansion``); the C plant steps the true chi
+(``scenario.true_icr_expansion``), both from `verify.sim.sampler.StepSampler`. Each period the C
+side evaluates the model at the gravity of the scenario's plane at the measured heading and at the
 reference's speeds, and passes ``track_width * track_scale`` to the wheel speeds; the Python side
 believes the heading model at the same heading and speed, and the same model evaluated through
 `derivations.slope_model.evaluate_numeric` must give that belief (``belief`` in `compare`). Every
@@ -50,7 +53,7 @@ ROOT = Path(__file__).resolve().parents[2]
 SOURCE = Path(__file__).resolve().parent / "sil_src" / "closed_loop.c"
 DEFAULT_BUILD = ROOT / "build" / "sil"
 TOLERANCE = 1e-9
-"""Largest allowed |C - Python| of the pose (m, rad) over the whole run."""
+"""Largest allowed |C - Python| of the pose (m, rad) and of the wheel speeds (rad/s) over the whole run."""
 BELIEF_TOLERANCE = 1e-12
 """Largest allowed |slope model - simulator| of the controller's sigma per tick (`compare`'s ``belief``)."""
 OUT_COLS = 11
@@ -119,7 +122,7 @@ def scenario_tables(scenario):
     v = scenario.vehicle
     head = [n, sampler.substeps, sampler.period, *scenario.controller.gains.as_tuple(), v.wheel_radius,
             v.track_width, v.wheel_speed_limit, *scenario.initial_pose, fit.slope, fit.downhill,
-            *fit.model.as_tuple(), v.icr_expansion, *scenario.slip_heading.coefficients()]
+            *fit.model.as_tuple(), float(sampler.icr_expansion[0]), *scenario.slip_heading.coefficients()]
     parts = [np.array(head, dtype=float), sampler.reference_table(0).ravel(), sampler.estimate_table(0).ravel(),
              sampler.noise_table(0).ravel(), sampler.slip_nodes(0).ravel()]
     return np.concatenate(parts).astype(np.float64).tobytes(), n
@@ -167,7 +170,7 @@ def compare(exe, scenario):
             "command": float(np.max(np.abs(c_out[:, 3:5] - cmd))),
             "wheels": float(np.max(np.abs(c_out[:, 5:7] - wheels))),
             "belief": float(max(np.max(np.abs(sigma - py.sigma_est[0])),
-                                np.max(np.abs(chi - scenario.estimate.icr_expansion)))),
+                                np.max(np.abs(chi - sampler.icr_expansion_est[0])))),
             "c_sigma": float(np.max(np.abs(c_out[:, 8] - py.sigma_est[0]))),
             "dropped": fit.dropped, "note": fit.note,
             "steps": len(c_out) - 1, "c_errors": int(np.sum(c_out[:, 7] != 0)),
@@ -234,8 +237,8 @@ def report(build_dir=DEFAULT_BUILD, scenarios=None, log=print, c_dir=None):
     notes = []
     for s in scenarios:
         r = compare(exe, s)
-        ok &= (r["pose"] <= TOLERANCE and r["c_errors"] == r["py_singular"] and r["belief"] <= BELIEF_TOLERANCE
-               and r["slip_errors"] == 0)
+        ok &= (r["pose"] <= TOLERANCE and r["wheels"] <= TOLERANCE and r["c_errors"] == r["py_singular"]
+               and r["belief"] <= BELIEF_TOLERANCE and r["slip_errors"] == 0)
         log(f"| {s.name[:34]:<34} | {r['steps']:>5} | {r['pose']:>11.2e} | {r['command']:>10.2e} | "
             f"{r['wheels']:>12.2e} | {r['belief']:>6.0e} | {r['c_errors']:>8} | {r['py_singular']:>11} | "
             f"{r['c_ss_peak'] * 1000:>12.3g} |")
@@ -247,9 +250,8 @@ def report(build_dir=DEFAULT_BUILD, scenarios=None, log=print, c_dir=None):
     for line in notes:
         log(line)
     png = plot_deviation(exe, scenarios[0], Path(build_dir) / "closed_loop_deviation.png")
-    log(f"closed loop: {'pass' if ok else 'FAIL'} (pose tolerance {TOLERANCE:g} over {scenarios[0].duration:g} s, "
-        f"belief {BELIEF_TOLERANCE:g}); "
-        f"program {exe}; plot {png}")
+    log(f"closed loop: {'pass' if ok else 'FAIL'} (pose and wheel tolerance {TOLERANCE:g} over "
+        f"{scenarios[0].duration:g} s, belief {BELIEF_TOLERANCE:g}); program {exe}; plot {png}")
     return ok
 
 
