@@ -26,6 +26,8 @@ from derivations.slip_model import CHI_MAX, CHI_MIN, CREEP_V0, SIGMA_MAX
 from derivations.slope_model_coefficients import PAPER_MODEL, SLOPE_MODEL_NAMES  # noqa: F401 (PAPER_MODEL: doctest)
 from derivations.to_casadi import lambdify_casadi
 
+from .casadi_c import CASADI_BANNER, mark_unused_parameters, single_precision_ready
+
 API = Path(__file__).resolve().parent / "api"
 EVALUATE_INPUTS = (sm.g_x, sm.g_y, sm.v_p, sm.omega_p) + sm.COEFFICIENTS
 """Input order of the generated ``asmc_slip_eval`` (the wrapper fills it in this order)."""
@@ -74,8 +76,6 @@ def coefficient_macros():
 
 def sources(head):
     """{name: text} of the fixed slip model's C; ``head(name, what)`` is the banner of each file."""
-    from .generate import _CASADI_BANNER, mark_unused_parameters, single_precision_ready
-
     options = {"with_header": True, "casadi_real": "asmc_real", "casadi_int": "int", "with_export": False,
                "static_aux": True, "prefix": "asmc_slip_cg_", "verbose": False}
     with tempfile.TemporaryDirectory() as tmp:
@@ -85,9 +85,9 @@ def sources(head):
         raw = {name: (Path(tmp) / name).read_text(encoding="utf-8") for name in CASADI_FILES}
     out = {}
     for name, text in raw.items():
-        if not _CASADI_BANNER.search(text):
+        if not CASADI_BANNER.search(text):
             raise AssertionError(f"CasADi's banner in {name} changed form; update codegen/slip_model.py")
-        body = _CASADI_BANNER.sub("", text)
+        body = CASADI_BANNER.sub("", text)
         if name.endswith(".h"):
             guard = "ASMC_SLIP_MODEL_CASADI_H"
             body = (f"#ifndef {guard}\n#define {guard}\n#include \"asmc_internal.h\"\n" + body
@@ -107,21 +107,3 @@ def sources(head):
     out["asmc_slip_model.c"] = (head("asmc_slip_model.c", "fixed slip model wrapper (hand-written template "
                                      "codegen/api/)") + (API / "asmc_slip_model.c").read_text(encoding="utf-8"))
     return out
-
-
-
-def with_scenario_model(gains_file, scenario_path=None):
-    """(gains file, ``ASMC_TUNED_SLIP_MODEL``'s source text or None, notes) with the slip of a scenario file.
-
-    ``scenario_path`` None: the gains file as it is. Otherwise its ``slip_model`` is replaced by
-    `codegen.slip_model_scenario.fixed_model` of the scenario (e.g. one ``tuning/identify.py`` wrote).
-    """
-    if scenario_path is None:
-        return gains_file, None, []
-    from verify.sim.scenario import load_scenario
-
-    from .slip_model_scenario import fixed_model
-
-    model, notes = fixed_model(load_scenario(scenario_path))
-    source = f"{Path(scenario_path).name}: its slip as the fixed model, codegen.slip_model_scenario.fixed_model"
-    return gains_file.model_copy(update={"slip_model": model}), source, notes

@@ -36,6 +36,7 @@ Examples
 """
 import math
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 
@@ -162,3 +163,18 @@ def fixed_model(scenario):
         notes.append(f"time-varying slip profiles: their values at the end ({end:g} s)")
     model = fit.model.model_copy(update={"sigma_0": sigma_0, "i_0": (i_left + i_right) / 2})
     return SlopeModelCoefficients.model_validate(model.model_dump()), notes
+
+
+def with_scenario_model(gains_file, scenario_path=None):
+    """(gains file, ``ASMC_TUNED_SLIP_MODEL``'s source text or None, notes) with the slip of a scenario file.
+
+    ``scenario_path`` None: the gains file as it is. Otherwise its ``slip_model`` is replaced by
+    `fixed_model` of the scenario (e.g. one ``tuning/identify.py`` wrote).
+    """
+    if scenario_path is None:
+        return gains_file, None, []
+    from verify.sim.scenario import load_scenario
+
+    model, notes = fixed_model(load_scenario(scenario_path))
+    source = f"{Path(scenario_path).name}: its slip as the fixed model, codegen.slip_model_scenario.fixed_model"
+    return gains_file.model_copy(update={"slip_model": model}), source, notes

@@ -7,7 +7,7 @@ import sys
 
 import pytest
 
-from codegen import cbuild, generate
+from codegen import casadi_c, cbuild, generate
 from common.errors import UserError
 from derivations.gains import DEFAULT_GAINS
 from derivations.law_hashes import recorded_law_sha256 as law_sha256
@@ -42,11 +42,11 @@ def test_banner_says_do_not_edit_and_carries_the_hashes():
 
 def test_float_post_processing_routes_literals_and_libm_calls():
     src = "  a1=sin(a0);\n  a2=pow(a1,a0);\n  a3=2.5000000000000000e-01;\n  a4=1.;\n  a5=arg[1][0];\n"
-    out = generate.single_precision_ready(src)
+    out = casadi_c.single_precision_ready(src)
     assert "ASMC_SIN(a0)" in out and "ASMC_POW(a1,a0)" in out
     assert "ASMC_R(2.5000000000000000e-01)" in out and "ASMC_R(1.)" in out and "arg[1][0]" in out
     with pytest.raises(AssertionError, match="fmod"):
-        generate.single_precision_ready("  a1=fmod(a0,a1);\n")
+        casadi_c.single_precision_ready("  a1=fmod(a0,a1);\n")
 
 
 def test_generated_casadi_code_has_no_bare_libm_call_or_double_literal():

@@ -115,3 +115,63 @@ def test_the_checker_finds_a_backward_import(module, source, bad):
 def test_every_project_module_has_a_layer():
     unlayered = [module_name(p) for p in project_files() if layer_of(module_name(p)) is None]
     assert not unlayered
+
+
+def import_graph():
+    """``module -> set of project modules it imports`` (any import statement, module top or function),
+    between the project's own files; ``from pkg import name`` counts as importing ``pkg.name`` when that
+    is a module and ``pkg`` otherwise."""
+    files = {module_name(p): p for p in project_files()}
+    graph = {}
+    for module, path in files.items():
+        targets = set()
+        for _, target in imported_modules(path.read_text(encoding="utf-8"), module, path.name == "__init__.py"):
+            while target and target not in files:
+                target = target.rpartition(".")[0]
+            if target and target != module and not module.startswith(target + "."):
+                targets.add(target)
+        graph[module] = targets
+    return graph
+
+
+def import_circles(graph):
+    """Every strongly connected set of more than one module (Tarjan), each sorted."""
+    index, low, stack, on, out, counter = {}, {}, [], set(), [], [0]
+
+    def visit(v):
+        index[v] = low[v] = counter[0]
+        counter[0] += 1
+        stack.append(v)
+        on.add(v)
+        for w in graph.get(v, ()):
+            if w not in index:
+                visit(w)
+                low[v] = min(low[v], low[w])
+            elif w in on:
+                low[v] = min(low[v], index[w])
+        if low[v] == index[v]:
+            group = []
+            while True:
+                w = stack.pop()
+                on.discard(w)
+                group.append(w)
+                if w == v:
+                    break
+            if len(group) > 1:
+                out.append(sorted(group))
+
+    for v in sorted(graph):
+        if v not in index:
+            visit(v)
+    return out
+
+
+def test_no_import_circle():
+    """No set of modules imports itself round (a package's __init__ re-exporting its own modules aside)."""
+    graph = import_graph()
+    circles = [c for c in import_circles(graph) if not all(m.count(".") == 0 for m in c)]
+    assert not circles, "import circles: " + "; ".join(" <-> ".join(c) for c in circles)
+
+
+def test_the_circle_check_finds_a_circle():
+    assert import_circles({"a": {"b"}, "b": {"c"}, "c": {"a"}, "d": {"a"}}) == [["a", "b", "c"]]

@@ -193,7 +193,7 @@ def test_an_identified_scenario_becomes_the_tuned_model(tmp_path):
     """``python -m codegen --slip-model FILE.toml``: the scenario's slip as ASMC_TUNED_SLIP_MODEL, with notes."""
     import math
 
-    from codegen.slip_model import with_scenario_model
+    from codegen.slip_model_scenario import with_scenario_model
     from verify.sim.scenario import dump_scenario
 
     scenario = slope_scenario(20.0).with_(slip={"sigma": 0.01, "i_L": 0.05, "i_R": 0.03})

@@ -34,8 +34,8 @@ from pathlib import Path
 import casadi as ca
 import numpy as np
 
+from codegen.casadi_c import mark_unused_parameters
 from codegen.cbuild import GENERATED, compile_c, generated_sources
-from codegen.generate import mark_unused_parameters
 from codegen.slip_model import CONSTANTS
 from codegen.slip_model_scenario import representable
 from common.cli import run
