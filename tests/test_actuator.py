@@ -72,6 +72,7 @@ def test_drive_state_keeps_the_rate_limit_and_the_delay():
         previous = command[0]
 
 
+@pytest.mark.slow  # make verify; a cheaper test covers this hop in make test
 def test_defaults_and_runs_without_a_drive_are_unchanged():
     """A default [actuator] table is no drive; a run without one gives the same arrays bit for bit when it
     shares a batch with a drive; a drive changes the run."""

@@ -60,6 +60,7 @@ def test_spec_expands_deterministically(tmp_path):
     assert [r.params for r in bigger.runs[:8]] == [r.params for r in a.runs]
 
 
+@pytest.mark.slow  # make verify; a cheaper test covers this hop in make test
 def test_small_campaign_on_two_workers_matches_in_process(tmp_path):
     spec_path = _spec(tmp_path)
     spec, summary, stats = run_campaign(spec_path, out=tmp_path / "dask", workers=2, log=lambda _: None)

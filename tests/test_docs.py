@@ -134,6 +134,7 @@ def test_every_documented_command_is_of_a_kind_these_tests_check():
     assert not unchecked, "\n".join(unchecked)
 
 
+@pytest.mark.slow  # make verify; a cheaper test covers this hop in make test
 def test_every_documented_python_command_answers_help():
     """Every python command, started as written with --help (its module and argument parser), all at once."""
     clis = sorted({" ".join(_cli_prefix(c)) for c in _commands("python ") + inline_commands("python ")})

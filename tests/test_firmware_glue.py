@@ -114,6 +114,7 @@ def _arm_size(elf):
     return text + data
 
 
+@pytest.mark.slow  # make verify: the M4F build (test_pil) covers the cross-compile in make test
 @pytest.mark.needs_arm
 @pytest.mark.parametrize("precision", cbuild.PRECISIONS)
 def test_fpu_less_cortex_m0_build_and_section_garbage_collection(tmp_path, precision):

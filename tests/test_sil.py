@@ -93,6 +93,7 @@ def _closed_loop(names, build_dir):
         assert r["c_errors"] == r["py_singular"], (s.name, r)
 
 
+@pytest.mark.slow  # make verify; a cheaper test covers this hop in make test
 def test_closed_loop_c_matches_python_simulation_over_30s(tmp_path):
     """Random-walk sigma, i_L, i_R (the most general slip of the sample): C and Python agree to
     1e-9 over 30 s. `make verify` runs every shipped scenario (below)."""

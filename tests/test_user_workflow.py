@@ -189,6 +189,7 @@ def _tree_bytes(folder):
     return {p.name: p.read_bytes() for p in sorted(Path(folder).iterdir()) if p.is_file()}
 
 
+@pytest.mark.slow  # make verify; a cheaper test covers this hop in make test
 def test_codegen_writes_my_gains_into_my_folder_and_leaves_the_committed_copy(tmp_path):
     committed = _tree_bytes(generate.DEFAULT_OUT)
     gains = _my_gains(tmp_path)
