@@ -52,7 +52,7 @@ from .pil_build import (
     text_sizes,
     trace,
 )
-from .pil_inputs import _float, inputs_header, pil_inputs, reference
+from .pil_inputs import float32_value, inputs_header, pil_inputs, reference
 
 __all__ = ["BUILD", "GENERATED", "HARNESS", "HARNESS_SOURCES", "TARGET_FLAGS", "TIMED", "Build", "_compile", "_link",
            "_tool", "build", "cycle_costs", "run_qemu", "text_sizes", "trace", "inputs_header", "pil_inputs",
@@ -87,10 +87,10 @@ def parse_output(text, n_cases, tag="R"):
     for line in text.splitlines():
         parts = line.split()
         if parts[:1] == ["EPS"]:
-            eps = _float(int(parts[1], 16))
+            eps = float32_value(int(parts[1], 16))
         elif parts[:1] == [tag] and len(parts) == 6:
-            results[int(parts[1], 16)] = TargetResult(int(parts[2]), _float(int(parts[3], 16)),
-                                                      _float(int(parts[4], 16)), int(parts[5], 16))
+            results[int(parts[1], 16)] = TargetResult(int(parts[2]), float32_value(int(parts[3], 16)),
+                                                      float32_value(int(parts[4], 16)), int(parts[5], 16))
     if tag != "R" and not results:
         return eps, None
     if eps is None or sorted(results) != list(range(n_cases)):

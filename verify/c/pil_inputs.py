@@ -7,8 +7,6 @@ Examples
 >>> case = Case("normal", _row((0.0, 0.0, 0.0), (0.1, 0.1, 0.2, 1.0, 0.0), 0.0, (1, 1, 1, 1, 1.5, 0.5, 1)))
 >>> len(case.values) == len(FIELDS)
 True
->>> _float(_bits(0.1)) == float(np.float32(0.1))
-True
 """
 import math
 import struct
@@ -127,11 +125,19 @@ def reference(cases, eps):
     return out
 
 
-def _bits(x):
+def float32_bits(x):
+    """The IEEE-754 single-precision bit pattern of ``x`` (round to nearest).
+
+    Examples
+    --------
+    >>> hex(float32_bits(1.0)), float32_value(float32_bits(0.1)) == float(np.float32(0.1))
+    ('0x3f800000', True)
+    """
     return struct.unpack("<I", struct.pack("<f", x))[0]
 
 
-def _float(bits):
+def float32_value(bits):
+    """The float32 whose bit pattern is ``bits``."""
     return struct.unpack("<f", struct.pack("<I", bits))[0]
 
 
@@ -142,7 +148,7 @@ def inputs_header(cases):
              f"#define PIL_N {len(cases)}u", "/* order: " + ", ".join(FIELDS) + " */",
              f"static const uint32_t pil_inputs[{len(cases)}][{len(LAW_ARGS)}] = {{"]
     for i, case in enumerate(cases):
-        words = ", ".join(f"0x{_bits(v):08x}u" for v in case.values)
+        words = ", ".join(f"0x{float32_bits(v):08x}u" for v in case.values)
         lines.append(f"    {{{words}}}, /* {i}: {case.label} */")
     lines += ["};", "#endif", ""]
     return "\n".join(lines)
