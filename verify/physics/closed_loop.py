@@ -67,7 +67,7 @@ from verify.sim.kanayama import control as kanayama_control
 from verify.sim.sampler import StepSampler
 from verify.sim.simulate import SIGNALS, BatchResult
 
-from .imu_loop import FieldLoop
+from .imu_loop import C_INDEX, FieldLoop
 from .model import Robot
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -227,7 +227,7 @@ def run(scenario, progress=None, build_dir=None, log=None):
             turn_k, accel_k = field.aids(meas, ref[k], (wl, wr), binding, period)
             turn_k = turn_k or (math.inf, math.inf)
             extra["gravity"][k], extra["track_scale"][k], extra["x_eff"][k] = gravity, field.track_scale, field.x_eff
-            extra["c"][k], extra["aid_engaged"][k] = gains_k[6], accel_k is not None
+            extra["c"][k], extra["aid_engaged"][k] = gains_k[C_INDEX], accel_k is not None
         if kanayama is not None:
             v, w, _ = (float(a) for a in kanayama_control(*meas, *ref[k], *kanayama))
             code_law = 0 if math.isfinite(v) and math.isfinite(w) else -1

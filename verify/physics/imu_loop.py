@@ -27,13 +27,14 @@ import numpy as np
 from codegen.binding import OnlineSlopeEstimator
 from common.errors import UserError
 from derivations.field_loop import aid_init, lookahead_gain_numeric
+from derivations.gains import GAIN_NAMES
 from derivations.slope_estimator_numeric import DEFAULT_PARAMS, NAIVE_PARAMS
 
 PRIORS = {"calibrated": DEFAULT_PARAMS, "naive": NAIVE_PARAMS}
 """``estimate.prior`` -> the slope estimator's parameters (`derivations.slope_estimator_numeric`)."""
 IMU_STREAM = 1
 """The IMU noise is drawn from ``default_rng([simulation.seed, IMU_STREAM])``: apart from the pose noise."""
-C_INDEX = 6
+C_INDEX = GAIN_NAMES.index("c")
 """Position of the surface gain c in `derivations.gains.Gains.as_tuple`."""
 
 

@@ -25,6 +25,7 @@ import numpy as np
 import sympy as sp
 
 from derivations.error_dynamics import tracking_error
+from derivations.gains import GAIN_NAMES
 from derivations.symbols import X_d, X_p, Y_d, Y_p, sigma, theta_p
 
 TOLERANCE = 0.002
@@ -236,7 +237,7 @@ def domain_use(result, index=slice(None)):
     """
     along = _ALONG_TRACK(result.x[index], result.y[index], result.theta[index], result.xd[index],
                          result.yd[index], result.sigma_est[index])
-    return run_gains(result)[index, 6] * np.max(np.abs(along), axis=-1)
+    return run_gains(result)[index, GAIN_NAMES.index("c")] * np.max(np.abs(along), axis=-1)
 
 
 def wheel_chattering(t, u_left, u_right):
