@@ -282,7 +282,7 @@ def main(argv=None):
     print(f"wrote {len(paths)} files to {outdir}: antislip_smc.h, antislip_smc_gains.h, asmc_internal.h, "
           "asmc_casadi.h, asmc_estimator.h, asmc_estimator_casadi.h, asmc_slip_model.h, asmc_slip_model_casadi.h, "
           "the .c files and CMakeLists.txt "
-          "(add_subdirectory); README: 'Use in your firmware'.")
+          "(add_subdirectory); the call order each period: docs/firmware.md.")
 
 
 if __name__ == "__main__":
