@@ -92,12 +92,17 @@ def estimator_params_macro(params, source=DEFAULT_ESTIMATOR_SOURCE):
             f"#define ASMC_TUNED_ESTIMATOR_PARAMS {{{values}}}\n")
 
 
-def slope_estimator_params_macros():
-    """``ASMC_TUNED_SLOPE_ESTIMATOR_PARAMS`` (`derivations.slope_estimator_numeric.DEFAULT_PARAMS`, the project
-    physics robot's calibrated prior) and ``ASMC_NAIVE_SLOPE_ESTIMATOR_PARAMS`` (``NAIVE_PARAMS``: no log of the
-    robot) as ``asmc_slope_estimator_params`` initializers."""
+def slope_estimator_params_macros(prior=None, prior_source=None):
+    """``ASMC_TUNED_SLOPE_ESTIMATOR_PARAMS`` and ``ASMC_NAIVE_SLOPE_ESTIMATOR_PARAMS`` as
+    ``asmc_slope_estimator_params`` initializers.
+
+    TUNED is `derivations.slope_estimator_numeric.DEFAULT_PARAMS` (the project physics robot's
+    calibrated prior), or with ``prior`` (13 coefficients: a scenario's ``[slip.model]``, from
+    ``prior_source``) `model_prior` of it, the prior a physics run with ``estimate.prior = "model"``
+    uses; NAIVE is ``NAIVE_PARAMS`` (no log of the robot).
+    """
     from derivations.slope_estimator import SCALAR_PARAMS
-    from derivations.slope_estimator_numeric import DEFAULT_PARAMS, NAIVE_PARAMS
+    from derivations.slope_estimator_numeric import DEFAULT_PARAMS, NAIVE_PARAMS, model_prior
 
     def block(xs, brace):
         text = ", ".join(f"ASMC_LITERAL({float(x)!r})" for x in xs)
@@ -108,10 +113,12 @@ def slope_estimator_params_macros():
         + ", ".join(SCALAR_PARAMS) + "."
     out = [textwrap.fill("/* IMU estimator parameters (asmc_estimator.h): " + names, 96, subsequent_indent=" * ")
            + "\n * static const asmc_slope_estimator_params q = ASMC_TUNED_SLOPE_ESTIMATOR_PARAMS; */\n"]
-    for name, params, what in (("TUNED", DEFAULT_PARAMS, "derivations.slope_estimator_numeric.DEFAULT_PARAMS: the "
-                                "project physics robot's calibrated prior"),
-                               ("NAIVE", NAIVE_PARAMS, "derivations.slope_estimator_numeric.NAIVE_PARAMS: no slip, "
-                                "a track of 1.5 b, for a robot without a log")):
+    tuned = ((DEFAULT_PARAMS, "derivations.slope_estimator_numeric.DEFAULT_PARAMS: the project physics robot's "
+              "calibrated prior") if prior is None else
+             (model_prior(prior), f"{prior_source}: its [slip.model] as the prior means, the calibrated prior's std"))
+    for name, (params, what) in (("TUNED", tuned),
+                                 ("NAIVE", (NAIVE_PARAMS, "derivations.slope_estimator_numeric.NAIVE_PARAMS: no slip, "
+                                            "a track of 1.5 b, for a robot without a log"))):
         groups = (block(params.prior, True), block(params.prior_std, True),
                   block(params.as_tuple()[2 * len(params.prior):], False))
         body = ",\n".join(groups).replace("\n", " \\\n")
@@ -194,10 +201,12 @@ def tuned_for_lines(tuned_for, source):
     return comment, macros
 
 
-def gains_header(gains_file, source, slip_source=None):
+def gains_header(gains_file, source, slip_source=None, estimator_prior=None):
     """The body of antislip_smc_gains.h (after its banner) for a `load_gains_file` pair.
 
     ``slip_source``: where the gains file's ``slip_model`` came from, when not from the file itself.
+    ``estimator_prior``: (13 coefficients, where from) for ``ASMC_TUNED_SLOPE_ESTIMATOR_PARAMS``'s prior
+    (`slope_estimator_params_macros`), or None for the calibrated prior.
     """
     gains = gains_file.gains
     values = ", \\\n    ".join(f".{n} = ASMC_LITERAL({getattr(gains, n)!r})" for n in GAIN_NAMES)
@@ -220,6 +229,6 @@ def gains_header(gains_file, source, slip_source=None):
             + " * static const asmc_recovery r = ASMC_DEFAULT_RECOVERY; */\n"
             + f"#define ASMC_DEFAULT_RECOVERY {{ \\\n    {rec}}}\n\n"
             + estimator_params_macro(gains_file.estimator_params(), estimator_source(gains_file, source))
-            + "\n" + slope_estimator_params_macros() + "\n" + aid_rule_macro() + "\n"
+            + "\n" + slope_estimator_params_macros(*(estimator_prior or ())) + "\n" + aid_rule_macro() + "\n"
             + slip_model_macro(gains_file.slip_model, slip_source or slip_model_source(gains_file, source))
             + "\n#endif /* ANTISLIP_SMC_GAINS_H */\n")

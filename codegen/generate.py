@@ -209,7 +209,8 @@ def sources(gains_path=GAINS_JSON, slip_scenario=None):
         "#ifdef __cplusplus\nextern \"C\" {",
         f"#define ASMC_LAW_SHA256 \"{law_hash()}\"\n\n#ifdef __cplusplus\nextern \"C\" {{", 1)
     files["antislip_smc_gains.h"] = (banner("antislip_smc_gains.h: the tuned gains as an asmc_gains initializer.",
-                                            gains, source) + gains_header(gains_file, source, slip_source))
+                                            gains, source) + gains_header(gains_file, source, slip_source,
+                                                                       slip_model_scenario.estimator_prior(slip_scenario)))
     files["CMakeLists.txt"] = (banner("CMakeLists.txt: the generated tracker as a static library (hand-written "
                                       "template codegen/api/CMakeLists.txt).", gains, source, comment="#")
                                + (API / "CMakeLists.txt").read_text(encoding="utf-8"))
@@ -243,7 +244,8 @@ def _arguments(argv):
     p.add_argument("--out", metavar="DIR", type=Path, help="folder to write the C files into")
     p.add_argument("--slip-model", metavar="TOML", type=Path,
                    help="scenario whose slip (e.g. one tuning/identify.py wrote) becomes ASMC_TUNED_SLIP_MODEL, in "
-                        "place of the gains file's slip_model")
+                        "place of the gains file's slip_model; its [slip.model] also becomes the prior of "
+                        "ASMC_TUNED_SLOPE_ESTIMATOR_PARAMS")
     args = parse_args(p, argv)
     if args.outdir_positional is not None:
         if args.out is not None:

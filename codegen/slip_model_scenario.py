@@ -178,3 +178,19 @@ def with_scenario_model(gains_file, scenario_path=None):
     model, notes = fixed_model(load_scenario(scenario_path))
     source = f"{Path(scenario_path).name}: its slip as the fixed model, codegen.slip_model_scenario.fixed_model"
     return gains_file.model_copy(update={"slip_model": model}), source, notes
+
+
+def estimator_prior(scenario_path=None):
+    """(13 coefficients, where from) of a scenario file's ``[slip.model]`` for the IMU estimator's prior, or None.
+
+    None without a file or without a ``[slip.model]`` in it (the firmware then keeps the calibrated
+    prior). The whole model goes in, its turn and load-transfer terms too: the estimator adapts them.
+    """
+    if scenario_path is None:
+        return None
+    from verify.sim.scenario import load_scenario
+
+    model = load_scenario(scenario_path).slip.model
+    if model is None:
+        return None
+    return model.model_dump(), Path(scenario_path).name

@@ -179,6 +179,21 @@ NAIVE_PARAMS = DEFAULT_PARAMS.with_prior(NAIVE_PRIOR, NAIVE_PRIOR_STD)
 """Defaults with the naive prior (no log of the robot)."""
 
 
+def model_prior(coefficients):
+    """The defaults with a robot's own slip model (e.g. identified from its log) as the prior means.
+
+    The std stay the calibrated prior's: the coefficients it holds (std 0) stay at the model's values,
+    the others adapt as they do from the calibrated prior.
+
+    Examples
+    --------
+    >>> p = model_prior(dict(zip(COEFFICIENT_NAMES, [0.0] * 7 + [0.6] + [0.0] * 5)))
+    >>> p.prior[COEFFICIENT_NAMES.index("k_0")], p.prior_std == DEFAULT_PARAMS.prior_std
+    (0.6, True)
+    """
+    return DEFAULT_PARAMS.with_prior(coefficients)
+
+
 @cache
 def _valid(params):
     return not params.problems()

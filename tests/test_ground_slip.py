@@ -103,6 +103,29 @@ def test_identify_writes_the_model_on_the_ground_it_was_told(logs, tmp_path, cap
         main([str(logs / "plain.csv"), "--template", str(logs / "robot.toml"), "--slope-deg", "12",
               "--coefficients", "a_g,a_q", "--out", str(out)])
 
+    assert written.estimate.mode == "exact"  # the kinematic controller believes the fitted model exactly
+
+
+def test_identify_on_a_physics_template_writes_the_field_loop_with_the_model_as_its_prior(logs, tmp_path):
+    """On the physics plant [slip.model] is what the controller believes: the written file runs the IMU field
+    loop with the fitted model as the estimator's prior, and codegen puts that prior in the firmware."""
+    from codegen.generate import sources
+    from tuning.identify import main
+
+    robot = load_scenario(logs / "robot.toml")
+    template = tmp_path / "physics.toml"
+    template.write_text(dump_scenario(robot.with_(plant="physics", estimate={"mode": "none"})))
+    out = tmp_path / "slip.toml"
+    main([str(logs / "imu.csv"), "--template", str(template), "--keep-template-path", "--bootstrap", "0",
+          "--out", str(out)])
+    written = load_scenario(out)
+    assert (written.plant, written.estimate.mode, written.estimate.prior) == ("physics", "imu", "model")
+    assert written.slip.model.k_0 == pytest.approx(TRUTH["k_0"], abs=0.01)
+    header = sources(slip_scenario=out)["antislip_smc_gains.h"]
+    tuned = header[header.index("#define ASMC_TUNED_SLOPE_ESTIMATOR_PARAMS"):]
+    assert f"ASMC_LITERAL({written.slip.model.k_0!r})" in tuned.split("}")[0]  # the prior means' block
+    assert "slip.toml: its [slip.model] as the prior means" in header
+
 
 def test_identify_fits_the_model_back_from_a_log_with_or_without_the_imu(logs):
     log = read_log(logs / "imu.csv")

@@ -58,3 +58,17 @@ def test_imu_mode_refuses_fixed_aids_and_the_kinematic_simulator():
         run(s.with_(controller={"accel_limit": 0.5}))
     with pytest.raises(UserError, match='estimate.mode = "imu" runs on the physics plant only'):
         simulate_batch([s.with_(plant="kinematic")])
+
+
+def test_model_prior_is_the_scenarios_slip_model_and_needs_one():
+    """estimate.prior = "model": the C estimator starts from [slip.model] (its chi the model's 1/k_0)."""
+    s = flat_start(1.0)  # within start_hold: the estimate is the prior's
+    model = {"k_0": 0.8, "a_g": 0.1}
+    log = {}
+    run(s.with_(estimate={"prior": "model"}, slip={"model": model}), log=log)
+    assert log["track_scale"][0] == pytest.approx(1 / 0.8, rel=1e-9)
+    calibrated = {}
+    run(s, log=calibrated)
+    assert abs(calibrated["track_scale"][0] - 1 / 0.8) > 0.3  # the calibrated prior is another robot's
+    with pytest.raises(UserError, match=r'estimate.prior = "model" needs a \[slip.model\] table'):
+        run(s.with_(estimate={"prior": "model"}), log={})

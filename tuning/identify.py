@@ -22,11 +22,9 @@ times), each saying how many rows it dropped or moved.
 On a sloped ground (a log with the IMU's g_x, g_y, g_z columns, ``--slope-deg``, or a template with
 ``[slip.model]``) it fits the slip model with inputs instead (`tuning.slope_identification`: the
 coefficients of ``--coefficients`` the log separates, gravity from the IMU or the ground's plane) and
-writes them as the scenario's ``[slip.model]`` on its ``[ground]``.
-
-``python tuning/identify.py --example`` simulates a noisy log with known slip
-(`verify.sim.simulate`), writes it to build/identify_example/, identifies it and prints the truth
-beside the estimate.
+writes them as the scenario's ``[slip.model]`` on its ``[ground]`` (with a physics-plant template: as
+the prior of the IMU field loop, ``estimate.mode = "imu"``, ``estimate.prior = "model"``).
+``--example`` simulates a noisy log with known slip into build/identify_example/ and identifies it.
 """
 import argparse
 import math
@@ -94,8 +92,11 @@ def scenario_text(identification, template, name, log=None, gains_path=None):
         fit = identification
         text = ", ".join(f"{k} {fit.values[k]:.4g} +- {fit.se[k]:.2g}" for k in fit.fitted)
         zero = dict.fromkeys(("sigma", "i_L", "i_R"), Profile("constant", {"value": 0.0}))
+        # kinematic: the plant steps the model, the controller believes it; physics: the field loop's prior
+        estimate = ({"mode": "imu", "prior": "model"} if base.plant == "physics"
+                    else {"mode": "exact", "scale": 1.0, "bias": 0.0, "i_bias": 0.0})
         changes = {"name": name, "slip": {"model": fit.values, "heading": None, "slope": None, **zero},
-                   "ground": fit.ground, "estimate": {"mode": "exact", "scale": 1.0, "bias": 0.0, "i_bias": 0.0},
+                   "ground": fit.ground, "estimate": estimate,
                    "vehicle": {"wheel_radius": fit.wheel_radius, "track_width": fit.track_width, "icr_expansion": 1.0}}
         return _path_changes(base, changes, f"slip model on the ground, {text}; the others at the prior", template,
                              log, gains_path)

@@ -28,7 +28,7 @@ from codegen.binding import OnlineSlopeEstimator
 from common.errors import UserError
 from derivations.field_loop import aid_init, lookahead_gain_numeric
 from derivations.gains import GAIN_NAMES
-from derivations.slope_estimator_numeric import DEFAULT_PARAMS, NAIVE_PARAMS
+from derivations.slope_estimator_numeric import DEFAULT_PARAMS, NAIVE_PARAMS, model_prior
 
 PRIORS = {"calibrated": DEFAULT_PARAMS, "naive": NAIVE_PARAMS}
 """``estimate.prior`` -> the slope estimator's parameters (`derivations.slope_estimator_numeric`)."""
@@ -54,10 +54,21 @@ def tilt(gravity, std_rad, rng):
 
 
 def estimator_params(scenario):
-    """The slope estimator's parameters of a scenario: its prior, told the pose noise the scenario adds."""
+    """The slope estimator's parameters of a scenario: its prior, told the pose noise the scenario adds.
+
+    ``estimate.prior = "model"`` takes the prior means from the scenario's ``[slip.model]`` (on the
+    physics plant that table is what the controller believes, not the plant's slip) and the
+    calibrated prior's std.
+    """
     sim = scenario.simulation
-    return dataclasses.replace(PRIORS[scenario.estimate.prior], pos_std=sim.noise_std,
-                               head_std=sim.heading_noise_std)
+    if scenario.estimate.prior == "model":
+        if scenario.slip.model is None:
+            raise UserError(f'{scenario.name}: estimate.prior = "model" needs a [slip.model] table (tuning/identify.py '
+                            "writes one from a log; an empty table is the calibrated plane prior)")
+        params = model_prior(scenario.slip.model.model_dump())
+    else:
+        params = PRIORS[scenario.estimate.prior]
+    return dataclasses.replace(params, pos_std=sim.noise_std, head_std=sim.heading_noise_std)
 
 
 class FieldLoop:

@@ -45,6 +45,8 @@ SLOPE_PRIORS = {
     "calibrated": "the estimator's default prior, fitted on the physics plant "
                   "(derivations.slope_estimator_numeric.DEFAULT_PARAMS)",
     "naive": "no slip, the geometric track, wide uncertainty (NAIVE_PARAMS)",
+    "model": "the scenario's [slip.model] as the prior means (your robot's model: tuning/identify.py writes it "
+             "from a log), with the calibrated prior's std",
 }
 RECOVERY_MODES = {
     "stop": "outside the domain (1 + c X_e < eps) the command is zero: the law as derived, a hard stop",
