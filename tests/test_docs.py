@@ -121,12 +121,14 @@ def test_readme_is_short_and_shows_how_to_enter_the_environment():
 
 # ------------------------------------------------------------------------- every command, as written
 def test_every_walkthrough_script_is_run_by_a_test():
-    """A walk-through's script skips the per-command checks because a test runs it whole (a test naming its page)."""
-    tests = "".join(p.read_text(encoding="utf-8") for p in (ROOT / "tests").glob("test_*.py"))
+    """A walk-through's scripts skip the per-command checks because a test runs each whole: a test naming its
+    page and the file the script writes first."""
+    tests = {p: p.read_text(encoding="utf-8") for p in (ROOT / "tests").glob("test_*.py")}
     for page in walkthrough_pages():
-        scripts = [b for b in _sh_blocks(page.read_text(encoding="utf-8")) if _is_script(page, b)]
-        assert len(scripts) <= 1, f"{page.name}: one script block per walk-through"
-        assert not scripts or page.name in tests, f"{page.name}: no test runs its script"
+        for script in (b for b in _sh_blocks(page.read_text(encoding="utf-8")) if _is_script(page, b)):
+            written = re.search(r"cat > (\S+) <<", script).group(1)
+            assert any(page.name in t and written in t for t in tests.values()), \
+                f"{page.name}: no test runs its script that writes {written}"
 
 
 def test_every_documented_command_is_of_a_kind_these_tests_check():

@@ -4,7 +4,10 @@ The page's one sh block runs in a scratch folder; the identified slip model must
 standard errors of the truth the page's robot file gives, the gains and the C must be for the page's
 robot and rate, and the C's fixed slip model (``ASMC_TUNED_SLIP_MODEL``) the identified one. The
 last step, the generated C in closed loop with that model against the Python simulation, is run
-on its own so that its table can be read: the pose must agree to `TOLERANCE`."""
+on its own so that its table can be read: the pose must agree to `TOLERANCE`. The page's second
+block, the physics check, runs after it in the same folder: the field loop with the prior
+identified from the physics log must track better than the robot uncompensated."""
+import json
 import re
 import tomllib
 from pathlib import Path
@@ -22,9 +25,13 @@ TOLERANCE = 1e-9
 """Largest |C - Python| of the pose (m, rad) over the page's 30 s run at 20 Hz."""
 
 
-def page_block():
-    blocks = [b for b in _sh_blocks(PAGE.read_text(encoding="utf-8")) if "slope_robot.toml" in b]
-    assert len(blocks) == 1, "the page's walk-through is one sh block that writes slope_robot.toml"
+PHYSICS_PEAK = 0.3
+"""Largest steady-state peak position error (m) of the physics check's field loop."""
+
+
+def page_block(writes="slope_robot.toml"):
+    blocks = [b for b in _sh_blocks(PAGE.read_text(encoding="utf-8")) if f"cat > {writes}" in b]
+    assert len(blocks) == 1, f"the page has one sh block that writes {writes}"
     return blocks[0]
 
 
@@ -77,4 +84,17 @@ def test_slope_walkthrough_as_written_from_a_scratch_folder(tmp_path):
     assert row, final.stdout
     steps, pose, _, wheels = int(row.group(1)), float(row.group(2)), float(row.group(3)), float(row.group(4))
     assert steps == 600 and pose <= TOLERANCE and wheels <= TOLERANCE, row.group(0)
+    assert _git_status() == before
+
+    physics = _run(["bash", "-euo", "pipefail", "-c", page_block("slope_robot_physics.toml")], cwd=robot, timeout=900)
+    assert physics.returncode == 0, physics.stdout[-3000:] + physics.stderr[-3000:]
+    runs = json.loads((robot / "physics.json").read_text())  # metrics in m
+    bare, field = runs["slope_robot_physics"], runs["physics_run_identified"]
+    assert field["ss_peak"] < bare["ss_peak"] and field["ss_rms"] < bare["ss_rms"], (field, bare)
+    assert field["ss_peak"] <= PHYSICS_PEAK and field["saturated_steps"] == 0, field
+    fitted = tomllib.loads((robot / "slope_physics_slip.toml").read_text())
+    assert fitted["estimate"] == {"mode": "imu", "prior": "model"}
+    header = (robot / "c_field" / "antislip_smc_gains.h").read_text()
+    prior = header[header.index("#define ASMC_TUNED_SLOPE_ESTIMATOR_PARAMS"):].split("}")[0]
+    assert f"ASMC_LITERAL({fitted['slip']['model']['a_c']!r})" in prior
     assert _git_status() == before
