@@ -24,6 +24,8 @@ estimator     ``asmc_estimator_init`` / ``asmc_estimator_update`` (`estimator_ro
               `estimator_sequence`, `estimator_init`; `OnlineEstimator` steps it period by period)
 ``aid``       `AID_WIDTH`: `derivations.field_loop.AID_ARGS` (state, inputs, parameters; binding 0/1)
               -> (engaged, turn_rate, turn_per_speed, accel_limit, new state 5), ``asmc_aid_rule_update``
+``lookahead`` `LOOKAHEAD_WIDTH`: `derivations.field_loop.LOOKAHEAD_ARGS` (c0, x_eff) -> c_k,
+              ``asmc_lookahead_gain`` (on error the row keeps 42, what *c held before)
 IMU estimator ``asmc_estimator_init_imu`` / ``_set_reference`` / ``_update_imu`` (`slope_rows`,
               `slope_sequence`, `slope_init`; `OnlineSlopeEstimator` steps it period by period)
 
@@ -43,7 +45,7 @@ from pathlib import Path
 import numpy as np
 
 from common.errors import UserError
-from derivations.field_loop import AID_ARGS
+from derivations.field_loop import AID_ARGS, LOOKAHEAD_ARGS
 from derivations.numeric import LAW_ARGS
 from derivations.recovery import RECOVERY_PARAMS
 from derivations.slope_estimator import PARAM_NAMES as SLOPE_PARAMS
@@ -55,9 +57,10 @@ ROOT = Path(__file__).resolve().parents[1]
 HARNESS_DIR = Path(__file__).resolve().parent / "harness"
 """Batch entry points of the library: ``harness.c`` (law, wheels, ramp, turn limit; with
 ``-DASMC_SIL_MAIN`` a stdin/stdout program for sanitizer builds), ``recover_harness.c``,
-``estimator_harness.c``, ``slope_estimator_harness.c``, ``aid_rule_harness.c``, ``slip_model_harness.c``."""
+``estimator_harness.c``, ``slope_estimator_harness.c``, ``aid_rule_harness.c``, ``lookahead_harness.c``,
+``slip_model_harness.c``."""
 HARNESSES = ("harness.c", "recover_harness.c", "estimator_harness.c", "slope_estimator_harness.c",
-             "aid_rule_harness.c", "slip_model_harness.c")
+             "aid_rule_harness.c", "lookahead_harness.c", "slip_model_harness.c")
 DEFAULT_BUILD = ROOT / "build" / "binding"
 LAW_WIDTH, WHEEL_WIDTH, RAMP_WIDTH, TURN_WIDTH = len(LAW_ARGS), 7, 8, 6
 RECOVER_WIDTH = LAW_WIDTH + 1 + len(RECOVERY_PARAMS)
@@ -66,7 +69,7 @@ ESTIMATOR_IN, ESTIMATOR_OUT, ESTIMATOR_SEQUENCE_IN = 17, 15, 6
 """Estimator rows: in = state (11, `derivations.estimator_numeric.STATE_FIELDS`), pose now (3),
 wheels (2), dt; out = code, sigma, i_left, i_right, new state (11); a sequence row = pose,
 wheels, dt (from init, the state carried in C)."""
-AID_WIDTH = len(AID_ARGS)
+AID_WIDTH, LOOKAHEAD_WIDTH = len(AID_ARGS), len(LOOKAHEAD_ARGS)
 SLOPE_STATE = len(STATE_NAMES)
 SLOPE_SEQUENCE_IN = 11
 SLOPE_IN, SLOPE_OUT = SLOPE_STATE + SLOPE_SEQUENCE_IN, 6 + SLOPE_STATE
@@ -140,7 +143,7 @@ class Library:
         self.lib = ctypes.CDLL(str(path))
         for name in ("asmc_sil_control_batch", "asmc_sil_wheels_batch", "asmc_sil_ramp_batch",
                      "asmc_sil_turn_batch", "asmc_sil_recover_batch", "asmc_aid_sil_rows",
-                     "asmc_slip_sil_evaluate_batch"):
+                     "asmc_lookahead_sil_rows", "asmc_slip_sil_evaluate_batch"):
             getattr(self.lib, name).argtypes = [ctypes.c_int, _DP, _DP, _IP]
             getattr(self.lib, name).restype = None
         for name in ("asmc_est_sil_rows", "asmc_est_sil_sequence"):
@@ -150,6 +153,7 @@ class Library:
             getattr(self.lib, name).argtypes = [_DP, _DP, ctypes.c_int, _DP, _DP]
             getattr(self.lib, name).restype = ctypes.c_int
         self.lib.asmc_aid_sil_null_checks.restype = ctypes.c_int
+        self.lib.asmc_lookahead_sil_null_checks.restype = ctypes.c_int
         self.lib.asmc_aid_sil_default_params.argtypes = [_DP]
         self.lib.asmc_aid_sil_default_params.restype = None
         self.lib.asmc_slope_sil_init.argtypes = [_DP, _DP, _DP]
@@ -206,6 +210,15 @@ class Library:
     def aid_null_checks(self):
         """0 when ``asmc_aid_rule_update`` refuses every NULL argument and a standing start engages the aids."""
         return int(self.lib.asmc_aid_sil_null_checks())
+
+    def lookahead(self, rows):
+        """(c[N], codes[N]) of ``asmc_lookahead_gain`` on rows (c0, x_eff); 42 where the call refused the row."""
+        out, codes = self._batch(self.lib.asmc_lookahead_sil_rows, rows, LOOKAHEAD_WIDTH, 1)
+        return out[:, 0], codes
+
+    def lookahead_null_checks(self):
+        """0 when ``asmc_lookahead_gain`` refuses a NULL output with ASMC_ERR_ARGUMENT."""
+        return int(self.lib.asmc_lookahead_sil_null_checks())
 
     def slip_model(self, rows):
         """(out[N, 5] = (sigma, i_left, i_right, track_scale, x_eff), codes[N]) of ``asmc_slip_model_evaluate``."""

@@ -69,6 +69,8 @@ def layout_macros():
 AID_ORDER = ("started", "engaged", "held", "vd_prev", "wd_prev", "X_p", "Y_p", "X_d", "Y_d", "v_d", "omega_d",
              "omega_L", "omega_R", "R_c", "b_eff", "binding", "dt") + field_loop.AID_PARAM_NAMES
 """The aid rule's input as ``asmc_aid_rule_update`` fills it (checked against the derivation)."""
+LOOKAHEAD_ORDER = ("c_0", "x_eff")
+"""The look-ahead schedule's input as ``asmc_lookahead_gain`` fills it (checked against the derivation)."""
 
 
 def _struct_fields(header_text, name):
@@ -83,7 +85,8 @@ def check_params_struct(header_text):
     """Raise ``AssertionError`` unless the C structs the wrapper copies as one array have the derivation's
     fields in order: ``asmc_slope_estimator_params`` (prior, prior_std, then
     `derivations.slope_estimator.SCALAR_PARAMS`), ``asmc_aid_params`` and ``asmc_aid_state``
-    (`derivations.field_loop.AID_PARAM_NAMES`, ``AID_STATE_NAMES``); and the aid rule's argument order."""
+    (`derivations.field_loop.AID_PARAM_NAMES`, ``AID_STATE_NAMES``); and the aid rule's and the look-ahead
+    schedule's argument orders."""
     for name, expected in (("asmc_slope_estimator_params", ["prior", "prior_std", *se.SCALAR_PARAMS]),
                            ("asmc_aid_params", list(field_loop.AID_PARAM_NAMES)),
                            ("asmc_aid_state", list(field_loop.AID_STATE_NAMES))):
@@ -92,3 +95,5 @@ def check_params_struct(header_text):
             raise AssertionError(f"{name} fields {names} differ from {expected}")
     if tuple(str(a) for a in field_loop.AID_ARGS) != AID_ORDER:
         raise AssertionError("the aid rule's argument order changed; update asmc_aid_rule_update")
+    if tuple(str(a) for a in field_loop.LOOKAHEAD_ARGS) != LOOKAHEAD_ORDER:
+        raise AssertionError("the look-ahead schedule's argument order changed; update asmc_lookahead_gain")

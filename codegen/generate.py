@@ -48,6 +48,7 @@ from derivations.to_casadi import (
     command_limit_casadi,
     control_casadi,
     estimator_casadi,
+    lookahead_casadi,
     recovery_casadi,
     slope_estimator_casadi,
     wheel_inverse_casadi,
@@ -148,7 +149,8 @@ def estimator_sources(gains, source):
     the no-IMU period (``asmc_estimator_step``), the IMU estimator's period
     (``asmc_slope_estimator_step``, `derivations.to_casadi.slope_estimator_casadi`) and its start
     (``asmc_slope_estimator_start``, `codegen.estimator_layout`); and the field loop's start-up aid
-    rule (``asmc_aid_rule_step``, `derivations.to_casadi.aid_rule_casadi`).
+    rule (``asmc_aid_rule_step``, `derivations.to_casadi.aid_rule_casadi`) and look-ahead schedule
+    (``asmc_lookahead_step``, `derivations.to_casadi.lookahead_casadi`).
     """
     options = {"with_header": True, "casadi_real": "asmc_real", "casadi_int": "int", "with_export": False,
                "static_aux": True, "prefix": "asmc_est_cg_", "verbose": False}
@@ -159,6 +161,7 @@ def estimator_sources(gains, source):
         cg.add(slope_estimator_casadi("asmc_slope_estimator_step"))
         cg.add(slope_start_casadi("asmc_slope_estimator_start"))
         cg.add(aid_rule_casadi("asmc_aid_rule_step"))
+        cg.add(lookahead_casadi("asmc_lookahead_step"))
         cg.generate(tmp + "/")
         raw = {name: (Path(tmp) / name).read_text(encoding="utf-8") for name in names}
     stamp = (f"Estimator expressions sha256: {firmware_hashes()['estimator']} (derivations/slip_estimator.py); "

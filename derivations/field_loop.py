@@ -12,8 +12,9 @@ non-minimum-phase lateral response; the 0.6 Hz bursts on the sloped circle). Eac
 
     c_k = 1 / max(1/c0 - x_eff, 1/c0)
 
-so 1/c_k + x_eff >= 1/c0 and 0 < c_k <= c0 (`check_lookahead`: proved). What is *not* proved: the
-Lyapunov results of the derivation report assume a constant c; with c_k varying the surface
+so 1/c_k + x_eff >= 1/c0 and 0 < c_k <= c0 (`check_lookahead`: proved); the firmware's
+``asmc_lookahead_gain`` is generated from `lookahead_gain` (`derivations.to_casadi.lookahead_casadi`).
+What is *not* proved: the Lyapunov results of the derivation report assume a constant c; with c_k varying the surface
 changes each period (s_2 gains (c_k - c_{k-1}) Y_e), and no Lyapunov statement covers that. It
 is a measured fix (on the physics plant the oscillation is gone at the shipped k2).
 
@@ -43,6 +44,8 @@ from .parameters import ParameterSet
 from .symbols import R_c, X_d, X_p, Y_d, Y_p, omega_d, omega_L, omega_R, v_d
 
 x_eff, c_0 = sp.symbols("x_eff c_0", real=True)
+LOOKAHEAD_ARGS = (c_0, x_eff)
+"""Argument order of the look-ahead schedule (`lookahead_gain_numeric`, the generated ``asmc_lookahead_gain``)."""
 
 
 def lookahead_gain(c0=c_0, yaw_share=x_eff):
@@ -177,7 +180,7 @@ def lookahead_gain_numeric():
     """NumPy f(c0, x_eff) -> c_k (broadcasting)."""
     from .numeric import _WherePrinter
 
-    return sp.lambdify((c_0, x_eff), lookahead_gain(), "numpy", printer=_WherePrinter)
+    return sp.lambdify(LOOKAHEAD_ARGS, lookahead_gain(), "numpy", printer=_WherePrinter)
 
 
 def aid_init(n=1):

@@ -236,6 +236,24 @@ def aid_rule_casadi(name="asmc_aid_rule_step"):
 
 
 @cache
+def lookahead_casadi(name="asmc_lookahead_step"):
+    """``casadi.Function`` in[2] = `derivations.field_loop.LOOKAHEAD_ARGS` (c0, x_eff) -> c_k of
+    `derivations.field_loop.lookahead_gain` (the look-ahead schedule, one period).
+
+    Examples
+    --------
+    >>> f = lookahead_casadi()
+    >>> [float(f([5.0, x])) for x in (-0.2, 0.3)]
+    [2.5, 5.0]
+    """
+    from . import field_loop
+
+    x = ca.SX.sym("in", len(field_loop.LOOKAHEAD_ARGS))
+    gain = lambdify_casadi(field_loop.LOOKAHEAD_ARGS, field_loop.lookahead_gain())(*ca.vertsplit(x))
+    return ca.Function(name, [x], [gain], ["in"], ["out"])
+
+
+@cache
 def drive_casadi(name="drive"):
     """``casadi.Function`` (command, speed, accel, lag, offset) -> the drive's wheel speed
     (`derivations.actuator.drive_response`, exact; lag and accel as `actuator.drive_parameters` gives them).

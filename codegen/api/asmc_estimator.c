@@ -323,6 +323,38 @@ int asmc_estimator_yaw_share(const asmc_estimator *est, asmc_real *x_eff)
     return ASMC_OK;
 }
 
+/* ---- The look-ahead schedule ---------------------------------------------------------------- */
+
+int asmc_lookahead_gain(asmc_real c0, asmc_real x_eff, asmc_real *c)
+{
+    asmc_real in[2], gain;
+    const asmc_real *arg[ASMC_EST_ATLEAST1(asmc_lookahead_step_SZ_ARG)];
+    asmc_real *res[ASMC_EST_ATLEAST1(asmc_lookahead_step_SZ_RES)];
+    int iw[ASMC_EST_ATLEAST1(asmc_lookahead_step_SZ_IW)];
+    asmc_real w[ASMC_EST_ATLEAST1(asmc_lookahead_step_SZ_W)];
+
+    if (c == NULL) {
+        return ASMC_ERR_ARGUMENT;
+    }
+    /* Argument order of derivations.field_loop.LOOKAHEAD_ARGS. */
+    in[0] = c0;
+    in[1] = x_eff;
+    if (!est_all_finite(in, 2)) {
+        return ASMC_ERR_NONFINITE;
+    }
+    if (!(c0 > 0)) {
+        return ASMC_ERR_GAINS;
+    }
+    arg[0] = in;
+    res[0] = &gain;
+    (void)asmc_lookahead_step(arg, res, iw, w, 0);
+    if (!est_all_finite(&gain, 1) || !(gain > 0)) { /* 1/c0 overflowed: the gain came out 0 or NaN */
+        return ASMC_ERR_NONFINITE;
+    }
+    *c = gain;
+    return ASMC_OK;
+}
+
 /* ---- The start-up aid rule ------------------------------------------------------------------ */
 
 /* The checks of AidRuleParams.problems (derivations/field_loop.py). */

@@ -2,7 +2,8 @@
 #define ASMC_ESTIMATOR_H
 /* Online slip estimators (derivations/slip_estimator.py; with an IMU derivations/slope_estimator.py):
  * sigma, i_left, i_right (and the track scale) from the measured pose and the wheel speeds applied,
- * once per control period, before asmc_control; and the start-up aid rule of the field loop.
+ * once per control period, before asmc_control; and the look-ahead schedule and the start-up aid
+ * rule of the field loop.
  *
  * Same conventions as the law: C99, no dynamic memory, no mutable globals, the state is
  * caller-allocated; double, or float with -DASMC_SINGLE. Method: cascaded recursive least
@@ -117,10 +118,18 @@ int asmc_estimator_update_imu(asmc_estimator *est, const asmc_pose *measured,
                               const asmc_real gravity_body[3], const asmc_wheel_command *applied,
                               asmc_real dt, asmc_slip_estimate *out);
 
-/* The model's yaw share x_eff [m] of the last good estimate (the look-ahead schedule
- * c_k = 1 / max(1/c - x_eff, 1/c) of derivations/field_loop.py uses it); 0 before a successful
- * init_imu. ASMC_ERR_ARGUMENT for NULL. */
+/* The model's yaw share x_eff [m] of the last good estimate (asmc_lookahead_gain uses it, as does
+ * asmc_slip_estimate.x_eff); 0 before a successful init_imu. ASMC_ERR_ARGUMENT for NULL. */
 int asmc_estimator_yaw_share(const asmc_estimator *est, asmc_real *x_eff);
+
+/* ---- The look-ahead schedule (derivations/field_loop.py) ------------------------------------
+ * This period's surface gain *c = 1 / max(1/c0 - x_eff, 1/c0) from the tuned c0 (asmc_gains.c) and
+ * the estimate's yaw share x_eff [m]: where x_eff < 0 (the ICR ahead of the pose point) c is lowered
+ * so the point the law steers stays 1/c0 ahead of the one a yaw correction first moves; elsewhere
+ * *c = c0. Always 0 < *c <= c0 (up to rounding). Pass *c as asmc_gains.c to the law. On an error
+ * *c is unchanged: ASMC_ERR_ARGUMENT for NULL; ASMC_ERR_NONFINITE for a NaN/Inf c0 or x_eff, or an
+ * overflowed result (c0 so small that 1/c0 overflows); ASMC_ERR_GAINS for c0 <= 0. */
+int asmc_lookahead_gain(asmc_real c0, asmc_real x_eff, asmc_real *c);
 
 /* ---- The start-up aid rule (derivations/field_loop.py) --------------------------------------
  * Decides each period whether the start-up aids (asmc_turn_limit, asmc_ramp) are engaged: on a

@@ -47,6 +47,7 @@ extern "C" {
 #define casadi_f1 CASADI_PREFIX(f1)
 #define casadi_f2 CASADI_PREFIX(f2)
 #define casadi_f3 CASADI_PREFIX(f3)
+#define casadi_f4 CASADI_PREFIX(f4)
 #define casadi_fabs CASADI_PREFIX(fabs)
 #define casadi_fmax CASADI_PREFIX(fmax)
 #define casadi_fmin CASADI_PREFIX(fmin)
@@ -59,6 +60,7 @@ extern "C" {
 #define casadi_s6 CASADI_PREFIX(s6)
 #define casadi_s7 CASADI_PREFIX(s7)
 #define casadi_s8 CASADI_PREFIX(s8)
+#define casadi_s9 CASADI_PREFIX(s9)
 #define casadi_sq CASADI_PREFIX(sq)
 
 static casadi_real casadi_fabs(casadi_real x) {
@@ -108,6 +110,7 @@ static const casadi_int casadi_s5[3] = {156, 1, 1};
 static const casadi_int casadi_s6[3] = {52, 1, 1};
 static const casadi_int casadi_s7[3] = {139, 1, 1};
 static const casadi_int casadi_s8[3] = {25, 1, 1};
+static const casadi_int casadi_s9[3] = {1, 1, 1};
 
 /* asmc_estimator_step:(state[7],measurement[9],vehicle[2],params[9])->(out[10]) */
 static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
@@ -4882,6 +4885,92 @@ int asmc_aid_rule_step_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *
 }
 
 int asmc_aid_rule_step_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 1*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* asmc_lookahead_step:(in[2])->(out) */
+static int casadi_f4(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  (void)iw; (void)w; (void)mem;
+  casadi_real a0, a1;
+  a0=arg[0]? arg[0][0] : 0;
+  a0=(ASMC_R(1.)/a0);
+  a1=arg[0]? arg[0][1] : 0;
+  a1=(a0-a1);
+  a0=casadi_fmax(a0,a1);
+  a0=(ASMC_R(1.)/a0);
+  if (res[0]!=0) res[0][0]=a0;
+  return 0;
+}
+
+int asmc_lookahead_step(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f4(arg, res, iw, w, mem);
+}
+
+int asmc_lookahead_step_checkout(void) {
+  return 0;
+}
+
+void asmc_lookahead_step_release(int mem) {
+  (void)mem;
+}
+
+void asmc_lookahead_step_incref(void) {
+}
+
+void asmc_lookahead_step_decref(void) {
+}
+
+casadi_int asmc_lookahead_step_n_in(void) { return 1;}
+
+casadi_int asmc_lookahead_step_n_out(void) { return 1;}
+
+casadi_real asmc_lookahead_step_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+const char* asmc_lookahead_step_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "in";
+    default: return 0;
+  }
+}
+
+const char* asmc_lookahead_step_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "out";
+    default: return 0;
+  }
+}
+
+const casadi_int* asmc_lookahead_step_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s2;
+    default: return 0;
+  }
+}
+
+const casadi_int* asmc_lookahead_step_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s9;
+    default: return 0;
+  }
+}
+
+int asmc_lookahead_step_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 1;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+int asmc_lookahead_step_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
   if (sz_arg) *sz_arg = 1*sizeof(const casadi_real*);
   if (sz_res) *sz_res = 1*sizeof(casadi_real*);
   if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
