@@ -70,11 +70,11 @@ def call_arguments(code, function):
 
 
 def test_the_docs_have_the_firmware_loops():
-    """Among them the field loop's whole call order: reference and IMU estimate -> aid rule -> recovery -> turn
-    limit -> wheel speeds -> ramp (the order verify/physics runs with ``estimate.mode = "imu"``)."""
+    """Among them the field loop's whole call order: reference and IMU estimate -> look-ahead gain -> aid rule ->
+    recovery -> turn limit -> wheel speeds -> ramp (the order verify/physics runs with ``estimate.mode = "imu"``)."""
     blocks = c_blocks()
-    order = ("asmc_estimator_set_reference(", "asmc_estimator_update_imu(", "asmc_aid_rule_update(",
-             "asmc_control_recover(", "asmc_turn_limit(", "asmc_wheel_speeds(", "asmc_ramp(")
+    order = ("asmc_estimator_set_reference(", "asmc_estimator_update_imu(", "asmc_lookahead_gain(",
+             "asmc_aid_rule_update(", "asmc_control_recover(", "asmc_turn_limit(", "asmc_wheel_speeds(", "asmc_ramp(")
     assert len(blocks) >= 4
     assert any(all(f in code for f in order) and [code.index(f) for f in order] == sorted(code.index(f) for f in order)
                for _, code in blocks)

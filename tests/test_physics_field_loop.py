@@ -8,6 +8,7 @@ import pytest
 pytest.importorskip("mujoco")
 
 from common.errors import UserError
+from derivations.field_loop import lookahead_gain_numeric
 from derivations.slope_model import plane_gravity_numeric
 from verify.physics.closed_loop import run
 from verify.physics.model import Robot
@@ -36,7 +37,10 @@ def test_flat_circle_imu_loop_estimates_releases_and_returns_no_error_codes():
     engaged = log["aid_engaged"]
     assert engaged[0] and not engaged[-1]  # a start from rest engages the aids; tracking releases them
     assert not np.any(log["codes"]) and not np.any(log["estimator_codes"])
-    assert np.all(log["c"] > 0) and np.all(log["c"] <= result.scenarios[0].controller.gains.c)
+    c0 = result.scenarios[0].controller.gains.c
+    assert np.all(log["c"] > 0) and np.all(log["c"] <= c0)
+    # the generated asmc_lookahead_gain in the loop is the derivation's schedule (double: to rounding)
+    assert np.allclose(log["c"], lookahead_gain_numeric()(c0, log["x_eff"]), rtol=1e-15, atol=0)
 
 
 @pytest.mark.parametrize("heading_deg", [0.0, 40.0, 135.0, -100.0])

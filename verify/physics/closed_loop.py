@@ -33,8 +33,8 @@ The firmware's call order, estimator -> law or recovery -> turn limit -> wheel s
 With ``estimate.mode = "imu"`` the loop is the firmware's field loop (`verify.physics.imu_loop`): the
 IMU's body-frame gravity, ``asmc_estimator_set_reference`` / ``asmc_estimator_update_imu`` of the
 generated C (prior ``estimate.prior``) giving sigma, i_L, i_R and the track scale chi, the look-ahead
-gain c_k from the estimate's x_eff, the aid rule (``asmc_aid_rule_update``) engaging the turn limit
-and the ramp or releasing them; the wheel helper gets track_width * chi.
+gain c_k from the estimate's x_eff (``asmc_lookahead_gain``), the aid rule (``asmc_aid_rule_update``)
+engaging the turn limit and the ramp or releasing them; the wheel helper gets track_width * chi.
 
 The robot starts at the scenario's pose, at rest or (``physics.rolling_start``, the default)
 moving at the reference's initial speed and turn rate.

@@ -3,16 +3,16 @@
 `FieldLoop` holds what a firmware keeps between periods besides the law: the generated C IMU slope
 estimator (``asmc_estimator_init_imu``, ``asmc_estimator_set_reference``, ``asmc_estimator_update_imu``
 through `codegen.binding.OnlineSlopeEstimator`) and the start-up aid rule's state
-(``asmc_aid_rule_update`` through `codegen.binding.Library.aid`, parameters ``ASMC_DEFAULT_AID_RULE``).
+(``asmc_aid_rule_update`` through `codegen.binding.Library.aid`, parameters ``ASMC_DEFAULT_AID_RULE``);
+the look-ahead schedule is the generated ``asmc_lookahead_gain`` (`codegen.binding.Library.lookahead`).
 `verify.physics.closed_loop.run` calls it each period in the firmware's order:
 
 1. the IMU's gravity direction in body axes (`FieldLoop.gravity`: the chassis orientation, plus a seeded
    random tilt of ``physics.imu_noise_deg``);
 2. `FieldLoop.estimate`: set the reference (v_d, omega_d), update the estimator with the measured pose,
    the gravity and the wheels applied over the last period -> sigma, i_L, i_R, chi, x_eff;
-3. `FieldLoop.lookahead`: the surface gain c_k = 1 / max(1/c0 - x_eff, 1/c0) of
-   `derivations.field_loop.lookahead_gain` (the generated C has no call for it: the loop evaluates the
-   derivation's NumPy form, three floating-point operations a firmware writes inline);
+3. `FieldLoop.lookahead`: the surface gain c_k = 1 / max(1/c0 - x_eff, 1/c0)
+   (`derivations.field_loop.lookahead_gain`, generated as ``asmc_lookahead_gain``);
 4. `FieldLoop.aids`: the aid rule -> (turn_rate, turn_per_speed) and the ramp's accel limit while engaged,
    (None, None) once released;
 
@@ -26,7 +26,7 @@ import numpy as np
 
 from codegen.binding import OnlineSlopeEstimator
 from common.errors import UserError
-from derivations.field_loop import aid_init, lookahead_gain_numeric
+from derivations.field_loop import aid_init
 from derivations.gains import GAIN_NAMES
 from derivations.slope_estimator_numeric import DEFAULT_PARAMS, NAIVE_PARAMS
 
@@ -83,7 +83,6 @@ class FieldLoop:
         self.aid_state = aid_init()[0]
         self.rng = np.random.default_rng([scenario.simulation.seed, IMU_STREAM])
         self.imu_std = math.radians(scenario.physics.imu_noise_deg)
-        self.gain_of = lookahead_gain_numeric()
         self.track_scale = self.x_eff = None
 
     def gravity(self, robot):
@@ -102,8 +101,12 @@ class FieldLoop:
 
     def lookahead(self, gains):
         """The gains tuple with c replaced by this period's c_k."""
+        row = [gains[C_INDEX], self.x_eff]
+        c, codes = self.lib.lookahead(np.array([row]))
+        if codes[0] < 0:
+            raise RuntimeError(f"asmc_lookahead_gain returned {int(codes[0])} on (c0, x_eff) = {row}")
         out = list(gains)
-        out[C_INDEX] = float(self.gain_of(gains[C_INDEX], self.x_eff))
+        out[C_INDEX] = float(c[0])
         return tuple(out)
 
     def aids(self, measured, reference, applied, binding, dt):
