@@ -92,17 +92,16 @@ def estimator_params_macro(params, source=DEFAULT_ESTIMATOR_SOURCE):
             f"#define ASMC_TUNED_ESTIMATOR_PARAMS {{{values}}}\n")
 
 
-def slope_estimator_params_macros(prior=None, prior_source=None):
+def slope_estimator_params_macros(tuned=None, tuned_source=None):
     """``ASMC_TUNED_SLOPE_ESTIMATOR_PARAMS`` and ``ASMC_NAIVE_SLOPE_ESTIMATOR_PARAMS`` as
     ``asmc_slope_estimator_params`` initializers.
 
-    TUNED is `derivations.slope_estimator_numeric.DEFAULT_PARAMS` (the project physics robot's
-    calibrated prior), or with ``prior`` (13 coefficients: a scenario's ``[slip.model]``, from
-    ``prior_source``) `model_prior` of it, the prior a physics run with ``estimate.prior = "model"``
-    uses; NAIVE is ``NAIVE_PARAMS`` (no log of the robot).
+    TUNED is ``tuned`` (a `derivations.slope_estimator_numeric.SlopeEstimatorParams`, from the scenario
+    file ``tuned_source``: `codegen.slip_model_scenario.estimator_prior`) or by default ``DEFAULT_PARAMS``,
+    the project physics robot's calibrated prior; NAIVE is ``NAIVE_PARAMS`` (no log of the robot).
     """
     from derivations.slope_estimator import SCALAR_PARAMS
-    from derivations.slope_estimator_numeric import DEFAULT_PARAMS, NAIVE_PARAMS, model_prior
+    from derivations.slope_estimator_numeric import DEFAULT_PARAMS, NAIVE_PARAMS
 
     def block(xs, brace):
         text = ", ".join(f"ASMC_LITERAL({float(x)!r})" for x in xs)
@@ -114,8 +113,9 @@ def slope_estimator_params_macros(prior=None, prior_source=None):
     out = [textwrap.fill("/* IMU estimator parameters (asmc_estimator.h): " + names, 96, subsequent_indent=" * ")
            + "\n * static const asmc_slope_estimator_params q = ASMC_TUNED_SLOPE_ESTIMATOR_PARAMS; */\n"]
     tuned = ((DEFAULT_PARAMS, "derivations.slope_estimator_numeric.DEFAULT_PARAMS: the project physics robot's "
-              "calibrated prior") if prior is None else
-             (model_prior(prior), f"{prior_source}: its [slip.model] as the prior means, the calibrated prior's std"))
+              "calibrated prior") if tuned is None else
+             (tuned, f"{tuned_source}: its [slip.model] as the prior means, the calibrated prior's std, its pose "
+                     "noise"))
     for name, (params, what) in (("TUNED", tuned),
                                  ("NAIVE", (NAIVE_PARAMS, "derivations.slope_estimator_numeric.NAIVE_PARAMS: no slip, "
                                             "a track of 1.5 b, for a robot without a log"))):
@@ -205,7 +205,7 @@ def gains_header(gains_file, source, slip_source=None, estimator_prior=None):
     """The body of antislip_smc_gains.h (after its banner) for a `load_gains_file` pair.
 
     ``slip_source``: where the gains file's ``slip_model`` came from, when not from the file itself.
-    ``estimator_prior``: (13 coefficients, where from) for ``ASMC_TUNED_SLOPE_ESTIMATOR_PARAMS``'s prior
+    ``estimator_prior``: (parameters, where from) for ``ASMC_TUNED_SLOPE_ESTIMATOR_PARAMS``
     (`slope_estimator_params_macros`), or None for the calibrated prior.
     """
     gains = gains_file.gains

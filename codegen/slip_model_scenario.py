@@ -181,16 +181,19 @@ def with_scenario_model(gains_file, scenario_path=None):
 
 
 def estimator_prior(scenario_path=None):
-    """(13 coefficients, where from) of a scenario file's ``[slip.model]`` for the IMU estimator's prior, or None.
+    """(the IMU estimator's parameters, where from) for a scenario file's ``[slip.model]``, or None.
 
-    None without a file or without a ``[slip.model]`` in it (the firmware then keeps the calibrated
-    prior). The whole model goes in, its turn and load-transfer terms too: the estimator adapts them.
+    `verify.sim.slope_estimator_settings.slope_estimator_params` with the ``"model"`` prior: the whole
+    model as the prior means (its turn and load-transfer terms too: the estimator adapts them) and the
+    pose noise of the file's ``[simulation]``, the parameters a physics run of the file uses. None
+    without a file or without a ``[slip.model]`` in it (the firmware then keeps the calibrated prior).
     """
     if scenario_path is None:
         return None
     from verify.sim.scenario import load_scenario
+    from verify.sim.slope_estimator_settings import slope_estimator_params
 
-    model = load_scenario(scenario_path).slip.model
-    if model is None:
+    scenario = load_scenario(scenario_path)
+    if scenario.slip.model is None:
         return None
-    return model.model_dump(), Path(scenario_path).name
+    return slope_estimator_params(scenario, "model"), Path(scenario_path).name

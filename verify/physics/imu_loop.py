@@ -19,7 +19,6 @@ the look-ahead schedule is the generated ``asmc_lookahead_gain`` (`codegen.bindi
 then the law with sigma and c_k, the turn limit, ``asmc_wheel_speeds`` with track_width * chi and
 i_L, i_R, the ramp.
 """
-import dataclasses
 import math
 
 import numpy as np
@@ -28,10 +27,8 @@ from codegen.binding import OnlineSlopeEstimator
 from common.errors import UserError
 from derivations.field_loop import aid_init
 from derivations.gains import GAIN_NAMES
-from derivations.slope_estimator_numeric import DEFAULT_PARAMS, NAIVE_PARAMS, model_prior
+from verify.sim.slope_estimator_settings import slope_estimator_params
 
-PRIORS = {"calibrated": DEFAULT_PARAMS, "naive": NAIVE_PARAMS}
-"""``estimate.prior`` -> the slope estimator's parameters (`derivations.slope_estimator_numeric`)."""
 IMU_STREAM = 1
 """The IMU noise is drawn from ``default_rng([simulation.seed, IMU_STREAM])``: apart from the pose noise."""
 C_INDEX = GAIN_NAMES.index("c")
@@ -53,24 +50,6 @@ def tilt(gravity, std_rad, rng):
     return turned / np.linalg.norm(turned)
 
 
-def estimator_params(scenario):
-    """The slope estimator's parameters of a scenario: its prior, told the pose noise the scenario adds.
-
-    ``estimate.prior = "model"`` takes the prior means from the scenario's ``[slip.model]`` (on the
-    physics plant that table is what the controller believes, not the plant's slip) and the
-    calibrated prior's std.
-    """
-    sim = scenario.simulation
-    if scenario.estimate.prior == "model":
-        if scenario.slip.model is None:
-            raise UserError(f'{scenario.name}: estimate.prior = "model" needs a [slip.model] table (tuning/identify.py '
-                            "writes one from a log; an empty table is the calibrated plane prior)")
-        params = model_prior(scenario.slip.model.model_dump())
-    else:
-        params = PRIORS[scenario.estimate.prior]
-    return dataclasses.replace(params, pos_std=sim.noise_std, head_std=sim.heading_noise_std)
-
-
 class FieldLoop:
     """Estimator, look-ahead and aid-rule state of one run (see the module doc for the order).
 
@@ -89,7 +68,8 @@ class FieldLoop:
                             "engages the aids by the aid rule; leave them unset")
         veh = scenario.vehicle
         self.lib, self.radius, self.track = lib, veh.wheel_radius, veh.track_width
-        self.estimator = OnlineSlopeEstimator(lib, estimator_params(scenario), (veh.wheel_radius, veh.track_width))
+        self.estimator = OnlineSlopeEstimator(lib, slope_estimator_params(scenario),
+                                              (veh.wheel_radius, veh.track_width))
         self.aid_params = lib.aid_default_params()
         self.aid_state = aid_init()[0]
         self.rng = np.random.default_rng([scenario.simulation.seed, IMU_STREAM])
