@@ -77,6 +77,12 @@ SLOPE_IN, SLOPE_OUT = SLOPE_STATE + SLOPE_SEQUENCE_IN, 6 + SLOPE_STATE
 (v_d, omega_d); a row = state (`derivations.slope_estimator.STATE_NAMES`), then a sequence row; out =
 code, sigma, i_left, i_right, track_scale, x_eff, new state."""
 _DP, _IP = ctypes.POINTER(ctypes.c_double), ctypes.POINTER(ctypes.c_int)
+C_CALLS = {"control": ("asmc_control",), "recover": ("asmc_control_recover",), "wheels": ("asmc_wheel_speeds",),
+           "turn_limit": ("asmc_turn_limit",), "ramp": ("asmc_ramp",), "aid": ("asmc_aid_rule_update",),
+           "lookahead": ("asmc_lookahead_gain",), "slip_model": ("asmc_slip_model_evaluate",),
+           "estimator_rows": ("asmc_estimator_update",),
+           "slope_rows": ("asmc_estimator_set_reference", "asmc_estimator_update_imu")}
+"""The generated C functions each per-row `Library` call makes, in order (the table above)."""
 
 
 def header_constants(generated=GENERATED):

@@ -1,8 +1,8 @@
 """Two pieces of the per-period field loop: the look-ahead gain schedule and
 the start-up aid rule, as SymPy expressions with their NumPy reference.
 
-Look-ahead schedule (step 2 of the loop)
-----------------------------------------
+Look-ahead schedule (stage ``lookahead`` of `derivations.period_loop`)
+----------------------------------------------------------------------
 The surface s_2 = theta_e + c Y_e steers the point 1/c ahead of the pose point. The slip model's yaw
 share x_eff (`derivations.slope_model.yaw_share`) moves the pose point sideways by x_eff omega, so
 the point that a yaw correction moves the right way first is 1/c + x_eff ahead. Where x_eff < 0
@@ -18,8 +18,8 @@ What is *not* proved: the Lyapunov results of the derivation report assume a con
 changes each period (s_2 gains (c_k - c_{k-1}) Y_e), and no Lyapunov statement covers that. It
 is a measured fix (on the physics plant the oscillation is gone at the shipped k2).
 
-Aid rule (step 5)
------------------
+Aid rule (stage ``aid_rule``, before the law)
+---------------------------------------------
 The start-up aids (turn limit, ramp: `derivations.command_limits`) help a standing start on a slope
 and break a rolling circle. A two-state machine (engaged / released) decides, per period::
 

@@ -11,6 +11,7 @@ import pytest
 
 from codegen.gains_header import gains_header
 from derivations.gains import load_gains
+from derivations.period_loop import Loop, calls
 from tests.conftest import require_tool
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -70,11 +71,10 @@ def call_arguments(code, function):
 
 
 def test_the_docs_have_the_firmware_loops():
-    """Among them the field loop's whole call order: reference and IMU estimate -> look-ahead gain -> aid rule ->
-    recovery -> turn limit -> wheel speeds -> ramp (the order verify/physics runs with ``estimate.mode = "imu"``)."""
+    """Among them the field loop's whole call order (`derivations.period_loop`, with every optional stage; the
+    order verify/physics runs with ``estimate.mode = "imu"``; tests/test_period_loop.py checks each block's order)."""
     blocks = c_blocks()
-    order = ("asmc_estimator_set_reference(", "asmc_estimator_update_imu(", "asmc_lookahead_gain(",
-             "asmc_aid_rule_update(", "asmc_control_recover(", "asmc_turn_limit(", "asmc_wheel_speeds(", "asmc_ramp(")
+    order = tuple(f"{name}(" for name in calls(Loop(estimate="imu", law="blend", turn_limit=True, ramp=True)))
     assert len(blocks) >= 4
     assert any(all(f in code for f in order) and [code.index(f) for f in order] == sorted(code.index(f) for f in order)
                for _, code in blocks)

@@ -126,6 +126,13 @@ def _smooth_max(a, b, eps):
     return (a + b + ca.sqrt((a - b) ** 2 + eps ** 2)) / 2
 
 
+def _saturate(wheels, surface, limit, eps):
+    """(applied wheels, scale, peak): wheels scaled by min(1, limit / peak), smoothed (``surface``: R_c wheels)."""
+    peak = _smooth_max(_smooth_abs(surface[0], eps), _smooth_abs(surface[1], eps), eps)
+    scale = limit / _smooth_max(limit, peak, eps)  # one factor keeps the curvature
+    return scale * wheels, scale, peak
+
+
 def _drive_nodes(drive_carry, command, vehicle, T, substeps, smoothing):
     """The wheel drive over one period (`derivations.actuator`, as `verify.sim.actuator.Drive`).
 
@@ -201,9 +208,7 @@ def step_function(variant="exact", reaching="tanh", substeps=10, smoothing=DEFAU
     wheels = inverse(ca.vertcat(v, omega), slip_est, believed)
     u = vehicle[0] * wheels  # commanded surface speeds
     eps = smoothing.sat_eps
-    peak = _smooth_max(_smooth_abs(u[0], eps), _smooth_abs(u[1], eps), eps)
-    scale = limit / _smooth_max(limit, peak, eps)  # min(1, limit / peak): one factor keeps curvature
-    applied = scale * wheels
+    applied, scale, peak = _saturate(wheels, u, limit, eps)
     if actuated:
         prev = u_prev / vehicle[0]
         applied = ca.vertcat(*ramp_function(smoothing)(applied[0], applied[1], prev[0], prev[1], vehicle[0],

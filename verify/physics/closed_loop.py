@@ -15,20 +15,21 @@ controller period T = 1 / rate:
    law, its i_L, i_R to the wheel helper;
 4. ``asmc_control`` (``controller.recovery.mode = "stop"``) or ``asmc_control_recover``
    (``"blend"``, the recovery of `derivations.recovery` as the kinematic simulator runs it: return
-   code ``ASMC_RECOVERING`` is a valid command, counted as recovering) and ``asmc_wheel_speeds``
-   of the **generated C** (double build, loaded through `codegen.binding`, the ctypes binding), with the
-   scenario's gains and vehicle (track width times ``estimate.icr_expansion``, the believed ICR
-   expansion, as in the simulator); an error code gives a zero command (counted as singular),
-   ``scale < 1`` counts as saturated;
+   code ``ASMC_RECOVERING`` is a valid command, counted as recovering) of the **generated C** (double
+   build, loaded through `codegen.binding`, the ctypes binding), with the scenario's gains;
 5. with a finite ``controller.turn_limit``, ``asmc_turn_limit`` bounds the turn correction
    omega - omega_d by the speed of the command applied over the last period (counted in the log's
-   ``turn_limited``), before the wheel speeds;
-6. with a finite ``controller.accel_limit``, ``asmc_ramp`` limits the change from the command
+   ``turn_limited``);
+6. ``asmc_wheel_speeds`` with the scenario's vehicle (track width times ``estimate.icr_expansion``, the
+   believed ICR expansion, as in the simulator); an error code gives a zero command (counted as
+   singular), ``scale < 1`` counts as saturated;
+7. with a finite ``controller.accel_limit``, ``asmc_ramp`` limits the change from the command
    applied over the last period (counted as ramped), also on a zero command, as the simulator's
    ramp (`verify.sim.plant.ramp`) does;
-7. the wheel speeds are held (ZOH) for the period while MuJoCo steps at its own timestep.
+8. the wheel speeds are held (ZOH) for the period while MuJoCo steps at its own timestep.
 
-The firmware's call order, estimator -> law or recovery -> turn limit -> wheel speeds -> ramp.
+The firmware's call order (`derivations.period_loop`): slip estimate -> law or recovery -> turn limit ->
+wheel speeds -> ramp.
 
 With ``estimate.mode = "imu"`` the loop is the firmware's field loop (`verify.physics.imu_loop`): the
 IMU's body-frame gravity, ``asmc_estimator_set_reference`` / ``asmc_estimator_update_imu`` of the
