@@ -167,7 +167,7 @@ def step_function(variant="exact", reaching="tanh", substeps=10, smoothing=DEFAU
 
     ``actuated``: the turn limit on omega before the wheel inverse, the ramp after the saturation
     (both with the command applied the period before), then the wheel drive between the applied
-    command and the plant (`tuning.actuation`, smoothed), in `verify.sim.simulate`'s order.
+    command and the plant (`tuning.actuation`, smoothed), in the order of `derivations.period_loop`.
     """
     law, plant, inverse = law_function(variant, reaching, smoothing), slip_model_plant_casadi(), wheel_inverse_casadi()
     heading_slip = heading_slip_casadi()
@@ -190,7 +190,7 @@ def step_function(variant="exact", reaching="tanh", substeps=10, smoothing=DEFAU
 
     measured = pose + noise  # the law sees the measured pose
     if online:
-        # The estimator first (verify.sim.simulate's order): the pose measured now, the one measured
+        # The estimator first (derivations.period_loop's order): the pose measured now, the one measured
         # the period before and the wheel speeds applied in between (rad/s; none before the first
         # period, where the update changes nothing: nothing moved), with the believed track.
         state, measured_prev = carry[5:5 + N_ESTIMATOR_STATE], carry[5 + N_ESTIMATOR_STATE:N_CARRY_ONLINE]

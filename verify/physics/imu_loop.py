@@ -5,7 +5,7 @@ estimator (``asmc_estimator_init_imu``, ``asmc_estimator_set_reference``, ``asmc
 through `codegen.binding.OnlineSlopeEstimator`) and the start-up aid rule's state
 (``asmc_aid_rule_update`` through `codegen.binding.Library.aid`, parameters ``ASMC_DEFAULT_AID_RULE``);
 the look-ahead schedule is the generated ``asmc_lookahead_gain`` (`codegen.binding.Library.lookahead`).
-`verify.physics.closed_loop.run` calls it each period in the firmware's order:
+`verify.physics.closed_loop.run` calls it each period in the firmware's order (`derivations.period_loop`):
 
 1. the IMU's gravity direction in body axes (`FieldLoop.gravity`: the chassis orientation, plus a seeded
    random tilt of ``physics.imu_noise_deg``);

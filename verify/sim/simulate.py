@@ -1,6 +1,7 @@
 """Vectorised closed-loop simulation: N runs advance together, one Python loop over time steps.
 
-Each controller period T = 1 / rate (see `verify.sim.plant` for the contract):
+Each controller period T = 1 / rate (see `verify.sim.plant` for the contract; the stages are those of
+`derivations.period_loop`, in its order):
 
 1. measure the pose (plus optional Gaussian noise, seeded per run);
 2. evaluate the reference at t_k; the controller's slip estimate from the true slip at t_k
