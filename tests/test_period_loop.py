@@ -6,6 +6,7 @@ with their stage functions wrapped to record and forward. Each compares what ran
 `period_loop.calls` / `period_loop.order` of the configuration it ran (the optional stages present exactly
 when enabled). The prose order lists of the docs are checked against the stages' labels.
 """
+import inspect
 import math
 import re
 from pathlib import Path
@@ -33,6 +34,7 @@ def stage_calls(code):
 def _argument_names(form):
     """The argument names the derivation of ``form`` takes (None where it does not list them)."""
     from derivations.field_loop import AID_INPUTS, LOOKAHEAD_ARGS
+    from derivations.slip_estimator import MEASUREMENT as ONLINE_MEASUREMENT
     from derivations.slip_model import body_to_wheel_eff
     from derivations.slope_estimator import MEASUREMENT
 
@@ -43,6 +45,8 @@ def _argument_names(form):
         "derivations.field_loop.lookahead_gain": LOOKAHEAD_ARGS,
         "derivations.field_loop.aid_rule_update": AID_INPUTS,
         "derivations.slope_estimator.estimator_update": MEASUREMENT,
+        "derivations.slip_estimator.estimator_update": ONLINE_MEASUREMENT,
+        "derivations.slope_model.evaluate": [p.default for p in inspect.signature(fn).parameters.values()][:4],
         "derivations.slip_model.body_to_wheel_eff": set().union(*(e.free_symbols for e in body_to_wheel_eff())),
     }
     if form.derivation.startswith("derivations.command_limits."):
