@@ -99,6 +99,9 @@ def test_identify_writes_the_model_on_the_ground_it_was_told(logs, tmp_path, cap
     assert (written.ground.slope_deg, written.ground.downhill_deg) == (12.0, -60.0)
     assert written.ground_model.k_0 == pytest.approx(TRUTH["k_0"], abs=0.01) and written.ground_model.a_s == 0.0
     assert "gravity from the ground plane" in capsys.readouterr().out
+    for option, value in (("--sigma-model", "constant"), ("--icr-expansion", "1.5")):  # refused, not ignored
+        with pytest.raises(UserError, match=f"{option} {value}: the log is on a slope"):
+            main([str(logs / "imu.csv"), "--template", str(logs / "robot.toml"), option, value, "--out", str(out)])
     with pytest.raises(UserError, match="a_q: not in the slip model"):
         main([str(logs / "plain.csv"), "--template", str(logs / "robot.toml"), "--slope-deg", "12",
               "--coefficients", "a_g,a_q", "--out", str(out)])

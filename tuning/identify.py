@@ -14,10 +14,9 @@ the log's own path (a line, circle or waypoints fitted to it) from its first pos
 identified vehicle, with the identified slip as its true slip, known to the controller, and the
 template's gains (``--gains FILE``: a gains file's); ``--keep-template-path`` keeps the template's
 path instead. The vehicle comes from ``--template`` (a scenario file of your robot) or
-``--wheel-radius`` and ``--track-width``; without either it refuses to guess. A log as a robot
-writes it (comma, tab or semicolon separated) is read whole or refused with one line;
-``--drop-nonfinite`` drops rows holding NaN, ``--sort`` sorts rows by time (dropping repeated
-times), each saying how many rows it dropped or moved.
+``--wheel-radius`` and ``--track-width``; without either it refuses to guess. A log (comma, tab or
+semicolon separated) is read whole or refused with one line; ``--drop-nonfinite`` drops rows
+holding NaN, ``--sort`` sorts rows by time, each saying how many rows it dropped or moved.
 
 On a sloped ground (a log with the IMU's g_x, g_y, g_z columns, ``--slope-deg``, or a template with
 ``[slip.model]``) it fits the slip model with inputs instead (`tuning.slope_identification`: the
@@ -182,8 +181,8 @@ def _report(identification, truth=None):
 
 
 def choose_sigma_model(data, wheel_radius):
-    """The sigma terms a log can identify (``auto``): heading terms if the heading swept, creep
-    terms if the speed varied; and whether chi can be told from the longitudinal slip.
+    """The sigma terms a log identifies (``auto``: heading terms if the heading swept, creep terms if the
+    speed varied) and whether chi can be told from the longitudinal slip.
 
     Returns
     -------
@@ -269,11 +268,9 @@ def parse_args(argv):
                    help="geometric b_w (m; default: the template's vehicle.track_width)")
     p.add_argument("--drop-nonfinite", action="store_true",
                    help="drop log rows holding NaN or inf (default: refuse the log), and say how many")
-    p.add_argument("--sort", action="store_true", help="sort the log's rows by time and drop a row repeating an "
-                   "earlier time, the first kept (default: refuse a log whose time does not increase), and say "
-                   "how many")
-    p.add_argument("--skip", type=float, default=0.0, metavar="SECONDS",
-                   help="ignore the first SECONDS of the log (e.g. the approach to the path)")
+    p.add_argument("--sort", action="store_true", help="sort the rows by time, drop a row repeating an earlier "
+                   "time (default: refuse a log whose time does not increase), and say how many")
+    p.add_argument("--skip", type=float, default=0.0, metavar="SECONDS", help="ignore the first SECONDS of the log")
     p.add_argument("--sigma-model", default="auto", help="sigma terms to fit: auto (from what the log excites), "
                    "constant, heading (mean + cos/sin of heading), creep (mean + creep velocity cos/sin), full")
     p.add_argument("--icr-expansion", default="auto", help="chi = effective / geometric track: auto (fit when the "
@@ -282,8 +279,7 @@ def parse_args(argv):
                    "gains, those the logged run was driven with)")
     p.add_argument("--keep-template-path", action="store_true",
                    help="write the template's trajectory, start and gains instead of the log's own")
-    p.add_argument("--bootstrap", type=option(integer=True, low=0), default=100,
-                   help="bootstrap resamples for the standard errors")
+    p.add_argument("--bootstrap", type=option(integer=True, low=0), default=100, help="bootstrap resamples (SEs)")
     p.add_argument("--seed", type=option(integer=True, low=0), default=0, help="bootstrap seed")
     p.add_argument("--fit", choices=tuple(FITS), default="robust",
                    help="robust (default: Huber regression in cvxpy, GNSS outliers do not move it) or least_squares")
@@ -373,6 +369,10 @@ def main(argv=None):
     name = args.name or f"{log_path.stem}_identified"
     out = Path(args.out) if args.out else log_path.with_name(f"{log_path.stem}_slip.toml")
     if not args.example and ("g_x" in data or args.slope_deg is not None or template.slip.model is not None):
+        for flag, value in (("--sigma-model", args.sigma_model), ("--icr-expansion", args.icr_expansion)):
+            if value != "auto":  # options of the slope-free fit: refused, not ignored
+                raise UserError(f"{flag} {value}: the log is on a slope (IMU columns, --slope-deg or the template's "
+                                "[slip.model]); its slip model's terms are chosen with --coefficients")
         ident = fit_log(data, template, radius, track, args.slope_deg, args.downhill_deg,
                         [c.strip() for c in args.coefficients.split(",")], lambda line: print(line, file=sys.stderr),
                         stride=args.stride, bootstrap=args.bootstrap, seed=args.seed, fit=args.fit)
