@@ -7,10 +7,13 @@ the scheduler (a `LocalCluster`, or any ``tcp://`` scheduler) only decides where
 
 The store (`ResultStore`) is a folder with one JSON file per finished task, named by the
 task's hash and written atomically by the client as each task completes: an interrupted
-campaign, restarted, loads what is there and submits only the missing tasks.
+campaign, restarted, loads what is there and submits only the missing tasks. A recording task
+(a plan's, `verify.campaign.plan`) keeps its runs' signals and logs (``<task hash>.npz``) instead
+of their metrics.
 """
 import hashlib
 import importlib.util
+import io
 import json
 import math
 import sys
@@ -43,14 +46,19 @@ def run_hash(plant, scenario_text):
 
 
 class Task:
-    """A chunk of runs: their indices, scenario texts and the task hash."""
+    """A chunk of runs: their indices, scenario texts and the task hash.
 
-    def __init__(self, plant, runs):
+    ``record``: the task keeps every signal of its runs and the physics plant's per-period log
+    (`record_runs`, a report's figures), not only their metrics."""
+
+    def __init__(self, plant, runs, record=False):
         self.plant = plant
+        self.record = record
         self.indices = [r.index for r in runs]
         self.texts = [dump_scenario(r.scenario) for r in runs]
         self.run_hashes = [run_hash(plant, t) for t in self.texts]
-        self.hash = hashlib.sha256("\n".join(self.run_hashes).encode()).hexdigest()
+        self.hash = hashlib.sha256(("record\n" if record else "").encode() + "\n".join(self.run_hashes).encode()
+                                   ).hexdigest()
 
 
 def make_tasks(spec):
@@ -120,6 +128,41 @@ def run_physics(texts):
 PLANT_RUNNERS = {"kinematic": run_kinematic, "physics": run_physics}
 
 
+def record_runs(plant, texts):
+    """Every array of each run: ``t``, the `BatchResult` fields, ``signal.NAME`` and (physics) ``log.NAME``
+    (`verify.physics.closed_loop.run`'s log); `unpack_record` turns one back into (result, log)."""
+    from verify.sim.simulate import simulate
+
+    out = []
+    for text in texts:
+        scenario = parse_scenario(tomllib.loads(text))
+        log = {}
+        if plant == "physics":
+            from verify import physics
+
+            batch = physics.run(scenario, log=log)
+        else:
+            [(batch, _)] = simulate([scenario])
+        row = {"t": batch.t, "singular": batch.singular, "saturated": batch.saturated,
+               "wheel_radius": batch.wheel_radius}
+        row.update({k: getattr(batch, k) for k in ("recovering", "ramped", "gains") if getattr(batch, k) is not None})
+        row.update({f"signal.{k}": v for k, v in batch.signals.items()})
+        row.update({f"log.{k}": np.asarray(v) for k, v in log.items()})
+        out.append(row)
+    return out
+
+
+def unpack_record(row, scenario):
+    """(`verify.sim.simulate.BatchResult`, log dict) of one row of `record_runs`."""
+    from verify.sim.simulate import BatchResult
+
+    signals = {k.partition(".")[2]: v for k, v in row.items() if k.startswith("signal.")}
+    log = {k.partition(".")[2]: v for k, v in row.items() if k.startswith("log.")}
+    batch = BatchResult([scenario], row["t"], signals, row["singular"], row["saturated"], row["wheel_radius"],
+                        row.get("recovering"), row.get("ramped"), row.get("gains"))
+    return batch, log
+
+
 def check_plant(plant):
     """`UserError` unless the plant's runner can be used on this checkout."""
     if plant == "physics" and importlib.util.find_spec("verify.physics") is None:
@@ -133,26 +176,39 @@ def check_plant(plant):
             raise UserError("plant = physics: mujoco is not installed (pip install -e '.[physics]')")
 
 
-def run_task(plant, texts):
-    """What a Dask worker runs: the metrics of one task's runs (plain floats, JSON-ready)."""
+def run_task(plant, texts, record=False):
+    """What a Dask worker runs: the metrics of one task's runs (plain floats, JSON-ready), or with
+    ``record`` their arrays (`record_runs`)."""
+    if record:
+        return record_runs(plant, texts)
     rows = PLANT_RUNNERS[plant](texts)
     return [{k: (v if math.isfinite(v) else str(v)) for k, v in row.items()} for row in rows]
 
 
 # ------------------------------------------------------------------------------ on the client
 class ResultStore:
-    """Finished tasks in ``folder/<task hash>.json`` ({"runs": {run hash: metrics}}), atomic writes."""
+    """Finished tasks in ``folder/<task hash>.json`` ({"runs": {run hash: metrics}}), atomic writes; a
+    recording task's arrays in ``folder/<task hash>.npz`` (``<j>/<name>``: run j of the task)."""
 
     def __init__(self, folder):
         self.folder = Path(folder)
 
     def path(self, task):
-        return self.folder / f"{task.hash}.json"
+        return self.folder / f"{task.hash}.{'npz' if task.record else 'json'}"
 
     def has(self, task):
         return self.path(task).is_file()
 
     def load(self, task):
+        if task.record:
+            try:
+                with np.load(self.path(task)) as z:
+                    arrays = {name: z[name] for name in z.files}
+            except (OSError, ValueError, KeyError):
+                return None
+            rows = [{k.partition("/")[2]: v for k, v in arrays.items() if k.partition("/")[0] == str(j)}
+                    for j in range(len(task.indices))]
+            return rows if all(rows) else None
         try:
             data = json.loads(self.path(task).read_text(encoding="utf-8"))
             rows = [data["runs"][h] for h in task.run_hashes]
@@ -161,10 +217,15 @@ class ResultStore:
         return [{k: float(v) for k, v in row.items()} for row in rows]
 
     def save(self, task, rows):
-        data = {"version": STORE_VERSION, "plant": task.plant, "indices": task.indices,
-                "runs": dict(zip(task.run_hashes, rows))}
+        if task.record:
+            buf = io.BytesIO()
+            np.savez_compressed(buf, **{f"{j}/{k}": v for j, row in enumerate(rows) for k, v in row.items()})
+            content = buf.getvalue()
+        else:
+            content = json.dumps({"version": STORE_VERSION, "plant": task.plant, "indices": task.indices,
+                                  "runs": dict(zip(task.run_hashes, rows))}, sort_keys=True) + "\n"
         try:
-            write_atomic(self.path(task), json.dumps(data, sort_keys=True) + "\n")
+            write_atomic(self.path(task), content)
         except OSError as err:
             raise UserError(f"{self.path(task)}: cannot write: {err.strerror or err}") from None
 
@@ -253,7 +314,7 @@ def execute(tasks, store, client, log=None, max_tasks=None):
 
     def finish(task, result):
         nonlocal done, last
-        rows_f = [{k: float(v) for k, v in r.items()} for r in result]
+        rows_f = result if task.record else [{k: float(v) for k, v in r.items()} for r in result]
         store.save(task, result)
         rows.update(zip(task.indices, rows_f))
         done += 1
@@ -264,11 +325,12 @@ def execute(tasks, store, client, log=None, max_tasks=None):
 
     if client is None:
         for task in todo:
-            finish(task, run_task(task.plant, task.texts))
+            finish(task, run_task(task.plant, task.texts, task.record))
     elif todo:
         from dask.distributed import as_completed
 
-        futures = {client.submit(run_task, t.plant, t.texts, key=f"campaign-{t.hash}", pure=False): t for t in todo}
+        futures = {client.submit(run_task, t.plant, t.texts, t.record, key=f"campaign-{t.hash}", pure=False): t
+                   for t in todo}
         for future in as_completed(futures):
             finish(futures[future], future.result())
     stats = {"submitted": len(todo), "reused": reused, "missing": len(tasks) - reused - len(todo),

@@ -6,7 +6,9 @@ run's content (and its hash) depends only on the spec and its index, never on th
 * ``kind = "grid"``: the Cartesian product of every parameter's ``values`` / ``range`` (in the
   order the parameters are written);
 * ``kind = "monte_carlo"``: ``runs`` draws, run ``i`` drawn from its own generator seeded with
-  ``(seed, i)`` (so adding runs keeps the first ones).
+  ``(seed, i)`` (so adding runs keeps the first ones);
+* ``kind = "plan"``: the named runs of ``[plan]``, for a report (`verify.campaign.plan` runs them;
+  ``python -m verify.campaign`` does not).
 
 The file's keys are `verify.campaign.spec_schema.CampaignSpec` (``docs/reference/campaign.md``);
 every problem is a one-line `UserError` naming the field. Shipped specs: ``verify/campaign/specs/``.
@@ -184,6 +186,8 @@ def load_spec(path, gains=None):
 
 def _parse(data, path, gains=None):
     spec = parse(CampaignSpec, data)
+    if spec.kind == "plan":
+        raise UserError('kind = "plan": a report\'s runs, run by its report (verify.campaign.plan), not as a campaign')
     name, kind, seed = spec.name, spec.kind, spec.seed
     base = spec.base
     table = {}

@@ -12,7 +12,9 @@ from common.schema import Integer, Limit, Number, Record, Schema, Text
 from verify.sim.metrics import METRICS
 from verify.sim.trajectories import AnyTrajectory
 
-KINDS = ("grid", "monte_carlo")
+from .plan_schema import Plan
+
+KINDS = ("grid", "monte_carlo", "plan")
 PLANTS = ("kinematic", "physics")
 PARAMETERS = {
     "sigma_deg": ("deg", "lateral slip angle atan(sigma), constant"),
@@ -129,7 +131,7 @@ class CampaignSpec(Schema):
     description: Text = Field("", description="what the campaign checks")
     kind: Literal[KINDS] = Field("grid", description='"grid": the Cartesian product of every parameter\'s values '
                                  'or range; "monte_carlo": runs draws, run i from its own generator seeded with '
-                                 "(seed, i)")
+                                 '(seed, i); "plan": the runs [plan] lists (a report\'s runs, `verify.campaign.plan`)')
     plant: Literal[PLANTS] = Field("kinematic", description="the plant every run uses")
     seed: Integer = Field(0, ge=0, description="seed of the draws and of each run's noise")
     runs: Integer | None = Field(None, gt=0, description="monte_carlo only, and required there: the number of draws")
@@ -141,7 +143,8 @@ class CampaignSpec(Schema):
                        'controller variant "exact"')
     paths: dict[str, AnyTrajectory] = Field({}, description="named trajectory tables the path parameter chooses "
                                             "from")
-    parameters: Parameters = Field(description="the parameters to vary")
+    parameters: Parameters | None = Field(None, description="the parameters to vary (grid and monte_carlo)")
+    plan: Plan | None = Field(None, description="kind = plan only, and required there: the runs")
     pass_: PassRule = Field(PassRule(), alias="pass", description="the pass criterion")
     report: Report = Report()
 
@@ -154,6 +157,12 @@ class CampaignSpec(Schema):
 
     @model_validator(mode="after")
     def _consistent(self):
+        if (self.kind == "plan") != (self.plan is not None):
+            raise ValueError("plan: required with kind = \"plan\" and only there")
+        if self.kind == "plan":
+            if self.parameters is not None or self.runs is not None:
+                raise ValueError("parameters, runs: a plan lists its runs in [plan]")
+            return self
         given = self.parameter_axes()
         if not given:
             raise ValueError("parameters: missing or empty (e.g. start_offset = { values = [0.1, 0.5] })")
@@ -185,4 +194,6 @@ class CampaignSpec(Schema):
 
     def parameter_axes(self):
         """{name: `Axis`} of the parameters given (in `PARAMETERS` order)."""
+        if self.parameters is None:
+            return {}
         return {k: getattr(self.parameters, k) for k in PARAMETERS if getattr(self.parameters, k) is not None}
