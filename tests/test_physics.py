@@ -285,9 +285,11 @@ def test_committed_report_has_its_tables_and_figures():
         assert (GENERATED / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     field_loop = ["field_loop.md", "field_loop.json", "field_loop_circle.png"]  # verify.physics.field_loop_study's
     assert sorted(p.name for p in GENERATED.iterdir()) == sorted(["physics.md", *figures, *field_loop])
-    from verify.physics.report import CASES
+    from verify.campaign.plan import load_plan
+    from verify.physics.report import PLAN
 
-    for case in CASES[:-1]:  # the last, the standing start, has its own section
+    cases = load_plan(PLAN).group("closed loop").cases
+    for case in cases[:-1]:  # the last, the standing start, has its own section
         assert f"| {case} |" in md
 
 
@@ -309,15 +311,20 @@ def test_committed_report_is_current(tmp_path, update):
 
 
 def test_heading_belief_reaches_the_controller_as_the_scenario_heading_terms():
-    """`heading_study.with_belief`: the identified sigma(theta), i and the effective track become the
-    scenario's estimate; the off-path spectrum's peak is found at a known frequency."""
+    """The plan's "sigma(theta) identified" run (`verify.campaign.plan.believe`): the identified sigma(theta), i
+    and the effective track become the scenario's estimate; the off-path spectrum's peak is found at a known
+    frequency."""
+    from verify.campaign.plan import believe, load_plan
     from verify.physics import heading_study
+    from verify.physics.report import PLAN
     from verify.sim.sampler import StepSampler
     from verify.sim.simulate import BatchResult
 
-    s = heading_study.with_belief(base_scenario("circle5m_slope10deg"),
-                                  {"sigma": -0.02, "i_L": 0.01, "i_R": -0.01, "sigma_cos": 0.04, "sigma_sin": 0.03})
-    assert s.estimate.mode == "exact" and s.estimate.icr_expansion == heading_study.EFFECTIVE_CHI
+    plan = load_plan(PLAN)
+    chi = plan.plan.identify["heading"].icr_expansion
+    s = believe(plan.scenario(("circle5m_slope10deg", "shipped", "sigma(theta) identified")),
+                {"sigma": -0.02, "i_L": 0.01, "i_R": -0.01, "sigma_cos": 0.04, "sigma_sin": 0.03}, chi)
+    assert s.estimate.mode == "exact" and s.estimate.icr_expansion == chi == 2.0
     sampler = StepSampler([s])
     for theta in (0.0, 1.0, 2.5):
         believed = float(sampler.estimate(0)[0][0]) + float(sampler.heading_belief(0, np.array([theta]))[0])
@@ -335,14 +342,19 @@ def test_heading_belief_reaches_the_controller_as_the_scenario_heading_terms():
 def test_sloped_circle_meets_5_mm_with_sigma_of_heading_identified_and_k2_halved(build_dir):
     """5 m circle on 10 deg, 40 s: sigma(theta) identified from the uncompensated run with k2 halved
     brings the steady peak off-path under 5 mm; the shipped k2 with the same method stays above it."""
-    from verify.physics import heading_study
-    from verify.physics.report import IDENTIFY_FROM, shipped_gains, summary
+    from verify.campaign.plan import believe, identify, load_plan
+    from verify.physics.report import PLAN, summary
 
+    plan = load_plan(PLAN)
+    how = plan.plan.identify["heading"]
     out = {}
-    for factor in (heading_study.LATERAL_SCALE, 1.0):
-        base = base_scenario("circle5m_slope10deg", heading_study.scaled(shipped_gains(), factor))
+    for gains in ("k2 scaled", "shipped"):
+        base = plan.scenario(("circle5m_slope10deg", gains, "uncompensated"))
         unc = run(base, build_dir=build_dir)
-        slip = heading_study.identify_heading(unc, base, IDENTIFY_FROM)
-        out[factor] = summary(run(heading_study.with_belief(base, slip), build_dir=build_dir))["ss_offpath_peak"]
+        slip = identify(unc, base, how)
+        told = believe(plan.scenario(("circle5m_slope10deg", gains, "sigma(theta) identified")), slip,
+                       how.icr_expansion)
+        out[gains] = summary(run(told, build_dir=build_dir))["ss_offpath_peak"]
         assert abs(slip["sigma_cos"]) > 0.02  # the heading terms are what the slope shows
-    assert out[heading_study.LATERAL_SCALE] <= 5e-3 < out[1.0]
+    assert plan.plan.gains["k2 scaled"].k2_scale == 0.5
+    assert out["k2 scaled"] <= 5e-3 < out["shipped"]

@@ -8,7 +8,8 @@
   verify.sim.simulate`` (same labels and units, `verify.sim.summary`); the options are simulate's
   (`verify.sim.run_outputs`): the log is the one a robot would record, so ``tuning/identify.py``
   identifies the slip of a physics run from it;
-* ``report [--out DIR]``: regenerate ``verify/physics/generated/`` (about 6 min on 2 cores).
+* ``report [--out DIR] [--store DIR] [--workers N]``: regenerate ``verify/physics/generated/`` (about 6 min
+  on 2 cores); the runs of ``verify/physics/report.toml`` on the campaign runner (a store resumes, N Dask workers).
 """
 import argparse
 import sys
@@ -81,6 +82,10 @@ def main(argv=None):
                        description="Regenerate the physics report, verify/physics/generated/ (about 6 min on 2 "
                                    "cores).")
     p.add_argument("--out", type=Path, default=None, help="folder (default verify/physics/generated)")
+    p.add_argument("--store", type=Path, default=None, help="keep every finished run in this folder; a second "
+                   "report with the same folder reuses them (default: none, every run computed)")
+    p.add_argument("--workers", type=int, default=None, help="run on a local Dask cluster of N worker processes "
+                   "(default: in this process)")
     args = parse_args(parser, argv)
     require_mujoco()
     if args.command == "checks":
@@ -100,7 +105,9 @@ def main(argv=None):
             out.mkdir(parents=True, exist_ok=True)
         except OSError as err:
             raise UserError(f"{out}: cannot write: {err.strerror or err}") from None
-        generate(out)
+        if args.workers is not None and args.workers < 1:
+            raise UserError(f"--workers: must be >= 1, got {args.workers}")
+        generate(out, args.store, args.workers)
     return 0
 
 

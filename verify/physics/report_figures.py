@@ -1,4 +1,6 @@
-"""The physics report's figures (PNG, written without a timestamp so they regenerate byte-identically)."""
+"""The physics report's figures (PNG, written without a timestamp so they regenerate byte-identically).
+
+``runs`` is the plan's {(case, gains, variant): `verify.campaign.plan.Recorded`} (``verify/physics/report.toml``)."""
 import io
 
 import numpy as np
@@ -6,7 +8,7 @@ import numpy as np
 from common.files import write_atomic
 
 from . import checks
-from .report_runs import AIDS, CASES, off_path, steady
+from .report_runs import off_path, steady
 
 
 def _save(fig, path):
@@ -18,27 +20,34 @@ def _save(fig, path):
     write_atomic(path, buf.getvalue())
 
 
-def _figures(outdir, results, creep, diagnostic):
+def figures(outdir, plan, runs, creep):
+    """Write offpath.png, standing_start.png, online_sigma.png and creep.png into ``outdir``; their names."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
     names = []
-    panels = [c for c in CASES if c != "standing_start_15deg_mu04"]
+    start = plan.group("start-up aids").cases[0]
+    shipped = {}
+    for (case, gains, variant), rec in runs.items():
+        if gains == "shipped":
+            shipped.setdefault(case, {})[variant] = rec
+    tabled = (*plan.group("closed loop").variants, *plan.group("online estimate").variants)
+    panels = [c for c in plan.group("closed loop").cases if c != start]
     fig, axes = plt.subplots(len(panels), 1, figsize=(8, 2.2 * len(panels)), sharex=True)
     for ax, case in zip(axes, panels):
-        runs = results[case][0]
+        case_runs = {k: shipped[case][k].result for k in tabled if k in shipped[case]}
         for label, style in (("uncompensated", "C0-"), ("identified", "C1--"), ("known", "C2-"),
                              ("online", "C3-"), ("kinematic prediction", "k:")):
-            if label not in runs:
+            if label not in case_runs:
                 continue
-            r = runs[label][0]
+            r = case_runs[label]
             ax.plot(r.t, 1e3 * off_path(r), style, lw=1, label=label)
         ax.set_ylabel("off-path (mm)")
         ax.set_title(case.replace("_", " "), fontsize=9)
         ax.axvspan(r.t[-1] * 2 / 3, r.t[-1], color="0.92")
-        lim = max(5.0, 1.3e3 * max(np.max(np.abs(off_path(runs[k][0])[steady(runs[k][0])])) for k in runs))
+        lim = max(5.0, 1.3e3 * max(np.max(np.abs(off_path(r)[steady(r)])) for r in case_runs.values()))
         ax.set_ylim(-lim, lim)
     axes[0].legend(fontsize=7, ncol=5, loc="upper right")
     axes[-1].set_xlabel("t (s)  (shaded: steady state, last third)")
@@ -46,18 +55,17 @@ def _figures(outdir, results, creep, diagnostic):
     _save(fig, outdir / "offpath.png")
     names.append("offpath.png")
 
-    runs, _, logs = results["standing_start_15deg_mu04"]
     fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 3.6))
-    starts = [(label, style, runs[label][0], logs[label]) for label, style in
+    starts = [(label, style, runs[(start, "shipped", label)]) for label, style in
               (("uncompensated", "C0-"), ("identified", "C1--"), ("known", "C2-"))]
-    starts += [(f"with aids ({which} gains)", style, diagnostic[AIDS][which][0], diagnostic[AIDS][which][2])
+    starts += [(f"with aids ({which} gains)", style, runs[(start, which, "aids")])
                for which, style in (("shipped", "C3-"), ("previous", "C4--"))]
-    starts.append(("with aids, no turn limit", "C5-.", *(diagnostic[AIDS]["no turn limit"][i] for i in (0, 2))))
-    for label, style, r, log in starts:
+    starts.append(("with aids, no turn limit", "C5-.", runs[(start, "shipped", "no turn limit")]))
+    for label, style, (r, log) in starts:
         a1.plot(r.t, off_path(r), style, lw=1, label=label)
         surface = r.wheel_radius[0] * np.abs(log["wheel_actual"]).max(axis=1)
         a2.plot(r.t, surface, style, lw=1, label=f"{label}: fastest wheel")
-    a2.plot(r.t, np.abs(logs["uncompensated"]["body"][:, 0]), "k:", lw=1, label="uncompensated: body speed")
+    a2.plot(r.t, np.abs(runs[(start, "shipped", "uncompensated")].log["body"][:, 0]), "k:", lw=1, label="uncompensated: body speed")
     a1.set(xlabel="t (s)", ylabel="off-path (m, linear within 0.05 m)", title="standing start, 15 deg, friction 0.4",
            xlim=(0, 10))
     a1.set_yscale("symlog", linthresh=0.05)  # metres of slide beside a 0.13 m start
@@ -72,7 +80,7 @@ def _figures(outdir, results, creep, diagnostic):
 
     fig, axes = plt.subplots(2, 1, figsize=(8, 5), sharex=True)
     for ax, case in zip(axes, ("contour_10deg", "circle5m_slope10deg")):
-        r = results[case][0]["online"][0]
+        r = runs[(case, "shipped", "online")].result
         ax.plot(r.t, r.sigma[0], "0.6", lw=0.6, label="measured over each period (plant)")
         ax.plot(r.t, r.sigma_est[0], "C3-", lw=1.2, label="online estimate (generated C)")
         ax.set(ylabel="sigma (-)", title=f"{case.replace('_', ' ')}, online estimate, shipped gains")
