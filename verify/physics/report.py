@@ -108,8 +108,7 @@ def generate(outdir=GENERATED, store=None, workers=None):
     _log(f"[physics] {len(plan.keys())} closed-loop runs of {PLAN.name} ...")
     runs, slips = _runs(plan, store, workers)
     names = figures(outdir, plan, runs, creep)
-    ctx = context(plan, runs, slips, rows, creep, open_loop, flat_ramp, plan.gains("shipped"), plan.gains("previous"),
-                  names)
+    ctx = context(plan, runs, slips, rows, creep, open_loop, flat_ramp, plan.gains("shipped"), plan.gains("previous"))
     circle = ctx["heading"]["circle"]
     long = {label: runs[(circle, g, "sigma(theta) identified, 70 s")].result
             for label, g in (("shipped", "shipped"), ("scaled", SCALED))}

@@ -57,8 +57,9 @@ def _heading(plan, runs, sums, slips):
     long = {}
     for gains in ("shipped", SCALED):
         r = runs[(circle, gains, "sigma(theta) identified, 70 s")].result
-        long["scaled" if gains == SCALED else gains] = {"after_first_lap": heading_study.after_first_lap(r, lap),
-                       "frequency": heading_study.dominant_frequency(r, r.t >= lap)}
+        long["scaled" if gains == SCALED else gains] = {
+            "after_first_lap": heading_study.after_first_lap(r, lap),
+            "frequency": heading_study.dominant_frequency(r, r.t >= lap)}
     r = runs[(circle, "shipped", "sigma(theta) identified")].result
     return {"rows": rows, "lap": lap, "long": long, "oscillation_hz": heading_study.dominant_frequency(r, steady(r)),
             "sweep": [{"factor": plan.plan.gains[g].k2_scale, **sums[(circle, g, sweep.variants[0])]}
@@ -68,7 +69,7 @@ def _heading(plan, runs, sums, slips):
             "scale": plan.plan.gains[SCALED].k2_scale, "circle": circle}
 
 
-def context(plan, runs, slips, rows, creep, open_loop, flat_ramp, gains, previous, figures):
+def context(plan, runs, slips, rows, creep, open_loop, flat_ramp, gains, previous):
     """The template's context (plain data) from the plan's recorded runs and the model checks."""
     import mujoco
 
@@ -137,5 +138,5 @@ def context(plan, runs, slips, rows, creep, open_loop, flat_ramp, gains, previou
         "open_loop": [{"accel": a, "slide": open_loop[a][0], "slip": open_loop[a][1]} for a in OPEN_LOOP_RAMPS],
         "flat_ramp": [{"label": label, "body": b, "wheel": w} for label, (b, w) in flat_ramp.items()],
         "follows": all(SLOW_START_FOLLOWS[0] <= r <= SLOW_START_FOLLOWS[1] for r in ratios),
-        "heading": _heading(plan, runs, sums, slips), "figures": figures,
+        "heading": _heading(plan, runs, sums, slips),
     }
