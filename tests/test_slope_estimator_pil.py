@@ -4,6 +4,7 @@ import shutil
 import pytest
 
 from verify.c import slope_estimator_pil as pil
+from verify.c.pil_build import compare_rows
 
 pytestmark = [pytest.mark.needs_arm, pytest.mark.needs_qemu, pytest.mark.slow,
               pytest.mark.skipif(shutil.which("arm-none-eabi-gcc") is None or shutil.which("qemu-system-arm") is None,
@@ -15,6 +16,6 @@ def test_slope_estimator_pil_agrees(tmp_path):
     codes, expected, _ = pil.reference(rows)
     _, elf, _ = pil.build(rows, tmp_path)
     got = pil.parse(pil.run_qemu(elf, 300.0), len(rows))
-    worst, bad = pil.compare(got, codes, expected, labels)
+    worst, bad = compare_rows(got, codes, expected, labels, pil.TOLERANCE)
     assert not bad, bad[:5]
     assert {0, -1, -4, -5} <= set(codes)  # the error rows reach every code

@@ -13,7 +13,6 @@ instruction trace x Cortex-M4 TRM cycle counts, zero-wait memory).
 """
 import argparse
 import statistics
-import subprocess
 import sys
 from pathlib import Path
 
@@ -24,10 +23,10 @@ from common.cli import run
 from common.errors import UserError
 from derivations.estimator_numeric import estimator_init, estimator_update
 
-from . import m4_cycles, m4_stack
+from . import m4_stack
 from .estimator_sil import closed_loop_runs
-from .pil import _tool, run_qemu
-from .pil_build import build_program, float_rows_header, parse_rows
+from .pil import run_qemu
+from .pil_build import build_program, compare_rows, estimator_text_bytes, float_rows_header, function_cycles, parse_rows
 
 ROOT = Path(__file__).resolve().parents[2]
 BUILD = ROOT / "build" / "estimator_pil"
@@ -86,30 +85,11 @@ def main(argv=None):
     codes, expected = reference(rows)
     folder, elf, trace_elf = build(rows, args.build)
     got = parse(run_qemu(elf, args.timeout), len(rows))
-    worst, bad = 0.0, []
-    for i, ((code, est, _), want, exp) in enumerate(zip(got, codes, expected)):
-        if code != want:
-            bad.append(f"row {i} ({labels[i]}): code {code}, expected {want}")
-            continue
-        err = max(abs(a - b) / max(1.0, abs(b)) for a, b in zip(est, exp))
-        worst = max(worst, err)
-        if err > TOLERANCE:
-            bad.append(f"row {i} ({labels[i]}): error {err:.2e}")
+    worst, bad = compare_rows(got, codes, expected, labels, TOLERANCE)
     painted = max(s for _, _, s in got)
     bound = m4_stack.worst_case("asmc_estimator_update", m4_stack.functions_of(elf), m4_stack.read_su(folder / "obj"))
-    sizes = subprocess.run([_tool("arm-none-eabi-size"), str(folder / "obj" / "asmc_estimator.o"),
-                            str(folder / "obj" / "asmc_estimator_casadi.o")], capture_output=True, text=True,
-                           check=True).stdout
-    text = sum(int(line.split()[0]) for line in sizes.splitlines()[1:])
-    log = folder / "trace.log"
-    try:
-        run_qemu(trace_elf, args.timeout * 4, trace_log=log)
-        addresses = m4_cycles.trace_addresses(log.read_text())
-    finally:
-        log.unlink(missing_ok=True)
-    program = m4_cycles.disassemble(trace_elf)
-    functions = m4_cycles.symbols(trace_elf)
-    costs = [c for c in m4_cycles.call_costs(addresses, program, functions, ["asmc_estimator_update"])]
+    text = estimator_text_bytes(folder)
+    costs = function_cycles(trace_elf, "asmc_estimator_update", args.timeout * 4)
     ok_calls = [c.cycles["nominal"] for c, code in zip(costs, codes) if code == 0][1:]  # skip the storing first call
     print(f"estimator PIL (Cortex-M4F, QEMU mps2-an386): {len(rows)} updates, codes equal "
           f"{not any('code' in b for b in bad)}, worst error {worst:.2e} (tol {TOLERANCE:g}) "

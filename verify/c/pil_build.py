@@ -250,3 +250,38 @@ def parse_rows(text, n, tag, n_values, what):
     if sorted(out) != list(range(n)):
         raise UserError(f"{what} PIL output incomplete: {len(out)} of {n} rows")
     return [out[i] for i in range(n)]
+
+
+def compare_rows(got, codes, expected, labels, tolerance):
+    """(worst relative error, failures) of a PIL program's rows (`parse_rows`) against the reference's codes
+    and values; a failure is one line naming the row and its label."""
+    worst, bad = 0.0, []
+    for i, ((code, est, _), want, exp) in enumerate(zip(got, codes, expected)):
+        if code != want:
+            bad.append(f"row {i} ({labels[i]}): code {code}, expected {want}")
+            continue
+        err = max(abs(a - b) / max(1.0, abs(b)) for a, b in zip(est, exp))
+        worst = max(worst, err)
+        if err > tolerance:
+            bad.append(f"row {i} ({labels[i]}): error {err:.2e}")
+    return worst, bad
+
+
+def function_cycles(trace_elf, function, timeout):
+    """`m4_cycles.call_costs` of every call of ``function`` in a run of the trace build (the log removed)."""
+    log = Path(trace_elf).with_suffix(".trace.log")
+    try:
+        run_qemu(trace_elf, timeout, trace_log=log)
+        addresses = m4_cycles.trace_addresses(log.read_text())
+    finally:
+        log.unlink(missing_ok=True)
+    return m4_cycles.call_costs(addresses, m4_cycles.disassemble(trace_elf), m4_cycles.symbols(trace_elf),
+                                [function])
+
+
+def estimator_text_bytes(folder):
+    """.text bytes of asmc_estimator.o + asmc_estimator_casadi.o (both estimators) in a PIL build folder."""
+    obj = Path(folder) / "obj"
+    sizes = subprocess.run([_tool("arm-none-eabi-size"), str(obj / "asmc_estimator.o"),
+                            str(obj / "asmc_estimator_casadi.o")], capture_output=True, text=True, check=True).stdout
+    return sum(int(line.split()[0]) for line in sizes.splitlines()[1:])

@@ -14,7 +14,6 @@ window's end (the Kalman update) apart.
 """
 import argparse
 import statistics
-import subprocess
 import sys
 from pathlib import Path
 
@@ -24,9 +23,9 @@ from common.cli import run
 from common.errors import UserError
 from derivations import slope_estimator_numeric as sn
 
-from . import m4_cycles, m4_stack
-from .pil import _tool, run_qemu
-from .pil_build import build_program, float_rows_header, parse_rows
+from . import m4_stack
+from .pil import run_qemu
+from .pil_build import build_program, compare_rows, estimator_text_bytes, float_rows_header, function_cycles, parse_rows
 from .slope_estimator_sil import FLOAT_BOUND, drive_rows, reference_sequence
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -75,32 +74,10 @@ def parse(text, n):
     return parse_rows(text, n, "S", 4, "IMU estimator")
 
 
-def compare(got, codes, expected, labels):
-    """(worst error, list of failures) of the target's rows against the reference."""
-    worst, bad = 0.0, []
-    for i, ((code, est, _), want, exp) in enumerate(zip(got, codes, expected)):
-        if code != want:
-            bad.append(f"row {i} ({labels[i]}): code {code}, expected {want}")
-            continue
-        err = max(abs(a - b) / max(1.0, abs(b)) for a, b in zip(est, exp))
-        worst = max(worst, err)
-        if err > TOLERANCE:
-            bad.append(f"row {i} ({labels[i]}): error {err:.2e}")
-    return worst, bad
-
-
 def cycles(trace_elf, codes, window_end, timeout):
     """(cycles of periods inside a window, cycles of periods that end one) of the OK calls (nominal profile)."""
-    log = Path(trace_elf).with_suffix(".trace.log")
-    try:
-        run_qemu(trace_elf, timeout, trace_log=log)
-        addresses = m4_cycles.trace_addresses(log.read_text())
-    finally:
-        log.unlink(missing_ok=True)
-    costs = m4_cycles.call_costs(addresses, m4_cycles.disassemble(trace_elf), m4_cycles.symbols(trace_elf),
-                                 ["asmc_estimator_update_imu"])
-    ok = [(c.cycles["nominal"], bool(end)) for c, code, end in zip(costs, codes, window_end)
-          if code == 0]
+    costs = function_cycles(trace_elf, "asmc_estimator_update_imu", timeout)
+    ok = [(c.cycles["nominal"], bool(end)) for c, code, end in zip(costs, codes, window_end) if code == 0]
     return [c for c, end in ok if not end], [c for c, end in ok if end]
 
 
@@ -116,14 +93,11 @@ def main(argv=None):
     codes, expected, window_end = reference(rows)
     folder, elf, trace_elf = build(rows, args.build)
     got = parse(run_qemu(elf, args.timeout), len(rows))
-    worst, bad = compare(got, codes, expected, labels)
+    worst, bad = compare_rows(got, codes, expected, labels, TOLERANCE)
     painted = max(s for _, _, s in got)
     bound = m4_stack.worst_case("asmc_estimator_update_imu", m4_stack.functions_of(elf),
                                 m4_stack.read_su(folder / "obj"))
-    sizes = subprocess.run([_tool("arm-none-eabi-size"), str(folder / "obj" / "asmc_estimator.o"),
-                            str(folder / "obj" / "asmc_estimator_casadi.o")], capture_output=True, text=True,
-                           check=True).stdout
-    text = sum(int(line.split()[0]) for line in sizes.splitlines()[1:])
+    text = estimator_text_bytes(folder)
     inside, ends = cycles(trace_elf, codes, window_end, args.timeout * 4)
     print(f"IMU estimator PIL (Cortex-M4F, QEMU mps2-an386): {len(rows)} periods, codes equal "
           f"{not any('code' in b for b in bad)}, worst error {worst:.2e} (tol {TOLERANCE:g}) "
