@@ -64,8 +64,8 @@ def test_a_physics_runs_log_identifies_the_slip_the_plant_showed(tmp_path, capsy
     scenario = _contour(tmp_path, 15.0)
     log, out = tmp_path / "run.csv", tmp_path / "slip.toml"
     assert asmc(["physics", "run", str(scenario), "--log", str(log)]) == 0
-    assert asmc(["identify", str(log), "--template", str(scenario), "--sigma-model", "constant",
-                 "--icr-expansion", "1", "--skip", "5", "--bootstrap", "0", "--out", str(out)]) == 0
+    assert asmc(["identify", str(log), "--template", str(scenario), "--skip", "5", "--bootstrap", "0",
+                 "--out", str(out)]) == 0
     capsys.readouterr()
     plant = run(load_scenario(scenario))
     measured = float(np.mean(plant.sigma[0][plant.t >= 5.0]))  # what the plant showed, period by period
@@ -73,6 +73,8 @@ def test_a_physics_runs_log_identifies_the_slip_the_plant_showed(tmp_path, capsy
     assert 0.02 < measured < 0.04  # the 10 deg creep at 1 m/s
     from verify.sim.simulate import simulate
 
-    [(kin, j)] = simulate([identified.with_(plant="kinematic", duration=3.0)])
+    # on the physics plant the model is the field loop's prior; the kinematic plant steps it as the truth
+    assert (identified.estimate.mode, identified.estimate.prior) == ("imu", "model")
+    [(kin, j)] = simulate([identified.with_(plant="kinematic", duration=3.0, estimate={"mode": "exact"})])
     assert float(np.mean(kin.sigma[j])) == pytest.approx(measured, abs=1e-3)
     assert identified.plant == "physics" and identified.vehicle == load_scenario(scenario).vehicle
