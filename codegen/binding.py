@@ -41,9 +41,11 @@ import os
 import re
 import tempfile
 from pathlib import Path
+from types import SimpleNamespace
 
 import numpy as np
 
+from codegen.row_call import EstimatorStep, RowCall
 from common.errors import UserError
 from derivations.field_loop import AID_ARGS, LOOKAHEAD_ARGS
 from derivations.numeric import LAW_ARGS
@@ -228,6 +230,18 @@ class Library:
         """0 when ``asmc_slip_model_evaluate`` refuses each NULL argument with ASMC_ERR_ARGUMENT, *out untouched."""
         return int(self.lib.asmc_slip_sil_null_checks())
 
+    def row_calls(self):
+        """The per-period entry points as `codegen.row_call.RowCall` (one row of Python numbers, no arrays),
+        named and laid out as the batch calls; ``aid``'s out keeps the code in front. One set per run."""
+        calls = {"control": ("asmc_sil_control_batch", LAW_WIDTH, 2),
+                 "recover": ("asmc_sil_recover_batch", RECOVER_WIDTH, 2),
+                 "wheels": ("asmc_sil_wheels_batch", WHEEL_WIDTH, 3),
+                 "turn_limit": ("asmc_sil_turn_batch", TURN_WIDTH, 2), "ramp": ("asmc_sil_ramp_batch", RAMP_WIDTH, 3),
+                 "aid": ("asmc_aid_sil_rows", AID_WIDTH, 10),
+                 "lookahead": ("asmc_lookahead_sil_rows", LOOKAHEAD_WIDTH, 1)}
+        return SimpleNamespace(**{key: RowCall(getattr(self.lib, fn), w_in, w_out)
+                                  for key, (fn, w_in, w_out) in calls.items()})
+
     def default_recovery(self):
         """``ASMC_DEFAULT_RECOVERY`` of the generated gains header: mode, then its 9 parameters."""
         out = np.empty(1 + len(RECOVERY_PARAMS))
@@ -318,17 +332,21 @@ class OnlineEstimator:
         self.lib = lib
         self.params = np.array(params.as_tuple(), dtype=float)
         self.vehicle = np.array(vehicle, dtype=float)
-        code, self.state = lib.estimator_init(self.params, self.vehicle)
+        code, state = lib.estimator_init(self.params, self.vehicle)
         if code != 0:
             raise UserError(f"estimate.online: asmc_estimator_init returned {code} (invalid parameters or vehicle)")
+        self._step = EstimatorStep(lib.lib.asmc_est_sil_rows, self.params, self.vehicle, state.tolist(),
+                                   ESTIMATOR_SEQUENCE_IN, ESTIMATOR_OUT - len(state))
+
+    @property
+    def state(self):
+        """The estimator state the next update starts from (`ESTIMATOR_IN`'s first 11 columns)."""
+        return self._step.state
 
     def update(self, pose, applied, dt):
         """(code, (sigma, i_left, i_right)); on an error code the state is unchanged (C contract)."""
-        row = np.concatenate([self.state, pose, applied, [dt]])[None, :]
-        _, out = self.lib.estimator_rows(self.params, self.vehicle, row)
-        code = int(out[0, 0])
-        self.state = out[0, 4:].copy()
-        return code, tuple(float(x) for x in out[0, 1:4])
+        _, out = self._step((*pose, *applied, dt))
+        return int(out[0]), tuple(out[1:4])
 
 
 class OnlineSlopeEstimator:
@@ -356,13 +374,18 @@ class OnlineSlopeEstimator:
         self.lib = lib
         self.params = np.array(params.as_tuple(), dtype=float)
         self.vehicle = np.array(vehicle, dtype=float)
-        code, self.state = lib.slope_init(self.params, self.vehicle)
+        code, state = lib.slope_init(self.params, self.vehicle)
         if code != 0:
             raise UserError(f"slope estimator: asmc_estimator_init_imu returned {code} (invalid parameters or vehicle)")
+        self._step = EstimatorStep(lib.lib.asmc_slope_sil_rows, self.params, self.vehicle, state.tolist(),
+                                   SLOPE_SEQUENCE_IN, SLOPE_OUT - SLOPE_STATE)
+
+    @property
+    def state(self):
+        """The estimator state the next period starts from (`derivations.slope_estimator.STATE_NAMES`)."""
+        return self._step.state
 
     def update(self, pose, gravity, applied, reference, dt):
         """(code, (sigma, i_left, i_right, track_scale, x_eff)); on an error code the state is unchanged."""
-        row = np.concatenate([self.state, pose, gravity, applied, [dt], reference])[None, :]
-        _, out = self.lib.slope_rows(self.params, self.vehicle, row)
-        self.state = out[0, 6:].copy()
-        return int(out[0, 0]), tuple(float(x) for x in out[0, 1:6])
+        _, out = self._step((*pose, *gravity, *applied, dt, *reference))
+        return int(out[0]), tuple(out[1:6])

@@ -78,6 +78,9 @@ MIN_SPEED = 0.05
 """Below this speed (m/s, of the body or a wheel's surface) a slip ratio is not measured (held)."""
 SLIP_CLIP = 0.5
 """Measured slip ratios are clipped to +-this before they reach the controller."""
+RECORDED = ("x", "y", "theta", "xd", "yd", "thetad", "vd", "wd", "v", "w", "wl", "wr", "sigma", "sigma_est", "i_L",
+            "i_R", "i_L_est", "i_R_est", "blend", "peak_command")
+"""The `verify.sim.simulate.SIGNALS` a run records per period, in the order the loop lists them (``spin`` stays 0)."""
 
 def controller_library(build_dir=None):
     """The generated C (double) of `codegen.binding.load`, compiled once per process (default ``build/physics``)."""
@@ -181,12 +184,13 @@ def run(scenario, progress=None, build_dir=None, log=None):
     kanayama = (k.kx, k.ky, k.ktheta) if scenario.controller.variant == "kanayama" else None
     recovery = scenario.controller.recovery
     blend = recovery.mode == "blend" and kanayama is None
-    recovery_row = [1.0, k.kx, k.ky, k.ktheta, *recovery.params()]  # ASMC_RECOVERY_BLEND, RECOVERY_PARAMS
+    recovery_row = (1.0, k.kx, k.ky, k.ktheta, *recovery.params())  # ASMC_RECOVERY_BLEND, RECOVERY_PARAMS
     assert LAW_WIDTH + len(recovery_row) == RECOVER_WIDTH
     accel = scenario.controller.accel_limit
     turn = scenario.controller.turn_limit, scenario.controller.turn_limit_per_speed
     ramp = math.isfinite(accel)
     rec = {name: np.zeros(n_steps + 1) for name in SIGNALS}
+    signals = []  # per period, the RECORDED values (stored in rec after the loop)
     singular = np.zeros(n_steps + 1, dtype=bool)
     saturated = np.zeros(n_steps + 1, dtype=bool)
     recovering = np.zeros(n_steps + 1, dtype=bool)
@@ -201,6 +205,11 @@ def run(scenario, progress=None, build_dir=None, log=None):
         extra.update(gravity=np.zeros((n_steps + 1, 3)), track_scale=np.zeros(n_steps + 1),
                      x_eff=np.zeros(n_steps + 1), c=np.zeros(n_steps + 1),
                      aid_engaged=np.zeros(n_steps + 1, dtype=bool))
+    c_calls = lib.row_calls()  # one row of Python numbers per call: no arrays built per period
+    # the tables as Python numbers, read once (the same doubles)
+    ref_rows, believed_rows, noise_rows = ref.tolist(), believed.tolist(), noise.tolist()
+    heading_terms = sampler.heading is not None
+    R, speed_limit = veh.wheel_radius, veh.wheel_speed_limit
     measured = [0.0, 0.0, 0.0]  # last measured (sigma, i_L, i_R)
     filtered = [0.0, 0.0, 0.0]  # only filtered[0] (sigma) reaches the controller
     alpha = 1.0 - math.exp(-period / ORACLE_TAU)
@@ -208,11 +217,12 @@ def run(scenario, progress=None, build_dir=None, log=None):
     wl, wr = robot.wheel_speeds()  # what the wheels were held at before t = 0 (zero at rest)
     next_report = 0.1
     for k in range(n_steps + 1):
-        meas = tuple(pose[i] + noise[k, i] for i in range(3))
-        s_est, il_est, ir_est = (float(x) for x in believed[k])
+        ref_k, noise_k = ref_rows[k], noise_rows[k]
+        meas = (pose[0] + noise_k[0], pose[1] + noise_k[1], pose[2] + noise_k[2])
+        s_est, il_est, ir_est = believed_rows[k]
         # the heading/speed terms the controller believes ([slip] heading, e.g. identified from a
         # log), at the measured heading, as the kinematic simulator adds them
-        s_est += float(sampler.heading_belief(k, np.array([meas[2]]))[0])
+        s_est += float(sampler.heading_belief(k, np.array([meas[2]]))[0]) if heading_terms else 0.0
         if oracle:
             s_est = filtered[0]
         if estimator is not None:  # the pose measured now, the wheels applied over the last period
@@ -220,36 +230,31 @@ def run(scenario, progress=None, build_dir=None, log=None):
         gains_k, track_k, turn_k, accel_k = gains, track, turn, (accel if ramp else None)
         if field is not None:  # IMU, estimator, look-ahead, aid rule: the firmware's order
             gravity = field.gravity(robot)
-            extra["estimator_codes"][k], (s_est, il_est, ir_est) = field.estimate(meas, gravity, (wl, wr), ref[k],
+            extra["estimator_codes"][k], (s_est, il_est, ir_est) = field.estimate(meas, gravity, (wl, wr), ref_k,
                                                                                   period)
             gains_k, track_k = field.lookahead(gains), field.effective_track()
             binding = k > 0 and (extra["turn_limited"][k - 1] or ramped[k - 1])
-            turn_k, accel_k = field.aids(meas, ref[k], (wl, wr), binding, period)
+            turn_k, accel_k = field.aids(meas, ref_k, (wl, wr), binding, period)
             turn_k = turn_k or (math.inf, math.inf)
             extra["gravity"][k], extra["track_scale"][k], extra["x_eff"][k] = gravity, field.track_scale, field.x_eff
             extra["c"][k], extra["aid_engaged"][k] = gains_k[C_INDEX], accel_k is not None
-        if kanayama is not None:
-            v, w, _ = (float(a) for a in kanayama_control(*meas, *ref[k], *kanayama))
+        if kanayama is not None:  # NumPy numbers into the lambdified law, as the simulator gives it
+            v, w, _ = (float(a) for a in kanayama_control(*np.array(meas), *ref[k], *kanayama))
             code_law = 0 if math.isfinite(v) and math.isfinite(w) else -1
         else:
-            row = [*meas, *ref[k], s_est, *gains_k]  # derivations.numeric.LAW_ARGS order
-            if blend:
-                cmd, codes = lib.recover(np.array([row + recovery_row]))
-            else:
-                cmd, codes = lib.control(np.array([row]))
-            (v, w), code_law = cmd[0], int(codes[0])
+            row = (*meas, *ref_k, s_est, *gains_k)  # derivations.numeric.LAW_ARGS order
+            (v, w), code_law = c_calls.recover(row + recovery_row) if blend else c_calls.control(row)
             if code_law == CODES["ASMC_RECOVERING"]:
                 recovering[k] = True
                 code_law = CODES["ASMC_OK"]
         if math.isfinite(turn_k[0]) and code_law == 0:  # the speed the wheels were held at over the last period
-            cmd, codes = lib.turn_limit(np.array([[v, w, ref[k, 4], veh.wheel_radius * (wl + wr) / 2, *turn_k]]))
-            if codes[0] < 0:
-                raise RuntimeError(f"asmc_turn_limit returned {int(codes[0])} on {v, w, ref[k, 4], wl, wr}")
-            v, w = (float(x) for x in cmd[0])
-            extra["turn_limited"][k] = codes[0] == CODES["ASMC_TURN_LIMITED"]
-        wheels, codes = lib.wheels(np.array([[v, w, il_est, ir_est, veh.wheel_radius, track_k,
-                                              veh.wheel_speed_limit]]))
-        code = code_law or int(codes[0])
+            out, code_turn = c_calls.turn_limit((v, w, ref_k[4], R * (wl + wr) / 2, *turn_k))
+            if code_turn < 0:
+                raise RuntimeError(f"asmc_turn_limit returned {code_turn} on {v, w, ref_k[4], wl, wr}")
+            v, w = out
+            extra["turn_limited"][k] = code_turn == CODES["ASMC_TURN_LIMITED"]
+        wheels, code_wheels = c_calls.wheels((v, w, il_est, ir_est, R, track_k, speed_limit))
+        code = code_law or code_wheels
         previous = (wl, wr)
         if code != 0:
             v = w = wl = wr = 0.0
@@ -257,46 +262,45 @@ def run(scenario, progress=None, build_dir=None, log=None):
             singular[k] = True
             peak_command = 0.0
         else:
-            wl, wr, scale = wheels[0]
+            wl, wr, scale = wheels
             saturated[k] = scale < 1.0
             # what the law asked of the wheels before saturation (and ramp), as the simulator records it
-            peak_command = veh.wheel_radius * max(abs(wl), abs(wr)) / scale
+            peak_command = R * max(abs(wl), abs(wr)) / scale
         if accel_k is not None:
-            out, codes = lib.ramp(np.array([[wl, wr, scale, *previous, accel_k, veh.wheel_radius, period]]))
-            extra["ramp_codes"][k] = int(codes[0])
-            if codes[0] < 0:
-                raise RuntimeError(f"asmc_ramp returned {int(codes[0])} on {wl, wr, previous}")
-            wl, wr = (float(x) for x in out[0, :2])
-            ramped[k] = codes[0] == CODES["ASMC_RAMPED"]
-        body = robot.velocity()
-        for name, value in (("x", pose[0]), ("y", pose[1]), ("theta", pose[2]), ("xd", ref[k, 0]),
-                            ("yd", ref[k, 1]), ("thetad", ref[k, 2]), ("vd", ref[k, 3]), ("wd", ref[k, 4]),
-                            ("v", v), ("w", w), ("wl", wl), ("wr", wr), ("sigma", measured[0]),
-                            ("sigma_est", s_est), ("i_L", measured[1]), ("i_R", measured[2]),
-                            ("i_L_est", il_est), ("i_R_est", ir_est), ("blend", 0.0 if recovering[k] else 1.0),
-                            ("peak_command", peak_command)):
-            rec[name][k] = value
-        extra["wheel_actual"][k] = robot.wheel_speeds()
-        extra["body"][k] = (body.forward, body.left, body.yaw_rate)
-        extra["codes"][k] = code
-        extra["i_est"][k] = il_est, ir_est
-        extra["i_measured"][k] = measured[1:]
-        extra["friction_usage"][k] = robot.friction_usage()
-        extra["ltr"][k] = robot.load_transfer_ratio()
+            out, code_ramp = c_calls.ramp((wl, wr, scale, *previous, accel_k, R, period))
+            extra["ramp_codes"][k] = code_ramp
+            if code_ramp < 0:
+                raise RuntimeError(f"asmc_ramp returned {code_ramp} on {wl, wr, previous}")
+            wl, wr = out[:2]
+            ramped[k] = code_ramp == CODES["ASMC_RAMPED"]
+        body = robot.velocity()  # also when not logged: its heading read is part of the run (model.Robot.velocity)
+        signals.append((*pose, *ref_k, v, w, wl, wr, measured[0], s_est, *measured[1:], il_est, ir_est,
+                        0.0 if recovering[k] else 1.0, peak_command))
+        if log is not None:  # the plant's own state, read only for the log
+            contacts = robot._contacts()
+            extra["wheel_actual"][k] = robot.wheel_speeds()
+            extra["body"][k] = (body.forward, body.left, body.yaw_rate)
+            extra["codes"][k] = code
+            extra["i_est"][k] = il_est, ir_est
+            extra["i_measured"][k] = measured[1:]
+            extra["friction_usage"][k] = robot.friction_usage(contacts)
+            extra["ltr"][k] = robot.load_transfer_ratio(contacts)
         if k == n_steps:
             break
         robot.command(wl, wr)
         robot.advance(period)
         new = robot.pose()
-        m = measured_slip(pose, new, period, wl, wr, veh.wheel_radius, veh.track_width)
+        m = measured_slip(pose, new, period, wl, wr, R, veh.track_width)
         for i, value in enumerate(m):
             if value is not None:
-                measured[i] = float(np.clip(value, -SLIP_CLIP, SLIP_CLIP))
+                measured[i] = min(max(value, -SLIP_CLIP), SLIP_CLIP)  # np.clip's value, as a float
                 filtered[i] += alpha * (measured[i] - filtered[i])
         pose = new
         if progress is not None and k >= next_report * n_steps:
             progress(k / max(n_steps, 1))
             next_report += 0.1
+    for name, column in zip(RECORDED, zip(*signals)):
+        rec[name][:] = column
     if log is not None:
         log.update(extra)
     return BatchResult([scenario], t, {name: a[None, :] for name, a in rec.items()}, singular[None, :],

@@ -90,8 +90,9 @@ class FieldLoop:
         veh = scenario.vehicle
         self.lib, self.radius, self.track = lib, veh.wheel_radius, veh.track_width
         self.estimator = OnlineSlopeEstimator(lib, estimator_params(scenario), (veh.wheel_radius, veh.track_width))
-        self.aid_params = lib.aid_default_params()
-        self.aid_state = aid_init()[0]
+        self.aid_params = tuple(lib.aid_default_params().tolist())
+        self.aid_state = tuple(aid_init()[0].tolist())
+        self.c_calls = lib.row_calls()
         self.rng = np.random.default_rng([scenario.simulation.seed, IMU_STREAM])
         self.imu_std = math.radians(scenario.physics.imu_noise_deg)
         self.track_scale = self.x_eff = None
@@ -112,23 +113,23 @@ class FieldLoop:
 
     def lookahead(self, gains):
         """The gains tuple with c replaced by this period's c_k."""
-        row = [gains[C_INDEX], self.x_eff]
-        c, codes = self.lib.lookahead(np.array([row]))
-        if codes[0] < 0:
-            raise RuntimeError(f"asmc_lookahead_gain returned {int(codes[0])} on (c0, x_eff) = {row}")
+        row = (gains[C_INDEX], self.x_eff)
+        (c,), code = self.c_calls.lookahead(row)
+        if code < 0:
+            raise RuntimeError(f"asmc_lookahead_gain returned {code} on (c0, x_eff) = {row}")
         out = list(gains)
-        out[C_INDEX] = float(c[0])
+        out[C_INDEX] = c
         return tuple(out)
 
     def aids(self, measured, reference, applied, binding, dt):
         """((turn_rate, turn_per_speed), accel_limit) while the aid rule is engaged, else (None, None)."""
-        row = [*self.aid_state, measured[0], measured[1], reference[0], reference[1], reference[3], reference[4],
-               *applied, self.radius, self.effective_track(), float(binding), dt, *self.aid_params]
-        out, codes = self.lib.aid(np.array([row]))
-        if codes[0] < 0:
-            raise RuntimeError(f"asmc_aid_rule_update returned {int(codes[0])} on {row}")
-        engaged, turn_rate, per_speed, accel = out[0, :4]
-        self.aid_state = out[0, 4:].copy()
+        row = (*self.aid_state, measured[0], measured[1], reference[0], reference[1], reference[3], reference[4],
+               *applied, self.radius, self.effective_track(), float(binding), dt, *self.aid_params)
+        out, code = self.c_calls.aid(row)
+        if code < 0:
+            raise RuntimeError(f"asmc_aid_rule_update returned {code} on {row}")
+        engaged, turn_rate, per_speed, accel = out[1:5]  # out[0]: the code
+        self.aid_state = tuple(out[5:])
         if engaged < 0.5:
             return None, None
-        return (float(turn_rate), float(per_speed)), float(accel)
+        return (turn_rate, per_speed), accel

@@ -236,7 +236,16 @@ class Robot:
         self.ctrl_p = np.array([self.model.actuator(f"drive_{n}").id for n, *_ in layout])
         self.ctrl_i = np.array([self.model.actuator(f"drive_int_{n}").id for n, *_ in layout])
         self.act_i = np.array([self.model.actuator_actadr[j] for j in self.ctrl_i])
+        self._spin_q, self._act_i = _view_index(self.spin_qpos), _view_index(self.act_i)
+        self._ctrl_sides = (np.concatenate([self.ctrl_p[self.left], self.ctrl_i[self.left]]),
+                            np.concatenate([self.ctrl_p[~self.left], self.ctrl_i[~self.left]]))
         self.tyre_geoms = np.array([self.model.geom(f"tyre_{n}").id for n, *_ in layout])
+        self._wheel_of_geom = {int(g): i for i, g in enumerate(self.tyre_geoms)}
+        self._sides = tuple([i for i, left in enumerate(self.left) if left == side] for side in (True, False))
+        self._spin_dof = self.spin_dof.tolist()
+        self._chassis = self.model.body("chassis").id
+        self._gravity = np.asarray(self.model.opt.gravity, dtype=float).copy()
+        self._gravity_norm = np.linalg.norm(self._gravity)
         self._yaw = 0.0
 
     @property
@@ -266,74 +275,99 @@ class Robot:
 
     def command(self, w_left, w_right):
         """Hold wheel angular speeds (rad/s) on the left and right side."""
-        w = np.where(self.left, w_left, w_right)
-        self.data.ctrl[self.ctrl_p] = w
-        self.data.ctrl[self.ctrl_i] = w
+        ctrl = self.data.ctrl
+        ctrl[self._ctrl_sides[0]] = w_left  # proportional and integral actuators of each side
+        ctrl[self._ctrl_sides[1]] = w_right
 
     def advance(self, seconds):
         """Step the physics for ``seconds`` (a whole number of timesteps), then hold each speed loop's
         integral within ``MOTOR_TORQUE / SERVO_INTEGRAL`` rad of its wheel angle."""
-        n = int(round(seconds / self.timestep))
+        n = int(round(seconds / self.model.opt.timestep))
         if n > 0:
             self.mujoco.mj_step(self.model, self.data, nstep=n)
             # anti windup: the integral part of each speed loop within one torque limit of its wheel
-            q = self.data.qpos[self.spin_qpos]
+            q = self.data.qpos[self._spin_q]
             wind = MOTOR_TORQUE / SERVO_INTEGRAL
-            self.data.act[self.act_i] = np.clip(self.data.act[self.act_i], q - wind, q + wind)
+            self.data.act[self._act_i] = self.data.act[self._act_i].clip(q - wind, q + wind)
 
     def pose(self):
         """(X, Y, theta) of the chassis origin; theta unwrapped continuously across calls."""
-        qw, qx, qy, qz = self.data.qpos[3:7]
+        x, y, _, qw, qx, qy, qz = self.data.qpos[:7].tolist()
         yaw = math.atan2(2 * (qw * qz + qx * qy), 1 - 2 * (qy * qy + qz * qz))
         self._yaw += math.remainder(yaw - self._yaw, 2 * math.pi)
-        return float(self.data.qpos[0]), float(self.data.qpos[1]), self._yaw
+        return x, y, self._yaw
 
     def velocity(self):
         """`BodyVelocity` of the chassis origin."""
-        th = self.pose()[2]
-        vx, vy = self.data.qvel[0], self.data.qvel[1]
-        rot = self.data.xmat[self.model.body("chassis").id].reshape(3, 3)
+        th = self.pose()[2]  # a second read moves the unwrapped heading by at most an ulp, as it always has
+        vx, vy = self.data.qvel[:2].tolist()
+        rot = self.data.xmat[self._chassis].reshape(3, 3)
         wz = float((rot @ self.data.qvel[3:6])[2])
         c, s = math.cos(th), math.sin(th)
-        return BodyVelocity(float(c * vx + s * vy), float(-s * vx + c * vy), wz)
+        return BodyVelocity(c * vx + s * vy, -s * vx + c * vy, wz)
 
     def gravity_body(self):
         """Unit gravity in the chassis frame (x forward, y left, z up): what an IMU's accelerometer gives at
         rest; (0, 0, -1) on level ground, y < 0 when the left side is uphill."""
-        rot = self.data.xmat[self.model.body("chassis").id].reshape(3, 3)
-        g = np.asarray(self.model.opt.gravity, dtype=float)
-        return rot.T @ g / np.linalg.norm(g)
+        rot = self.data.xmat[self._chassis].reshape(3, 3)
+        return rot.T @ self._gravity / self._gravity_norm
 
-    def friction_usage(self):
-        """Largest |tangential| / (friction x normal) force over the tyre contacts (1: sliding)."""
-        f6 = np.zeros(6)
-        worst = 0.0
-        for i in range(self.data.ncon):
-            contact = self.data.contact[i]
-            self.mujoco.mj_contactForce(self.model, self.data, i, f6)
-            if f6[0] > 1e-9 and contact.dim >= 3:
-                worst = max(worst, math.hypot(f6[1], f6[2]) / (contact.friction[0] * f6[0]))
-        return worst
-
-    def tyre_forces(self):
-        """Per driven wheel (`wheel_layout` order): the contact's normal force and |tangential| force (N),
-        both 0 for a wheel off the ground."""
-        f6, out = np.zeros(6), np.zeros((len(self.tyre_geoms), 2))
-        for i in range(self.data.ncon):
-            contact = self.data.contact[i]
-            wheel = np.flatnonzero((self.tyre_geoms == contact.geom1) | (self.tyre_geoms == contact.geom2))
-            if wheel.size:
-                self.mujoco.mj_contactForce(self.model, self.data, i, f6)
-                out[wheel[0]] += f6[0], math.hypot(f6[1], f6[2])
+    def _contacts(self):
+        """[(dim, friction, normal, |tangential|, driven wheel or -1)] of each contact, in one pass. The
+        contact-frame force is ``efc_force`` at the contact's address, what ``mj_contactForce`` copies for the
+        model's elliptic cones (zero for a contact excluded from the constraints)."""
+        c, force = self.data.contact, self.data.efc_force.tolist()
+        out = []
+        for adr, dim, mu, g1, g2 in zip(c.efc_address.tolist(), c.dim.tolist(), c.friction[:, 0].tolist(),
+                                        c.geom1.tolist(), c.geom2.tolist()):
+            f = force[adr:adr + dim] + [0.0] * (3 - dim) if adr >= 0 else [0.0, 0.0, 0.0]
+            out.append((dim, mu, f[0], math.hypot(f[1], f[2]),
+                        self._wheel_of_geom.get(g1, self._wheel_of_geom.get(g2, -1))))
         return out
 
-    def load_transfer_ratio(self):
+    def friction_usage(self, contacts=None):
+        """Largest |tangential| / (friction x normal) force over the tyre contacts (1: sliding); ``contacts``
+        of `_contacts` if already read."""
+        worst = 0.0
+        for dim, mu, normal, tangential, _ in self._contacts() if contacts is None else contacts:
+            if normal > 1e-9 and dim >= 3:
+                worst = max(worst, tangential / (mu * normal))
+        return worst
+
+    def tyre_forces(self, contacts=None):
+        """Per driven wheel (`wheel_layout` order): the contact's normal force and |tangential| force (N),
+        both 0 for a wheel off the ground."""
+        out = [[0.0, 0.0] for _ in self.tyre_geoms]
+        for _, _, normal, tangential, wheel in self._contacts() if contacts is None else contacts:
+            if wheel >= 0:
+                out[wheel][0] += normal
+                out[wheel][1] += tangential
+        return np.array(out).reshape(len(self.tyre_geoms), 2)
+
+    def load_transfer_ratio(self, contacts=None):
         """LTR = (N_right - N_left) / (N_right + N_left) of the tyres' normal forces (0 with no load)."""
-        normal = self.tyre_forces()[:, 0]
-        left, right = float(np.sum(normal[self.left])), float(np.sum(normal[~self.left]))
+        normal = self.tyre_forces(contacts)[:, 0].tolist()
+        left, right = (_total(normal[i] for i in side) for side in self._sides)
         return (right - left) / (right + left) if right + left > 0 else 0.0
 
     def wheel_speeds(self):
         """Mean (left, right) wheel angular speed actually turning (rad/s)."""
-        w = self.data.qvel[self.spin_dof]
-        return float(np.mean(w[self.left])), float(np.mean(w[~self.left]))
+        w = self.data.qvel.tolist()
+        return tuple(_total(w[self._spin_dof[i]] for i in side) / len(side) for side in self._sides)
+
+
+def _total(values):
+    """Sum from 0.0 in order: what NumPy's sum of fewer than 8 numbers gives, bit for bit (signed zeros too)."""
+    out = 0.0
+    for v in values:
+        out += v
+    return out
+
+
+def _view_index(index):
+    """``index`` (ascending integers) as a slice where evenly spaced, so reading with it gives a view."""
+    index = [int(i) for i in index]
+    step = index[1] - index[0] if len(index) > 1 else 1
+    if step > 0 and index == list(range(index[0], index[-1] + 1, step)):
+        return slice(index[0], index[-1] + 1, step)
+    return np.array(index)

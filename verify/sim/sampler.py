@@ -175,6 +175,8 @@ class StepSampler:
 
     def estimate_table(self, run):
         """The controller's (sigma, i_L, i_R) of one run at every tick, shape (n_steps + 1, 3)."""
+        if self.constant_slip:  # the same row at every tick: evaluated once
+            return np.array([[c[run] for c in self.estimate(0)]] * (self.n_steps + 1))
         return np.array([[c[run] for c in self.estimate(k)] for k in range(self.n_steps + 1)])
 
     def noise_table(self, run):
