@@ -109,6 +109,17 @@ def measured_slip(start, end, period, w_left, w_right, wheel_radius, track_width
     return tuple(out)
 
 
+def start_robot(scenario, speed, yaw_rate):
+    """The scenario's `Robot` at its initial pose: at rest, or (``physics.rolling_start``) moving at the
+    reference's initial ``speed`` (m/s) and ``yaw_rate`` (rad/s)."""
+    robot = Robot(scenario.vehicle, scenario.ground, scenario.physics)
+    if scenario.physics.rolling_start:
+        robot.reset(scenario.initial_pose, speed, yaw_rate)
+    else:
+        robot.reset(scenario.initial_pose)
+    return robot
+
+
 def _check(scenario):
     c = scenario.controller
     if c.variant != "kanayama" and (c.variant, c.reaching) != ("exact", "tanh"):
@@ -173,11 +184,7 @@ def run(scenario, progress=None, build_dir=None, log=None):
                  if scenario.estimate.mode == "online" else None)
     field = FieldLoop(lib, scenario) if scenario.estimate.mode == "imu" else None
     noise = sampler.noise_table(0)
-    robot = Robot(veh, scenario.ground, scenario.physics)
-    if scenario.physics.rolling_start:
-        robot.reset(scenario.initial_pose, float(ref[0, 3]), float(ref[0, 4]))
-    else:
-        robot.reset(scenario.initial_pose)
+    robot = start_robot(scenario, float(ref[0, 3]), float(ref[0, 4]))
     gains = scenario.controller.gains.as_tuple()
     assert 3 + 5 + 1 + len(gains) == LAW_WIDTH  # pose, reference, sigma, gains: the harness row
     k = scenario.controller.kanayama
@@ -273,7 +280,9 @@ def run(scenario, progress=None, build_dir=None, log=None):
                 raise RuntimeError(f"asmc_ramp returned {code_ramp} on {wl, wr, previous}")
             wl, wr = out[:2]
             ramped[k] = code_ramp == CODES["ASMC_RAMPED"]
-        body = robot.velocity()  # also when not logged: its heading read is part of the run (model.Robot.velocity)
+        # The heading is read again here (Robot.velocity reads it through Robot.pose): a second read can move
+        # the unwrapped heading by an ulp, so the read stays, logged or not, and the runs stay as they were.
+        body = robot.velocity() if log is not None else robot.pose()
         signals.append((*pose, *ref_k, v, w, wl, wr, measured[0], s_est, *measured[1:], il_est, ir_est,
                         0.0 if recovering[k] else 1.0, peak_command))
         if log is not None:  # the plant's own state, read only for the log
