@@ -10,6 +10,7 @@ import inspect
 import math
 import re
 from pathlib import Path
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
@@ -139,23 +140,45 @@ def test_prose_order_lists_name_each_call_in_order(path, loop):
 # --- the physics plant around the generated C ------------------------------------------------------------------
 
 class Recording:
-    """A `codegen.binding.Library` that logs each per-row call's C functions (and its output) before returning."""
+    """A `codegen.binding.Library` that logs each call's C functions (and its output) before returning: the batch
+    calls and the one-row calls (`Library.row_calls`) by `codegen.binding.C_CALLS`, the estimators' C steps (which
+    reach the raw library, ``.lib``) by `ESTIMATOR_STEPS`."""
+
+    ESTIMATOR_STEPS = {"asmc_est_sil_rows": "estimator_rows", "asmc_slope_sil_rows": "slope_rows"}
 
     def __init__(self, lib, log):
         self._lib, self._log = lib, log
+
+    def _logged(self, name, fn):
+        from codegen.binding import C_CALLS
+
+        def call(*args):
+            out = fn(*args)
+            self._log.append((C_CALLS[name], out))
+            return out
+        return call
 
     def __getattr__(self, name):
         from codegen.binding import C_CALLS
 
         attr = getattr(self._lib, name)
-        if name not in C_CALLS:
-            return attr
+        if name == "lib":  # the raw library: its estimator steps logged, the rest as it is
+            return _RawRecording(attr, self)
+        if name == "row_calls":
+            return lambda: SimpleNamespace(**{k: self._logged(k, f) for k, f in vars(attr()).items()})
+        return self._logged(name, attr) if name in C_CALLS else attr
 
-        def call(*args):
-            out = attr(*args)
-            self._log.append((C_CALLS[name], out))
-            return out
-        return call
+
+class _RawRecording:
+    """The raw ctypes library of a `Recording`: the estimators' per-period C steps logged."""
+
+    def __init__(self, raw, recording):
+        self._raw, self._recording = raw, recording
+
+    def __getattr__(self, name):
+        fn = getattr(self._raw, name)
+        step = Recording.ESTIMATOR_STEPS.get(name)
+        return fn if step is None else self._recording._logged(step, fn)
 
 
 def physics_periods(scenario, lib, monkeypatch):
@@ -177,8 +200,8 @@ def physics_periods(scenario, lib, monkeypatch):
             continue
         names, out = entry
         current += names
-        if names == ("asmc_aid_rule_update",):
-            engaged = bool(out[0][0, 0] > 0.5)
+        if names == ("asmc_aid_rule_update",):  # the one-row call's out: the code, then engaged
+            engaged = bool(out[0][1] > 0.5)
     return periods
 
 
