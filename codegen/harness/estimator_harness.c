@@ -40,18 +40,24 @@ static int one(asmc_estimator *e, const double *pose_wheels_dt, double *o)
     return code;
 }
 
+/* asmc_estimator_init from the params row and (wheel radius, track width); its code. The params are copied
+ * into the estimator, so the locals may go. */
+static int init_from(const double *params, const double *vehicle, asmc_estimator *e)
+{
+    asmc_estimator_params p;
+    asmc_vehicle v;
+    params_of(params, &p);
+    v.wheel_radius = (asmc_real)vehicle[0]; v.track_width = (asmc_real)vehicle[1];
+    v.wheel_speed_limit = (asmc_real)1;
+    return asmc_estimator_init(e, &p, &v);
+}
+
 /* The state asmc_estimator_init leaves (put_state layout, 11 doubles): the start of a stepwise
  * run through asmc_est_sil_rows, one row per period. Returns the init code. */
 int asmc_est_sil_init(const double *params, const double *vehicle, double *state)
 {
-    asmc_estimator_params p;
-    asmc_vehicle v;
     asmc_estimator e;
-    int code;
-    params_of(params, &p);
-    v.wheel_radius = (asmc_real)vehicle[0]; v.track_width = (asmc_real)vehicle[1];
-    v.wheel_speed_limit = (asmc_real)1;
-    code = asmc_estimator_init(&e, &p, &v);
+    int code = init_from(params, vehicle, &e);
     put_state(&e, state);
     return code;
 }
@@ -59,14 +65,8 @@ int asmc_est_sil_init(const double *params, const double *vehicle, double *state
 /* Independent rows: each sets the state, makes one update, reports. Returns the init code. */
 int asmc_est_sil_rows(const double *params, const double *vehicle, int n, const double *in, double *out)
 {
-    asmc_estimator_params p;
-    asmc_vehicle v;
     asmc_estimator e;
-    int k, code;
-    params_of(params, &p);
-    v.wheel_radius = (asmc_real)vehicle[0]; v.track_width = (asmc_real)vehicle[1];
-    v.wheel_speed_limit = (asmc_real)1;
-    code = asmc_estimator_init(&e, &p, &v);
+    int k, code = init_from(params, vehicle, &e);
     for (k = 0; k < n; ++k) {
         const double *r = in + (size_t)k * IN_ROW;
         asmc_real *s = &e.sigma;
@@ -84,14 +84,8 @@ int asmc_est_sil_rows(const double *params, const double *vehicle, int n, const 
 /* A sequence from init: row k is the pose measured at step k and the wheels held before it. */
 int asmc_est_sil_sequence(const double *params, const double *vehicle, int n, const double *in, double *out)
 {
-    asmc_estimator_params p;
-    asmc_vehicle v;
     asmc_estimator e;
-    int k, code;
-    params_of(params, &p);
-    v.wheel_radius = (asmc_real)vehicle[0]; v.track_width = (asmc_real)vehicle[1];
-    v.wheel_speed_limit = (asmc_real)1;
-    code = asmc_estimator_init(&e, &p, &v);
+    int k, code = init_from(params, vehicle, &e);
     for (k = 0; k < n; ++k) {
         (void)one(&e, in + (size_t)k * SEQ_IN, out + (size_t)k * OUT_ROW);
     }

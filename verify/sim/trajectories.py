@@ -9,7 +9,7 @@ from functools import lru_cache
 from typing import Annotated, ClassVar, Literal
 
 import numpy as np
-from pydantic import BeforeValidator, Field, model_validator
+from pydantic import AfterValidator, BeforeValidator, Field, model_validator
 from scipy.interpolate import CubicSpline
 
 from common.errors import UserError
@@ -25,25 +25,29 @@ def _listed(value):
     return value.tolist() if isinstance(value, np.ndarray) else value
 
 
+def _turning(omega):
+    if omega == 0:
+        raise ValueError("must not be 0")
+    return omega
+
+
+TurnRate = Annotated[Number, AfterValidator(_turning)]
+"""A turn rate w (rad/s) that is not 0 (a circle or figure-eight needs one)."""
+
+
 class Circle(Trajectory):
     """X_d = c_x + R sin(w t + phi), Y_d = c_y + R cos(w t + phi): the paper's circle at R = w = 1
     (clockwise; theta_d = -t, v_d = 1, omega_d = -1)."""
 
     kind: Literal["circle"] = Field("circle", description="the paper's circle")
     radius: Number = Field(1.0, gt=0, description="R (m)")
-    omega: Number = Field(1.0, description="w (rad/s), not 0; positive: clockwise, as in the paper")
+    omega: TurnRate = Field(1.0, description="w (rad/s), not 0; positive: clockwise, as in the paper")
     center: Point = Field((0.0, 0.0), description="[c_x, c_y] (m)")
     phase_deg: Number = Field(0.0, description="phi (deg): where on the circle the reference starts")
     start_accel: StartAccel = None
     speed_plan: SpeedPlanFile = None
     plan: PlanTable = None
     omit_default: ClassVar[tuple] = ("center", "phase_deg")
-
-    @model_validator(mode="after")
-    def _turns(self):
-        if self.omega == 0:
-            raise ValueError("omega: must not be 0")
-        return self
 
     def derivatives(self, t):
         R, w = self.radius, self.omega
@@ -87,16 +91,10 @@ class FigureEight(Trajectory):
 
     kind: Literal["figure_eight"] = Field("figure_eight", description="a figure-eight")
     size: Number = Field(2.0, gt=0, description="A (m): half the width")
-    omega: Number = Field(0.5, description="w (rad/s), not 0")
+    omega: TurnRate = Field(0.5, description="w (rad/s), not 0")
     start_accel: StartAccel = None
     speed_plan: SpeedPlanFile = None
     plan: PlanTable = None
-
-    @model_validator(mode="after")
-    def _turns(self):
-        if self.omega == 0:
-            raise ValueError("omega: must not be 0")
-        return self
 
     def derivatives(self, t):
         A, w = self.size, self.omega
