@@ -1,6 +1,9 @@
 """Compile the generated C with the project's strict flags (host gcc), for SIL, tests and benchmarks."""
+import hashlib
 import shutil
 import subprocess
+import tempfile
+from functools import cache
 from pathlib import Path
 
 from common.errors import UserError
@@ -41,7 +44,10 @@ def compile_c(sources, output, precision="double", sanitize=False, shared=False,
               generated=GENERATED):
     """Compile and link ``sources`` (plus nothing else) into ``output``; returns its path.
 
-    ``generated`` is the folder of the generated headers (default the committed copy).
+    ``generated`` is the folder of the generated headers (default the committed copy). Each source
+    is compiled to an object once per process and set of flags (`_object`), so the many programs
+    built from the same generated C (SIL harnesses, error-code checks, closed loops) compile it
+    once. With ``-c`` in ``extra``, ``output`` is the object of the one source.
 
     Raises
     ------
@@ -50,13 +56,52 @@ def compile_c(sources, output, precision="double", sanitize=False, shared=False,
     """
     output = Path(output)
     output.parent.mkdir(parents=True, exist_ok=True)
-    cmd = [compiler(), *flags(precision, sanitize), *(["-fPIC", "-shared"] if shared else []),
-           "-I", str(generated), *[f"-I{p}" for p in include], *extra,
-           *[str(s) for s in sources], "-o", str(output), "-lm"]
+    variant = [*flags(precision, sanitize), *(["-fPIC"] if shared else [])]
+    preprocessor = ["-I", str(generated), *[f"-I{p}" for p in include],
+                    *[e for e in extra if e.startswith(("-D", "-U"))]]
+    variant += [e for e in extra if not e.startswith(("-D", "-U")) and e != "-c"]
+    objects = [_object(source, variant, preprocessor) for source in sources]
+    if "-c" in extra:
+        (source,) = objects
+        shutil.copyfile(source, output)
+        return output
+    _run([compiler(), *variant, *(["-shared"] if shared else []), *objects, "-o", str(output), "-lm"])
+    return output
+
+
+_OBJECTS = {}
+"""sha256 of (compiler, flags, preprocessed source) -> compiled object, for this process."""
+
+
+@cache
+def _object_folder():
+    """This process's private folder of compiled objects (removed when the process exits)."""
+    return tempfile.TemporaryDirectory(prefix="asmc-objects-")
+
+
+def _object(source, variant, preprocessor):
+    """Object file of ``source`` under the flags ``variant`` and the preprocessor flags (-I, -D, -U),
+    compiled on first use in this process.
+
+    The key is the compiler flags and the preprocessor's output (the text of every included header,
+    the effect of every -D, and the source's path, which the debug information holds), so an edited
+    header or source is compiled again while include folders that add nothing to it change nothing.
+    """
+    head = [compiler(), *variant, *preprocessor]
+    preprocessed = _run([*head, "-E", str(source)]).stdout
+    key = hashlib.sha256("\0".join([compiler(), *variant, preprocessed]).encode()).hexdigest()
+    if key not in _OBJECTS or not Path(_OBJECTS[key]).exists():
+        obj = Path(_object_folder().name) / f"{Path(source).stem}-{key[:16]}.o"
+        _run([*head, "-c", str(source), "-o", str(obj)])
+        _OBJECTS[key] = str(obj)
+    return _OBJECTS[key]
+
+
+def _run(cmd):
     proc = subprocess.run(cmd, capture_output=True, text=True)
     if proc.returncode != 0:
         raise RuntimeError(f"compilation failed: {' '.join(cmd)}\n{proc.stderr}")
-    return output
+    return proc
 
 
 LAW_ROW_FIELDS = {"X_p": "(pose).x", "Y_p": "(pose).y", "theta_p": "(pose).theta",
