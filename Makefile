@@ -54,9 +54,10 @@ demo: $(STAMP)
 lint: $(STAMP)
 	$(VENV)/bin/ruff check --quiet .
 
-# the lint, then the fast tests spread over the machine's cores (pytest-xdist)
+# the lint, then the fast tests spread over the machine's cores (pytest-xdist); tests marked with one
+# xdist_group run on one worker, so what they share (the SymPy checks of the report) is computed once
 test: lint
-	$(PY) -m pytest -q -m "not slow" -n auto
+	$(PY) -m pytest -q -m "not slow" -n auto --dist loadgroup
 
 verify: $(STAMP)
 	$(PY) -m pytest -q

@@ -4,6 +4,7 @@ Status is ``holds`` (residual zero), ``conditional`` (zero only under an extra a
 stated and itself checked), or ``fails`` (residual printed - derived, simplified).
 """
 from dataclasses import dataclass, field
+from functools import cache
 
 import sympy as sp
 
@@ -168,6 +169,7 @@ def check_lyapunov_claim():
                                "that is decided in the Lyapunov section.")]
 
 
+@cache
 def check_all():
-    """All equation checks, in the paper's order."""
-    return check_kinematics() + check_error_dynamics() + check_control_laws() + check_lyapunov_claim()
+    """All equation checks, in the paper's order (a tuple, computed once per process)."""
+    return tuple(check_kinematics() + check_error_dynamics() + check_control_laws() + check_lyapunov_claim())

@@ -141,6 +141,8 @@ def prove(variant, reaching, plant="design"):
     return LyapunovResult(variant, reaching, plant, "failed", residual, reason, point)
 
 
+@cache
 def prove_all():
-    """Every variant x reaching law, against its design model and against the slipping robot."""
-    return [prove(v, r, p) for v in VARIANTS for r in REACHING_LAWS for p in PLANTS]
+    """Every variant x reaching law, against its design model and against the slipping robot (a tuple,
+    computed once per process)."""
+    return tuple(prove(v, r, p) for v in VARIANTS for r in REACHING_LAWS for p in PLANTS)

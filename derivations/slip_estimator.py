@@ -28,6 +28,8 @@ numeric reference (`derivations.estimator_numeric`) and the generated C lambdify
 `estimator_checks` proves what can be proved and states the excitation conditions; the
 derivation report renders it.
 """
+from functools import cache
+
 import sympy as sp
 
 from .kinematics import global_velocity_slip, wheel_to_body
@@ -208,8 +210,10 @@ def estimator_update():
     return stages, [new_sigma, new_Ps, new_p[0], new_p[1], *new_P, accept_p, accept_s, outlier]
 
 
+@cache
 def estimator_checks():
-    """What is proved about the estimator, and the conditions that cannot be proved away.
+    """What is proved about the estimator, and the conditions that cannot be proved away (computed once
+    per process: the report's table and its checks.json entry share it; do not modify the result).
 
     Returns
     -------

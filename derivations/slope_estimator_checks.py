@@ -15,6 +15,8 @@ Proved in SymPy (residual 0):
 * ``blend_monotone``: the output blend b' = b + min(1, T/tau)(target - b) moves monotonically to
   its target and stays in [0, 1].
 """
+from functools import cache
+
 import sympy as sp
 
 from .slope_estimator import rotated_increment, window_residuals
@@ -86,8 +88,10 @@ def check_blend():
     return [sp.simplify((new - target) - (1 - a) * (b - target)), sp.simplify(new - ((1 - a) * b + a * target))]
 
 
+@cache
 def estimator_checks():
-    """name -> {"status": "proved"|"stated", "claim": str, "residual": list}."""
+    """name -> {"status": "proved"|"stated", "claim": str, "residual": list}, computed once per process (do
+    not modify the result)."""
     out = {}
     for key, claim, f in (
             ("window_exact", "on the model's data the buffer-free window (running sums of S T R(mu)(v, v_y), "

@@ -2,6 +2,7 @@
 plane-to-gravity mapping, the heading model of `derivations.slip_model` on a plane, linearity in the
 coefficients, the yaw share, the plant's track fixed point and the one-period discretisation."""
 from dataclasses import dataclass
+from functools import cache
 
 import sympy as sp
 
@@ -151,7 +152,8 @@ def check_discretisation():
                   "is T S (v, v_y)", res)
 
 
+@cache
 def check_all():
-    """Every model check, in report order."""
-    return [check_paper_special_case(), check_plane_gravity(), check_heading_model(), check_linear_in_coefficients(),
-            check_yaw_share(), check_track_fixed_point(), check_discretisation()]
+    """Every model check, in report order (a tuple, computed once per process)."""
+    return (check_paper_special_case(), check_plane_gravity(), check_heading_model(), check_linear_in_coefficients(),
+            check_yaw_share(), check_track_fixed_point(), check_discretisation())

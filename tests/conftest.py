@@ -48,3 +48,28 @@ def binding_library(tmp_path_factory):
 
     folder = tmp_path_factory.mktemp("binding")
     return lambda precision="double": binding.load(folder, precision)
+
+
+SHARED_WORKER = {
+    "derivation": ("tests/test_generated_current.py::test_generated_files_are_current[derivations/generated]",
+                   "tests/test_equation_checks.py::", "tests/test_lyapunov.py::", "tests/test_slope_model.py::",
+                   "tests/test_slope_estimator.py::test_derivation_proves",
+                   "tests/test_slip_estimator.py::test_derivation_proves"),
+}
+"""Tests (node id prefixes) run on one xdist worker under ``--dist loadgroup`` (`make test`): the report's
+regeneration and the tests of the SymPy checks it writes (`functools.cache` in `derivations`), so each is
+derived once per run. (pytest-xdist's own ``xdist_group`` marker does not reach its scheduler under pytest 9.)"""
+
+
+@pytest.hookimpl(tryfirst=True)
+def pytest_xdist_make_scheduler(config, log):
+    if config.getvalue("dist") != "loadgroup":
+        return None
+    from xdist.scheduler import LoadGroupScheduling
+
+    class SharedWorkerScheduling(LoadGroupScheduling):
+        def _split_scope(self, nodeid):
+            group = next((name for name, prefixes in SHARED_WORKER.items() if nodeid.startswith(prefixes)), None)
+            return group or super()._split_scope(nodeid)
+
+    return SharedWorkerScheduling(config, log)
