@@ -1,17 +1,18 @@
 """The bad input a user with their own robot meets first, through the ``asmc`` command: each gives one
 line ``error: ...`` and exit 2, naming what to change, or succeeds where an option asks for it.
 
+Each command runs the console script's code (`asmc.cli.dispatch` under `common.cli.run`) in this process,
+from the robot's folder (tests/test_cli.py starts the installed script itself).
+
 The robot: 0.15 m wheels, 0.55 m track, 20 Hz; its log simulated with known slip."""
 import json
-import subprocess
-import sys
 from pathlib import Path
 
 import pytest
 
+from tests.conftest import run_main
 from verify.sim.scenario import dump_scenario, parse_scenario
 
-ASMC = Path(sys.executable).parent / "asmc"
 ROBOT = {"name": "field_robot", "duration": 12.0, "trajectory": {"kind": "figure_eight", "size": 2.0, "omega": 0.3},
          "initial_pose": {"x": 0.0, "y": 0.0, "theta_deg": 45.0},
          "controller": {"variant": "exact", "reaching": "tanh", "rate_hz": 20.0},
@@ -69,32 +70,39 @@ CASES = [  # (id, arguments after asmc, exit code, words the one error line (or 
 ]
 
 
+def _asmc(argv, folder, capsys, monkeypatch):
+    """(exit code, stdout, stderr) of ``asmc ARGV`` run in ``folder``."""
+    from asmc.cli import dispatch
+
+    monkeypatch.chdir(folder)
+    return run_main(dispatch, argv, capsys)
+
+
 @pytest.mark.parametrize("argv, code, words", [c[1:] for c in CASES], ids=[c[0] for c in CASES])
-def test_bad_input_is_one_line_or_the_option_accepts_it(folder, argv, code, words):
-    assert ASMC.is_file(), f"{ASMC}: not installed; run `make` (pyproject.toml changed)"
-    proc = subprocess.run([str(ASMC), *argv], cwd=folder, capture_output=True, text=True, timeout=300)
-    assert proc.returncode == code, (proc.returncode, proc.stdout[-2000:], proc.stderr[-2000:])
-    assert "Traceback" not in proc.stderr
+def test_bad_input_is_one_line_or_the_option_accepts_it(folder, argv, code, words, capsys, monkeypatch):
+    returncode, out, err = _asmc(argv, folder, capsys, monkeypatch)
+    assert returncode == code, (returncode, out[-2000:], err[-2000:])
+    assert "Traceback" not in err
     if code:
-        assert proc.stderr.startswith("error: ") and proc.stderr.count("\n") == 1 and not proc.stdout, proc.stderr
-        text = proc.stderr
+        assert err.startswith("error: ") and err.count("\n") == 1 and not out, err
+        text = err
     else:
-        text = proc.stdout + proc.stderr
+        text = out + err
     missing = [w for w in words if w not in text]
     assert not missing, f"{missing} not in: {text[-2000:]}"
     if code and argv[0] == "identify":
         assert not list(folder.glob(f"{Path(argv[1]).stem}_slip.toml")), "a refused log wrote its scenario"
 
 
-def test_identified_slip_of_the_accepted_logs_is_the_truth(folder):
+def test_identified_slip_of_the_accepted_logs_is_the_truth(folder, capsys, monkeypatch):
     """What the options accepted is still the robot's log: each scenario holds the simulated slip."""
     from verify.sim.scenario import load_scenario
 
     for stem in ("nan", "unsorted", "tabs"):
         path = folder / f"{stem}_slip.toml"
-        if not path.exists():
-            subprocess.run([str(ASMC), "identify", f"{stem}.csv", "--template", "robot.toml", *IDENTIFY,
-                            "--drop-nonfinite", "--sort"], cwd=folder, capture_output=True, timeout=300, check=True)
+        if not path.exists():  # its case ran on another xdist worker
+            argv = ["identify", f"{stem}.csv", "--template", "robot.toml", *IDENTIFY, "--drop-nonfinite", "--sort"]
+            assert _asmc(argv, folder, capsys, monkeypatch)[0] == 0
         s = load_scenario(path)
         for key in ("sigma", "i_L", "i_R"):
             assert s.slip[key].params["value"] == pytest.approx(ROBOT["slip"][key]["value"], abs=3e-3), (stem, key)

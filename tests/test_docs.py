@@ -2,9 +2,11 @@
 (a broken link or a missing page fails), every command of their ``sh`` blocks runs as written, and
 the derivation's results they quote are the ones the derivation wrote.
 
-How each command is checked: the cheap ones (seconds) run as written; the walk-through block runs in
-full (slow test); a command that takes minutes (a tuning, the physics report, a campaign) is started
-as written with ``--help`` only, which checks its module and its argument parser; ``make`` targets
+How each command is checked: the cheap ones (seconds) run as written (a ``python -m`` one and a quoted
+``asmc`` one through its module's ``main`` in this process, as tests/conftest.py's ``run_main`` does; the
+slow test starts every one as a program); the walk-through block runs in full (slow test); a command that
+takes minutes (a tuning, the physics report, a campaign) is started as written with ``--help`` only,
+which checks its module and its argument parser; ``make`` targets
 are checked with ``make -n``; the cross-compiler lines compile the generated C (needs arm-none-eabi-gcc).
 C blocks: tests/test_doc_c_blocks.py.
 """
@@ -19,7 +21,7 @@ from pathlib import Path
 
 import pytest
 
-from tests.conftest import require_tool
+from tests.conftest import require_tool, run_main
 from tests.test_user_workflow import VENV_BIN, _env, _run
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -157,12 +159,19 @@ def test_every_documented_make_target_exists(target):
 
 
 @pytest.mark.parametrize("command", sorted(set(_commands("asmc ") + inline_commands("asmc "))))
-def test_documented_asmc_commands_start(command):
-    """An ``asmc`` line of a block runs as written; one quoted in the prose starts with --help."""
+def test_documented_asmc_commands_start(command, capsys):
+    """An ``asmc`` line of a block runs as written (the console script); one quoted in the prose starts
+    with --help (its module's parser, in this process)."""
+    from asmc.cli import dispatch
+
+    words = shlex.split(command)
+    if command not in _commands("asmc "):
+        code, out, err = run_main(dispatch, [words[1], "--help"], capsys)
+        assert code == 0 and out.startswith("usage: "), err
+        return
     if shutil.which("asmc", path=VENV_BIN) is None:
         pytest.skip("the asmc console script is not installed (make installs it)")
-    words = shlex.split(command)
-    proc = _run(words if command in _commands("asmc ") else [*words[:2], "--help"], timeout=120)
+    proc = _run(words, timeout=120)
     assert proc.returncode == 0 and proc.stdout.startswith("usage: "), proc.stderr
 
 
@@ -177,17 +186,23 @@ def test_entering_the_environment_as_written_gives_the_projects_python(command):
 
 
 CHEAP = ("python -m verify.sim.simulate ", "python -m tuning.speed_plan ")
-"""Commands that run in seconds: these run exactly as written, from the checkout (their outputs go to build/)."""
+"""Commands that run in seconds: these run exactly as written, from the checkout (their outputs go to build/),
+through their module's ``main`` in this process."""
 LONGER = ("python -m tuning.physical_limit ",)
 """Commands of tens of seconds: run as written by the slow tests (`make verify`), by `make test` with --help."""
 
 
 @pytest.mark.parametrize("command", [c if c.startswith(CHEAP) else pytest.param(c, marks=pytest.mark.slow)
                                      for c in _commands("python ") if c.startswith(CHEAP + LONGER)], ids=str)
-def test_cheap_documented_commands_run_as_written(command):
-    proc = _run(shlex.split(command), timeout=300)
-    assert proc.returncode == 0, proc.stderr
-    assert "Traceback" not in proc.stderr
+def test_cheap_documented_commands_run_as_written(command, capsys, monkeypatch):
+    import importlib
+
+    words = shlex.split(command)
+    assert words[:2] == ["python", "-m"], command
+    monkeypatch.chdir(ROOT)
+    code, _, err = run_main(importlib.import_module(words[2]).main, words[3:], capsys)
+    assert code == 0, err
+    assert "Traceback" not in err
 
 
 @pytest.mark.needs_arm
