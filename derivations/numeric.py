@@ -211,6 +211,16 @@ def staged_functions(args, stages, outputs):
             sp.lambdify(args, list(outputs), "math", cse=program))
 
 
+def _table(columns, n):
+    """(n, len(columns)) floats: column j is ``columns[j]`` (a number or an (n,) array) broadcast over the
+    runs (one assignment per column: a few hundred state columns a period, `numpy.stack` of broadcast views
+    costs ten times more)."""
+    table = np.empty((n, len(columns)))
+    for j, c in enumerate(columns):
+        table[:, j] = c
+    return table
+
+
 def evaluate_staged(functions, columns, run_ok, n_out):
     """Evaluate a staged program with ``n_out`` outputs on ``n`` runs: (outputs (n, n_out), ok (n,)).
 
@@ -223,10 +233,10 @@ def evaluate_staged(functions, columns, run_ok, n_out):
     if n > SCALAR_RUNS_MAX:
         with np.errstate(all="ignore"):
             out = vectorised(*columns)
-        rows = np.stack([np.broadcast_to(np.asarray(o, dtype=float), (n,)) for o in out], axis=1)
+        rows = _table(out, n)
     else:
         rows = np.full((n, n_out), np.nan)
-        table = np.stack([np.broadcast_to(np.asarray(c, dtype=float), (n,)) for c in columns], axis=1)
+        table = _table(columns, n)
         for r in np.flatnonzero(run_ok):
             try:
                 rows[r] = scalar(*table[r].tolist())
