@@ -277,7 +277,9 @@ def integrate_period(pose, w_left, w_right, period, substeps, node_slip, wheel_r
 
     def rate(state, b):
         s = b[0] if heading is None else b[0] + heading(state[2], b[1])
-        return np.stack(np.broadcast_arrays(*_global_velocity(state[2], b[1], b[2], s), np.empty(n))[:3])
+        velocity = np.empty((3, *n))  # each row broadcast over the runs (one assignment, no stack)
+        velocity[0], velocity[1], velocity[2] = _global_velocity(state[2], b[1], b[2], s)
+        return velocity
 
     state = rk4(rate, np.stack(np.broadcast_arrays(*pose)).astype(float), body, period / substeps, substeps)
     return state[0], state[1], state[2]

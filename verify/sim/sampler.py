@@ -187,7 +187,13 @@ class StepSampler:
             value = self.true_slip(0.0)
             return lambda j: value
         offsets = node_offsets(self.period, self.substeps)
-        return lambda j: self.true_slip(t0 + offsets[j])
+        nodes = {}  # a substep's end node is the next one's start: each evaluated once
+
+        def at(j):
+            if j not in nodes:
+                nodes[j] = self.true_slip(t0 + offsets[j])
+            return nodes[j]
+        return at
 
     def slip_nodes(self, run):
         """True slip of one run at every RK4 node of every period, shape (n_steps, 2 substeps + 1, 3)."""
