@@ -172,6 +172,7 @@ def call_costs(addresses, program, functions, names):
     (library callees too) belongs to the call.
     """
     starts = {functions[n][0]: n for n in names}
+    cost = {}  # (address, taken) -> cycles per profile: the same at every execution of the instruction
     out = []
     i = 0
     while i < len(addresses):
@@ -190,8 +191,11 @@ def call_costs(addresses, program, functions, names):
             ins = program[addresses[j]]
             nxt = addresses[j + 1] if j + 1 < len(addresses) else None
             taken = nxt is not None and nxt != addresses[j] + ins.size
-            for prof in PROFILES:
-                totals[prof] += cycles(ins, taken, prof)
+            key = (addresses[j], taken)
+            if key not in cost:
+                cost[key] = [(prof, cycles(ins, taken, prof)) for prof in PROFILES]
+            for prof, c in cost[key]:
+                totals[prof] += c
             j += 1
         if j == len(addresses):
             raise RuntimeError(f"trace ended inside a call to {name}")
