@@ -25,6 +25,16 @@ def generated_sources(folder=GENERATED):
     return sorted(Path(folder).glob("*.c"))
 
 
+LAW_SOURCES = ("antislip_smc.c", "asmc_casadi.c")
+"""The generated files of the law's API alone (``asmc_control``, the recovery, wheel speeds, ramp, turn
+limit): all that a program calling no estimator and no slip model links."""
+
+
+def law_sources(folder=GENERATED):
+    """`LAW_SOURCES` of ``folder``; the link of a program that needs more fails, naming the symbol."""
+    return [Path(folder) / name for name in LAW_SOURCES]
+
+
 def compiler(name="gcc"):
     """Path of the C compiler; `UserError` if it is missing."""
     path = shutil.which(name)

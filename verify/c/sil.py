@@ -7,8 +7,9 @@
 `verify.sim.plant.ramp` and ``asmc_turn_limit`` with `verify.sim.plant.turn_limit`, on seeded
 random inputs plus hand-picked edges (`verify.c.sil_inputs`: s = 0 exactly, theta_e near +-pi,
 tiny and large errors, sigma = 0, the singular set, NaN/Inf in every field, invalid gains,
-overflow). It builds again with ``-fsanitize=address,undefined`` and runs a sample plus the C
-error-code checks (``verify/c/sil_src/error_codes.c``) under the sanitizers, and (when the
+overflow). It builds the law's sources (`codegen.cbuild.law_sources`: what these programs call) again
+with ``-fsanitize=address,undefined`` and runs a sample plus the C error-code checks
+(``verify/c/sil_src/error_codes.c``) under the sanitizers, and (when the
 simulation exists) runs the closed-loop C driver against ``verify.sim.simulate``.
 
 The files: `verify.c.sil_inputs` (the rows), `verify.c.sil_reference` (what the C must return),
@@ -36,7 +37,7 @@ from pathlib import Path
 import numpy as np
 
 from codegen import binding
-from codegen.cbuild import GENERATED, compile_c, generated_sources, write_law_row_header
+from codegen.cbuild import GENERATED, compile_c, law_sources, write_law_row_header
 from common.cli import run
 from common.errors import UserError
 from common.files import write_atomic
@@ -53,17 +54,18 @@ DEFAULT_BUILD = ROOT / "build" / "sil"
 
 
 def build_sanitized(build_dir=DEFAULT_BUILD, precision="double"):
-    """(harness program, error-code program), both under -fsanitize=address,undefined.
+    """(harness program, error-code program), both under -fsanitize=address,undefined, of the law's
+    sources (the estimators' C, which neither calls, is sanitized by nothing here).
 
     The harness program is `codegen.binding`'s ``harness.c`` built with ``-DASMC_SIL_MAIN``: a
     sanitized library cannot be loaded into an uninstrumented Python, so it reads rows on stdin.
     """
     build_dir = Path(build_dir)
     include = [write_law_row_header(build_dir)]
-    harness = compile_c([*generated_sources(), binding.HARNESS_DIR / "harness.c"],
+    harness = compile_c([*law_sources(), binding.HARNESS_DIR / "harness.c"],
                         build_dir / f"harness_asan_{precision}", precision, sanitize=True, include=include,
                         extra=["-DASMC_SIL_MAIN"])
-    codes = compile_c([*generated_sources(), SIL_SRC / "error_codes.c"], build_dir / f"error_codes_asan_{precision}",
+    codes = compile_c([*law_sources(), SIL_SRC / "error_codes.c"], build_dir / f"error_codes_asan_{precision}",
                       precision, sanitize=True, include=include)
     return harness, codes
 
