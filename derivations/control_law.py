@@ -102,8 +102,10 @@ def reaching_values(reaching, surface):
     return {R_1: R[0], R_2: R[1]}
 
 
+@cache
 def opaque_law(variant):
-    """(v, omega, omega_denominator) of a variant with the reaching values R_1, R_2 opaque."""
+    """(v, omega, omega_denominator) of a variant with the reaching values R_1, R_2 opaque (solved once per
+    process: every reaching law, the proofs and the report substitute into the same solution)."""
     check_variant(variant)
     surface = sliding_surface(variant)
     if variant not in ("paper_noslip", "paper"):
