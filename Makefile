@@ -54,10 +54,10 @@ demo: $(STAMP)
 lint: $(STAMP)
 	$(VENV)/bin/ruff check --quiet .
 
-# the lint, then the fast tests spread over the machine's cores (pytest-xdist); tests marked with one
-# xdist_group run on one worker, so what they share (the SymPy checks of the report) is computed once
+# the lint, then the fast tests spread over the machine's cores (pytest-xdist), a file's tests on one
+# worker (its module fixtures computed once) and the report's SymPy checks with it (tests/conftest.py)
 test: lint
-	$(PY) -m pytest -q -m "not slow" -n auto --dist loadgroup
+	$(PY) -m pytest -q -m "not slow" -n auto --dist loadfile
 
 verify: $(STAMP)
 	$(PY) -m pytest -q

@@ -56,18 +56,21 @@ SHARED_WORKER = {
                    "tests/test_slope_estimator.py::test_derivation_proves",
                    "tests/test_slip_estimator.py::test_derivation_proves"),
 }
-"""Tests (node id prefixes) run on one xdist worker under ``--dist loadgroup`` (`make test`): the report's
-regeneration and the tests of the SymPy checks it writes (`functools.cache` in `derivations`), so each is
-derived once per run. (pytest-xdist's own ``xdist_group`` marker does not reach its scheduler under pytest 9.)"""
+"""Tests (node id prefixes) of several files run on one xdist worker under ``--dist loadfile`` (`make test`):
+the report's regeneration and the tests of the SymPy checks it writes (`functools.cache` in `derivations`),
+so each is derived once per run. (pytest-xdist's ``xdist_group`` marker does not reach its scheduler under
+pytest 9.)"""
 
 
 @pytest.hookimpl(tryfirst=True)
 def pytest_xdist_make_scheduler(config, log):
-    if config.getvalue("dist") != "loadgroup":
+    """``--dist loadfile`` (a file's tests on one worker: its module fixtures are computed once) with the
+    groups of `SHARED_WORKER` as one more unit each."""
+    if config.getvalue("dist") != "loadfile":
         return None
-    from xdist.scheduler import LoadGroupScheduling
+    from xdist.scheduler import LoadFileScheduling
 
-    class SharedWorkerScheduling(LoadGroupScheduling):
+    class SharedWorkerScheduling(LoadFileScheduling):
         def _split_scope(self, nodeid):
             group = next((name for name, prefixes in SHARED_WORKER.items() if nodeid.startswith(prefixes)), None)
             return group or super()._split_scope(nodeid)

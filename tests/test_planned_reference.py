@@ -58,7 +58,7 @@ def test_kinematic_simulator_tracks_the_planned_reference(kind):
     on_plan = sc.with_(duration=plan.time, initial_pose=start,
                        trajectory=sc.trajectory.replaced(plan={"wheel_use": 0.9, "path_duration": sc.duration}))
     assert np.array_equal(on_plan.reference.table["v"], ref.table["v"])
-    runs = [sc.with_(initial_pose=start), on_plan]
+    runs = [sc.with_(duration=plan.time, initial_pose=start), on_plan]  # one duration: one vectorised batch
     (nominal, i), (tracked, j) = simulate(runs)
     e_nominal, e_planned = position_error(nominal)[i], position_error(tracked)[j]
     assert nominal.saturated[i].any() and not tracked.saturated[j].any()
