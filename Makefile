@@ -55,9 +55,10 @@ lint: $(STAMP)
 	$(VENV)/bin/ruff check --quiet .
 
 # the lint, then the fast tests spread over the machine's cores (pytest-xdist), a file's tests on one
-# worker (its module fixtures computed once) and the report's SymPy checks with it (tests/conftest.py)
+# worker (its module fixtures computed once) and the report's SymPy checks with it (tests/conftest.py);
+# hypothesis's plugin, where installed, is not loaded: no test uses it and it costs every worker 1 s
 test: lint
-	$(PY) -m pytest -q -m "not slow" -n auto --dist loadfile
+	$(PY) -m pytest -q -m "not slow" -n auto --dist loadfile -p no:hypothesispytest
 
 verify: $(STAMP)
 	$(PY) -m pytest -q
