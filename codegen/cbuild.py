@@ -1,5 +1,6 @@
 """Compile the generated C with the project's strict flags (host gcc), for SIL, tests and benchmarks."""
 import hashlib
+import os
 import shutil
 import subprocess
 import tempfile
@@ -55,9 +56,9 @@ def compile_c(sources, output, precision="double", sanitize=False, shared=False,
     """Compile and link ``sources`` (plus nothing else) into ``output``; returns its path.
 
     ``generated`` is the folder of the generated headers (default the committed copy). Each source
-    is compiled to an object once per process and set of flags (`_object`), so the many programs
-    built from the same generated C (SIL harnesses, error-code checks, closed loops) compile it
-    once. With ``-c`` in ``extra``, ``output`` is the object of the one source.
+    is compiled to an object once per process (or `OBJECT_CACHE_ENV` folder) and set of flags
+    (`_object`), so the many programs built from the same generated C (SIL harnesses, error-code
+    checks, closed loops) compile it once. With ``-c`` in ``extra``, ``output`` is the object of the one source.
 
     Raises
     ------
@@ -79,19 +80,19 @@ def compile_c(sources, output, precision="double", sanitize=False, shared=False,
     return output
 
 
-_OBJECTS = {}
-"""sha256 of (compiler, flags, preprocessed source) -> compiled object, for this process."""
+OBJECT_CACHE_ENV = "ASMC_OBJECT_CACHE"
+"""Environment variable naming a folder of compiled objects shared by processes (a test run's workers
+and the campaign workers they start); unset, each process keeps its own, removed when it exits."""
 
 
 @cache
-def _object_folder():
-    """This process's private folder of compiled objects (removed when the process exits)."""
+def _private_folder():
     return tempfile.TemporaryDirectory(prefix="asmc-objects-")
 
 
 def _object(source, variant, preprocessor):
     """Object file of ``source`` under the flags ``variant`` and the preprocessor flags (-I, -D, -U),
-    compiled on first use in this process.
+    compiled on first use (in this process, or in any sharing `OBJECT_CACHE_ENV`).
 
     The key is the compiler flags and the preprocessor's output (the text of every included header,
     the effect of every -D, and the source's path, which the debug information holds), so an edited
@@ -100,11 +101,18 @@ def _object(source, variant, preprocessor):
     head = [compiler(), *variant, *preprocessor]
     preprocessed = _run([*head, "-E", str(source)]).stdout
     key = hashlib.sha256("\0".join([compiler(), *variant, preprocessed]).encode()).hexdigest()
-    if key not in _OBJECTS or not Path(_OBJECTS[key]).exists():
-        obj = Path(_object_folder().name) / f"{Path(source).stem}-{key[:16]}.o"
-        _run([*head, "-c", str(source), "-o", str(obj)])
-        _OBJECTS[key] = str(obj)
-    return _OBJECTS[key]
+    folder = Path(os.environ.get(OBJECT_CACHE_ENV) or _private_folder().name)
+    obj = folder / f"{Path(source).stem}-{key[:32]}.o"
+    if not obj.exists():
+        folder.mkdir(parents=True, exist_ok=True)
+        fd, partial = tempfile.mkstemp(dir=folder, prefix=obj.stem, suffix=".o")
+        os.close(fd)
+        try:
+            _run([*head, "-c", str(source), "-o", partial])
+            os.replace(partial, obj)  # whole or absent for a process compiling the same object
+        finally:
+            Path(partial).unlink(missing_ok=True)
+    return str(obj)
 
 
 def _run(cmd):

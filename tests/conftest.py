@@ -10,6 +10,24 @@ def pytest_addoption(parser):
                      help="regenerate committed generated files in place (and remove stale ones)")
 
 
+def pytest_configure(config):
+    """One folder of compiled C objects for the run (`codegen.cbuild.OBJECT_CACHE_ENV`), made by the main
+    process before it starts the xdist workers, which inherit it: each object is compiled once per run."""
+    if hasattr(config, "workerinput") or os.environ.get("ASMC_OBJECT_CACHE"):
+        return
+    import tempfile
+
+    config._asmc_objects = tempfile.TemporaryDirectory(prefix="asmc-objects-")
+    os.environ["ASMC_OBJECT_CACHE"] = config._asmc_objects.name
+
+
+def pytest_unconfigure(config):
+    folder = getattr(config, "_asmc_objects", None)
+    if folder is not None:
+        os.environ.pop("ASMC_OBJECT_CACHE", None)
+        folder.cleanup()
+
+
 @pytest.fixture
 def update(request):
     return request.config.getoption("--update")
