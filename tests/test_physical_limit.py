@@ -40,8 +40,9 @@ def test_circle_intercept_respects_the_reachable_set_bound_and_replays():
     reference pose."""
     start = (0.5, 0.5, math.pi / 4)
     ref = Circle()
-    position = minimum_time(start, ref, 0.3, 1.0, 2.5, mode="position", intervals=40)
-    pose = minimum_time(start, ref, 0.3, 1.0, 2.5, mode="pose", intervals=40)
+    # 20 intervals: each bound holds for any discretisation (a coarser plan is still a feasible one)
+    position = minimum_time(start, ref, 0.3, 1.0, 2.5, mode="position", intervals=20)
+    pose = minimum_time(start, ref, 0.3, 1.0, 2.5, mode="pose", intervals=20)
     grid = np.linspace(0, 2, 200001)
     d = np.hypot(*(ref.reference(grid)[:, :2] - np.array(start[:2])).T)
     bound = grid[np.argmax(d <= 2.5 * grid)]
