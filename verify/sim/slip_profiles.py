@@ -213,6 +213,7 @@ class ProfileBatch:
         self.base, self.jump, self.t_step = np.zeros(n), np.zeros(n), np.full(n, np.inf)
         self.amplitude, self.rate, self.phase = np.zeros(n), np.zeros(n), np.zeros(n)
         self.deg = np.array([p.unit == "deg" for p in profiles], dtype=bool)
+        self._any_deg = bool(self.deg.any())  # asked at every RK4 node: once here
         n_knots = int(math.ceil(max(duration, 0.0) / WALK_DT)) + 2
         self.walk = None
         for j, p in enumerate(profiles):
@@ -234,7 +235,7 @@ class ProfileBatch:
         self.has_sine = bool(np.any(self.amplitude != 0))
 
     def _finish(self, value):
-        if self.deg.any():
+        if self._any_deg:
             value = np.where(self.deg, np.tan(np.radians(value)), value)
         return value
 
