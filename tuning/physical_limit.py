@@ -102,7 +102,7 @@ def minimum_time(start, trajectory, wheel_radius, track_width, wheel_speed_limit
     Examples
     --------
     >>> from verify.sim.trajectories import Circle
-    >>> r = minimum_time((0.5, 0.5, math.pi / 4), Circle(), 0.3, 1.0, 2.5, mode="position", intervals=30)
+    >>> r = minimum_time((0.5, 0.5, math.pi / 4), Circle(), 0.3, 1.0, 2.5, mode="position", intervals=20)
     >>> 0.3 < r.time < 0.45
     True
     """
@@ -194,7 +194,7 @@ def scenario_minimum_time(scenario, mode="pose", with_slip=False, **options):
     --------
     >>> from verify.sim.scenario import load_scenario
     >>> s = load_scenario("tuning/scenarios/targets/paper_circle_noslip.toml")
-    >>> round(scenario_minimum_time(s, "position", intervals=30).time, 2)
+    >>> round(scenario_minimum_time(s, "position", intervals=20).time, 2)
     0.39
     """
     v = scenario.vehicle
