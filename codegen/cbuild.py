@@ -1,6 +1,10 @@
 """Compile the generated C with the project's strict flags (host gcc), for SIL, tests and benchmarks."""
+import hashlib
+import os
 import shutil
 import subprocess
+import tempfile
+from functools import cache
 from pathlib import Path
 
 from common.errors import UserError
@@ -22,6 +26,16 @@ def generated_sources(folder=GENERATED):
     return sorted(Path(folder).glob("*.c"))
 
 
+LAW_SOURCES = ("antislip_smc.c", "asmc_casadi.c")
+"""The generated files of the law's API alone (``asmc_control``, the recovery, wheel speeds, ramp, turn
+limit): all that a program calling no estimator and no slip model links."""
+
+
+def law_sources(folder=GENERATED):
+    """`LAW_SOURCES` of ``folder``; the link of a program that needs more fails, naming the symbol."""
+    return [Path(folder) / name for name in LAW_SOURCES]
+
+
 def compiler(name="gcc"):
     """Path of the C compiler; `UserError` if it is missing."""
     path = shutil.which(name)
@@ -41,7 +55,10 @@ def compile_c(sources, output, precision="double", sanitize=False, shared=False,
               generated=GENERATED):
     """Compile and link ``sources`` (plus nothing else) into ``output``; returns its path.
 
-    ``generated`` is the folder of the generated headers (default the committed copy).
+    ``generated`` is the folder of the generated headers (default the committed copy). Each source
+    is compiled to an object once per process (or `OBJECT_CACHE_ENV` folder) and set of flags
+    (`_object`), so the many programs built from the same generated C (SIL harnesses, error-code
+    checks, closed loops) compile it once. With ``-c`` in ``extra``, ``output`` is the object of the one source.
 
     Raises
     ------
@@ -50,13 +67,59 @@ def compile_c(sources, output, precision="double", sanitize=False, shared=False,
     """
     output = Path(output)
     output.parent.mkdir(parents=True, exist_ok=True)
-    cmd = [compiler(), *flags(precision, sanitize), *(["-fPIC", "-shared"] if shared else []),
-           "-I", str(generated), *[f"-I{p}" for p in include], *extra,
-           *[str(s) for s in sources], "-o", str(output), "-lm"]
+    variant = [*flags(precision, sanitize), *(["-fPIC"] if shared else [])]
+    preprocessor = ["-I", str(generated), *[f"-I{p}" for p in include],
+                    *[e for e in extra if e.startswith(("-D", "-U"))]]
+    variant += [e for e in extra if not e.startswith(("-D", "-U")) and e != "-c"]
+    objects = [_object(source, variant, preprocessor) for source in sources]
+    if "-c" in extra:
+        (source,) = objects
+        shutil.copyfile(source, output)
+        return output
+    _run([compiler(), *variant, *(["-shared"] if shared else []), *objects, "-o", str(output), "-lm"])
+    return output
+
+
+OBJECT_CACHE_ENV = "ASMC_OBJECT_CACHE"
+"""Environment variable naming a folder of compiled objects shared by processes (a test run's workers
+and the campaign workers they start); unset, each process keeps its own, removed when it exits."""
+
+
+@cache
+def _private_folder():
+    return tempfile.TemporaryDirectory(prefix="asmc-objects-")
+
+
+def _object(source, variant, preprocessor):
+    """Object file of ``source`` under the flags ``variant`` and the preprocessor flags (-I, -D, -U),
+    compiled on first use (in this process, or in any sharing `OBJECT_CACHE_ENV`).
+
+    The key is the compiler flags and the preprocessor's output (the text of every included header,
+    the effect of every -D, and the source's path, which the debug information holds), so an edited
+    header or source is compiled again while include folders that add nothing to it change nothing.
+    """
+    head = [compiler(), *variant, *preprocessor]
+    preprocessed = _run([*head, "-E", str(source)]).stdout
+    key = hashlib.sha256("\0".join([compiler(), *variant, preprocessed]).encode()).hexdigest()
+    folder = Path(os.environ.get(OBJECT_CACHE_ENV) or _private_folder().name)
+    obj = folder / f"{Path(source).stem}-{key[:32]}.o"
+    if not obj.exists():
+        folder.mkdir(parents=True, exist_ok=True)
+        fd, partial = tempfile.mkstemp(dir=folder, prefix=obj.stem, suffix=".o")
+        os.close(fd)
+        try:
+            _run([*head, "-c", str(source), "-o", partial])
+            os.replace(partial, obj)  # whole or absent for a process compiling the same object
+        finally:
+            Path(partial).unlink(missing_ok=True)
+    return str(obj)
+
+
+def _run(cmd):
     proc = subprocess.run(cmd, capture_output=True, text=True)
     if proc.returncode != 0:
         raise RuntimeError(f"compilation failed: {' '.join(cmd)}\n{proc.stderr}")
-    return output
+    return proc
 
 
 LAW_ROW_FIELDS = {"X_p": "(pose).x", "Y_p": "(pose).y", "theta_p": "(pose).theta",
