@@ -130,7 +130,7 @@ def closed_loop_program(tmp_path_factory):
     return closed_loop.build(tmp_path_factory.mktemp("closed_loop"))
 
 
-@pytest.mark.parametrize("rate_hz", [20.0, 100.0])
+@pytest.mark.parametrize("rate_hz", [20.0, pytest.param(100.0, marks=pytest.mark.slow)])  # make verify: 100 Hz
 def test_closed_loop_on_a_slope_agrees_with_python(closed_loop_program, rate_hz):
     scenario = slope_scenario(rate_hz)
     fit = closed_loop.checked_scenario(scenario)[1]
