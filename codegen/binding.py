@@ -79,6 +79,15 @@ SLOPE_IN, SLOPE_OUT = SLOPE_STATE + SLOPE_SEQUENCE_IN, 6 + SLOPE_STATE
 (v_d, omega_d); a row = state (`derivations.slope_estimator.STATE_NAMES`), then a sequence row; out =
 code, sigma, i_left, i_right, track_scale, x_eff, new state."""
 _DP, _IP = ctypes.POINTER(ctypes.c_double), ctypes.POINTER(ctypes.c_int)
+BATCH_CALLS = {"control": ("asmc_sil_control_batch", LAW_WIDTH, 2),
+               "recover": ("asmc_sil_recover_batch", RECOVER_WIDTH, 2),
+               "wheels": ("asmc_sil_wheels_batch", WHEEL_WIDTH, 3),
+               "turn_limit": ("asmc_sil_turn_batch", TURN_WIDTH, 2), "ramp": ("asmc_sil_ramp_batch", RAMP_WIDTH, 3),
+               "aid": ("asmc_aid_sil_rows", AID_WIDTH, 10),
+               "lookahead": ("asmc_lookahead_sil_rows", LOOKAHEAD_WIDTH, 1),
+               "slip_model": ("asmc_slip_sil_evaluate_batch", SLIP_MODEL_WIDTH, SLIP_MODEL_OUT)}
+"""`Library` call -> (its batch entry point ``void f(int n, const double *in, double *out, int *codes)``,
+numbers per input row, numbers per output row): the one layout the batch and the one-row calls share."""
 C_CALLS = {"control": ("asmc_control",), "recover": ("asmc_control_recover",), "wheels": ("asmc_wheel_speeds",),
            "turn_limit": ("asmc_turn_limit",), "ramp": ("asmc_ramp",), "aid": ("asmc_aid_rule_update",),
            "lookahead": ("asmc_lookahead_gain",), "slip_model": ("asmc_slip_model_evaluate",),
@@ -149,9 +158,7 @@ class Library:
     def __init__(self, path):
         self.path = Path(path)
         self.lib = ctypes.CDLL(str(path))
-        for name in ("asmc_sil_control_batch", "asmc_sil_wheels_batch", "asmc_sil_ramp_batch",
-                     "asmc_sil_turn_batch", "asmc_sil_recover_batch", "asmc_aid_sil_rows",
-                     "asmc_lookahead_sil_rows", "asmc_slip_sil_evaluate_batch"):
+        for name, _, _ in BATCH_CALLS.values():
             getattr(self.lib, name).argtypes = [ctypes.c_int, _DP, _DP, _IP]
             getattr(self.lib, name).restype = None
         for name in ("asmc_est_sil_rows", "asmc_est_sil_sequence"):
@@ -176,7 +183,9 @@ class Library:
         self.lib.asmc_sil_default_recovery.argtypes = [_DP]
         self.lib.asmc_sil_default_recovery.restype = None
 
-    def _batch(self, fn, rows, width_in, width_out):
+    def _batch(self, call, rows):
+        fn, width_in, width_out = BATCH_CALLS[call]
+        fn = getattr(self.lib, fn)
         rows = _rows(rows, width_in)
         out = np.empty((len(rows), width_out))
         codes = np.empty(len(rows), dtype=np.intc)
@@ -185,28 +194,28 @@ class Library:
 
     def control(self, rows):
         """(out[N, 2] = (v, omega), codes[N]) of ``asmc_control`` on rows of `LAW_WIDTH`."""
-        return self._batch(self.lib.asmc_sil_control_batch, rows, LAW_WIDTH, 2)
+        return self._batch("control", rows)
 
     def recover(self, rows):
         """(out[N, 2] = (v, omega), codes[N]) of ``asmc_control_recover`` on rows of `RECOVER_WIDTH`."""
-        return self._batch(self.lib.asmc_sil_recover_batch, rows, RECOVER_WIDTH, 2)
+        return self._batch("recover", rows)
 
     def wheels(self, rows):
         """(out[N, 3] = (left, right, scale), codes[N]) of ``asmc_wheel_speeds`` on rows of `WHEEL_WIDTH`."""
-        return self._batch(self.lib.asmc_sil_wheels_batch, rows, WHEEL_WIDTH, 3)
+        return self._batch("wheels", rows)
 
     def turn_limit(self, rows):
         """(out[N, 2] = (v, omega), codes[N]) of ``asmc_turn_limit`` on rows of `TURN_WIDTH`."""
-        return self._batch(self.lib.asmc_sil_turn_batch, rows, TURN_WIDTH, 2)
+        return self._batch("turn_limit", rows)
 
     def ramp(self, rows):
         """(out[N, 3] = (left, right, scale), codes[N]) of ``asmc_ramp`` on rows of `RAMP_WIDTH`."""
-        return self._batch(self.lib.asmc_sil_ramp_batch, rows, RAMP_WIDTH, 3)
+        return self._batch("ramp", rows)
 
     def aid(self, rows):
         """(out[N, 9] = (engaged, turn_rate, turn_per_speed, accel_limit, new state 5), codes[N]) of
         ``asmc_aid_rule_update`` on rows of `AID_WIDTH`."""
-        out, codes = self._batch(self.lib.asmc_aid_sil_rows, rows, AID_WIDTH, 10)
+        out, codes = self._batch("aid", rows)
         return out[:, 1:], codes
 
     def aid_default_params(self):
@@ -221,7 +230,7 @@ class Library:
 
     def lookahead(self, rows):
         """(c[N], codes[N]) of ``asmc_lookahead_gain`` on rows (c0, x_eff); 42 where the call refused the row."""
-        out, codes = self._batch(self.lib.asmc_lookahead_sil_rows, rows, LOOKAHEAD_WIDTH, 1)
+        out, codes = self._batch("lookahead", rows)
         return out[:, 0], codes
 
     def lookahead_null_checks(self):
@@ -230,7 +239,7 @@ class Library:
 
     def slip_model(self, rows):
         """(out[N, 5] = (sigma, i_left, i_right, track_scale, x_eff), codes[N]) of ``asmc_slip_model_evaluate``."""
-        return self._batch(self.lib.asmc_slip_sil_evaluate_batch, rows, SLIP_MODEL_WIDTH, SLIP_MODEL_OUT)
+        return self._batch("slip_model", rows)
 
     def slip_model_null_checks(self):
         """0 when ``asmc_slip_model_evaluate`` refuses each NULL argument with ASMC_ERR_ARGUMENT, *out untouched."""
@@ -239,14 +248,8 @@ class Library:
     def row_calls(self):
         """The per-period entry points as `codegen.row_call.RowCall` (one row of Python numbers, no arrays),
         named and laid out as the batch calls; ``aid``'s out keeps the code in front. One set per run."""
-        calls = {"control": ("asmc_sil_control_batch", LAW_WIDTH, 2),
-                 "recover": ("asmc_sil_recover_batch", RECOVER_WIDTH, 2),
-                 "wheels": ("asmc_sil_wheels_batch", WHEEL_WIDTH, 3),
-                 "turn_limit": ("asmc_sil_turn_batch", TURN_WIDTH, 2), "ramp": ("asmc_sil_ramp_batch", RAMP_WIDTH, 3),
-                 "aid": ("asmc_aid_sil_rows", AID_WIDTH, 10),
-                 "lookahead": ("asmc_lookahead_sil_rows", LOOKAHEAD_WIDTH, 1)}
         return SimpleNamespace(**{key: RowCall(getattr(self.lib, fn), w_in, w_out)
-                                  for key, (fn, w_in, w_out) in calls.items()})
+                                  for key, (fn, w_in, w_out) in BATCH_CALLS.items()})
 
     def default_recovery(self):
         """``ASMC_DEFAULT_RECOVERY`` of the generated gains header: mode, then its 9 parameters."""
