@@ -310,6 +310,21 @@ def test_committed_report_is_current(tmp_path, update):
             f"verify/physics/generated/{p.name} is stale: run pytest --update -m slow tests/test_physics.py"
 
 
+
+@pytest.mark.slow
+def test_committed_field_loop_study_is_current(tmp_path, update):
+    """Reruns the field loop's targets (every case, about 30 s): byte-identical to the committed table, figure
+    and JSON."""
+    from verify.physics import field_loop_study
+
+    assert field_loop_study.main(["--out", str(tmp_path)]) == 0
+    for name in ("field_loop.md", "field_loop.json", "field_loop_circle.png"):
+        if update:
+            (GENERATED / name).write_bytes((tmp_path / name).read_bytes())
+            continue
+        assert (tmp_path / name).read_bytes() == (GENERATED / name).read_bytes(), \
+            f"verify/physics/generated/{name} is stale: run pytest --update -m slow tests/test_physics.py"
+
 def test_heading_belief_reaches_the_controller_as_the_scenario_heading_terms():
     """The plan's "sigma(theta) identified" run (`verify.campaign.plan.believe`): the identified sigma(theta), i
     and the effective track become the scenario's estimate; the off-path spectrum's peak is found at a known
