@@ -47,7 +47,7 @@ import numpy as np
 
 from codegen.row_call import EstimatorStep, RowCall
 from common.errors import UserError
-from derivations.field_loop import AID_ARGS, LOOKAHEAD_ARGS
+from derivations.field_loop import AID_ARGS, AID_PARAM_NAMES, LOOKAHEAD_ARGS
 from derivations.numeric import LAW_ARGS
 from derivations.recovery import RECOVERY_PARAMS
 from derivations.slope_estimator import PARAM_NAMES as SLOPE_PARAMS
@@ -219,8 +219,8 @@ class Library:
         return out[:, 1:], codes
 
     def aid_default_params(self):
-        """``ASMC_DEFAULT_AID_RULE`` of the generated gains header (8 numbers, `AID_PARAM_NAMES` order)."""
-        out = np.empty(8)
+        """``ASMC_DEFAULT_AID_RULE`` of the generated gains header (`AID_PARAM_NAMES` order)."""
+        out = np.empty(len(AID_PARAM_NAMES))
         self.lib.asmc_aid_sil_default_params(out.ctypes.data_as(_DP))
         return out
 

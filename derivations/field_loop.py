@@ -26,7 +26,12 @@ and break a rolling circle. A two-state machine (engaged / released) decides, pe
     first call   : engaged = both applied wheel surface speeds below v_rest (a standing start)
     engaged      : held += dt while the position error < e_track and no aid clipped the command
                    last period (otherwise held = 0); released once held >= t_hold
-    released     : engaged again (held = 0) when the position error exceeds e_lost
+    released     : stays released for the rest of the run
+
+They are start-up aids only, never engaged again on a large position error: engaged there, a turn
+limit that clips every correction keeps itself engaged and the robot leaves the path (measured on the
+physics plant: a 60 kg robot with a 0.55 m track on a 12 deg slope, 20 Hz, naive prior, re-engaged
+beyond 0.3 m: 12.4 m off; start-up only: 0.21 m).
 
 While engaged: turn limit (turn_rate, turn_per_speed) and ramp accel_limit = max(accel,
 ref_margin a_ref), a_ref the reference's own wheel-surface acceleration |dv_d| + |d omega_d| b_eff/2
@@ -79,7 +84,7 @@ def check_lookahead():
 
 AID_STATE_NAMES = ("started", "engaged", "held", "vd_prev", "wd_prev")
 """State of the aid rule (the future C struct's fields, in order)."""
-AID_PARAM_NAMES = ("turn_rate", "turn_per_speed", "accel", "ref_margin", "v_rest", "e_lost", "e_track", "t_hold")
+AID_PARAM_NAMES = ("turn_rate", "turn_per_speed", "accel", "ref_margin", "v_rest", "e_track", "t_hold")
 AID_OUTPUT_NAMES = ("engaged", "turn_rate", "turn_per_speed", "accel_limit")
 b_eff, binding, dt = sp.symbols("b_eff binding dt", real=True)
 AID_STATE = tuple(sp.Symbol(n, real=True) for n in AID_STATE_NAMES)
@@ -110,9 +115,8 @@ def aid_rule_update():
     err = let("position_error", sp.sqrt((X_d - X_p) ** 2 + (Y_d - Y_p) ** 2))
     tracking = sp.And(err < p["e_track"], binding < 0.5)
     held1 = let("held_1", pw(eng0, pw(tracking, st["held"] + dt, 0), st["held"]))
-    lost = err > p["e_lost"]
-    let("engaged_new", pw(eng0, pw(sp.And(tracking, held1 >= p["t_hold"]), 0, 1), pw(lost, 1, 0)))
-    let("held_new", pw(sp.And(sp.Not(eng0), lost), 0, held1))
+    let("engaged_new", pw(eng0, pw(sp.And(tracking, held1 >= p["t_hold"]), 0, 1), 0))
+    let("held_new", held1)
     a_ref = let("a_ref", pw(first, 0, (sp.Abs(v_d - st["vd_prev"]) + sp.Abs(omega_d - st["wd_prev"]) * b_eff / 2) / dt))
     let("accel_limit", sp.Max(p["accel"], p["ref_margin"] * a_ref))
     let("started_new", sp.Integer(1))
@@ -134,8 +138,8 @@ class AidRuleParams(ParameterSet):
         Ramp while engaged: accel_limit = max(accel, ref_margin x the reference's wheel acceleration).
     v_rest : float
         A first call with both wheel surface speeds below this (m/s) is a standing start.
-    e_lost, e_track : float
-        Engage beyond e_lost (m) of position error; release only below e_track (m) ...
+    e_track : float
+        Release only below this position error (m) ...
     t_hold : float
         ... held for t_hold (s) with neither aid clipping the command.
     """
@@ -147,7 +151,6 @@ class AidRuleParams(ParameterSet):
     accel: float = 0.5
     ref_margin: float = 2.0
     v_rest: float = 0.05
-    e_lost: float = 0.3
     e_track: float = 0.05
     t_hold: float = 2.0
 
@@ -158,10 +161,8 @@ class AidRuleParams(ParameterSet):
         if out:
             return out
         out += [f"{k}={v[k]:g} must be >= 0" for k in ("turn_rate", "turn_per_speed", "t_hold") if v[k] < 0]
-        out += [f"{k}={v[k]:g} must be > 0" for k in ("accel", "ref_margin", "v_rest", "e_lost", "e_track")
+        out += [f"{k}={v[k]:g} must be > 0" for k in ("accel", "ref_margin", "v_rest", "e_track")
                 if not v[k] > 0]
-        if not self.e_track < self.e_lost:
-            out.append(f"need e_track < e_lost, got {self.e_track:g}, {self.e_lost:g}")
         return out
 
 

@@ -18,14 +18,14 @@ def libraries(binding_library):
 
 def draw_rows(n, params=fl.DEFAULT_AIDS, seed=0):
     """(n, len(AID_ARGS)) periods: started or not, engaged or not, held around t_hold, position errors
-    around e_track and e_lost, wheels at and off rest, binding 0/1; about 6 % errors."""
+    around e_track and far beyond it, wheels at and off rest, binding 0/1; about 6 % errors."""
     rng = np.random.default_rng(seed)
     r = np.zeros((n, len(fl.AID_ARGS)))
     r[:, 0] = rng.random(n) < 0.8
     r[:, 1] = rng.random(n) < 0.5
     r[:, 2] = rng.uniform(0, 1.2 * params.t_hold, n)
     r[:, 3:5] = rng.uniform(-1.5, 1.5, (n, 2))
-    err = np.where(rng.random(n) < 0.5, rng.uniform(0, 2 * params.e_track, n), rng.uniform(0, 2 * params.e_lost, n))
+    err = np.where(rng.random(n) < 0.5, rng.uniform(0, 2 * params.e_track, n), rng.uniform(0, 0.6, n))
     angle = rng.uniform(-np.pi, np.pi, n)
     r[:, 5:7] = rng.uniform(-20, 20, (n, 2))
     r[:, 7], r[:, 8] = r[:, 5] + err * np.cos(angle), r[:, 6] + err * np.sin(angle)
@@ -71,7 +71,7 @@ def test_rows_agree_and_errors_leave_state_unchanged(libraries, precision):
 
 
 def test_invalid_parameters_are_refused(libraries):
-    for bad in (replace(fl.DEFAULT_AIDS, e_track=0.5), replace(fl.DEFAULT_AIDS, accel=0.0),
+    for bad in (replace(fl.DEFAULT_AIDS, e_track=0.0), replace(fl.DEFAULT_AIDS, accel=0.0),
                 replace(fl.DEFAULT_AIDS, turn_rate=-0.1)):
         rows = draw_rows(50, seed=2)
         rows[:, 17:] = bad.as_tuple()

@@ -55,9 +55,8 @@ def test_release_waits_for_the_aids_to_stop_binding_and_the_error_to_be_small():
         assert rule.step(error=0.2)["engaged"] == 1
     held = [rule.step(error=0.01)["engaged"] for _ in range(250)]
     assert held[:199] == [1] * 199 and held[200:] == [0] * 50  # released after t_hold = 2 s
-    assert rule.step(error=0.29)["engaged"] == 0  # released: stays so below e_lost
-    assert rule.step(error=0.31)["engaged"] == 1  # lost: engaged again
-    assert rule.state[0, fl.AID_STATE_NAMES.index("held")] == 0
+    for error in (0.31, 5.0, 0.0):  # released: never engaged again, whatever the error
+        assert rule.step(error=error, binding=1)["engaged"] == 0
 
 
 def test_ramp_never_limits_below_the_references_own_acceleration():
@@ -76,12 +75,12 @@ def test_bad_inputs_leave_the_state_and_give_codes():
     rule.step(surface=0.0)
     state = rule.state.copy()
     for kwargs, expected in ((dict(dt=0.0), -4), (dict(measured=[[math.nan, 0.0]]), -1),
-                             (dict(params=replace(fl.DEFAULT_AIDS, e_track=1.0)), -4)):
+                             (dict(params=replace(fl.DEFAULT_AIDS, e_track=-1.0)), -4)):
         args = dict(measured=[[0.0, 0.0]], dt=0.01, params=fl.DEFAULT_AIDS) | kwargs
         code, new, out = fl.aid_update(state, args["measured"], [[0, 0, 0, 1.0, 0.0]], [[3.0, 3.0]], R, 2.0, [0],
                                        args["dt"], args["params"])
         assert int(code[0]) == expected and np.array_equal(new, state)
         assert out["engaged"][0] == 1  # the last state's decision
-    assert "e_track < e_lost" in "; ".join(replace(fl.DEFAULT_AIDS, e_track=1.0).problems())
+    assert "e_track=-1 must be > 0" in "; ".join(replace(fl.DEFAULT_AIDS, e_track=-1.0).problems())
     with pytest.raises(UserError, match="accel"):
         replace(fl.DEFAULT_AIDS, accel=0.0).check()

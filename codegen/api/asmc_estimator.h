@@ -134,14 +134,14 @@ int asmc_lookahead_gain(asmc_real c0, asmc_real x_eff, asmc_real *c);
 /* ---- The start-up aid rule (derivations/field_loop.py) --------------------------------------
  * Decides each period whether the start-up aids (asmc_turn_limit, asmc_ramp) are engaged: on a
  * first call with both wheel surface speeds below v_rest (a standing start); released once the
- * position error stayed below e_track for t_hold with neither aid clipping the command; engaged
- * again when the error exceeds e_lost. While engaged, the turn limit is (turn_rate,
+ * position error stayed below e_track for t_hold with neither aid clipping the command; never
+ * engaged again (start-up aids only). While engaged, the turn limit is (turn_rate,
  * turn_per_speed) and the ramp's limit max(accel, ref_margin x the reference's own wheel-surface
  * acceleration), so the ramp never out-runs a reference that itself starts from rest.
  * Parameters: derivations.field_loop.AidRuleParams (same names and order); ASMC_DEFAULT_AID_RULE
  * (antislip_smc_gains.h) holds its defaults. */
 typedef struct {
-    asmc_real turn_rate, turn_per_speed, accel, ref_margin, v_rest, e_lost, e_track, t_hold;
+    asmc_real turn_rate, turn_per_speed, accel, ref_margin, v_rest, e_track, t_hold;
 } asmc_aid_params;
 /* Caller-allocated; zero it (or asmc_aid_rule_init) before the first call. */
 typedef struct { asmc_real started, engaged, held, vd_prev, wd_prev; } asmc_aid_state;

@@ -103,8 +103,8 @@
  * static const asmc_aid_params a = ASMC_DEFAULT_AID_RULE; */
 #define ASMC_DEFAULT_AID_RULE { \
     .turn_rate = ASMC_LITERAL(0.0), .turn_per_speed = ASMC_LITERAL(0.05), .accel = ASMC_LITERAL(0.5), \
-    .ref_margin = ASMC_LITERAL(2.0), .v_rest = ASMC_LITERAL(0.05), .e_lost = ASMC_LITERAL(0.3), \
-    .e_track = ASMC_LITERAL(0.05), .t_hold = ASMC_LITERAL(2.0)}
+    .ref_margin = ASMC_LITERAL(2.0), .v_rest = ASMC_LITERAL(0.05), .e_track = ASMC_LITERAL(0.05), \
+    .t_hold = ASMC_LITERAL(2.0)}
 
 /* The fixed slip model (asmc_slip_model.h) from
  * derivations.slope_model_coefficients.PAPER_MODEL: sigma_0 alone, chi = 1, i = 0, Eqs. 8-11;

@@ -384,10 +384,7 @@ static int aid_params_valid(const asmc_aid_params *q)
     if (q->turn_rate < 0 || q->turn_per_speed < 0 || q->t_hold < 0) {
         return 0;
     }
-    if (!(q->accel > 0) || !(q->ref_margin > 0) || !(q->v_rest > 0) || !(q->e_lost > 0) || !(q->e_track > 0)) {
-        return 0;
-    }
-    return q->e_track < q->e_lost;
+    return q->accel > 0 && q->ref_margin > 0 && q->v_rest > 0 && q->e_track > 0;
 }
 
 int asmc_aid_rule_init(asmc_aid_state *state)

@@ -1,13 +1,14 @@
 /* SIL harness of the start-up aid rule (asmc_aid_rule_update): flat double arrays in and out, so
  * ctypes calls the double and the float (-DASMC_SINGLE) builds alike. A row is
  * derivations.field_loop.AID_ARGS (state 5, X_p, Y_p, X_d, Y_d, v_d, omega_d, omega_L, omega_R, R_c,
- * b_eff, binding, dt, params 8); out = code, engaged, turn_rate, turn_per_speed, accel_limit, new state 5. */
+ * b_eff, binding, dt, params N_PARAMS); out = code, engaged, turn_rate, turn_per_speed, accel_limit, new state 5. */
 #include <stddef.h>
 
 #include "antislip_smc_gains.h"
 #include "asmc_estimator.h"
 
-#define IN_ROW 25
+#define N_PARAMS ((int)(sizeof(asmc_aid_params) / sizeof(asmc_real)))
+#define IN_ROW (17 + N_PARAMS)
 #define OUT_ROW 10
 
 void asmc_aid_sil_rows(int n, const double *in, double *out, int *codes)
@@ -29,7 +30,7 @@ void asmc_aid_sil_rows(int n, const double *in, double *out, int *codes)
         ref.x = (asmc_real)r[7]; ref.y = (asmc_real)r[8]; ref.theta = (asmc_real)0;
         ref.v = (asmc_real)r[9]; ref.omega = (asmc_real)r[10];
         wheels.left = (asmc_real)r[11]; wheels.right = (asmc_real)r[12]; wheels.scale = (asmc_real)1;
-        for (i = 0; i < 8; ++i) {
+        for (i = 0; i < N_PARAMS; ++i) {
             f[i] = (asmc_real)r[17 + i];
         }
         codes[k] = asmc_aid_rule_update(&s, &p, &pose, &ref, &wheels, (asmc_real)r[13], (asmc_real)r[14],
@@ -41,13 +42,13 @@ void asmc_aid_sil_rows(int n, const double *in, double *out, int *codes)
     }
 }
 
-/* ASMC_DEFAULT_AID_RULE (8 doubles). */
+/* ASMC_DEFAULT_AID_RULE (N_PARAMS doubles). */
 void asmc_aid_sil_default_params(double *out)
 {
     static const asmc_aid_params p = ASMC_DEFAULT_AID_RULE;
     const asmc_real *f = (const asmc_real *)(const void *)&p;
     int i;
-    for (i = 0; i < 8; ++i) {
+    for (i = 0; i < N_PARAMS; ++i) {
         out[i] = (double)f[i];
     }
 }
