@@ -13,7 +13,8 @@ from derivations.slope_model import plane_gravity_numeric
 from verify.physics.closed_loop import run
 from verify.physics.model import Robot
 from verify.physics.report_runs import shipped_gains
-from verify.sim.scenario import load_scenario
+from verify.sim.metrics import off_path_error, steady_peak
+from verify.sim.scenario import load_scenario, parse_scenario
 from verify.sim.simulate import simulate_batch
 
 SCENARIOS = "verify/physics/scenarios/"
@@ -76,3 +77,34 @@ def test_model_prior_is_the_scenarios_slip_model_and_needs_one():
     assert abs(calibrated["track_scale"][0] - 1 / 0.8) > 0.3  # the calibrated prior is another robot's
     with pytest.raises(UserError, match=r'estimate.prior = "model" needs a \[slip.model\] table'):
         run(s.with_(estimate={"prior": "model"}), log={})
+
+
+
+def small_robot(estimate):
+    """A robot of other sizes than the calibrated prior's (the slope walk-through's), on a sloped racetrack."""
+    return parse_scenario({
+        "name": "small_robot", "duration": 30.0, "plant": "physics",
+        "trajectory": {"kind": "line_arc", "start": [0.0, 0.0, 0.0], "speed": 1.5,
+                       "segments": [{"line": 4.0}, {"arc": 3.0, "angle_deg": 180.0}, {"line": 4.0},
+                                    {"arc": 3.0, "angle_deg": 180.0}]},
+        "initial_pose": {"x": 0.0, "y": -0.2, "theta_deg": 0.0},
+        "controller": {"variant": "exact", "rate_hz": 20.0, "recovery": {"mode": "blend"}},
+        "vehicle": {"wheel_radius": 0.15, "track_width": 0.55, "mass": 60.0, "com_height": 0.3, "wheelbase": 0.45},
+        "ground": {"slope_deg": 12.0, "downhill_deg": -90.0}, "simulation": {"noise_std": 0.002},
+        "estimate": estimate})
+
+
+def test_calibrated_prior_is_refused_on_a_robot_of_other_sizes():
+    with pytest.raises(UserError, match='prior = "calibrated" is the prior fitted on the default vehicle'):
+        run(small_robot({"mode": "imu", "prior": "calibrated"}))
+
+
+@pytest.mark.slow
+def test_field_loop_with_the_naive_prior_is_no_worse_than_uncompensated_on_another_robot():
+    """The aids are start-up aids only: engaged again on a large error, they kept themselves engaged
+    and took this robot off its path by metres."""
+    log = {}
+    results = (run(small_robot({"mode": "imu", "prior": "naive"}), log=log), run(small_robot({"mode": "none"})))
+    peaks = [float(steady_peak(r.t, off_path_error(r))[0]) for r in results]
+    assert not np.any(log["aid_engaged"])  # a rolling start: never engaged
+    assert peaks[0] < peaks[1] < 1.0

@@ -42,9 +42,9 @@ ESTIMATE_MODES = {
            "sigma, i_L, i_R and chi each period, the look-ahead schedule and the start-up aid rule act",
 }
 SLOPE_PRIORS = {
-    "calibrated": "the estimator's default prior, fitted on the physics plant "
-                  "(derivations.slope_estimator_numeric.DEFAULT_PARAMS)",
-    "naive": "no slip, the geometric track, wide uncertainty (NAIVE_PARAMS)",
+    "calibrated": "the estimator's default prior, fitted on the physics plant's default vehicle "
+                  "(derivations.slope_estimator_numeric.DEFAULT_PARAMS); refused on a vehicle of other sizes",
+    "naive": "no slip, an effective track 1.5 x the geometric one, wide uncertainty (NAIVE_PARAMS)",
     "model": "the scenario's [slip.model] as the prior means (your robot's model: tuning/identify.py writes it "
              "from a log), with the calibrated prior's std",
 }

@@ -15,15 +15,37 @@ True
 >>> p = slope_estimator_params(s.with_(slip={"model": {"k_0": 0.7}}, simulation={"noise_std": 0.002}), "model")
 >>> round(1 / p.prior[COEFFICIENT_NAMES.index("k_0")], 4), p.pos_std
 (1.4286, 0.002)
+>>> slope_estimator_params(s.with_(vehicle={"track_width": 0.55}))
+Traceback (most recent call last):
+...
+common.errors.UserError: line_arc_racetrack: estimate.prior = "calibrated" is the prior fitted on the default vehicle (wheel_radius 0.3, track_width 1, wheelbase 1 m); this vehicle has track_width 0.55 m: use estimate.prior = "model" (tuning/identify.py fits it from a log of your robot) or "naive"
 """
 import dataclasses
+import math
 
 from common.errors import UserError
 from derivations.slope_estimator_numeric import DEFAULT_PARAMS, NAIVE_PARAMS, model_prior
 
+from .plant import Vehicle
+
 PRIORS = {"calibrated": DEFAULT_PARAMS, "naive": NAIVE_PARAMS}
 """``estimate.prior`` -> the estimator's parameters (`derivations.slope_estimator_numeric`); ``"model"``
 is `derivations.slope_estimator_numeric.model_prior` of the scenario's ``[slip.model]``."""
+CALIBRATED_SIZES = ("wheel_radius", "track_width", "wheelbase")
+"""The sizes of the default vehicle the calibrated prior was fitted on (its mass and centre of mass may vary,
+as in the physics stage's robot variants). On another robot it is refused: on the physics plant a 60 kg robot
+with 0.15 m wheels, a 0.55 m track and a 0.45 m wheelbase, on 12 deg, left its path by tens of metres with it
+(naive prior 0.30 m, uncompensated 0.42 m)."""
+
+
+def _check_calibrated(scenario):
+    veh, default = scenario.vehicle, Vehicle()
+    for k in CALIBRATED_SIZES:
+        if not math.isclose(getattr(veh, k), getattr(default, k), rel_tol=1e-9):
+            sizes = ", ".join(f"{n} {getattr(default, n):g}" for n in CALIBRATED_SIZES)
+            raise UserError(f'{scenario.name}: estimate.prior = "calibrated" is the prior fitted on the default vehicle '
+                            f"({sizes} m); this vehicle has {k} {getattr(veh, k):g} m: use estimate.prior = \"model\" "
+                            '(tuning/identify.py fits it from a log of your robot) or "naive"')
 
 
 def slope_estimator_params(scenario, prior=None):
@@ -40,7 +62,8 @@ def slope_estimator_params(scenario, prior=None):
     Raises
     ------
     UserError
-        ``"model"`` without a ``[slip.model]`` table.
+        ``"model"`` without a ``[slip.model]`` table; ``"calibrated"`` on a vehicle whose `CALIBRATED_SIZES`
+        differ from the default vehicle's.
     """
     prior = scenario.estimate.prior if prior is None else prior
     if prior == "model":
@@ -49,6 +72,8 @@ def slope_estimator_params(scenario, prior=None):
                             "writes one from a log; an empty table is the calibrated plane prior)")
         params = model_prior(scenario.slip.model.model_dump())
     else:
+        if prior == "calibrated":
+            _check_calibrated(scenario)
         params = PRIORS[prior]
     sim = scenario.simulation
     return dataclasses.replace(params, pos_std=sim.noise_std, head_std=sim.heading_noise_std)
