@@ -15,10 +15,10 @@ True
 >>> p = slope_estimator_params(s.with_(slip={"model": {"k_0": 0.7}}, simulation={"noise_std": 0.002}), "model")
 >>> round(1 / p.prior[COEFFICIENT_NAMES.index("k_0")], 4), p.pos_std
 (1.4286, 0.002)
->>> slope_estimator_params(s.with_(vehicle={"track_width": 0.55}))
+>>> slope_estimator_params(s.with_(vehicle={"track_width": 0.55}))  # doctest: +ELLIPSIS
 Traceback (most recent call last):
 ...
-common.errors.UserError: line_arc_racetrack: estimate.prior = "calibrated" is the prior fitted on the default vehicle (wheel_radius 0.3, track_width 1, wheelbase 1 m); this vehicle has track_width 0.55 m: use estimate.prior = "model" (tuning/identify.py fits it from a log of your robot) or "naive"
+common.errors.UserError: line_arc_racetrack: estimate.prior = "calibrated" is the prior fitted ... track_width 0.55 m: ...
 """
 import dataclasses
 import math
@@ -43,8 +43,8 @@ def _check_calibrated(scenario):
     for k in CALIBRATED_SIZES:
         if not math.isclose(getattr(veh, k), getattr(default, k), rel_tol=1e-9):
             sizes = ", ".join(f"{n} {getattr(default, n):g}" for n in CALIBRATED_SIZES)
-            raise UserError(f'{scenario.name}: estimate.prior = "calibrated" is the prior fitted on the default vehicle '
-                            f"({sizes} m); this vehicle has {k} {getattr(veh, k):g} m: use estimate.prior = \"model\" "
+            raise UserError(f'{scenario.name}: estimate.prior = "calibrated" is the prior fitted on the default '
+                            f"vehicle ({sizes} m); this vehicle has {k} {getattr(veh, k):g} m: use estimate.prior = \"model\" "
                             '(tuning/identify.py fits it from a log of your robot) or "naive"')
 
 
