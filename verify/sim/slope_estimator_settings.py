@@ -18,7 +18,7 @@ True
 >>> slope_estimator_params(s.with_(vehicle={"track_width": 0.55}))  # doctest: +ELLIPSIS
 Traceback (most recent call last):
 ...
-common.errors.UserError: line_arc_racetrack: estimate.prior = "calibrated" is the prior fitted ... track_width 0.55 m: ...
+common.errors.UserError: line_arc_racetrack: estimate.prior = "calibrated" is the prior ... track_width 0.55 m: ...
 """
 import dataclasses
 import math
@@ -44,7 +44,8 @@ def _check_calibrated(scenario):
         if not math.isclose(getattr(veh, k), getattr(default, k), rel_tol=1e-9):
             sizes = ", ".join(f"{n} {getattr(default, n):g}" for n in CALIBRATED_SIZES)
             raise UserError(f'{scenario.name}: estimate.prior = "calibrated" is the prior fitted on the default '
-                            f"vehicle ({sizes} m); this vehicle has {k} {getattr(veh, k):g} m: use estimate.prior = \"model\" "
+                            f"vehicle ({sizes} m); this vehicle has {k} {getattr(veh, k):g} m: "
+                            'use estimate.prior = "model" '
                             '(tuning/identify.py fits it from a log of your robot) or "naive"')
 
 
