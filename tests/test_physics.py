@@ -224,7 +224,7 @@ def test_campaign_metrics_are_the_simulators_metrics(build_dir):
 
 def test_shipped_physics_scenarios_load_and_round_trip(tmp_path):
     paths = sorted(SCENARIOS.glob("*.toml"))
-    assert len(paths) == 19  # 7 uncompensated, 5 online, 6 field loop (imu), the standing start with aids
+    assert len(paths) == 21  # 7 uncompensated, 5 online, 6 field loop (imu), the standing start with aids, rollover x2
     for p in paths:
         s = load_scenario(p)
         assert s.plant == "physics" and s.name == p.stem
@@ -284,7 +284,8 @@ def test_committed_report_has_its_tables_and_figures():
     for name in figures:
         assert (GENERATED / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     field_loop = ["field_loop.md", "field_loop.json", "field_loop_circle.png"]  # verify.physics.field_loop_study's
-    assert sorted(p.name for p in GENERATED.iterdir()) == sorted(["physics.md", *figures, *field_loop])
+    rollover = ["rollover.md", "rollover.json", "rollover.png"]  # verify.physics.rollover_study's
+    assert sorted(p.name for p in GENERATED.iterdir()) == sorted(["physics.md", *figures, *field_loop, *rollover])
     from verify.campaign.plan import load_plan
     from verify.physics.report import PLAN
 

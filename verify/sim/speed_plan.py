@@ -69,7 +69,7 @@ from .scenario_tables import Ground
 from .speed_path import PlanPath, path_from_trajectory
 
 __all__ = ["LIMITS", "PlanPath", "PlanSettings", "SpeedPlan", "margins", "plan_scenario", "plan_speed",
-           "pointwise_caps", "scenario_settings", "write_plan"]
+           "point_mass_ltr", "pointwise_caps", "scenario_settings", "write_plan"]
 
 FLAT = Ground()
 """The default ground: flat, friction 0.8."""
@@ -145,6 +145,21 @@ def pointwise_caps(path, vehicle=DEFAULT_VEHICLE, ground=FLAT, settings=DEFAULTS
             return np.sqrt(np.where(k > 0, np.maximum(bound + np.sign(path.kappa) * g_n, 0.0) / k, np.inf))
         return {"speed": path.v_nom, "wheel": settings.wheel_use * vehicle.wheel_speed_limit / wheel,
                 "rollover": lateral(rollover), "friction": lateral(friction)}
+
+
+def point_mass_ltr(path, vehicle, ground, v):
+    """The load-transfer ratio limit 3 bounds, at speeds ``v`` (m/s) along ``path``: the lateral specific force
+    |v^2 kappa - g_par . N| over (b_w / 2h) g cos(phi), what a rigid robot's wheels would read (-).
+
+    Examples
+    --------
+    >>> s = np.linspace(0.0, 1.0, 3)              # a 1 m arc of radius 1 on flat ground at 1 m/s
+    >>> path = PlanPath(s, np.sin(s), 1 - np.cos(s), s, np.ones_like(s), np.ones_like(s))
+    >>> point_mass_ltr(path, DEFAULT_VEHICLE, FLAT, path.v_nom).round(4).tolist()  # 2 h v^2 kappa / (b g)
+    [0.1468, 0.1468, 0.1468]
+    """
+    _, g_n, _, unit, _, _ = _terms(path, vehicle, ground, DEFAULTS.replaced(ltr_max=1.0))
+    return np.abs(v * v * path.kappa - g_n) / unit
 
 
 def _check_feasible(path, vehicle, ground, settings, terms):
