@@ -80,7 +80,7 @@ def measure(scenario):
     n = int(round(WINDOW * scenario.controller.rate_hz))
     mean = window_mean(ltr, n)
     centre = window_mean(t, n)
-    steady, steady_mean = t >= START, centre >= START
+    steady, steady_mean = t >= START, t[:mean.size] >= START  # whole windows in the steady part
     e = np.abs(off_path(result))
     s = path_position(t, result.vd[0])
     numbers = {"ltr_window_peak": float(np.max(mean[steady_mean])),
@@ -91,7 +91,7 @@ def measure(scenario):
                "duration": float(t[-1]), "path_covered": float(s[-1]),
                "min_speed": float(np.min(result.vd[0])), "max_speed": float(np.max(result.vd[0]))}
     keep = slice(None, None, KEEP_EVERY)
-    trace = {"s": s[keep].tolist(), "ltr": ltr[keep].tolist(), "vd": result.vd[0][keep].tolist(),
+    trace = {"s": s[keep].tolist(), "vd": result.vd[0][keep].tolist(),
              "s_mean": np.interp(centre, t, s)[keep].tolist(), "ltr_mean": mean[keep].tolist(),
              "s_start": float(np.interp(START, t, s)),
              "s_unloaded": s[steady][ltr[steady] >= UNLOADED].tolist()}
