@@ -126,3 +126,26 @@ def test_believing_the_mean_sigma_only():
     [(b, j)] = simulate([s.with_(duration=6.0)])
     assert np.all(b.sigma_est[j] == 0.03) and np.ptp(b.sigma[j]) > 0.05
     assert "heading_terms = false" in dump_scenario(s)
+
+
+def test_a_periodic_table_is_a_true_slip_and_reads_back(tmp_path):
+    """A `Periodic` profile in a file: the kinematic plant's true sigma is the table at t modulo the period
+    (linear between knots), the file round-trips, and a longitudinal table out of range is refused."""
+    import tomllib
+
+    from common.errors import UserError
+
+    text = SLOPE.replace('sigma = { kind = "constant", value = 0.03 }\nslope = { downhill_deg = -90.0, '
+                         'sigma_amplitude = 0.1 }', 'sigma = { kind = "periodic", period = 2.0, '
+                         'values = [0.0, 0.02, 0.04, 0.02] }')
+    s = parse_scenario(tomllib.loads(text))
+    [(b, j)] = simulate([s.with_(duration=3.0)])
+    expected = np.interp(np.mod(b.t, 2.0), [0.0, 0.5, 1.0, 1.5, 2.0], [0.0, 0.02, 0.04, 0.02, 0.0])
+    assert np.allclose(b.sigma[j], expected, atol=1e-12)
+    p = tmp_path / "s.toml"
+    p.write_text(dump_scenario(s))
+    assert load_scenario(p).table() == s.table()
+    bad = text.replace('i_R = { kind = "constant", value = -0.1 }',
+                       'i_R = { kind = "periodic", period = 2.0, values = [0.0, 0.95] }')
+    with pytest.raises(UserError, match="slip.i_R"):
+        parse_scenario(tomllib.loads(bad))

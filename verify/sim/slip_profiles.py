@@ -1,16 +1,18 @@
-"""Slip profiles over time (constant, step, sinusoid, seeded random walk), evaluated in batches.
+"""Slip profiles over time (constant, step, sinusoid, seeded random walk, periodic table), evaluated in batches.
 
 Every kind is a special case of one form, so a batch of N runs with mixed kinds evaluates in a
 few array operations:
 
-    value(t) = base + jump [t >= t_step] + amplitude sin(2 pi t / period + phase) + walk(t)
+    value(t) = base + jump [t >= t_step] + amplitude sin(2 pi t / period + phase) + walk(t) + table(t)
 
 ``walk`` is a seeded Gaussian random walk on knots every `WALK_DT` seconds, linear in
-between (continuous, so RK4 sees a piecewise-smooth slip), clipped to [min, max].
+between (continuous, so RK4 sees a piecewise-smooth slip), clipped to [min, max]; ``table`` is a
+`Periodic` profile's values over one period, linear between and repeating (`periodic_value`): a
+slip learned per phase of a periodic path.
 A sigma profile may be given as a slip angle in degrees (``unit = "deg"``): sigma = tan(angle),
 Eq. 7.
 
-Each kind is a `common.schema.Record` (`Constant`, `Step`, `Sinusoid`, `RandomWalk`): its fields are
+Each kind is a `common.schema.Record` (`Constant`, `Step`, `Sinusoid`, `RandomWalk`, `Periodic`): its fields are
 the file's keys and their bounds. Beside the time profiles: `HeadingSlip` (``slip.heading``) and
 `SideSlope` (``slip.slope``), the heading and speed terms of sigma from `derivations.slip_model`,
 added to the sigma profile; `longitudinal_problem`, the signed range I_MIN <= i < I_MAX of a
@@ -115,7 +117,32 @@ class RandomWalk(SlipProfile):
         return self
 
 
-PROFILE_MODELS = (Constant, Step, Sinusoid, RandomWalk)
+class Periodic(SlipProfile):
+    """value(t) = values[j] at t = j period / n (j = 0 .. n - 1, n values), linear between, repeating every
+    period (the last value joins the first)."""
+
+    kind: Literal["periodic"] = "periodic"
+    period: Number = Field(gt=0, description="the period (s)")
+    values: tuple[Number, ...] = Field(min_length=1, description="the slip at n equally spaced times of one period")
+    unit: Unit = _UNIT
+
+
+def periodic_value(t, period, values):
+    """A `Periodic` profile's value at times ``t``: linear between the knots j period / n, wrapping.
+
+    Examples
+    --------
+    >>> float(periodic_value(2.5, 4.0, [0.0, 1.0, 2.0, 3.0])), float(periodic_value(7.5, 4.0, [0.0, 1.0, 2.0, 3.0]))
+    (2.5, 1.5)
+    """
+    values = np.asarray(values, dtype=float)
+    u = np.mod(np.asarray(t, dtype=float) / period, 1.0) * values.size
+    j = np.minimum(np.floor(u).astype(int), values.size - 1)  # u may round up to n
+    f = u - j
+    return (1 - f) * values[j] + f * values[(j + 1) % values.size]
+
+
+PROFILE_MODELS = (Constant, Step, Sinusoid, RandomWalk, Periodic)
 PROFILE_KINDS = {m.model_fields["kind"].default: " ".join(m.__doc__.split()) for m in PROFILE_MODELS}
 
 
@@ -126,7 +153,7 @@ def _number_is_constant(value):
     return value
 
 
-AnyProfile = Annotated[Constant | Step | Sinusoid | RandomWalk, Field(discriminator="kind"),
+AnyProfile = Annotated[Constant | Step | Sinusoid | RandomWalk | Periodic, Field(discriminator="kind"),
                        BeforeValidator(_number_is_constant)]
 """A profile inline table, e.g. ``{ kind = "constant", value = 0.0 }`` (a bare number: a constant)."""
 
@@ -167,6 +194,8 @@ def profile_range(profile):
         return min(q["before"], q["after"]), max(q["before"], q["after"])
     if profile.kind == "sinusoid":
         return q["mean"] - abs(q["amplitude"]), q["mean"] + abs(q["amplitude"])
+    if profile.kind == "periodic":
+        return min(q["values"]), max(q["values"])
     return profile.min, profile.max
 
 
@@ -216,6 +245,7 @@ class ProfileBatch:
         self._any_deg = bool(self.deg.any())  # asked at every RK4 node: once here
         n_knots = int(math.ceil(max(duration, 0.0) / WALK_DT)) + 2
         self.walk = None
+        self.tables = []  # (run, period, values) of the periodic tables
         for j, p in enumerate(profiles):
             q = p.params
             if p.kind == "constant":
@@ -225,6 +255,8 @@ class ProfileBatch:
             elif p.kind == "sinusoid":
                 self.base[j], self.amplitude[j] = q["mean"], q["amplitude"]
                 self.rate[j], self.phase[j] = 2 * math.pi / q["period"], math.radians(q.get("phase_deg", 0.0))
+            elif p.kind == "periodic":
+                self.tables.append((j, q["period"], np.asarray(q["values"], dtype=float)))
             else:
                 if self.walk is None:
                     self.walk = np.zeros((n, n_knots))
@@ -252,6 +284,10 @@ class ProfileBatch:
             i = int(u)
             f = u - i
             value = value + (1 - f) * self.walk[:, i] + f * self.walk[:, i + 1]
+        if self.tables:
+            value = value.copy()
+            for j, period, values in self.tables:
+                value[j] += periodic_value(t, period, values)
         return self._finish(value)
 
 
