@@ -285,7 +285,9 @@ def test_committed_report_has_its_tables_and_figures():
         assert (GENERATED / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     field_loop = ["field_loop.md", "field_loop.json", "field_loop_circle.png"]  # verify.physics.field_loop_study's
     rollover = ["rollover.md", "rollover.json", "rollover.png"]  # verify.physics.rollover_study's
-    assert sorted(p.name for p in GENERATED.iterdir()) == sorted(["physics.md", *figures, *field_loop, *rollover])
+    yardstick = ["yardstick.md", "yardstick.json", "yardstick.png"]  # verify.physics.yardstick's
+    assert sorted(p.name for p in GENERATED.iterdir()) == sorted(["physics.md", *figures, *field_loop, *rollover,
+                                                                  *yardstick])
     from verify.campaign.plan import load_plan
     from verify.physics.report import PLAN
 
