@@ -224,7 +224,7 @@ def test_campaign_metrics_are_the_simulators_metrics(build_dir):
 
 def test_shipped_physics_scenarios_load_and_round_trip(tmp_path):
     paths = sorted(SCENARIOS.glob("*.toml"))
-    assert len(paths) == 21  # 7 uncompensated, 5 online, 6 field loop (imu), the standing start with aids, rollover x2
+    assert len(paths) == 23  # 8 uncompensated, 5 online, 7 field loop (imu), the standing start with aids, rollover x2
     for p in paths:
         s = load_scenario(p)
         assert s.plant == "physics" and s.name == p.stem

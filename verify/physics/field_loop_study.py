@@ -2,7 +2,7 @@
 same case uncompensated, shipped gains, 100 Hz, 40 s, peak off-path over the last third.
 
 ``python -m verify.physics.field_loop_study [CASE ...]`` runs the named cases (default: all, about
-20 runs of 20-70 s each), keeps their numbers in ``verify/physics/generated/field_loop.json`` and
+26 runs of 5-70 s each), keeps their numbers in ``verify/physics/generated/field_loop.json`` and
 writes ``field_loop.md`` and ``field_loop_circle.png`` (off-path against time on the 10 deg circle)
 from it. A case is a scenario stem of ``verify/physics/scenarios/`` (``{stem}_imu.toml`` and
 ``{stem}_uncompensated.toml``) with changes applied to both (friction, slope, noise).
@@ -28,7 +28,7 @@ from common.files import json_text, read_json, write_atomic
 from verify.sim.scenario import load_scenario
 
 from .closed_loop import run
-from .report_runs import off_path, shipped_gains, steady, summary
+from .report_runs import SLIP_WINDOW, off_path, shipped_gains, steady, summary
 
 HERE = Path(__file__).resolve().parent
 SCENARIOS = HERE / "scenarios"
@@ -69,6 +69,9 @@ CASES = (
     Case("standing_start15_mu04_soft", "standing_start_15deg_mu04",
          "standing start 15 deg, mu 0.4, reference from rest at 0.2 m/s^2", "<= 0.2 m, slip <= 10 %",
          {"trajectory": {"start_accel": 0.2}}, port="0.128 m / 8.4 %"),
+    Case("standing_start15_mu04_planned", "standing_start_15deg_mu04_planned",
+         "standing start 15 deg, mu 0.4, speed plan (eta 0.7), no turn limit or ramp in the file",
+         "<= 0.1 m, slip <= 10 %"),
 )
 CASE_BY_NAME = {c.name: c for c in CASES}
 VARIANTS = ("imu", "uncompensated")
@@ -126,7 +129,9 @@ def table(results):
         lines.append(f"| {case.label} | {case.target} | {cell(imu)} | {cell(unc)} | {case.port} | "
                      f"{imu['track_scale_end']:.2f}, {imu['aid_engaged_steps']}, {imu['error_codes']} |")
     lines += ["", "Standing starts: the peak off-path over the whole run. "
-              "Slip: the fastest wheel's (surface - body forward speed) / surface speed, whole run. "
+              "Slip: the fastest wheel's, distance-based (`verify.physics.report_runs.wheel_slip`: the largest "
+              f"share of {SLIP_WINDOW:g} m of a wheel's travel the body did not cover), whole run. The field loop's "
+              "aid rule engages its own turn limit and ramp at a standing start; the uncompensated loop has neither. "
               "Machine: 2 shared cores; the numbers are deterministic (seeded noise), the run times are not.", ""]
     return "\n".join(lines)
 

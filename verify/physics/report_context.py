@@ -11,7 +11,7 @@ import numpy as np
 
 from . import checks, heading_study
 from .closed_loop import SLIP_CLIP
-from .report_runs import OPEN_LOOP_RAMPS, SLIDING, SLOW_START_FOLLOWS, steady, summary
+from .report_runs import OPEN_LOOP_RAMPS, SLIDING, SLIP_WINDOW, SLOW_START_FOLLOWS, steady, summary
 
 CLOSED_LOOP_COLUMNS = ("uncompensated", "identified", "known", "online", "online, b = 1 m", "online, hard stop",
                        "kinematic prediction", "kanayama")
@@ -134,7 +134,7 @@ def context(plan, runs, slips, rows, creep, open_loop, flat_ramp, gains, previou
                            "fine": shipped[c]["uncompensated, 0.5 ms"]["ss_offpath_peak"]}
                           for c in plan.group("timestep").cases],
         "creep": list(creep), "creep_speeds": list(checks.CREEP_SPEEDS), "creep_slope": checks.CREEP_SLOPE,
-        "sliding": SLIDING, "slip_clip": SLIP_CLIP, "slow_ramp": checks.SLOW_RAMP,
+        "sliding": SLIDING, "slip_window": SLIP_WINDOW, "slip_clip": SLIP_CLIP, "slow_ramp": checks.SLOW_RAMP,
         "open_loop": [{"accel": a, "slide": open_loop[a][0], "slip": open_loop[a][1]} for a in OPEN_LOOP_RAMPS],
         "flat_ramp": [{"label": label, "body": b, "wheel": w} for label, (b, w) in flat_ramp.items()],
         "follows": all(SLOW_START_FOLLOWS[0] <= r <= SLOW_START_FOLLOWS[1] for r in ratios),

@@ -22,6 +22,8 @@ PLAN = HERE / "report.toml"
 """The report's runs: cases x gains x variants (`verify.campaign.plan.load_plan`)."""
 SLIDING = 0.95
 """A tyre whose tangential force is at least this fraction of its friction limit counts as sliding."""
+SLIP_WINDOW = 0.5
+"""m of a wheel's surface travel over which `wheel_slip` compares the body's travel with it."""
 
 
 def shipped_gains():
@@ -45,6 +47,55 @@ def steady(result):
     return steady_mask(result.t)
 
 
+def wheel_slip(surface, forward, period, window=SLIP_WINDOW):
+    """Fastest-wheel longitudinal slip, distance-based: the largest share of a wheel's own surface travel
+    that the body did not cover, 1 - (body travel) / (wheel travel), over any stretch of ``window`` m of
+    that wheel's travel, over the run and every wheel (0 if no wheel rolls ``window`` m).
+
+    Why distances: the pointwise ratio (surface - forward) / surface (SAE J670's, Pacejka's
+    (omega R - v) / max(|omega R|, |v|)) needs a low-speed floor, and on this plant it is at its largest
+    right at that floor. Its tyre creeps at a speed proportional to the traction force (the soft contact,
+    `verify.physics.model`, *Tyre compliance*), so at a constant acceleration the ratio falls as 1/v: a
+    start that creeps 0.03 m/s behind its wheels reads 30 % at 0.1 m/s and 3 % at 1 m/s, and the peak
+    is the floor's, not the run's. Over a stretch of travel the ratio is the share of the wheel's
+    travel lost (the way a rover's slip is read from odometry against a position fix), defined from
+    rest. ``window`` is shorter than the starts measured (a speed plan at its default eta 0.7 on 15 deg,
+    friction 0.4 reaches 1 m/s after 0.72 m) so a start's slip is not averaged with the cruise.
+
+    Parameters
+    ----------
+    surface : (N, W) array
+        Each wheel's surface speed R |omega| at each period (m/s).
+    forward : (N,) array
+        The body's forward speed magnitude at each period (m/s).
+    period : float
+        The sample period (s).
+    window : float
+        m of a wheel's travel per stretch.
+
+    Examples
+    --------
+    A start at 0.77 m/s^2 to 1 m/s that creeps 0.03 m/s behind its wheel (30 % pointwise at 0.1 m/s):
+
+    >>> t = np.arange(0.0, 3.0, 0.01)
+    >>> wheel = np.minimum(0.77 * t, 1.0)
+    >>> round(wheel_slip(wheel[:, None], np.maximum(wheel - 0.03, 0.0), 0.01), 3)
+    0.062
+    >>> round(wheel_slip(np.full((300, 1), 1.0), np.full(300, 0.9), 0.01), 3)  # a steady 10 %
+    0.1
+    """
+    forward_travel = np.concatenate([[0.0], np.cumsum(forward) * period])
+    worst = 0.0
+    for speed in np.asarray(surface).T:
+        travel = np.concatenate([[0.0], np.cumsum(speed) * period])
+        end = np.nonzero(travel >= window)[0]
+        if end.size:
+            start = np.searchsorted(travel, travel[end] - window, side="right") - 1
+            lost = 1.0 - (forward_travel[end] - forward_travel[start]) / (travel[end] - travel[start])
+            worst = max(worst, float(np.max(lost)))
+    return worst
+
+
 def summary(result, log=None):
     """Numbers of one run: steady peak off-path and RMS position error (m), whole-run figures."""
     e = off_path(result)
@@ -58,11 +109,8 @@ def summary(result, log=None):
            "ramped_steps": int(np.sum(result.ramped[0])) if result.ramped is not None else 0}
     if log is not None:
         R = result.wheel_radius[0]
-        surface = R * np.abs(log["wheel_actual"])
-        fwd = np.abs(log["body"][:, 0])
-        with np.errstate(invalid="ignore", divide="ignore"):
-            slip = np.where(surface > 0.1, (surface - fwd[:, None]) / surface, 0.0)
-        out["max_wheel_slip"] = float(np.max(slip))
+        out["max_wheel_slip"] = wheel_slip(R * np.abs(log["wheel_actual"]), np.abs(log["body"][:, 0]),
+                                           result.t[1] - result.t[0])
         # Per side: the ground speed under it, v -+ omega b_eff / 2 with the track the controller
         # believes (b chi_est), against the wheel's surface speed: spin without the turning share.
         s = result.scenarios[0]
@@ -85,7 +133,7 @@ OPEN_LOOP_RAMPS = (0.25, 0.5)
 
 
 def open_loop_start(accel, duration=6.0):
-    """Peak sideways slide (m/s) and peak fastest-wheel slip of a straight wheel-speed ramp from rest
+    """Peak sideways slide (m/s) and fastest-wheel slip (`wheel_slip`) of a straight wheel-speed ramp from rest
     at ``accel`` (m/s^2 of surface speed, to 1 m/s) on the standing start's ground, no controller."""
     from .model import Robot
 
@@ -93,14 +141,13 @@ def open_loop_start(accel, duration=6.0):
     robot = Robot(s.vehicle, s.ground, s.physics)
     robot.reset(s.initial_pose)
     R, period = s.vehicle.wheel_radius, 1.0 / s.controller.rate_hz
-    slide = slip = 0.0
+    slide, surface, forward = 0.0, [], []
     for k in range(int(round(duration / period))):
         v = min(1.0, accel * k * period)
         robot.command(v / R, v / R)
         robot.advance(period)
         body = robot.velocity()
         slide = max(slide, abs(body.left))
-        surface = R * max(abs(w) for w in robot.wheel_speeds())
-        if surface > 0.1:
-            slip = max(slip, (surface - abs(body.forward)) / surface)
-    return slide, slip
+        surface.append([R * abs(w) for w in robot.wheel_speeds()])
+        forward.append(abs(body.forward))
+    return slide, wheel_slip(np.array(surface), np.array(forward), period)
