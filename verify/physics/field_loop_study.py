@@ -68,7 +68,7 @@ CASES = (
          "<= 0.2 m, slip <= 10 %", port="2.529 m"),
     Case("standing_start15_mu04_soft", "standing_start_15deg_mu04",
          "standing start 15 deg, mu 0.4, reference from rest at 0.2 m/s^2", "<= 0.2 m, slip <= 10 %",
-         {"trajectory": {"start_accel": 0.2}}, port="0.128 m / 8.4 %"),
+         {"trajectory": {"start_accel": 0.2}}, port="0.128 m"),  # its slip was read pointwise, not comparable
     Case("standing_start15_mu04_planned", "standing_start_15deg_mu04_planned",
          "standing start 15 deg, mu 0.4, speed plan (eta 0.7), no turn limit or ramp in the file",
          "<= 0.1 m, slip <= 10 %"),
