@@ -30,8 +30,8 @@ and break a rolling circle. A two-state machine (engaged / released) decides, pe
 
 They are start-up aids only, never engaged again on a large position error: engaged there, a turn
 limit that clips every correction keeps itself engaged and the robot leaves the path (measured on the
-physics plant: a 60 kg robot with a 0.55 m track on a 12 deg slope, 20 Hz, naive prior, re-engaged
-beyond 0.3 m: 12.4 m off; start-up only: 0.21 m).
+physics plant, peak off-path in the steady state: a 60 kg robot with a 0.55 m track on a 12 deg slope,
+20 Hz, naive prior, re-engaged beyond 0.3 m: 6.7 m; start-up only: 0.21 m; uncompensated 0.37 m).
 
 While engaged: turn limit (turn_rate, turn_per_speed) and ramp accel_limit = max(accel,
 ref_margin a_ref), a_ref the reference's own wheel-surface acceleration |dv_d| + |d omega_d| b_eff/2

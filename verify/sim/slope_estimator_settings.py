@@ -34,8 +34,8 @@ is `derivations.slope_estimator_numeric.model_prior` of the scenario's ``[slip.m
 CALIBRATED_SIZES = ("wheel_radius", "track_width", "wheelbase")
 """The sizes of the default vehicle the calibrated prior was fitted on (its mass and centre of mass may vary,
 as in the physics stage's robot variants). On another robot it is refused: on the physics plant a 60 kg robot
-with 0.15 m wheels, a 0.55 m track and a 0.45 m wheelbase, on 12 deg, left its path by tens of metres with it
-(naive prior 0.30 m, uncompensated 0.42 m)."""
+with 0.15 m wheels, a 0.55 m track and a 0.45 m wheelbase, on 12 deg, left its path by 11-23 m with it
+(peak off-path in the steady state; naive prior 0.21 m, uncompensated 0.37 m)."""
 
 
 def _check_calibrated(scenario):
