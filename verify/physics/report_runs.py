@@ -84,16 +84,32 @@ def wheel_slip(surface, forward, period, window=SLIP_WINDOW):
     >>> round(wheel_slip(np.full((300, 1), 1.0), np.full(300, 0.9), 0.01), 3)  # a steady 10 %
     0.1
     """
-    forward_travel = np.concatenate([[0.0], np.cumsum(forward) * period])
-    worst = 0.0
-    for speed in np.asarray(surface).T:
+    return float(max((np.max(lost) for lost in travel_shares(surface, forward, period, window)), default=0.0))
+
+
+def travel_shares(surface, ground, period, window=SLIP_WINDOW):
+    """Per wheel, 1 - (ground travel) / (wheel travel) over each stretch of ``window`` m of that wheel's
+    travel (`wheel_slip`'s windows): > 0 where the wheel outran the ground under it (spin), < 0 where the
+    ground outran the wheel (skid). ``ground`` is (N,) for one speed under every wheel or (N, W) per wheel;
+    a wheel that never rolls ``window`` m gives no array.
+
+    Examples
+    --------
+    >>> [round(float(x.max()), 3) for x in travel_shares(np.ones((100, 2)), np.c_[np.full(100, 0.9), np.full(100, 1.1)],
+    ...                                                    0.01)]
+    [0.1, -0.1]
+    """
+    surface = np.asarray(surface, dtype=float)
+    ground = np.broadcast_to(np.asarray(ground, dtype=float).reshape(len(surface), -1), surface.shape)
+    out = []
+    for speed, under in zip(surface.T, ground.T):
         travel = np.concatenate([[0.0], np.cumsum(speed) * period])
+        ground_travel = np.concatenate([[0.0], np.cumsum(under) * period])
         end = np.nonzero(travel >= window)[0]
         if end.size:
             start = np.searchsorted(travel, travel[end] - window, side="right") - 1
-            lost = 1.0 - (forward_travel[end] - forward_travel[start]) / (travel[end] - travel[start])
-            worst = max(worst, float(np.max(lost)))
-    return worst
+            out.append(1.0 - (ground_travel[end] - ground_travel[start]) / (travel[end] - travel[start]))
+    return out
 
 
 def summary(result, log=None):
@@ -112,15 +128,15 @@ def summary(result, log=None):
         out["max_wheel_slip"] = wheel_slip(R * np.abs(log["wheel_actual"]), np.abs(log["body"][:, 0]),
                                            result.t[1] - result.t[0])
         # Per side: the ground speed under it, v -+ omega b_eff / 2 with the track the controller
-        # believes (b chi_est), against the wheel's surface speed: spin without the turning share.
+        # believes (b chi_est), against the wheel's surface speed: spin without the turning share,
+        # over stretches of travel as `wheel_slip` (a pointwise ratio peaks at its low-speed floor).
         s = result.scenarios[0]
         half = s.vehicle.track_width * s.estimate.icr_expansion / 2
         side = np.stack([log["body"][:, 0] - log["body"][:, 2] * half, log["body"][:, 0] + log["body"][:, 2] * half], 1)
-        wheel = R * log["wheel_actual"]
-        with np.errstate(invalid="ignore", divide="ignore"):
-            spin = np.where(np.abs(wheel) > 0.1, 1 - side / wheel, 0.0)  # > 0: wheelspin, < 0: the ground is faster
-        out["max_side_spin"] = float(np.max(spin))
-        out["max_side_skid"] = float(np.max(-spin))
+        shares = travel_shares(R * np.abs(log["wheel_actual"]), side * np.sign(log["wheel_actual"]),
+                               result.t[1] - result.t[0])
+        out["max_side_spin"] = float(max((np.max(x) for x in shares), default=0.0))
+        out["max_side_skid"] = float(max((np.max(-x) for x in shares), default=0.0))
         out["max_slide_speed"] = float(np.max(np.abs(log["body"][:, 1])))
         out["sliding_fraction"] = float(np.mean(log["friction_usage"] >= SLIDING))
     return out
