@@ -198,6 +198,22 @@ def write_atomic(path, data):
         raise
 
 
+def save_png(fig, path, dpi=80):
+    """Write a Matplotlib figure to ``path`` as a PNG without the software tag, so a re-run gives the same
+    bytes, through `write_atomic`; close the figure. `UserError` if the file cannot be written."""
+    import io
+
+    import matplotlib.pyplot as plt
+
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=dpi, metadata={"Software": None})
+    plt.close(fig)
+    try:
+        write_atomic(path, buf.getvalue())
+    except OSError as err:
+        raise UserError(f"{path}: cannot write: {err.strerror or err}") from None
+
+
 def finite_json(data):
     """``data`` with every non-finite float (a "never" settling time, a diverged error) as None."""
     if isinstance(data, float):

@@ -1,6 +1,5 @@
 """Figures of a tuning run (cost convergence per start, tuned vs untuned tracking, Pareto and epsilon
 fronts) and of a speed plan."""
-import io
 
 import matplotlib
 
@@ -8,19 +7,12 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 
-from common.errors import UserError
-from common.files import write_atomic
+from common.files import save_png
 from verify.sim.metrics import position_error
 
 
 def _save(fig, path):
-    buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=110, metadata={"Software": None})
-    plt.close(fig)
-    try:
-        write_atomic(path, buf.getvalue())
-    except OSError as err:
-        raise UserError(f"{path}: cannot write: {err.strerror or err}") from None
+    save_png(fig, path, dpi=110)
 
 
 def plot_convergence(results, path):

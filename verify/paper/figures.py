@@ -3,11 +3,10 @@
 Each function draws from simulation results it is given (nothing is simulated here) and writes
 through `save_png`: 80 dpi, no software tag, written atomically, so a re-run gives the same bytes.
 """
-import io
 
 import numpy as np
 
-from common.files import write_atomic
+from common.files import save_png
 from verify.sim.metrics import heading_error, position_error
 
 
@@ -18,12 +17,6 @@ def _pyplot():
     return plt
 
 
-def save_png(fig, path):
-    """Write ``fig`` to ``path`` as an 80 dpi PNG without the software tag (byte-deterministic) and close it."""
-    buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=80, metadata={"Software": None})
-    _pyplot().close(fig)
-    write_atomic(path, buf.getvalue())
 
 
 def paper_figures(outdir, batch, names, veh_batch, veh_names):

@@ -24,7 +24,7 @@ import numpy as np
 
 from common import cli
 from common.errors import UserError
-from common.files import json_text, read_json, write_atomic
+from common.files import json_text, read_json, save_png, write_atomic
 from verify.sim.scenario import load_scenario
 
 from .closed_loop import run
@@ -138,7 +138,6 @@ def table(results):
 
 def figure(traces, path):
     """Off-path against time of the figure case, imu and uncompensated."""
-    import io
 
     import matplotlib
 
@@ -155,10 +154,7 @@ def figure(traces, path):
     ax.set_title(CASE_BY_NAME[FIGURE_CASE].label, fontsize=9)
     ax.legend(fontsize=8)
     fig.tight_layout()
-    buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=80, metadata={"Software": None})
-    plt.close(fig)
-    write_atomic(path, buf.getvalue())
+    save_png(fig, path)
 
 
 def main(argv=None):

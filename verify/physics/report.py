@@ -40,14 +40,14 @@ import tempfile
 import time
 from pathlib import Path
 
-from common.files import write_atomic
+from common.files import save_png, write_atomic
 from common.templates import render
 from verify.campaign.plan import load_plan, run_plan
 from verify.campaign.runner import ResultStore, connect
 
 from . import checks, heading_study
 from .report_context import SCALED, context
-from .report_figures import _save, figures
+from .report_figures import figures
 from .report_runs import (
     GENERATED,
     OPEN_LOOP_RAMPS,
@@ -112,7 +112,7 @@ def generate(outdir=GENERATED, store=None, workers=None):
     circle = ctx["heading"]["circle"]
     long = {label: runs[(circle, g, "sigma(theta) identified, 70 s")].result
             for label, g in (("shipped", "shipped"), ("scaled", SCALED))}
-    heading_study.figure(long, ctx["heading"]["sweep"], ctx["heading"]["scale"], outdir / "heading_slip.png", _save)
+    heading_study.figure(long, ctx["heading"]["sweep"], ctx["heading"]["scale"], outdir / "heading_slip.png", save_png)
     names.append("heading_slip.png")
     write_atomic(outdir / "physics.md", render(TEMPLATES, "physics.md.j2", ctx))
     _log(f"[physics] wrote {outdir / 'physics.md'} and {len(names)} figures in "

@@ -1,23 +1,13 @@
 """The physics report's figures (PNG, written without a timestamp so they regenerate byte-identically).
 
 ``runs`` is the plan's {(case, gains, variant): `verify.campaign.plan.Recorded`} (``verify/physics/report.toml``)."""
-import io
 
 import numpy as np
 
-from common.files import write_atomic
+from common.files import save_png
 
 from . import checks
 from .report_runs import off_path, steady
-
-
-def _save(fig, path):
-    import matplotlib.pyplot as plt
-
-    buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=80, metadata={"Software": None})
-    plt.close(fig)
-    write_atomic(path, buf.getvalue())
 
 
 def figures(outdir, plan, runs, creep):
@@ -52,7 +42,7 @@ def figures(outdir, plan, runs, creep):
     axes[0].legend(fontsize=7, ncol=5, loc="upper right")
     axes[-1].set_xlabel("t (s)  (shaded: steady state, last third)")
     fig.tight_layout()
-    _save(fig, outdir / "offpath.png")
+    save_png(fig, outdir / "offpath.png")
     names.append("offpath.png")
 
     fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 3.6))
@@ -75,7 +65,7 @@ def figures(outdir, plan, runs, creep):
     a1.legend(fontsize=7)
     a2.legend(fontsize=7)
     fig.tight_layout()
-    _save(fig, outdir / "standing_start.png")
+    save_png(fig, outdir / "standing_start.png")
     names.append("standing_start.png")
 
     fig, axes = plt.subplots(2, 1, figsize=(8, 5), sharex=True)
@@ -88,7 +78,7 @@ def figures(outdir, plan, runs, creep):
     axes[0].legend(fontsize=7, loc="upper right")
     axes[-1].set_xlabel("t (s)")
     fig.tight_layout()
-    _save(fig, outdir / "online_sigma.png")
+    save_png(fig, outdir / "online_sigma.png")
     names.append("online_sigma.png")
 
     fig, ax = plt.subplots(figsize=(5, 3.4))
@@ -99,6 +89,6 @@ def figures(outdir, plan, runs, creep):
            title=f"lateral creep on {checks.CREEP_SLOPE:g} deg")
     ax.legend(fontsize=8)
     fig.tight_layout()
-    _save(fig, outdir / "creep.png")
+    save_png(fig, outdir / "creep.png")
     names.append("creep.png")
     return names

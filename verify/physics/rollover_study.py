@@ -20,14 +20,13 @@ Examples
 [0.0, 1.0, 3.0]
 """
 import argparse
-import io
 import sys
 from pathlib import Path
 
 import numpy as np
 
 from common import cli
-from common.files import check_writable, json_text, read_json, write_atomic
+from common.files import check_writable, json_text, read_json, save_png, write_atomic
 from verify.sim.scenario import load_scenario
 from verify.sim.speed_plan import plan_scenario, point_mass_ltr
 
@@ -186,10 +185,7 @@ def figure(data, path):
     av.set_xlabel("position along the path (m)")
     av.legend(fontsize=7, loc="lower right")
     fig.tight_layout()
-    buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=80, metadata={"Software": None})
-    plt.close(fig)
-    write_atomic(path, buf.getvalue())
+    save_png(fig, path)
 
 
 def main(argv=None):

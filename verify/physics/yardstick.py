@@ -36,7 +36,7 @@ import numpy as np
 
 from common import cli
 from common.errors import UserError
-from common.files import json_text, write_atomic
+from common.files import json_text, save_png, write_atomic
 from verify.sim.simulate import simulate
 from verify.sim.slip_profiles import SLIP_CHANNELS, Profile
 
@@ -270,7 +270,6 @@ def report(data, field):
 
 def figure(data, field, path):
     """Steady peak off-path against iteration, one panel per case, a line per gain set."""
-    import io
 
     import matplotlib
     import matplotlib.ticker
@@ -294,10 +293,7 @@ def figure(data, field, path):
         ax.set_title(CASE_BY_NAME[name].label, fontsize=8)
     axes[0].legend(fontsize=6)
     fig.tight_layout()
-    buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=80, metadata={"Software": None})
-    plt.close(fig)
-    write_atomic(path, buf.getvalue())
+    save_png(fig, path)
 
 
 def field_loop_peaks(folder=OUT):
