@@ -25,6 +25,19 @@ def on_bound(gains, lower, upper):
             for n, zi, lo, hi, t in zip(GAIN_NAMES, z, lower, upper, tol) if zi <= lo + t or zi >= hi - t]
 
 
+def dominating(candidates, start):
+    """How many rows of ``candidates`` (normalised values) dominate ``start``: no worse on every requirement,
+    better on one (a non-finite value is worse than any).
+
+    Examples
+    --------
+    >>> int(dominating(np.array([[0.5, 1.0], [0.5, 2.0], [1.0, 1.0], [np.nan, 0.1]]), np.array([1.0, 1.0])))
+    1
+    """
+    c = np.where(np.isfinite(candidates), candidates, np.inf)
+    return int(np.sum(np.all(c <= start, axis=1) & np.any(c < start, axis=1)))
+
+
 def make_record(requirements, req_file, best, found, held, start_path, args, start_score, box, stats):
     """The stage's record: per method (start, cma, random) gains, raw and normalised values, score, held-out worst,
     candidate counts and the gains on a bound of ``box``; ``stats`` (counts, wall time) merged in."""
@@ -39,9 +52,12 @@ def make_record(requirements, req_file, best, found, held, start_path, args, sta
         if held is not None:
             rec[name]["heldout_worst_normalised"] = norm(held[i])
         if name in found:
-            scores = R.score(requirements, np.array([x for _, x in found[name]]))
+            values = np.array([x for _, x in found[name]])
+            scores = R.score(requirements, values)
             rec[name]["candidates"] = len(scores)
             rec[name]["better_than_start"] = int(np.sum(scores < start_score))
+            rec[name]["dominating_start"] = dominating(R.normalised(requirements, values),
+                                                       R.normalised(requirements, best["start"][1][None])[0])
             rec[name]["failed"] = int(np.sum(~np.isfinite(scores)))
     return rec
 
@@ -65,7 +81,8 @@ def report(record):
     lines += ["", "| gain | start | cma | random |", "|---|---|---|---|"]
     lines += [f"| {n} | " + " | ".join(f"{record[m]['gains'][n]:.4g}" for m in methods) + " |" for n in GAIN_NAMES]
     lines += ["", "; ".join(f"{m}: {record[m]['candidates']} candidates, {record[m]['better_than_start']} better than "
-                            f"the start, {record[m]['failed']} failed" for m in ("cma", "random"))
+                            f"the start ({record[m].get('dominating_start', 0)} dominate it: no worse on any requirement), "
+                            f"{record[m]['failed']} failed" for m in ("cma", "random"))
               + f"; {record['runs']} runs in {record['seconds']:.0f} s ({record['reused_runs']} reused)",
               "On a bound of the tuner's box: " + "; ".join(f"{m}: {', '.join(record[m]['on_bound']) or 'none'}"
                                                               for m in methods)]
