@@ -81,8 +81,8 @@ def report(record):
     lines += ["", "| gain | start | cma | random |", "|---|---|---|---|"]
     lines += [f"| {n} | " + " | ".join(f"{record[m]['gains'][n]:.4g}" for m in methods) + " |" for n in GAIN_NAMES]
     lines += ["", "; ".join(f"{m}: {record[m]['candidates']} candidates, {record[m]['better_than_start']} better than "
-                            f"the start ({record[m].get('dominating_start', 0)} dominate it: no worse on any requirement), "
-                            f"{record[m]['failed']} failed" for m in ("cma", "random"))
+                            f"the start ({record[m].get('dominating_start', 0)} dominate it: no worse on any "
+                            f"requirement), {record[m]['failed']} failed" for m in ("cma", "random"))
               + f"; {record['runs']} runs in {record['seconds']:.0f} s ({record['reused_runs']} reused)",
               "On a bound of the tuner's box: " + "; ".join(f"{m}: {', '.join(record[m]['on_bound']) or 'none'}"
                                                               for m in methods)]
