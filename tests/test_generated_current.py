@@ -19,6 +19,7 @@ GENERATED = {
     "codegen/generated": "codegen.generate",
     "verify/paper/generated": "verify.paper.reproduce",
     "docs/reference": "asmc.reference_docs",
+    "tuning/scenarios/physics": "verify.physics.tuning_files",
 }
 
 
