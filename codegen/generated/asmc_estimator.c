@@ -404,7 +404,9 @@ int asmc_aid_rule_update(asmc_aid_state *state, const asmc_aid_params *params, c
                          const asmc_reference *ref, const asmc_wheel_command *applied, asmc_real wheel_radius,
                          asmc_real track_eff, int binding, asmc_real dt, asmc_aid_output *out)
 {
-    asmc_real in[25], res_out[9];
+    /* 5 state fields, 12 inputs, then the parameters (their count from the struct). */
+    enum { AID_PARAM_COUNT = (int)(sizeof(asmc_aid_params) / sizeof(asmc_real)) };
+    asmc_real in[17 + AID_PARAM_COUNT], res_out[9];
     const asmc_real *arg[ASMC_EST_ATLEAST1(asmc_aid_rule_step_SZ_ARG)];
     asmc_real *res[ASMC_EST_ATLEAST1(asmc_aid_rule_step_SZ_RES)];
     int iw[ASMC_EST_ATLEAST1(asmc_aid_rule_step_SZ_IW)];
@@ -436,7 +438,7 @@ int asmc_aid_rule_update(asmc_aid_state *state, const asmc_aid_params *params, c
     in[11] = applied->left; in[12] = applied->right; in[13] = wheel_radius; in[14] = track_eff;
     in[15] = binding ? ASMC_R(1.0) : ASMC_R(0.0); in[16] = dt;
     q = (const asmc_real *)(const void *)params;
-    for (i = 0; i < 8; ++i) {
+    for (i = 0; i < AID_PARAM_COUNT; ++i) {
         in[17 + i] = q[i];
     }
     if (!est_all_finite(in + 5, 12)) {
