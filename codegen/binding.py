@@ -24,6 +24,8 @@ estimator     ``asmc_estimator_init`` / ``asmc_estimator_update`` (`estimator_ro
               `estimator_sequence`, `estimator_init`; `OnlineEstimator` steps it period by period)
 ``aid``       `AID_WIDTH`: `derivations.field_loop.AID_ARGS` (state, inputs, parameters; binding 0/1)
               -> (engaged, turn_rate, turn_per_speed, accel_limit, new state 5), ``asmc_aid_rule_update``
+``pose_filter`` `POSE_FILTER_WIDTH`: `derivations.pose_filter.POSE_FILTER_ARGS` (state, inputs with b_eff as the
+              track and track_scale 1, gains) -> (filtered x, y, theta, new state 4), ``asmc_pose_filter_update``
 ``lookahead`` `LOOKAHEAD_WIDTH`: `derivations.field_loop.LOOKAHEAD_ARGS` (c0, x_eff) -> c_k,
               ``asmc_lookahead_gain`` (on error the row keeps 42, what *c held before)
 IMU estimator ``asmc_estimator_init_imu`` / ``_set_reference`` / ``_update_imu`` (`slope_rows`,
@@ -49,6 +51,7 @@ from codegen.row_call import EstimatorStep, RowCall
 from common.errors import UserError
 from derivations.field_loop import AID_ARGS, AID_PARAM_NAMES, LOOKAHEAD_ARGS
 from derivations.numeric import LAW_ARGS
+from derivations.pose_filter import POSE_FILTER_ARGS
 from derivations.recovery import RECOVERY_PARAMS
 from derivations.slope_estimator import PARAM_NAMES as SLOPE_PARAMS
 from derivations.slope_estimator import STATE_NAMES
@@ -60,9 +63,9 @@ HARNESS_DIR = Path(__file__).resolve().parent / "harness"
 """Batch entry points of the library: ``harness.c`` (law, wheels, ramp, turn limit; with
 ``-DASMC_SIL_MAIN`` a stdin/stdout program for sanitizer builds), ``recover_harness.c``,
 ``estimator_harness.c``, ``slope_estimator_harness.c``, ``aid_rule_harness.c``, ``lookahead_harness.c``,
-``slip_model_harness.c``."""
+``slip_model_harness.c``, ``pose_filter_harness.c``."""
 HARNESSES = ("harness.c", "recover_harness.c", "estimator_harness.c", "slope_estimator_harness.c",
-             "aid_rule_harness.c", "lookahead_harness.c", "slip_model_harness.c")
+             "aid_rule_harness.c", "lookahead_harness.c", "slip_model_harness.c", "pose_filter_harness.c")
 DEFAULT_BUILD = ROOT / "build" / "binding"
 LAW_WIDTH, WHEEL_WIDTH, RAMP_WIDTH, TURN_WIDTH = len(LAW_ARGS), 7, 8, 6
 RECOVER_WIDTH = LAW_WIDTH + 1 + len(RECOVERY_PARAMS)
@@ -71,7 +74,7 @@ ESTIMATOR_IN, ESTIMATOR_OUT, ESTIMATOR_SEQUENCE_IN = 17, 15, 6
 """Estimator rows: in = state (11, `derivations.estimator_numeric.STATE_FIELDS`), pose now (3),
 wheels (2), dt; out = code, sigma, i_left, i_right, new state (11); a sequence row = pose,
 wheels, dt (from init, the state carried in C)."""
-AID_WIDTH, LOOKAHEAD_WIDTH = len(AID_ARGS), len(LOOKAHEAD_ARGS)
+AID_WIDTH, LOOKAHEAD_WIDTH, POSE_FILTER_WIDTH = len(AID_ARGS), len(LOOKAHEAD_ARGS), len(POSE_FILTER_ARGS)
 SLOPE_STATE = len(STATE_NAMES)
 SLOPE_SEQUENCE_IN = 11
 SLOPE_IN, SLOPE_OUT = SLOPE_STATE + SLOPE_SEQUENCE_IN, 6 + SLOPE_STATE
@@ -85,12 +88,22 @@ BATCH_CALLS = {"control": ("asmc_sil_control_batch", LAW_WIDTH, 2),
                "turn_limit": ("asmc_sil_turn_batch", TURN_WIDTH, 2), "ramp": ("asmc_sil_ramp_batch", RAMP_WIDTH, 3),
                "aid": ("asmc_aid_sil_rows", AID_WIDTH, 10),
                "lookahead": ("asmc_lookahead_sil_rows", LOOKAHEAD_WIDTH, 1),
+               "pose_filter": ("asmc_pose_filter_sil_rows", POSE_FILTER_WIDTH, 7),
                "slip_model": ("asmc_slip_sil_evaluate_batch", SLIP_MODEL_WIDTH, SLIP_MODEL_OUT)}
 """`Library` call -> (its batch entry point ``void f(int n, const double *in, double *out, int *codes)``,
 numbers per input row, numbers per output row): the one layout the batch and the one-row calls share."""
+NULL_CHECKS = {"aid": "asmc_aid_sil_null_checks", "pose_filter": "asmc_pose_filter_sil_null_checks",
+               "lookahead": "asmc_lookahead_sil_null_checks", "slip_model": "asmc_slip_sil_null_checks",
+               "slope": "asmc_slope_sil_null_checks", "estimator": "asmc_est_sil_null_checks"}
+"""`Library.null_checks` key -> the harness function that calls that part of the C API with each NULL argument
+(and the checks named in the harness), returning the number of calls that misbehaved."""
+DEFAULT_PARAMS = {"aid": ("asmc_aid_sil_default_params", len(AID_PARAM_NAMES)),
+                  "pose_filter": ("asmc_pose_filter_sil_default_params", 2)}
+"""`Library.default_params` key -> (harness function, count): ``ASMC_DEFAULT_AID_RULE``, ``..._POSE_FILTER``."""
 C_CALLS = {"control": ("asmc_control",), "recover": ("asmc_control_recover",), "wheels": ("asmc_wheel_speeds",),
            "turn_limit": ("asmc_turn_limit",), "ramp": ("asmc_ramp",), "aid": ("asmc_aid_rule_update",),
-           "lookahead": ("asmc_lookahead_gain",), "slip_model": ("asmc_slip_model_evaluate",),
+           "lookahead": ("asmc_lookahead_gain",), "pose_filter": ("asmc_pose_filter_update",),
+           "slip_model": ("asmc_slip_model_evaluate",),
            "estimator_rows": ("asmc_estimator_update",),
            "slope_rows": ("asmc_estimator_set_reference", "asmc_estimator_update_imu")}
 """The generated C functions each per-row `Library` call makes, in order (the table above)."""
@@ -167,19 +180,17 @@ class Library:
         for name in ("asmc_slope_sil_rows", "asmc_slope_sil_sequence"):
             getattr(self.lib, name).argtypes = [_DP, _DP, ctypes.c_int, _DP, _DP]
             getattr(self.lib, name).restype = ctypes.c_int
-        self.lib.asmc_aid_sil_null_checks.restype = ctypes.c_int
-        self.lib.asmc_lookahead_sil_null_checks.restype = ctypes.c_int
-        self.lib.asmc_aid_sil_default_params.argtypes = [_DP]
-        self.lib.asmc_aid_sil_default_params.restype = None
+        for name in NULL_CHECKS.values():
+            getattr(self.lib, name).restype = ctypes.c_int
+        for name, _ in DEFAULT_PARAMS.values():
+            getattr(self.lib, name).argtypes = [_DP]
+            getattr(self.lib, name).restype = None
         self.lib.asmc_slope_sil_init.argtypes = [_DP, _DP, _DP]
         self.lib.asmc_slope_sil_init.restype = ctypes.c_int
-        self.lib.asmc_slope_sil_null_checks.restype = ctypes.c_int
         self.lib.asmc_slope_sil_header_params.argtypes = [_DP]
         self.lib.asmc_slope_sil_header_params.restype = None
         self.lib.asmc_est_sil_init.argtypes = [_DP, _DP, _DP]
         self.lib.asmc_est_sil_init.restype = ctypes.c_int
-        self.lib.asmc_est_sil_null_checks.restype = ctypes.c_int
-        self.lib.asmc_slip_sil_null_checks.restype = ctypes.c_int
         self.lib.asmc_sil_default_recovery.argtypes = [_DP]
         self.lib.asmc_sil_default_recovery.restype = None
 
@@ -218,32 +229,31 @@ class Library:
         out, codes = self._batch("aid", rows)
         return out[:, 1:], codes
 
-    def aid_default_params(self):
-        """``ASMC_DEFAULT_AID_RULE`` of the generated gains header (`AID_PARAM_NAMES` order)."""
-        out = np.empty(len(AID_PARAM_NAMES))
-        self.lib.asmc_aid_sil_default_params(out.ctypes.data_as(_DP))
-        return out
+    def pose_filter(self, rows):
+        """(out[N, 7] = (filtered x, y, theta, new state 4), codes[N]) of ``asmc_pose_filter_update`` on rows of
+        `POSE_FILTER_WIDTH`."""
+        return self._batch("pose_filter", rows)
 
-    def aid_null_checks(self):
-        """0 when ``asmc_aid_rule_update`` refuses every NULL argument and a standing start engages the aids."""
-        return int(self.lib.asmc_aid_sil_null_checks())
+    def null_checks(self, part):
+        """0 when the `NULL_CHECKS` ``part`` of the C API refuses every NULL argument (and passes its harness's
+        other checks); else how many calls misbehaved."""
+        return int(getattr(self.lib, NULL_CHECKS[part])())
+
+    def default_params(self, part):
+        """The header's defaults of ``part`` (`DEFAULT_PARAMS`), in the C struct's field order."""
+        name, count = DEFAULT_PARAMS[part]
+        out = np.empty(count)
+        getattr(self.lib, name)(out.ctypes.data_as(_DP))
+        return out
 
     def lookahead(self, rows):
         """(c[N], codes[N]) of ``asmc_lookahead_gain`` on rows (c0, x_eff); 42 where the call refused the row."""
         out, codes = self._batch("lookahead", rows)
         return out[:, 0], codes
 
-    def lookahead_null_checks(self):
-        """0 when ``asmc_lookahead_gain`` refuses a NULL output with ASMC_ERR_ARGUMENT."""
-        return int(self.lib.asmc_lookahead_sil_null_checks())
-
     def slip_model(self, rows):
         """(out[N, 5] = (sigma, i_left, i_right, track_scale, x_eff), codes[N]) of ``asmc_slip_model_evaluate``."""
         return self._batch("slip_model", rows)
-
-    def slip_model_null_checks(self):
-        """0 when ``asmc_slip_model_evaluate`` refuses each NULL argument with ASMC_ERR_ARGUMENT, *out untouched."""
-        return int(self.lib.asmc_slip_sil_null_checks())
 
     def row_calls(self):
         """The per-period entry points as `codegen.row_call.RowCall` (one row of Python numbers, no arrays),
@@ -257,9 +267,9 @@ class Library:
         self.lib.asmc_sil_default_recovery(out.ctypes.data_as(_DP))
         return out
 
-    def _estimator(self, name, params, vehicle, rows, width):
+    def _estimator(self, name, params, vehicle, rows, width, out_width=ESTIMATOR_OUT):
         params, vehicle, rows = _doubles(params), _doubles(vehicle), _rows(rows, width)
-        out = np.zeros((len(rows), ESTIMATOR_OUT))
+        out = np.zeros((len(rows), out_width))
         code = getattr(self.lib, name)(params.ctypes.data_as(_DP), vehicle.ctypes.data_as(_DP), len(rows),
                                        rows.ctypes.data_as(_DP), out.ctypes.data_as(_DP))
         return int(code), out
@@ -279,20 +289,13 @@ class Library:
                                           _doubles(vehicle).ctypes.data_as(_DP), state.ctypes.data_as(_DP))
         return int(code), state
 
-    def _slope(self, name, params, vehicle, rows, width):
-        params, vehicle, rows = _doubles(params), _doubles(vehicle), _rows(rows, width)
-        out = np.zeros((len(rows), SLOPE_OUT))
-        code = getattr(self.lib, name)(params.ctypes.data_as(_DP), vehicle.ctypes.data_as(_DP), len(rows),
-                                       rows.ctypes.data_as(_DP), out.ctypes.data_as(_DP))
-        return int(code), out
-
     def slope_rows(self, params, vehicle, rows):
         """(init code, out[N, SLOPE_OUT]): one IMU-estimator period per row, from the row's state."""
-        return self._slope("asmc_slope_sil_rows", params, vehicle, rows, SLOPE_IN)
+        return self._estimator("asmc_slope_sil_rows", params, vehicle, rows, SLOPE_IN, SLOPE_OUT)
 
     def slope_sequence(self, params, vehicle, rows):
         """(init code, out[N, SLOPE_OUT]): ``asmc_estimator_init_imu``, then one period per row, state kept in C."""
-        return self._slope("asmc_slope_sil_sequence", params, vehicle, rows, SLOPE_SEQUENCE_IN)
+        return self._estimator("asmc_slope_sil_sequence", params, vehicle, rows, SLOPE_SEQUENCE_IN, SLOPE_OUT)
 
     def slope_init(self, params, vehicle):
         """(code, state (SLOPE_STATE,)) of ``asmc_estimator_init_imu``."""
@@ -301,19 +304,12 @@ class Library:
                                             _doubles(vehicle).ctypes.data_as(_DP), state.ctypes.data_as(_DP))
         return int(code), state
 
-    def slope_null_checks(self):
-        """0 when every IMU-estimator call refuses NULL arguments and a missing init or reference."""
-        return int(self.lib.asmc_slope_sil_null_checks())
-
     def slope_header_params(self):
         """(tuned, naive): ``ASMC_TUNED_SLOPE_ESTIMATOR_PARAMS`` and ``ASMC_NAIVE_...`` of the gains header."""
         out = np.empty(2 * len(SLOPE_PARAMS))
         self.lib.asmc_slope_sil_header_params(out.ctypes.data_as(_DP))
         return out[:len(SLOPE_PARAMS)], out[len(SLOPE_PARAMS):]
 
-    def estimator_null_checks(self):
-        """0 when every estimator entry point refuses NULL arguments with its error code."""
-        return int(self.lib.asmc_est_sil_null_checks())
 
 
 class OnlineEstimator:

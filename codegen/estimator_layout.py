@@ -17,7 +17,7 @@ import re
 
 import casadi as ca
 
-from derivations import field_loop
+from derivations import field_loop, pose_filter
 from derivations import slope_estimator as se
 from derivations.slope_model import COEFFICIENT_NAMES, evaluate
 from derivations.to_casadi import lambdify_casadi
@@ -69,6 +69,9 @@ def layout_macros():
 AID_ORDER = ("started", "engaged", "held", "vd_prev", "wd_prev", "X_p", "Y_p", "X_d", "Y_d", "v_d", "omega_d",
              "omega_L", "omega_R", "R_c", "b_eff", "binding", "dt") + field_loop.AID_PARAM_NAMES
 """The aid rule's input as ``asmc_aid_rule_update`` fills it (checked against the derivation)."""
+POSE_FILTER_ORDER = ("x_hat", "y_hat", "theta_hat", "ready_hat", "X_m", "Y_m", "theta_m", "omega_L", "omega_R",
+                     "sigma", "i_L", "i_R", "R_c", "b_eff", "dt", "position_gain", "heading_gain")
+"""The pose filter's input as ``asmc_pose_filter_update`` fills it (checked against the derivation)."""
 LOOKAHEAD_ORDER = ("c_0", "x_eff")
 """The look-ahead schedule's input as ``asmc_lookahead_gain`` fills it (checked against the derivation)."""
 
@@ -85,15 +88,20 @@ def check_params_struct(header_text):
     """Raise ``AssertionError`` unless the C structs the wrapper copies as one array have the derivation's
     fields in order: ``asmc_slope_estimator_params`` (prior, prior_std, then
     `derivations.slope_estimator.SCALAR_PARAMS`), ``asmc_aid_params`` and ``asmc_aid_state``
-    (`derivations.field_loop.AID_PARAM_NAMES`, ``AID_STATE_NAMES``); and the aid rule's and the look-ahead
-    schedule's argument orders."""
+    (`derivations.field_loop.AID_PARAM_NAMES`, ``AID_STATE_NAMES``), ``asmc_pose_filter_params`` and
+    ``asmc_pose_filter_state`` (`derivations.pose_filter`); and the aid rule's, the pose filter's and the
+    look-ahead schedule's argument orders."""
     for name, expected in (("asmc_slope_estimator_params", ["prior", "prior_std", *se.SCALAR_PARAMS]),
                            ("asmc_aid_params", list(field_loop.AID_PARAM_NAMES)),
-                           ("asmc_aid_state", list(field_loop.AID_STATE_NAMES))):
+                           ("asmc_aid_state", list(field_loop.AID_STATE_NAMES)),
+                           ("asmc_pose_filter_params", list(pose_filter.POSE_FILTER_PARAM_NAMES)),
+                           ("asmc_pose_filter_state", list(pose_filter.POSE_FILTER_STATE_NAMES))):
         names = _struct_fields(header_text, name)
         if names != expected:
             raise AssertionError(f"{name} fields {names} differ from {expected}")
     if tuple(str(a) for a in field_loop.AID_ARGS) != AID_ORDER:
         raise AssertionError("the aid rule's argument order changed; update asmc_aid_rule_update")
+    if tuple(str(a) for a in pose_filter.POSE_FILTER_ARGS) != POSE_FILTER_ORDER:
+        raise AssertionError("the pose filter's argument order changed; update asmc_pose_filter_update")
     if tuple(str(a) for a in field_loop.LOOKAHEAD_ARGS) != LOOKAHEAD_ORDER:
         raise AssertionError("the look-ahead schedule's argument order changed; update asmc_lookahead_gain")

@@ -137,6 +137,27 @@ def aid_rule_macro():
             "#define ASMC_DEFAULT_AID_RULE { \\\n" + ", \\\n".join(lines) + "}\n")
 
 
+def pose_filter_macros(tuned=None):
+    """``ASMC_TUNED_POSE_FILTER`` and ``ASMC_DEFAULT_POSE_FILTER`` as ``asmc_pose_filter_params`` initializers.
+
+    TUNED is ``tuned`` ((`derivations.pose_filter.PoseFilterParams`, the scenario file it is from):
+    `codegen.slip_model_scenario.pose_filter`), or by default the DEFAULT, `derivations.pose_filter.NO_FILTER`
+    (gains 1: the law gets the measured pose).
+    """
+    from derivations.pose_filter import NO_FILTER, POSE_FILTER_PARAM_NAMES
+
+    def init(params):
+        return "{ " + ", ".join(f".{k} = ASMC_LITERAL({float(v)!r})"
+                                for k, v in zip(POSE_FILTER_PARAM_NAMES, params.as_tuple())) + " }"
+
+    params, where = tuned or (NO_FILTER, "derivations.pose_filter.NO_FILTER: the measured pose")
+    if tuned:
+        where = f"{where}: its [estimate.pose_filter]"
+    return ("/* Pose filter gains (asmc_estimator.h), TUNED: " + where + ";\n * DEFAULT: gains 1, no filtering.\n"
+            " * static const asmc_pose_filter_params f = ASMC_TUNED_POSE_FILTER; */\n"
+            f"#define ASMC_TUNED_POSE_FILTER {init(params)}\n#define ASMC_DEFAULT_POSE_FILTER {init(NO_FILTER)}\n")
+
+
 def slip_model_macro(model=None, source=DEFAULT_SLIP_MODEL_SOURCE):
     """``#define ASMC_TUNED_SLIP_MODEL {{...}}``: an ``asmc_slip_model`` initialiser of ``model``.
 
@@ -201,12 +222,13 @@ def tuned_for_lines(tuned_for, source):
     return comment, macros
 
 
-def gains_header(gains_file, source, slip_source=None, estimator_prior=None):
+def gains_header(gains_file, source, slip_source=None, estimator_prior=None, pose_filter=None):
     """The body of antislip_smc_gains.h (after its banner) for a `load_gains_file` pair.
 
     ``slip_source``: where the gains file's ``slip_model`` came from, when not from the file itself.
     ``estimator_prior``: (parameters, where from) for ``ASMC_TUNED_SLOPE_ESTIMATOR_PARAMS``
-    (`slope_estimator_params_macros`), or None for the calibrated prior.
+    (`slope_estimator_params_macros`), or None for the calibrated prior; ``pose_filter``: (gains, where from)
+    for ``ASMC_TUNED_POSE_FILTER`` (`pose_filter_macros`), or None for gains 1.
     """
     gains = gains_file.gains
     values = ", \\\n    ".join(f".{n} = ASMC_LITERAL({getattr(gains, n)!r})" for n in GAIN_NAMES)
@@ -230,5 +252,6 @@ def gains_header(gains_file, source, slip_source=None, estimator_prior=None):
             + f"#define ASMC_DEFAULT_RECOVERY {{ \\\n    {rec}}}\n\n"
             + estimator_params_macro(gains_file.estimator_params(), estimator_source(gains_file, source))
             + "\n" + slope_estimator_params_macros(*(estimator_prior or ())) + "\n" + aid_rule_macro() + "\n"
+            + pose_filter_macros(pose_filter) + "\n"
             + slip_model_macro(gains_file.slip_model, slip_source or slip_model_source(gains_file, source))
             + "\n#endif /* ANTISLIP_SMC_GAINS_H */\n")

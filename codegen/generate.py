@@ -49,6 +49,7 @@ from derivations.to_casadi import (
     control_casadi,
     estimator_casadi,
     lookahead_casadi,
+    pose_filter_casadi,
     recovery_casadi,
     slope_estimator_casadi,
     wheel_inverse_casadi,
@@ -149,8 +150,9 @@ def estimator_sources(gains, source):
     the no-IMU period (``asmc_estimator_step``), the IMU estimator's period
     (``asmc_slope_estimator_step``, `derivations.to_casadi.slope_estimator_casadi`) and its start
     (``asmc_slope_estimator_start``, `codegen.estimator_layout`); and the field loop's start-up aid
-    rule (``asmc_aid_rule_step``, `derivations.to_casadi.aid_rule_casadi`) and look-ahead schedule
-    (``asmc_lookahead_step``, `derivations.to_casadi.lookahead_casadi`).
+    rule (``asmc_aid_rule_step``, `derivations.to_casadi.aid_rule_casadi`), look-ahead schedule
+    (``asmc_lookahead_step``, `derivations.to_casadi.lookahead_casadi`) and pose filter
+    (``asmc_pose_filter_step``, `derivations.to_casadi.pose_filter_casadi`).
     """
     options = {"with_header": True, "casadi_real": "asmc_real", "casadi_int": "int", "with_export": False,
                "static_aux": True, "prefix": "asmc_est_cg_", "verbose": False}
@@ -162,6 +164,7 @@ def estimator_sources(gains, source):
         cg.add(slope_start_casadi("asmc_slope_estimator_start"))
         cg.add(aid_rule_casadi("asmc_aid_rule_step"))
         cg.add(lookahead_casadi("asmc_lookahead_step"))
+        cg.add(pose_filter_casadi("asmc_pose_filter_step"))
         cg.generate(tmp + "/")
         raw = {name: (Path(tmp) / name).read_text(encoding="utf-8") for name in names}
     stamp = (f"Estimator expressions sha256: {firmware_hashes()['estimator']} (derivations/slip_estimator.py); "
@@ -212,8 +215,9 @@ def sources(gains_path=GAINS_JSON, slip_scenario=None):
         "#ifdef __cplusplus\nextern \"C\" {",
         f"#define ASMC_LAW_SHA256 \"{law_hash()}\"\n\n#ifdef __cplusplus\nextern \"C\" {{", 1)
     files["antislip_smc_gains.h"] = (banner("antislip_smc_gains.h: the tuned gains as an asmc_gains initializer.",
-                                            gains, source) + gains_header(gains_file, source, slip_source,
-                                                                       slip_model_scenario.estimator_prior(slip_scenario)))
+                                            gains, source) + gains_header(
+        gains_file, source, slip_source, slip_model_scenario.estimator_prior(slip_scenario),
+        slip_model_scenario.pose_filter(slip_scenario)))
     files["CMakeLists.txt"] = (banner("CMakeLists.txt: the generated tracker as a static library (hand-written "
                                       "template codegen/api/CMakeLists.txt).", gains, source, comment="#")
                                + (API / "CMakeLists.txt").read_text(encoding="utf-8"))

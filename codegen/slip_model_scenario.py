@@ -197,3 +197,15 @@ def estimator_prior(scenario_path=None):
     if scenario.slip.model is None:
         return None
     return slope_estimator_params(scenario, "model"), Path(scenario_path).name
+
+
+def pose_filter(scenario_path=None):
+    """(the pose filter's gains, where from) of a scenario file's ``[estimate.pose_filter]``, or None without a
+    file (the firmware then gets gains 1, no filtering)."""
+    if scenario_path is None:
+        return None
+    from derivations.pose_filter import PoseFilterParams
+    from verify.sim.scenario import load_scenario
+
+    table = load_scenario(scenario_path).estimate.pose_filter
+    return PoseFilterParams(table.position_gain, table.heading_gain), Path(scenario_path).name

@@ -6,15 +6,16 @@ CasADi loop (`tuning.closed_loop`), the physics plant's loop around the generate
 once what that period is: each `Stage` in the order it runs, with what it computes, its inputs and
 outputs (by the derivation's names), the derivation it comes from and the generated C function(s)
 that implement it. Optional stages run only in some configurations (`Loop`): the slip estimate when
-the controller estimates it, the look-ahead gain and the aid rule in the IMU field loop only, the
-turn limit and the ramp only while they are engaged (a finite limit, or the aid rule engaged).
+the controller estimates it, the pose filter, the look-ahead gain and the aid rule in the IMU field
+loop only, the turn limit and the ramp only while they are engaged (a finite limit, or the aid rule
+engaged).
 `stages` lists what one configuration runs, `calls` the C calls in order; the tests of
 ``tests/test_period_loop.py`` check every form against them.
 
 Examples
 --------
 >>> order(Loop(estimate="imu", law="blend", turn_limit=True, ramp=True))
-('estimate', 'lookahead', 'aid_rule', 'law', 'turn_limit', 'wheel_speeds', 'saturation', 'ramp')
+('estimate', 'pose_filter', 'lookahead', 'aid_rule', 'law', 'turn_limit', 'wheel_speeds', 'saturation', 'ramp')
 >>> calls(Loop(estimate="online"))
 ('asmc_estimator_update', 'asmc_control', 'asmc_wheel_speeds')
 >>> order_text(Loop())
@@ -95,8 +96,8 @@ class Loop:
     estimate : str
         "" (the slip comes with the period: a prior, profiles, your own estimator), "online" (sigma, i_L,
         i_R from pose and wheels), "imu" (the field loop: the slip model's coefficients from pose, IMU and
-        wheels; brings the look-ahead gain and the aid rule) or "model" (a fixed slip model at the IMU's
-        gravity).
+        wheels; brings the pose filter, the look-ahead gain and the aid rule) or "model" (a fixed slip
+        model at the IMU's gravity).
     law : str
         "stop" (the sliding-mode law alone, a hard stop outside its domain) or "blend" (the recovery).
     turn_limit, ramp : bool
@@ -119,6 +120,11 @@ STAGES = (
              ("sigma", "i_left", "i_right", "chi", "x_eff")),
         Form("model", "derivations.slope_model.evaluate", ("asmc_slip_model_evaluate",),
              ("g_x", "g_y", "v_p", "omega_p"), ("sigma", "i", "chi", "x_eff")))),
+    Stage("pose_filter", "pose filter", "the pose the law and the aid rule get: odometry on this period's slip "
+          "estimate, corrected by a share of the measured pose's error (the measured pose at gains 1)", "",
+          "estimate", (Form("imu", "derivations.pose_filter.pose_filter_update", ("asmc_pose_filter_update",),
+                            ("X_m", "Y_m", "theta_m", "omega_L", "omega_R", "sigma", "i_L", "i_R", "R_c", "b_eff",
+                             "dt"), ("X_p", "Y_p", "theta_p")),)),
     Stage("lookahead", "look-ahead", "this period's surface gain c_k = 1 / max(1/c_0 - x_eff, 1/c_0)", "",
           "estimate", (Form("imu", "derivations.field_loop.lookahead_gain", ("asmc_lookahead_gain",),
                             ("c_0", "x_eff"), ("c",)),)),

@@ -83,11 +83,14 @@ def period_displacement(v=v_p, omega=omega_p, slip=sigma):
     return tuple(sp.integrate(rate[i], (t, 0, T), conds="none") for i in range(3))
 
 
-def closed_form_displacement(v=v_p, omega=omega_p, slip=sigma):
-    """The same displacement in the sinc form (mid-heading, chord factor S)."""
+def closed_form_displacement(v=v_p, omega=omega_p, slip=sigma, chord=None):
+    """The same displacement in the sinc form (mid-heading, chord factor S).
+
+    ``chord`` replaces S = sin(dth/2) / (dth/2) (e.g. by `sinc`, whose Piecewise has no 0/0 at omega = 0).
+    """
     dth = omega * T
     th_m = theta_0 + dth / 2
-    S = sp.sin(dth / 2) / (dth / 2)
+    S = sp.sin(dth / 2) / (dth / 2) if chord is None else chord
     return (v * T * S * (sp.cos(th_m) + slip * sp.sin(th_m)),
             v * T * S * (sp.sin(th_m) - slip * sp.cos(th_m)), dth)
 

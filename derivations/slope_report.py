@@ -4,7 +4,7 @@ from functools import cache
 
 import sympy as sp
 
-from . import field_loop, slope_estimator_checks, slope_excitation, slope_model_checks
+from . import field_loop, pose_filter, slope_estimator_checks, slope_excitation, slope_model_checks
 from . import slope_estimator as se
 from . import slope_model as m
 from .slope_estimator_numeric import (
@@ -167,7 +167,7 @@ def aid_lines():
 def report_lines():
     model_checks, est_checks, _ = _checks()
     return (model_lines(model_checks) + excitation_lines() + estimator_lines(est_checks)
-            + field_loop.lookahead_lines() + aid_lines())
+            + pose_filter.report_lines() + field_loop.lookahead_lines() + aid_lines())
 
 
 def report_entries():
@@ -178,4 +178,5 @@ def report_entries():
             "estimator": {k: {"status": v["status"], "claim": v["claim"], "residual": sp.sstr(v["residual"])}
                           for k, v in est_checks.items()},
             "lookahead": {k: sp.sstr(v) for k, v in look.items()},
+            "pose_filter": {k: sp.sstr(v) for k, v in pose_filter.check_pose_filter().items()},
             "state_fields": len(se.STATE_NAMES), "parameters": list(se.PARAM_NAMES)}

@@ -236,6 +236,15 @@ def aid_rule_casadi(name="asmc_aid_rule_step"):
 
 
 @cache
+def pose_filter_casadi(name="asmc_pose_filter_step"):
+    """``casadi.Function`` in -> out of one period of `derivations.pose_filter.pose_filter_update`."""
+    from . import pose_filter
+
+    stages, outputs = pose_filter.pose_filter_update()
+    return staged_casadi(pose_filter.POSE_FILTER_ARGS, stages, outputs, name)
+
+
+@cache
 def lookahead_casadi(name="asmc_lookahead_step"):
     """``casadi.Function`` in[2] = `derivations.field_loop.LOOKAHEAD_ARGS` (c0, x_eff) -> c_k of
     `derivations.field_loop.lookahead_gain` (the look-ahead schedule, one period).

@@ -81,5 +81,5 @@ def test_invalid_parameters_are_refused(libraries):
 
 @pytest.mark.parametrize("precision", ["double", "single"])
 def test_null_arguments_and_the_header_defaults(libraries, precision):
-    assert libraries[precision].aid_null_checks() == 0
-    assert libraries[precision].aid_default_params().tolist() == pytest.approx(fl.DEFAULT_AIDS.as_tuple(), rel=1e-7)
+    assert libraries[precision].null_checks("aid") == 0
+    assert libraries[precision].default_params("aid").tolist() == pytest.approx(fl.DEFAULT_AIDS.as_tuple(), rel=1e-7)

@@ -20,7 +20,7 @@ def test_rows_agree_and_errors_leave_state_unchanged(libraries, precision):
 
 @pytest.mark.parametrize("precision", ["double", "single"])
 def test_null_arguments(libraries, precision):
-    assert libraries[precision].estimator_null_checks() == 0
+    assert libraries[precision].null_checks("estimator") == 0
 
 
 def test_closed_loop_run_agrees(libraries):

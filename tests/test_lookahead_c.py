@@ -54,7 +54,7 @@ def test_bad_inputs_return_the_typed_codes_and_leave_the_output(libraries, preci
     c, codes = libraries[precision].lookahead(rows)
     assert codes.tolist() == [CODES[name] for _, name in cases]
     assert np.all(c == UNTOUCHED)
-    assert libraries[precision].lookahead_null_checks() == 0
+    assert libraries[precision].null_checks("lookahead") == 0
 
 
 def test_a_c0_whose_inverse_overflows_is_refused_not_turned_into_zero(libraries):

@@ -48,7 +48,7 @@ def test_error_codes_leave_the_output_untouched(libraries, precision):
         out, codes = lib.slip_model([row])
         assert codes[0] == code, what
         assert np.all(out == 42.0), what  # the harness's value of *out before the call
-    assert lib.slip_model_null_checks() == 0
+    assert lib.null_checks("slip_model") == 0
 
 
 def test_paper_model_is_eqs_8_to_11(libraries):

@@ -91,7 +91,7 @@ def test_init_refuses_what_the_reference_refuses(libraries):
 
 @pytest.mark.parametrize("precision", ["double", "single"])
 def test_null_arguments_and_call_order(libraries, precision):
-    assert libraries[precision].slope_null_checks() == 0
+    assert libraries[precision].null_checks("slope") == 0
 
 
 def test_gains_header_carries_the_derivations_defaults(libraries):

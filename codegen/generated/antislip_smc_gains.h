@@ -106,6 +106,12 @@
     .ref_margin = ASMC_LITERAL(2.0), .v_rest = ASMC_LITERAL(0.05), .e_track = ASMC_LITERAL(0.05), \
     .t_hold = ASMC_LITERAL(2.0)}
 
+/* Pose filter gains (asmc_estimator.h), TUNED: derivations.pose_filter.NO_FILTER: the measured pose;
+ * DEFAULT: gains 1, no filtering.
+ * static const asmc_pose_filter_params f = ASMC_TUNED_POSE_FILTER; */
+#define ASMC_TUNED_POSE_FILTER { .position_gain = ASMC_LITERAL(1.0), .heading_gain = ASMC_LITERAL(1.0) }
+#define ASMC_DEFAULT_POSE_FILTER { .position_gain = ASMC_LITERAL(1.0), .heading_gain = ASMC_LITERAL(1.0) }
+
 /* The fixed slip model (asmc_slip_model.h) from
  * derivations.slope_model_coefficients.PAPER_MODEL: sigma_0 alone, chi = 1, i = 0, Eqs. 8-11;
  * coefficients in derivations.slope_model.COEFFICIENT_NAMES order (ASMC_SLIP_<NAME> indices).

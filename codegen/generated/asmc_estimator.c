@@ -461,3 +461,69 @@ int asmc_aid_rule_update(asmc_aid_state *state, const asmc_aid_params *params, c
     out->accel_limit = res_out[8];
     return ASMC_OK;
 }
+
+/* ---- The pose filter ------------------------------------------------------------------------ */
+
+int asmc_pose_filter_init(asmc_pose_filter_state *state)
+{
+    if (state == NULL) {
+        return ASMC_ERR_ARGUMENT;
+    }
+    state->x = ASMC_R(0.0);
+    state->y = ASMC_R(0.0);
+    state->theta = ASMC_R(0.0);
+    state->ready = ASMC_R(0.0);
+    return ASMC_OK;
+}
+
+/* The last filtered pose (the state's) into *filtered: what an error leaves there. */
+static int pose_filter_last(const asmc_pose_filter_state *state, asmc_pose *filtered, int code)
+{
+    filtered->x = state->x;
+    filtered->y = state->y;
+    filtered->theta = state->theta;
+    return code;
+}
+
+int asmc_pose_filter_update(asmc_pose_filter_state *state, const asmc_pose_filter_params *params,
+                            const asmc_pose *measured, const asmc_wheel_command *applied,
+                            const asmc_slip_estimate *slip, asmc_real wheel_radius, asmc_real track_width,
+                            asmc_real dt, asmc_pose *filtered)
+{
+    /* Argument order of derivations.pose_filter.POSE_FILTER_ARGS: state 4, inputs 11, gains 2. Every input
+     * is read before *filtered is written, so filtered may be measured. */
+    asmc_real in[17], res_out[7];
+    const asmc_real *arg[ASMC_EST_ATLEAST1(asmc_pose_filter_step_SZ_ARG)];
+    asmc_real *res[ASMC_EST_ATLEAST1(asmc_pose_filter_step_SZ_RES)];
+    int iw[ASMC_EST_ATLEAST1(asmc_pose_filter_step_SZ_IW)];
+    asmc_real w[ASMC_EST_ATLEAST1(asmc_pose_filter_step_SZ_W)];
+
+    if (state == NULL || filtered == NULL) {
+        return ASMC_ERR_ARGUMENT;
+    }
+    if (params == NULL || measured == NULL || applied == NULL || slip == NULL) {
+        return pose_filter_last(state, filtered, ASMC_ERR_ARGUMENT);
+    }
+    in[0] = state->x; in[1] = state->y; in[2] = state->theta; in[3] = state->ready;
+    in[4] = measured->x; in[5] = measured->y; in[6] = measured->theta;
+    in[7] = applied->left; in[8] = applied->right;
+    in[9] = slip->sigma; in[10] = slip->i_left; in[11] = slip->i_right;
+    in[12] = wheel_radius; in[13] = track_width * slip->track_scale; in[14] = dt;
+    in[15] = params->position_gain; in[16] = params->heading_gain;
+    if (!est_all_finite(in + 4, 11)) { /* the inputs; NaN or Inf gains fail the range check below */
+        return pose_filter_last(state, filtered, ASMC_ERR_NONFINITE);
+    }
+    if (!(dt > 0) || !(wheel_radius > 0) || !(in[13] > 0) || !(in[15] > 0) || !(in[15] <= ASMC_R(1.0))
+        || !(in[16] > 0) || !(in[16] <= ASMC_R(1.0))) {
+        return pose_filter_last(state, filtered, ASMC_ERR_ARGUMENT);
+    }
+    arg[0] = in;
+    res[0] = res_out;
+    (void)asmc_pose_filter_step(arg, res, iw, w, 0);
+    if (!est_all_finite(res_out, 7)) {
+        return pose_filter_last(state, filtered, ASMC_ERR_NONFINITE);
+    }
+    state->x = res_out[0]; state->y = res_out[1]; state->theta = res_out[2]; state->ready = res_out[3];
+    filtered->x = res_out[4]; filtered->y = res_out[5]; filtered->theta = res_out[6];
+    return ASMC_OK;
+}

@@ -193,6 +193,31 @@ int asmc_aid_rule_update(asmc_aid_state *state, const asmc_aid_params *params, c
                          const asmc_reference *ref, const asmc_wheel_command *applied, asmc_real wheel_radius,
                          asmc_real track_eff, int binding, asmc_real dt, asmc_aid_output *out);
 
+/* ---- The pose filter (derivations/pose_filter.py) ---------------------------------------------
+ * The pose to hand the law under pose noise: the last filtered pose moved by one period of odometry on
+ * this period's slip estimate (Eq. 8 on the effective track track_width * track_scale, Eq. 11 integrated
+ * with v, omega, sigma held), then corrected by position_gain / heading_gain of the measured pose's
+ * error. Gains in (0, 1]; 1 hands the law the measured pose (ASMC_DEFAULT_POSE_FILTER). With white pose
+ * noise and an exact model a gain L keeps sqrt(L / (2 - L)) of the noise's standard deviation. Feed the
+ * estimator the measured pose, the law (and the aid rule) the filtered one. */
+typedef struct { asmc_real position_gain, heading_gain; } asmc_pose_filter_params;
+/* Caller-allocated; zero it (or asmc_pose_filter_init) before the first call. */
+typedef struct { asmc_real x, y, theta, ready; } asmc_pose_filter_state;
+
+/* Not ready (the next update returns the measured pose). ASMC_ERR_ARGUMENT for NULL. */
+int asmc_pose_filter_init(asmc_pose_filter_state *state);
+
+/* One period: the pose measured now, the wheel speeds applied over the period that just ended, this
+ * period's slip estimate (sigma, i_left, i_right, track_scale), the wheel radius and the geometric track
+ * width [m], dt [s] -> *filtered (which may be measured). On an error the state is unchanged and
+ * *filtered is the state's last filtered pose (untouched for a NULL state or output):
+ * ASMC_ERR_ARGUMENT for NULL, dt <= 0, wheel_radius <= 0, an effective track <= 0 or gains outside
+ * (0, 1]; ASMC_ERR_NONFINITE for NaN/Inf inputs. */
+int asmc_pose_filter_update(asmc_pose_filter_state *state, const asmc_pose_filter_params *params,
+                            const asmc_pose *measured, const asmc_wheel_command *applied,
+                            const asmc_slip_estimate *slip, asmc_real wheel_radius, asmc_real track_width,
+                            asmc_real dt, asmc_pose *filtered);
+
 #ifdef __cplusplus
 }
 #endif

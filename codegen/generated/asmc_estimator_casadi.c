@@ -48,11 +48,13 @@ extern "C" {
 #define casadi_f2 CASADI_PREFIX(f2)
 #define casadi_f3 CASADI_PREFIX(f3)
 #define casadi_f4 CASADI_PREFIX(f4)
+#define casadi_f5 CASADI_PREFIX(f5)
 #define casadi_fabs CASADI_PREFIX(fabs)
 #define casadi_fmax CASADI_PREFIX(fmax)
 #define casadi_fmin CASADI_PREFIX(fmin)
 #define casadi_s0 CASADI_PREFIX(s0)
 #define casadi_s1 CASADI_PREFIX(s1)
+#define casadi_s10 CASADI_PREFIX(s10)
 #define casadi_s2 CASADI_PREFIX(s2)
 #define casadi_s3 CASADI_PREFIX(s3)
 #define casadi_s4 CASADI_PREFIX(s4)
@@ -111,6 +113,7 @@ static const casadi_int casadi_s6[3] = {52, 1, 1};
 static const casadi_int casadi_s7[3] = {139, 1, 1};
 static const casadi_int casadi_s8[3] = {24, 1, 1};
 static const casadi_int casadi_s9[3] = {1, 1, 1};
+static const casadi_int casadi_s10[3] = {17, 1, 1};
 
 /* asmc_estimator_step:(state[7],measurement[9],vehicle[2],params[9])->(out[10]) */
 static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
@@ -4960,6 +4963,413 @@ int asmc_lookahead_step_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int 
 }
 
 int asmc_lookahead_step_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 1*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* asmc_pose_filter_step:(in[17])->(out[7]) */
+static int casadi_f5(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  (void)iw; (void)w; (void)mem;
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
+  casadi_real a24, a25, a26;
+  a00=arg[0]? arg[0][3] : 0;
+  a01=ASMC_R(5.0000000000000000e-01);
+  a02=(a00<a01);
+  a03=ASMC_R(1.);
+  a04=arg[0]? arg[0][15] : 0;
+  a05=(a03<=a04);
+  a02=(a02||a05);
+  a05=arg[0]? arg[0][4] : 0;
+  a06=(a02?a05:0);
+  a02=(!a02);
+  a07=arg[0]? arg[0][14] : 0;
+  a08=arg[0]? arg[0][9] : 0;
+  a09=arg[0]? arg[0][2] : 0;
+  a10=(a01*a07);
+  a11=arg[0]? arg[0][12] : 0;
+  a12=arg[0]? arg[0][10] : 0;
+  a13=(a11*a12);
+  a14=arg[0]? arg[0][7] : 0;
+  a13=(a13*a14);
+  a15=arg[0]? arg[0][11] : 0;
+  a16=(a11*a15);
+  a17=arg[0]? arg[0][8] : 0;
+  a16=(a16*a17);
+  a13=(a13-a16);
+  a16=(a11*a14);
+  a13=(a13-a16);
+  a16=(a11*a17);
+  a13=(a13+a16);
+  a10=(a10*a13);
+  a13=arg[0]? arg[0][13] : 0;
+  a10=(a10/a13);
+  a10=(a09+a10);
+  a10=ASMC_SIN(a10);
+  a10=(a08*a10);
+  a16=(a01*a07);
+  a18=(a11*a12);
+  a18=(a18*a14);
+  a19=(a11*a15);
+  a19=(a19*a17);
+  a18=(a18-a19);
+  a19=(a11*a14);
+  a18=(a18-a19);
+  a19=(a11*a17);
+  a18=(a18+a19);
+  a16=(a16*a18);
+  a16=(a16/a13);
+  a16=(a09+a16);
+  a16=ASMC_COS(a16);
+  a10=(a10+a16);
+  a10=(a07*a10);
+  a16=-ASMC_R(5.0000000000000000e-01);
+  a18=(a16*a11);
+  a18=(a18*a12);
+  a18=(a18*a14);
+  a19=(a01*a11);
+  a19=(a19*a15);
+  a19=(a19*a17);
+  a18=(a18-a19);
+  a19=(a01*a11);
+  a19=(a19*a14);
+  a18=(a18+a19);
+  a19=(a01*a11);
+  a19=(a19*a17);
+  a18=(a18+a19);
+  a10=(a10*a18);
+  a18=(a11*a12);
+  a18=(a18*a14);
+  a19=(a11*a15);
+  a19=(a19*a17);
+  a18=(a18-a19);
+  a19=(a11*a14);
+  a18=(a18-a19);
+  a19=(a11*a17);
+  a18=(a18+a19);
+  a18=(a18/a13);
+  a18=casadi_fabs(a18);
+  a18=(a07*a18);
+  a19=ASMC_R(2.0000000000000000e-02);
+  a18=(a18<a19);
+  a20=ASMC_R(4.1666666666666664e-02);
+  a21=casadi_sq(a07);
+  a21=(a20*a21);
+  a22=(a11*a12);
+  a22=(a22*a14);
+  a23=(a11*a15);
+  a23=(a23*a17);
+  a22=(a22-a23);
+  a23=(a11*a14);
+  a22=(a22-a23);
+  a23=(a11*a17);
+  a22=(a22+a23);
+  a22=casadi_sq(a22);
+  a21=(a21*a22);
+  a22=casadi_sq(a13);
+  a21=(a21/a22);
+  a21=(a03-a21);
+  a22=ASMC_R(5.2083333333333333e-04);
+  a23=casadi_sq(a07);
+  a23=casadi_sq(a23);
+  a23=(a22*a23);
+  a24=(a11*a12);
+  a24=(a24*a14);
+  a25=(a11*a15);
+  a25=(a25*a17);
+  a24=(a24-a25);
+  a25=(a11*a14);
+  a24=(a24-a25);
+  a25=(a11*a17);
+  a24=(a24+a25);
+  a24=casadi_sq(a24);
+  a24=casadi_sq(a24);
+  a23=(a23*a24);
+  a24=casadi_sq(a13);
+  a24=casadi_sq(a24);
+  a23=(a23/a24);
+  a21=(a21+a23);
+  a21=(a18?a21:0);
+  a18=(!a18);
+  a23=(ASMC_R(2.)*a13);
+  a24=(a01*a07);
+  a25=(a11*a12);
+  a25=(a25*a14);
+  a26=(a11*a15);
+  a26=(a26*a17);
+  a25=(a25-a26);
+  a26=(a11*a14);
+  a25=(a25-a26);
+  a26=(a11*a17);
+  a25=(a25+a26);
+  a24=(a24*a25);
+  a24=(a24/a13);
+  a24=ASMC_SIN(a24);
+  a23=(a23*a24);
+  a24=(a11*a12);
+  a24=(a24*a14);
+  a25=(a11*a15);
+  a25=(a25*a17);
+  a24=(a24-a25);
+  a25=(a11*a14);
+  a24=(a24-a25);
+  a25=(a11*a17);
+  a24=(a24+a25);
+  a24=(a07*a24);
+  a23=(a23/a24);
+  a18=(a18?a23:0);
+  a21=(a21+a18);
+  a10=(a10*a21);
+  a21=arg[0]? arg[0][0] : 0;
+  a10=(a10+a21);
+  a05=(a05-a10);
+  a05=(a04*a05);
+  a05=(a05+a10);
+  a02=(a02?a05:0);
+  a06=(a06+a02);
+  if (res[0]!=0) res[0][0]=a06;
+  a02=(a00<a01);
+  a05=(a03<=a04);
+  a02=(a02||a05);
+  a05=arg[0]? arg[0][5] : 0;
+  a10=(a02?a05:0);
+  a02=(!a02);
+  a21=(a01*a07);
+  a18=(a11*a12);
+  a18=(a18*a14);
+  a23=(a11*a15);
+  a23=(a23*a17);
+  a18=(a18-a23);
+  a23=(a11*a14);
+  a18=(a18-a23);
+  a23=(a11*a17);
+  a18=(a18+a23);
+  a21=(a21*a18);
+  a21=(a21/a13);
+  a21=(a09+a21);
+  a21=ASMC_SIN(a21);
+  a18=(a01*a07);
+  a23=(a11*a12);
+  a23=(a23*a14);
+  a24=(a11*a15);
+  a24=(a24*a17);
+  a23=(a23-a24);
+  a24=(a11*a14);
+  a23=(a23-a24);
+  a24=(a11*a17);
+  a23=(a23+a24);
+  a18=(a18*a23);
+  a18=(a18/a13);
+  a18=(a09+a18);
+  a18=ASMC_COS(a18);
+  a08=(a08*a18);
+  a21=(a21-a08);
+  a21=(a07*a21);
+  a16=(a16*a11);
+  a16=(a16*a12);
+  a16=(a16*a14);
+  a08=(a01*a11);
+  a08=(a08*a15);
+  a08=(a08*a17);
+  a16=(a16-a08);
+  a08=(a01*a11);
+  a08=(a08*a14);
+  a16=(a16+a08);
+  a08=(a01*a11);
+  a08=(a08*a17);
+  a16=(a16+a08);
+  a21=(a21*a16);
+  a16=(a11*a12);
+  a16=(a16*a14);
+  a08=(a11*a15);
+  a08=(a08*a17);
+  a16=(a16-a08);
+  a08=(a11*a14);
+  a16=(a16-a08);
+  a08=(a11*a17);
+  a16=(a16+a08);
+  a16=(a16/a13);
+  a16=casadi_fabs(a16);
+  a16=(a07*a16);
+  a16=(a16<a19);
+  a19=casadi_sq(a07);
+  a20=(a20*a19);
+  a19=(a11*a12);
+  a19=(a19*a14);
+  a08=(a11*a15);
+  a08=(a08*a17);
+  a19=(a19-a08);
+  a08=(a11*a14);
+  a19=(a19-a08);
+  a08=(a11*a17);
+  a19=(a19+a08);
+  a19=casadi_sq(a19);
+  a20=(a20*a19);
+  a19=casadi_sq(a13);
+  a20=(a20/a19);
+  a20=(a03-a20);
+  a19=casadi_sq(a07);
+  a19=casadi_sq(a19);
+  a22=(a22*a19);
+  a19=(a11*a12);
+  a19=(a19*a14);
+  a08=(a11*a15);
+  a08=(a08*a17);
+  a19=(a19-a08);
+  a08=(a11*a14);
+  a19=(a19-a08);
+  a08=(a11*a17);
+  a19=(a19+a08);
+  a19=casadi_sq(a19);
+  a19=casadi_sq(a19);
+  a22=(a22*a19);
+  a19=casadi_sq(a13);
+  a19=casadi_sq(a19);
+  a22=(a22/a19);
+  a20=(a20+a22);
+  a20=(a16?a20:0);
+  a16=(!a16);
+  a22=(ASMC_R(2.)*a13);
+  a19=(a01*a07);
+  a08=(a11*a12);
+  a08=(a08*a14);
+  a18=(a11*a15);
+  a18=(a18*a17);
+  a08=(a08-a18);
+  a18=(a11*a14);
+  a08=(a08-a18);
+  a18=(a11*a17);
+  a08=(a08+a18);
+  a19=(a19*a08);
+  a19=(a19/a13);
+  a19=ASMC_SIN(a19);
+  a22=(a22*a19);
+  a19=(a11*a12);
+  a19=(a19*a14);
+  a08=(a11*a15);
+  a08=(a08*a17);
+  a19=(a19-a08);
+  a08=(a11*a14);
+  a19=(a19-a08);
+  a08=(a11*a17);
+  a19=(a19+a08);
+  a19=(a07*a19);
+  a22=(a22/a19);
+  a16=(a16?a22:0);
+  a20=(a20+a16);
+  a21=(a21*a20);
+  a20=arg[0]? arg[0][1] : 0;
+  a21=(a21+a20);
+  a05=(a05-a21);
+  a04=(a04*a05);
+  a04=(a04+a21);
+  a02=(a02?a04:0);
+  a10=(a10+a02);
+  if (res[0]!=0) res[0][1]=a10;
+  a00=(a00<a01);
+  a01=arg[0]? arg[0][16] : 0;
+  a02=(a03<=a01);
+  a00=(a00||a02);
+  a02=arg[0]? arg[0][6] : 0;
+  a04=(a00?a02:0);
+  a00=(!a00);
+  a12=(a11*a12);
+  a12=(a12*a14);
+  a15=(a11*a15);
+  a15=(a15*a17);
+  a12=(a12-a15);
+  a14=(a11*a14);
+  a12=(a12-a14);
+  a11=(a11*a17);
+  a12=(a12+a11);
+  a07=(a07*a12);
+  a07=(a07/a13);
+  a09=(a09+a07);
+  a07=(a02-a09);
+  a07=ASMC_SIN(a07);
+  a02=(a02-a09);
+  a02=ASMC_COS(a02);
+  a07=ASMC_ATAN2(a07,a02);
+  a01=(a01*a07);
+  a01=(a01+a09);
+  a00=(a00?a01:0);
+  a04=(a04+a00);
+  if (res[0]!=0) res[0][2]=a04;
+  if (res[0]!=0) res[0][3]=a03;
+  if (res[0]!=0) res[0][4]=a06;
+  if (res[0]!=0) res[0][5]=a10;
+  if (res[0]!=0) res[0][6]=a04;
+  return 0;
+}
+
+int asmc_pose_filter_step(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f5(arg, res, iw, w, mem);
+}
+
+int asmc_pose_filter_step_checkout(void) {
+  return 0;
+}
+
+void asmc_pose_filter_step_release(int mem) {
+  (void)mem;
+}
+
+void asmc_pose_filter_step_incref(void) {
+}
+
+void asmc_pose_filter_step_decref(void) {
+}
+
+casadi_int asmc_pose_filter_step_n_in(void) { return 1;}
+
+casadi_int asmc_pose_filter_step_n_out(void) { return 1;}
+
+casadi_real asmc_pose_filter_step_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+const char* asmc_pose_filter_step_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "in";
+    default: return 0;
+  }
+}
+
+const char* asmc_pose_filter_step_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "out";
+    default: return 0;
+  }
+}
+
+const casadi_int* asmc_pose_filter_step_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s10;
+    default: return 0;
+  }
+}
+
+const casadi_int* asmc_pose_filter_step_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    default: return 0;
+  }
+}
+
+int asmc_pose_filter_step_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 1;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+int asmc_pose_filter_step_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
   if (sz_arg) *sz_arg = 1*sizeof(const casadi_real*);
   if (sz_res) *sz_res = 1*sizeof(casadi_real*);
   if (sz_iw) *sz_iw = 0*sizeof(casadi_int);

@@ -123,6 +123,24 @@ int asmc_lookahead_step_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casad
 #define asmc_lookahead_step_SZ_RES 1
 #define asmc_lookahead_step_SZ_IW 0
 #define asmc_lookahead_step_SZ_W 0
+int asmc_pose_filter_step(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int asmc_pose_filter_step_checkout(void);
+void asmc_pose_filter_step_release(int mem);
+void asmc_pose_filter_step_incref(void);
+void asmc_pose_filter_step_decref(void);
+casadi_int asmc_pose_filter_step_n_in(void);
+casadi_int asmc_pose_filter_step_n_out(void);
+casadi_real asmc_pose_filter_step_default_in(casadi_int i);
+const char* asmc_pose_filter_step_name_in(casadi_int i);
+const char* asmc_pose_filter_step_name_out(casadi_int i);
+const casadi_int* asmc_pose_filter_step_sparsity_in(casadi_int i);
+const casadi_int* asmc_pose_filter_step_sparsity_out(casadi_int i);
+int asmc_pose_filter_step_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int asmc_pose_filter_step_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define asmc_pose_filter_step_SZ_ARG 1
+#define asmc_pose_filter_step_SZ_RES 1
+#define asmc_pose_filter_step_SZ_IW 0
+#define asmc_pose_filter_step_SZ_W 0
 void asmc_est_cg__casadi_version(int* major, int* minor, int* patch);
 int asmc_est_cg__casadi_int_size(void);
 int asmc_est_cg__casadi_real_size(void);

@@ -189,7 +189,7 @@ def main(argv=None):
     failed = False
     for precision in ("double", "single"):
         lib = Library(build(args.build, precision))
-        if lib.estimator_null_checks() != 0:
+        if lib.null_checks("estimator") != 0:
             print(f"{precision}: NULL-argument checks failed")
             failed = True
         r = compare_rows(lib, precision, n, args.seed)

@@ -186,7 +186,7 @@ def main(argv=None):
                            compare_rows(lib, precision, periods))
         ok = (start["code"] == 0 and start["worst"] <= bound and seq["codes_equal"] and seq["worst"] <= bound
               and one["codes_equal"] and one["unchanged_on_error"] and one["worst"] <= bound
-              and lib.slope_null_checks() == 0)
+              and lib.null_checks("slope") == 0)
         failed |= not ok
         print(f"{precision}: start {start['worst']:.2e}; {seq['steps']} periods from init: worst {seq['worst']:.2e} "
               f"(estimate {seq['worst_estimate']:.2e}), windows {seq['windows']}; {one['rows']} periods: worst "

@@ -236,10 +236,11 @@ def run(scenario, progress=None, build_dir=None, log=None):
         if estimator is not None:  # the pose measured now, the wheels applied over the last period
             extra["estimator_codes"][k], (s_est, il_est, ir_est) = estimator.update(meas, (wl, wr), period)
         gains_k, track_k, turn_k, accel_k = gains, track, turn, (accel if ramp else None)
-        if field is not None:  # IMU, estimator, look-ahead, aid rule: derivations.period_loop's order
+        if field is not None:  # IMU, estimator, pose filter, look-ahead, aid rule: derivations.period_loop's order
             gravity = field.gravity(robot)
             extra["estimator_codes"][k], (s_est, il_est, ir_est) = field.estimate(meas, gravity, (wl, wr), ref_k,
                                                                                   period)
+            meas = field.filtered_pose(meas, (wl, wr), (s_est, il_est, ir_est), period)  # what the law gets
             gains_k, track_k = field.lookahead(gains), field.effective_track()
             binding = k > 0 and (extra["turn_limited"][k - 1] or ramped[k - 1])
             turn_k, accel_k = field.aids(meas, ref_k, (wl, wr), binding, period)

@@ -46,10 +46,14 @@ class Case:
     target: str
     changes: dict = field(default_factory=dict)
     port: str = ""
+    field_changes: dict = field(default_factory=dict)
+    """Changes for the field loop's run only (e.g. its pose filter, which the uncompensated loop has not)."""
     """What a NumPy port of the same loop measured on the same case (the estimator's reference)."""
 
 
 NOISE = {"simulation": {"noise_std": 0.002, "heading_noise_std": math.radians(0.2)}, "physics": {"imu_noise_deg": 0.5}}
+POSE_FILTER = {"estimate": {"pose_filter": {"position_gain": 0.2, "heading_gain": 0.5}}}
+"""The field loop's pose filter on the noisy case (`derivations.pose_filter`)."""
 CASES = (
     Case("contour10", "contour_10deg", "contour line 10 deg, mu 0.8", "<= 1 mm", port="0.02 mm"),
     Case("contour10_mu04", "contour_10deg", "contour line 10 deg, mu 0.4", "<= 1 mm", {"ground": {"friction": 0.4}},
@@ -62,8 +66,10 @@ CASES = (
     Case("circle15_mu06", "circle5m_slope10deg", "15 deg 5 m circle, mu 0.6", "<= 10 mm",
          {"ground": {"slope_deg": 15.0, "friction": 0.6}}, port="16.29 mm"),
     Case("figure_eight10", "figure_eight_slope10deg", "10 deg figure-eight", "<= 30 mm", port="198.03 mm"),
-    Case("circle10_noisy", "circle5m_slope10deg", "10 deg circle, 2 mm / 0.2 deg pose, 0.5 deg IMU noise",
-         "<= 8 mm", NOISE, port="8.61 mm (with a pose predictor)"),
+    Case("circle10_noisy", "circle5m_slope10deg", "10 deg circle, 2 mm / 0.2 deg pose, 0.5 deg IMU noise, "
+         "pose filter 0.2 / 0.5", "<= 8 mm", NOISE, port="8.61 mm (with a pose predictor)", field_changes=POSE_FILTER),
+    Case("circle10_noisy_unfiltered", "circle5m_slope10deg",
+         "10 deg circle, 2 mm / 0.2 deg pose, 0.5 deg IMU noise, no pose filter", "<= 8 mm", NOISE),
     Case("standing_start15_mu04", "standing_start_15deg_mu04", "standing start 15 deg, mu 0.4, step reference",
          "<= 0.2 m, slip <= 10 %", port="2.529 m"),
     Case("standing_start15_mu04_soft", "standing_start_15deg_mu04",
@@ -83,7 +89,7 @@ def scenarios(case):
     for variant in VARIANTS:
         s = load_scenario(SCENARIOS / f"{case.stem}_{variant}.toml")
         s = s.with_(controller={"gains": shipped_gains()}, **case.changes)
-        out.append(s)
+        out.append(s.with_(**case.field_changes) if variant == "imu" and case.field_changes else s)
     return tuple(out)
 
 
@@ -116,7 +122,7 @@ def table(results):
              "shipped gains, 100 Hz. `imu`: `estimate.mode = \"imu\"` (the generated C IMU slope estimator with the "
              "calibrated prior, the look-ahead gain schedule, the aid rule, recovery blend); `uncompensated`: the "
              "same case's `*_uncompensated.toml`. *Port*: a NumPy port of the same loop (NumPy estimator, same "
-             "prior, a pose predictor on the noisy case that this loop does not have).", "",
+             "prior; on the noisy case a Python prototype of the pose filter), measured earlier.", "",
              "| case | target | imu | uncompensated | port | imu: chi end, aid steps, codes |",
              "|---|---|---|---|---|---|"]
     for case in CASES:

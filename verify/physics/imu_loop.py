@@ -11,9 +11,11 @@ the look-ahead schedule is the generated ``asmc_lookahead_gain`` (`codegen.bindi
    random tilt of ``physics.imu_noise_deg``);
 2. `FieldLoop.estimate`: set the reference (v_d, omega_d), update the estimator with the measured pose,
    the gravity and the wheels applied over the last period -> sigma, i_L, i_R, chi, x_eff;
-3. `FieldLoop.lookahead`: the surface gain c_k = 1 / max(1/c0 - x_eff, 1/c0)
+3. `FieldLoop.filtered_pose`: the pose the law and the aid rule get (``asmc_pose_filter_update``,
+   `derivations.pose_filter`; the measured pose at the default gains 1);
+4. `FieldLoop.lookahead`: the surface gain c_k = 1 / max(1/c0 - x_eff, 1/c0)
    (`derivations.field_loop.lookahead_gain`, generated as ``asmc_lookahead_gain``);
-4. `FieldLoop.aids`: the aid rule -> (turn_rate, turn_per_speed) and the ramp's accel limit while engaged,
+5. `FieldLoop.aids`: the aid rule -> (turn_rate, turn_per_speed) and the ramp's accel limit while engaged,
    (None, None) once released;
 
 then the law with sigma and c_k, the turn limit, ``asmc_wheel_speeds`` with track_width * chi and
@@ -27,6 +29,7 @@ from codegen.binding import OnlineSlopeEstimator
 from common.errors import UserError
 from derivations.field_loop import aid_init
 from derivations.gains import GAIN_NAMES
+from derivations.pose_filter import pose_filter_init
 from verify.sim.slope_estimator_settings import slope_estimator_params
 
 IMU_STREAM = 1
@@ -70,8 +73,10 @@ class FieldLoop:
         self.lib, self.radius, self.track = lib, veh.wheel_radius, veh.track_width
         self.estimator = OnlineSlopeEstimator(lib, slope_estimator_params(scenario),
                                               (veh.wheel_radius, veh.track_width))
-        self.aid_params = tuple(lib.aid_default_params().tolist())
+        self.aid_params = tuple(lib.default_params("aid").tolist())
         self.aid_state = tuple(aid_init()[0].tolist())
+        self.filter_gains = (scenario.estimate.pose_filter.position_gain, scenario.estimate.pose_filter.heading_gain)
+        self.filter_state = tuple(pose_filter_init()[0].tolist())
         self.c_calls = lib.row_calls()
         self.rng = np.random.default_rng([scenario.simulation.seed, IMU_STREAM])
         self.imu_std = math.radians(scenario.physics.imu_noise_deg)
@@ -90,6 +95,16 @@ class FieldLoop:
     def effective_track(self):
         """track_width * chi (m): what ``asmc_wheel_speeds`` and the aid rule get."""
         return self.track * self.track_scale
+
+    def filtered_pose(self, measured, applied, slip, dt):
+        """The pose the law and the aid rule get this period (the estimator keeps the measured one)."""
+        row = (*self.filter_state, *measured, *applied, *slip, self.radius, self.effective_track(), dt,
+               *self.filter_gains)
+        out, code = self.c_calls.pose_filter(row)
+        if code < 0:
+            raise RuntimeError(f"asmc_pose_filter_update returned {code} on {row}")
+        self.filter_state = tuple(out[3:])
+        return tuple(out[:3])
 
     def lookahead(self, gains):
         """The gains tuple with c replaced by this period's c_k."""

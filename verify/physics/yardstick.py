@@ -2,9 +2,9 @@
 
 ``python -m verify.physics.yardstick [--out DIR]`` runs the field loop's sloped-turn cases
 (`verify.physics.field_loop_study`: the 10 deg circle, the 15 deg circle at mu 0.6, the noisy 10 deg
-circle and the 10 deg figure-eight) as an iterative-learning experiment, with the shipped gains and with
-k2 halved, and writes ``yardstick.json``, ``yardstick.md`` and ``yardstick.png`` (steady peak against
-iteration) to ``verify/physics/generated/``.
+circle with the pose filter off, as the told loop has none, and the 10 deg figure-eight) as an
+iterative-learning experiment, with the shipped gains and with k2 halved, and writes ``yardstick.json``,
+``yardstick.md`` and ``yardstick.png`` (steady peak against iteration) to ``verify/physics/generated/``.
 
 Each iteration runs the case's field-loop file with ``estimate.mode = "exact"``: the controller is told,
 each period, the (sigma, i_L, i_R) of a table indexed by the phase of the periodic reference (t modulo
@@ -47,7 +47,7 @@ from .report_runs import SLIDING, off_path, steady
 
 HERE = Path(__file__).resolve().parent
 OUT = HERE / "generated"
-CASES = ("circle10", "circle15_mu06", "circle10_noisy", "figure_eight10")
+CASES = ("circle10", "circle15_mu06", "circle10_noisy_unfiltered", "figure_eight10")
 """Field-loop cases (`verify.physics.field_loop_study.CASES`) the yardstick runs."""
 GAIN_SETS = {"shipped": 1.0, "k2 x 0.5": 0.5}
 """Gain sets: the factor on the shipped lateral gain k2."""

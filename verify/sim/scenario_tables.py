@@ -133,6 +133,21 @@ class Actuator(Record):
         return self.lag > 0 or math.isfinite(self.accel) or self.delay > 0
 
 
+class PoseFilter(Record):
+    """Mode "imu": the pose filter in front of the law (`derivations.pose_filter`): odometry on the slip
+    estimate, corrected each period by these shares of the measured pose's error. 1 (the default): the law
+    gets the measured pose. With white pose noise a gain L keeps sqrt(L / (2 - L)) of its standard deviation;
+    what a gain below 1 costs is the odometry's error."""
+
+    position_gain: Number = Field(1.0, gt=0, le=1, description="share of the position error taken (-)")
+    heading_gain: Number = Field(1.0, gt=0, le=1, description="share of the heading error taken (-)")
+
+    @property
+    def active(self):
+        """True when the filter changes the pose the law gets."""
+        return self.position_gain < 1 or self.heading_gain < 1
+
+
 class Estimate(Record):
     """What the controller believes about the slip. In the known modes (exact, scaled, biased) its sigma
     includes the heading and speed terms, evaluated at the measured heading and the reference speed."""
@@ -150,6 +165,14 @@ class Estimate(Record):
                                     '"online")')
     prior: Literal[tuple(SLOPE_PRIORS)] = Field("calibrated", description='mode "imu": the slope estimator\'s '
                                                 "prior; " + _choices(SLOPE_PRIORS))
+    pose_filter: PoseFilter = PoseFilter()
+
+    @model_validator(mode="after")
+    def _filter_in_field_loop(self):
+        if self.pose_filter.active and self.mode != "imu":
+            raise ValueError('pose_filter: the pose filter is part of the field loop (mode = "imu"), '
+                             f'not of mode = "{self.mode}"')
+        return self
 
 
 class Outlier(Record):
