@@ -114,8 +114,8 @@ def slope_estimator_params_macros(tuned=None, tuned_source=None):
            + "\n * static const asmc_slope_estimator_params q = ASMC_TUNED_SLOPE_ESTIMATOR_PARAMS; */\n"]
     tuned = ((DEFAULT_PARAMS, "derivations.slope_estimator_numeric.DEFAULT_PARAMS: the project physics robot's "
               "calibrated prior") if tuned is None else
-             (tuned, f"{tuned_source}: its [slip.model] as the prior means, the calibrated prior's std, its pose "
-                     "noise"))
+             (tuned, f"{tuned_source}: the parameters a physics run of it uses (its [slip.model] as the prior "
+                     "means and the calibrated prior's std, or its prior; its pose noise and [estimate.slope])"))
     for name, (params, what) in (("TUNED", tuned),
                                  ("NAIVE", (NAIVE_PARAMS, "derivations.slope_estimator_numeric.NAIVE_PARAMS: no slip, "
                                             "a track of 1.5 b, for a robot without a log"))):

@@ -185,8 +185,9 @@ def estimator_prior(scenario_path=None):
 
     `verify.sim.slope_estimator_settings.slope_estimator_params` with the ``"model"`` prior: the whole
     model as the prior means (its turn and load-transfer terms too: the estimator adapts them) and the
-    pose noise of the file's ``[simulation]``, the parameters a physics run of the file uses. None
-    without a file or without a ``[slip.model]`` in it (the firmware then keeps the calibrated prior).
+    pose noise of the file's ``[simulation]`` and its ``[estimate.slope]`` settings, the parameters a physics
+    run of the file uses. Without a ``[slip.model]``: the file's own prior with its ``[estimate.slope]``
+    settings, or None without either (and without a file: the firmware then keeps the calibrated prior).
     """
     if scenario_path is None:
         return None
@@ -195,7 +196,9 @@ def estimator_prior(scenario_path=None):
 
     scenario = load_scenario(scenario_path)
     if scenario.slip.model is None:
-        return None
+        if not scenario.estimate.slope.changes():
+            return None
+        return slope_estimator_params(scenario), Path(scenario_path).name
     return slope_estimator_params(scenario, "model"), Path(scenario_path).name
 
 

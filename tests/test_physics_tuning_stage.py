@@ -3,6 +3,7 @@ on a 2 s physics run, its journal and resume, and its one-line refusals."""
 import json
 import subprocess
 import sys
+import tomllib
 from pathlib import Path
 
 import pytest
@@ -20,6 +21,7 @@ from verify.physics import run, tuning_stage
 from verify.physics.variants import HELDOUT, RANGES, sample_variants
 from verify.sim.metrics import off_path_error, oscillation, position_error, steady_peak
 from verify.sim.scenario import load_scenario
+from verify.sim.slope_estimator_settings import slope_estimator_params
 
 ROOT = Path(__file__).resolve().parents[1]
 FLAT = ROOT / "verify" / "physics" / "scenarios" / "circle5m_flat_uncompensated.toml"
@@ -133,3 +135,35 @@ def test_the_stage_on_a_local_dask_cluster_gives_the_in_process_result(tmp_path)
     dask = json.loads(out.with_name("gains_record.json").read_text())
     for method in ("start", "cma", "random"):
         assert dask[method]["normalised"] == pytest.approx(local[method]["normalised"])
+
+
+IMU_FLAT = ROOT / "tuning" / "scenarios" / "physics" / "circle_flat.toml"
+
+
+def test_estimator_settings_are_searched_with_the_gains_held_and_written_as_a_scenario_table(tmp_path):
+    out, reqs = tmp_path / "gains.json", tmp_path / "requirements.toml"
+    reqs.write_text(REQUIREMENTS.replace("circle5m_flat_uncompensated", "circle_flat"))
+    assert optimize.main(["--physics", str(IMU_FLAT), *TINY, "--requirements", str(reqs), "--out", str(out),
+                          "--estimator", "lat_floor,head_floor", "--fixed-gains"]) == 0
+    record = json.loads(out.with_name("gains_record.json").read_text())
+    start = record["start"]
+    assert start["estimator"] == {"lat_floor": 1e-3, "head_floor": 0.5e-3}  # the calibrated prior's
+    for method in ("cma", "random"):
+        assert record[method]["gains"] == start["gains"]  # held exactly
+        assert record[method]["estimator"] != start["estimator"]
+        assert all(0.1 <= record[method]["estimator"][k] / v <= 10 for k, v in start["estimator"].items())
+    table = tomllib.loads(out.with_name("gains_estimate.toml").read_text())["estimate"]["slope"]
+    assert table == pytest.approx(record[record["written"]]["estimator"])
+    # the table is what a scenario file carries to the estimator the physics loop runs
+    s = load_scenario(IMU_FLAT).with_(estimate={"slope": table})
+    assert slope_estimator_params(s).lat_floor == pytest.approx(table["lat_floor"])
+
+
+@pytest.mark.parametrize("args, message", [
+    ([str(IMU_FLAT), "--estimator", "window"], "--estimator: 'window': give distinct names among"),
+    ([str(IMU_FLAT), "--fixed-gains"], "--fixed-gains: name the settings to search with --estimator"),
+    ([str(FLAT), "--estimator", "lat_floor"], 'estimate.mode = "imu" only'),
+])
+def test_bad_estimator_options_are_one_line(args, message):
+    with pytest.raises(UserError, match=message):
+        tuning_stage.main([*args, "--local"])

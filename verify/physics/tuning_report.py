@@ -45,9 +45,11 @@ def make_record(requirements, req_file, best, found, held, start_path, args, sta
     rec = {"requirements": [{"label": r.label, "kind": r.kind, "bound": r.bound, "unit": r.unit} for r in requirements],
            "requirements_file": str(req_file), "start_gains_file": str(start_path), "seed": args.seed,
            "files": [str(f) for f in args.files], **stats}
+    n = len(GAIN_NAMES)
     for i, (name, (g, v)) in enumerate(best.items()):
         rec[name] = {"gains": dict(zip(GAIN_NAMES, map(float, g))), "values": list(map(float, v)),
-                     "on_bound": on_bound(g, *box),
+                     "estimator": dict(zip(getattr(args, "estimator", ()), map(float, g[n:]))),
+                     "on_bound": on_bound(g[:n], *box),
                      "normalised": norm(v), "score": float(R.score(requirements, v[None])[0])}
         if held is not None:
             rec[name]["heldout_worst_normalised"] = norm(held[i])
@@ -80,6 +82,8 @@ def report(record):
                  + (" | | | |" if held else " |"))
     lines += ["", "| gain | start | cma | random |", "|---|---|---|---|"]
     lines += [f"| {n} | " + " | ".join(f"{record[m]['gains'][n]:.4g}" for m in methods) + " |" for n in GAIN_NAMES]
+    lines += [f"| {n} (estimator) | " + " | ".join(f"{record[m]['estimator'][n]:.4g}" for m in methods) + " |"
+              for n in record["start"].get("estimator", {})]
     lines += ["", "; ".join(f"{m}: {record[m]['candidates']} candidates, {record[m]['better_than_start']} better than "
                             f"the start ({record[m].get('dominating_start', 0)} dominate it: no worse on any "
                             f"requirement), {record[m]['failed']} failed" for m in ("cma", "random"))

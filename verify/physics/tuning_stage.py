@@ -12,6 +12,8 @@ factors on the start gains' values here. The score is `tuning.requirements.score
 * CMA-ES (`cma`) searches z = (log xi1, log xi2, log k1, log k2, alpha, beta, log c) inside the
   tuner's box (`tuning.problem.bounds`), from the start gains (``--gains``, default the shipped
   tuning/gains.json, the kinematic stage's result), initial spread `SIGMA0` x `SPREAD`.
+* ``--estimator NAMES`` adds slope-estimator settings to z (`verify.physics.estimator_search`, log values, set
+  in each run's ``[estimate.slope]``); ``--fixed-gains`` holds the gains at the start's.
 * The baseline: a random search with the same budget and seed, log-normal around the start with
   the same spread (clipped to the box).
 * After the search the start, CMA's best and the random search's best run a held-out set of
@@ -24,8 +26,6 @@ and ``--resume`` reuses it: the seeded searches ask for the same candidates agai
 `verify.physics.tuning_report`) are written last.
 """
 import argparse
-import hashlib
-import json
 import math
 import sys
 import time
@@ -36,7 +36,7 @@ import numpy as np
 
 from common import cli
 from common.errors import UserError
-from common.files import read_json, write_atomic
+from common.files import write_atomic
 from common.validate import option
 from derivations.gains import GAIN_NAMES, Gains, GainsFile, load_gains
 from tuning import requirements as R
@@ -47,6 +47,8 @@ from tuning.settings import ROOT, TuningSettings
 from verify.sim.scenario import dump_scenario, load_scenario, parse_scenario
 
 from .closed_loop import _check as check_controller
+from .estimator_search import ESTIMATOR_RANGE, ESTIMATOR_SETTINGS, parse_settings, settings_table, start_settings
+from .tuning_journal import Journal, run_key
 from .tuning_report import make_record, report
 from .variants import HELDOUT, TUNING, sample_variants
 
@@ -59,7 +61,6 @@ SPREAD = np.array([1.0, 1.0, 0.5, 0.5, 0.3, 0.15, 0.3])
 alpha, 0.075 on beta, e^0.15 on c (the domain radius 1/c moves least)."""
 FAILED = 1e9
 """Score CMA-ES is told for a candidate whose score is not finite (a diverged run)."""
-JOURNAL_VERSION = 1
 
 
 def parser():
@@ -82,6 +83,10 @@ def parser():
     p.add_argument("--heldout", type=option(integer=True, low=0),
                    help=f"held-out variants per file, reported after the search (default {full['heldout']})")
     p.add_argument("--gains", metavar="JSON", help="start gains: a gains file (default tuning/gains.json)")
+    p.add_argument("--estimator", type=parse_settings, default=(), metavar="NAMES",
+                   help="comma-separated slope-estimator settings searched beside the gains (estimate.mode = "
+                        f'"imu" files; [estimate.slope]): any of {", ".join(ESTIMATOR_SETTINGS)}')
+    p.add_argument("--fixed-gains", action="store_true", help="search only the --estimator settings")
     p.add_argument("--requirements", metavar="TOML",
                    help="requirements file (default: tuning/requirements/any_robot.toml unless default.toml fits)")
     p.add_argument("--seed", type=option(integer=True, low=0), default=0, help="seed of both searches and the variants")
@@ -110,36 +115,6 @@ def run_values(text, gains, requirements):
 
 
 # ------------------------------------------------------------------------------ on the client
-def _key(text, gains, labels):
-    return hashlib.sha256(f"{JOURNAL_VERSION}\n{labels}\n{json.dumps([float(g) for g in gains])}\n{text}"
-                          .encode()).hexdigest()
-
-
-class Journal:
-    """Finished runs, ``{"version", "runs": {key: [values]}}``, in one JSON file written atomically."""
-
-    def __init__(self, path, resume):
-        self.path, self.runs, self._saved = Path(path), {}, 0.0
-        if resume and self.path.is_file():
-            data = read_json(self.path)
-            if not isinstance(data, dict) or data.get("version") != JOURNAL_VERSION or not isinstance(
-                    data.get("runs"), dict):
-                raise UserError(f"{self.path}: not a physics tuning journal (version {JOURNAL_VERSION}); "
-                                "delete it or run without --resume")
-            self.runs = {k: [float(v) for v in vals] for k, vals in data["runs"].items()}
-        self.reused = len(self.runs)
-
-    def save(self, force=True):
-        if not force and time.monotonic() - self._saved < 5.0:
-            return
-        try:
-            write_atomic(self.path, json.dumps({"version": JOURNAL_VERSION, "runs": {
-                k: [v if math.isfinite(v) else "inf" for v in vals] for k, vals in self.runs.items()}}) + "\n")
-        except OSError as err:
-            raise UserError(f"{self.path}: cannot write: {err.strerror or err}") from None
-        self._saved = time.monotonic()
-
-
 class Evaluator:
     """Requirement values of gain sets on a set of runs ((base name, scenario) pairs), via the journal.
 
@@ -147,8 +122,8 @@ class Evaluator:
     journal (a resumed stage with every run there starts no cluster); None runs in this process.
     """
 
-    def __init__(self, requirements, journal, connect=None):
-        self.requirements, self.journal, self._connect = requirements, journal, connect
+    def __init__(self, requirements, journal, connect=None, settings=()):
+        self.requirements, self.journal, self._connect, self.settings = requirements, journal, connect, settings
         self.client = self.cluster = None
         self.labels = "|".join(r.label for r in requirements)
         self.runs_done = 0
@@ -158,21 +133,26 @@ class Evaluator:
             if part is not None:
                 part.close()
 
-    def __call__(self, gains_rows, runs):
-        rows = [tuple(float(x) for x in g) for g in gains_rows]
-        texts = [dump_scenario(s) for _, s in runs]
-        keys = {(i, j): _key(t, g, self.labels) for i, g in enumerate(rows) for j, t in enumerate(texts)}
+    def __call__(self, candidates, runs):
+        """Raw values (candidates, requirements); a candidate is the 7 gains, then the ``settings`` values."""
+        cands = [tuple(float(x) for x in c) for c in candidates]
+        rows = [c[:len(GAIN_NAMES)] for c in cands]
+        n = len(GAIN_NAMES)
+        text = lambda c, s: dump_scenario(s.with_(estimate={"slope": dict(zip(self.settings, c[n:]))})
+                                          if self.settings else s)
+        texts = {(i, j): text(c, s) for i, c in enumerate(cands) for j, (_, s) in enumerate(runs)}
+        keys = {(i, j): run_key(t, rows[i], self.labels) for (i, j), t in texts.items()}
         todo = {ij: k for ij, k in keys.items() if k not in self.journal.runs}
         unique = {k: ij for ij, k in todo.items()}  # a candidate asked twice runs once
         if unique and self._connect is not None and self.client is None:
             self.client, self.cluster = self._connect()
         if self.client is None:
             for k, (i, j) in unique.items():
-                self._finish(k, run_values(texts[j], rows[i], self.requirements))
+                self._finish(k, run_values(texts[i, j], rows[i], self.requirements))
         elif unique:
             from dask.distributed import as_completed
 
-            futures = {self.client.submit(run_values, texts[j], rows[i], self.requirements, key=f"physics-{k}",
+            futures = {self.client.submit(run_values, texts[i, j], rows[i], self.requirements, key=f"physics-{k}",
                                           pure=False): k for k, (i, j) in unique.items()}
             for future in as_completed(futures):
                 self._finish(futures[future], future.result())
@@ -245,14 +225,24 @@ def resolve_bounds(requirements, start_values):
     return out
 
 
-def search(method, evaluate, runs, z0, box, population, generations, seed, log):
-    """Candidates of one method: a list of (gains, raw values) in the order asked, generation by generation."""
-    lower, upper = box
+def candidate(z):
+    """The gains of z's first 7 entries (`tuning.objective.gains_from_z`), then exp of the settings' log values."""
+    n = len(GAIN_NAMES)
+    return np.r_[gains_from_z(z[:n]), np.exp(z[n:])]
+
+
+def search(method, evaluate, runs, z0, box, population, generations, seed, log, spread=SPREAD, fixed=()):
+    """Candidates of one method: a list of (candidate, raw values) in the order asked, generation by generation.
+    The candidates start with the values ``fixed`` (the gains, with ``--fixed-gains``); the search runs on the
+    z entries after them."""
+    held = np.asarray(fixed, dtype=float)
+    n = len(held)
+    z0, lower, upper, spread = z0[n:], box[0][n:], box[1][n:], spread[n:]
     if method == "cma":
         import cma
 
         es = cma.CMAEvolutionStrategy(z0, SIGMA0, {"bounds": [lower.tolist(), upper.tolist()],
-                                                   "CMA_stds": SPREAD.tolist(), "popsize": population,
+                                                   "CMA_stds": spread.tolist(), "popsize": population,
                                                    "seed": seed + 1,  # cma takes seed 0 as "from the clock"
                                                    "verbose": -9})
     else:
@@ -262,8 +252,8 @@ def search(method, evaluate, runs, z0, box, population, generations, seed, log):
         if method == "cma":
             zs = np.array(es.ask())
         else:
-            zs = np.clip(z0 + SIGMA0 * SPREAD * rng.standard_normal((population, len(z0))), lower, upper)
-        gains = np.array([gains_from_z(z) for z in zs])
+            zs = np.clip(z0 + SIGMA0 * spread * rng.standard_normal((population, len(z0))), lower, upper)
+        gains = np.array([np.r_[held, candidate(np.r_[np.zeros(n), z])[n:]] for z in zs])
         values = evaluate(gains, runs)
         scores = evaluate.score(values)
         if method == "cma":
@@ -308,6 +298,11 @@ def run_stage(args, log=None):
     lower, upper = bounds(TuningSettings())
     g0 = np.array(start_file.gains.as_tuple())
     z0 = np.clip(z_from_gains(g0), lower + 1e-6, upper - 1e-6)  # the shipped gains sit on three bounds
+    s0 = start_settings(base, args.estimator)
+    if args.fixed_gains and not args.estimator:
+        raise UserError("--fixed-gains: name the settings to search with --estimator")
+    lower, upper = (np.r_[lower, np.log(s0 / ESTIMATOR_RANGE)], np.r_[upper, np.log(s0 * ESTIMATOR_RANGE)])
+    c0, z0, spread = np.r_[g0, s0], np.r_[z0, np.log(s0)], np.r_[SPREAD, np.ones(len(s0))]
     clock = time.monotonic()
     connect = None
     if not args.local:
@@ -318,25 +313,27 @@ def run_stage(args, log=None):
         if importlib.util.find_spec("distributed") is None:
             raise UserError("the physics stage runs on Dask: pip install -e '.[campaign]', or run with --local")
         connect = lambda: runner.connect(args.scheduler, args.workers)
-    evaluate = Evaluator(requirements, journal, connect)
+    evaluate = Evaluator(requirements, journal, connect, args.estimator)
     try:
         log(f"[physics tuning] {len(tuning)} tuning runs, {len(heldout)} held-out, {budget} candidates per method "
             f"({generations} x {population}); {journal.reused} runs in {journal_path}")
-        start_values = evaluate([g0], tuning)[0]
+        start_values = evaluate([c0], tuning)[0]
         requirements = resolve_bounds(requirements, start_values)
         evaluate.requirements = requirements  # same metrics, absolute bounds: the journal keys are unchanged
         start_score = float(evaluate.score(start_values[None])[0])
         log(f"[physics tuning] start gains: score {start_score:.4g}")
-        found = {m: search(m, evaluate, tuning, z0, (lower, upper), population, generations, args.seed, log)
-                 for m in ("cma", "random")}
-        best = {"start": (g0, start_values)}
+        fixed = g0 if args.fixed_gains else ()
+        found = {m: search(m, evaluate, tuning, z0, (lower, upper), population, generations, args.seed, log, spread,
+                           fixed) for m in ("cma", "random")}
+        best = {"start": (c0, start_values)}
         for m, cands in found.items():
             scores = evaluate.score(np.array([v for _, v in cands]))
             best[m] = cands[int(np.argmin(scores))]
         held = evaluate(np.array([g for g, _ in best.values()]), heldout) if heldout else None
     finally:
         evaluate.close()
-    record = make_record(requirements, req_file, best, found, held, start_path, args, start_score, (lower, upper),
+    record = make_record(requirements, req_file, best, found, held, start_path, args, start_score,
+                         (lower[:len(GAIN_NAMES)], upper[:len(GAIN_NAMES)]),
                          dict(population=population, generations=generations, budget=population * generations,
                               duration=duration, tuning=[s.name for _, s in tuning],
                               heldout=[s.name for _, s in heldout], runs=evaluate.runs_done,
@@ -346,13 +343,17 @@ def run_stage(args, log=None):
     gains_file = GainsFile.model_validate({**start_file.as_json(), "tuned_for": None,
                                            "tuning_record": record_path.name,
                                            "gains": dict(zip(GAIN_NAMES, map(float, best[chosen][0])))})
-    for path, text in ((record_path, dumps(record)), (out, dumps(gains_file.as_json()))):
+    files = [(record_path, dumps(record)), (out, dumps(gains_file.as_json()))]
+    if args.estimator:  # the settings, as the scenario table that carries them to the physics runs and codegen
+        settings = best[chosen][0][len(GAIN_NAMES):]
+        files.append((out.with_name(out.stem + "_estimate.toml"), settings_table(args.estimator, settings)))
+    for path, text in files:
         try:
             write_atomic(path, text)
         except OSError as err:
             raise UserError(f"{path}: cannot write: {err.strerror or err}") from None
     print(report(record))
-    log(f"wrote {out} ({chosen} gains) and {record_path}")
+    log(f"wrote {', '.join(str(p) for p, _ in files[1:])} ({chosen}) and {record_path}")
     return record
 
 

@@ -148,6 +148,21 @@ class PoseFilter(Record):
         return self.position_gain < 1 or self.heading_gain < 1
 
 
+class SlopeSettings(Record):
+    """Mode "imu": settings of the slope estimator that override its prior's
+    (`derivations.slope_estimator_numeric.SlopeEstimatorParams`; absent: the prior's). The model-error
+    allowances per window set how fast the estimate follows: lower, faster. The physics stage tunes them
+    (``python tuning/optimize.py --physics FILES --estimator NAMES``)."""
+
+    lat_floor: Number | None = Field(None, gt=0, description="lateral model-error allowance per window (m)")
+    fwd_floor: Number | None = Field(None, gt=0, description="forward model-error allowance per window (m)")
+    head_floor: Number | None = Field(None, gt=0, description="heading model-error allowance per window (rad)")
+
+    def changes(self):
+        """{setting: value} of the settings given."""
+        return {k: v for k, v in self.model_dump().items() if v is not None}
+
+
 class Estimate(Record):
     """What the controller believes about the slip. In the known modes (exact, scaled, biased) its sigma
     includes the heading and speed terms, evaluated at the measured heading and the reference speed."""
@@ -166,12 +181,13 @@ class Estimate(Record):
     prior: Literal[tuple(SLOPE_PRIORS)] = Field("calibrated", description='mode "imu": the slope estimator\'s '
                                                 "prior; " + _choices(SLOPE_PRIORS))
     pose_filter: PoseFilter = PoseFilter()
+    slope: SlopeSettings = SlopeSettings()
 
     @model_validator(mode="after")
-    def _filter_in_field_loop(self):
-        if self.pose_filter.active and self.mode != "imu":
-            raise ValueError('pose_filter: the pose filter is part of the field loop (mode = "imu"), '
-                             f'not of mode = "{self.mode}"')
+    def _field_loop_tables(self):
+        for name, used in (("pose_filter", self.pose_filter.active), ("slope", bool(self.slope.changes()))):
+            if used and self.mode != "imu":
+                raise ValueError(f'{name}: part of the field loop (mode = "imu"), not of mode = "{self.mode}"')
         return self
 
 

@@ -50,7 +50,8 @@ def _check_calibrated(scenario):
 
 
 def slope_estimator_params(scenario, prior=None):
-    """The slope estimator's parameters of ``scenario``: its prior, told the pose noise the scenario adds.
+    """The slope estimator's parameters of ``scenario``: its prior, told the pose noise the scenario adds,
+    with the settings of ``[estimate.slope]``.
 
     Parameters
     ----------
@@ -77,4 +78,5 @@ def slope_estimator_params(scenario, prior=None):
             _check_calibrated(scenario)
         params = PRIORS[prior]
     sim = scenario.simulation
-    return dataclasses.replace(params, pos_std=sim.noise_std, head_std=sim.heading_noise_std)
+    return dataclasses.replace(params, pos_std=sim.noise_std, head_std=sim.heading_noise_std,
+                               **scenario.estimate.slope.changes())
