@@ -23,7 +23,7 @@ CLIS = [
     ["-m", "tuning.identify"], ["-m", "tuning.reachability"], ["-m", "tuning.physical_limit"],
     ["-m", "verify.physics"], ["-m", "verify.campaign"], ["-m", "verify.paper.reproduce"],
     ["-m", "verify.paper.online_estimation"], ["-m", "verify.c.estimator_sil"], ["-m", "verify.c.estimator_pil"],
-    ["-m", "verify.c.slope_estimator_sil"], ["-m", "verify.c.slope_estimator_pil"],
+    ["-m", "verify.c.slope_estimator_sil"], ["-m", "verify.c.slope_estimator_pil"], ["-m", "verify.c.pose_filter_pil"],
     ["-m", "verify.bench.campaign"], ["-m", "verify.bench.requirement_tuning"],
 ]
 SENTENCE_END = re.compile(r"[.?!][`'\")\]]*$")
