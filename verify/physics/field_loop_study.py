@@ -62,6 +62,8 @@ CASES = (
     Case("contour15_mu04", "contour_15deg", "contour line 15 deg, mu 0.4", "<= 1 mm", {"ground": {"friction": 0.4}},
          port="0.04 mm"),
     Case("circle_flat", "circle5m_flat", "flat 5 m circle", "<= 1 mm", port="0.00 mm"),
+    Case("circle_flat_from_rest", "circle5m_flat", "flat 5 m circle from rest, reference from rest at 0.5 m/s^2",
+         "<= 2 mm", {"physics": {"rolling_start": False}, "trajectory": {"start_accel": 0.5}}),
     Case("circle10", "circle5m_slope10deg", "10 deg 5 m circle, mu 0.8", "<= 5 mm", port="6.13 mm"),
     Case("circle15_mu06", "circle5m_slope10deg", "15 deg 5 m circle, mu 0.6", "<= 10 mm",
          {"ground": {"slope_deg": 15.0, "friction": 0.6}}, port="16.29 mm"),
