@@ -3,8 +3,8 @@ import shutil
 
 import pytest
 
+from verify.c import pil_check
 from verify.c import pose_filter_pil as pil
-from verify.c.pil_build import compare_rows
 
 pytestmark = [pytest.mark.needs_arm, pytest.mark.needs_qemu, pytest.mark.slow,
               pytest.mark.skipif(shutil.which("arm-none-eabi-gcc") is None or shutil.which("qemu-system-arm") is None,
@@ -14,9 +14,8 @@ pytestmark = [pytest.mark.needs_arm, pytest.mark.needs_qemu, pytest.mark.slow,
 def test_pose_filter_pil_agrees(tmp_path):
     rows, labels = pil.inputs(1.0)
     codes, expected = pil.reference(rows)
-    _, elf, _ = pil.build(rows, tmp_path)
-    got = pil.parse(pil.run_qemu(elf, 300.0), len(rows))
-    worst, bad = compare_rows(got, codes, expected, labels, pil.TOLERANCE)
-    assert not bad, bad[:5]
+    r = pil_check.run_against(rows, labels, codes, expected, lambda rows: pil.build(rows, tmp_path), pil.parse,
+                              pil.TOLERANCE, 300.0, "asmc_pose_filter_update")
+    assert not r.bad, r.bad[:5]
     assert {0, -1, -4} <= set(codes)  # the error rows reach every code
-    assert max(s for _, _, s in got) > 0  # the painted stack was read
+    assert r.painted > 0 and r.stack.total >= r.painted  # the painted stack was read, within the static bound

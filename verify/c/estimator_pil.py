@@ -23,10 +23,9 @@ from common.cli import run
 from common.errors import UserError
 from derivations.estimator_numeric import estimator_init, estimator_update
 
-from . import m4_stack
+from . import pil_check
 from .estimator_sil import closed_loop_runs
-from .pil import run_qemu
-from .pil_build import build_program, compare_rows, estimator_text_bytes, float_rows_header, function_cycles, parse_rows
+from .pil_build import build_program, estimator_text_bytes, float_rows_header, function_cycles, parse_rows
 
 ROOT = Path(__file__).resolve().parents[2]
 BUILD = ROOT / "build" / "estimator_pil"
@@ -83,26 +82,18 @@ def main(argv=None):
     print("simulating the closed-loop run ...", file=sys.stderr, flush=True)
     rows, labels = inputs(args.steps)
     codes, expected = reference(rows)
-    folder, elf, trace_elf = build(rows, args.build)
-    got = parse(run_qemu(elf, args.timeout), len(rows))
-    worst, bad = compare_rows(got, codes, expected, labels, TOLERANCE)
-    painted = max(s for _, _, s in got)
-    bound = m4_stack.worst_case("asmc_estimator_update", m4_stack.functions_of(elf), m4_stack.read_su(folder / "obj"))
-    text = estimator_text_bytes(folder)
-    costs = function_cycles(trace_elf, "asmc_estimator_update", args.timeout * 4)
+    r = pil_check.run_against(rows, labels, codes, expected, lambda rows: build(rows, args.build), parse, TOLERANCE,
+                              args.timeout, "asmc_estimator_update")
+    text = estimator_text_bytes(r.folder)
+    costs = function_cycles(r.trace_elf, "asmc_estimator_update", args.timeout * 4)
     ok_calls = [c.cycles["nominal"] for c, code in zip(costs, codes) if code == 0][1:]  # skip the storing first call
-    print(f"estimator PIL (Cortex-M4F, QEMU mps2-an386): {len(rows)} updates, codes equal "
-          f"{not any('code' in b for b in bad)}, worst error {worst:.2e} (tol {TOLERANCE:g}) "
-          f"{'PASS' if not bad else 'FAIL'}")
-    for b in bad[:10]:
-        print("  " + b)
+    print("\n".join(pil_check.verdict_lines("estimator", f"{len(rows)} updates", r, TOLERANCE)))
     print(f"  .text of asmc_estimator.o + asmc_estimator_casadi.o: {text} B")
-    chain = " -> ".join(f"{n} {s} B" for n, s, _ in bound.chain) if bound.total is not None else bound.reason
-    print(f"  stack: worst case {bound.total} B ({chain}); painted on the target {painted} B")
+    print(pil_check.stack_line(r))
     if ok_calls:
         print(f"  cycles per update (nominal profile): median {statistics.median(ok_calls):.0f}, "
               f"worst {max(ok_calls)} ({statistics.median(ok_calls) / 168:.1f} us at 168 MHz)")
-    return 1 if bad else 0
+    return 1 if r.bad else 0
 
 
 if __name__ == "__main__":

@@ -9,7 +9,6 @@ error rows (NaN pose, Inf wheel, dt = 0, a gain of 0, a track scale of 0), and c
 equal codes). It reports the worst-case stack (`verify.c.m4_stack`) beside the painted stack and the cycles per
 call (`verify.c.m4_cycles`: QEMU instruction trace x Cortex-M4 TRM cycle counts, zero-wait memory).
 """
-import argparse
 import statistics
 import sys
 from pathlib import Path
@@ -17,12 +16,10 @@ from pathlib import Path
 import numpy as np
 
 from common.cli import run
-from common.errors import UserError
 from derivations import pose_filter as pf
 
-from . import m4_stack
-from .pil import run_qemu
-from .pil_build import build_program, compare_rows, float_rows_header, function_cycles, parse_rows
+from . import pil_check
+from .pil_build import build_program, float_rows_header, function_cycles, parse_rows
 from .slope_estimator_sil import drive_rows
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -75,34 +72,19 @@ def parse(text, n):
 
 
 def main(argv=None):
-    parser = argparse.ArgumentParser(prog="python -m verify.c.pose_filter_pil", description=__doc__.splitlines()[0])
-    parser.add_argument("--seconds", type=float, default=4.0, help="length of the drive (default 4 s, 100 Hz)")
-    parser.add_argument("--timeout", type=float, default=300.0)
-    parser.add_argument("--build", type=Path, default=BUILD)
-    args = parser.parse_args(argv)
-    if not args.seconds > 0:
-        raise UserError(f"--seconds: must be > 0, got {args.seconds}")
+    args = pil_check.drive_options("python -m verify.c.pose_filter_pil", __doc__, BUILD, argv)
     rows, labels = inputs(args.seconds)
     codes, expected = reference(rows)
-    folder, elf, trace_elf = build(rows, args.build)
-    got = parse(run_qemu(elf, args.timeout), len(rows))
-    worst, bad = compare_rows(got, codes, expected, labels, TOLERANCE)
-    painted = max(s for _, _, s in got)
-    bound = m4_stack.worst_case("asmc_pose_filter_update", m4_stack.functions_of(elf),
-                                m4_stack.read_su(folder / "obj"))
-    costs = [c.cycles["nominal"] for c, code in zip(function_cycles(trace_elf, "asmc_pose_filter_update",
+    r = pil_check.run_against(rows, labels, codes, expected, lambda rows: build(rows, args.build), parse, TOLERANCE,
+                              args.timeout, "asmc_pose_filter_update")
+    costs = [c.cycles["nominal"] for c, code in zip(function_cycles(r.trace_elf, "asmc_pose_filter_update",
                                                                     args.timeout * 4), codes) if code == 0]
-    print(f"pose filter PIL (Cortex-M4F, QEMU mps2-an386): {len(rows)} periods, codes equal "
-          f"{not any('code' in b for b in bad)}, worst error {worst:.2e} (tol {TOLERANCE:g}) "
-          f"{'PASS' if not bad else 'FAIL'}")
-    for b in bad[:10]:
-        print("  " + b)
-    chain = " -> ".join(f"{n} {s} B" for n, s, _ in bound.chain) if bound.total is not None else bound.reason
-    print(f"  stack: worst case {bound.total} B ({chain}); painted on the target {painted} B")
+    print("\n".join(pil_check.verdict_lines("pose filter", f"{len(rows)} periods", r, TOLERANCE)))
+    print(pil_check.stack_line(r))
     if costs:
         print(f"  cycles per update (nominal profile, {len(costs)} calls): median {statistics.median(costs):.0f}, "
               f"worst {max(costs)} ({max(costs) / 168:.1f} us at 168 MHz)")
-    return 1 if bad else 0
+    return 1 if r.bad else 0
 
 
 if __name__ == "__main__":

@@ -12,7 +12,6 @@ equal codes). It reports the worst-case stack (`verify.c.m4_stack`) beside the p
 trace x Cortex-M4 TRM cycle counts, zero-wait memory), for periods inside a window and at a
 window's end (the Kalman update) apart.
 """
-import argparse
 import statistics
 import sys
 from pathlib import Path
@@ -20,12 +19,10 @@ from pathlib import Path
 import numpy as np
 
 from common.cli import run
-from common.errors import UserError
 from derivations import slope_estimator_numeric as sn
 
-from . import m4_stack
-from .pil import run_qemu
-from .pil_build import build_program, compare_rows, estimator_text_bytes, float_rows_header, function_cycles, parse_rows
+from . import pil_check
+from .pil_build import build_program, estimator_text_bytes, float_rows_header, function_cycles, parse_rows
 from .slope_estimator_sil import FLOAT_BOUND, drive_rows, reference_sequence
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -82,36 +79,21 @@ def cycles(trace_elf, codes, window_end, timeout):
 
 
 def main(argv=None):
-    parser = argparse.ArgumentParser(prog="python -m verify.c.slope_estimator_pil", description=__doc__.splitlines()[0])
-    parser.add_argument("--seconds", type=float, default=4.0, help="length of the drive (default 4 s, 100 Hz)")
-    parser.add_argument("--timeout", type=float, default=300.0)
-    parser.add_argument("--build", type=Path, default=BUILD)
-    args = parser.parse_args(argv)
-    if not args.seconds > 0:
-        raise UserError(f"--seconds: must be > 0, got {args.seconds}")
+    args = pil_check.drive_options("python -m verify.c.slope_estimator_pil", __doc__, BUILD, argv)
     rows, labels = inputs(args.seconds)
     codes, expected, window_end = reference(rows)
-    folder, elf, trace_elf = build(rows, args.build)
-    got = parse(run_qemu(elf, args.timeout), len(rows))
-    worst, bad = compare_rows(got, codes, expected, labels, TOLERANCE)
-    painted = max(s for _, _, s in got)
-    bound = m4_stack.worst_case("asmc_estimator_update_imu", m4_stack.functions_of(elf),
-                                m4_stack.read_su(folder / "obj"))
-    text = estimator_text_bytes(folder)
-    inside, ends = cycles(trace_elf, codes, window_end, args.timeout * 4)
-    print(f"IMU estimator PIL (Cortex-M4F, QEMU mps2-an386): {len(rows)} periods, codes equal "
-          f"{not any('code' in b for b in bad)}, worst error {worst:.2e} (tol {TOLERANCE:g}) "
-          f"{'PASS' if not bad else 'FAIL'}")
-    for b in bad[:10]:
-        print("  " + b)
+    r = pil_check.run_against(rows, labels, codes, expected, lambda rows: build(rows, args.build), parse, TOLERANCE,
+                              args.timeout, "asmc_estimator_update_imu")
+    text = estimator_text_bytes(r.folder)
+    inside, ends = cycles(r.trace_elf, codes, window_end, args.timeout * 4)
+    print("\n".join(pil_check.verdict_lines("IMU estimator", f"{len(rows)} periods", r, TOLERANCE)))
     print(f"  .text of asmc_estimator.o + asmc_estimator_casadi.o (both estimators): {text} B")
-    chain = " -> ".join(f"{n} {s} B" for n, s, _ in bound.chain) if bound.total is not None else bound.reason
-    print(f"  stack: worst case {bound.total} B ({chain}); painted on the target {painted} B")
+    print(pil_check.stack_line(r))
     for what, c in (("inside a window", inside), ("at a window's end", ends)):
         if c:
             print(f"  cycles per update {what} (nominal profile, {len(c)} calls): median "
                   f"{statistics.median(c):.0f}, worst {max(c)} ({max(c) / 168:.1f} us at 168 MHz)")
-    return 1 if bad else 0
+    return 1 if r.bad else 0
 
 
 if __name__ == "__main__":
