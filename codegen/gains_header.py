@@ -96,8 +96,8 @@ def slope_estimator_params_macros(tuned=None, tuned_source=None):
     """``ASMC_TUNED_SLOPE_ESTIMATOR_PARAMS`` and ``ASMC_NAIVE_SLOPE_ESTIMATOR_PARAMS`` as
     ``asmc_slope_estimator_params`` initializers.
 
-    TUNED is ``tuned`` (a `derivations.slope_estimator_numeric.SlopeEstimatorParams`, from the scenario
-    file ``tuned_source``: `codegen.slip_model_scenario.estimator_prior`) or by default ``DEFAULT_PARAMS``,
+    TUNED is ``tuned`` (a `derivations.slope_estimator_numeric.SlopeEstimatorParams`, ``tuned_source`` saying
+    where from: `codegen.slip_model_scenario.estimator_prior`) or by default ``DEFAULT_PARAMS``,
     the project physics robot's calibrated prior; NAIVE is ``NAIVE_PARAMS`` (no log of the robot).
     """
     from derivations.slope_estimator import SCALAR_PARAMS
@@ -114,8 +114,7 @@ def slope_estimator_params_macros(tuned=None, tuned_source=None):
            + "\n * static const asmc_slope_estimator_params q = ASMC_TUNED_SLOPE_ESTIMATOR_PARAMS; */\n"]
     tuned = ((DEFAULT_PARAMS, "derivations.slope_estimator_numeric.DEFAULT_PARAMS: the project physics robot's "
               "calibrated prior") if tuned is None else
-             (tuned, f"{tuned_source}: the parameters a physics run of it uses (its [slip.model] as the prior "
-                     "means and the calibrated prior's std, or its prior; its pose noise and [estimate.slope])"))
+             (tuned, tuned_source))
     for name, (params, what) in (("TUNED", tuned),
                                  ("NAIVE", (NAIVE_PARAMS, "derivations.slope_estimator_numeric.NAIVE_PARAMS: no slip, "
                                             "a track of 1.5 b, for a robot without a log"))):

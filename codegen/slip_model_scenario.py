@@ -181,13 +181,14 @@ def with_scenario_model(gains_file, scenario_path=None):
 
 
 def estimator_prior(scenario_path=None):
-    """(the IMU estimator's parameters, where from) for a scenario file's ``[slip.model]``, or None.
+    """(the IMU estimator's parameters, what they are) for a scenario file's ``[slip.model]``, or None.
 
     `verify.sim.slope_estimator_settings.slope_estimator_params` with the ``"model"`` prior: the whole
     model as the prior means (its turn and load-transfer terms too: the estimator adapts them) and the
     pose noise of the file's ``[simulation]`` and its ``[estimate.slope]`` settings, the parameters a physics
-    run of the file uses. Without a ``[slip.model]``: the file's own prior with its ``[estimate.slope]``
-    settings, or None without either (and without a file: the firmware then keeps the calibrated prior).
+    run of the file uses. Without a ``[slip.model]``: the file's own prior with its pose noise and
+    ``[estimate.slope]`` settings, or None where it has neither (and without a file: the firmware then keeps
+    the calibrated prior).
     """
     if scenario_path is None:
         return None
@@ -196,10 +197,14 @@ def estimator_prior(scenario_path=None):
 
     scenario = load_scenario(scenario_path)
     if scenario.slip.model is None:
-        if not scenario.estimate.slope.changes():
+        sim = scenario.simulation
+        if not (scenario.estimate.slope.changes() or sim.noise_std > 0 or sim.heading_noise_std > 0):
             return None
-        return slope_estimator_params(scenario), Path(scenario_path).name
-    return slope_estimator_params(scenario, "model"), Path(scenario_path).name
+        return slope_estimator_params(scenario), (f"{Path(scenario_path).name}: its {scenario.estimate.prior} prior, "
+                                                  "its pose noise and [estimate.slope] settings")
+    return slope_estimator_params(scenario, "model"), (f"{Path(scenario_path).name}: its [slip.model] as the prior "
+                                                       "means, the calibrated prior's std, its pose noise and "
+                                                       "[estimate.slope] settings")
 
 
 def pose_filter(scenario_path=None):

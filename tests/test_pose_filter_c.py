@@ -110,3 +110,11 @@ def test_a_scenarios_gains_reach_the_header():
     text = pose_filter_macros((tuned, where))
     assert "ASMC_TUNED_POSE_FILTER { .position_gain = ASMC_LITERAL(0.2), .heading_gain = ASMC_LITERAL(0.5) }" in text
     assert "ASMC_TUNED_POSE_FILTER { .position_gain = ASMC_LITERAL(1.0)" in pose_filter_macros()
+
+
+def test_a_scenario_without_a_slip_model_still_gives_the_firmware_its_pose_noise_and_settings():
+    from codegen.slip_model_scenario import estimator_prior
+
+    params, where = estimator_prior("tuning/scenarios/physics/circle10_noisy.toml")
+    assert (params.pos_std, params.lat_floor) == (0.002, 1e-3) and "calibrated prior" in where
+    assert estimator_prior("tuning/scenarios/physics/circle10.toml") is None  # nothing beyond the calibrated prior
