@@ -12,7 +12,6 @@ inputs (|a - b| <= 1e-4 max(1, |b|), equal codes). It then reports the worst-cas
 instruction trace x Cortex-M4 TRM cycle counts, zero-wait memory).
 """
 import argparse
-import statistics
 import sys
 from pathlib import Path
 
@@ -91,8 +90,7 @@ def main(argv=None):
     print(f"  .text of asmc_estimator.o + asmc_estimator_casadi.o: {text} B")
     print(pil_check.stack_line(r))
     if ok_calls:
-        print(f"  cycles per update (nominal profile): median {statistics.median(ok_calls):.0f}, "
-              f"worst {max(ok_calls)} ({statistics.median(ok_calls) / 168:.1f} us at 168 MHz)")
+        print(pil_check.cycles_line(ok_calls))
     return 1 if r.bad else 0
 
 

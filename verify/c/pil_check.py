@@ -6,6 +6,7 @@ row (`verify.c.pil_build.compare_rows`), bounds the stack of the function under 
 writes the lines they share.
 """
 import argparse
+import statistics
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -50,6 +51,18 @@ def stack_line(run):
     bound = run.stack
     chain = " -> ".join(f"{n} {s} B" for n, s, _ in bound.chain) if bound.total is not None else bound.reason
     return f"  stack: worst case {bound.total} B ({chain}); painted on the target {run.painted} B"
+
+
+def cycles_line(costs, where=""):
+    """The cycles line of the calls ``costs`` (cycles each, nominal profile), e.g. ``where = " inside a window"``.
+
+    Examples
+    --------
+    >>> cycles_line([1000, 1100, 1680])
+    '  cycles per update (nominal profile, 3 calls): median 1100, worst 1680 (10.0 us at 168 MHz)'
+    """
+    return (f"  cycles per update{where} (nominal profile, {len(costs)} calls): median {statistics.median(costs):.0f}, "
+            f"worst {max(costs)} ({max(costs) / 168:.1f} us at 168 MHz)")
 
 
 def drive_options(prog, doc, build, argv):

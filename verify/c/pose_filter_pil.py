@@ -9,7 +9,6 @@ error rows (NaN pose, Inf wheel, dt = 0, a gain of 0, a track scale of 0), and c
 equal codes). It reports the worst-case stack (`verify.c.m4_stack`) beside the painted stack and the cycles per
 call (`verify.c.m4_cycles`: QEMU instruction trace x Cortex-M4 TRM cycle counts, zero-wait memory).
 """
-import statistics
 import sys
 from pathlib import Path
 
@@ -82,8 +81,7 @@ def main(argv=None):
     print("\n".join(pil_check.verdict_lines("pose filter", f"{len(rows)} periods", r, TOLERANCE)))
     print(pil_check.stack_line(r))
     if costs:
-        print(f"  cycles per update (nominal profile, {len(costs)} calls): median {statistics.median(costs):.0f}, "
-              f"worst {max(costs)} ({max(costs) / 168:.1f} us at 168 MHz)")
+        print(pil_check.cycles_line(costs))
     return 1 if r.bad else 0
 
 

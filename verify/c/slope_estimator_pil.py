@@ -12,7 +12,6 @@ equal codes). It reports the worst-case stack (`verify.c.m4_stack`) beside the p
 trace x Cortex-M4 TRM cycle counts, zero-wait memory), for periods inside a window and at a
 window's end (the Kalman update) apart.
 """
-import statistics
 import sys
 from pathlib import Path
 
@@ -91,8 +90,7 @@ def main(argv=None):
     print(pil_check.stack_line(r))
     for what, c in (("inside a window", inside), ("at a window's end", ends)):
         if c:
-            print(f"  cycles per update {what} (nominal profile, {len(c)} calls): median "
-                  f"{statistics.median(c):.0f}, worst {max(c)} ({max(c) / 168:.1f} us at 168 MHz)")
+            print(pil_check.cycles_line(c, " " + what))
     return 1 if r.bad else 0
 
 
