@@ -53,6 +53,24 @@ def stack_line(run):
     return f"  stack: worst case {bound.total} B ({chain}); painted on the target {run.painted} B"
 
 
+def error_rows(rows, bad):
+    """(copies of the last row with one bad value each, their labels): ``bad`` maps a label to (column, value).
+
+    Examples
+    --------
+    >>> extra, labels = error_rows([[1.0, 2.0]], {"NaN x": (0, float("nan"))})
+    >>> labels, extra[0][1]
+    (['NaN x'], 2.0)
+    """
+    extra, labels = [], []
+    for label, (col, value) in bad.items():
+        r = list(rows[-1])
+        r[col] = value
+        extra.append(r)
+        labels.append(label)
+    return extra, labels
+
+
 def cycles_line(costs, where=""):
     """The cycles line of the calls ``costs`` (cycles each, nominal profile), e.g. ``where = " inside a window"``.
 

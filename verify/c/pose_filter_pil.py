@@ -36,16 +36,9 @@ def inputs(seconds=4.0):
     slip = np.column_stack([0.05 * np.sin(theta), 0.03 + 0.02 * np.cos(theta), 0.03 - 0.02 * np.cos(theta),
                             np.full(len(drive), 1.8)])
     rows = np.column_stack([drive[:, :3], drive[:, 6:8], slip, drive[:, 8], np.tile(GAINS, (len(drive), 1))])
-    last = rows[-1]
-    bad = {"NaN pose": (0, np.nan), "Inf wheel": (3, np.inf), "dt = 0": (9, 0.0), "position gain 0": (10, 0.0),
-           "track scale 0": (8, 0.0)}
-    extra, labels = [], ["drive"] * len(rows)
-    for label, (col, value) in bad.items():
-        r = last.copy()
-        r[col] = value
-        extra.append(r)
-        labels.append(label)
-    return np.vstack([rows, extra]).astype(np.float32).astype(np.float64), labels
+    extra, labels = pil_check.error_rows(rows, {"NaN pose": (0, np.nan), "Inf wheel": (3, np.inf), "dt = 0": (9, 0.0),
+                                                "position gain 0": (10, 0.0), "track scale 0": (8, 0.0)})
+    return np.vstack([rows, extra]).astype(np.float32).astype(np.float64), ["drive"] * len(rows) + labels
 
 
 def reference(rows):

@@ -34,13 +34,9 @@ def inputs(seconds=4.0):
     """(rows (n, 11) as float32 values, labels): a drive, then error rows."""
     rows = drive_rows(seconds)
     last = rows[-1]
-    bad = {"NaN pose": (0, np.nan), "Inf wheel": (6, np.inf), "dt = 0": (8, 0.0), "NaN reference": (9, np.nan)}
-    extra, labels = [], ["drive"] * len(rows)
-    for label, (col, value) in bad.items():
-        r = last.copy()
-        r[col] = value
-        extra.append(r)
-        labels.append(label)
+    extra, labels = pil_check.error_rows(rows, {"NaN pose": (0, np.nan), "Inf wheel": (6, np.inf), "dt = 0": (8, 0.0),
+                                                "NaN reference": (9, np.nan)})
+    labels = ["drive"] * len(rows) + labels
     extra.append(np.r_[last[:3], 2 * last[3:6], last[6:]])
     labels.append("gravity of length 2")
     out = np.vstack([rows, extra]).astype(np.float32).astype(np.float64)
