@@ -91,6 +91,13 @@ BAD = [
     ("icr_belief_text", GOOD + '[estimate]\nicr_expansion = "2"\n', "estimate.icr_expansion"),
     ("line_start", GOOD.replace('kind = "circle"', 'kind = "line"\nstart = [0.0]'), "trajectory.start"),
     ("circle_center", GOOD.replace('kind = "circle"', 'kind = "circle"\ncenter = [0.0, "a"]'), "trajectory.center"),
+    ("pose_filter_outside_field_loop", GOOD + '[estimate.pose_filter]\nposition_gain = 0.2\n',
+     "estimate.pose_filter: part of the field loop"),
+    ("pose_filter_gain_above_one", GOOD + '[estimate]\nmode = "imu"\n[estimate.pose_filter]\nheading_gain = 1.5\n',
+     "estimate.pose_filter.heading_gain"),
+    ("slope_settings_outside_field_loop", GOOD + '[estimate.slope]\nlat_floor = 3e-4\n', "estimate.slope: part of"),
+    ("slope_setting_negative", GOOD + '[estimate]\nmode = "imu"\n[estimate.slope]\nfwd_floor = -1e-3\n',
+     "estimate.slope.fwd_floor"),
     ("open_path_too_short", GOOD.replace('kind = "circle"', 'kind = "waypoints"\npoints = [[0, 0], [1, 0], [1, 1]]\n'
                                                                   'closed = false'), "duration"),
 ]
