@@ -16,7 +16,8 @@ Row layouts (one row per call; ``out`` and the return codes per row):
               -> (left, right, scale), ``asmc_wheel_speeds``
 ``turn_limit`` `TURN_WIDTH`: v, omega, omega_ref, v_applied, rate, per_speed -> (v, omega), ``asmc_turn_limit``
 ``ramp``      `RAMP_WIDTH`: command left, right, scale, previous left, right, accel_limit,
-              wheel_radius, dt -> (left, right, scale), ``asmc_ramp``
+              wheel_radius, dt -> (left, right, scale), ``asmc_ramp``; ``ramp_turn_first`` the same rows,
+              ``asmc_ramp_turn_first``
 ``slip_model`` `SLIP_MODEL_WIDTH`: gravity_body[3], v, omega, the 13 coefficients
               (`derivations.slope_model.COEFFICIENT_NAMES`) -> (sigma, i_left, i_right, track_scale,
               x_eff), ``asmc_slip_model_evaluate`` (on error the row keeps 42, what *out held before)
@@ -86,6 +87,7 @@ BATCH_CALLS = {"control": ("asmc_sil_control_batch", LAW_WIDTH, 2),
                "recover": ("asmc_sil_recover_batch", RECOVER_WIDTH, 2),
                "wheels": ("asmc_sil_wheels_batch", WHEEL_WIDTH, 3),
                "turn_limit": ("asmc_sil_turn_batch", TURN_WIDTH, 2), "ramp": ("asmc_sil_ramp_batch", RAMP_WIDTH, 3),
+               "ramp_turn_first": ("asmc_sil_ramp_turn_first_batch", RAMP_WIDTH, 3),
                "aid": ("asmc_aid_sil_rows", AID_WIDTH, 10),
                "lookahead": ("asmc_lookahead_sil_rows", LOOKAHEAD_WIDTH, 1),
                "pose_filter": ("asmc_pose_filter_sil_rows", POSE_FILTER_WIDTH, 7),
@@ -101,7 +103,8 @@ DEFAULT_PARAMS = {"aid": ("asmc_aid_sil_default_params", len(AID_PARAM_NAMES)),
                   "pose_filter": ("asmc_pose_filter_sil_default_params", 2)}
 """`Library.default_params` key -> (harness function, count): ``ASMC_DEFAULT_AID_RULE``, ``..._POSE_FILTER``."""
 C_CALLS = {"control": ("asmc_control",), "recover": ("asmc_control_recover",), "wheels": ("asmc_wheel_speeds",),
-           "turn_limit": ("asmc_turn_limit",), "ramp": ("asmc_ramp",), "aid": ("asmc_aid_rule_update",),
+           "turn_limit": ("asmc_turn_limit",), "ramp": ("asmc_ramp",),
+           "ramp_turn_first": ("asmc_ramp_turn_first",), "aid": ("asmc_aid_rule_update",),
            "lookahead": ("asmc_lookahead_gain",), "pose_filter": ("asmc_pose_filter_update",),
            "slip_model": ("asmc_slip_model_evaluate",),
            "estimator_rows": ("asmc_estimator_update",),
@@ -219,9 +222,10 @@ class Library:
         """(out[N, 2] = (v, omega), codes[N]) of ``asmc_turn_limit`` on rows of `TURN_WIDTH`."""
         return self._batch("turn_limit", rows)
 
-    def ramp(self, rows):
-        """(out[N, 3] = (left, right, scale), codes[N]) of ``asmc_ramp`` on rows of `RAMP_WIDTH`."""
-        return self._batch("ramp", rows)
+    def ramp(self, rows, turn_first=False):
+        """(out[N, 3] = (left, right, scale), codes[N]) of ``asmc_ramp`` (``asmc_ramp_turn_first``) on rows of
+        `RAMP_WIDTH`."""
+        return self._batch("ramp_turn_first" if turn_first else "ramp", rows)
 
     def aid(self, rows):
         """(out[N, 9] = (engaged, turn_rate, turn_per_speed, accel_limit, new state 5), codes[N]) of

@@ -2,16 +2,17 @@
 
 One source for the simulator (`derivations.numeric.command_limit_function`, lambdified for NumPy,
 behind `verify.sim.plant.saturate`, `ramp` and `turn_limit`) and the generated C
-(`derivations.to_casadi.command_limit_casadi`, called by ``asmc_wheel_speeds``, ``asmc_ramp`` and
-``asmc_turn_limit``, whose hand-written part checks the inputs and picks the return code). Each
-returns its outputs and a flag (1 where the limit acted, else 0); where it does not act the
-command passes through unchanged, bit for bit.
+(`derivations.to_casadi.command_limit_casadi`, called by ``asmc_wheel_speeds``, ``asmc_ramp``,
+``asmc_ramp_turn_first`` and ``asmc_turn_limit``, whose hand-written part checks the inputs and picks
+the return code). Each returns its outputs and a flag (1 where the limit acted, else 0); where it
+does not act the command passes through unchanged, bit for bit.
 
 * `saturation` -- both wheel speeds scaled by one factor so neither surface speed exceeds the
   limit (the curvature is kept);
 * `ramp` -- the change of both wheel commands from the ones applied over the last period scaled
   by one factor so the larger surface-speed change is at most accel_limit dt (the turn ratio of
   the change is kept): a standing start does not spin the wheels;
+* `ramp_turn_first` -- the same limit, the turn given the budget first (the field loop's start-up ramp);
 * `turn_limit` -- the turn correction bounded, |omega - omega_d| <= rate + per_speed |v_applied|:
   the robot does not turn on the spot to correct a small error (a skid-steer turns by sliding its
   tyres sideways, and a sliding tyre no longer holds the robot against a side slope).
@@ -60,6 +61,36 @@ def ramp():
     return (W_LEFT, W_RIGHT, PREV_LEFT, PREV_RIGHT, WHEEL_RADIUS, ACCEL_LIMIT, PERIOD), (left, right, _flag(over))
 
 
+def ramp_turn_first():
+    """(args, (left, right, ramped)): `ramp`'s limit, but a binding change gives the wheels' difference (the turn)
+    its budget first and the common speed what is left; where `ramp` does not bind, the command unchanged.
+
+    The budget is accel_limit dt of surface speed per wheel: the difference is clipped to it, the common part
+    to the rest, so each wheel's change stays within it. The field loop's aid rule ramps this way. `ramp` moves
+    both wheels toward the law's command by one factor; when the law asks much more speed and a little more
+    turn, that starves the turn.
+
+    Examples
+    --------
+    >>> args, (left, right, flag) = ramp_turn_first()
+    >>> at = dict(zip(args, (40.0, 34.0, 3.0, 2.5, 0.3, 0.5, 0.01)))   # much more speed and more turn asked
+    >>> [round(float(e.subs(at)), 6) for e in (left, right, flag)]     # budget 1/60 rad/s: all of it turns
+    [3.016667, 2.483333, 1.0]
+    """
+    change = WHEEL_RADIUS * sp.Max(sp.Abs(W_LEFT - PREV_LEFT), sp.Abs(W_RIGHT - PREV_RIGHT))
+    allowed = ACCEL_LIMIT * PERIOD
+    over = change > allowed
+    budget = allowed / WHEEL_RADIUS
+    diff = ((W_RIGHT - PREV_RIGHT) - (W_LEFT - PREV_LEFT)) / 2
+    common = ((W_RIGHT - PREV_RIGHT) + (W_LEFT - PREV_LEFT)) / 2
+    turn = sp.Max(-budget, sp.Min(budget, diff))
+    rest = budget - sp.Abs(turn)
+    speed = sp.Max(-rest, sp.Min(rest, common))
+    left = sp.Piecewise((PREV_LEFT + speed - turn, over), (W_LEFT, True))
+    right = sp.Piecewise((PREV_RIGHT + speed + turn, over), (W_RIGHT, True))
+    return (W_LEFT, W_RIGHT, PREV_LEFT, PREV_RIGHT, WHEEL_RADIUS, ACCEL_LIMIT, PERIOD), (left, right, _flag(over))
+
+
 def turn_limit():
     """(args, (omega, limited)): |omega - omega_ref| <= turn_rate + turn_per_speed |v_applied|."""
     allowed = TURN_RATE + TURN_PER_SPEED * sp.Abs(V_APPLIED)
@@ -68,5 +99,5 @@ def turn_limit():
     return (OMEGA, OMEGA_REF, V_APPLIED, TURN_RATE, TURN_PER_SPEED), (omega, _flag((OMEGA < low) | (OMEGA > high)))
 
 
-LIMITS = {"saturation": saturation, "ramp": ramp, "turn_limit": turn_limit}
+LIMITS = {"saturation": saturation, "ramp": ramp, "ramp_turn_first": ramp_turn_first, "turn_limit": turn_limit}
 """Name -> builder of each limit's (args, outputs)."""

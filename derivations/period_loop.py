@@ -14,7 +14,7 @@ engaged).
 
 Examples
 --------
->>> order(Loop(estimate="imu", law="blend", turn_limit=True, ramp=True))
+>>> order(Loop(estimate="imu", law="blend", turn_limit=True, ramp="turn_first"))
 ('estimate', 'pose_filter', 'lookahead', 'aid_rule', 'law', 'turn_limit', 'wheel_speeds', 'saturation', 'ramp')
 >>> calls(Loop(estimate="online"))
 ('asmc_estimator_update', 'asmc_control', 'asmc_wheel_speeds')
@@ -100,14 +100,17 @@ class Loop:
         model at the IMU's gravity).
     law : str
         "stop" (the sliding-mode law alone, a hard stop outside its domain) or "blend" (the recovery).
-    turn_limit, ramp : bool
+    turn_limit : bool
         The limit is engaged this period (a finite scenario limit, or the aid rule engaged).
+    ramp : bool or str
+        True: ``asmc_ramp`` (a finite scenario limit); "turn_first": ``asmc_ramp_turn_first`` (the field
+        loop's aid rule engaged); False: no ramp this period.
     """
 
     estimate: str = ""
     law: str = "stop"
     turn_limit: bool = False
-    ramp: bool = False
+    ramp: object = False
 
 
 STAGES = (
@@ -152,9 +155,11 @@ STAGES = (
               Form("", "derivations.command_limits.saturation", ("asmc_wheel_speeds",),
                    WHEEL + ("wheel_radius", "wheel_speed_limit"), WHEEL + ("scale",)),)),
     Stage("ramp", "ramp", "the change from the wheels applied over the last period limited to accel_limit dt of "
-          "surface speed", "", "ramp", (
+          "surface speed (the field loop's aids: the turn first)", "", "ramp", (
               Form(True, "derivations.command_limits.ramp", ("asmc_ramp",),
-                   WHEEL + ("prev_left", "prev_right", "wheel_radius", "accel_limit", "dt"), WHEEL),)),
+                   WHEEL + ("prev_left", "prev_right", "wheel_radius", "accel_limit", "dt"), WHEEL),
+              Form("turn_first", "derivations.command_limits.ramp_turn_first", ("asmc_ramp_turn_first",),
+                   WHEEL + ("prev_left", "prev_right", "wheel_radius", "accel_limit", "dt"), WHEEL))),
 )
 """The stages of one control period, in the order they run."""
 

@@ -20,7 +20,7 @@ from derivations.period_loop import Loop, call_groups, calls, loop_of, order, ra
 from tests.test_doc_c_blocks import c_blocks
 
 ROOT = Path(__file__).resolve().parents[1]
-FIELD_LOOP = Loop(estimate="imu", law="blend", turn_limit=True, ramp=True)
+FIELD_LOOP = Loop(estimate="imu", law="blend", turn_limit=True, ramp="turn_first")
 
 
 def stage_calls(code):
@@ -224,7 +224,7 @@ def test_physics_loop_calls_the_generated_c_in_the_stages_order(binding_library,
         assert len(periods) == round(scenario.duration * c.rate_hz) + 1
         for k, (found, engaged) in enumerate(periods):
             if estimate == "imu":
-                turn = ramp = engaged
+                turn, ramp = engaged, "turn_first" if engaged else False
                 engaged_seen.add(engaged)
             else:
                 turn, ramp = math.isfinite(c.turn_limit), math.isfinite(c.accel_limit)

@@ -193,8 +193,9 @@ int asmc_wheel_speeds(const asmc_vehicle *vehicle, const asmc_command *cmd,
     return ASMC_OK;
 }
 
-int asmc_ramp(asmc_wheel_command *cmd, const asmc_wheel_command *previous, asmc_real accel_limit,
-              asmc_real wheel_radius, asmc_real dt)
+/* The checks and calls both ramps share; turn_first picks derivations.command_limits.ramp_turn_first. */
+static int ramp_with(asmc_wheel_command *cmd, const asmc_wheel_command *previous, asmc_real accel_limit,
+                     asmc_real wheel_radius, asmc_real dt, int turn_first)
 {
     asmc_real in[7], out[3];
 
@@ -212,16 +213,33 @@ int asmc_ramp(asmc_wheel_command *cmd, const asmc_wheel_command *previous, asmc_
     if (!(accel_limit > 0) || !(wheel_radius > 0) || !(dt > 0)) {
         return wheel_fail(cmd, ASMC_ERR_ARGUMENT);
     }
-    /* derivations.command_limits.ramp; argument order: left, right, previous left, right, R, accel, dt. */
+    /* derivations.command_limits.ramp(_turn_first); argument order: left, right, previous left, right, R,
+     * accel, dt. */
     in[0] = cmd->left; in[1] = cmd->right; in[2] = previous->left; in[3] = previous->right;
     in[4] = wheel_radius; in[5] = accel_limit; in[6] = dt;
-    ASMC_CALL_LIMIT(asmc_limit_ramp, in, out);
+    if (turn_first) {
+        ASMC_CALL_LIMIT(asmc_limit_ramp_turn_first, in, out);
+    } else {
+        ASMC_CALL_LIMIT(asmc_limit_ramp, in, out);
+    }
     if (out[2] == 0) {
         return ASMC_OK;
     }
     cmd->left = out[0];
     cmd->right = out[1];
     return ASMC_RAMPED;
+}
+
+int asmc_ramp(asmc_wheel_command *cmd, const asmc_wheel_command *previous, asmc_real accel_limit,
+              asmc_real wheel_radius, asmc_real dt)
+{
+    return ramp_with(cmd, previous, accel_limit, wheel_radius, dt, 0);
+}
+
+int asmc_ramp_turn_first(asmc_wheel_command *cmd, const asmc_wheel_command *previous, asmc_real accel_limit,
+                         asmc_real wheel_radius, asmc_real dt)
+{
+    return ramp_with(cmd, previous, accel_limit, wheel_radius, dt, 1);
 }
 
 int asmc_turn_limit(asmc_command *cmd, asmc_real omega_ref, asmc_real v_applied, asmc_real rate,

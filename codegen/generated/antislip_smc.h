@@ -141,6 +141,14 @@ int asmc_wheel_speeds(const asmc_vehicle *vehicle, const asmc_command *cmd,
 int asmc_ramp(asmc_wheel_command *cmd, const asmc_wheel_command *previous, asmc_real accel_limit,
               asmc_real wheel_radius, asmc_real dt);
 
+/* The same limit with the turn first (derivations.command_limits.ramp_turn_first): where asmc_ramp would
+ * limit the change, the change of the wheels' difference (the turn) gets the accel_limit dt budget first
+ * and the common speed what is left, so a law asking much more speed and a little more turn still turns.
+ * Elsewhere *cmd is left as it is. Same checks, codes and errors as asmc_ramp. The field loop's start-up
+ * aids ramp this way (asmc_aid_rule_update's accel_limit). */
+int asmc_ramp_turn_first(asmc_wheel_command *cmd, const asmc_wheel_command *previous, asmc_real accel_limit,
+                         asmc_real wheel_radius, asmc_real dt);
+
 /* Traction-aware turning: limits the law's turn correction, |cmd->omega - omega_ref| <=
  * rate + per_speed |v_applied|, so the robot does not answer a small lateral error with a turn
  * on the spot (a skid-steer turns by sliding its tyres sideways, and a sliding tyre no longer

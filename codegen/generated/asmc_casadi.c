@@ -47,6 +47,7 @@ extern "C" {
 #define casadi_f3 CASADI_PREFIX(f3)
 #define casadi_f4 CASADI_PREFIX(f4)
 #define casadi_f5 CASADI_PREFIX(f5)
+#define casadi_f6 CASADI_PREFIX(f6)
 #define casadi_fabs CASADI_PREFIX(fabs)
 #define casadi_fmax CASADI_PREFIX(fmax)
 #define casadi_fmin CASADI_PREFIX(fmin)
@@ -843,8 +844,139 @@ int asmc_limit_ramp_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_in
   return 0;
 }
 
-/* asmc_limit_turn_limit:(in[5])->(out[2]) */
+/* asmc_limit_ramp_turn_first:(in[7])->(out[3]) */
 static int casadi_f5(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  (void)iw; (void)w; (void)mem;
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  a00=arg[0]? arg[0][5] : 0;
+  a01=arg[0]? arg[0][6] : 0;
+  a00=(a00*a01);
+  a01=arg[0]? arg[0][4] : 0;
+  a02=arg[0]? arg[0][2] : 0;
+  a03=arg[0]? arg[0][0] : 0;
+  a04=(a02-a03);
+  a04=casadi_fabs(a04);
+  a05=arg[0]? arg[0][3] : 0;
+  a06=arg[0]? arg[0][1] : 0;
+  a07=(a05-a06);
+  a07=casadi_fabs(a07);
+  a04=casadi_fmax(a04,a07);
+  a04=(a01*a04);
+  a04=(a00<a04);
+  a00=(a00/a01);
+  a01=(-a00);
+  a07=ASMC_R(5.0000000000000000e-01);
+  a08=(a07*a06);
+  a09=(a07*a05);
+  a08=(a08-a09);
+  a10=(a07*a02);
+  a11=(a07*a03);
+  a10=(a10-a11);
+  a08=(a08+a10);
+  a08=casadi_fmin(a00,a08);
+  a01=casadi_fmax(a01,a08);
+  a02=(a02-a01);
+  a08=casadi_fabs(a01);
+  a00=(a00-a08);
+  a08=(-a00);
+  a07=(a07*a06);
+  a07=(a07-a09);
+  a07=(a07-a10);
+  a00=casadi_fmin(a00,a07);
+  a08=casadi_fmax(a08,a00);
+  a02=(a02+a08);
+  a02=(a04?a02:0);
+  a00=(!a04);
+  a00=(a00?a03:0);
+  a02=(a02+a00);
+  if (res[0]!=0) res[0][0]=a02;
+  a05=(a05+a01);
+  a05=(a05+a08);
+  a05=(a04?a05:0);
+  a08=(!a04);
+  a08=(a08?a06:0);
+  a05=(a05+a08);
+  if (res[0]!=0) res[0][1]=a05;
+  a05=ASMC_R(1.);
+  a04=(a04?a05:0);
+  if (res[0]!=0) res[0][2]=a04;
+  return 0;
+}
+
+int asmc_limit_ramp_turn_first(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f5(arg, res, iw, w, mem);
+}
+
+int asmc_limit_ramp_turn_first_checkout(void) {
+  return 0;
+}
+
+void asmc_limit_ramp_turn_first_release(int mem) {
+  (void)mem;
+}
+
+void asmc_limit_ramp_turn_first_incref(void) {
+}
+
+void asmc_limit_ramp_turn_first_decref(void) {
+}
+
+casadi_int asmc_limit_ramp_turn_first_n_in(void) { return 1;}
+
+casadi_int asmc_limit_ramp_turn_first_n_out(void) { return 1;}
+
+casadi_real asmc_limit_ramp_turn_first_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+const char* asmc_limit_ramp_turn_first_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "in";
+    default: return 0;
+  }
+}
+
+const char* asmc_limit_ramp_turn_first_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "out";
+    default: return 0;
+  }
+}
+
+const casadi_int* asmc_limit_ramp_turn_first_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s3;
+    default: return 0;
+  }
+}
+
+const casadi_int* asmc_limit_ramp_turn_first_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    default: return 0;
+  }
+}
+
+int asmc_limit_ramp_turn_first_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 1;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+int asmc_limit_ramp_turn_first_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 1*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* asmc_limit_turn_limit:(in[5])->(out[2]) */
+static int casadi_f6(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   (void)iw; (void)w; (void)mem;
   casadi_real a0, a1, a2, a3, a4, a5, a6;
   a0=arg[0]? arg[0][0] : 0;
@@ -876,7 +1008,7 @@ static int casadi_f5(const casadi_real** arg, casadi_real** res, casadi_int* iw,
 }
 
 int asmc_limit_turn_limit(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f5(arg, res, iw, w, mem);
+  return casadi_f6(arg, res, iw, w, mem);
 }
 
 int asmc_limit_turn_limit_checkout(void) {

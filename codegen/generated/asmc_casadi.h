@@ -121,6 +121,24 @@ int asmc_limit_ramp_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_in
 #define asmc_limit_ramp_SZ_RES 1
 #define asmc_limit_ramp_SZ_IW 0
 #define asmc_limit_ramp_SZ_W 0
+int asmc_limit_ramp_turn_first(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int asmc_limit_ramp_turn_first_checkout(void);
+void asmc_limit_ramp_turn_first_release(int mem);
+void asmc_limit_ramp_turn_first_incref(void);
+void asmc_limit_ramp_turn_first_decref(void);
+casadi_int asmc_limit_ramp_turn_first_n_in(void);
+casadi_int asmc_limit_ramp_turn_first_n_out(void);
+casadi_real asmc_limit_ramp_turn_first_default_in(casadi_int i);
+const char* asmc_limit_ramp_turn_first_name_in(casadi_int i);
+const char* asmc_limit_ramp_turn_first_name_out(casadi_int i);
+const casadi_int* asmc_limit_ramp_turn_first_sparsity_in(casadi_int i);
+const casadi_int* asmc_limit_ramp_turn_first_sparsity_out(casadi_int i);
+int asmc_limit_ramp_turn_first_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int asmc_limit_ramp_turn_first_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define asmc_limit_ramp_turn_first_SZ_ARG 1
+#define asmc_limit_ramp_turn_first_SZ_RES 1
+#define asmc_limit_ramp_turn_first_SZ_IW 0
+#define asmc_limit_ramp_turn_first_SZ_W 0
 int asmc_limit_turn_limit(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int asmc_limit_turn_limit_checkout(void);
 void asmc_limit_turn_limit_release(int mem);

@@ -49,7 +49,7 @@ void asmc_sil_wheels_batch(int n, const double *in, double *out, int *codes)
 }
 
 /* Row: command left, right, scale; previous left, right; accel_limit, wheel_radius, dt. */
-void asmc_sil_ramp_batch(int n, const double *in, double *out, int *codes)
+static void ramp_batch(int n, const double *in, double *out, int *codes, int turn_first)
 {
     int i;
     for (i = 0; i < n; ++i) {
@@ -57,11 +57,23 @@ void asmc_sil_ramp_batch(int n, const double *in, double *out, int *codes)
         asmc_wheel_command cmd, prev;
         cmd.left = (asmc_real)x[0]; cmd.right = (asmc_real)x[1]; cmd.scale = (asmc_real)x[2];
         prev.left = (asmc_real)x[3]; prev.right = (asmc_real)x[4]; prev.scale = (asmc_real)1;
-        codes[i] = asmc_ramp(&cmd, &prev, (asmc_real)x[5], (asmc_real)x[6], (asmc_real)x[7]);
+        codes[i] = (turn_first ? asmc_ramp_turn_first : asmc_ramp)(&cmd, &prev, (asmc_real)x[5], (asmc_real)x[6],
+                                                                   (asmc_real)x[7]);
         out[3 * (size_t)i] = (double)cmd.left;
         out[3 * (size_t)i + 1] = (double)cmd.right;
         out[3 * (size_t)i + 2] = (double)cmd.scale;
     }
+}
+
+void asmc_sil_ramp_batch(int n, const double *in, double *out, int *codes)
+{
+    ramp_batch(n, in, out, codes, 0);
+}
+
+/* The same rows through asmc_ramp_turn_first. */
+void asmc_sil_ramp_turn_first_batch(int n, const double *in, double *out, int *codes)
+{
+    ramp_batch(n, in, out, codes, 1);
 }
 
 /* Row: v, omega, omega_ref, v_applied, rate, per_speed. */

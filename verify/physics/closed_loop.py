@@ -276,7 +276,8 @@ def run(scenario, progress=None, build_dir=None, log=None):
             # what the law asked of the wheels before saturation (and ramp), as the simulator records it
             peak_command = R * max(abs(wl), abs(wr)) / scale
         if accel_k is not None:
-            out, code_ramp = c_calls.ramp((wl, wr, scale, *previous, accel_k, R, period))
+            ramp_call = c_calls.ramp if field is None else c_calls.ramp_turn_first  # the aids ramp the turn first
+            out, code_ramp = ramp_call((wl, wr, scale, *previous, accel_k, R, period))
             extra["ramp_codes"][k] = code_ramp
             if code_ramp < 0:
                 raise RuntimeError(f"asmc_ramp returned {code_ramp} on {wl, wr, previous}")
