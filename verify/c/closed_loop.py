@@ -188,11 +188,12 @@ def default_scenarios(duration=DURATION, names=None):
 
     Online-estimate scenarios are left out: this harness runs the law and the fixed slip model; the
     estimator's closed loops are `verify.c.estimator_sil`'s. So are scenarios with a wheel drive
-    (``[actuator]``), which the C example's plant does not model."""
+    (``[actuator]``), which the C example's plant does not model, and the physics plant's files
+    (``tuning/scenarios/physics/``: `verify.physics` runs those)."""
     out = []
     for path in sorted((ROOT / "tuning" / "scenarios").rglob("*.toml")):
         s = load_scenario(path)
-        if s.estimate.mode == "online" or s.actuator.active:
+        if s.estimate.mode == "online" or s.actuator.active or s.plant == "physics":
             continue
         if (s.controller.variant, s.controller.reaching) == ("exact", "tanh") and (names is None or s.name in names):
             out.append(s.with_(duration=duration))
