@@ -74,7 +74,7 @@ def test_the_docs_have_the_firmware_loops():
     """Among them the field loop's whole call order (`derivations.period_loop`, with every optional stage; the
     order verify/physics runs with ``estimate.mode = "imu"``; tests/test_period_loop.py checks each block's order)."""
     blocks = c_blocks()
-    order = tuple(f"{name}(" for name in calls(Loop(estimate="imu", law="blend", turn_limit=True, ramp=True)))
+    order = tuple(f"{name}(" for name in calls(Loop(estimate="imu", law="blend", turn_limit=True, ramp="turn_first")))
     assert len(blocks) >= 4
     assert any(all(f in code for f in order) and [code.index(f) for f in order] == sorted(code.index(f) for f in order)
                for _, code in blocks)
