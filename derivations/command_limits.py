@@ -51,11 +51,16 @@ def saturation():
     return (W_LEFT, W_RIGHT, WHEEL_RADIUS, SPEED_LIMIT), (left, right, scale, _flag(over))
 
 
-def ramp():
-    """(args, (left, right, ramped)): the change from the applied command, surface speed <= accel_limit dt."""
+def _ramp_bound():
+    """(larger wheel surface-speed change, the allowed accel_limit dt, the condition that it binds)."""
     change = WHEEL_RADIUS * sp.Max(sp.Abs(W_LEFT - PREV_LEFT), sp.Abs(W_RIGHT - PREV_RIGHT))
     allowed = ACCEL_LIMIT * PERIOD
-    over = change > allowed
+    return change, allowed, change > allowed
+
+
+def ramp():
+    """(args, (left, right, ramped)): the change from the applied command, surface speed <= accel_limit dt."""
+    change, allowed, over = _ramp_bound()
     left = sp.Piecewise((PREV_LEFT + allowed / change * (W_LEFT - PREV_LEFT), over), (W_LEFT, True))
     right = sp.Piecewise((PREV_RIGHT + allowed / change * (W_RIGHT - PREV_RIGHT), over), (W_RIGHT, True))
     return (W_LEFT, W_RIGHT, PREV_LEFT, PREV_RIGHT, WHEEL_RADIUS, ACCEL_LIMIT, PERIOD), (left, right, _flag(over))
@@ -77,9 +82,7 @@ def ramp_turn_first():
     >>> [round(float(e.subs(at)), 6) for e in (left, right, flag)]     # budget 1/60 rad/s: all of it turns
     [3.016667, 2.483333, 1.0]
     """
-    change = WHEEL_RADIUS * sp.Max(sp.Abs(W_LEFT - PREV_LEFT), sp.Abs(W_RIGHT - PREV_RIGHT))
-    allowed = ACCEL_LIMIT * PERIOD
-    over = change > allowed
+    _, allowed, over = _ramp_bound()
     budget = allowed / WHEEL_RADIUS
     diff = ((W_RIGHT - PREV_RIGHT) - (W_LEFT - PREV_LEFT)) / 2
     common = ((W_RIGHT - PREV_RIGHT) + (W_LEFT - PREV_LEFT)) / 2
