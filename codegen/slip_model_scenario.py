@@ -212,8 +212,7 @@ def pose_filter(scenario_path=None):
     file (the firmware then gets gains 1, no filtering)."""
     if scenario_path is None:
         return None
-    from derivations.pose_filter import PoseFilterParams
     from verify.sim.scenario import load_scenario
+    from verify.sim.slope_estimator_settings import pose_filter_params
 
-    table = load_scenario(scenario_path).estimate.pose_filter
-    return PoseFilterParams(table.position_gain, table.heading_gain), Path(scenario_path).name
+    return pose_filter_params(load_scenario(scenario_path)), Path(scenario_path).name

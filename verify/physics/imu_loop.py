@@ -30,7 +30,7 @@ from common.errors import UserError
 from derivations.field_loop import aid_init
 from derivations.gains import GAIN_NAMES
 from derivations.pose_filter import pose_filter_init
-from verify.sim.slope_estimator_settings import slope_estimator_params
+from verify.sim.slope_estimator_settings import pose_filter_params, slope_estimator_params
 
 IMU_STREAM = 1
 """The IMU noise is drawn from ``default_rng([simulation.seed, IMU_STREAM])``: apart from the pose noise."""
@@ -75,7 +75,7 @@ class FieldLoop:
                                               (veh.wheel_radius, veh.track_width))
         self.aid_params = tuple(lib.default_params("aid").tolist())
         self.aid_state = tuple(aid_init()[0].tolist())
-        self.filter_gains = (scenario.estimate.pose_filter.position_gain, scenario.estimate.pose_filter.heading_gain)
+        self.filter_gains = pose_filter_params(scenario).as_tuple()
         self.filter_state = tuple(pose_filter_init()[0].tolist())
         self.c_calls = lib.row_calls()
         self.rng = np.random.default_rng([scenario.simulation.seed, IMU_STREAM])

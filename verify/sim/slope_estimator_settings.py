@@ -1,4 +1,4 @@
-"""The IMU slope estimator's parameters a scenario asks for: its prior and the pose noise it adds.
+"""The IMU slope estimator's parameters a scenario asks for (its prior, the pose noise it adds) and its pose filter's.
 
 One mapping for every consumer: the physics plant's field loop (``estimate.mode = "imu"``) runs the
 generated estimator with them, and ``python -m codegen --slip-model FILE.toml`` writes them as
@@ -24,6 +24,7 @@ import dataclasses
 import math
 
 from common.errors import UserError
+from derivations.pose_filter import PoseFilterParams
 from derivations.slope_estimator_numeric import DEFAULT_PARAMS, NAIVE_PARAMS, model_prior
 
 from .plant import Vehicle
@@ -80,3 +81,11 @@ def slope_estimator_params(scenario, prior=None):
     sim = scenario.simulation
     return dataclasses.replace(params, pos_std=sim.noise_std, head_std=sim.heading_noise_std,
                                **scenario.estimate.slope.changes())
+
+
+def pose_filter_params(scenario):
+    """The pose filter's gains of ``scenario`` (``[estimate.pose_filter]``) as a
+    `derivations.pose_filter.PoseFilterParams`: what the physics plant's field loop runs and
+    ``python -m codegen --slip-model FILE.toml`` writes."""
+    table = scenario.estimate.pose_filter
+    return PoseFilterParams(table.position_gain, table.heading_gain)
