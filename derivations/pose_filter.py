@@ -82,8 +82,7 @@ def pose_filter_update():
 
 def check_pose_filter():
     """{claim: residual} of the filter (each residual 0 when the claim holds)."""
-    _, outputs = pose_filter_update()
-    stages, _ = pose_filter_update()
+    stages, outputs = pose_filter_update()
     ready = {POSE_FILTER_STATE[3]: 1}
 
     def expand(expr, subs):

@@ -253,7 +253,7 @@ def search(method, evaluate, runs, z0, box, population, generations, seed, log, 
             zs = np.array(es.ask())
         else:
             zs = np.clip(z0 + SIGMA0 * spread * rng.standard_normal((population, len(z0))), lower, upper)
-        gains = np.array([np.r_[held, candidate(np.r_[np.zeros(n), z])[n:]] for z in zs])
+        gains = np.array([np.r_[held, np.exp(z)] if n else candidate(z) for z in zs])  # held: the gains
         values = evaluate(gains, runs)
         scores = evaluate.score(values)
         if method == "cma":
